@@ -1,0 +1,71 @@
+//! Per-pose budgets of the control loop: IK, structure matrix, FK (warm start), point and
+//! pulley models, on the seed presets. Run: `cargo bench --bench kinematics`.
+
+use std::hint::black_box;
+
+use cdpr::presets::{self, Design};
+use cdpr::{CableModel, FkOptions, Robot};
+use criterion::{criterion_group, criterion_main, Criterion};
+
+fn seed_planar(reflective: bool) -> Robot {
+    presets::seed_planar(if reflective {
+        Design::Reflective
+    } else {
+        Design::Conventional
+    })
+}
+
+fn seed_spatial(reflective: bool) -> Robot {
+    presets::seed_spatial(if reflective {
+        Design::Reflective
+    } else {
+        Design::Conventional
+    })
+}
+
+fn bench_robot(c: &mut Criterion, name: &str, robot: &Robot, q: &[f64]) {
+    let mut data = robot.data();
+    let mut group = c.benchmark_group(name);
+    for model in [CableModel::Point, CableModel::Pulley] {
+        group.bench_function(format!("ik/{}", model.name()), |b| {
+            b.iter(|| robot.inverse_kinematics_mut(black_box(q), model, &mut data).unwrap())
+        });
+        group.bench_function(format!("structure_matrix/{}", model.name()), |b| {
+            b.iter(|| robot.structure_matrix_mut(black_box(q), model, &mut data).unwrap())
+        });
+        robot.inverse_kinematics_mut(q, model, &mut data).unwrap();
+        let lengths = data.lengths.clone();
+        let guess: Vec<f64> = q.iter().map(|v| v + 1e-3).collect();
+        let mut out = vec![0.0; robot.dof()];
+        group.bench_function(format!("fk_warm_1mm/{}", model.name()), |b| {
+            b.iter(|| {
+                robot
+                    .forward_kinematics_mut(
+                        black_box(&lengths),
+                        model,
+                        Some(&guess),
+                        &FkOptions::default(),
+                        &mut data,
+                        &mut out,
+                    )
+                    .unwrap()
+            })
+        });
+    }
+    group.finish();
+}
+
+fn kinematics(c: &mut Criterion) {
+    bench_robot(c, "planar_conventional", &seed_planar(false), &[0.03, 0.28]);
+    bench_robot(c, "planar_reflective", &seed_planar(true), &[0.03, 0.28]);
+    bench_robot(
+        c,
+        "spatial_conventional",
+        &seed_spatial(false),
+        &[0.03, -0.02, 0.31, 0.1],
+    );
+    bench_robot(c, "spatial_reflective", &seed_spatial(true), &[0.03, -0.02, 0.31, 0.1]);
+}
+
+criterion_group!(benches, kinematics);
+criterion_main!(benches);

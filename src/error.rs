@@ -1,0 +1,45 @@
+//! Error type of the core. Per-pose errors carry only numbers and static text, so
+//! building one never allocates.
+
+use crate::kinematics::pulley::PulleyError;
+use crate::tensions::TensionError;
+use crate::trajectory::TrajectoryError;
+
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum CdprError {
+    /// Invalid robot description or argument, found by validation (may allocate).
+    #[error("{argument}: {reason}")]
+    InvalidArgument { argument: &'static str, reason: String },
+    /// A vector or array has the wrong length.
+    #[error("{argument}: expected length {expected}, got {got}")]
+    WrongLength {
+        argument: &'static str,
+        expected: usize,
+        got: usize,
+    },
+    #[error("{argument}: contains NaN or inf")]
+    NonFinite { argument: &'static str },
+    #[error("cable {cable}: zero length (the platform anchor coincides with the frame anchor)")]
+    ZeroLengthCable { cable: usize },
+    #[error("cable {cable}: {source}")]
+    Pulley { cable: usize, source: PulleyError },
+    #[error("winch_radius: the robot has no winch radius, so actuator angles are undefined")]
+    NoWinchRadius,
+    #[error("forward kinematics: no starting pose where the cable geometry is defined; pass guess=")]
+    FkNoStart,
+    #[error("tensions: {0}")]
+    Tension(#[from] TensionError),
+    #[error("trajectory: {0}")]
+    Trajectory(#[from] TrajectoryError),
+}
+
+impl CdprError {
+    pub(crate) fn invalid(argument: &'static str, reason: impl Into<String>) -> Self {
+        CdprError::InvalidArgument {
+            argument,
+            reason: reason.into(),
+        }
+    }
+}
+
+pub type Result<T> = std::result::Result<T, CdprError>;

@@ -1,0 +1,27 @@
+//! cdpr: kinematics, statics and dynamics of cable-driven parallel robots, for the point
+//! model and for the real geometry over frame and platform ("reflective") pulleys.
+//!
+//! The model/data split follows Pinocchio: a validated, immutable [`Robot`] and a
+//! preallocated [`Data`] per thread. Per-pose functions (`*_mut`) write into `Data` and
+//! never allocate.
+
+pub mod data;
+pub mod error;
+pub mod kinematics;
+pub mod model;
+pub mod pose;
+pub mod presets;
+pub mod study;
+pub mod tensions;
+pub mod trajectory;
+
+#[cfg(feature = "python")]
+mod python;
+
+pub use data::Data;
+pub use error::{CdprError, Result};
+pub use kinematics::forward::{FkOptions, FkReport};
+pub use kinematics::pulley::Sense;
+pub use kinematics::CableModel;
+pub use model::{FramePulleys, Motion, PlatformPulleys, Robot, RobotSpec};
+pub use pose::Pose;

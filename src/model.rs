@@ -1,0 +1,404 @@
+//! The immutable robot description, validated once at construction.
+
+use nalgebra::{Matrix3, Vector3};
+
+use crate::error::{CdprError, Result};
+use crate::kinematics::pulley::Sense;
+
+/// Motion pattern: which of (x, y, z, φx, φy, φz) the pose vector holds.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Motion {
+    /// Planar translations (x, y).
+    T2,
+    /// Planar (x, y, φ), φ about +z.
+    R1T2,
+    /// Spatial translations (x, y, z).
+    T3,
+    /// Schönflies (x, y, z, φz).
+    R1T3,
+    /// Full pose (x, y, z, φx, φy, φz).
+    R3T3,
+}
+
+impl Motion {
+    pub const ALL: [Motion; 5] = [Motion::T2, Motion::R1T2, Motion::T3, Motion::R1T3, Motion::R3T3];
+
+    pub fn from_name(name: &str) -> Option<Motion> {
+        match name {
+            "2T" => Some(Motion::T2),
+            "1R2T" => Some(Motion::R1T2),
+            "3T" => Some(Motion::T3),
+            "1R3T" => Some(Motion::R1T3),
+            "3R3T" => Some(Motion::R3T3),
+            _ => None,
+        }
+    }
+
+    pub fn name(self) -> &'static str {
+        match self {
+            Motion::T2 => "2T",
+            Motion::R1T2 => "1R2T",
+            Motion::T3 => "3T",
+            Motion::R1T3 => "1R3T",
+            Motion::R3T3 => "3R3T",
+        }
+    }
+
+    /// Indices into (x, y, z, φx, φy, φz) of the pose coordinates; the same indices
+    /// select the wrench rows (fx, fy, fz, τx, τy, τz) of the structure matrix.
+    pub fn coordinates(self) -> &'static [usize] {
+        match self {
+            Motion::T2 => &[0, 1],
+            Motion::R1T2 => &[0, 1, 5],
+            Motion::T3 => &[0, 1, 2],
+            Motion::R1T3 => &[0, 1, 2, 5],
+            Motion::R3T3 => &[0, 1, 2, 3, 4, 5],
+        }
+    }
+
+    pub fn dof(self) -> usize {
+        self.coordinates().len()
+    }
+
+    pub fn is_planar(self) -> bool {
+        matches!(self, Motion::T2 | Motion::R1T2)
+    }
+
+    /// Number of position coordinates (2 planar, 3 spatial).
+    pub fn position_dim(self) -> usize {
+        if self.is_planar() {
+            2
+        } else {
+            3
+        }
+    }
+
+    /// Index of the vertical axis (y for planar, z for spatial): gravity acts along −it.
+    pub fn vertical_axis(self) -> usize {
+        if self.is_planar() {
+            1
+        } else {
+            2
+        }
+    }
+}
+
+/// Frame pulleys of all cables, in world coordinates.
+#[derive(Clone, Debug, PartialEq)]
+pub enum FramePulleys {
+    Fixed {
+        radius: Vec<f64>,
+        sense: Vec<Sense>,
+    },
+    /// `axis[i]`: unit direction of the incoming cable along the swivel axis at a_i.
+    Swivel {
+        radius: Vec<f64>,
+        axis: Vec<Vector3<f64>>,
+    },
+}
+
+/// Platform pulleys of all cables, in the platform frame.
+#[derive(Clone, Debug, PartialEq)]
+pub enum PlatformPulleys {
+    /// Centred at the platform anchors; `end_angle[i]` is the platform-frame angle of the
+    /// point on the pulley where the cable ends (−π/2, the bottom, by default).
+    Fixed {
+        radius: Vec<f64>,
+        sense: Vec<Sense>,
+        end_angle: Vec<f64>,
+    },
+    /// Swivel axis through the platform anchor; `axis[i]` is the direction in which the
+    /// cable travels along it at its end b_i (platform frame).
+    Swivel { radius: Vec<f64>, axis: Vec<Vector3<f64>> },
+}
+
+/// Everything needed to build a [`Robot`]; planar vectors carry z = 0.
+#[derive(Clone, Debug, PartialEq)]
+pub struct RobotSpec {
+    pub motion: Motion,
+    pub frame_anchors: Vec<Vector3<f64>>,
+    pub platform_anchors: Vec<Vector3<f64>>,
+    pub frame_pulleys: Option<FramePulleys>,
+    pub platform_pulleys: Option<PlatformPulleys>,
+    pub mass: f64,
+    /// Inertia about the platform origin, in the platform frame.
+    pub inertia: Matrix3<f64>,
+    pub gravity: f64,
+    pub t_min: Vec<f64>,
+    pub t_max: Vec<f64>,
+    pub winch_radius: Option<f64>,
+}
+
+impl RobotSpec {
+    /// A point-model robot with unit mass, no inertia given (identity·1e-3), no pulleys.
+    pub fn point(motion: Motion, frame_anchors: Vec<Vector3<f64>>, platform_anchors: Vec<Vector3<f64>>) -> Self {
+        let n = frame_anchors.len();
+        RobotSpec {
+            motion,
+            frame_anchors,
+            platform_anchors,
+            frame_pulleys: None,
+            platform_pulleys: None,
+            mass: 1.0,
+            inertia: Matrix3::identity() * 1e-3,
+            gravity: 9.81,
+            t_min: vec![0.0; n],
+            t_max: vec![f64::INFINITY; n],
+            winch_radius: None,
+        }
+    }
+}
+
+/// The immutable, validated robot model. Per-pose scratch lives in [`crate::Data`].
+#[derive(Clone, Debug, PartialEq)]
+pub struct Robot {
+    spec: RobotSpec,
+}
+
+fn all_finite(v: &[Vector3<f64>]) -> bool {
+    v.iter().all(|x| x.iter().all(|c| c.is_finite()))
+}
+
+fn check_radii(argument: &'static str, radius: &[f64], n: usize) -> Result<()> {
+    if radius.len() != n {
+        return Err(CdprError::WrongLength {
+            argument,
+            expected: n,
+            got: radius.len(),
+        });
+    }
+    if let Some(i) = radius.iter().position(|r| !(r.is_finite() && *r > 0.0)) {
+        return Err(CdprError::invalid(
+            argument,
+            format!("radius of cable {i} must be finite and > 0, got {}", radius[i]),
+        ));
+    }
+    Ok(())
+}
+
+fn check_axes(argument: &'static str, axis: &[Vector3<f64>], n: usize) -> Result<()> {
+    if axis.len() != n {
+        return Err(CdprError::WrongLength {
+            argument,
+            expected: n,
+            got: axis.len(),
+        });
+    }
+    if let Some(i) = axis
+        .iter()
+        .position(|k| !(k.iter().all(|c| c.is_finite()) && (k.norm() - 1.0).abs() < 1e-9))
+    {
+        return Err(CdprError::invalid(
+            argument,
+            format!(
+                "axis of cable {i} must be a finite unit vector, got {:?}",
+                axis[i].as_slice()
+            ),
+        ));
+    }
+    Ok(())
+}
+
+impl Robot {
+    pub fn new(spec: RobotSpec) -> Result<Robot> {
+        let n = spec.frame_anchors.len();
+        let dof = spec.motion.dof();
+        if spec.platform_anchors.len() != n {
+            return Err(CdprError::invalid(
+                "platform_anchors",
+                format!("has {} anchors but frame_anchors has {n}", spec.platform_anchors.len()),
+            ));
+        }
+        if n < dof {
+            return Err(CdprError::invalid(
+                "frame_anchors",
+                format!("motion {} needs at least {dof} cables, got {n}", spec.motion.name()),
+            ));
+        }
+        if !all_finite(&spec.frame_anchors) {
+            return Err(CdprError::NonFinite {
+                argument: "frame_anchors",
+            });
+        }
+        if !all_finite(&spec.platform_anchors) {
+            return Err(CdprError::NonFinite {
+                argument: "platform_anchors",
+            });
+        }
+        if spec.motion.is_planar()
+            && spec
+                .frame_anchors
+                .iter()
+                .chain(&spec.platform_anchors)
+                .any(|v| v.z != 0.0)
+        {
+            return Err(CdprError::invalid("frame_anchors", "planar anchors must have z = 0"));
+        }
+        if !(spec.mass.is_finite() && spec.mass > 0.0) {
+            return Err(CdprError::invalid(
+                "mass",
+                format!("must be finite and > 0, got {}", spec.mass),
+            ));
+        }
+        if !spec.inertia.iter().all(|c| c.is_finite()) {
+            return Err(CdprError::NonFinite { argument: "inertia" });
+        }
+        if (spec.inertia - spec.inertia.transpose()).abs().max() > 1e-12 * (1.0 + spec.inertia.abs().max()) {
+            return Err(CdprError::invalid("inertia", "must be symmetric"));
+        }
+        if spec.inertia.symmetric_eigenvalues().iter().any(|&e| e < 0.0) {
+            return Err(CdprError::invalid("inertia", "must be positive semi-definite"));
+        }
+        if !spec.gravity.is_finite() {
+            return Err(CdprError::NonFinite { argument: "gravity" });
+        }
+        for (argument, limits) in [
+            ("tension_limits (min)", &spec.t_min),
+            ("tension_limits (max)", &spec.t_max),
+        ] {
+            if limits.len() != n {
+                return Err(CdprError::WrongLength {
+                    argument,
+                    expected: n,
+                    got: limits.len(),
+                });
+            }
+        }
+        for i in 0..n {
+            let (lo, hi) = (spec.t_min[i], spec.t_max[i]);
+            if !lo.is_finite() || hi.is_nan() || lo < 0.0 || lo > hi {
+                return Err(CdprError::invalid(
+                    "tension_limits",
+                    format!("cable {i}: need finite 0 ≤ t_min ≤ t_max (cables only pull), got ({lo}, {hi})"),
+                ));
+            }
+        }
+        if let Some(r) = spec.winch_radius {
+            if !(r.is_finite() && r > 0.0) {
+                return Err(CdprError::invalid(
+                    "winch_radius",
+                    format!("must be finite and > 0, got {r}"),
+                ));
+            }
+        }
+        match &spec.frame_pulleys {
+            None => {}
+            Some(FramePulleys::Fixed { radius, sense }) => {
+                if !spec.motion.is_planar() {
+                    return Err(CdprError::invalid(
+                        "frame_pulleys",
+                        "FixedPulleys are planar: use SwivelPulleys for a spatial motion",
+                    ));
+                }
+                check_radii("frame_pulleys.radius", radius, n)?;
+                if sense.len() != n {
+                    return Err(CdprError::WrongLength {
+                        argument: "frame_pulleys.sense",
+                        expected: n,
+                        got: sense.len(),
+                    });
+                }
+            }
+            Some(FramePulleys::Swivel { radius, axis }) => {
+                if spec.motion.is_planar() {
+                    return Err(CdprError::invalid(
+                        "frame_pulleys",
+                        "SwivelPulleys are spatial: use FixedPulleys for a planar motion",
+                    ));
+                }
+                check_radii("frame_pulleys.radius", radius, n)?;
+                check_axes("frame_pulleys.axis", axis, n)?;
+            }
+        }
+        match &spec.platform_pulleys {
+            None => {}
+            Some(p) => {
+                let frame_kind_matches = matches!(
+                    (&spec.frame_pulleys, p),
+                    (Some(FramePulleys::Fixed { .. }), PlatformPulleys::Fixed { .. })
+                        | (Some(FramePulleys::Swivel { .. }), PlatformPulleys::Swivel { .. })
+                );
+                if !frame_kind_matches {
+                    return Err(CdprError::invalid(
+                        "platform_pulleys",
+                        "need frame pulleys of the same kind (FixedPulleys for planar, SwivelPulleys for spatial)",
+                    ));
+                }
+                match p {
+                    PlatformPulleys::Fixed {
+                        radius,
+                        sense,
+                        end_angle,
+                    } => {
+                        check_radii("platform_pulleys.radius", radius, n)?;
+                        if sense.len() != n {
+                            return Err(CdprError::WrongLength {
+                                argument: "platform_pulleys.sense",
+                                expected: n,
+                                got: sense.len(),
+                            });
+                        }
+                        if end_angle.len() != n || !end_angle.iter().all(|a| a.is_finite()) {
+                            return Err(CdprError::invalid("platform_pulleys.end_angle", "need n finite angles"));
+                        }
+                    }
+                    PlatformPulleys::Swivel { radius, axis } => {
+                        check_radii("platform_pulleys.radius", radius, n)?;
+                        check_axes("platform_pulleys.axis", axis, n)?;
+                    }
+                }
+            }
+        }
+        Ok(Robot { spec })
+    }
+
+    pub fn spec(&self) -> &RobotSpec {
+        &self.spec
+    }
+    pub fn motion(&self) -> Motion {
+        self.spec.motion
+    }
+    pub fn dof(&self) -> usize {
+        self.spec.motion.dof()
+    }
+    pub fn n_cables(&self) -> usize {
+        self.spec.frame_anchors.len()
+    }
+    pub fn frame_anchors(&self) -> &[Vector3<f64>] {
+        &self.spec.frame_anchors
+    }
+    pub fn platform_anchors(&self) -> &[Vector3<f64>] {
+        &self.spec.platform_anchors
+    }
+    pub fn frame_pulleys(&self) -> Option<&FramePulleys> {
+        self.spec.frame_pulleys.as_ref()
+    }
+    pub fn platform_pulleys(&self) -> Option<&PlatformPulleys> {
+        self.spec.platform_pulleys.as_ref()
+    }
+    pub fn mass(&self) -> f64 {
+        self.spec.mass
+    }
+    pub fn inertia(&self) -> &Matrix3<f64> {
+        &self.spec.inertia
+    }
+    pub fn gravity(&self) -> f64 {
+        self.spec.gravity
+    }
+    pub fn tension_min(&self) -> &[f64] {
+        &self.spec.t_min
+    }
+    pub fn tension_max(&self) -> &[f64] {
+        &self.spec.t_max
+    }
+    pub fn winch_radius(&self) -> Option<f64> {
+        self.spec.winch_radius
+    }
+    pub fn has_pulleys(&self) -> bool {
+        self.spec.frame_pulleys.is_some()
+    }
+    /// Per-pose scratch sized for this robot.
+    pub fn data(&self) -> crate::Data {
+        crate::Data::new(self)
+    }
+}

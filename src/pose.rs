@@ -1,0 +1,105 @@
+//! Pose vectors: (x, y, z, φx, φy, φz) with R = Rz(φz)·Ry(φy)·Rx(φx).
+
+use nalgebra::{Matrix3, Rotation3, Vector3};
+
+use crate::error::{CdprError, Result};
+use crate::model::Motion;
+
+/// A pose expanded to full 6-D form, with its rotation matrix.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Pose {
+    pub position: Vector3<f64>,
+    /// (φx, φy, φz).
+    pub angles: Vector3<f64>,
+    pub rotation: Matrix3<f64>,
+}
+
+/// R = Rz(φz)·Ry(φy)·Rx(φx).
+pub fn rotation_matrix(angles: &Vector3<f64>) -> Matrix3<f64> {
+    Rotation3::from_euler_angles(angles.x, angles.y, angles.z).into_inner()
+}
+
+/// Maps Euler-angle rates (φ̇x, φ̇y, φ̇z) to the world angular velocity ω.
+pub fn angular_velocity_map(angles: &Vector3<f64>) -> Matrix3<f64> {
+    let (sy, cy) = angles.y.sin_cos();
+    let (sz, cz) = angles.z.sin_cos();
+    // Columns: Rz·Ry·x̂, Rz·ŷ, ẑ.
+    Matrix3::new(cz * cy, -sz, 0.0, sz * cy, cz, 0.0, -sy, 0.0, 1.0)
+}
+
+impl Pose {
+    /// Expands a motion's pose vector; checks its length and that it is finite.
+    pub fn from_coordinates(motion: Motion, q: &[f64]) -> Result<Pose> {
+        let coords = motion.coordinates();
+        if q.len() != coords.len() {
+            return Err(CdprError::WrongLength {
+                argument: "pose",
+                expected: coords.len(),
+                got: q.len(),
+            });
+        }
+        if !q.iter().all(|c| c.is_finite()) {
+            return Err(CdprError::NonFinite { argument: "pose" });
+        }
+        let mut full = [0.0; 6];
+        for (&index, &value) in coords.iter().zip(q) {
+            full[index] = value;
+        }
+        Ok(Pose::from_full(&full))
+    }
+
+    pub fn from_full(full: &[f64; 6]) -> Pose {
+        let angles = Vector3::new(full[3], full[4], full[5]);
+        Pose {
+            position: Vector3::new(full[0], full[1], full[2]),
+            angles,
+            rotation: rotation_matrix(&angles),
+        }
+    }
+
+    pub fn full(&self) -> [f64; 6] {
+        [
+            self.position.x,
+            self.position.y,
+            self.position.z,
+            self.angles.x,
+            self.angles.y,
+            self.angles.z,
+        ]
+    }
+
+    /// Writes the motion's coordinates of this pose into `q` (length dof).
+    pub fn write_coordinates(&self, motion: Motion, q: &mut [f64]) {
+        let full = self.full();
+        for (slot, &index) in q.iter_mut().zip(motion.coordinates()) {
+            *slot = full[index];
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn rotation_is_rz_ry_rx() {
+        let a = Vector3::new(0.3, -0.7, 1.1);
+        let rx = Rotation3::from_axis_angle(&Vector3::x_axis(), a.x);
+        let ry = Rotation3::from_axis_angle(&Vector3::y_axis(), a.y);
+        let rz = Rotation3::from_axis_angle(&Vector3::z_axis(), a.z);
+        let expected = (rz * ry * rx).into_inner();
+        assert!((rotation_matrix(&a) - expected).norm() < 1e-14);
+    }
+
+    #[test]
+    fn angular_velocity_map_matches_finite_differences() {
+        let a = Vector3::new(0.3, -0.7, 1.1);
+        let rate = Vector3::new(0.2, -0.5, 0.9);
+        let h = 1e-6;
+        let r = rotation_matrix(&a);
+        let dr = (rotation_matrix(&(a + rate * h)) - rotation_matrix(&(a - rate * h))) / (2.0 * h);
+        let omega_hat = dr * r.transpose();
+        let omega = Vector3::new(omega_hat[(2, 1)], omega_hat[(0, 2)], omega_hat[(1, 0)]);
+        assert!((angular_velocity_map(&a) * rate - omega).norm() < 1e-9);
+    }
+}

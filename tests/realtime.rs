@@ -1,0 +1,154 @@
+//! Per-pose functions neither allocate nor panic: a counting global allocator watches the
+//! calls after the model and its `Data` are built.
+
+mod common;
+
+use std::alloc::{GlobalAlloc, Layout, System};
+use std::cell::Cell;
+
+use cdpr::presets::{self, Design};
+use cdpr::{CableModel, FkOptions, Motion, Robot};
+use common::{random_pose, random_robot, Lcg};
+
+struct CountingAllocator;
+
+thread_local! {
+    static ALLOCATIONS: Cell<usize> = const { Cell::new(0) };
+}
+
+unsafe impl GlobalAlloc for CountingAllocator {
+    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
+        let _ = ALLOCATIONS.try_with(|c| c.set(c.get() + 1));
+        unsafe { System.alloc(layout) }
+    }
+    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
+        unsafe { System.dealloc(ptr, layout) }
+    }
+    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
+        let _ = ALLOCATIONS.try_with(|c| c.set(c.get() + 1));
+        unsafe { System.realloc(ptr, layout, new_size) }
+    }
+}
+
+#[global_allocator]
+static GLOBAL: CountingAllocator = CountingAllocator;
+
+/// Allocations made on this thread while running `f`.
+fn allocations_in(f: impl FnOnce()) -> usize {
+    let before = ALLOCATIONS.with(|c| c.get());
+    f();
+    ALLOCATIONS.with(|c| c.get()) - before
+}
+
+fn seed_planar(reflective: bool) -> Robot {
+    presets::seed_planar(if reflective {
+        Design::Reflective
+    } else {
+        Design::Conventional
+    })
+}
+
+fn seed_spatial(reflective: bool) -> Robot {
+    presets::seed_spatial(if reflective {
+        Design::Reflective
+    } else {
+        Design::Conventional
+    })
+}
+
+#[test]
+fn kinematics_and_statics_do_not_allocate() {
+    let mut rng = Lcg(17);
+    let mut robots: Vec<(Robot, Vec<f64>)> = Vec::new();
+    for motion in Motion::ALL {
+        let robot = random_robot(motion, motion.dof() + 2, &mut rng);
+        let q = random_pose(motion, &mut rng);
+        robots.push((robot, q));
+    }
+    for reflective in [false, true] {
+        robots.push((seed_planar(reflective), vec![0.05, 0.3]));
+        robots.push((seed_spatial(reflective), vec![0.05, -0.02, 0.3, 0.1]));
+    }
+    for (robot, q) in &robots {
+        let mut data = robot.data();
+        let mut pose = vec![0.0; robot.dof()];
+        let mut angles = vec![0.0; robot.n_cables()];
+        for model in [CableModel::Point, CableModel::Pulley] {
+            robot.inverse_kinematics_mut(q, model, &mut data).unwrap();
+            let lengths = data.lengths.clone();
+            let guess: Vec<f64> = q.iter().map(|v| v + 0.01).collect();
+            let count = allocations_in(|| {
+                robot.inverse_kinematics_mut(q, model, &mut data).unwrap();
+                robot.structure_matrix_mut(q, model, &mut data).unwrap();
+                let report = robot
+                    .forward_kinematics_mut(
+                        &lengths,
+                        model,
+                        Some(&guess),
+                        &FkOptions::default(),
+                        &mut data,
+                        &mut pose,
+                    )
+                    .unwrap();
+                assert!(report.converged);
+                robot
+                    .forward_kinematics_mut(&lengths, model, None, &FkOptions::default(), &mut data, &mut pose)
+                    .unwrap();
+                // Error paths too: a NaN pose and a wrong length.
+                assert!(robot
+                    .inverse_kinematics_mut(&[f64::NAN; 6][..robot.dof()], model, &mut data)
+                    .is_err());
+                assert!(robot.inverse_kinematics_mut(&[0.0; 7], model, &mut data).is_err());
+            });
+            assert_eq!(count, 0, "{:?} {model:?}: {count} allocations", robot.motion());
+            if robot.winch_radius().is_some() {
+                let count = allocations_in(|| {
+                    robot.actuator_angles_mut(q, q, model, &mut data, &mut angles).unwrap();
+                });
+                assert_eq!(count, 0);
+            }
+        }
+    }
+}
+
+#[test]
+fn garbage_poses_return_errors_not_panics() {
+    let mut rng = Lcg(23);
+    let specials = [f64::NAN, f64::INFINITY, -f64::INFINITY, 1e300, -1e300, 0.0, 1e-300];
+    for robot in [
+        seed_planar(false),
+        seed_planar(true),
+        seed_spatial(false),
+        seed_spatial(true),
+    ] {
+        let mut data = robot.data();
+        let mut out = vec![0.0; robot.dof()];
+        for trial in 0..200 {
+            let q: Vec<f64> = (0..robot.dof())
+                .map(|_| {
+                    if trial % 3 == 0 {
+                        specials[(rng.next_f64() * 7.0) as usize % 7]
+                    } else {
+                        rng.uniform(-2.0, 2.0)
+                    }
+                })
+                .collect();
+            for model in [CableModel::Point, CableModel::Pulley] {
+                let result = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+                    let _ = robot.inverse_kinematics_mut(&q, model, &mut data);
+                    let _ = robot.structure_matrix_mut(&q, model, &mut data);
+                    let lengths: Vec<f64> = (0..robot.n_cables()).map(|i| q[i % q.len()].abs()).collect();
+                    let _ = robot.forward_kinematics_mut(
+                        &lengths,
+                        model,
+                        Some(&q),
+                        &FkOptions::default(),
+                        &mut data,
+                        &mut out,
+                    );
+                }));
+                assert!(result.is_ok(), "panic at {q:?} ({model:?})");
+            }
+        }
+    }
+}
