@@ -1,0 +1,610 @@
+//! Feasible cable tensions without a generic QP solver.
+//!
+//! Given the structure matrix `A` (m × n, n ≥ m), the wrench `w` (m) and per-cable bounds, find
+//! `t` with `A·t = w` and `t_min ≤ t ≤ t_max`. Every method works in the null space of `A`:
+//! `t = t_p + N·λ` with `t_p = A⁺·w` and `N` (n × d) an orthonormal null basis, both from a
+//! column-pivoted Householder QR of `Aᵀ` written on the workspace (d = n − rank A).
+//!
+//! Real-time contract: after [`TensionWorkspace::new`], [`distribute`] allocates nothing on the
+//! heap (except the message of a [`TensionError::DimensionMismatch`]), never panics on valid or
+//! invalid input, and runs bounded loops.
+//!
+//! Whatever the method, the returned tensions always lie within `[t_min, t_max]`: a feasible
+//! answer is clamped by at most the bound tolerance; an infeasible one is the method's candidate
+//! clamped into the bounds, and `residual` says how far `A·t` is from `w`.
+#![allow(clippy::needless_range_loop)]
+
+use nalgebra::{DMatrix, Dyn, Matrix, RawStorage};
+use std::fmt;
+
+mod active_set;
+mod closed_form;
+mod householder;
+mod polygon;
+#[cfg(test)]
+mod tests;
+
+use self::active_set::{DualOutcome, DualWorkspace, NullSpaceBounds};
+use self::householder::PivotedQr;
+use self::polygon::{Built, PolygonWorkspace};
+
+/// Bounds hold when violated by at most this times `1 + max |bound|`.
+const BOUND_RTOL: f64 = 1e-12;
+/// `A·t = w` holds when `‖A·t − w‖₂ ≤ EQUALITY_RTOL · (1 + ‖w‖∞ + max|A_ij| · ‖t‖₁)`.
+const EQUALITY_RTOL: f64 = 1e-10;
+/// Singular directions of `A` below this fraction of its largest column norm are dropped.
+const RANK_RTOL: f64 = 1e-11;
+/// Cables whose null-basis row is shorter than this cannot be moved by the null space.
+const NULL_ROW_TINY: f64 = 1e-12;
+
+/// Tension distribution method.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum Method {
+    /// Minimum distance to a reference (minimum norm by default); exact, proves infeasibility.
+    #[default]
+    Exact,
+    /// Pott et al. 2009: `t = t_m + A⁺(w − A·t_m)`, `t_m` the middle of the bounds.
+    ClosedForm,
+    /// Pott 2013: closed form, repeatedly fixing the worst violator at its bound.
+    ImprovedClosedForm,
+    /// Gouttefarde et al. 2015: area centroid of the feasible polygon (n − m = 2 only).
+    Centroid,
+}
+
+impl Method {
+    pub const ALL: [Method; 4] = [
+        Method::Exact,
+        Method::ClosedForm,
+        Method::ImprovedClosedForm,
+        Method::Centroid,
+    ];
+
+    pub fn name(&self) -> &'static str {
+        match self {
+            Method::Exact => "exact",
+            Method::ClosedForm => "closed_form",
+            Method::ImprovedClosedForm => "improved_closed_form",
+            Method::Centroid => "centroid",
+        }
+    }
+
+    pub fn from_name(s: &str) -> Option<Method> {
+        Method::ALL.into_iter().find(|m| m.name() == s)
+    }
+}
+
+/// Outcome of one [`distribute`] call.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct TensionReport {
+    /// `A·t = w` and the bounds hold (within tolerance) for the returned tensions.
+    pub feasible: bool,
+    pub method: Method,
+    /// Exact: active-set changes of the dual method (1 when d ≤ 2, 0 when `w ∉ range A`);
+    /// ClosedForm: 1; ImprovedClosedForm: closed-form passes; Centroid: 1.
+    pub iterations: usize,
+    /// `‖A·t − w‖₂` of the returned tensions.
+    pub residual: f64,
+}
+
+#[derive(Clone, Debug, PartialEq)]
+pub enum TensionError {
+    DimensionMismatch(String),
+    /// Names the input holding a NaN or infinity.
+    NonFinite(&'static str),
+    BoundsOrder {
+        cable: usize,
+        t_min: f64,
+        t_max: f64,
+    },
+    TooFewCables {
+        m: usize,
+        n: usize,
+    },
+    MethodNeedsRedundancy2 {
+        redundancy: usize,
+    },
+    /// Centroid only: `A` is rank deficient and `w ∈ range A`, so the feasible set is a polytope
+    /// of dimension > 2.
+    RankDeficient,
+}
+
+impl fmt::Display for TensionError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            TensionError::DimensionMismatch(what) => write!(f, "dimension mismatch: {what}"),
+            TensionError::NonFinite(what) => write!(f, "{what} contains NaN or infinity"),
+            TensionError::BoundsOrder { cable, t_min, t_max } => write!(
+                f,
+                "cable {cable}: lower tension bound {t_min} exceeds upper bound {t_max}"
+            ),
+            TensionError::TooFewCables { m, n } => {
+                write!(f, "{n} cables cannot balance a {m}-dimensional wrench (need n >= m)")
+            }
+            TensionError::MethodNeedsRedundancy2 { redundancy } => {
+                write!(f, "the centroid method needs redundancy n - m = 2, got {redundancy}")
+            }
+            TensionError::RankDeficient => write!(
+                f,
+                "structure matrix is rank deficient: the centroid method needs a 2-D feasible set"
+            ),
+        }
+    }
+}
+
+impl std::error::Error for TensionError {}
+
+/// Preallocated scratch for problems up to (m, n). Reusable across calls of any size ≤ that.
+pub struct TensionWorkspace {
+    max_m: usize,
+    max_n: usize,
+    /// Copy of A, m × n column-major.
+    a: Vec<f64>,
+    qr: PivotedQr,
+    cols: Vec<usize>,
+    t_p: Vec<f64>,
+    null_basis: Vec<f64>,
+    /// Bounds relative to `t_p`: `t_min − t_p`, `t_max − t_p`.
+    lo: Vec<f64>,
+    hi: Vec<f64>,
+    target: Vec<f64>,
+    lam: Vec<f64>,
+    rhs: Vec<f64>,
+    w_rem: Vec<f64>,
+    sub: Vec<f64>,
+    dual: DualWorkspace,
+    polygon: PolygonWorkspace,
+    /// Tests only: solve every Exact problem with d ≥ 1 by the dual active-set method.
+    force_dual: bool,
+}
+
+impl TensionWorkspace {
+    pub fn new(max_m: usize, max_n: usize) -> Self {
+        Self {
+            max_m,
+            max_n,
+            a: vec![0.0; max_m * max_n],
+            qr: PivotedQr::new(max_m, max_n),
+            cols: vec![0; max_n],
+            t_p: vec![0.0; max_n],
+            null_basis: vec![0.0; max_n * max_n],
+            lo: vec![0.0; max_n],
+            hi: vec![0.0; max_n],
+            target: vec![0.0; max_n],
+            lam: vec![0.0; max_n],
+            rhs: vec![0.0; max_m],
+            w_rem: vec![0.0; max_m],
+            sub: vec![0.0; max_n],
+            dual: DualWorkspace::new(max_n),
+            polygon: PolygonWorkspace::new(max_n),
+            force_dual: false,
+        }
+    }
+
+    pub fn max_m(&self) -> usize {
+        self.max_m
+    }
+
+    pub fn max_n(&self) -> usize {
+        self.max_n
+    }
+}
+
+/// Computes cable tensions with `method` and writes them into `t_out` (length n).
+///
+/// `a` is m × n (column-major, any nalgebra storage works through [`distribute_matrix`]).
+/// `reference` (length n) is the point that Exact approaches (None: minimum-norm tensions);
+/// the other methods ignore it.
+///
+/// When infeasible, `t_out` holds the method's candidate clamped into the bounds:
+/// Exact — the solution of `A·t = w` nearest to the reference (`t_p + N·Nᵀ(ref − t_p)`);
+/// ClosedForm and Centroid — the closed-form tensions; ImprovedClosedForm — its last pass
+/// (fixed cables at their bounds). `residual` then tells how far `A·t` is from `w`.
+#[allow(clippy::too_many_arguments)]
+pub fn distribute(
+    a: &DMatrix<f64>,
+    w: &[f64],
+    t_min: &[f64],
+    t_max: &[f64],
+    method: Method,
+    reference: Option<&[f64]>,
+    ws: &mut TensionWorkspace,
+    t_out: &mut [f64],
+) -> Result<TensionReport, TensionError> {
+    distribute_matrix(a, w, t_min, t_max, method, reference, ws, t_out)
+}
+
+/// [`distribute`] for any dynamically sized nalgebra matrix or view (any strides).
+#[allow(clippy::too_many_arguments)]
+pub fn distribute_matrix<S: RawStorage<f64, Dyn, Dyn>>(
+    a: &Matrix<f64, Dyn, Dyn, S>,
+    w: &[f64],
+    t_min: &[f64],
+    t_max: &[f64],
+    method: Method,
+    reference: Option<&[f64]>,
+    ws: &mut TensionWorkspace,
+    t_out: &mut [f64],
+) -> Result<TensionReport, TensionError> {
+    let (m, n) = a.shape();
+    check_shapes(m, n, w, t_min, t_max, reference, ws, t_out)?;
+    // `Matrix::iter` runs in column-major order, the layout of `ws.a`.
+    for (dst, src) in ws.a[..m * n].iter_mut().zip(a.iter()) {
+        *dst = *src;
+    }
+    solve(m, n, w, t_min, t_max, method, reference, ws, t_out)
+}
+
+/// [`distribute`] for a column-major slice `a` of m × n entries (n = `t_min.len()`).
+#[allow(clippy::too_many_arguments)]
+pub fn distribute_col_major(
+    a: &[f64],
+    m: usize,
+    w: &[f64],
+    t_min: &[f64],
+    t_max: &[f64],
+    method: Method,
+    reference: Option<&[f64]>,
+    ws: &mut TensionWorkspace,
+    t_out: &mut [f64],
+) -> Result<TensionReport, TensionError> {
+    let n = t_min.len();
+    if Some(a.len()) != m.checked_mul(n) {
+        return Err(TensionError::DimensionMismatch(format!(
+            "A has {} entries, expected m * n = {m} * {n}",
+            a.len()
+        )));
+    }
+    check_shapes(m, n, w, t_min, t_max, reference, ws, t_out)?;
+    ws.a[..m * n].copy_from_slice(a);
+    solve(m, n, w, t_min, t_max, method, reference, ws, t_out)
+}
+
+#[allow(clippy::too_many_arguments)]
+fn check_shapes(
+    m: usize,
+    n: usize,
+    w: &[f64],
+    t_min: &[f64],
+    t_max: &[f64],
+    reference: Option<&[f64]>,
+    ws: &TensionWorkspace,
+    t_out: &[f64],
+) -> Result<(), TensionError> {
+    if n < m {
+        return Err(TensionError::TooFewCables { m, n });
+    }
+    let lengths = [
+        ("w", w.len(), m),
+        ("t_min", t_min.len(), n),
+        ("t_max", t_max.len(), n),
+        ("t_out", t_out.len(), n),
+        ("reference", reference.map_or(n, <[f64]>::len), n),
+    ];
+    for (name, got, expected) in lengths {
+        if got != expected {
+            return Err(TensionError::DimensionMismatch(format!(
+                "{name} has length {got}, expected {expected} for A of {m} x {n}"
+            )));
+        }
+    }
+    if m > ws.max_m || n > ws.max_n {
+        return Err(TensionError::DimensionMismatch(format!(
+            "problem {m} x {n} exceeds the workspace ({} x {})",
+            ws.max_m, ws.max_n
+        )));
+    }
+    Ok(())
+}
+
+struct Problem<'a> {
+    m: usize,
+    n: usize,
+    w: &'a [f64],
+    t_min: &'a [f64],
+    t_max: &'a [f64],
+    tol_bound: f64,
+}
+
+#[allow(clippy::too_many_arguments)]
+fn solve(
+    m: usize,
+    n: usize,
+    w: &[f64],
+    t_min: &[f64],
+    t_max: &[f64],
+    method: Method,
+    reference: Option<&[f64]>,
+    ws: &mut TensionWorkspace,
+    t_out: &mut [f64],
+) -> Result<TensionReport, TensionError> {
+    let finite = |x: &[f64]| x.iter().all(|v| v.is_finite());
+    if !finite(&ws.a[..m * n]) {
+        return Err(TensionError::NonFinite("A"));
+    }
+    let inputs = [("w", w), ("t_min", t_min), ("t_max", t_max)];
+    for (name, x) in inputs {
+        if !finite(x) {
+            return Err(TensionError::NonFinite(name));
+        }
+    }
+    if reference.is_some_and(|r| !finite(r)) {
+        return Err(TensionError::NonFinite("reference"));
+    }
+    for (cable, (&lo, &hi)) in t_min.iter().zip(t_max).enumerate() {
+        if lo > hi {
+            return Err(TensionError::BoundsOrder {
+                cable,
+                t_min: lo,
+                t_max: hi,
+            });
+        }
+    }
+    if method == Method::Centroid && n - m != 2 {
+        return Err(TensionError::MethodNeedsRedundancy2 { redundancy: n - m });
+    }
+    let bound_scale = t_min.iter().chain(t_max).fold(1.0_f64, |s, v| s.max(1.0 + v.abs()));
+    let p = Problem {
+        m,
+        n,
+        w,
+        t_min,
+        t_max,
+        tol_bound: BOUND_RTOL * bound_scale,
+    };
+    let (claimed, iterations) = match method {
+        Method::Exact => exact(ws, &p, reference, t_out),
+        Method::ClosedForm => closed_form::closed_form(ws, &p, t_out),
+        Method::ImprovedClosedForm => closed_form::improved_closed_form(ws, &p, t_out),
+        Method::Centroid => centroid(ws, &p, t_out)?,
+    };
+    Ok(finish(ws, &p, t_out, claimed, method, iterations))
+}
+
+/// Clamps `t` into the bounds and decides feasibility from the returned tensions themselves.
+fn finish(
+    ws: &TensionWorkspace,
+    p: &Problem<'_>,
+    t: &mut [f64],
+    claimed: bool,
+    method: Method,
+    iterations: usize,
+) -> TensionReport {
+    let mut feasible = claimed;
+    for i in 0..p.n {
+        let (lo, hi) = (p.t_min[i], p.t_max[i]);
+        if !t[i].is_finite() {
+            t[i] = 0.5 * (lo + hi);
+            feasible = false;
+        }
+        if t[i] < lo - p.tol_bound || t[i] > hi + p.tol_bound {
+            feasible = false;
+        }
+        t[i] = t[i].clamp(lo, hi);
+    }
+    let residual = residual_norm(&ws.a, p.m, p.n, &t[..p.n], p.w);
+    let feasible = feasible && residual <= equality_tol(&ws.a, p.m, p.n, &t[..p.n], p.w);
+    TensionReport {
+        feasible,
+        method,
+        iterations,
+        residual,
+    }
+}
+
+/// `‖A·t − w‖₂`, A m × n column-major.
+fn residual_norm(a: &[f64], m: usize, n: usize, t: &[f64], w: &[f64]) -> f64 {
+    let mut sum = 0.0;
+    for i in 0..m {
+        let mut r = -w[i];
+        for j in 0..n {
+            r += a[i + j * m] * t[j];
+        }
+        sum += r * r;
+    }
+    sum.sqrt()
+}
+
+fn equality_tol(a: &[f64], m: usize, n: usize, t: &[f64], w: &[f64]) -> f64 {
+    let a_max = a[..m * n].iter().fold(0.0_f64, |s, v| s.max(v.abs()));
+    let w_max = w.iter().fold(0.0_f64, |s, v| s.max(v.abs()));
+    let t_sum: f64 = t.iter().map(|v| v.abs()).sum();
+    EQUALITY_RTOL * (1.0 + w_max + a_max * t_sum)
+}
+
+/// Null-space decomposition of the full problem: `t_p`, `N`, `lo`/`hi`. Returns
+/// (d, w ∈ range A).
+fn decompose(ws: &mut TensionWorkspace, p: &Problem<'_>) -> (usize, bool) {
+    let (m, n) = (p.m, p.n);
+    for (j, c) in ws.cols[..n].iter_mut().enumerate() {
+        *c = j;
+    }
+    let rank = ws.qr.factor(&ws.a, m, &ws.cols[..n], RANK_RTOL);
+    ws.qr.solve_min_norm(p.w, &mut ws.t_p[..n]);
+    let d = ws.qr.null_basis(&mut ws.null_basis[..n * (n - rank)]);
+    for i in 0..n {
+        ws.lo[i] = p.t_min[i] - ws.t_p[i];
+        ws.hi[i] = p.t_max[i] - ws.t_p[i];
+    }
+    let consistent = residual_norm(&ws.a, m, n, &ws.t_p[..n], p.w) <= equality_tol(&ws.a, m, n, &ws.t_p[..n], p.w);
+    (d, consistent)
+}
+
+/// `ws.lam[..d] = Nᵀ(ws.target − t_p)`: the null coordinates of the solution of `A·t = w`
+/// nearest to the target.
+fn project_target(ws: &mut TensionWorkspace, n: usize, d: usize) {
+    for k in 0..d {
+        ws.lam[k] = (0..n)
+            .map(|i| ws.null_basis[i + k * n] * (ws.target[i] - ws.t_p[i]))
+            .sum();
+    }
+}
+
+/// `t = t_p + N·λ`.
+fn null_space_point(ws: &TensionWorkspace, n: usize, d: usize, lam: &[f64], t: &mut [f64]) {
+    for i in 0..n {
+        t[i] = ws.t_p[i] + (0..d).map(|k| ws.null_basis[i + k * n] * lam[k]).sum::<f64>();
+    }
+}
+
+/// The constraints `lo_i ≤ n_iᵀλ ≤ hi_i` from the workspace fields.
+fn null_space_bounds<'a>(
+    null_basis: &'a [f64],
+    lo: &'a [f64],
+    hi: &'a [f64],
+    n: usize,
+    d: usize,
+) -> NullSpaceBounds<'a> {
+    NullSpaceBounds {
+        null_basis: &null_basis[..n * d],
+        n,
+        d,
+        lo: &lo[..n],
+        hi: &hi[..n],
+        row_tiny: NULL_ROW_TINY,
+    }
+}
+
+/// Cables the null space cannot move must already be within bounds at `t_p`.
+fn immovable_cables_ok(ws: &TensionWorkspace, n: usize, d: usize, tol: f64) -> bool {
+    let bounds = null_space_bounds(&ws.null_basis, &ws.lo, &ws.hi, n, d);
+    (0..n).all(|i| bounds.row_norm(i) > NULL_ROW_TINY || (bounds.lo[i] <= tol && bounds.hi[i] >= -tol))
+}
+
+/// Radius of a ball about the origin of λ-space holding the feasible set (‖N·λ‖ = ‖λ‖).
+fn feasible_radius(ws: &TensionWorkspace, n: usize) -> f64 {
+    (0..n)
+        .map(|i| ws.lo[i].abs().max(ws.hi[i].abs()).powi(2))
+        .sum::<f64>()
+        .sqrt()
+}
+
+fn exact(ws: &mut TensionWorkspace, p: &Problem<'_>, reference: Option<&[f64]>, t_out: &mut [f64]) -> (bool, usize) {
+    let n = p.n;
+    let (d, consistent) = decompose(ws, p);
+    match reference {
+        Some(r) => ws.target[..n].copy_from_slice(r),
+        None => ws.target[..n].fill(0.0),
+    }
+    project_target(ws, n, d);
+    // Unless a solver below succeeds: the solution of A·t = w nearest to the reference.
+    null_space_point(ws, n, d, &ws.lam, t_out);
+    if !consistent {
+        return (false, 0);
+    }
+    if !immovable_cables_ok(ws, n, d, p.tol_bound) {
+        return (false, 1);
+    }
+    match d {
+        0 => (within_bounds(t_out, p), 1),
+        1 if !ws.force_dual => exact_interval(ws, p, t_out),
+        2 if !ws.force_dual => exact_polygon(ws, p, t_out),
+        _ => exact_dual(ws, p, d, t_out),
+    }
+}
+
+fn within_bounds(t: &[f64], p: &Problem<'_>) -> bool {
+    (0..p.n).all(|i| t[i] >= p.t_min[i] - p.tol_bound && t[i] <= p.t_max[i] + p.tol_bound)
+}
+
+/// d = 1: the feasible λ form an interval; clamp λ* into it.
+fn exact_interval(ws: &mut TensionWorkspace, p: &Problem<'_>, t_out: &mut [f64]) -> (bool, usize) {
+    let n = p.n;
+    let (mut lower, mut upper) = (f64::NEG_INFINITY, f64::INFINITY);
+    for i in 0..n {
+        let coefficient = ws.null_basis[i];
+        if coefficient.abs() <= NULL_ROW_TINY {
+            continue;
+        }
+        let (a, b) = (ws.lo[i] / coefficient, ws.hi[i] / coefficient);
+        lower = lower.max(a.min(b));
+        upper = upper.min(a.max(b));
+    }
+    let lam = if lower <= upper {
+        ws.lam[0].clamp(lower, upper)
+    } else if lower.is_finite() && upper.is_finite() {
+        // Empty by rounding at most: the final bound check decides.
+        0.5 * (lower + upper)
+    } else {
+        ws.lam[0]
+    };
+    let saved = ws.lam[0];
+    ws.lam[0] = lam;
+    null_space_point(ws, n, 1, &ws.lam, t_out);
+    if within_bounds(t_out, p) {
+        return (true, 1);
+    }
+    ws.lam[0] = saved;
+    null_space_point(ws, n, 1, &ws.lam, t_out);
+    (false, 1)
+}
+
+/// d = 2: exact projection of λ* onto the feasible polygon.
+fn exact_polygon(ws: &mut TensionWorkspace, p: &Problem<'_>, t_out: &mut [f64]) -> (bool, usize) {
+    let n = p.n;
+    let target = [ws.lam[0], ws.lam[1]];
+    if within_bounds(t_out, p) {
+        return (true, 1);
+    }
+    let radius = feasible_radius(ws, n);
+    let bounds = null_space_bounds(&ws.null_basis, &ws.lo, &ws.hi, n, 2);
+    match ws.polygon.build(&bounds, radius, 0.5 * p.tol_bound) {
+        Built::Empty => (false, 1),
+        // Cannot happen for convex clipping; fall back to the general method.
+        Built::Overflow => exact_dual(ws, p, 2, t_out),
+        Built::NonEmpty => {
+            let lam = ws.polygon.nearest_boundary_point(target);
+            null_space_point(ws, n, 2, &lam, t_out);
+            if within_bounds(t_out, p) {
+                (true, 1)
+            } else {
+                null_space_point(ws, n, 2, &target, t_out);
+                (false, 1)
+            }
+        }
+    }
+}
+
+/// Any d: the dual active-set method from λ*.
+fn exact_dual(ws: &mut TensionWorkspace, p: &Problem<'_>, d: usize, t_out: &mut [f64]) -> (bool, usize) {
+    let n = p.n;
+    project_target(ws, n, d);
+    let bounds = null_space_bounds(&ws.null_basis, &ws.lo, &ws.hi, n, d);
+    let max_iterations = 10 * (2 * n) + 50;
+    let (outcome, iterations) = ws
+        .dual
+        .solve(&bounds, &mut ws.lam[..d], 0.5 * p.tol_bound, max_iterations);
+    let optimal = matches!(outcome, DualOutcome::Optimal);
+    if !optimal {
+        project_target(ws, n, d);
+    }
+    null_space_point(ws, n, d, &ws.lam, t_out);
+    (optimal, iterations)
+}
+
+fn centroid(ws: &mut TensionWorkspace, p: &Problem<'_>, t_out: &mut [f64]) -> Result<(bool, usize), TensionError> {
+    let n = p.n;
+    let (d, consistent) = decompose(ws, p);
+    for i in 0..n {
+        ws.target[i] = 0.5 * (p.t_min[i] + p.t_max[i]);
+    }
+    project_target(ws, n, d);
+    // Unless the polygon is non-empty: the closed-form tensions.
+    null_space_point(ws, n, d, &ws.lam, t_out);
+    if !consistent {
+        return Ok((false, 0));
+    }
+    if d != 2 {
+        return Err(TensionError::RankDeficient);
+    }
+    if !immovable_cables_ok(ws, n, d, p.tol_bound) {
+        return Ok((false, 1));
+    }
+    let radius = feasible_radius(ws, n);
+    let bounds = null_space_bounds(&ws.null_basis, &ws.lo, &ws.hi, n, 2);
+    if ws.polygon.build(&bounds, radius, 0.5 * p.tol_bound) != Built::NonEmpty {
+        return Ok((false, 1));
+    }
+    let lam = ws.polygon.centroid();
+    null_space_point(ws, n, 2, &lam, t_out);
+    Ok((true, 1))
+}
