@@ -1,0 +1,27 @@
+"""cdpr — kinematics, statics and dynamics of cable-driven parallel robots.
+
+A Rust core (nalgebra) for the point-to-point model and for the real geometry over frame
+pulleys and reflective platform pulleys. See the README for the conventions.
+"""
+
+from . import presets, trajectory
+from ._core import __version__
+from .errors import ConvergenceError, GeometryError, InfeasibleError
+from .robot import FixedPulleys, FKResult, IKResult, Robot, SwivelPulleys
+from .study import TrackingResult, tracking_error
+
+__all__ = [
+    "Robot",
+    "FixedPulleys",
+    "SwivelPulleys",
+    "IKResult",
+    "FKResult",
+    "GeometryError",
+    "ConvergenceError",
+    "InfeasibleError",
+    "presets",
+    "trajectory",
+    "tracking_error",
+    "TrackingResult",
+    "__version__",
+]

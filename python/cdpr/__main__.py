@@ -1,0 +1,63 @@
+"""Command line: ``python -m cdpr study`` (the seed's tracking-error study) or ``demo``."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+
+import numpy as np
+
+
+def demo() -> int:
+    from . import presets
+
+    np.set_printoptions(precision=6, suppress=True)
+    for name, robot in (("planar", presets.seed_planar()), ("spatial", presets.seed_spatial())):
+        home = robot.home
+        lengths = robot.cable_lengths(home)
+        fk = robot.forward_kinematics(lengths)
+        print(f"{name}: {robot}")
+        print(f"  home pose        {home}")
+        print(f"  point lengths    {lengths}")
+        print(f"  pulley lengths   {robot.cable_lengths(home, model='pulley')}")
+        print(f"  FK(lengths)      {fk.pose}  converged={fk.converged} iterations={fk.iterations}")
+        print(f"  structure matrix\n{robot.structure_matrix(home)}")
+    return 0
+
+
+def study(args) -> int:
+    from .study import format_table, plot_study, run_study
+
+    def progress(done, total):
+        print(f"\r  running experiment {done}/{total}", end="" if done < total else "\n", file=sys.stderr, flush=True)
+
+    rows = run_study(beyond=not args.seed_only, duration=args.duration, rate=args.rate,
+                     progress=progress if sys.stderr.isatty() else None)
+    print("Tracking error of the seed's experiments (geometric simulation; seed §4)")
+    print(format_table(rows))
+    if args.plot:
+        plot_study(rows, args.plot)
+        print(f"plot written to {args.plot}")
+    return 0
+
+
+def main(argv=None) -> int:
+    parser = argparse.ArgumentParser(prog="python -m cdpr", description=__doc__)
+    sub = parser.add_subparsers(dest="command")
+    sub.add_parser("demo", help="kinematics of the seed presets at their home poses")
+    study_parser = sub.add_parser("study", help="the seed's tracking-error study, and beyond")
+    study_parser.add_argument("--seed-only", action="store_true", help="only the seed's experiments")
+    study_parser.add_argument("--plot", metavar="FILE.png", help="also plot the error against time")
+    study_parser.add_argument("--duration", type=float, default=10.0, help="seconds per trajectory (10)")
+    study_parser.add_argument("--rate", type=float, default=100.0, help="samples per second (100)")
+    args = parser.parse_args(argv)
+    if args.command == "study":
+        return study(args)
+    if args.command in (None, "demo"):
+        return demo()
+    parser.print_help()
+    return 2
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,219 @@
+"""The seed's tracking-error study (§4) and what lies beyond it.
+
+The controller commands Δl = l_ctrl(q_d) − l_ctrl(home) with its model (normally "point");
+the physical robot, with its real pulley geometry, reaches the q_a where
+l_real(q_a) = l_real(home) + Δl (least squares when n > dof). Error = |p_a − p_d|; path
+error = distance from p_a to the reference path (what the seed's camera measured).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import List, Optional, Tuple
+
+import numpy as np
+
+from . import presets, trajectory as traj
+from .errors import ConvergenceError
+from .robot import Robot
+
+
+@dataclass(frozen=True)
+class TrackingResult:
+    time: np.ndarray
+    desired: np.ndarray
+    """Desired poses q_d (N, dof)."""
+    actual: np.ndarray
+    """Poses q_a the real robot reaches (N, dof)."""
+    error: np.ndarray
+    """|p_a − p_d| per sample, metres."""
+    path_error: np.ndarray
+    """Distance from p_a to the reference path per sample, metres."""
+    residual: np.ndarray
+    """FK length residual per sample (non-zero when n > dof and the commands are inconsistent)."""
+
+    @property
+    def max(self) -> float:
+        return float(self.error.max())
+
+    @property
+    def mean(self) -> float:
+        return float(self.error.mean())
+
+    @property
+    def path_max(self) -> float:
+        return float(self.path_error.max())
+
+    @property
+    def path_mean(self) -> float:
+        return float(self.path_error.mean())
+
+
+def tracking_error(robot: Robot, trajectory: traj.Trajectory, *, controller_model: str = "point",
+                   home=None, tol: float = 1e-12, max_iterations: int = 100) -> TrackingResult:
+    """Tracking error of ``robot`` (its real pulley geometry) driven by a ``controller_model``
+    controller along ``trajectory``, calibrated at ``home`` (default: the trajectory's centre).
+    """
+    if trajectory.motion != robot.motion:
+        raise ValueError(f"trajectory: made for motion {trajectory.motion}, but the robot is {robot.motion}")
+    home = trajectory.center if home is None else home
+    home = robot._pose(home, "home")
+    path = (trajectory.shape, trajectory.size, traj._centre3(trajectory.center, trajectory.motion), trajectory.plane)
+    out = robot._core.track(np.ascontiguousarray(trajectory.poses), home, controller_model, path, float(tol),
+                            int(max_iterations))
+    if not out["converged"].all():
+        k = int(np.flatnonzero(~out["converged"])[0])
+        raise ConvergenceError(
+            f"forward kinematics did not converge at sample {k} (t = {trajectory.time[k]:.3f} s, "
+            f"residual {out['residual'][k]:.3e} m)"
+        )
+    return TrackingResult(trajectory.time, trajectory.poses, out["actual"], out["error"], out["path_error"],
+                          out["residual"])
+
+
+# -- the study -------------------------------------------------------------------------------
+
+#: The seed's measured (max, mean) tracking errors in mm (§4.2.2, §4.3.2).
+SEED_MEASURED = {
+    ("planar", "conventional", "circle"): (6.89, 2.24),
+    ("planar", "conventional", "rhombus"): (9.00, 2.01),
+    ("planar", "reflective", "circle"): (1.26, 0.28),
+    ("planar", "reflective", "rhombus"): (0.76, 0.17),
+    ("spatial", "reflective", "circle"): (1.64, 0.44),
+    ("spatial", "reflective", "rhombus"): (1.01, 0.46),
+}
+
+#: Trajectory sizes of the seed's runs (m).
+SEED_SIZES = {("planar", "circle"): 0.100, ("planar", "rhombus"): 0.050,
+              ("spatial", "circle"): 0.150, ("spatial", "rhombus"): 0.075}
+
+
+@dataclass(frozen=True)
+class Experiment:
+    robot: str
+    """"planar" or "spatial"."""
+    design: str
+    shape: str
+    controller: str = "point"
+    variant: str = ""
+    """What differs from the preset (empty for the seed's own runs)."""
+    build: Optional[object] = field(default=None, compare=False, repr=False)
+    center: Optional[Tuple[float, ...]] = None
+
+    def make_robot(self) -> Robot:
+        if self.build is not None:
+            return self.build()
+        return presets.seed_planar(self.design) if self.robot == "planar" else presets.seed_spatial(self.design)
+
+    @property
+    def seed(self) -> Optional[Tuple[float, float]]:
+        if self.variant or self.controller != "point":
+            return None
+        return SEED_MEASURED.get((self.robot, self.design, self.shape))
+
+
+@dataclass(frozen=True)
+class StudyRow:
+    experiment: Experiment
+    result: TrackingResult
+
+
+def seed_experiments() -> List[Experiment]:
+    """The seed's runs, plus the spatial conventional design, which the seed did not test."""
+    rows = []
+    for robot, designs in (("planar", ("conventional", "reflective")), ("spatial", ("conventional", "reflective"))):
+        for design in designs:
+            for shape in ("circle", "rhombus"):
+                rows.append(Experiment(robot, design, shape))
+    return rows
+
+
+def beyond_experiments(tilt_deg: float = 1.0) -> List[Experiment]:
+    """Software compensation, and the reflective design when its conditions fail."""
+    rows = []
+    for robot in ("planar", "spatial"):
+        for shape in ("circle", "rhombus"):
+            rows.append(Experiment(robot, "conventional", shape, controller="pulley", variant="pulley-aware controller"))
+    for shape in ("circle", "rhombus"):
+        rows.append(Experiment("planar", "reflective", shape, variant="platform r = 25 mm",
+                               build=lambda: presets.seed_planar("reflective", platform_radius=0.025)))
+        rows.append(Experiment("planar", "reflective", shape, variant="crossed winding",
+                               build=lambda: presets.seed_planar("reflective", platform_sense=("ccw", "cw"))))
+        rows.append(Experiment("spatial", "reflective", shape, variant="platform r = 25 mm",
+                               build=lambda: presets.seed_spatial("reflective", platform_radius=0.025)))
+        rows.append(Experiment("spatial", "reflective", shape, variant="crossed winding",
+                               build=lambda: presets.seed_spatial("reflective", platform_axis=(0.0, 0.0, -1.0))))
+        tilt = math.radians(tilt_deg)
+        rows.append(Experiment("spatial", "reflective", shape, variant=f"tilt {tilt_deg:g}° about x",
+                               build=lambda: presets.seed_spatial("reflective", motion="3R3T"),
+                               center=(0.0, 0.0, 0.30, tilt, 0.0, 0.0)))
+    return rows
+
+
+def run_experiment(experiment: Experiment, *, duration: float = 10.0, rate: float = 100.0) -> StudyRow:
+    robot = experiment.make_robot()
+    center = experiment.center if experiment.center is not None else robot.home
+    size = SEED_SIZES[(experiment.robot, experiment.shape)]
+    make = traj.circle if experiment.shape == "circle" else traj.rhombus
+    trajectory = make(center, size, duration=duration, rate=rate, motion=robot.motion)
+    return StudyRow(experiment, tracking_error(robot, trajectory, controller_model=experiment.controller))
+
+
+def run_study(*, beyond: bool = True, duration: float = 10.0, rate: float = 100.0, progress=None) -> List[StudyRow]:
+    experiments = seed_experiments() + (beyond_experiments() if beyond else [])
+    rows = []
+    for k, experiment in enumerate(experiments):
+        rows.append(run_experiment(experiment, duration=duration, rate=rate))
+        if progress is not None:
+            progress(k + 1, len(experiments))
+    return rows
+
+
+def format_table(rows: List[StudyRow]) -> str:
+    """One table: max and mean error and path error in mm, beside the seed's measured values."""
+    header = ("robot", "design", "controller", "trajectory", "variant", "err max", "err mean",
+              "path max", "path mean", "seed max", "seed mean")
+    lines = []
+    for row in rows:
+        e, r = row.experiment, row.result
+        seed = e.seed
+        lines.append((e.robot, e.design, e.controller, e.shape, e.variant or "—",
+                      f"{1e3 * r.max:.4f}", f"{1e3 * r.mean:.4f}", f"{1e3 * r.path_max:.4f}", f"{1e3 * r.path_mean:.4f}",
+                      f"{seed[0]:.2f}" if seed else "—", f"{seed[1]:.2f}" if seed else "—"))
+    widths = [max(len(h), *(len(line[i]) for line in lines)) for i, h in enumerate(header)]
+
+    def fmt(cells):
+        return "  ".join(c.ljust(w) if i < 5 else c.rjust(w) for i, (c, w) in enumerate(zip(cells, widths)))
+
+    out = [fmt(header), "  ".join("-" * w for w in widths)] + [fmt(line) for line in lines]
+    out.append("errors in mm; seed = the seed's camera measurements (path error) of its prototypes.")
+    return "\n".join(out)
+
+
+def plot_study(rows: List[StudyRow], filename: str) -> None:
+    """Error against time for every experiment, one panel per robot and trajectory."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    panels = [("planar", "circle"), ("planar", "rhombus"), ("spatial", "circle"), ("spatial", "rhombus")]
+    fig, axes = plt.subplots(2, 2, figsize=(13, 8), sharex=True)
+    for ax, (robot, shape) in zip(axes.flat, panels):
+        for row in rows:
+            e = row.experiment
+            if (e.robot, e.shape) != (robot, shape):
+                continue
+            label = f"{e.design}, {e.controller} controller" + (f", {e.variant}" if e.variant else "")
+            error_mm = 1e3 * np.maximum(row.result.path_error, 1e-9)
+            ax.semilogy(row.result.time, error_mm, label=label, lw=1.2)
+        ax.set_title(f"{robot} robot, {shape} (seed §4)")
+        ax.set_ylabel("path error [mm]")
+        ax.grid(True, which="both", alpha=0.3)
+        ax.legend(fontsize=7)
+    for ax in axes[-1]:
+        ax.set_xlabel("time [s]")
+    fig.tight_layout()
+    fig.savefig(filename, dpi=120)
+    plt.close(fig)

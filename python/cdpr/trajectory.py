@@ -1,0 +1,119 @@
+"""The seed's reference trajectories: a circle and a rhombus under a 4th-order Bézier time law.
+
+The time law s(τ), τ = t/T, has control values (0, 0, ½, 1, 1) (it equals 3τ² − 2τ³), so the
+velocity is zero at both ends. Samples are taken at ``rate`` Hz, both ends included.
+The whole path shares one time law, so a rhombus's velocity turns sharply at its corners.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Optional
+
+import numpy as np
+
+from . import _core
+
+_MOTION_BY_DOF = {2: "2T", 4: "1R3T", 6: "3R3T"}
+_PLANAR = ("2T", "1R2T")
+
+
+@dataclass(frozen=True)
+class Trajectory:
+    """Sampled poses of a reference path; pose arrays are (N, dof) in the motion's coordinates."""
+
+    time: np.ndarray
+    poses: np.ndarray
+    velocities: np.ndarray
+    accelerations: np.ndarray
+    shape: str
+    size: float
+    """Diameter (circle) or side (rhombus), metres."""
+    center: np.ndarray
+    plane: str
+    motion: str
+
+    @property
+    def positions(self) -> np.ndarray:
+        """Positions (N, 2) planar or (N, 3) spatial."""
+        return self.poses[:, : _position_dim(self.motion)]
+
+    def path_distance(self, positions) -> np.ndarray:
+        """Distance of each position (N, 2 or 3) to the reference path."""
+        points = np.atleast_2d(np.asarray(positions, dtype=float))
+        if points.shape[1] == 2:
+            points = np.c_[points, np.zeros(len(points))]
+        return _core.path_distance(self.shape, self.size, _centre3(self.center, self.motion), self.plane,
+                                   np.ascontiguousarray(points))
+
+    def reference_path(self, samples: int = 400) -> np.ndarray:
+        """Points along the closed reference path (for plots), (samples, 2 or 3)."""
+        _, pos, _, _ = _core.sample_path(self.shape, self.size, _centre3(self.center, self.motion), self.plane,
+                                         1.0, float(samples - 1))
+        # The time law only re-spaces the samples; the curve is the same.
+        return pos[:, : _position_dim(self.motion)]
+
+
+def _position_dim(motion: str) -> int:
+    return 2 if motion in _PLANAR else 3
+
+
+def _centre3(center: np.ndarray, motion: str):
+    if motion in _PLANAR:
+        return [float(center[0]), float(center[1]), 0.0]
+    return [float(center[0]), float(center[1]), float(center[2])]
+
+
+def _motion_of(center: np.ndarray, motion: Optional[str]) -> str:
+    if motion is not None:
+        dof = {"2T": 2, "1R2T": 3, "3T": 3, "1R3T": 4, "3R3T": 6}.get(motion)
+        if dof is None:
+            raise ValueError(f"motion: expected one of '2T', '1R2T', '3T', '1R3T', '3R3T', got {motion!r}")
+        if center.shape != (dof,):
+            raise ValueError(f"center: expected shape ({dof},) for motion {motion}, got {center.shape}")
+        return motion
+    if center.ndim != 1 or len(center) not in _MOTION_BY_DOF:
+        if center.ndim == 1 and len(center) == 3:
+            raise ValueError("center: a 3-vector is (x, y, φ) for '1R2T' or (x, y, z) for '3T': pass motion=")
+        raise ValueError(f"center: expected a pose of length 2, 3, 4 or 6, got shape {center.shape}")
+    return _MOTION_BY_DOF[len(center)]
+
+
+def _make(shape: str, center, size: float, plane: str, duration: float, rate: float,
+          motion: Optional[str]) -> Trajectory:
+    center = np.asarray(center, dtype=float)
+    motion = _motion_of(center, motion)
+    if motion in _PLANAR and plane != "xy":
+        raise ValueError(f"plane: a planar robot moves in 'xy', got {plane!r}")
+    if not np.all(np.isfinite(center)):
+        raise ValueError("center: contains NaN or inf")
+    time, pos, vel, acc = _core.sample_path(shape, float(size), _centre3(center, motion), plane,
+                                            float(duration), float(rate))
+    dims = _position_dim(motion)
+    poses = np.tile(center, (len(time), 1))
+    poses[:, :dims] = pos[:, :dims]
+    velocities = np.zeros_like(poses)
+    velocities[:, :dims] = vel[:, :dims]
+    accelerations = np.zeros_like(poses)
+    accelerations[:, :dims] = acc[:, :dims]
+    return Trajectory(time, poses, velocities, accelerations, shape, float(size), center, plane, motion)
+
+
+def circle(center, diameter: float, *, plane: str = "xy", duration: float = 10.0, rate: float = 100.0,
+           motion: Optional[str] = None) -> Trajectory:
+    """A circle of ``diameter`` about the pose ``center``, in ``plane`` ("xy", "xz" or "yz").
+
+    It starts −90° from the plane's first axis and runs counter-clockwise (first axis towards
+    the second); the orientation stays at the centre's. ``motion`` is needed only when
+    ``center`` has 3 entries (1R2T or 3T).
+    """
+    return _make("circle", center, diameter, plane, duration, rate, motion)
+
+
+def rhombus(center, side: float, *, plane: str = "xy", duration: float = 10.0, rate: float = 100.0,
+            motion: Optional[str] = None) -> Trajectory:
+    """A square of ``side`` turned 45° (vertices at centre ± side/√2 along the plane's axes).
+
+    It starts at the bottom vertex and runs counter-clockwise at constant speed along s.
+    """
+    return _make("rhombus", center, side, plane, duration, rate, motion)

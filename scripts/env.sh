@@ -1,0 +1,24 @@
+# Sourced by the other scripts: checks the Rust toolchain, makes .venv, installs the Python
+# packages and builds the extension into it (release mode).
+set -euo pipefail
+cd "$(dirname "${BASH_SOURCE[0]}")/.."
+
+if ! command -v cargo >/dev/null 2>&1 && [ -f "$HOME/.cargo/env" ]; then
+    # shellcheck disable=SC1091
+    source "$HOME/.cargo/env"
+fi
+if ! command -v cargo >/dev/null 2>&1; then
+    echo "error: cargo not found. cdpr needs Rust >= 1.89 (install it with rustup)." >&2
+    exit 1
+fi
+PYTHON=${PYTHON:-python3}
+if [ ! -x .venv/bin/python ]; then
+    "$PYTHON" -m venv .venv
+fi
+# shellcheck disable=SC1091
+source .venv/bin/activate
+python -m pip install --quiet --disable-pip-version-check --upgrade pip
+python -m pip install --quiet --disable-pip-version-check \
+    "maturin>=1.7,<2" "numpy>=1.24" "matplotlib>=3.7" \
+    "pytest>=8" "hypothesis>=6.100" "pytest-benchmark>=4" "quadprog>=0.1.12" "scipy>=1.11"
+maturin develop --release --quiet

@@ -1,0 +1,139 @@
+//! Trajectories and the tracking-error study.
+
+use nalgebra::Vector3;
+use numpy::ndarray::Array2;
+use numpy::{IntoPyArray, PyArray1, PyArray2, PyReadonlyArray1, PyReadonlyArray2};
+use pyo3::exceptions::PyValueError;
+use pyo3::prelude::*;
+use pyo3::types::PyDict;
+
+use super::convert::{rows, vector};
+use super::robot::{parse_model, RobotCore};
+use super::to_py_err;
+use crate::study::Tracking;
+use crate::trajectory::{self, Path, Plane, Shape};
+use crate::FkOptions;
+
+/// A path from its Python description: (shape, size, centre, plane).
+pub(crate) fn make_path(shape: &str, size: f64, centre: [f64; 3], plane: &str) -> PyResult<Path> {
+    let plane = Plane::from_name(plane)
+        .ok_or_else(|| PyValueError::new_err(format!("plane: expected 'xy', 'xz' or 'yz', got '{plane}'")))?;
+    let shape = match shape {
+        "circle" => Shape::Circle { diameter: size },
+        "rhombus" => Shape::Rhombus { side: size },
+        other => {
+            return Err(PyValueError::new_err(format!(
+                "shape: expected 'circle' or 'rhombus', got '{other}'"
+            )))
+        }
+    };
+    Path::new(Vector3::from(centre), plane, shape).map_err(|e| to_py_err(e.into()))
+}
+
+fn points_to_array<'py>(py: Python<'py>, points: &[Vector3<f64>]) -> Bound<'py, PyArray2<f64>> {
+    Array2::from_shape_fn((points.len(), 3), |(i, k)| points[i][k]).into_pyarray(py)
+}
+
+/// Samples a path under the Bézier time law: (time, positions, velocities, accelerations).
+#[pyfunction]
+#[allow(clippy::type_complexity)]
+pub(crate) fn sample_path<'py>(
+    py: Python<'py>,
+    shape: &str,
+    size: f64,
+    centre: [f64; 3],
+    plane: &str,
+    duration: f64,
+    rate: f64,
+) -> PyResult<(
+    Bound<'py, PyArray1<f64>>,
+    Bound<'py, PyArray2<f64>>,
+    Bound<'py, PyArray2<f64>>,
+    Bound<'py, PyArray2<f64>>,
+)> {
+    let path = make_path(shape, size, centre, plane)?;
+    let n = trajectory::sample_count(duration, rate).map_err(|e| to_py_err(e.into()))?;
+    let mut time = vec![0.0; n];
+    let (mut pos, mut vel, mut acc) = (
+        vec![Vector3::zeros(); n],
+        vec![Vector3::zeros(); n],
+        vec![Vector3::zeros(); n],
+    );
+    trajectory::sample(&path, duration, rate, &mut time, &mut pos, &mut vel, &mut acc)
+        .map_err(|e| to_py_err(e.into()))?;
+    Ok((
+        PyArray1::from_vec(py, time),
+        points_to_array(py, &pos),
+        points_to_array(py, &vel),
+        points_to_array(py, &acc),
+    ))
+}
+
+/// Distance of each point (N, 3) to the path.
+#[pyfunction]
+pub(crate) fn path_distance<'py>(
+    py: Python<'py>,
+    shape: &str,
+    size: f64,
+    centre: [f64; 3],
+    plane: &str,
+    points: PyReadonlyArray2<'py, f64>,
+) -> PyResult<Bound<'py, PyArray1<f64>>> {
+    let path = make_path(shape, size, centre, plane)?;
+    let flat = rows("points", &points, 3)?;
+    let out: Vec<f64> = flat
+        .chunks_exact(3)
+        .map(|p| path.distance(&Vector3::new(p[0], p[1], p[2])))
+        .collect();
+    Ok(PyArray1::from_vec(py, out))
+}
+
+#[pymethods]
+impl RobotCore {
+    /// Tracking-error study on desired poses (N, dof). `path` = (shape, size, centre, plane).
+    #[pyo3(signature = (desired, home, controller_model, path, tol, max_iterations))]
+    #[allow(clippy::too_many_arguments)]
+    fn track<'py>(
+        &self,
+        py: Python<'py>,
+        desired: PyReadonlyArray2<'py, f64>,
+        home: PyReadonlyArray1<'py, f64>,
+        controller_model: &str,
+        path: Option<(String, f64, [f64; 3], String)>,
+        tol: f64,
+        max_iterations: usize,
+    ) -> PyResult<Bound<'py, PyDict>> {
+        let controller = parse_model(controller_model)?;
+        let dof = self.robot.dof();
+        let home = vector("home", &home, Some(dof))?;
+        let flat = rows("desired", &desired, dof)?;
+        let path = match &path {
+            Some((shape, size, centre, plane)) => Some(make_path(shape, *size, *centre, plane)?),
+            None => None,
+        };
+        let options = FkOptions {
+            tolerance: tol,
+            max_iterations,
+        };
+        let samples = flat.len() / dof;
+        let robot = &self.robot;
+        let tracking = py
+            .detach(|| {
+                let mut data = robot.data();
+                let mut out = Tracking::with_capacity(samples, dof);
+                robot
+                    .track_mut(flat, home, controller, path.as_ref(), &options, &mut data, &mut out)
+                    .map(|_| out)
+            })
+            .map_err(to_py_err)?;
+        let result = PyDict::new(py);
+        let actual = Array2::from_shape_vec((samples, dof), tracking.actual)
+            .map_err(|e| PyValueError::new_err(e.to_string()))?;
+        result.set_item("actual", actual.into_pyarray(py))?;
+        result.set_item("error", PyArray1::from_vec(py, tracking.error))?;
+        result.set_item("path_error", PyArray1::from_vec(py, tracking.path_error))?;
+        result.set_item("converged", PyArray1::from_vec(py, tracking.converged))?;
+        result.set_item("residual", PyArray1::from_vec(py, tracking.residual))?;
+        Ok(result)
+    }
+}

@@ -1,0 +1,116 @@
+//! The seed's tracking-error study (seed §4, conventions "Tracking-error study").
+//!
+//! The controller commands Δl = l_ctrl(q_d) − l_ctrl(home); the real robot (pulley model)
+//! reaches the q_a with l_real(q_a) = l_real(home) + Δl, least squares when n > dof.
+
+use nalgebra::Vector3;
+
+use crate::data::Data;
+use crate::error::{CdprError, Result};
+use crate::kinematics::forward::FkOptions;
+use crate::kinematics::CableModel;
+use crate::model::Robot;
+use crate::pose::Pose;
+use crate::trajectory::Path;
+
+/// Per-sample results of [`Robot::track_mut`], preallocated for N samples.
+#[derive(Clone, Debug, Default)]
+pub struct Tracking {
+    /// Actual poses, N × dof row-major.
+    pub actual: Vec<f64>,
+    /// |position(q_a) − position(q_d)|, metres.
+    pub error: Vec<f64>,
+    /// Distance from position(q_a) to the reference path (NaN without a path).
+    pub path_error: Vec<f64>,
+    pub converged: Vec<bool>,
+    /// FK length residual per sample, metres.
+    pub residual: Vec<f64>,
+}
+
+impl Tracking {
+    pub fn with_capacity(samples: usize, dof: usize) -> Tracking {
+        Tracking {
+            actual: vec![0.0; samples * dof],
+            error: vec![0.0; samples],
+            path_error: vec![0.0; samples],
+            converged: vec![false; samples],
+            residual: vec![0.0; samples],
+        }
+    }
+}
+
+/// World position of a pose vector.
+fn position(robot: &Robot, q: &[f64]) -> Result<Vector3<f64>> {
+    Ok(Pose::from_coordinates(robot.motion(), q)?.position)
+}
+
+impl Robot {
+    /// Runs the tracking-error study on `desired` (N × dof row-major) into `out`.
+    ///
+    /// Each FK is warm-started from the previous actual pose (the first from q_d).
+    /// `out` must have been made by `Tracking::with_capacity(N, dof)`.
+    pub fn track_mut(
+        &self,
+        desired: &[f64],
+        home: &[f64],
+        controller: CableModel,
+        path: Option<&Path>,
+        options: &FkOptions,
+        data: &mut Data,
+        out: &mut Tracking,
+    ) -> Result<()> {
+        let (n, dof) = (self.n_cables(), self.dof());
+        if home.len() != dof {
+            return Err(CdprError::WrongLength {
+                argument: "home",
+                expected: dof,
+                got: home.len(),
+            });
+        }
+        if desired.len() % dof != 0 {
+            return Err(CdprError::WrongLength {
+                argument: "desired",
+                expected: dof,
+                got: desired.len() % dof,
+            });
+        }
+        let samples = desired.len() / dof;
+        if out.actual.len() != samples * dof || out.error.len() != samples {
+            return Err(CdprError::WrongLength {
+                argument: "out",
+                expected: samples,
+                got: out.error.len(),
+            });
+        }
+        // Calibration at home: commanded and real lengths agree there.
+        let mut scratch = vec![0.0; 3 * n];
+        let (controller_home, rest) = scratch.split_at_mut(n);
+        let (real_home, target) = rest.split_at_mut(n);
+        self.inverse_kinematics_mut(home, controller, data)?;
+        controller_home.copy_from_slice(&data.lengths);
+        self.inverse_kinematics_mut(home, CableModel::Pulley, data)?;
+        real_home.copy_from_slice(&data.lengths);
+
+        let mut guess = vec![0.0; dof];
+        for k in 0..samples {
+            let q_d = &desired[k * dof..(k + 1) * dof];
+            self.inverse_kinematics_mut(q_d, controller, data)?;
+            for i in 0..n {
+                target[i] = real_home[i] + data.lengths[i] - controller_home[i];
+            }
+            if k == 0 {
+                guess.copy_from_slice(q_d);
+            } else {
+                guess.copy_from_slice(&out.actual[(k - 1) * dof..k * dof]);
+            }
+            let q_a = &mut out.actual[k * dof..(k + 1) * dof];
+            let report = self.forward_kinematics_mut(target, CableModel::Pulley, Some(&guess), options, data, q_a)?;
+            let actual = position(self, q_a)?;
+            out.error[k] = (actual - position(self, q_d)?).norm();
+            out.path_error[k] = path.map_or(f64::NAN, |p| p.distance(&actual));
+            out.converged[k] = report.converged;
+            out.residual[k] = report.residual;
+        }
+        Ok(())
+    }
+}

@@ -1,0 +1,41 @@
+import math
+
+import numpy as np
+import pytest
+
+import cdpr
+
+MOTIONS = ("2T", "1R2T", "3T", "1R3T", "3R3T")
+POSITION_DIMS = {"2T": 2, "1R2T": 2, "3T": 3, "1R3T": 3, "3R3T": 3}
+
+
+def make_robot(motion: str, n: int, seed: int = 0, **kwargs) -> cdpr.Robot:
+    """Frame anchors round a 1 m circle/box, platform anchors on a 0.1 m one, turned
+    against the frame (similar polygons would be an architecture singularity)."""
+    rng = np.random.default_rng(seed)
+    angles = 2 * math.pi * (np.arange(n) + rng.uniform(-0.2, 0.2, n)) / n
+    platform_angles = angles + rng.uniform(0.3, 0.9, n)
+    if POSITION_DIMS[motion] == 2:
+        frame = np.c_[np.cos(angles), np.sin(angles)]
+        platform = 0.1 * np.c_[np.cos(platform_angles), np.sin(platform_angles)]
+    else:
+        z = np.where(np.arange(n) % 2 == 0, 1.0, -1.0) * rng.uniform(0.6, 1.0, n)
+        frame = np.c_[np.cos(angles), np.sin(angles), z]
+        platform = np.c_[0.1 * np.cos(platform_angles), 0.1 * np.sin(platform_angles), 0.05 * np.sign(z)]
+    return cdpr.Robot(motion, frame, platform, **kwargs)
+
+
+def n_cables_for(motion: str, extra: int) -> int:
+    dof = {"2T": 2, "1R2T": 3, "3T": 3, "1R3T": 4, "3R3T": 6}[motion]
+    return dof + extra + (0 if POSITION_DIMS[motion] == 2 else 1)
+
+
+def random_pose(motion: str, rng) -> np.ndarray:
+    dims = POSITION_DIMS[motion]
+    dof = {"2T": 2, "1R2T": 3, "3T": 3, "1R3T": 4, "3R3T": 6}[motion]
+    return np.r_[rng.uniform(-0.2, 0.2, dims), rng.uniform(-0.3, 0.3, dof - dims)]
+
+
+@pytest.fixture(params=MOTIONS)
+def motion(request):
+    return request.param
