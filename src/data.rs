@@ -4,6 +4,7 @@ use nalgebra::{DMatrix, Vector3};
 
 use crate::model::Robot;
 use crate::pose::Pose;
+use crate::tensions::TensionWorkspace;
 
 /// Results of the last inverse-kinematics call plus solver scratch. Built once per robot by
 /// [`Robot::data`]; no per-pose function allocates.
@@ -27,6 +28,9 @@ pub struct Data {
     pub platform_exits: Vec<Vector3<f64>>,
     /// Structure matrix, dof × n, filled by `structure_matrix_mut`.
     pub structure: DMatrix<f64>,
+    /// Tensions of the last tension call.
+    pub tensions: Vec<f64>,
+    pub(crate) tension_workspace: TensionWorkspace,
     pub(crate) fk_jacobian: DMatrix<f64>,
     pub(crate) fk_residual: Vec<f64>,
 }
@@ -49,6 +53,8 @@ impl Data {
             frame_exits: points.clone(),
             platform_exits: points,
             structure: DMatrix::zeros(dof, n),
+            tensions: zeros.clone(),
+            tension_workspace: TensionWorkspace::new(dof, n),
             fk_jacobian: DMatrix::zeros(n, dof),
             fk_residual: zeros,
         }

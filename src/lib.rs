@@ -14,6 +14,7 @@ pub mod presets;
 pub mod study;
 pub mod tensions;
 pub mod trajectory;
+pub mod workspace;
 
 #[cfg(feature = "python")]
 mod python;

@@ -4,9 +4,10 @@ A Rust core (nalgebra) for the point-to-point model and for the real geometry ov
 pulleys and reflective platform pulleys. See the README for the conventions.
 """
 
-from . import presets, trajectory
+from . import presets, trajectory, workspace
 from ._core import __version__
 from .errors import ConvergenceError, GeometryError, InfeasibleError
+from .statics import TensionResult, distribute_tensions
 from .robot import FixedPulleys, FKResult, IKResult, Robot, SwivelPulleys
 from .study import TrackingResult, tracking_error
 
@@ -21,6 +22,9 @@ __all__ = [
     "InfeasibleError",
     "presets",
     "trajectory",
+    "workspace",
+    "distribute_tensions",
+    "TensionResult",
     "tracking_error",
     "TrackingResult",
     "__version__",

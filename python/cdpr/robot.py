@@ -9,6 +9,8 @@ from typing import Optional, Sequence, Tuple, Union
 import numpy as np
 
 from . import _core
+from .errors import InfeasibleError
+from .statics import TensionResult
 
 ArrayLike = Union[float, Sequence[float], np.ndarray]
 
@@ -344,3 +346,56 @@ class Robot:
                     raise ValueError(f"guess: expected shape ({array.shape[0]}, {self.dof}), got {g.shape}")
             return FKResult(*self._core.forward_kinematics_batch(array, model, g, float(tol), int(max_iterations)))
         raise ValueError(f"lengths: expected shape ({n},) or (N, {n}), got {array.shape}")
+
+    # -- statics and dynamics ----------------------------------------------------------
+    def _wrench(self, wrench, name: str = "wrench"):
+        if wrench is None:
+            return None
+        array = np.ascontiguousarray(wrench, dtype=float)
+        if array.shape != (self.dof,):
+            raise ValueError(f"{name}: expected shape ({self.dof},) in the motion's wrench rows, got {array.shape}")
+        return array
+
+    def inverse_dynamics(self, pose, velocity=None, acceleration=None, wrench=None) -> np.ndarray:
+        """The cable wrench w (dof,) that makes the platform follow (pose, velocity,
+        acceleration) under gravity and the external ``wrench``: A·t must equal w.
+
+        Newton–Euler about the platform origin: w = [m(p̈ − g); I_w ω̇ + ω × I_w ω] − F_ext.
+        Without velocity and acceleration it is the static wrench −F_g − F_ext.
+        """
+        pose = self._pose(pose)
+        if velocity is None and acceleration is None:
+            return self._core.static_wrench(self._wrench(wrench))
+        velocity = np.zeros(self.dof) if velocity is None else self._pose(velocity, "velocity")
+        acceleration = np.zeros(self.dof) if acceleration is None else self._pose(acceleration, "acceleration")
+        return self._core.required_wrench(pose, velocity, acceleration, self._wrench(wrench))
+
+    def tensions(self, pose, *, model: str = "point", method: str = "exact", velocity=None, acceleration=None,
+                 wrench=None, check: bool = True) -> TensionResult:
+        """Cable tensions within the limits for static equilibrium under gravity, or for the
+        motion (velocity, acceleration) by inverse dynamics, plus an external ``wrench``.
+
+        Raises ``InfeasibleError`` when no tensions exist (``check=False`` returns the result
+        with ``feasible=False`` instead).
+        """
+        required = self.inverse_dynamics(pose, velocity, acceleration, wrench)
+        t, feasible, name, iterations, residual = self._core.tensions_for_wrench(
+            self._pose(pose), model, required, method
+        )
+        result = TensionResult(t, feasible, name, iterations, residual)
+        if check and not feasible:
+            raise InfeasibleError(
+                f"no tensions within the limits produce the wrench {np.array2string(required, precision=4)} "
+                f"at pose {np.array2string(np.asarray(pose, dtype=float), precision=4)} "
+                f"(method {name}, residual {residual:.3e})"
+            )
+        return result
+
+    def wrench_feasible(self, poses, *, model: str = "point", wrench=None) -> np.ndarray:
+        """Whether tensions within the limits hold each pose in static equilibrium (plus the
+        external ``wrench``). (N, dof) → bool (N,), computed in parallel; a single pose gives a bool.
+        A pose where the cable geometry is undefined is not feasible.
+        """
+        array, batched = self._poses(poses)
+        feasible = self._core.wrench_feasible(np.atleast_2d(array), model, self._wrench(wrench))
+        return feasible if batched else bool(feasible[0])

@@ -2,6 +2,7 @@
 
 mod convert;
 mod robot;
+mod statics;
 mod study;
 
 use pyo3::create_exception;
@@ -46,6 +47,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("ConvergenceError", m.py().get_type::<ConvergenceError>())?;
     m.add("InfeasibleError", m.py().get_type::<InfeasibleError>())?;
     m.add_class::<robot::RobotCore>()?;
+    m.add_function(wrap_pyfunction!(statics::distribute_tensions, m)?)?;
     m.add_function(wrap_pyfunction!(study::sample_path, m)?)?;
     m.add_function(wrap_pyfunction!(study::path_distance, m)?)?;
     Ok(())

@@ -47,7 +47,7 @@ fn axes(argument: &str, axis: Option<PyReadonlyArray2<'_, f64>>) -> PyResult<Vec
 impl RobotCore {
     /// Runs `f` with the shared `Data`, or with a fresh one if another thread holds it:
     /// never blocks.
-    fn with_data<T>(&self, f: impl FnOnce(&Robot, &mut Data) -> T) -> T {
+    pub(crate) fn with_data<T>(&self, f: impl FnOnce(&Robot, &mut Data) -> T) -> T {
         match self.data.try_lock() {
             Ok(mut data) => f(&self.robot, &mut data),
             Err(_) => f(&self.robot, &mut self.robot.data()),

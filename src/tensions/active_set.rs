@@ -20,6 +20,7 @@ pub(super) enum DualOutcome {
     IterationLimit,
 }
 
+#[derive(Clone, Debug)]
 pub(super) struct DualWorkspace {
     j: Vec<f64>,
     r: Vec<f64>,

@@ -6,6 +6,7 @@
 //! `rank` columns of `Q` span `range(A_Sᵀ)`, the remaining `k − rank` span `null(A_S)`.
 
 /// Scratch and factors of one pivoted QR. Sized for `max_m` wrench rows and `max_n` cables.
+#[derive(Clone, Debug)]
 pub(super) struct PivotedQr {
     /// `A_Sᵀ`, then the reflectors (below the diagonal) and `R` (on and above): k × m,
     /// column-major with leading dimension `rows`.

@@ -134,6 +134,7 @@ impl fmt::Display for TensionError {
 impl std::error::Error for TensionError {}
 
 /// Preallocated scratch for problems up to (m, n). Reusable across calls of any size ≤ that.
+#[derive(Clone, Debug)]
 pub struct TensionWorkspace {
     max_m: usize,
     max_n: usize,

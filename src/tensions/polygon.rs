@@ -13,6 +13,7 @@ pub(super) enum Built {
     Overflow,
 }
 
+#[derive(Clone, Debug)]
 pub(super) struct PolygonWorkspace {
     vertices: Vec<[f64; 2]>,
     scratch: Vec<[f64; 2]>,

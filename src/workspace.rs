@@ -1,0 +1,136 @@
+//! Robot-level statics: gravity wrench, feasible tensions at a pose, and the
+//! wrench-feasible workspace (batch, parallel).
+
+use rayon::prelude::*;
+
+use crate::data::Data;
+use crate::error::{CdprError, Result};
+use crate::kinematics::CableModel;
+use crate::model::Robot;
+use crate::tensions::{distribute, Method, TensionReport};
+
+impl Robot {
+    /// The gravity wrench F_g in the motion's rows: −m·g along the vertical axis (the centre of
+    /// mass is the platform origin, so it has no moment).
+    pub fn gravity_wrench(&self, out: &mut [f64]) -> Result<()> {
+        if out.len() != self.dof() {
+            return Err(CdprError::WrongLength {
+                argument: "out",
+                expected: self.dof(),
+                got: out.len(),
+            });
+        }
+        out.fill(0.0);
+        // The vertical axis is row 1 (planar y) or row 2 (spatial z) in every motion.
+        out[self.motion().vertical_axis()] = -self.mass() * self.gravity();
+        Ok(())
+    }
+
+    /// Cable tensions for the cable wrench `wrench` (A·t = w) at pose `q`, within the robot's
+    /// tension limits, by `method`. Leaves the structure matrix in `data`; writes `t_out` (n).
+    pub fn tensions_for_wrench_mut(
+        &self,
+        q: &[f64],
+        model: CableModel,
+        wrench: &[f64],
+        method: Method,
+        data: &mut Data,
+        t_out: &mut [f64],
+    ) -> Result<TensionReport> {
+        if wrench.len() != self.dof() {
+            return Err(CdprError::WrongLength {
+                argument: "wrench",
+                expected: self.dof(),
+                got: wrench.len(),
+            });
+        }
+        self.structure_matrix_mut(q, model, data)?;
+        let Data {
+            structure,
+            tension_workspace,
+            ..
+        } = data;
+        Ok(distribute(
+            structure,
+            wrench,
+            self.tension_min(),
+            self.tension_max(),
+            method,
+            None,
+            tension_workspace,
+            t_out,
+        )?)
+    }
+
+    /// The static cable wrench w = −F_g − F_ext into `out` (dof).
+    pub fn static_wrench(&self, external: Option<&[f64]>, out: &mut [f64]) -> Result<()> {
+        self.gravity_wrench(out)?;
+        for v in out.iter_mut() {
+            *v = -*v;
+        }
+        if let Some(f) = external {
+            if f.len() != self.dof() {
+                return Err(CdprError::WrongLength {
+                    argument: "wrench",
+                    expected: self.dof(),
+                    got: f.len(),
+                });
+            }
+            if !f.iter().all(|v| v.is_finite()) {
+                return Err(CdprError::NonFinite { argument: "wrench" });
+            }
+            for (v, e) in out.iter_mut().zip(f) {
+                *v -= e;
+            }
+        }
+        Ok(())
+    }
+
+    /// Whether tensions within the limits hold the platform in static equilibrium at `q`
+    /// (with an optional external wrench). A pose where the cable geometry is undefined
+    /// (a cable through its anchor or its pulley) is not in the workspace.
+    pub fn wrench_feasible_mut(
+        &self,
+        q: &[f64],
+        model: CableModel,
+        external: Option<&[f64]>,
+        data: &mut Data,
+    ) -> Result<bool> {
+        let mut wrench = [0.0; 6];
+        let wrench = &mut wrench[..self.dof()];
+        self.static_wrench(external, wrench)?;
+        let Data { tensions, .. } = data;
+        let mut t = std::mem::take(tensions);
+        let result = self.tensions_for_wrench_mut(q, model, wrench, Method::Exact, data, &mut t);
+        data.tensions = t;
+        match result {
+            Ok(report) => Ok(report.feasible),
+            Err(CdprError::Pulley { .. } | CdprError::ZeroLengthCable { .. }) => Ok(false),
+            Err(e) => Err(e),
+        }
+    }
+
+    /// [`Robot::wrench_feasible_mut`] for N poses (N × dof row-major), in parallel.
+    pub fn wrench_feasible_batch(
+        &self,
+        poses: &[f64],
+        model: CableModel,
+        external: Option<&[f64]>,
+    ) -> Result<Vec<bool>> {
+        let dof = self.dof();
+        if poses.len() % dof != 0 {
+            return Err(CdprError::WrongLength {
+                argument: "poses",
+                expected: dof,
+                got: poses.len() % dof,
+            });
+        }
+        poses
+            .par_chunks(dof)
+            .map_init(
+                || self.data(),
+                |data, q| self.wrench_feasible_mut(q, model, external, data),
+            )
+            .collect()
+    }
+}
