@@ -41,6 +41,38 @@ def study(args) -> int:
     return 0
 
 
+def workspace(args) -> int:
+    from . import presets
+    from .workspace import grid, plot_workspace
+
+    for name, make in (("planar", presets.seed_planar), ("spatial", presets.seed_spatial)):
+        robot = make(args.design)
+        result = grid(robot, resolution=args.resolution, model=args.model)
+        extent = ", ".join(f"{axis} ∈ [{lo:.3f}, {hi:.3f}]" for axis, (lo, hi) in zip("xyz", result.extent()))
+        print(f"{name} ({args.design}, {args.model} model): {result.feasible.sum()} of {result.feasible.size} "
+              f"grid points feasible ({result.fraction:.1%}); {extent} m")
+        if args.plot:
+            filename = args.plot.replace(".png", f"_{name}.png")
+            plot_workspace(robot, result, filename)
+            print(f"  plot written to {filename}")
+    return 0
+
+
+def errormap(args) -> int:
+    from .study import compare_designs, plot_error_maps
+
+    for robot in ("planar", "spatial"):
+        maps = compare_designs(robot, resolution=args.resolution)
+        print(f"{robot} robot, static error of a point-model controller calibrated at home:")
+        for name, m in maps:
+            print(f"  {name:32s} max {1e3 * m.max:9.4f} mm   mean {1e3 * m.mean:9.4f} mm")
+        if args.plot:
+            filename = args.plot.replace(".png", f"_{robot}.png")
+            plot_error_maps(maps, filename, title=f"{robot} robot: point-model positioning error")
+            print(f"  plot written to {filename}")
+    return 0
+
+
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(prog="python -m cdpr", description=__doc__)
     sub = parser.add_subparsers(dest="command")
@@ -50,7 +82,19 @@ def main(argv=None) -> int:
     study_parser.add_argument("--plot", metavar="FILE.png", help="also plot the error against time")
     study_parser.add_argument("--duration", type=float, default=10.0, help="seconds per trajectory (10)")
     study_parser.add_argument("--rate", type=float, default=100.0, help="samples per second (100)")
+    ws_parser = sub.add_parser("workspace", help="wrench-feasible workspace of the presets (seed Fig. 10)")
+    ws_parser.add_argument("--design", default="conventional", choices=("conventional", "reflective"))
+    ws_parser.add_argument("--model", default="point", choices=("point", "pulley"))
+    ws_parser.add_argument("--resolution", type=float, default=0.01, help="grid step in m (0.01)")
+    ws_parser.add_argument("--plot", metavar="FILE.png", help="plot to FILE_planar.png and FILE_spatial.png")
+    em_parser = sub.add_parser("errormap", help="error maps over the workspace: design comparison")
+    em_parser.add_argument("--resolution", type=float, default=0.01, help="grid step in m (0.01)")
+    em_parser.add_argument("--plot", metavar="FILE.png", help="plot to FILE_planar.png and FILE_spatial.png")
     args = parser.parse_args(argv)
+    if args.command == "errormap":
+        return errormap(args)
+    if args.command == "workspace":
+        return workspace(args)
     if args.command == "study":
         return study(args)
     if args.command in (None, "demo"):

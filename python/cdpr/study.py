@@ -217,3 +217,88 @@ def plot_study(rows: List[StudyRow], filename: str) -> None:
     fig.tight_layout()
     fig.savefig(filename, dpi=120)
     plt.close(fig)
+
+
+# -- beyond the seed: error maps ----------------------------------------------------------------
+
+@dataclass(frozen=True)
+class ErrorMap:
+    """Static positioning error over a grid of positions (orientation fixed)."""
+
+    axes: Tuple[np.ndarray, ...]
+    error: np.ndarray
+    """|p_a − p_d| at each grid point, metres (NaN where the geometry or FK fails)."""
+    home: np.ndarray
+
+    @property
+    def max(self) -> float:
+        return float(np.nanmax(self.error))
+
+    @property
+    def mean(self) -> float:
+        return float(np.nanmean(self.error))
+
+
+def error_map(robot: Robot, *, bounds=None, resolution: float = 0.01, controller_model: str = "point",
+              home=None, orientation=None) -> ErrorMap:
+    """The study's error at every point of a grid instead of along a trajectory: the controller,
+    calibrated at ``home``, commands the pose q_d; the robot reaches q_a (FK of its real geometry,
+    started at q_d). Planar robots give a 2-D map; spatial ones a 2-D map in the horizontal plane
+    at the home height unless ``bounds`` has three pairs. Computed in parallel in Rust.
+    """
+    home = robot.home if home is None else home
+    home = robot._pose(home, "home")
+    dims = 2 if robot.is_planar else 3
+    if bounds is None:
+        span = 0.15 if robot.is_planar else 0.2
+        bounds = [(home[k] - span, home[k] + span) for k in range(2)]
+    axes = [np.arange(lo, hi + 0.5 * resolution, resolution) for lo, hi in bounds]
+    if not robot.is_planar and len(axes) == 2:
+        axes.append(np.array([home[2]]))
+    mesh = np.meshgrid(*axes, indexing="ij")
+    positions = np.stack([m.ravel() for m in mesh], axis=1)
+    rotation = home[dims:] if orientation is None else np.asarray(orientation, dtype=float)
+    desired = np.hstack([positions, np.tile(rotation, (len(positions), 1))])
+    commanded = robot.cable_lengths(home, model="pulley") + robot.cable_lengths(desired, model=controller_model) \
+        - robot.cable_lengths(home, model=controller_model)
+    fk = robot.forward_kinematics(commanded, model="pulley", guess=desired)
+    error = np.linalg.norm(fk.pose[:, :dims] - desired[:, :dims], axis=1)
+    error[~fk.converged] = np.nan
+    shape = tuple(len(a) for a in axes)
+    error = error.reshape(shape)
+    if not robot.is_planar and shape[2] == 1:
+        error, axes = error[:, :, 0], axes[:2]
+    return ErrorMap(tuple(axes), error, home)
+
+
+def compare_designs(robot: str = "planar", *, resolution: float = 0.01) -> List[Tuple[str, ErrorMap]]:
+    """Error maps of the conventional design, the reflective one, and the reflective one with
+    a 25 mm platform pulley, for the planar or spatial preset."""
+    make = presets.seed_planar if robot == "planar" else presets.seed_spatial
+    designs = [("conventional", make("conventional")), ("reflective", make("reflective")),
+               ("reflective, platform r = 25 mm", make("reflective", platform_radius=0.025))]
+    return [(name, error_map(r, resolution=resolution)) for name, r in designs]
+
+
+def plot_error_maps(maps: List[Tuple[str, ErrorMap]], filename: str, *, title: str = "") -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, axes = plt.subplots(1, len(maps), figsize=(5 * len(maps), 4.5))
+    for ax, (name, m) in zip(np.atleast_1d(axes), maps):
+        top = max(1e3 * m.max, 1e-6)
+        image = ax.pcolormesh(m.axes[0], m.axes[1], 1e3 * m.error.T, shading="nearest", cmap="magma", vmin=0, vmax=top)
+        fig.colorbar(image, ax=ax, label="error [mm]")
+        ax.plot(m.home[0], m.home[1], "c+", ms=12, label="home (calibration)")
+        ax.set_title(f"{name}: max {1e3 * m.max:.3g} mm")
+        ax.set_xlabel("x [m]")
+        ax.set_ylabel("y [m]")
+        ax.set_aspect("equal")
+        ax.legend(loc="lower right", fontsize=7)
+    if title:
+        fig.suptitle(title)
+    fig.tight_layout()
+    fig.savefig(filename, dpi=120)
+    plt.close(fig)
