@@ -6,6 +6,7 @@
 //! never allocate.
 
 pub mod data;
+pub mod dynamics;
 pub mod error;
 pub mod kinematics;
 pub mod model;

@@ -4,11 +4,11 @@ A Rust core (nalgebra) for the point-to-point model and for the real geometry ov
 pulleys and reflective platform pulleys. See the README for the conventions.
 """
 
-from . import presets, trajectory, workspace
+from . import presets, study, trajectory, workspace
 from ._core import __version__
 from .errors import ConvergenceError, GeometryError, InfeasibleError
 from .statics import TensionResult, distribute_tensions
-from .robot import FixedPulleys, FKResult, IKResult, Robot, SwivelPulleys
+from .robot import FixedPulleys, FKResult, IKResult, Robot, SimulationResult, SwivelPulleys
 from .study import TrackingResult, tracking_error
 
 __all__ = [
@@ -17,6 +17,7 @@ __all__ = [
     "SwivelPulleys",
     "IKResult",
     "FKResult",
+    "SimulationResult",
     "GeometryError",
     "ConvergenceError",
     "InfeasibleError",

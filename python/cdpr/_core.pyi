@@ -13,6 +13,14 @@ class InfeasibleError(ValueError): ...
 
 F64 = npt.NDArray[np.float64]
 
+def distribute_tensions(
+    a: F64, w: F64, t_min: F64, t_max: F64, method: str, reference: Optional[F64] = None
+) -> Tuple[F64, bool, str, int, float]: ...
+def sample_path(
+    shape: str, size: float, centre: Sequence[float], plane: str, duration: float, rate: float
+) -> Tuple[F64, F64, F64, F64]: ...
+def path_distance(shape: str, size: float, centre: Sequence[float], plane: str, points: F64) -> F64: ...
+
 class RobotCore:
     def __init__(
         self,
@@ -56,3 +64,26 @@ class RobotCore:
     def forward_kinematics_batch(
         self, lengths: F64, model: str, guess: Optional[F64], tol: float, max_iterations: int
     ) -> Tuple[F64, npt.NDArray[np.bool_], npt.NDArray[np.uint64], F64]: ...
+    def track(
+        self,
+        desired: F64,
+        home: F64,
+        controller_model: str,
+        path: Optional[Tuple[str, float, Sequence[float], str]],
+        tol: float,
+        max_iterations: int,
+    ) -> dict[str, np.ndarray]: ...
+    def static_wrench(self, external: Optional[F64] = None) -> F64: ...
+    def required_wrench(self, pose: F64, velocity: F64, acceleration: F64, external: Optional[F64] = None) -> F64: ...
+    def tensions_for_wrench(self, pose: F64, model: str, wrench: F64, method: str) -> Tuple[F64, bool, str, int, float]: ...
+    def wrench_feasible(self, poses: F64, model: str, external: Optional[F64] = None) -> npt.NDArray[np.bool_]: ...
+    def simulate(
+        self,
+        q0: F64,
+        v0: F64,
+        time: F64,
+        tensions: F64,
+        model: str,
+        external: Optional[F64],
+        substeps: int,
+    ) -> Tuple[F64, F64]: ...

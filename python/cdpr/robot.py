@@ -71,6 +71,17 @@ class IKResult:
 
 
 @dataclass(frozen=True)
+class SimulationResult:
+    """Forward dynamics: the state at each time sample."""
+
+    time: np.ndarray
+    poses: np.ndarray
+    """(N, dof)."""
+    velocities: np.ndarray
+    """(N, dof), time derivatives of the pose coordinates."""
+
+
+@dataclass(frozen=True)
 class FKResult:
     """Forward kinematics. For a batch, every field has a leading (N,) axis."""
 
@@ -399,3 +410,27 @@ class Robot:
         array, batched = self._poses(poses)
         feasible = self._core.wrench_feasible(np.atleast_2d(array), model, self._wrench(wrench))
         return feasible if batched else bool(feasible[0])
+
+    def simulate(self, pose, velocity, time, tensions, *, model: str = "point", wrench=None,
+                 substeps: int = 4) -> SimulationResult:
+        """Integrates the platform's motion under cable ``tensions`` (N, n) given at ``time`` (N,).
+
+        Fixed-step classic RK4, ``substeps`` steps per sample interval; tensions are
+        interpolated linearly between samples (this O(h²) interpolation, not RK4, dominates the
+        error: about h²/12 of the tensions' second derivative). Starts at (``pose``, ``velocity``)
+        at time[0]. Newton–Euler about the platform origin (the centre of mass) under gravity
+        and the constant external ``wrench``; rotations the motion blocks are ignored.
+        """
+        if int(substeps) < 1:
+            raise ValueError(f"substeps: must be ≥ 1, got {substeps}")
+        time = np.ascontiguousarray(time, dtype=float)
+        if time.ndim != 1:
+            raise ValueError(f"time: expected a 1-D array, got shape {time.shape}")
+        tensions = np.ascontiguousarray(tensions, dtype=float)
+        if tensions.shape != (len(time), self.n_cables):
+            raise ValueError(f"tensions: expected shape ({len(time)}, {self.n_cables}), got {tensions.shape}")
+        poses, velocities = self._core.simulate(
+            self._pose(pose), self._pose(velocity, "velocity"), time, tensions, model, self._wrench(wrench),
+            int(substeps)
+        )
+        return SimulationResult(time, poses, velocities)

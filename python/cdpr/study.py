@@ -131,23 +131,26 @@ def seed_experiments() -> List[Experiment]:
 
 def beyond_experiments(tilt_deg: float = 1.0) -> List[Experiment]:
     """Software compensation, and the reflective design when its conditions fail."""
+    tilt = math.radians(tilt_deg)
+    variants = {
+        "planar": [
+            ("platform r = 25 mm", lambda: presets.seed_planar("reflective", platform_radius=0.025), None),
+            ("crossed winding", lambda: presets.seed_planar("reflective", platform_sense=("ccw", "cw")), None),
+        ],
+        "spatial": [
+            ("platform r = 25 mm", lambda: presets.seed_spatial("reflective", platform_radius=0.025), None),
+            ("crossed winding", lambda: presets.seed_spatial("reflective", platform_axis=(0.0, 0.0, -1.0)), None),
+            (f"tilt {tilt_deg:g}° about x", lambda: presets.seed_spatial("reflective", motion="3R3T"),
+             (0.0, 0.0, 0.30, tilt, 0.0, 0.0)),
+        ],
+    }
     rows = []
     for robot in ("planar", "spatial"):
         for shape in ("circle", "rhombus"):
             rows.append(Experiment(robot, "conventional", shape, controller="pulley", variant="pulley-aware controller"))
-    for shape in ("circle", "rhombus"):
-        rows.append(Experiment("planar", "reflective", shape, variant="platform r = 25 mm",
-                               build=lambda: presets.seed_planar("reflective", platform_radius=0.025)))
-        rows.append(Experiment("planar", "reflective", shape, variant="crossed winding",
-                               build=lambda: presets.seed_planar("reflective", platform_sense=("ccw", "cw"))))
-        rows.append(Experiment("spatial", "reflective", shape, variant="platform r = 25 mm",
-                               build=lambda: presets.seed_spatial("reflective", platform_radius=0.025)))
-        rows.append(Experiment("spatial", "reflective", shape, variant="crossed winding",
-                               build=lambda: presets.seed_spatial("reflective", platform_axis=(0.0, 0.0, -1.0))))
-        tilt = math.radians(tilt_deg)
-        rows.append(Experiment("spatial", "reflective", shape, variant=f"tilt {tilt_deg:g}° about x",
-                               build=lambda: presets.seed_spatial("reflective", motion="3R3T"),
-                               center=(0.0, 0.0, 0.30, tilt, 0.0, 0.0)))
+        for variant, build, center in variants[robot]:
+            for shape in ("circle", "rhombus"):
+                rows.append(Experiment(robot, "reflective", shape, variant=variant, build=build, center=center))
     return rows
 
 
@@ -170,6 +173,12 @@ def run_study(*, beyond: bool = True, duration: float = 10.0, rate: float = 100.
     return rows
 
 
+def _mm(metres: float) -> str:
+    """Millimetres with 3 decimals; values below a micrometre in scientific notation."""
+    mm = 1e3 * metres
+    return f"{mm:.3f}" if mm >= 1e-3 else f"{mm:.0e}"
+
+
 def format_table(rows: List[StudyRow]) -> str:
     """One table: max and mean error and path error in mm, beside the seed's measured values."""
     header = ("robot", "design", "controller", "trajectory", "variant", "err max", "err mean",
@@ -179,7 +188,7 @@ def format_table(rows: List[StudyRow]) -> str:
         e, r = row.experiment, row.result
         seed = e.seed
         lines.append((e.robot, e.design, e.controller, e.shape, e.variant or "—",
-                      f"{1e3 * r.max:.4f}", f"{1e3 * r.mean:.4f}", f"{1e3 * r.path_max:.4f}", f"{1e3 * r.path_mean:.4f}",
+                      _mm(r.max), _mm(r.mean), _mm(r.path_max), _mm(r.path_mean),
                       f"{seed[0]:.2f}" if seed else "—", f"{seed[1]:.2f}" if seed else "—"))
     widths = [max(len(h), *(len(line[i]) for line in lines)) for i, h in enumerate(header)]
 

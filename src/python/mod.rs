@@ -1,6 +1,7 @@
 //! Python bindings (`cdpr._core`): thin wrappers over the pure-Rust core.
 
 mod convert;
+mod dynamics;
 mod robot;
 mod statics;
 mod study;

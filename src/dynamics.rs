@@ -1,0 +1,413 @@
+//! Rigid-platform dynamics: the cable wrench a motion requires (inverse dynamics) and the
+//! motion that cable tensions produce (forward dynamics and simulation).
+//!
+//! Newton–Euler about the platform origin, which is the centre of mass (conventions):
+//! m·p̈ = f + m·g and I_w·ω̇ + ω × I_w·ω = τ, with I_w = R·I·Rᵀ, ω = E(φ)·φ̇ and
+//! ω̇ = E·φ̈ + Ė·φ̇ (E = [`angular_velocity_map`]). Wrenches are in the motion's rows
+//! (fx, fy, fz, τx, τy, τz) selected by [`Motion::coordinates`]. Where the motion blocks
+//! components (2T, 3T, 1R3T), the mechanism supplies the blocked force and moment rows; they are
+//! neither returned nor integrated. Where that mechanism is made of cables (the seed's spatial
+//! robot: vertical parallelogram pairs), balancing τx, τy is the tension distribution's job,
+//! with the full six-row structure matrix.
+
+use nalgebra::{Matrix3, Vector3};
+
+use crate::data::Data;
+use crate::error::{CdprError, Result};
+use crate::kinematics::CableModel;
+use crate::model::{Motion, Robot};
+use crate::pose::{angular_velocity_map, rotation_matrix};
+
+/// |cos φy| below this makes E(φ) singular for the 3R3T forward dynamics.
+const EULER_SINGULARITY_TOL: f64 = 1e-9;
+/// 3R3T: the inertia's smallest eigenvalue must exceed this fraction of its largest.
+const INERTIA_RTOL: f64 = 1e-12;
+
+/// Outcome of [`Robot::simulate`].
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct SimulationReport {
+    /// RK4 steps taken: (N − 1)·substeps.
+    pub steps: usize,
+    /// Evaluations of the forward dynamics (4 per step).
+    pub evaluations: usize,
+}
+
+/// Ė = dE/dt for Euler angles `angles` moving at `rates`, E = [`angular_velocity_map`].
+pub fn angular_velocity_map_derivative(angles: &Vector3<f64>, rates: &Vector3<f64>) -> Matrix3<f64> {
+    let (sy, cy) = angles.y.sin_cos();
+    let (sz, cz) = angles.z.sin_cos();
+    let (dy, dz) = (rates.y, rates.z);
+    Matrix3::new(
+        -sz * cy * dz - cz * sy * dy,
+        -cz * dz,
+        0.0,
+        cz * cy * dz - sz * sy * dy,
+        -sz * dz,
+        0.0,
+        -cy * dy,
+        0.0,
+        0.0,
+    )
+}
+
+/// Checks length and finiteness of an input slice.
+fn check_input(argument: &'static str, values: &[f64], expected: usize) -> Result<()> {
+    if values.len() != expected {
+        return Err(CdprError::WrongLength {
+            argument,
+            expected,
+            got: values.len(),
+        });
+    }
+    if !values.iter().all(|v| v.is_finite()) {
+        return Err(CdprError::NonFinite { argument });
+    }
+    Ok(())
+}
+
+fn check_output(argument: &'static str, values: &[f64], expected: usize) -> Result<()> {
+    if values.len() != expected {
+        return Err(CdprError::WrongLength {
+            argument,
+            expected,
+            got: values.len(),
+        });
+    }
+    Ok(())
+}
+
+/// Spreads a motion's coordinates (or wrench rows) into the full (x, y, z, φx, φy, φz) order.
+fn expand(motion: Motion, values: &[f64]) -> [f64; 6] {
+    let mut full = [0.0; 6];
+    for (&index, &value) in motion.coordinates().iter().zip(values) {
+        full[index] = value;
+    }
+    full
+}
+
+fn split(full: &[f64; 6]) -> (Vector3<f64>, Vector3<f64>) {
+    (
+        Vector3::new(full[0], full[1], full[2]),
+        Vector3::new(full[3], full[4], full[5]),
+    )
+}
+
+impl Robot {
+    /// Gravity acceleration: −gravity along y (planar) or z (spatial).
+    pub fn gravity_vector(&self) -> Vector3<f64> {
+        let mut g = Vector3::zeros();
+        g[self.motion().vertical_axis()] = -self.gravity();
+        g
+    }
+
+    /// Cable wrench (length dof, the motion's rows) that makes the platform follow (q, q̇, q̈):
+    /// w = [m(p̈ − g); I_w ω̇ + ω × I_w ω] − F_ext. `external` (length dof, motion rows, moments
+    /// about the platform origin) acts on the platform. With q̇ = q̈ = 0 this is the static
+    /// w = −F_g − F_ext, so that A·t = w. Allocates nothing.
+    pub fn required_wrench_mut(
+        &self,
+        q: &[f64],
+        velocity: &[f64],
+        acceleration: &[f64],
+        external: Option<&[f64]>,
+        out: &mut [f64],
+    ) -> Result<()> {
+        let motion = self.motion();
+        let dof = motion.dof();
+        check_input("q", q, dof)?;
+        check_input("velocity", velocity, dof)?;
+        check_input("acceleration", acceleration, dof)?;
+        if let Some(e) = external {
+            check_input("external", e, dof)?;
+        }
+        check_output("out", out, dof)?;
+
+        let (_, angles) = split(&expand(motion, q));
+        let (_, rates) = split(&expand(motion, velocity));
+        let (linear_acc, angular_acc) = split(&expand(motion, acceleration));
+
+        let force = (linear_acc - self.gravity_vector()) * self.mass();
+        let rotation = rotation_matrix(&angles);
+        let e = angular_velocity_map(&angles);
+        let omega = e * rates;
+        let omega_dot = e * angular_acc + angular_velocity_map_derivative(&angles, &rates) * rates;
+        let inertia_world = rotation * self.inertia() * rotation.transpose();
+        let torque = inertia_world * omega_dot + omega.cross(&(inertia_world * omega));
+
+        for (row, (&index, slot)) in motion.coordinates().iter().zip(out.iter_mut()).enumerate() {
+            let inertial = if index < 3 { force[index] } else { torque[index - 3] };
+            *slot = inertial - external.map_or(0.0, |e| e[row]);
+        }
+        Ok(())
+    }
+
+    /// Rotational motions need an inertia that can be inverted in their rows.
+    fn check_rotational_inertia(&self) -> Result<()> {
+        let inertia = self.inertia();
+        match self.motion() {
+            Motion::T2 | Motion::T3 => Ok(()),
+            // R = Rz(φ), so the world (R·I·Rᵀ)_zz is the platform I_zz.
+            Motion::R1T2 | Motion::R1T3 => {
+                if inertia[(2, 2)] > 0.0 {
+                    Ok(())
+                } else {
+                    Err(CdprError::invalid(
+                        "inertia",
+                        format!(
+                            "motion {} rotates about z but I_zz = {}",
+                            self.motion().name(),
+                            inertia[(2, 2)]
+                        ),
+                    ))
+                }
+            }
+            Motion::R3T3 => {
+                let eigenvalues = inertia.symmetric_eigenvalues();
+                let (lo, hi) = (eigenvalues.min(), eigenvalues.max());
+                if hi > 0.0 && lo > INERTIA_RTOL * hi {
+                    Ok(())
+                } else {
+                    Err(CdprError::invalid(
+                        "inertia",
+                        format!("motion 3R3T needs a positive definite inertia, eigenvalues {lo}..{hi}"),
+                    ))
+                }
+            }
+        }
+    }
+
+    /// Forward dynamics: q̈ (length dof) under the cable tensions (length n, through the
+    /// structure matrix of `model` at q), gravity and `external` (length dof, motion rows).
+    /// Translations: p̈ = f/m + g. One rotation (1R2T, 1R3T): the z row of I_w ω̇ + ω × I_w ω = τ
+    /// solved for φ̈z. 3R3T: ω̇ = I_w⁻¹(τ − ω × I_w ω), φ̈ = E⁻¹(ω̇ − Ė φ̇); an error at the Euler
+    /// singularity cos φy ≈ 0. Writes the kinematics of q into `data`; allocates nothing except
+    /// the message of an invalid-argument error.
+    #[allow(clippy::too_many_arguments)]
+    pub fn forward_dynamics_mut(
+        &self,
+        q: &[f64],
+        velocity: &[f64],
+        tensions: &[f64],
+        model: CableModel,
+        external: Option<&[f64]>,
+        data: &mut Data,
+        out: &mut [f64],
+    ) -> Result<()> {
+        let dof = self.dof();
+        check_input("q", q, dof)?;
+        check_input("velocity", velocity, dof)?;
+        check_input("tensions", tensions, self.n_cables())?;
+        if let Some(e) = external {
+            check_input("external", e, dof)?;
+        }
+        check_output("out", out, dof)?;
+        self.check_rotational_inertia()?;
+        self.acceleration(q, velocity, tensions, model, external, data, out)
+    }
+
+    /// [`Robot::forward_dynamics_mut`] without the argument checks.
+    #[allow(clippy::too_many_arguments)]
+    fn acceleration(
+        &self,
+        q: &[f64],
+        velocity: &[f64],
+        tensions: &[f64],
+        model: CableModel,
+        external: Option<&[f64]>,
+        data: &mut Data,
+        out: &mut [f64],
+    ) -> Result<()> {
+        self.structure_matrix_mut(q, model, data)?;
+        let motion = self.motion();
+        let mut applied = [0.0; 6];
+        for (row, &index) in motion.coordinates().iter().enumerate() {
+            let cables: f64 = (0..self.n_cables())
+                .map(|j| data.structure[(row, j)] * tensions[j])
+                .sum();
+            applied[index] = cables + external.map_or(0.0, |e| e[row]);
+        }
+        let (force, torque) = split(&applied);
+        let linear_acc = force / self.mass() + self.gravity_vector();
+
+        let mut angular_acc = Vector3::zeros();
+        if motion != Motion::T2 && motion != Motion::T3 {
+            let (_, rates) = split(&expand(motion, velocity));
+            let angles = data.pose.angles;
+            let rotation = data.pose.rotation;
+            let e = angular_velocity_map(&angles);
+            let e_dot_rates = angular_velocity_map_derivative(&angles, &rates) * rates;
+            let omega = e * rates;
+            let inertia_world = rotation * self.inertia() * rotation.transpose();
+            let gyroscopic = omega.cross(&(inertia_world * omega));
+            if motion == Motion::R3T3 {
+                if angles.y.cos().abs() < EULER_SINGULARITY_TOL {
+                    return Err(CdprError::invalid(
+                        "q",
+                        "3R3T pose at the Euler-angle singularity cos φy ≈ 0: E(φ) is not invertible",
+                    ));
+                }
+                let omega_dot = inertia_world
+                    .cholesky()
+                    .ok_or_else(|| CdprError::invalid("inertia", "R·I·Rᵀ is not positive definite"))?
+                    .solve(&(torque - gyroscopic));
+                angular_acc = e
+                    .lu()
+                    .solve(&(omega_dot - e_dot_rates))
+                    .ok_or_else(|| CdprError::invalid("q", "E(φ) is singular"))?;
+            } else {
+                // Only φz moves; E's z column is ẑ, so (I_w·E)_zz = (I_w)_zz.
+                let coefficient = (inertia_world * e)[(2, 2)];
+                let rest = (inertia_world * e_dot_rates + gyroscopic).z;
+                angular_acc.z = (torque.z - rest) / coefficient;
+            }
+        }
+
+        for (&index, slot) in motion.coordinates().iter().zip(out.iter_mut()) {
+            *slot = if index < 3 {
+                linear_acc[index]
+            } else {
+                angular_acc[index - 3]
+            };
+        }
+        Ok(())
+    }
+
+    /// Forward simulation of the platform under prescribed cable tensions.
+    ///
+    /// `time` holds N ≥ 1 strictly increasing sample times, `tensions` N×n tensions (row-major,
+    /// one row per sample, all ≥ 0: cables only pull; the upper limits are not enforced),
+    /// `external` a constant wrench (length dof, motion rows). Starting from (q0, v0) at
+    /// time[0], each interval [time_k, time_k+1] is integrated with `substeps` classic RK4 steps;
+    /// the structure matrix of `model` is re-evaluated at every stage. Between samples the
+    /// tensions are interpolated linearly (also at the RK4 midpoints): a piecewise-linear profile
+    /// is the least a winch controller does between set-points. Its error is the trapezoid bias:
+    /// on average h²/12·ẗ over each interval, so tensions sampled from a smooth t*(t) reproduce
+    /// their motion to O(h²) in the sample spacing h (RK4 adds O((h/substeps)⁴), far below).
+    /// Callers wanting O(h⁴) can pre-correct the samples by −(t_k+1 − 2t_k + t_k−1)/12.
+    /// Writes q and q̇ at every sample into `out_q` and `out_v` (N×dof, row-major; row 0 is the
+    /// initial state). Allocates one [`Data`] and one tension row at the start, nothing per step.
+    /// On an error mid-run (e.g. a cable of zero length, the 3R3T Euler singularity) the rows
+    /// after the failing interval are left untouched.
+    #[allow(clippy::too_many_arguments)]
+    pub fn simulate(
+        &self,
+        q0: &[f64],
+        v0: &[f64],
+        time: &[f64],
+        tensions: &[f64],
+        model: CableModel,
+        external: Option<&[f64]>,
+        substeps: usize,
+        out_q: &mut [f64],
+        out_v: &mut [f64],
+    ) -> Result<SimulationReport> {
+        let dof = self.dof();
+        let n = self.n_cables();
+        let samples = time.len();
+        check_input("q0", q0, dof)?;
+        check_input("v0", v0, dof)?;
+        if samples == 0 {
+            return Err(CdprError::invalid("time", "needs at least one sample"));
+        }
+        check_input("time", time, samples)?;
+        if let Some(k) = time.windows(2).position(|w| w[1] <= w[0]) {
+            return Err(CdprError::invalid(
+                "time",
+                format!(
+                    "must be strictly increasing: time[{}] = {} ≥ time[{}] = {}",
+                    k,
+                    time[k],
+                    k + 1,
+                    time[k + 1]
+                ),
+            ));
+        }
+        check_input("tensions", tensions, samples * n)?;
+        if let Some(k) = tensions.iter().position(|&t| t < 0.0) {
+            return Err(CdprError::invalid(
+                "tensions",
+                format!(
+                    "cables only pull: sample {}, cable {} has {}",
+                    k / n,
+                    k % n,
+                    tensions[k]
+                ),
+            ));
+        }
+        if let Some(e) = external {
+            check_input("external", e, dof)?;
+        }
+        if substeps == 0 {
+            return Err(CdprError::invalid("substeps", "must be at least 1"));
+        }
+        check_output("out_q", out_q, samples * dof)?;
+        check_output("out_v", out_v, samples * dof)?;
+        self.check_rotational_inertia()?;
+
+        let mut data = self.data();
+        let mut tension = vec![0.0; n];
+        let (mut q, mut v) = ([0.0; 6], [0.0; 6]);
+        q[..dof].copy_from_slice(q0);
+        v[..dof].copy_from_slice(v0);
+        out_q[..dof].copy_from_slice(q0);
+        out_v[..dof].copy_from_slice(v0);
+
+        // Stage derivatives (q̇, q̈) and the stage state.
+        let (mut kq, mut kv) = ([[0.0; 6]; 4], [[0.0; 6]; 4]);
+        let (mut qs, mut vs) = ([0.0; 6], [0.0; 6]);
+        const STAGE_OFFSET: [f64; 4] = [0.0, 0.5, 0.5, 1.0];
+        const STAGE_WEIGHT: [f64; 4] = [1.0, 2.0, 2.0, 1.0];
+        for k in 0..samples - 1 {
+            let h = (time[k + 1] - time[k]) / substeps as f64;
+            let (row_a, row_b) = (&tensions[k * n..(k + 1) * n], &tensions[(k + 1) * n..(k + 2) * n]);
+            for step in 0..substeps {
+                for stage in 0..4 {
+                    if stage == 0 {
+                        qs = q;
+                        vs = v;
+                    } else {
+                        let c = STAGE_OFFSET[stage] * h;
+                        for i in 0..dof {
+                            qs[i] = q[i] + c * kq[stage - 1][i];
+                            vs[i] = v[i] + c * kv[stage - 1][i];
+                        }
+                    }
+                    // Fraction of the sample interval at this stage.
+                    let alpha = (step as f64 + STAGE_OFFSET[stage]) / substeps as f64;
+                    for ((t, &a), &b) in tension.iter_mut().zip(row_a).zip(row_b) {
+                        *t = (1.0 - alpha) * a + alpha * b;
+                    }
+                    kq[stage][..dof].copy_from_slice(&vs[..dof]);
+                    self.acceleration(
+                        &qs[..dof],
+                        &vs[..dof],
+                        &tension,
+                        model,
+                        external,
+                        &mut data,
+                        &mut kv[stage][..dof],
+                    )?;
+                }
+                for i in 0..dof {
+                    let (mut dq, mut dv) = (0.0, 0.0);
+                    for stage in 0..4 {
+                        dq += STAGE_WEIGHT[stage] * kq[stage][i];
+                        dv += STAGE_WEIGHT[stage] * kv[stage][i];
+                    }
+                    q[i] += h / 6.0 * dq;
+                    v[i] += h / 6.0 * dv;
+                }
+            }
+            out_q[(k + 1) * dof..(k + 2) * dof].copy_from_slice(&q[..dof]);
+            out_v[(k + 1) * dof..(k + 2) * dof].copy_from_slice(&v[..dof]);
+        }
+        let steps = (samples - 1) * substeps;
+        Ok(SimulationReport {
+            steps,
+            evaluations: 4 * steps,
+        })
+    }
+}
+
+#[cfg(test)]
+mod tests;

@@ -1,0 +1,67 @@
+"""The package surface: type stubs match the extension, the command line runs."""
+
+import ast
+import pathlib
+import subprocess
+import sys
+
+import numpy as np
+
+import cdpr
+from cdpr import _core
+
+STUB = pathlib.Path(cdpr.__file__).with_name("_core.pyi")
+
+
+def stub_names():
+    tree = ast.parse(STUB.read_text())
+    top, methods = set(), set()
+    for node in tree.body:
+        if isinstance(node, (ast.FunctionDef, ast.ClassDef)):
+            top.add(node.name)
+        elif isinstance(node, ast.AnnAssign):
+            top.add(node.target.id)
+        if isinstance(node, ast.ClassDef) and node.name == "RobotCore":
+            methods = {n.name for n in node.body if isinstance(n, ast.FunctionDef)}
+    return top, methods
+
+
+def test_stubs_match_the_extension():
+    top, methods = stub_names()
+    public = {name for name in dir(_core) if not name.startswith("_")} | {"__version__"}
+    assert public == top - {"F64"}
+    core_methods = {name for name in dir(_core.RobotCore) if not name.startswith("_")}
+    assert core_methods == methods - {"__init__"}
+    assert pathlib.Path(cdpr.__file__).with_name("py.typed").exists()
+
+
+def test_public_api_is_exported():
+    for name in cdpr.__all__:
+        assert hasattr(cdpr, name), name
+
+
+def run(*args):
+    return subprocess.run([sys.executable, "-m", "cdpr", *args], capture_output=True, text=True, timeout=120)
+
+
+def test_command_line_workspace_and_errormap(tmp_path):
+    out = run("workspace", "--resolution", "0.02", "--plot", str(tmp_path / "ws.png"))
+    assert out.returncode == 0, out.stderr
+    assert "planar (conventional, point model)" in out.stdout and "spatial" in out.stdout
+    assert (tmp_path / "ws_planar.png").stat().st_size > 10_000
+    assert (tmp_path / "ws_spatial.png").stat().st_size > 10_000
+    out = run("errormap", "--resolution", "0.02")
+    assert out.returncode == 0, out.stderr
+    assert "reflective" in out.stdout
+
+
+def test_error_maps_compare_the_designs():
+    maps = dict(cdpr.study.compare_designs("planar", resolution=0.025))
+    assert 1e-3 < maps["conventional"].max < 0.05
+    assert maps["reflective"].max < 1e-9
+    assert 1e-4 < maps["reflective, platform r = 25 mm"].max < maps["conventional"].max
+    # Calibrated at home, so the error vanishes there.
+    m = maps["conventional"]
+    i, j = (int(np.argmin(np.abs(ax - h))) for ax, h in zip(m.axes, m.home))
+    assert abs(m.axes[0][i] - m.home[0]) < 1e-12 and abs(m.axes[1][j] - m.home[1]) < 1e-12
+    assert m.error[i, j] < 1e-9
