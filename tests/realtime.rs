@@ -7,6 +7,7 @@ use std::alloc::{GlobalAlloc, Layout, System};
 use std::cell::Cell;
 
 use cdpr::presets::{self, Design};
+use cdpr::tensions::Method;
 use cdpr::{CableModel, FkOptions, Motion, Robot};
 use common::{random_pose, random_robot, Lcg};
 
@@ -101,6 +102,26 @@ fn kinematics_and_statics_do_not_allocate() {
                 assert!(robot.inverse_kinematics_mut(&[0.0; 7], model, &mut data).is_err());
             });
             assert_eq!(count, 0, "{:?} {model:?}: {count} allocations", robot.motion());
+            let wrench = {
+                let mut w = vec![0.0; robot.dof()];
+                robot.static_wrench(None, &mut w).unwrap();
+                w
+            };
+            let mut tensions = vec![0.0; robot.n_cables()];
+            let (zero, mut required) = (vec![0.0; robot.dof()], vec![0.0; robot.dof()]);
+            let count = allocations_in(|| {
+                for method in Method::ALL {
+                    let _ = robot.tensions_for_wrench_mut(q, model, &wrench, method, &mut data, &mut tensions);
+                }
+                robot.wrench_feasible_mut(q, model, None, &mut data).unwrap();
+                robot.required_wrench_mut(q, &zero, &zero, None, &mut required).unwrap();
+            });
+            assert_eq!(
+                count,
+                0,
+                "{:?} {model:?}: statics made {count} allocations",
+                robot.motion()
+            );
             if robot.winch_radius().is_some() {
                 let count = allocations_in(|| {
                     robot.actuator_angles_mut(q, q, model, &mut data, &mut angles).unwrap();

@@ -400,10 +400,10 @@ def test_study_table_has_one_row_per_seed_experiment(seed_rows):
         robot, design, controller, shape, variant, err_max, err_mean, path_max, path_mean, seed_max, seed_mean = line
         assert (robot, design, controller, shape, variant) == (e.robot, e.design, "point", e.shape, "—")
         seen.add((robot, design, shape))
-        np.testing.assert_allclose(float(err_max), 1e3 * row.result.max, atol=6e-5)
-        np.testing.assert_allclose(float(err_mean), 1e3 * row.result.mean, atol=6e-5)
-        np.testing.assert_allclose(float(path_max), 1e3 * row.result.path_max, atol=6e-5)
-        np.testing.assert_allclose(float(path_mean), 1e3 * row.result.path_mean, atol=6e-5)
+        np.testing.assert_allclose(float(err_max), 1e3 * row.result.max, atol=5.1e-4)  # printed with 3 decimals
+        np.testing.assert_allclose(float(err_mean), 1e3 * row.result.mean, atol=5.1e-4)  # printed with 3 decimals
+        np.testing.assert_allclose(float(path_max), 1e3 * row.result.path_max, atol=5.1e-4)  # printed with 3 decimals
+        np.testing.assert_allclose(float(path_mean), 1e3 * row.result.path_mean, atol=5.1e-4)  # printed with 3 decimals
         measured = study.SEED_MEASURED.get((robot, design, shape))
         if measured is None:
             assert (robot, design) == ("spatial", "conventional")  # the seed did not test it
@@ -411,7 +411,7 @@ def test_study_table_has_one_row_per_seed_experiment(seed_rows):
         else:
             assert (float(seed_max), float(seed_mean)) == measured
         if design == "reflective":
-            assert float(err_max) == 0.0
+            assert float(err_max) < 1e-6  # mm: exact to rounding
         else:
             assert 1.0 < float(err_max) < 20.0
     assert seen == {(k, d, s) for k in ("planar", "spatial") for d in presets.DESIGNS for s in ("circle", "rhombus")}

@@ -210,3 +210,15 @@ def test_workspace_grid_of_both_presets():
     # The home pose is inside.
     i, j, k = (np.argmin(np.abs(ax - v)) for ax, v in zip(spatial.axes, (0.0, 0.0, 0.3)))
     assert spatial.feasible[i, j, k]
+
+
+def test_default_limits_are_unbounded_above():
+    """tension_limits=(0, inf) by default: the exact method handles the infinite bound."""
+    robot = cdpr.Robot("2T", [(-1.0, 1.0), (1.0, 1.0), (0.0, 1.5)], np.zeros((3, 2)), mass=2.0)
+    result = robot.tensions([0.1, 0.2])
+    a = robot.structure_matrix([0.1, 0.2])
+    np.testing.assert_allclose(a @ result.tensions, [0.0, 2.0 * 9.81], atol=1e-10)
+    np.testing.assert_allclose(result.tensions, qp_reference(a, [0.0, 2.0 * 9.81], np.zeros(3), np.full(3, 1e9)),
+                               atol=1e-8)
+    with pytest.raises(ValueError, match="needs finite upper bounds"):
+        robot.tensions([0.1, 0.2], method="closed_form")

@@ -30,6 +30,9 @@ use self::polygon::{Built, PolygonWorkspace};
 
 /// Bounds hold when violated by at most this times `1 + max |bound|`.
 const BOUND_RTOL: f64 = 1e-12;
+/// An infinite `t_max` (Exact only) is capped at this factor times the problem's scale,
+/// 1 + max(|w|, |t_min|, finite |t_max|, |reference|): a pose that needs more is reported infeasible.
+const UNBOUNDED_CAP: f64 = 1e4;
 /// `A·t = w` holds when `‖A·t − w‖₂ ≤ EQUALITY_RTOL · (1 + ‖w‖∞ + max|A_ij| · ‖t‖₁)`.
 const EQUALITY_RTOL: f64 = 1e-10;
 /// Singular directions of `A` below this fraction of its largest column norm are dropped.
@@ -103,6 +106,10 @@ pub enum TensionError {
     MethodNeedsRedundancy2 {
         redundancy: usize,
     },
+    /// An infinite upper bound is only supported by the exact method.
+    InfiniteUpperBound {
+        method: &'static str,
+    },
     /// Centroid only: `A` is rank deficient and `w ∈ range A`, so the feasible set is a polytope
     /// of dimension > 2.
     RankDeficient,
@@ -123,6 +130,10 @@ impl fmt::Display for TensionError {
             TensionError::MethodNeedsRedundancy2 { redundancy } => {
                 write!(f, "the centroid method needs redundancy n - m = 2, got {redundancy}")
             }
+            TensionError::InfiniteUpperBound { method } => write!(
+                f,
+                "t_max is infinite: the {method} method needs finite upper bounds (use method \"exact\")"
+            ),
             TensionError::RankDeficient => write!(
                 f,
                 "structure matrix is rank deficient: the centroid method needs a 2-D feasible set"
@@ -154,6 +165,8 @@ pub struct TensionWorkspace {
     sub: Vec<f64>,
     dual: DualWorkspace,
     polygon: PolygonWorkspace,
+    /// `t_max` with infinite entries replaced by the cap (Exact only).
+    t_max_capped: Vec<f64>,
     /// Tests only: solve every Exact problem with d ≥ 1 by the dual active-set method.
     force_dual: bool,
 }
@@ -177,6 +190,7 @@ impl TensionWorkspace {
             sub: vec![0.0; max_n],
             dual: DualWorkspace::new(max_n),
             polygon: PolygonWorkspace::new(max_n),
+            t_max_capped: vec![0.0; max_n],
             force_dual: false,
         }
     }
@@ -322,7 +336,7 @@ fn solve(
     if !finite(&ws.a[..m * n]) {
         return Err(TensionError::NonFinite("A"));
     }
-    let inputs = [("w", w), ("t_min", t_min), ("t_max", t_max)];
+    let inputs = [("w", w), ("t_min", t_min)];
     for (name, x) in inputs {
         if !finite(x) {
             return Err(TensionError::NonFinite(name));
@@ -331,6 +345,40 @@ fn solve(
     if reference.is_some_and(|r| !finite(r)) {
         return Err(TensionError::NonFinite("reference"));
     }
+    if t_max.iter().any(|v| v.is_nan() || *v == f64::NEG_INFINITY) {
+        return Err(TensionError::NonFinite("t_max"));
+    }
+    if t_max.iter().any(|v| v.is_infinite()) {
+        if method != Method::Exact {
+            return Err(TensionError::InfiniteUpperBound { method: method.name() });
+        }
+        // Unbounded cables: a cap far above any tension a non-singular pose needs.
+        let largest = |x: &[f64]| x.iter().filter(|v| v.is_finite()).fold(0.0_f64, |s, v| s.max(v.abs()));
+        let cap = UNBOUNDED_CAP * (1.0 + largest(w) + largest(t_min) + largest(t_max) + reference.map_or(0.0, largest));
+        let mut capped = std::mem::take(&mut ws.t_max_capped);
+        for (slot, &hi) in capped.iter_mut().zip(t_max) {
+            *slot = hi.min(cap);
+        }
+        let result = solve_bounded(m, n, w, t_min, &capped[..n], method, reference, ws, t_out);
+        ws.t_max_capped = capped;
+        return result;
+    }
+    solve_bounded(m, n, w, t_min, t_max, method, reference, ws, t_out)
+}
+
+/// [`solve`] once every bound is finite.
+#[allow(clippy::too_many_arguments)]
+fn solve_bounded(
+    m: usize,
+    n: usize,
+    w: &[f64],
+    t_min: &[f64],
+    t_max: &[f64],
+    method: Method,
+    reference: Option<&[f64]>,
+    ws: &mut TensionWorkspace,
+    t_out: &mut [f64],
+) -> Result<TensionReport, TensionError> {
     for (cable, (&lo, &hi)) in t_min.iter().zip(t_max).enumerate() {
         if lo > hi {
             return Err(TensionError::BoundsOrder {

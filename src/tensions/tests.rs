@@ -945,10 +945,28 @@ fn invalid_inputs_are_errors() {
     assert!(matches!(e, TensionError::DimensionMismatch(_)));
     let e = call(&[f64::NAN, 0.0], &good.1, &good.2, Method::Exact, None, &mut ws, &mut t).unwrap_err();
     assert_eq!(e, TensionError::NonFinite("w"));
+    // An infinite upper bound: exact only, and the same answer as a finite bound that is not active.
+    let unbounded = [5.0, f64::INFINITY, 5.0];
+    let report = call(&good.0, &good.1, &unbounded, Method::Exact, None, &mut ws, &mut t).unwrap();
+    let mut t_finite = [0.0; 3];
+    let finite = call(
+        &good.0,
+        &good.1,
+        &[5.0, 1e3, 5.0],
+        Method::Exact,
+        None,
+        &mut ws,
+        &mut t_finite,
+    )
+    .unwrap();
+    assert_eq!(report.feasible, finite.feasible);
+    assert!(max_abs_diff(&t, &t_finite) < 1e-12, "{t:?} vs {t_finite:?}");
+    let e = call(&good.0, &good.1, &unbounded, Method::ClosedForm, None, &mut ws, &mut t).unwrap_err();
+    assert_eq!(e, TensionError::InfiniteUpperBound { method: "closed_form" });
     let e = call(
         &good.0,
         &good.1,
-        &[5.0, f64::INFINITY, 5.0],
+        &[5.0, f64::NAN, 5.0],
         Method::Exact,
         None,
         &mut ws,
