@@ -65,3 +65,20 @@ def test_error_maps_compare_the_designs():
     i, j = (int(np.argmin(np.abs(ax - h))) for ax, h in zip(m.axes, m.home))
     assert abs(m.axes[0][i] - m.home[0]) < 1e-12 and abs(m.axes[1][j] - m.home[1]) < 1e-12
     assert m.error[i, j] < 1e-9
+
+
+def test_robot_description_is_read_only_and_copies_its_inputs():
+    frame = np.array([(-1.0, 1.0), (1.0, 1.0)])
+    inertia = 0.5
+    robot = cdpr.Robot("2T", frame, np.zeros((2, 2)), mass=2.0, inertia=inertia, home=np.array([0.0, 0.5]))
+    frame[0, 0] = 7.0  # the caller's array stays theirs
+    assert robot.frame_anchors[0, 0] == -1.0
+    for name in ("motion", "dof", "n_cables", "mass", "gravity", "home", "inertia", "tension_limits"):
+        try:
+            setattr(robot, name, None)
+        except AttributeError:
+            continue
+        raise AssertionError(f"{name} is writable")
+    for array in (robot.frame_anchors, robot.platform_anchors, robot.home, robot.inertia, *robot.tension_limits):
+        assert not array.flags.writeable
+    assert robot.inertia[2, 2] == 0.5 and robot.mass == 2.0

@@ -140,7 +140,7 @@ def _pulley_kwargs(prefix: str, pulleys, n: int) -> dict:
 
 
 def _anchors(name: str, anchors, width: int) -> np.ndarray:
-    array = np.asarray(anchors, dtype=float)
+    array = np.array(anchors, dtype=float)
     if array.ndim != 2 or array.shape[1] != width:
         raise ValueError(f"{name}: expected shape (n, {width}), got {array.shape}")
     return np.ascontiguousarray(array)
@@ -156,7 +156,7 @@ def _inertia(inertia, planar: bool) -> np.ndarray:
         return np.diag([0.0, 0.0, float(array)])
     if array.shape != (3, 3):
         raise ValueError(f"inertia: expected a 3×3 matrix{' or a scalar' if planar else ''}, got shape {array.shape}")
-    return np.ascontiguousarray(array)
+    return np.array(array, dtype=float)
 
 
 class Robot:
@@ -232,14 +232,16 @@ class Robot:
         self._platform_anchors = platform
         self._frame_anchors.flags.writeable = False
         self._platform_anchors.flags.writeable = False
-        self.frame_pulleys = frame_pulleys
-        self.platform_pulleys = platform_pulleys
-        self.mass = float(mass)
-        self.inertia = _inertia(inertia, planar)
-        self.gravity = float(gravity)
-        self.tension_limits = (np.array(_per_cable("t_min", t_min, n)), np.array(_per_cable("t_max", t_max, n)))
-        self.winch_radius = winch_radius
-        self.home = None if home is None else self._pose(home, "home")
+        self._frame_pulleys = frame_pulleys
+        self._platform_pulleys = platform_pulleys
+        self._mass = float(mass)
+        self._inertia = _inertia(inertia, planar)
+        self._gravity = float(gravity)
+        self._tension_limits = (np.array(_per_cable("t_min", t_min, n)), np.array(_per_cable("t_max", t_max, n)))
+        self._winch_radius = None if winch_radius is None else float(winch_radius)
+        self._home = None if home is None else self._pose(home, "home").copy()
+        for array in (self._inertia, *self._tension_limits) + (() if self._home is None else (self._home,)):
+            array.flags.writeable = False
 
     # -- description -------------------------------------------------------------------
     @property
@@ -261,6 +263,41 @@ class Robot:
     @property
     def platform_anchors(self) -> np.ndarray:
         return self._platform_anchors
+
+    @property
+    def frame_pulleys(self) -> Optional[Union[FixedPulleys, SwivelPulleys]]:
+        return self._frame_pulleys
+
+    @property
+    def platform_pulleys(self) -> Optional[Union[FixedPulleys, SwivelPulleys]]:
+        return self._platform_pulleys
+
+    @property
+    def mass(self) -> float:
+        return self._mass
+
+    @property
+    def inertia(self) -> np.ndarray:
+        """3×3, about the platform origin, platform frame."""
+        return self._inertia
+
+    @property
+    def gravity(self) -> float:
+        return self._gravity
+
+    @property
+    def tension_limits(self) -> Tuple[np.ndarray, np.ndarray]:
+        """(t_min, t_max), per cable."""
+        return self._tension_limits
+
+    @property
+    def winch_radius(self) -> Optional[float]:
+        return self._winch_radius
+
+    @property
+    def home(self) -> Optional[np.ndarray]:
+        """The calibration pose, if any."""
+        return self._home
 
     @property
     def is_planar(self) -> bool:
