@@ -49,6 +49,7 @@ impl Robot {
     ///
     /// Each FK is warm-started from the previous actual pose (the first from q_d).
     /// `out` must have been made by `Tracking::with_capacity(N, dof)`.
+    #[allow(clippy::too_many_arguments)]
     pub fn track_mut(
         &self,
         desired: &[f64],

@@ -111,8 +111,8 @@ fn three_rotation_moments_match_small_world_rotations() {
                 .map(|i| (robot.frame_anchors()[i] - pose.position - rot * robot.platform_anchors()[i]).norm())
                 .collect();
         }
-        for i in 0..8 {
-            let fd = -(l[0][i] - l[1][i]) / (2.0 * h);
+        for (i, (plus, minus)) in l[0].iter().zip(&l[1]).enumerate() {
+            let fd = -(plus - minus) / (2.0 * h);
             assert!((data.structure[(3 + k, i)] - fd).abs() < 1e-8);
         }
     }
@@ -127,18 +127,8 @@ fn forward_kinematics_inverts_inverse_kinematics() {
             let robot = random_robot(motion, n, &mut rng);
             let q = random_pose(motion, &mut rng);
             let target = lengths(&robot, &q);
-            // Guess off by several cm and a few degrees.
-            let guess: Vec<f64> = q
-                .iter()
-                .zip(motion.coordinates())
-                .map(|(v, &index)| {
-                    v + if index < 3 {
-                        rng.uniform(-0.05, 0.05)
-                    } else {
-                        rng.uniform(-0.05, 0.05)
-                    }
-                })
-                .collect();
+            // Guess off by up to 5 cm and 3° per coordinate.
+            let guess: Vec<f64> = q.iter().map(|v| v + rng.uniform(-0.05, 0.05)).collect();
             let mut data = robot.data();
             let mut out = vec![0.0; motion.dof()];
             let report = robot

@@ -215,10 +215,10 @@ def plot_study(rows: List[StudyRow], filename: str) -> None:
             if (e.robot, e.shape) != (robot, shape):
                 continue
             label = f"{e.design}, {e.controller} controller" + (f", {e.variant}" if e.variant else "")
-            error_mm = 1e3 * np.maximum(row.result.path_error, 1e-9)
+            error_mm = 1e3 * np.maximum(row.result.path_error, 1e-15)  # log-scale floor
             ax.semilogy(row.result.time, error_mm, label=label, lw=1.2)
         ax.set_title(f"{robot} robot, {shape} (seed §4)")
-        ax.set_ylabel("path error [mm]")
+        ax.set_ylabel("path error [mm] (below 1e-6: rounding)")
         ax.grid(True, which="both", alpha=0.3)
         ax.legend(fontsize=7)
     for ax in axes[-1]:

@@ -175,10 +175,9 @@ impl Robot {
         let pose = pose_from_padded(self.motion(), q);
         self.inverse_kinematics_pose(&pose, model, data)?;
         let mut sum = 0.0;
-        for i in 0..self.n_cables() {
-            let r = data.lengths[i] - target[i];
-            data.fk_residual[i] = r;
-            sum += r * r;
+        for ((residual, length), target) in data.fk_residual.iter_mut().zip(&data.lengths).zip(target) {
+            *residual = length - target;
+            sum += *residual * *residual;
         }
         Ok(sum)
     }
@@ -215,9 +214,8 @@ impl Robot {
         let dims = motion.position_dim();
         let mut lower = Vector3::repeat(f64::NEG_INFINITY);
         let mut upper = Vector3::repeat(f64::INFINITY);
-        for i in 0..self.n_cables() {
-            let reach = lengths[i].abs() + self.platform_anchors()[i].norm();
-            let a = self.frame_anchors()[i];
+        for ((length, a), b) in lengths.iter().zip(self.frame_anchors()).zip(self.platform_anchors()) {
+            let reach = length.abs() + b.norm();
             for k in 0..dims {
                 lower[k] = lower[k].max(a[k] - reach);
                 upper[k] = upper[k].min(a[k] + reach);
