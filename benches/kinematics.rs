@@ -7,22 +7,6 @@ use cdpr::presets::{self, Design};
 use cdpr::{CableModel, FkOptions, Robot};
 use criterion::{criterion_group, criterion_main, Criterion};
 
-fn seed_planar(reflective: bool) -> Robot {
-    presets::seed_planar(if reflective {
-        Design::Reflective
-    } else {
-        Design::Conventional
-    })
-}
-
-fn seed_spatial(reflective: bool) -> Robot {
-    presets::seed_spatial(if reflective {
-        Design::Reflective
-    } else {
-        Design::Conventional
-    })
-}
-
 fn bench_robot(c: &mut Criterion, name: &str, robot: &Robot, q: &[f64]) {
     let mut data = robot.data();
     let mut group = c.benchmark_group(name);
@@ -56,15 +40,23 @@ fn bench_robot(c: &mut Criterion, name: &str, robot: &Robot, q: &[f64]) {
 }
 
 fn kinematics(c: &mut Criterion) {
-    bench_robot(c, "planar_conventional", &seed_planar(false), &[0.03, 0.28]);
-    bench_robot(c, "planar_reflective", &seed_planar(true), &[0.03, 0.28]);
-    bench_robot(
-        c,
-        "spatial_conventional",
-        &seed_spatial(false),
-        &[0.03, -0.02, 0.31, 0.1],
-    );
-    bench_robot(c, "spatial_reflective", &seed_spatial(true), &[0.03, -0.02, 0.31, 0.1]);
+    for (name, design) in [
+        ("conventional", Design::Conventional),
+        ("reflective", Design::Reflective),
+    ] {
+        bench_robot(
+            c,
+            &format!("planar_{name}"),
+            &presets::seed_planar(design),
+            &[0.03, 0.28],
+        );
+        bench_robot(
+            c,
+            &format!("spatial_{name}"),
+            &presets::seed_spatial(design),
+            &[0.03, -0.02, 0.31, 0.1],
+        );
+    }
 }
 
 criterion_group!(benches, kinematics);

@@ -1,61 +1,15 @@
 //! Per-pose functions neither allocate nor panic: a counting global allocator watches the
 //! calls after the model and its `Data` are built.
 
+#[path = "common/alloc.rs"]
+mod alloc;
 mod common;
 
-use std::alloc::{GlobalAlloc, Layout, System};
-use std::cell::Cell;
-
+use alloc::allocations_in;
 use cdpr::presets::{self, Design};
 use cdpr::tensions::Method;
 use cdpr::{CableModel, FkOptions, Motion, Robot};
 use common::{random_pose, random_robot, Lcg};
-
-struct CountingAllocator;
-
-thread_local! {
-    static ALLOCATIONS: Cell<usize> = const { Cell::new(0) };
-}
-
-unsafe impl GlobalAlloc for CountingAllocator {
-    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        let _ = ALLOCATIONS.try_with(|c| c.set(c.get() + 1));
-        unsafe { System.alloc(layout) }
-    }
-    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
-        unsafe { System.dealloc(ptr, layout) }
-    }
-    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
-        let _ = ALLOCATIONS.try_with(|c| c.set(c.get() + 1));
-        unsafe { System.realloc(ptr, layout, new_size) }
-    }
-}
-
-#[global_allocator]
-static GLOBAL: CountingAllocator = CountingAllocator;
-
-/// Allocations made on this thread while running `f`.
-fn allocations_in(f: impl FnOnce()) -> usize {
-    let before = ALLOCATIONS.with(|c| c.get());
-    f();
-    ALLOCATIONS.with(|c| c.get()) - before
-}
-
-fn seed_planar(reflective: bool) -> Robot {
-    presets::seed_planar(if reflective {
-        Design::Reflective
-    } else {
-        Design::Conventional
-    })
-}
-
-fn seed_spatial(reflective: bool) -> Robot {
-    presets::seed_spatial(if reflective {
-        Design::Reflective
-    } else {
-        Design::Conventional
-    })
-}
 
 #[test]
 fn kinematics_and_statics_do_not_allocate() {
@@ -66,9 +20,9 @@ fn kinematics_and_statics_do_not_allocate() {
         let q = random_pose(motion, &mut rng);
         robots.push((robot, q));
     }
-    for reflective in [false, true] {
-        robots.push((seed_planar(reflective), vec![0.05, 0.3]));
-        robots.push((seed_spatial(reflective), vec![0.05, -0.02, 0.3, 0.1]));
+    for design in [Design::Conventional, Design::Reflective] {
+        robots.push((presets::seed_planar(design), vec![0.05, 0.3]));
+        robots.push((presets::seed_spatial(design), vec![0.05, -0.02, 0.3, 0.1]));
     }
     for (robot, q) in &robots {
         let mut data = robot.data();
@@ -136,12 +90,11 @@ fn kinematics_and_statics_do_not_allocate() {
 fn garbage_poses_return_errors_not_panics() {
     let mut rng = Lcg(23);
     let specials = [f64::NAN, f64::INFINITY, -f64::INFINITY, 1e300, -1e300, 0.0, 1e-300];
-    for robot in [
-        seed_planar(false),
-        seed_planar(true),
-        seed_spatial(false),
-        seed_spatial(true),
-    ] {
+    let designs = [Design::Conventional, Design::Reflective];
+    for robot in designs
+        .iter()
+        .flat_map(|&d| [presets::seed_planar(d), presets::seed_spatial(d)])
+    {
         let mut data = robot.data();
         let mut out = vec![0.0; robot.dof()];
         for trial in 0..200 {

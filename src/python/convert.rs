@@ -1,7 +1,8 @@
 //! NumPy ⇄ nalgebra conversions with argument-named errors.
 
 use nalgebra::Vector3;
-use numpy::{PyReadonlyArray1, PyReadonlyArray2};
+use numpy::ndarray::Array2;
+use numpy::{IntoPyArray, PyArray2, PyReadonlyArray1, PyReadonlyArray2};
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 
@@ -57,4 +58,25 @@ pub(crate) fn rows<'a>(argument: &str, array: &'a PyReadonlyArray2<'_, f64>, wid
     array
         .as_slice()
         .map_err(|_| PyValueError::new_err(format!("{argument}: must be a C-contiguous array")))
+}
+
+/// [`vector`] for an optional argument.
+pub(crate) fn optional_vector<'a>(
+    argument: &str,
+    array: &'a Option<PyReadonlyArray1<'_, f64>>,
+    expected: Option<usize>,
+) -> PyResult<Option<&'a [f64]>> {
+    array.as_ref().map(|a| vector(argument, a, expected)).transpose()
+}
+
+/// A row-major (rows, cols) array from a flat vector.
+pub(crate) fn matrix<'py>(
+    py: Python<'py>,
+    rows: usize,
+    cols: usize,
+    flat: Vec<f64>,
+) -> PyResult<Bound<'py, PyArray2<f64>>> {
+    Array2::from_shape_vec((rows, cols), flat)
+        .map(|a| a.into_pyarray(py))
+        .map_err(|e| PyValueError::new_err(e.to_string()))
 }

@@ -1,11 +1,10 @@
 //! Inverse and forward dynamics.
 
-use numpy::ndarray::Array2;
-use numpy::{IntoPyArray, PyArray1, PyArray2, PyReadonlyArray1, PyReadonlyArray2};
+use numpy::{PyArray1, PyArray2, PyReadonlyArray1, PyReadonlyArray2};
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 
-use super::convert::{rows, vector};
+use super::convert::{matrix, optional_vector, rows, vector};
 use super::robot::{parse_model, RobotCore};
 use super::to_py_err;
 
@@ -25,10 +24,7 @@ impl RobotCore {
         let q = vector("pose", &pose, Some(dof))?;
         let v = vector("velocity", &velocity, Some(dof))?;
         let a = vector("acceleration", &acceleration, Some(dof))?;
-        let external = match &external {
-            Some(e) => Some(vector("wrench", e, Some(dof))?),
-            None => None,
-        };
+        let external = optional_vector("wrench", &external, Some(dof))?;
         let mut out = vec![0.0; dof];
         self.robot
             .required_wrench_mut(q, v, a, external, &mut out)
@@ -63,10 +59,7 @@ impl RobotCore {
                 tensions.len() / n.max(1)
             )));
         }
-        let external = match &external {
-            Some(e) => Some(vector("wrench", e, Some(dof))?),
-            None => None,
-        };
+        let external = optional_vector("wrench", &external, Some(dof))?;
         let samples = time.len();
         let robot = &self.robot;
         let (out_q, out_v) = py
@@ -80,9 +73,6 @@ impl RobotCore {
                     .map(|_| (out_q, out_v))
             })
             .map_err(to_py_err)?;
-        let to_array = |flat: Vec<f64>| {
-            Array2::from_shape_vec((samples, dof), flat).map_err(|e| PyValueError::new_err(e.to_string()))
-        };
-        Ok((to_array(out_q)?.into_pyarray(py), to_array(out_v)?.into_pyarray(py)))
+        Ok((matrix(py, samples, dof, out_q)?, matrix(py, samples, dof, out_v)?))
     }
 }

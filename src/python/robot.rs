@@ -10,7 +10,7 @@ use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use rayon::prelude::*;
 
-use super::convert::{points, rows, vector};
+use super::convert::{matrix, optional_vector, points, rows, vector};
 use super::to_py_err;
 use crate::kinematics::pulley::Sense;
 use crate::{CableModel, Data, FkOptions, FramePulleys, Motion, PlatformPulleys, Robot, RobotSpec};
@@ -227,9 +227,7 @@ impl RobotCore {
             slot.copy_from_slice(&data.lengths);
             Ok(())
         })?;
-        Ok(Array2::from_shape_vec((flat.len() / dof.max(1), n), out)
-            .map_err(|e| PyValueError::new_err(e.to_string()))?
-            .into_pyarray(py))
+        matrix(py, flat.len() / dof.max(1), n, out)
     }
 
     /// All inverse-kinematics outputs as a dict of arrays.
@@ -309,9 +307,7 @@ impl RobotCore {
         let out = self.batch(py, flat, dof, n, |robot, data, q, slot: &mut [f64]| {
             robot.actuator_angles_mut(q, home, model, data, slot)
         })?;
-        Ok(Array2::from_shape_vec((flat.len() / dof, n), out)
-            .map_err(|e| PyValueError::new_err(e.to_string()))?
-            .into_pyarray(py))
+        matrix(py, flat.len() / dof, n, out)
     }
 
     /// Returns (pose, converged, iterations, residual).
@@ -327,10 +323,7 @@ impl RobotCore {
     ) -> PyResult<(Bound<'py, PyArray1<f64>>, bool, usize, f64)> {
         let model = parse_model(model)?;
         let lengths = vector("lengths", &lengths, None)?;
-        let guess = match &guess {
-            Some(g) => Some(vector("guess", g, Some(self.robot.dof()))?),
-            None => None,
-        };
+        let guess = optional_vector("guess", &guess, Some(self.robot.dof()))?;
         let options = FkOptions {
             tolerance: tol,
             max_iterations,

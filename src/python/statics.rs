@@ -5,7 +5,7 @@ use numpy::{PyArray1, PyReadonlyArray1, PyReadonlyArray2};
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 
-use super::convert::{rows, vector};
+use super::convert::{optional_vector, rows, vector};
 use super::robot::{parse_model, RobotCore};
 use super::to_py_err;
 use crate::tensions::{distribute, Method, TensionReport, TensionWorkspace};
@@ -50,10 +50,7 @@ pub(crate) fn distribute_tensions<'py>(
     let w = vector("w", &w, Some(m))?;
     let t_min = vector("t_min", &t_min, Some(n))?;
     let t_max = vector("t_max", &t_max, Some(n))?;
-    let reference = match &reference {
-        Some(r) => Some(vector("reference", r, Some(n))?),
-        None => None,
-    };
+    let reference = optional_vector("reference", &reference, Some(n))?;
     let mut workspace = TensionWorkspace::new(m, n);
     let mut t = vec![0.0; n];
     let report = distribute(&matrix, w, t_min, t_max, method, reference, &mut workspace, &mut t)
@@ -71,10 +68,7 @@ impl RobotCore {
         external: Option<PyReadonlyArray1<'py, f64>>,
     ) -> PyResult<Bound<'py, PyArray1<f64>>> {
         let dof = self.robot.dof();
-        let external = match &external {
-            Some(e) => Some(vector("wrench", e, Some(dof))?),
-            None => None,
-        };
+        let external = optional_vector("wrench", &external, Some(dof))?;
         let mut out = vec![0.0; dof];
         self.robot.static_wrench(external, &mut out).map_err(to_py_err)?;
         Ok(PyArray1::from_vec(py, out))
@@ -113,10 +107,7 @@ impl RobotCore {
         let model = parse_model(model)?;
         let dof = self.robot.dof();
         let flat = rows("poses", &poses, dof)?;
-        let external = match &external {
-            Some(e) => Some(vector("wrench", e, Some(dof))?),
-            None => None,
-        };
+        let external = optional_vector("wrench", &external, Some(dof))?;
         let robot = &self.robot;
         let feasible = py
             .detach(|| robot.wrench_feasible_batch(flat, model, external))

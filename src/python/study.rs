@@ -7,7 +7,7 @@ use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
-use super::convert::{rows, vector};
+use super::convert::{matrix, rows, vector};
 use super::robot::{parse_model, RobotCore};
 use super::to_py_err;
 use crate::study::Tracking;
@@ -127,9 +127,7 @@ impl RobotCore {
             })
             .map_err(to_py_err)?;
         let result = PyDict::new(py);
-        let actual = Array2::from_shape_vec((samples, dof), tracking.actual)
-            .map_err(|e| PyValueError::new_err(e.to_string()))?;
-        result.set_item("actual", actual.into_pyarray(py))?;
+        result.set_item("actual", matrix(py, samples, dof, tracking.actual)?)?;
         result.set_item("error", PyArray1::from_vec(py, tracking.error))?;
         result.set_item("path_error", PyArray1::from_vec(py, tracking.path_error))?;
         result.set_item("converged", PyArray1::from_vec(py, tracking.converged))?;
