@@ -82,3 +82,14 @@ def test_robot_description_is_read_only_and_copies_its_inputs():
     for array in (robot.frame_anchors, robot.platform_anchors, robot.home, robot.inertia, *robot.tension_limits):
         assert not array.flags.writeable
     assert robot.inertia[2, 2] == 0.5 and robot.mass == 2.0
+
+
+def test_readme_example_runs():
+    readme = pathlib.Path(__file__).resolve().parents[1] / "README.md"
+    blocks = readme.read_text().split("```python\n")
+    example = blocks[1].split("```")[0]
+    namespace = {}
+    exec(compile(example, "README.md", "exec"), namespace)
+    assert namespace["fk"].converged
+    np.testing.assert_allclose(namespace["fk"].pose, namespace["q"], atol=1e-9)
+    assert 1e-3 < namespace["err"].max < 2e-2
