@@ -277,7 +277,7 @@ impl Robot {
     /// `time` holds N ≥ 1 strictly increasing sample times, `tensions` N×n tensions (row-major,
     /// one row per sample, all ≥ 0: cables only pull; the upper limits are not enforced),
     /// `external` a constant wrench (length dof, motion rows). Starting from (q0, v0) at
-    /// time[0], each interval [time_k, time_k+1] is integrated with `substeps` classic RK4 steps;
+    /// `time[0]`, each interval `[time_k, time_k+1]` is integrated with `substeps` classic RK4 steps;
     /// the structure matrix of `model` is re-evaluated at every stage. Between samples the
     /// tensions are interpolated linearly (also at the RK4 midpoints): a piecewise-linear profile
     /// is the least a winch controller does between set-points. Its error is the trapezoid bias:
