@@ -1,9 +1,16 @@
 import math
+import os
 
 import numpy as np
 import pytest
+from hypothesis import settings
 
 import cdpr
+
+# CI replays the same examples every run; locally hypothesis explores new ones.
+settings.register_profile("ci", derandomize=True, print_blob=True)
+if os.environ.get("CI"):
+    settings.load_profile("ci")
 
 MOTIONS = ("2T", "1R2T", "3T", "1R3T", "3R3T")
 POSITION_DIMS = {"2T": 2, "1R2T": 2, "3T": 3, "1R3T": 3, "3R3T": 3}
