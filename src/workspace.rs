@@ -134,3 +134,83 @@ impl Robot {
             .collect()
     }
 }
+
+/// Tensions of a batch of states, row-major, from [`Robot::tensions_batch`].
+#[derive(Clone, Debug, Default)]
+pub struct TensionBatch {
+    /// N × n.
+    pub tensions: Vec<f64>,
+    pub feasible: Vec<bool>,
+    pub iterations: Vec<usize>,
+    pub residual: Vec<f64>,
+}
+
+impl Robot {
+    /// Tensions for N states (poses, velocities and accelerations, each N × dof row-major; the
+    /// last two may be `None` for statics) by inverse dynamics, in parallel. Infeasible states
+    /// are flagged, not errors; an undefined cable geometry is an error.
+    #[allow(clippy::too_many_arguments)]
+    pub fn tensions_batch(
+        &self,
+        poses: &[f64],
+        velocities: Option<&[f64]>,
+        accelerations: Option<&[f64]>,
+        external: Option<&[f64]>,
+        model: CableModel,
+        method: Method,
+    ) -> Result<TensionBatch> {
+        let (dof, n) = (self.dof(), self.n_cables());
+        if poses.len() % dof != 0 {
+            return Err(CdprError::WrongLength {
+                argument: "poses",
+                expected: dof,
+                got: poses.len() % dof,
+            });
+        }
+        let count = poses.len() / dof;
+        for (argument, rates) in [("velocities", velocities), ("accelerations", accelerations)] {
+            if let Some(r) = rates {
+                if r.len() != poses.len() {
+                    return Err(CdprError::WrongLength {
+                        argument,
+                        expected: count * dof,
+                        got: r.len(),
+                    });
+                }
+            }
+        }
+        let mut batch = TensionBatch {
+            tensions: vec![0.0; count * n],
+            feasible: vec![false; count],
+            iterations: vec![0; count],
+            residual: vec![0.0; count],
+        };
+        let zeros = vec![0.0; dof];
+        batch
+            .tensions
+            .par_chunks_mut(n.max(1))
+            .zip(
+                batch
+                    .feasible
+                    .par_iter_mut()
+                    .zip(batch.iterations.par_iter_mut().zip(batch.residual.par_iter_mut())),
+            )
+            .enumerate()
+            .try_for_each_init(
+                || (self.data(), vec![0.0; dof]),
+                |(data, wrench), (k, (t, (feasible, (iterations, residual))))| {
+                    let span = k * dof..(k + 1) * dof;
+                    let q = &poses[span.clone()];
+                    let v = velocities.map_or(&zeros[..], |r| &r[span.clone()]);
+                    let a = accelerations.map_or(&zeros[..], |r| &r[span]);
+                    self.required_wrench_mut(q, v, a, external, wrench)?;
+                    let report = self.tensions_for_wrench_mut(q, model, wrench, method, data, t)?;
+                    *feasible = report.feasible;
+                    *iterations = report.iterations;
+                    *residual = report.residual;
+                    Ok::<(), CdprError>(())
+                },
+            )?;
+        Ok(batch)
+    }
+}

@@ -33,10 +33,8 @@ def test_inverse_dynamics_tensions_reproduce_the_circle(preset, size, design):
     rate_errors = []
     for rate in (100.0, 200.0):
         traj = cdpr.trajectory.circle(robot.home, size, rate=rate)
-        tensions = np.array([
-            robot.tensions(q, model="pulley", velocity=v, acceleration=a).tensions
-            for q, v, a in zip(traj.poses, traj.velocities, traj.accelerations)
-        ])
+        tensions = robot.tensions(traj.poses, model="pulley", velocity=traj.velocities,
+                                  acceleration=traj.accelerations).tensions
         sim = robot.simulate(traj.poses[0], traj.velocities[0], traj.time, tensions, model="pulley")
         error = np.abs(sim.poses - traj.poses).max()
         rate_errors.append(error)
@@ -74,3 +72,43 @@ def test_dynamic_tensions_infeasible_when_accelerating_too_hard():
     with pytest.raises(cdpr.InfeasibleError):
         robot.tensions(robot.home, acceleration=[0.0, -20.0])  # faster than free fall: cables cannot push
     assert math.isfinite(robot.tensions(robot.home, acceleration=[0.0, -5.0]).tensions.sum())
+
+
+@pytest.mark.parametrize("method", ["exact", "closed_form", "improved_closed_form", "centroid"])
+def test_batch_tensions_match_single_calls(method):
+    robot = cdpr.presets.seed_spatial("reflective", motion="3R3T")  # 8 cables, 6 rows: n − m = 2
+    traj = cdpr.trajectory.circle(robot.home, 0.15, rate=20.0)
+    batch = robot.tensions(traj.poses, model="pulley", method=method, velocity=traj.velocities,
+                           acceleration=traj.accelerations)
+    assert batch.tensions.shape == (len(traj.time), 8) and batch.feasible.all()
+    for k in (0, 57, 200):
+        single = robot.tensions(traj.poses[k], model="pulley", method=method, velocity=traj.velocities[k],
+                                acceleration=traj.accelerations[k])
+        np.testing.assert_allclose(batch.tensions[k], single.tensions, rtol=0, atol=1e-12)
+        a = robot.structure_matrix(traj.poses[k], model="pulley")
+        w = robot.inverse_dynamics(traj.poses[k], traj.velocities[k], traj.accelerations[k])
+        np.testing.assert_allclose(a @ batch.tensions[k], w, atol=1e-9)
+
+
+def test_centroid_tensions_are_continuous_along_the_circle():
+    """Continuous tensions: the largest step between samples halves when the rate doubles
+    (a jump would stay the same size)."""
+    robot = cdpr.presets.seed_spatial("reflective", motion="3R3T")
+    steps = []
+    for rate in (200.0, 400.0, 800.0):
+        traj = cdpr.trajectory.circle(robot.home, 0.15, rate=rate)
+        t = robot.tensions(traj.poses, method="centroid", velocity=traj.velocities,
+                           acceleration=traj.accelerations).tensions
+        steps.append(np.abs(np.diff(t, axis=0)).max())
+    assert 1.8 < steps[0] / steps[1] < 2.2 and 1.8 < steps[1] / steps[2] < 2.2, steps
+
+
+def test_batch_tensions_report_the_first_infeasible_sample():
+    robot = cdpr.presets.seed_planar()
+    poses = np.array([[0.0, 0.3], [0.0, 0.8], [0.0, 0.2]])
+    with pytest.raises(cdpr.InfeasibleError, match="sample 1 of 3"):
+        robot.tensions(poses)
+    result = robot.tensions(poses, check=False)
+    np.testing.assert_array_equal(result.feasible, [True, False, True])
+    with pytest.raises(ValueError, match=r"velocity: expected shape \(3, 2\)"):
+        robot.tensions(poses, velocity=np.zeros((2, 2)))

@@ -87,3 +87,12 @@ class RobotCore:
         external: Optional[F64],
         substeps: int,
     ) -> Tuple[F64, F64]: ...
+    def tensions_batch(
+        self,
+        poses: F64,
+        velocities: Optional[F64],
+        accelerations: Optional[F64],
+        external: Optional[F64],
+        model: str,
+        method: str,
+    ) -> Tuple[F64, npt.NDArray[np.bool_], npt.NDArray[np.uint64], F64]: ...

@@ -423,19 +423,35 @@ class Robot:
         """Cable tensions within the limits for static equilibrium under gravity, or for the
         motion (velocity, acceleration) by inverse dynamics, plus an external ``wrench``.
 
-        Raises ``InfeasibleError`` when no tensions exist (``check=False`` returns the result
-        with ``feasible=False`` instead).
+        A batch of states ((N, dof) poses, and velocities/accelerations of the same shape) is
+        solved in parallel; the result's fields then have a leading (N,) axis. Raises
+        ``InfeasibleError`` when no tensions exist (``check=False`` returns the result with
+        ``feasible=False`` instead).
         """
-        required = self.inverse_dynamics(pose, velocity, acceleration, wrench)
-        t, feasible, name, iterations, residual = self._core.tensions_for_wrench(
-            self._pose(pose), model, required, method
-        )
+        array, batched = self._poses(pose)
+        if batched:
+            rates = []
+            for name, value in (("velocity", velocity), ("acceleration", acceleration)):
+                rates.append(None if value is None else np.ascontiguousarray(value, dtype=float))
+                if rates[-1] is not None and rates[-1].shape != array.shape:
+                    raise ValueError(f"{name}: expected shape {array.shape} like the poses, got {rates[-1].shape}")
+            t, feasible, iterations, residual = self._core.tensions_batch(array, rates[0], rates[1],
+                                                                          self._wrench(wrench), model, method)
+            result = TensionResult(t, feasible, method, iterations, residual)
+            if check and not feasible.all():
+                k = int(np.flatnonzero(~feasible)[0])
+                raise InfeasibleError(
+                    f"no tensions within the limits at sample {k} of {len(feasible)} "
+                    f"(pose {np.array2string(array[k], precision=4)}, method {method}, residual {residual[k]:.3e})"
+                )
+            return result
+        required = self.inverse_dynamics(array, velocity, acceleration, wrench)
+        t, feasible, name, iterations, residual = self._core.tensions_for_wrench(array, model, required, method)
         result = TensionResult(t, feasible, name, iterations, residual)
         if check and not feasible:
             raise InfeasibleError(
                 f"no tensions within the limits produce the wrench {np.array2string(required, precision=4)} "
-                f"at pose {np.array2string(np.asarray(pose, dtype=float), precision=4)} "
-                f"(method {name}, residual {residual:.3e})"
+                f"at pose {np.array2string(array, precision=4)} (method {name}, residual {residual:.3e})"
             )
         return result
 

@@ -13,6 +13,8 @@ METHODS = ("exact", "closed_form", "improved_closed_form", "centroid")
 
 @dataclass(frozen=True)
 class TensionResult:
+    """Tensions of one state; for a batch every field has a leading (N,) axis (``method`` excepted)."""
+
     tensions: np.ndarray
     """(n,) newtons. Always within the limits; when infeasible, see ``residual``."""
     feasible: bool

@@ -1,17 +1,25 @@
 //! Tension distribution and the wrench-feasible workspace.
 
 use nalgebra::DMatrix;
-use numpy::{PyArray1, PyReadonlyArray1, PyReadonlyArray2};
+use numpy::{PyArray1, PyArray2, PyReadonlyArray1, PyReadonlyArray2};
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 
-use super::convert::{optional_vector, rows, vector};
+use super::convert::{matrix, optional_vector, rows, vector};
 use super::robot::{parse_model, RobotCore};
 use super::to_py_err;
 use crate::tensions::{distribute, Method, TensionReport, TensionWorkspace};
 
 /// (tensions, feasible, method, iterations, residual)
 type TensionTuple<'py> = (Bound<'py, PyArray1<f64>>, bool, &'static str, usize, f64);
+
+/// (tensions (N, n), feasible (N,), iterations (N,), residual (N,))
+type TensionBatchTuple<'py> = (
+    Bound<'py, PyArray2<f64>>,
+    Bound<'py, PyArray1<bool>>,
+    Bound<'py, PyArray1<usize>>,
+    Bound<'py, PyArray1<f64>>,
+);
 
 fn parse_method(method: &str) -> PyResult<Method> {
     Method::from_name(method).ok_or_else(|| {
@@ -113,5 +121,43 @@ impl RobotCore {
             .detach(|| robot.wrench_feasible_batch(flat, model, external))
             .map_err(to_py_err)?;
         Ok(PyArray1::from_vec(py, feasible))
+    }
+}
+
+#[pymethods]
+impl RobotCore {
+    /// Tensions of N states in parallel: (tensions (N, n), feasible, iterations, residual (N,)).
+    #[pyo3(signature = (poses, velocities, accelerations, external, model, method))]
+    #[allow(clippy::too_many_arguments, clippy::type_complexity)]
+    fn tensions_batch<'py>(
+        &self,
+        py: Python<'py>,
+        poses: PyReadonlyArray2<'py, f64>,
+        velocities: Option<PyReadonlyArray2<'py, f64>>,
+        accelerations: Option<PyReadonlyArray2<'py, f64>>,
+        external: Option<PyReadonlyArray1<'py, f64>>,
+        model: &str,
+        method: &str,
+    ) -> PyResult<TensionBatchTuple<'py>> {
+        let (model, method) = (parse_model(model)?, parse_method(method)?);
+        let (dof, n) = (self.robot.dof(), self.robot.n_cables());
+        let flat = rows("poses", &poses, dof)?;
+        let velocities = velocities.as_ref().map(|v| rows("velocities", v, dof)).transpose()?;
+        let accelerations = accelerations
+            .as_ref()
+            .map(|a| rows("accelerations", a, dof))
+            .transpose()?;
+        let external = optional_vector("wrench", &external, Some(dof))?;
+        let robot = &self.robot;
+        let batch = py
+            .detach(|| robot.tensions_batch(flat, velocities, accelerations, external, model, method))
+            .map_err(to_py_err)?;
+        let count = batch.feasible.len();
+        Ok((
+            matrix(py, count, n, batch.tensions)?,
+            PyArray1::from_vec(py, batch.feasible),
+            PyArray1::from_vec(py, batch.iterations),
+            PyArray1::from_vec(py, batch.residual),
+        ))
     }
 }
