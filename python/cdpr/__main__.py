@@ -1,4 +1,4 @@
-"""Command line: ``python -m cdpr study`` (the seed's tracking-error study) or ``demo``."""
+"""cdpr command line: `study` (the seed's tracking-error study), `errormap`, `workspace`, `demo`."""
 
 from __future__ import annotations
 
