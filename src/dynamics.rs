@@ -13,10 +13,10 @@
 use nalgebra::{Matrix3, Vector3};
 
 use crate::data::Data;
-use crate::error::{CdprError, Result};
+use crate::error::{check_length, check_vector, CdprError, Result};
 use crate::kinematics::CableModel;
 use crate::model::{Motion, Robot};
-use crate::pose::{angular_velocity_map, rotation_matrix};
+use crate::pose::{angular_velocity_map, expand_coordinates as expand, rotation_matrix};
 
 /// |cos φy| below this makes E(φ) singular for the 3R3T forward dynamics.
 const EULER_SINGULARITY_TOL: f64 = 1e-9;
@@ -50,41 +50,6 @@ pub fn angular_velocity_map_derivative(angles: &Vector3<f64>, rates: &Vector3<f6
     )
 }
 
-/// Checks length and finiteness of an input slice.
-fn check_input(argument: &'static str, values: &[f64], expected: usize) -> Result<()> {
-    if values.len() != expected {
-        return Err(CdprError::WrongLength {
-            argument,
-            expected,
-            got: values.len(),
-        });
-    }
-    if !values.iter().all(|v| v.is_finite()) {
-        return Err(CdprError::NonFinite { argument });
-    }
-    Ok(())
-}
-
-fn check_output(argument: &'static str, values: &[f64], expected: usize) -> Result<()> {
-    if values.len() != expected {
-        return Err(CdprError::WrongLength {
-            argument,
-            expected,
-            got: values.len(),
-        });
-    }
-    Ok(())
-}
-
-/// Spreads a motion's coordinates (or wrench rows) into the full (x, y, z, φx, φy, φz) order.
-fn expand(motion: Motion, values: &[f64]) -> [f64; 6] {
-    let mut full = [0.0; 6];
-    for (&index, &value) in motion.coordinates().iter().zip(values) {
-        full[index] = value;
-    }
-    full
-}
-
 fn split(full: &[f64; 6]) -> (Vector3<f64>, Vector3<f64>) {
     (
         Vector3::new(full[0], full[1], full[2]),
@@ -114,13 +79,13 @@ impl Robot {
     ) -> Result<()> {
         let motion = self.motion();
         let dof = motion.dof();
-        check_input("q", q, dof)?;
-        check_input("velocity", velocity, dof)?;
-        check_input("acceleration", acceleration, dof)?;
+        check_vector("q", q, dof)?;
+        check_vector("velocity", velocity, dof)?;
+        check_vector("acceleration", acceleration, dof)?;
         if let Some(e) = external {
-            check_input("external", e, dof)?;
+            check_vector("external", e, dof)?;
         }
-        check_output("out", out, dof)?;
+        check_length("out", out, dof)?;
 
         let (_, angles) = split(&expand(motion, q));
         let (_, rates) = split(&expand(motion, velocity));
@@ -194,13 +159,13 @@ impl Robot {
         out: &mut [f64],
     ) -> Result<()> {
         let dof = self.dof();
-        check_input("q", q, dof)?;
-        check_input("velocity", velocity, dof)?;
-        check_input("tensions", tensions, self.n_cables())?;
+        check_vector("q", q, dof)?;
+        check_vector("velocity", velocity, dof)?;
+        check_vector("tensions", tensions, self.n_cables())?;
         if let Some(e) = external {
-            check_input("external", e, dof)?;
+            check_vector("external", e, dof)?;
         }
-        check_output("out", out, dof)?;
+        check_length("out", out, dof)?;
         self.check_rotational_inertia()?;
         self.acceleration(q, velocity, tensions, model, external, data, out)
     }
@@ -304,12 +269,12 @@ impl Robot {
         let dof = self.dof();
         let n = self.n_cables();
         let samples = time.len();
-        check_input("q0", q0, dof)?;
-        check_input("v0", v0, dof)?;
+        check_vector("q0", q0, dof)?;
+        check_vector("v0", v0, dof)?;
         if samples == 0 {
             return Err(CdprError::invalid("time", "needs at least one sample"));
         }
-        check_input("time", time, samples)?;
+        check_vector("time", time, samples)?;
         if let Some(k) = time.windows(2).position(|w| w[1] <= w[0]) {
             return Err(CdprError::invalid(
                 "time",
@@ -322,7 +287,7 @@ impl Robot {
                 ),
             ));
         }
-        check_input("tensions", tensions, samples * n)?;
+        check_vector("tensions", tensions, samples * n)?;
         if let Some(k) = tensions.iter().position(|&t| t < 0.0) {
             return Err(CdprError::invalid(
                 "tensions",
@@ -335,13 +300,13 @@ impl Robot {
             ));
         }
         if let Some(e) = external {
-            check_input("external", e, dof)?;
+            check_vector("external", e, dof)?;
         }
         if substeps == 0 {
             return Err(CdprError::invalid("substeps", "must be at least 1"));
         }
-        check_output("out_q", out_q, samples * dof)?;
-        check_output("out_v", out_v, samples * dof)?;
+        check_length("out_q", out_q, samples * dof)?;
+        check_length("out_v", out_v, samples * dof)?;
         self.check_rotational_inertia()?;
 
         let mut data = self.data();

@@ -43,3 +43,26 @@ impl CdprError {
 }
 
 pub type Result<T> = std::result::Result<T, CdprError>;
+
+/// Checks a slice's length.
+pub(crate) fn check_length(argument: &'static str, values: &[f64], expected: usize) -> Result<()> {
+    if values.len() == expected {
+        Ok(())
+    } else {
+        Err(CdprError::WrongLength {
+            argument,
+            expected,
+            got: values.len(),
+        })
+    }
+}
+
+/// Checks a slice's length and that every entry is finite.
+pub(crate) fn check_vector(argument: &'static str, values: &[f64], expected: usize) -> Result<()> {
+    check_length(argument, values, expected)?;
+    if values.iter().all(|v| v.is_finite()) {
+        Ok(())
+    } else {
+        Err(CdprError::NonFinite { argument })
+    }
+}

@@ -2,7 +2,7 @@
 
 use nalgebra::{Matrix3, Rotation3, Vector3};
 
-use crate::error::{CdprError, Result};
+use crate::error::{check_vector, Result};
 use crate::model::Motion;
 
 /// A pose expanded to full 6-D form, with its rotation matrix.
@@ -27,25 +27,21 @@ pub fn angular_velocity_map(angles: &Vector3<f64>) -> Matrix3<f64> {
     Matrix3::new(cz * cy, -sz, 0.0, sz * cy, cz, 0.0, -sy, 0.0, 1.0)
 }
 
+/// Spreads a motion's coordinates (or wrench rows) into the full (x, y, z, φx, φy, φz) order;
+/// missing entries are zero, extra ones ignored.
+pub fn expand_coordinates(motion: Motion, values: &[f64]) -> [f64; 6] {
+    let mut full = [0.0; 6];
+    for (&index, &value) in motion.coordinates().iter().zip(values) {
+        full[index] = value;
+    }
+    full
+}
+
 impl Pose {
     /// Expands a motion's pose vector; checks its length and that it is finite.
     pub fn from_coordinates(motion: Motion, q: &[f64]) -> Result<Pose> {
-        let coords = motion.coordinates();
-        if q.len() != coords.len() {
-            return Err(CdprError::WrongLength {
-                argument: "pose",
-                expected: coords.len(),
-                got: q.len(),
-            });
-        }
-        if !q.iter().all(|c| c.is_finite()) {
-            return Err(CdprError::NonFinite { argument: "pose" });
-        }
-        let mut full = [0.0; 6];
-        for (&index, &value) in coords.iter().zip(q) {
-            full[index] = value;
-        }
-        Ok(Pose::from_full(&full))
+        check_vector("pose", q, motion.dof())?;
+        Ok(Pose::from_full(&expand_coordinates(motion, q)))
     }
 
     pub fn from_full(full: &[f64; 6]) -> Pose {

@@ -10,7 +10,7 @@ use crate::error::{CdprError, Result};
 use crate::kinematics::forward::FkOptions;
 use crate::kinematics::CableModel;
 use crate::model::Robot;
-use crate::pose::Pose;
+use crate::pose::expand_coordinates;
 use crate::trajectory::Path;
 
 /// Per-sample results of [`Robot::track_mut`], preallocated for N samples.
@@ -40,8 +40,9 @@ impl Tracking {
 }
 
 /// World position of a pose vector.
-fn position(robot: &Robot, q: &[f64]) -> Result<Vector3<f64>> {
-    Ok(Pose::from_coordinates(robot.motion(), q)?.position)
+fn position(robot: &Robot, q: &[f64]) -> Vector3<f64> {
+    let full = expand_coordinates(robot.motion(), q);
+    Vector3::new(full[0], full[1], full[2])
 }
 
 impl Robot {
@@ -106,8 +107,8 @@ impl Robot {
             }
             let q_a = &mut out.actual[k * dof..(k + 1) * dof];
             let report = self.forward_kinematics_mut(target, CableModel::Pulley, Some(&guess), options, data, q_a)?;
-            let actual = position(self, q_a)?;
-            out.error[k] = (actual - position(self, q_d)?).norm();
+            let actual = position(self, q_a);
+            out.error[k] = (actual - position(self, q_d)).norm();
             out.path_error[k] = path.map_or(f64::NAN, |p| p.distance(&actual));
             out.converged[k] = report.converged;
             out.residual[k] = report.residual;

@@ -4,28 +4,12 @@
 use rayon::prelude::*;
 
 use crate::data::Data;
-use crate::error::{CdprError, Result};
+use crate::error::{check_vector, CdprError, Result};
 use crate::kinematics::CableModel;
 use crate::model::Robot;
 use crate::tensions::{distribute, Method, TensionReport};
 
 impl Robot {
-    /// The gravity wrench F_g in the motion's rows: −m·g along the vertical axis (the centre of
-    /// mass is the platform origin, so it has no moment).
-    pub fn gravity_wrench(&self, out: &mut [f64]) -> Result<()> {
-        if out.len() != self.dof() {
-            return Err(CdprError::WrongLength {
-                argument: "out",
-                expected: self.dof(),
-                got: out.len(),
-            });
-        }
-        out.fill(0.0);
-        // The vertical axis is row 1 (planar y) or row 2 (spatial z) in every motion.
-        out[self.motion().vertical_axis()] = -self.mass() * self.gravity();
-        Ok(())
-    }
-
     /// Cable tensions for the cable wrench `wrench` (A·t = w) at pose `q`, within the robot's
     /// tension limits, by `method`. Leaves the structure matrix in `data`; writes `t_out` (n).
     pub fn tensions_for_wrench_mut(
@@ -37,13 +21,7 @@ impl Robot {
         data: &mut Data,
         t_out: &mut [f64],
     ) -> Result<TensionReport> {
-        if wrench.len() != self.dof() {
-            return Err(CdprError::WrongLength {
-                argument: "wrench",
-                expected: self.dof(),
-                got: wrench.len(),
-            });
-        }
+        check_vector("wrench", wrench, self.dof())?;
         self.structure_matrix_mut(q, model, data)?;
         let Data {
             structure,
@@ -62,28 +40,11 @@ impl Robot {
         )?)
     }
 
-    /// The static cable wrench w = −F_g − F_ext into `out` (dof).
+    /// The static cable wrench w = −F_g − F_ext into `out` (dof): the inverse dynamics of a
+    /// platform at rest, whatever its pose.
     pub fn static_wrench(&self, external: Option<&[f64]>, out: &mut [f64]) -> Result<()> {
-        self.gravity_wrench(out)?;
-        for v in out.iter_mut() {
-            *v = -*v;
-        }
-        if let Some(f) = external {
-            if f.len() != self.dof() {
-                return Err(CdprError::WrongLength {
-                    argument: "wrench",
-                    expected: self.dof(),
-                    got: f.len(),
-                });
-            }
-            if !f.iter().all(|v| v.is_finite()) {
-                return Err(CdprError::NonFinite { argument: "wrench" });
-            }
-            for (v, e) in out.iter_mut().zip(f) {
-                *v -= e;
-            }
-        }
-        Ok(())
+        let rest = &[0.0; 6][..self.dof()];
+        self.required_wrench_mut(rest, rest, rest, external, out)
     }
 
     /// Whether tensions within the limits hold the platform in static equilibrium at `q`
@@ -99,8 +60,7 @@ impl Robot {
         let mut wrench = [0.0; 6];
         let wrench = &mut wrench[..self.dof()];
         self.static_wrench(external, wrench)?;
-        let Data { tensions, .. } = data;
-        let mut t = std::mem::take(tensions);
+        let mut t = std::mem::take(&mut data.tensions); // the slot is free while `data` is lent below
         let result = self.tensions_for_wrench_mut(q, model, wrench, Method::Exact, data, &mut t);
         data.tensions = t;
         match result {

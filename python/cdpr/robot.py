@@ -402,6 +402,8 @@ class Robot:
         array = np.ascontiguousarray(wrench, dtype=float)
         if array.shape != (self.dof,):
             raise ValueError(f"{name}: expected shape ({self.dof},) in the motion's wrench rows, got {array.shape}")
+        if not np.all(np.isfinite(array)):
+            raise ValueError(f"{name}: contains NaN or inf")
         return array
 
     def inverse_dynamics(self, pose, velocity=None, acceleration=None, wrench=None) -> np.ndarray:

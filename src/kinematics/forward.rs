@@ -5,9 +5,9 @@ use nalgebra::{Matrix6, Vector3, Vector6};
 
 use super::CableModel;
 use crate::data::Data;
-use crate::error::{CdprError, Result};
-use crate::model::{Motion, Robot};
-use crate::pose::{angular_velocity_map, Pose};
+use crate::error::{check_length, check_vector, CdprError, Result};
+use crate::model::Robot;
+use crate::pose::{angular_velocity_map, expand_coordinates, Pose};
 
 /// Solver settings.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -63,23 +63,8 @@ impl Robot {
     ) -> Result<FkReport> {
         let n = self.n_cables();
         let dof = self.dof();
-        if lengths.len() != n {
-            return Err(CdprError::WrongLength {
-                argument: "lengths",
-                expected: n,
-                got: lengths.len(),
-            });
-        }
-        if !lengths.iter().all(|l| l.is_finite()) {
-            return Err(CdprError::NonFinite { argument: "lengths" });
-        }
-        if q_out.len() != dof {
-            return Err(CdprError::WrongLength {
-                argument: "q_out",
-                expected: dof,
-                got: q_out.len(),
-            });
-        }
+        check_vector("lengths", lengths, n)?;
+        check_length("q_out", q_out, dof)?;
         if !(options.tolerance.is_finite() && options.tolerance > 0.0) {
             return Err(CdprError::InvalidArgument {
                 argument: "tol",
@@ -88,16 +73,7 @@ impl Robot {
         }
         match guess {
             Some(g) => {
-                if g.len() != dof {
-                    return Err(CdprError::WrongLength {
-                        argument: "guess",
-                        expected: dof,
-                        got: g.len(),
-                    });
-                }
-                if !g.iter().all(|c| c.is_finite()) {
-                    return Err(CdprError::NonFinite { argument: "guess" });
-                }
+                check_vector("guess", g, dof)?;
                 q_out.copy_from_slice(g);
             }
             None => self.initial_estimate_mut(lengths, model, data, q_out)?,
@@ -172,7 +148,7 @@ impl Robot {
 
     /// ½‖l(q) − target‖² with the inverse kinematics of `q` left in `data`.
     fn residual_at(&self, q: &Vector6<f64>, target: &[f64], model: CableModel, data: &mut Data) -> Result<f64> {
-        let pose = pose_from_padded(self.motion(), q);
+        let pose = Pose::from_full(&expand_coordinates(self.motion(), q.as_slice()));
         self.inverse_kinematics_pose(&pose, model, data)?;
         let mut sum = 0.0;
         for ((residual, length), target) in data.fk_residual.iter_mut().zip(&data.lengths).zip(target) {
@@ -258,15 +234,6 @@ impl Robot {
         q_out.copy_from_slice(&best.as_slice()[..motion.dof()]);
         Ok(())
     }
-}
-
-/// Pose from the first dof entries of a padded coordinate vector.
-fn pose_from_padded(motion: Motion, q: &Vector6<f64>) -> Pose {
-    let mut full = [0.0; 6];
-    for (j, &index) in motion.coordinates().iter().enumerate() {
-        full[index] = q[j];
-    }
-    Pose::from_full(&full)
 }
 
 /// JᵀJ and Jᵀr in the top-left dof block of 6-D containers.
