@@ -62,12 +62,13 @@ pub struct CableGeometry {
     pub total_length: f64,
     /// Straight segment between the two tangent points.
     pub free_length: f64,
-    /// Planar: from the top point of the frame pulley, in the sense of travel, in [−π/2, 3π/2).
+    /// Planar: from the top point of the frame pulley (where the cable reaches it), in the sense
+    /// of travel, in [0, 3π/2): a tangent point before the top is `Degenerate`.
     /// Swivel: from the anchor a_i (where the cable enters), in [0, 2π).
     pub frame_wrap: f64,
     /// Azimuth of the frame pulley's radial direction about its axis (0 for Fixed).
     pub frame_swivel: f64,
-    /// Planar: from the tangent point to the end point, in [−π/2, 3π/2). Swivel: from the
+    /// Planar: from the tangent point to the end point, in [0, 3π/2). Swivel: from the
     /// tangent point to e_i, in [0, 2π). 0 without a platform pulley.
     pub platform_wrap: f64,
     /// Azimuth of the platform pulley's radial direction about its axis (0 unless Swivel).
@@ -127,7 +128,12 @@ const NEWTON_MAX_HALVINGS: usize = 12;
 /// Newton residual tolerance in metres, per metre of anchor distance (at least 1 m).
 const NEWTON_TOLERANCE: f64 = 1e-13;
 
+/// Negative planar wraps down to this (rad) are rounding, and count as 0.
+const WRAP_ROUNDING: f64 = 1e-12;
 const ON_FRAME_AXIS: &str = "platform point lies on the frame swivel axis";
+const LEAVES_BEFORE_ENTRY: &str =
+    "the cable would leave the frame pulley before its top, where it reaches the pulley (wrap < 0)";
+const REACHES_PAST_END: &str = "the cable would meet the platform pulley past the point where it ends (wrap < 0)";
 
 /// Solve the cable from the frame pulley to the platform point e_i = p + R b_i (world).
 pub fn solve_cable(
@@ -232,6 +238,18 @@ fn wrap_planar(angle: f64) -> f64 {
     wrap_full_turn(angle + FRAC_PI_2) - FRAC_PI_2
 }
 
+/// A planar wrap that must be ≥ 0: rounding below 0 (a cable leaving exactly where it
+/// arrives) becomes 0; more is `Degenerate(what)`.
+fn non_negative_wrap(wrap: f64, what: &'static str) -> Result<f64, PulleyError> {
+    if wrap >= 0.0 {
+        Ok(wrap)
+    } else if wrap >= -WRAP_ROUNDING {
+        Ok(0.0)
+    } else {
+        Err(PulleyError::Degenerate(what))
+    }
+}
+
 /// a > b, false when either is NaN.
 fn is_greater(a: f64, b: f64) -> bool {
     a.partial_cmp(&b) == Some(core::cmp::Ordering::Greater)
@@ -291,7 +309,9 @@ fn solve_planar(
 
     let frame_normal = left_normal * frame.sign;
     let frame_angle = frame_normal.y.atan2(frame_normal.x);
-    let frame_wrap = wrap_planar(frame.sign * (FRAC_PI_2 - frame_angle));
+    // The tangent point must not lie before the top, where the cable reaches the pulley: the
+    // cable would leave the pulley before touching it (and its length would be negative).
+    let frame_wrap = non_negative_wrap(wrap_planar(frame.sign * (FRAC_PI_2 - frame_angle)), LEAVES_BEFORE_ENTRY)?;
     let frame_exit = Vector3::new(
         frame.centre.x + frame.radius * frame_normal.x,
         frame.centre.y + frame.radius * frame_normal.y,
@@ -308,7 +328,10 @@ fn solve_planar(
                 platform_point.y + circle.radius * normal.y,
                 0.0,
             );
-            (exit, wrap_planar(circle.sign * (angle - end_angle)))
+            (
+                exit,
+                non_negative_wrap(wrap_planar(circle.sign * (angle - end_angle)), REACHES_PAST_END)?,
+            )
         }
     };
 
@@ -988,6 +1011,20 @@ mod tests {
         for (p, rot) in spatial_poses() {
             cases.extend(spatial_cases(p, &rot));
         }
+        // A planar cable that would leave a pulley before reaching it has no geometry
+        // (`planar_wrap_matches_tangent_reference` checks which); the other cases must solve.
+        let before = cases.len();
+        cases.retain(|c| {
+            !matches!(
+                solve_cable(&c.frame, &c.e, c.platform.as_ref()),
+                Err(PulleyError::Degenerate(LEAVES_BEFORE_ENTRY | REACHES_PAST_END))
+            )
+        });
+        assert!(
+            before - cases.len() <= 2,
+            "{} of {before} cases left out",
+            before - cases.len()
+        );
         cases
     }
 
@@ -1158,8 +1195,9 @@ mod tests {
             }
             Some(PlatformPulley::Swivel { .. }) => panic!("mixed case"),
         }
-        assert!((-FRAC_PI_2..3.0 * FRAC_PI_2).contains(&g.frame_wrap));
-        assert!((-FRAC_PI_2..3.0 * FRAC_PI_2).contains(&g.platform_wrap));
+        assert!((0.0..3.0 * FRAC_PI_2).contains(&g.frame_wrap));
+        assert!((0.0..3.0 * FRAC_PI_2).contains(&g.platform_wrap));
+        assert!(g.total_length >= 0.0 && g.free_length >= 0.0);
         assert_close(g.total_length, total, tolerance, name);
     }
 
@@ -1211,12 +1249,30 @@ mod tests {
         assert_vec_close(&g.frame_exit, &exit, 1e-15, "exit");
         assert_close(g.frame_wrap, PI / 4.0, 1e-15, "wrap");
         assert_close(g.total_length, r * PI / 4.0 + s, 1e-15, "total");
-        // Cable rising at 45° to the right from a Cw pulley: exit at 135°, wrap −π/4.
+        // Cable rising at 45° to the right from a Cw pulley: the tangent point is at 135°,
+        // before the top where the cable reaches the pulley (wrap −π/4): no geometry, where
+        // the length r·wrap + free would be 0.03·(−π/4) + s.
         let travel = v3(1.0, 1.0, 0.0) / 2f64.sqrt();
         let exit = c + v3(-1.0, 1.0, 0.0) * (r / 2f64.sqrt());
-        let g = solve(&frame, &(exit + travel * s), None);
-        assert_vec_close(&g.frame_exit, &exit, 1e-15, "rising exit");
-        assert_close(g.frame_wrap, -PI / 4.0, 1e-15, "rising wrap");
+        assert_eq!(
+            solve_cable(&frame, &(exit + travel * s), None),
+            Err(PulleyError::Degenerate(LEAVES_BEFORE_ENTRY))
+        );
+        // The seed's robot at (0.258, 0.6): the right cable's platform point (0.298, 0.63) is
+        // above and right of its Ccw pulley at (0.283, 0.6); the length would be −0.0128 m.
+        let right = FramePulley::Fixed {
+            centre: v3(0.283, 0.6, 0.0),
+            radius: r,
+            sense: Sense::Ccw,
+        };
+        assert_eq!(
+            solve_cable(&right, &v3(0.298, 0.63, 0.0), None),
+            Err(PulleyError::Degenerate(LEAVES_BEFORE_ENTRY))
+        );
+        // Leaving exactly at the top (the platform point level with it) is a wrap of 0.
+        let level = solve(&frame, &(c + v3(0.4, r, 0.0)), None);
+        assert_close(level.frame_wrap, 0.0, 1e-15, "level wrap");
+        assert_close(level.total_length, 0.4, 1e-15, "level length");
     }
 
     #[test]
@@ -1337,6 +1393,61 @@ mod tests {
 
     proptest! {
         #![proptest_config(ProptestConfig { failure_persistence: None, ..ProptestConfig::default() })]
+        /// A planar pulley alone against the tangent construction: e at distance d and polar
+        /// angle β from the centre has its tangent points at β ± acos(r/d); the cw cable leaves
+        /// at θ = β + acos(r/d), the ccw one at β − acos(r/d). Its wrap from the top is
+        /// σ(π/2 − θ) in [−π/2, 3π/2): ≥ 0 is the geometry, < 0 has none. Lengths are never < 0.
+        #[test]
+        fn planar_wrap_matches_tangent_reference(
+            cx in -1.0f64..1.0, cy in -1.0f64..1.0,
+            ex in -0.5f64..0.5, ey in -0.5f64..0.5,
+            r in 0.005f64..0.05, cw in proptest::bool::ANY,
+        ) {
+            let c = v3(cx, cy, 0.0);
+            let e = c + v3(ex, ey, 0.0);
+            let d = (e - c).norm();
+            prop_assume!(d > 1.01 * r);
+            let sense = if cw { Sense::Cw } else { Sense::Ccw };
+            let beta = ey.atan2(ex);
+            let theta = beta + sense.sign() * (r / d).acos();
+            let wrap = (sense.sign() * (FRAC_PI_2 - theta) + FRAC_PI_2).rem_euclid(TAU) - FRAC_PI_2;
+            prop_assume!(wrap.abs() > 1e-9);
+            let frame = FramePulley::Fixed { centre: c, radius: r, sense };
+            match solve_cable(&frame, &e, None) {
+                Ok(g) => {
+                    prop_assert!(wrap > 0.0, "solved a cable with reference wrap {wrap}");
+                    prop_assert!(close(g.frame_wrap, wrap, 1e-12));
+                    prop_assert!(close(g.free_length, (d * d - r * r).sqrt(), 1e-13));
+                    prop_assert!(close(g.total_length, r * wrap + (d * d - r * r).sqrt(), 1e-13));
+                    prop_assert!(g.total_length >= 0.0);
+                }
+                Err(err) => {
+                    prop_assert!(wrap < 0.0, "reference wrap {wrap}, got {err}");
+                    prop_assert_eq!(err, PulleyError::Degenerate(LEAVES_BEFORE_ENTRY));
+                }
+            }
+        }
+
+        /// Every solved planar cable, with or without a platform pulley, has wraps ≥ 0 and a
+        /// length ≥ 0 (`planar_cable_at_45_degrees` has both outcomes by hand).
+        #[test]
+        fn planar_lengths_are_never_negative(
+            x in -0.35f64..0.35, y in -0.2f64..0.7, phi in -1.0f64..1.0,
+            radius in 0.02f64..0.04, crossed in proptest::bool::ANY,
+        ) {
+            let rot = rotation(&Vector3::z(), phi);
+            for (frame, b, sense) in planar_cables() {
+                let e = v3(x, y, 0.0) + rot * b;
+                let platform_sense = if crossed { flip(sense) } else { sense };
+                for platform in [None, Some(planar_platform(radius, platform_sense, phi))] {
+                    if let Ok(g) = solve_cable(&frame, &e, platform.as_ref()) {
+                        prop_assert!(g.frame_wrap >= 0.0 && g.platform_wrap >= 0.0);
+                        prop_assert!(g.free_length >= 0.0 && g.total_length >= 0.0);
+                    }
+                }
+            }
+        }
+
         #[test]
         fn single_swivel_matches_acos_reference(
             ax in -1.0f64..1.0, ay in -1.0f64..1.0, az in -1.0f64..1.0,
