@@ -423,6 +423,50 @@ fn from_robot_error(error: CdprError) -> CdprError {
     }
 }
 
+/// The per-cable fields that the file gives as one value for every cable.
+fn scalar_fields(file: &RobotFile) -> Vec<&'static str> {
+    let mut out = Vec::new();
+    for (name, table) in [
+        ("frame_pulleys.radius", &file.frame_pulleys),
+        ("platform_pulleys.radius", &file.platform_pulleys),
+    ] {
+        if matches!(
+            table,
+            Some(PulleyTable {
+                radius: PerCable::All(_),
+                ..
+            })
+        ) {
+            out.push(name);
+        }
+    }
+    if matches!(
+        file.platform_pulleys,
+        Some(PulleyTable {
+            end_angle: Some(PerCable::All(_)),
+            ..
+        })
+    ) {
+        out.push("platform_pulleys.end_angle");
+    }
+    out
+}
+
+/// `field[i]` becomes `field` when the file gave `field` as one value for every cable, so
+/// the error names what the file holds.
+fn without_scalar_index(error: CdprError, scalars: &[&str]) -> CdprError {
+    match error {
+        CdprError::File { file, field, reason } => {
+            let field = match field.split_once('[') {
+                Some((name, rest)) if scalars.contains(&name) && rest.ends_with(']') => name.to_string(),
+                _ => field,
+            };
+            CdprError::File { file, field, reason }
+        }
+        other => other,
+    }
+}
+
 fn shape(field: &str, values: &[f64], expected: usize) -> Result<()> {
     if values.len() == expected {
         Ok(())
@@ -823,7 +867,8 @@ impl Robot {
     /// The robot from a description: [`RobotFile::to_spec`], then [`Robot::new`]. Errors are
     /// [`CdprError::File`] (without a file name).
     pub fn from_description(file: RobotFile) -> Result<Robot> {
-        Robot::new(file.to_spec()?).map_err(from_robot_error)
+        let scalars = scalar_fields(&file);
+        Robot::new(file.to_spec()?).map_err(|e| without_scalar_index(from_robot_error(e), &scalars))
     }
 
     /// The canonical description: every key written, per-cable values as lists, the inertia as

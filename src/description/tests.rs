@@ -455,7 +455,12 @@ fn bad_values_are_named_with_their_index() {
     );
     assert_error(
         &with(&format!("{SWIVEL}radius = -0.01")),
-        "frame_pulleys.radius[0]",
+        "frame_pulleys.radius",
+        "must be finite and > 0, got -0.01",
+    );
+    assert_error(
+        &with("[platform_pulleys]\nkind = \"swivel\"\naxis = [0, 0, 1]\nradius = 0\n\n[frame_pulleys]\nkind = \"swivel\"\naxis = [0, 0, 1]\nradius = 0.03"),
+        "platform_pulleys.radius",
         "must be finite and > 0",
     );
     assert_error(
