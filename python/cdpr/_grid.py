@@ -62,18 +62,17 @@ def check_resolution(resolution: float, bounds: Sequence[Tuple[float, float]],
         raise ValueError(f"{what}: must be a number of metres, got {resolution!r}") from None
     if not (math.isfinite(resolution) and resolution > 0):
         raise ValueError(f"{what}: must be a finite step > 0 m, got {resolution:g}")
-    spans = [hi - lo for lo, hi in bounds]
-    estimate = 1.0
-    for span in spans:
-        estimate *= span / resolution + 3.0
-    if estimate > limit:
-        # The finest step that stays within the limit, rounded up to 2 significant digits.
-        volume = math.prod(s for s in spans if s > 0)
-        dims = sum(1 for s in spans if s > 0)
-        finest = (volume / limit) ** (1.0 / max(dims, 1))
+    counts = steps(bounds, resolution)
+    points = math.prod(n + 1 for n in counts)
+    if points > limit:
+        # The finest step, to 2 significant digits, whose grid stays within the limit.
+        spans = [hi - lo for lo, hi in bounds if hi > lo]
+        finest = (math.prod(spans) / limit) ** (1.0 / max(len(spans), 1))
         digits = math.floor(math.log10(finest)) - 1
-        finest = math.ceil(finest / 10 ** digits) * 10 ** digits
-        raise ValueError(f"{what}: {resolution:g} m gives about {estimate:.2g} grid points, more than the "
+        finest = round(math.ceil(finest / 10 ** digits) * 10 ** digits, -digits)
+        while math.prod(n + 1 for n in steps(bounds, finest)) > limit:
+            finest = round(finest + 10 ** digits, -digits)
+        raise ValueError(f"{what}: {resolution:g} m gives {points:.2g} grid points, more than the "
                          f"limit of {limit:,}; use a step of at least {finest:.2g} m")
     return steps(bounds, resolution)
 
@@ -85,6 +84,8 @@ def axes(bounds: Sequence[Tuple[float, float]], resolution: float,
     counts = check_resolution(resolution, bounds, limit, what)
     out = []
     for (lo, hi), n in zip(bounds, counts):
+        # Bounds such as 0.3 + 0.15 = 0.44999999999999996 are 0.45 (within 1e-12 m).
+        lo, hi = round(lo, 12) + 0.0, round(hi, 12) + 0.0
         if n == 0:
             out.append(np.array([lo]))
             continue

@@ -180,10 +180,17 @@ def run_study(*, beyond: bool = True, duration: float = 10.0, rate: float = 100.
     return rows
 
 
+#: Errors below this (mm, a nanometre) are rounding: the table prints "<1e-6".
+ROUNDING_MM = 1e-6
+
+
 def _mm(metres: float) -> str:
-    """Millimetres with 3 decimals; values below a micrometre in scientific notation."""
+    """Millimetres with 3 decimals; values below a micrometre in scientific notation, and
+    below a nanometre (rounding, whose digits mean nothing) as "<1e-6"."""
     mm = 1e3 * metres
-    return f"{mm:.3f}" if mm >= 1e-3 else f"{mm:.0e}"
+    if mm >= 1e-3:
+        return f"{mm:.3f}"
+    return f"{mm:.0e}" if mm >= ROUNDING_MM else "<1e-6"
 
 
 def format_table(rows: List[StudyRow]) -> str:
@@ -203,7 +210,8 @@ def format_table(rows: List[StudyRow]) -> str:
         return "  ".join(c.ljust(w) if i < 5 else c.rjust(w) for i, (c, w) in enumerate(zip(cells, widths)))
 
     out = [fmt(header), "  ".join("-" * w for w in widths)] + [fmt(line) for line in lines]
-    out.append("errors in mm; seed = the seed's camera measurements (path error) of its prototypes.")
+    out.append("errors in mm (<1e-6: below a nanometre, i.e. rounding: exact); seed = the seed's camera "
+               "measurements (path error) of its prototypes.")
     return "\n".join(out)
 
 
@@ -248,20 +256,34 @@ def error_map(robot: Robot, *, bounds=None, resolution: float = 0.01, controller
     """The study's error at every point of a grid instead of along a trajectory: the controller,
     calibrated at ``home``, commands the pose q_d; the robot reaches q_a (FK of its real geometry,
     started at q_d). Planar robots give a 2-D map; spatial ones a 2-D map in the horizontal plane
-    at the home height unless ``bounds`` has three pairs. Computed in parallel in Rust. A point
-    where the cable geometry is undefined or FK fails is NaN, and counted in ``failed``.
+    at the home height unless ``bounds`` has three pairs. ``bounds`` (default: ±15 cm planar,
+    ±20 cm spatial about home) is clipped to the frame's box, and each axis runs from its low
+    to its high bound in equal steps of at most ``resolution`` (``cdpr.workspace.grid``'s rule).
+    Computed in parallel in Rust. A point where the cable geometry is undefined or FK fails is
+    NaN, and counted in ``failed``.
     """
     home = robot.home if home is None else np.asarray(home, dtype=float)
-    if home is None or home.shape != (robot.dof,):
+    if home is None:
+        raise ValueError(f"home: the robot has no home (the controller's calibration pose): pass home=, "
+                         f"a pose of {robot.dof} numbers for motion {robot.motion}")
+    if home.shape != (robot.dof,):
         raise ValueError(f"home: expected shape ({robot.dof},) for motion {robot.motion}, got "
                          f"{None if home is None else home.shape}")
+    from . import _grid
+
     dims = 2 if robot.is_planar else 3
     if bounds is None:
         span = 0.15 if robot.is_planar else 0.2
         bounds = [(home[k] - span, home[k] + span) for k in range(2)]
-    axes = [np.arange(lo, hi + 0.5 * resolution, resolution) for lo, hi in bounds]
-    if not robot.is_planar and len(axes) == 2:
-        axes.append(np.array([home[2]]))
+    bounds = [tuple(map(float, b)) for b in bounds]
+    if len(bounds) not in ((2,) if robot.is_planar else (2, 3)) or any(len(b) != 2 or not b[0] < b[1]
+                                                                        for b in bounds):
+        raise ValueError(f"bounds: expected {'2' if robot.is_planar else '2 or 3'} pairs (low, high) with "
+                         f"low < high, got {bounds}")
+    if not robot.is_planar and len(bounds) == 2:
+        bounds.append((float(home[2]), float(home[2])))
+    frame = _grid.frame_box(robot.frame_anchors, dims - 1)
+    axes = list(_grid.axes(_grid.clip(bounds, frame), resolution))
     mesh = np.meshgrid(*axes, indexing="ij")
     positions = np.stack([m.ravel() for m in mesh], axis=1)
     rotation = home[dims:] if orientation is None else np.asarray(orientation, dtype=float)

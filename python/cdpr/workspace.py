@@ -48,13 +48,9 @@ class WorkspaceGrid:
 def default_bounds(robot: Robot) -> Tuple[Tuple[float, float], ...]:
     """The frame's bounding box; vertically from the floor (0) to the highest anchor when all
     anchors are above the floor."""
-    anchors = robot.frame_anchors
-    lo, hi = anchors.min(axis=0), anchors.max(axis=0)
-    vertical = 1 if robot.is_planar else 2
-    if lo[vertical] > 0:
-        lo = lo.copy()
-        lo[vertical] = 0.0
-    return tuple((float(a), float(b)) for a, b in zip(lo, hi))
+    from . import _grid
+
+    return _grid.frame_box(robot.frame_anchors, 1 if robot.is_planar else 2)
 
 
 def grid(robot: Robot, *, bounds: Optional[Sequence[Tuple[float, float]]] = None, resolution: float = 0.005,
@@ -63,19 +59,23 @@ def grid(robot: Robot, *, bounds: Optional[Sequence[Tuple[float, float]]] = None
     """Wrench-feasible workspace of ``robot`` on a regular grid of positions.
 
     ``bounds`` is ((x0, x1), (y0, y1)[, (z0, z1)]), by default the frame's box (seed Fig. 10
-    scale for the presets). ``orientation`` fixes the rotation coordinates (default zeros).
+    scale for the presets), and is clipped to that box. Each axis runs from its low to its high
+    bound in equal steps of at most ``resolution`` (an even number of them, so the centre is a
+    grid point); more than ``cdpr._grid.MAX_GRID_POINTS`` points is a ValueError, raised before
+    anything is allocated. ``orientation`` fixes the rotation coordinates (default zeros).
     Points are evaluated in parallel in Rust; with ``progress``, in slices along x, calling
     ``progress(done, total)`` after each. Points without a cable geometry, and points where the
     pulley solver did not converge, are not feasible; the result counts each (``undefined``,
     ``solver_failed``).
     """
-    if not (np.isfinite(resolution) and resolution > 0):
-        raise ValueError(f"resolution: must be finite and > 0, got {resolution}")
+    from . import _grid
+
     dims = 2 if robot.is_planar else 3
-    bounds = default_bounds(robot) if bounds is None else tuple(tuple(map(float, b)) for b in bounds)
+    frame = default_bounds(robot)
+    bounds = frame if bounds is None else tuple(tuple(map(float, b)) for b in bounds)
     if len(bounds) != dims or any(len(b) != 2 or not b[0] < b[1] for b in bounds):
         raise ValueError(f"bounds: expected {dims} pairs (low, high) with low < high, got {bounds}")
-    axes = tuple(np.arange(b[0], b[1] + 0.5 * resolution, resolution) for b in bounds)
+    axes = _grid.axes(_grid.clip(bounds, frame), resolution)
     n_rot = robot.dof - dims
     orientation = np.zeros(n_rot) if orientation is None else np.asarray(orientation, dtype=float)
     if orientation.shape != (n_rot,):
