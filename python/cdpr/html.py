@@ -1,0 +1,236 @@
+"""Interactive views: one self-contained HTML file (plotly, with plotly.js embedded, so nothing
+is fetched at view time) that you turn and zoom in a browser.
+
+``robot(robot, pose, filename)`` draws the robot (frame anchors, pulleys, cables, platform);
+``workspace(robot, result, filename)`` draws a ``cdpr.workspace.grid`` result with the robot at
+its home. plotly is part of the ``plot`` extra (``pip install 'cdpr[plot]'``); without it both
+raise ``cdpr.plot.MissingPlotDependency`` (an ``ImportError``).
+
+Each page records what it drew in ``document.body.dataset`` once plotly has rendered it:
+``cdprTraces`` (the trace names, e.g. "cable 0") and ``cdprRendered`` ("true"), so a headless
+browser can check the page.
+"""
+
+from __future__ import annotations
+
+from typing import TYPE_CHECKING, Any, List, Optional
+
+import numpy as np
+
+from .robot import Robot
+
+if TYPE_CHECKING:  # pragma: no cover
+    from .workspace import WorkspaceGrid
+
+__all__ = ["robot", "workspace", "PLOTLY_HINT"]
+
+PLOTLY_HINT = "interactive views need plotly: pip install 'cdpr[plot]'"
+
+_CABLE = "#1f77b4"
+_PLATFORM = "#ff7f0e"
+_FRAME_PULLEY = "#4d4d4d"
+_PLATFORM_PULLEY = "#d62728"
+
+# Runs after plotly has drawn the figure: records the traces and whether they were rendered.
+_POST_SCRIPT = """
+var gd = document.getElementById('{plot_id}');
+var names = (gd.data || []).map(function (t) { return t.name || ''; });
+document.body.dataset.cdprTraces = JSON.stringify(names);
+var rendered = gd._fullLayout && (gd._fullLayout._has('gl3d')
+    ? !!(gd._fullLayout.scene && gd._fullLayout.scene._scene && gd._fullLayout.scene._scene.glplot)
+    : document.querySelectorAll('.scatterlayer .trace').length > 0);
+document.body.dataset.cdprRendered = rendered ? 'true' : 'false';
+"""
+
+
+def _plotly() -> Any:
+    try:
+        import plotly.graph_objects as go
+    except ImportError:
+        from .plot import MissingPlotDependency
+
+        raise MissingPlotDependency(PLOTLY_HINT) from None
+    return go
+
+
+def _pose(robot: Robot, pose: Optional[Any]) -> np.ndarray:
+    if pose is None:
+        if robot.home is None:
+            raise ValueError("pose: the robot has no home; give a pose")
+        pose = robot.home
+    pose = np.asarray(pose, dtype=float)
+    if pose.shape != (robot.dof,):
+        raise ValueError(f"pose: expected {robot.dof} numbers for motion {robot.motion}, got shape {pose.shape}")
+    return pose
+
+
+def _polyline(points: List[np.ndarray]) -> List[Optional[float]]:
+    """Coordinates of several polylines in one trace, separated by None (plotly's gaps)."""
+    out: List[Optional[float]] = []
+    for line in points:
+        out.extend(float(v) for v in line)
+        out.append(None)
+    return out
+
+
+def _robot_traces(go: Any, robot: Robot, pose: np.ndarray, model: str, scale: float) -> List[Any]:
+    """The robot's traces: frame anchors, frame pulleys, one trace per cable, the platform and
+    its pulleys, in display units."""
+    from .plot import _axes, _per_cable, _rotation
+
+    ik = robot.inverse_kinematics(pose, model=model)
+    n, d = robot.n_cables, 2 if robot.is_planar else 3
+    rot = _rotation(robot, pose)
+    frame = robot.frame_anchors * scale
+    platform = (pose[:d] + robot.platform_anchors @ rot.T) * scale
+    frame_exits, platform_exits = ik.frame_exits * scale, ik.platform_exits * scale
+    t = np.linspace(0.0, 2.0 * np.pi, 49)
+    spatial = not robot.is_planar
+
+    def line(xyz: np.ndarray, name: str, color: str, width: float = 3, dash: Optional[str] = None,
+             legend: bool = True, group: Optional[str] = None) -> Any:
+        style = dict(color=color, width=width, dash=dash) if dash else dict(color=color, width=width)
+        common = dict(mode="lines", name=name, line=style, showlegend=legend, legendgroup=group or name)
+        if spatial:
+            return go.Scatter3d(x=xyz[0], y=xyz[1], z=xyz[2], **common)
+        return go.Scatter(x=xyz[0], y=xyz[1], **common)
+
+    def markers(points: np.ndarray, name: str, color: str, symbol: str, size: float, text=None) -> Any:
+        common = dict(mode="markers+text" if text is not None else "markers", name=name, text=text,
+                      textposition="top center", marker=dict(color=color, symbol=symbol, size=size))
+        if spatial:
+            return go.Scatter3d(x=points[:, 0], y=points[:, 1], z=points[:, 2], **common)
+        return go.Scatter(x=points[:, 0], y=points[:, 1], **common)
+
+    traces = [markers(frame, "frame anchors", "black", "square", 4 if spatial else 8,
+                      text=[f"cable {k}" for k in range(n)])]
+    for k in range(n):
+        xyz = np.c_[frame_exits[k][:d], platform_exits[k][:d]]
+        traces.append(line(xyz, f"cable {k}", _CABLE, width=4))
+    circles: List[np.ndarray] = []
+    fp, pp = robot.frame_pulleys, robot.platform_pulleys
+    if fp is not None:
+        radius = _per_cable(fp.radius, n) * scale
+        if robot.is_planar:
+            circles = [np.c_[a[0] + r * np.cos(t), a[1] + r * np.sin(t)].T for a, r in zip(frame, radius)]
+        else:
+            axes = _axes(fp.axis, n)
+            for k in range(n):
+                kk = axes[k] / np.linalg.norm(axes[k])
+                v = platform_exits[k] - frame[k]
+                u = v - np.dot(v, kk) * kk
+                if np.linalg.norm(u) < 1e-12:
+                    continue
+                u /= np.linalg.norm(u)
+                c = frame[k] + radius[k] * u
+                circles.append(c[:, None] + radius[k] * (np.outer(u, np.cos(t)) + np.outer(kk, np.sin(t))))
+        if circles:
+            traces.append(line(np.array([_polyline([c[i] for c in circles]) for i in range(d)]),
+                               "frame pulleys", _FRAME_PULLEY, width=2))
+    # The platform: the outline (planar) or the edges of the box (spatial) of its anchors.
+    if robot.is_planar:
+        from .plot import _hull
+
+        hull = _hull(platform)
+        if len(hull) >= 3:
+            hull = np.vstack([hull, hull[:1]])
+            traces.append(go.Scatter(x=hull[:, 0], y=hull[:, 1], mode="lines", fill="toself", name="platform",
+                                     line=dict(color=_PLATFORM), opacity=0.6))
+    else:
+        b_lo, b_hi = robot.platform_anchors.min(axis=0), robot.platform_anchors.max(axis=0)
+        box = np.array([[x, y, z] for x in (b_lo[0], b_hi[0]) for y in (b_lo[1], b_hi[1]) for z in (b_lo[2], b_hi[2])])
+        world = (pose[:3] + box @ rot.T) * scale
+        edges = [np.c_[world[i], world[j]].T for i in range(8) for j in range(i + 1, 8)
+                 if np.count_nonzero(box[i] != box[j]) == 1]
+        traces.append(line(np.array([_polyline([e[:, i] for e in edges]) for i in range(3)]), "platform",
+                           _PLATFORM, width=4))
+    traces.append(markers(platform, "platform anchors", _PLATFORM, "circle", 3 if spatial else 6))
+    if pp is not None:
+        radius = _per_cable(pp.radius, n) * scale
+        if robot.is_planar:
+            rings = [np.c_[b[0] + r * np.cos(t), b[1] + r * np.sin(t)].T for b, r in zip(platform, radius)]
+        else:
+            axes = _axes(pp.axis, n) @ rot.T
+            rings = []
+            for k in range(n):
+                kk = axes[k] / np.linalg.norm(axes[k])
+                v = frame[k] - platform[k]
+                h = v - np.dot(v, kk) * kk
+                if np.linalg.norm(h) < 1e-12:
+                    continue
+                h /= np.linalg.norm(h)
+                c = platform[k] - radius[k] * h
+                rings.append(c[:, None] + radius[k] * (np.outer(h, np.cos(t)) + np.outer(kk, np.sin(t))))
+        if rings:
+            traces.append(line(np.array([_polyline([c[i] for c in rings]) for i in range(d)]),
+                               "platform pulleys", _PLATFORM_PULLEY, width=2))
+    return traces
+
+
+def _layout(robot: Robot, title: str, unit: str) -> dict:
+    if robot.is_planar:
+        return dict(title=title, xaxis=dict(title=f"x [{unit}]"),
+                    yaxis=dict(title=f"y [{unit}] (up)", scaleanchor="x", scaleratio=1),
+                    legend=dict(orientation="h", y=-0.15), template="plotly_white")
+    return dict(title=title, scene=dict(xaxis_title=f"x [{unit}]", yaxis_title=f"y [{unit}]",
+                                        zaxis_title=f"z [{unit}] (up)", aspectmode="data"),
+                legend=dict(orientation="h", y=-0.05), template="plotly_white")
+
+
+def _write(fig: Any, filename: str) -> None:
+    fig.write_html(filename, include_plotlyjs=True, full_html=True, post_script=_POST_SCRIPT,
+                   config={"displaylogo": False})
+
+
+def robot(robot: Robot, pose: Optional[Any] = None, filename: Optional[str] = None, *, model: str = "pulley",
+          title: Optional[str] = None) -> Any:
+    """The robot at ``pose`` (default its home) as an interactive plotly figure: the frame
+    anchors (labelled "cable 0", ...), the pulleys, one trace per cable ("cable k", from where it
+    leaves the frame to where it acts on the platform, ``model`` geometry) and the platform.
+    Written to ``filename`` (one self-contained .html file) if given; the figure is returned."""
+    from .plot import _model_text, _num, _robot_unit
+
+    go = _plotly()
+    pose = _pose(robot, pose)
+    scale, unit = _robot_unit(robot)
+    name = robot.name or f"{robot.motion} robot"
+    heading = title or (f"{name} ({robot.motion}, {robot.n_cables} cables, {_model_text(robot, model)}) at pose "
+                        f"({', '.join(_num(v) for v in pose)})")
+    fig = go.Figure(_robot_traces(go, robot, pose, model, scale), layout=_layout(robot, heading, unit))
+    if filename is not None:
+        _write(fig, filename)
+    return fig
+
+
+def workspace(robot: Robot, result: "WorkspaceGrid", filename: Optional[str] = None, *,
+              title: Optional[str] = None) -> Any:
+    """A workspace grid (``cdpr.workspace.grid``) as an interactive plotly figure: the feasible
+    grid points (coloured by height for spatial robots) with the robot at its home (or at the
+    grid's centre when it has none). Written to ``filename`` if given; the figure is returned."""
+    from .plot import _robot_unit, _workspace_title
+
+    go = _plotly()
+    scale, unit = _robot_unit(robot)
+    pts = result.points * scale
+    if robot.is_planar:
+        x, y = result.axes[0] * scale, result.axes[1] * scale
+        traces = [go.Heatmap(x=x, y=y, z=result.feasible.T.astype(float), name="wrench-feasible",
+                             colorscale=[[0, "rgb(247,252,245)"], [1, "rgb(35,139,69)"]], showscale=False,
+                             zmin=0, zmax=1, hovertemplate="x %{x}, y %{y}: feasible %{z}<extra></extra>")]
+    else:
+        traces = [go.Scatter3d(x=pts[:, 0], y=pts[:, 1], z=pts[:, 2], mode="markers", name="wrench-feasible",
+                               marker=dict(size=2, color=pts[:, 2], colorscale="Viridis", opacity=0.5,
+                                           colorbar=dict(title=f"z [{unit}]")))]
+    home = robot.home
+    if home is None:
+        centre = [0.5 * (a[0] + a[-1]) for a in result.axes]
+        home = np.concatenate([centre, result.orientation])
+    try:
+        traces += _robot_traces(go, robot, np.asarray(home, dtype=float), result.model, scale)
+    except ValueError:
+        pass  # no cable geometry at the home: the grid alone
+    heading = title or _workspace_title(robot, result).replace("\n", "<br>")
+    fig = go.Figure(traces, layout=_layout(robot, heading, unit))
+    if filename is not None:
+        _write(fig, filename)
+    return fig
