@@ -19,9 +19,16 @@ fi
 source .venv/bin/activate
 python -m pip install --quiet --disable-pip-version-check --upgrade pip
 python -m pip install --quiet --disable-pip-version-check \
-    "maturin>=1.7,<2" "numpy>=1.24" "tqdm>=4.60" "matplotlib>=3.7" "mypy>=1.10" \
+    "maturin>=1.7,<2" "numpy>=1.24" "tqdm>=4.60" "matplotlib>=3.7" "plotly>=5.18" "mypy>=1.10" \
     "pytest>=8" "hypothesis>=6.100" "pytest-benchmark>=4" "quadprog>=0.1.12" "scipy>=1.11" \
     "dask[distributed]>=2024.1" "pandas>=2.0"
-# maturin hands the package's requirements to pip, which prints one "Ignoring X: markers 'extra
-# == ...'" line per optional requirement: the extras are installed above, so drop those lines.
-maturin develop --release --quiet 2>&1 | { grep -v -e "^Ignoring .*: markers" -e "^Requirement already satisfied" || true; }
+# maturin prints its progress (and pip's "Ignoring X: markers" lines) even with --quiet: keep
+# them in a log and show it only when the build fails.
+build_log=$(mktemp)
+if ! maturin develop --release --quiet >"$build_log" 2>&1; then
+    cat "$build_log" >&2
+    rm -f "$build_log"
+    echo "error: building the extension failed (maturin develop --release)" >&2
+    exit 1
+fi
+rm -f "$build_log"

@@ -49,7 +49,7 @@ def test_ik_json_matches_the_library(capsys):
     np.testing.assert_allclose(out["lengths"], ik.lengths, rtol=0, atol=0)
     np.testing.assert_allclose(out["free_lengths"], ik.free_lengths, rtol=0, atol=0)
     np.testing.assert_allclose(out["directions"], ik.directions)
-    assert set(out) == {"robot", "motion", "model", "pose", "lengths", "free_lengths", "directions",
+    assert set(out) == {"robot", "motion", "model", "pose", "defined", "lengths", "free_lengths", "directions",
                         "frame_exits", "platform_exits", "angles"}
     assert len(out["angles"]) == 2
 
@@ -85,7 +85,7 @@ def test_tensions_feasible_and_infeasible(capsys):
     assert code == 0 and out["feasible"] is True and out["method"] == "exact"
     robot = cdpr.Robot.from_file(EXAMPLES / "planar_1r2t.toml")
     np.testing.assert_allclose(out["tensions"], robot.tensions([0, 0.75, 0]).tensions)
-    assert set(out) == {"robot", "motion", "model", "pose", "method", "feasible", "tensions", "residual",
+    assert set(out) == {"robot", "motion", "model", "pose", "method", "defined", "feasible", "tensions", "residual",
                         "iterations", "t_min", "t_max"}
     code, out, err = cli_json(capsys, "tensions", "seed_planar", 0, 0.59)
     assert code == 1 and out["feasible"] is False and "no tensions" in err
@@ -129,7 +129,7 @@ def test_workspace_json_and_one_figure(capsys, tmp_path):
     rows = out["workspaces"]
     assert [r["robot"] for r in rows] == ["seed_planar_conventional", "seed_spatial_reflective"]
     for row in rows:
-        assert set(row) == {"robot", "motion", "model", "resolution", "grid_points", "feasible_points",
+        assert set(row) == {"robot", "motion", "model", "resolution", "steps", "bounds", "orientation", "grid_points", "feasible_points",
                             "fraction", "extent"}
         assert 0 < row["feasible_points"] <= row["grid_points"]
     assert [p.name for p in tmp_path.iterdir()] == ["ws.png"]

@@ -28,8 +28,7 @@ def test_the_guide_has_code():
 
 def test_the_guide_runs(tmp_path, monkeypatch):
     pytest.importorskip("matplotlib")
-    (tmp_path / "tests").symlink_to(ROOT / "tests")
-    (tmp_path / "examples").symlink_to(ROOT / "examples")
+    # No tests/ or examples/ folder: the guide works for a wheel user (cdpr.examples ships its files).
     monkeypatch.chdir(tmp_path)
     script = shutil.which("cdpr", path=os.path.dirname(sys.executable))
     assert script is not None, "the cdpr console script is not installed next to this python"
@@ -60,3 +59,52 @@ def test_the_guide_runs(tmp_path, monkeypatch):
     for name in ("my_robot.png", "my_workspace.png", "maps.png", "seed_study.png", "study.png", "errormap.png",
                  "workspace.png", "caspr_robot.toml", "caspr_robot.json", "wirex_robot.toml"):
         assert (tmp_path / name).stat().st_size > 500, name
+
+
+# -- quoted outputs ------------------------------------------------------------------------------
+# A ```text block right after `<!-- output of: COMMAND -->` in the README or the guide is what
+# COMMAND prints. `python tests/test_guide.py` rewrites every such block from the program.
+
+QUOTED = re.compile(r"<!-- output of: (?P<command>[^>]*?) -->\n```text\n(?P<text>.*?)^```", re.S | re.M)
+DOCS = (ROOT / "README.md", GUIDE)
+
+
+def _program_output(command):
+    words = shlex.split(command)
+    assert words[0] == "cdpr" or words[:3] == ["python", "-m", "cdpr"], command
+    args = words[1:] if words[0] == "cdpr" else words[3:]
+    out = subprocess.run([sys.executable, "-m", "cdpr", *args], capture_output=True, text=True, timeout=900,
+                         cwd=ROOT)
+    assert out.returncode == 0, (command, out.stderr)
+    return "\n".join(line.rstrip() for line in out.stdout.splitlines()) + "\n"
+
+
+def quoted_outputs():
+    return [(doc, m.group("command"), m.group("text")) for doc in DOCS for m in QUOTED.finditer(doc.read_text())]
+
+
+def test_the_docs_quote_outputs():
+    commands = [command for _, command, _ in quoted_outputs()]
+    assert "python -m cdpr study" in commands and any(c.startswith("cdpr errormap") for c in commands)
+
+
+@pytest.mark.parametrize("doc, command, text", quoted_outputs(), ids=lambda v: str(v)[:40])
+def test_quoted_outputs_are_the_programs(doc, command, text):
+    quoted = "\n".join(line.rstrip() for line in text.splitlines()) + "\n"
+    assert quoted == _program_output(command), f"{doc.name}: `{command}` prints something else; " \
+                                               "run python tests/test_guide.py to regenerate"
+
+
+def regenerate():
+    for doc in DOCS:
+        text = doc.read_text()
+
+        def fresh(m):
+            return f"<!-- output of: {m.group('command')} -->\n```text\n{_program_output(m.group('command'))}```"
+
+        doc.write_text(QUOTED.sub(fresh, text))
+        print(f"{doc.name}: regenerated")
+
+
+if __name__ == "__main__":
+    regenerate()

@@ -152,3 +152,9 @@ def test_wheel_installs_into_a_clean_venv_without_rust(tmp_path):
     out = subprocess.run([cli, "show", "seed_planar", "--plot", "r.png"], capture_output=True, text=True, env=env,
                          cwd=tmp_path)
     assert out.returncode == 2 and "pip install 'cdpr[plot]'" in out.stderr
+    # The example files ship in the wheel (the guide's section 6 uses them).
+    out = subprocess.run([python, "-m", "cdpr.examples", "ex"], capture_output=True, text=True, env=env, cwd=tmp_path)
+    assert out.returncode == 0, out.stderr
+    out = subprocess.run([cli, "convert", "ex/seed_spatial_bodies.xml", "--cables", "ex/seed_spatial_cables.xml",
+                          "caspr.toml"], capture_output=True, text=True, env=env, cwd=tmp_path)
+    assert out.returncode == 0, out.stderr

@@ -394,15 +394,24 @@ def test_study_table_has_one_row_per_seed_experiment(seed_rows):
     assert "mm" in footer
     assert len(cells) == len(experiments)
     seen = set()
+
+    def mm(cell, value):
+        """A printed cell: 3 decimals, or "<1e-6" exactly when the value is below a nanometre."""
+        assert (cell == "<1e-6") == (value < 1e-6), (cell, value)
+        return 0.0 if cell == "<1e-6" else float(cell)
+
     for row, line in zip(seed_rows, cells):
         e = row.experiment
         robot, design, controller, shape, variant, err_max, err_mean, path_max, path_mean, seed_max, seed_mean = line
+        r = row.result
+        err_max, err_mean = mm(err_max, 1e3 * r.max), mm(err_mean, 1e3 * r.mean)
+        path_max, path_mean = mm(path_max, 1e3 * r.path_max), mm(path_mean, 1e3 * r.path_mean)
         assert (robot, design, controller, shape, variant) == (e.robot, e.design, "point", e.shape, "—")
         seen.add((robot, design, shape))
-        np.testing.assert_allclose(float(err_max), 1e3 * row.result.max, atol=5.1e-4)  # printed with 3 decimals
-        np.testing.assert_allclose(float(err_mean), 1e3 * row.result.mean, atol=5.1e-4)  # printed with 3 decimals
-        np.testing.assert_allclose(float(path_max), 1e3 * row.result.path_max, atol=5.1e-4)  # printed with 3 decimals
-        np.testing.assert_allclose(float(path_mean), 1e3 * row.result.path_mean, atol=5.1e-4)  # printed with 3 decimals
+        np.testing.assert_allclose(err_max, 1e3 * r.max, atol=5.1e-4)  # printed with 3 decimals
+        np.testing.assert_allclose(err_mean, 1e3 * r.mean, atol=5.1e-4)  # printed with 3 decimals
+        np.testing.assert_allclose(path_max, 1e3 * r.path_max, atol=5.1e-4)  # printed with 3 decimals
+        np.testing.assert_allclose(path_mean, 1e3 * r.path_mean, atol=5.1e-4)  # printed with 3 decimals
         measured = study.SEED_MEASURED.get((robot, design, shape))
         if measured is None:
             assert (robot, design) == ("spatial", "conventional")  # the seed did not test it
@@ -410,9 +419,9 @@ def test_study_table_has_one_row_per_seed_experiment(seed_rows):
         else:
             assert (float(seed_max), float(seed_mean)) == measured
         if design == "reflective":
-            assert float(err_max) < 1e-6  # mm: exact to rounding
+            assert 1e3 * r.max < 1e-6  # mm: exact to rounding
         else:
-            assert 1.0 < float(err_max) < 20.0
+            assert 1.0 < err_max < 20.0
     assert seen == {(k, d, s) for k in ("planar", "spatial") for d in presets.DESIGNS for s in ("circle", "rhombus")}
 
 

@@ -1,12 +1,14 @@
-"""cdpr — the command line (console script ``cdpr``, or ``python -m cdpr``).
+"""cdpr - the command line (console script cdpr, or python -m cdpr).
 
-ROBOT is a robot file (``.toml``, ``.json``, WireX ``.wcrfx``) or a preset name:
-``seed_planar``, ``seed_spatial`` (optionally ``:conventional`` or ``:reflective``, e.g.
-``seed_spatial:reflective``; or give ``--design``) and ``example_6dof``.
+ROBOT is a robot file (.toml, .json, WireX .wcrfx) or a preset name: seed_planar,
+seed_spatial (optionally :conventional or :reflective, e.g. seed_spatial:reflective; or give
+--design) and example_6dof. Example robot files ship with the package: python -m cdpr.examples
+lists them.
 
 Exit codes: 0 success, 1 when the answer is "no" (FK did not converge, tensions infeasible,
-an empty workspace, a pose without cable geometry), 2 bad usage or bad input. Errors are one
-line on stderr. ``--json`` prints one JSON object on stdout (see docs/guide.md).
+an empty workspace, a pose without cable geometry), 2 bad usage or bad input (cdpr without a
+command prints its usage on stderr and exits 2). Errors are one line on stderr. --json prints
+one JSON object on stdout, also when the answer is "no". Cables are numbered from 0.
 """
 
 from __future__ import annotations
@@ -15,6 +17,7 @@ import argparse
 import json
 import math
 import os
+import re
 import sys
 import warnings
 from typing import Any, Callable, Dict, List, NoReturn, Optional, Sequence, Tuple
@@ -40,16 +43,19 @@ class No(Exception):
 
 # -- helpers ---------------------------------------------------------------------------------
 
-def load_robot(spec: str, design: Optional[str] = None, *, motion: Optional[str] = None) -> Robot:
+def load_robot(spec: str, design: Optional[str] = None, *, motion: Optional[str] = None,
+               convert: bool = False) -> Robot:
     """A robot from a file (by extension) or a preset name (``name[:design]``)."""
     from . import io, presets
 
     name, _, suffix = spec.partition(":")
     if name in PRESETS and not os.path.exists(spec):
+        if suffix and design is not None and suffix != design:
+            raise UsageError(f"--design {design}: contradicts the robot '{spec}' (give one of them)")
         chosen = suffix or design
         if name == "example_6dof":
-            if suffix:
-                raise UsageError(f"robot: example_6dof has no designs, got '{spec}'")
+            if suffix or design is not None:
+                raise UsageError(f"robot: example_6dof has no designs, got '{suffix or design}'")
             return presets.example_6dof()
         chosen = chosen or "conventional"
         if chosen not in DESIGNS:
@@ -60,6 +66,8 @@ def load_robot(spec: str, design: Optional[str] = None, *, motion: Optional[str]
         raise UsageError(f"robot: '{spec}' is neither a file nor a preset ({', '.join(PRESETS)})")
     if os.path.isdir(spec):
         raise UsageError(f"robot: '{spec}' is a directory")
+    if design is not None:
+        raise UsageError(f"--design: only for the seed presets, not for the robot file '{spec}'")
     ext = os.path.splitext(spec)[1].lower()
     if ext in (".toml", ".json"):
         if motion is not None:
@@ -68,6 +76,9 @@ def load_robot(spec: str, design: Optional[str] = None, *, motion: Optional[str]
     if ext == ".wcrfx":
         return io.read_wirex(spec, motion=motion)
     if ext == ".xml":
+        if convert:
+            raise UsageError(f"IN: '{spec}' looks like a CASPR bodies file: give its cables file too, "
+                             f"--cables CABLES.xml")
         raise UsageError(f"robot: '{spec}' looks like a CASPR file; convert it first: "
                          f"{PROG} convert BODIES.xml --cables CABLES.xml OUT.toml")
     raise UsageError(f"robot: '{spec}': unknown extension '{ext}' (expected .toml, .json or .wcrfx)")
@@ -81,6 +92,24 @@ def _tidy(values: Any) -> Any:
     """Rounding noise (|v| < 5e-13) to 0 and no negative zeros, for printing."""
     arr = np.asarray(values, dtype=float)
     return np.where(np.abs(arr) < 5e-13, 0.0, arr) + 0.0
+
+
+def _num(value: float, digits: int = 6) -> str:
+    """One human-facing number: ``digits`` significant digits, no rounding noise, no -0."""
+    v = float(_tidy(value))
+    return f"{v:.{digits}g}" if math.isfinite(v) else str(v)
+
+
+_FLOAT = re.compile(r"(?<![\w.\"])-?\d+\.\d+(?:[eE][-+]?\d+)?(?![\w.])")
+
+
+def _tidy_toml(text: str) -> str:
+    """A TOML text for reading: floats to 12 significant digits (no 0.00011624999999999999)."""
+    def short(match: "re.Match[str]") -> str:
+        value = float(match.group(0))
+        text = f"{value:.12g}"
+        return text if any(c in text for c in ".en") else text + ".0"
+    return _FLOAT.sub(short, text)
 
 
 def _fmt(values: Any, digits: int = 6) -> str:
@@ -111,30 +140,50 @@ def _print_json(obj: Dict[str, Any]) -> None:
 
 
 class _Progress:
-    """A tqdm bar on stderr when stderr is a terminal; silent otherwise."""
+    """A tqdm bar on stderr when stderr is a terminal; silent otherwise. It counts items
+    (``unit``: poses, experiments, ...), never fractions."""
 
-    def __init__(self, total: int, desc: str) -> None:
+    def __init__(self, total: Optional[int], desc: str, unit: str = "it") -> None:
         self.bar = None
-        if sys.stderr.isatty():
+        self.total = total
+        if _progress_enabled():
             try:
                 from tqdm import tqdm
             except ImportError:  # pragma: no cover - tqdm is a dependency
                 return
-            self.bar = tqdm(total=total, desc=desc, file=sys.stderr, leave=False, dynamic_ncols=True)
+            forced = not sys.stderr.isatty()  # CDPR_PROGRESS=1 into a file: every update, kept
+            self.bar = tqdm(total=total, desc=desc, unit=f" {unit}", file=sys.stderr, leave=forced,
+                            mininterval=0 if forced else 0.1, dynamic_ncols=True)
+
+    def count(self, done: int) -> None:
+        """Moves the bar to ``done`` items."""
+        if self.bar is not None:
+            done = int(done)
+            if done != self.bar.n:
+                self.bar.update(done - self.bar.n)
 
     def callback(self, offset: int = 0, out_of: Optional[int] = None) -> Callable[[int, int], None]:
-        """A ``progress(done, total)`` for a sub-task: ``done`` of ``total`` mapped onto
-        [offset, offset + out_of] of the bar."""
+        """A ``progress(done, total)`` for a sub-task of ``out_of`` items that starts at item
+        ``offset``; without ``out_of`` the sub-task's own ``done`` and ``total`` are items."""
         def progress(done: int, total: int) -> None:
-            if self.bar is not None:
-                span = out_of if out_of is not None else total
-                target = offset + span * done / max(total, 1)
-                self.bar.update(target - self.bar.n)
+            if self.bar is None:
+                return
+            if out_of is None:
+                if self.bar.total is None or self.bar.total < offset + total:
+                    self.bar.total = offset + total
+                self.count(offset + done)
+            else:
+                self.count(offset + (out_of * done) // max(total, 1))
         return progress
 
     def close(self) -> None:
         if self.bar is not None:
             self.bar.close()
+
+
+def _progress_enabled() -> bool:
+    """Progress bars on a terminal (``CDPR_PROGRESS=1`` forces them, for tests)."""
+    return sys.stderr.isatty() or os.environ.get("CDPR_PROGRESS") == "1"
 
 
 def _check_plot(filename: Optional[str]) -> None:
@@ -154,6 +203,25 @@ def _check_plot(filename: Optional[str]) -> None:
     except ImportError:
         raise MissingPlotDependency(PLOT_HINT) from None
     matplotlib.use("Agg")
+
+
+def _check_html(filename: Optional[str]) -> None:
+    """Before long work: --html names an .html file in a folder that exists, and plotly is there."""
+    if filename is None:
+        return
+    if os.path.splitext(filename)[1].lower() not in (".html", ".htm"):
+        raise UsageError(f"--html: '{filename}': write an .html file")
+    folder = os.path.dirname(os.path.abspath(filename))
+    if not os.path.isdir(folder):
+        raise UsageError(f"--html: directory '{os.path.dirname(filename)}' does not exist")
+    from .html import _plotly
+
+    _plotly()
+
+
+def _html_argument(p: argparse.ArgumentParser, what: str) -> None:
+    p.add_argument("--html", metavar="FILE", help=f"write {what} to FILE: one self-contained HTML page that "
+                   "you turn and zoom in a browser (plotly.js embedded; needs cdpr[plot])")
 
 
 def _save(fig: Any, filename: str) -> None:
@@ -180,13 +248,15 @@ def _coordinates(robot: Robot) -> str:
 
 def cmd_ik_cables(args: argparse.Namespace, robot, pose) -> int:
     """IK with cable mechanics: the unstrained lengths L0 that hold the pose."""
+    if args.cable == "sagging" and args.model != "point":
+        raise UsageError(f"--cable sagging: sagging cables have only the point model, not --model {args.model}")
     if robot.cables is None:
         raise UsageError(f"--cable {args.cable}: the robot has rigid cables (give it a [cables] table)")
-    model = "point" if args.cable == "sagging" else args.model
+    model = args.model
     try:
         result = robot.unstrained_lengths(pose, cable=args.cable, model=model, method=args.method)
     except GeometryError as exc:
-        raise No(f"no cable geometry at this pose: {exc}") from None
+        _no_geometry(args, robot, pose, model, exc, cable=args.cable, method=args.method)
     out = {"robot": _label(robot, args.robot), "motion": robot.motion, "model": model, "cable": args.cable,
            "method": args.method, "pose": pose, "unstrained_lengths": result.lengths, "tensions": result.tensions,
            "forces": result.forces, "feasible": bool(result.feasible), "iterations": int(result.iterations)}
@@ -202,20 +272,33 @@ def cmd_ik_cables(args: argparse.Namespace, robot, pose) -> int:
     return 0
 
 
+def _no_geometry(args: argparse.Namespace, robot: Robot, pose: np.ndarray, model: str, exc: Exception,
+                 **extra: Any) -> NoReturn:
+    """A pose without a cable geometry: the answer is no (exit 1); with --json, one object
+    that says so first."""
+    message = f"no cable geometry at this pose: {exc}"
+    if getattr(args, "json", False):
+        _print_json({"robot": _label(robot, args.robot), "motion": robot.motion, "model": model, **extra,
+                     "pose": pose, "defined": False, "feasible": False, "error": message})
+    raise No(message) from None
+
+
 def cmd_ik(args: argparse.Namespace) -> int:
     robot = load_robot(args.robot, args.design)
     pose = _pose(robot, args.pose)
     if args.cable != "rigid":
         return cmd_ik_cables(args, robot, pose)
+    if args.method != "exact":
+        raise UsageError(f"--method {args.method}: only with --cable elastic or sagging")
     try:
         ik = robot.inverse_kinematics(pose, model=args.model)
     except GeometryError as exc:
-        raise No(f"no cable geometry at this pose: {exc}") from None
+        _no_geometry(args, robot, pose, args.model, exc)
     angles = None
     if robot.winch_radius is not None and robot.home is not None:
         angles = robot.actuator_angles(pose, model=args.model)
     out = {"robot": _label(robot, args.robot), "motion": robot.motion, "model": args.model, "pose": pose,
-           "lengths": ik.lengths, "free_lengths": ik.free_lengths, "directions": ik.directions,
+           "defined": True, "lengths": ik.lengths, "free_lengths": ik.free_lengths, "directions": ik.directions,
            "frame_exits": ik.frame_exits, "platform_exits": ik.platform_exits, "angles": angles}
     if args.json:
         _print_json(out)
@@ -234,6 +317,12 @@ def cmd_fk(args: argparse.Namespace) -> int:
     lengths = np.asarray(args.lengths, dtype=float)
     if lengths.shape != (robot.n_cables,):
         raise UsageError(f"lengths: the robot has {robot.n_cables} cables, got {len(lengths)} lengths")
+    bad = [k for k, v in enumerate(lengths) if not (math.isfinite(v) and v >= 0)]
+    if bad:
+        raise UsageError(f"lengths: cable {bad[0]}: a cable length must be finite and >= 0 m, "
+                         f"got {_num(lengths[bad[0]])}")
+    if not (math.isfinite(args.max_residual) and args.max_residual > 0):
+        raise UsageError(f"--max-residual: must be a finite number of metres > 0, got {args.max_residual}")
     guess = None if args.guess is None else _pose(robot, args.guess, "--guess")
     fk = robot.forward_kinematics(lengths, model=args.model, guess=guess, max_residual=args.max_residual)
     out = {"robot": _label(robot, args.robot), "motion": robot.motion, "model": args.model, "lengths": lengths,
@@ -259,10 +348,10 @@ def cmd_tensions(args: argparse.Namespace) -> int:
     try:
         result = robot.tensions(pose, model=args.model, method=args.method, wrench=wrench, check=False)
     except GeometryError as exc:
-        raise No(f"no cable geometry at this pose: {exc}") from None
+        _no_geometry(args, robot, pose, args.model, exc, method=args.method)
     t_min, t_max = robot.tension_limits
     out = {"robot": _label(robot, args.robot), "motion": robot.motion, "model": args.model, "pose": pose,
-           "method": result.method, "feasible": bool(result.feasible), "tensions": result.tensions,
+           "method": result.method, "defined": True, "feasible": bool(result.feasible), "tensions": result.tensions,
            "residual": float(result.residual), "iterations": int(result.iterations),
            "t_min": t_min, "t_max": t_max}
     if args.json:
@@ -291,38 +380,74 @@ def _auto_resolution(robot: Robot) -> float:
     return round(step, -digits)
 
 
+def _grid_size(robot: Robot, bounds: Sequence[Tuple[float, float]], step: float) -> int:
+    """Grid points of ``cdpr.workspace.grid``'s grid; validates the step (--resolution)."""
+    from . import _grid
+
+    try:
+        counts = _grid.check_resolution(step, bounds, what="--resolution")
+    except ValueError as exc:
+        raise UsageError(str(exc)) from None
+    return math.prod(n + 1 for n in counts)
+
+
+def _steps_text(axes: Sequence[np.ndarray]) -> str:
+    """The grid's actual steps, e.g. "10 mm" or "x 9.4, y 10 mm"."""
+    steps = [1e3 * float(a[1] - a[0]) for a in axes if len(a) > 1]
+    if not steps:
+        return "one point"
+    if max(steps) - min(steps) <= 1e-9 * max(steps):
+        return f"{_num(steps[0], 3)} mm"
+    return ", ".join(f"{axis} {_num(st, 3)}" for axis, st in zip("xyz", steps)) + " mm"
+
+
 def cmd_workspace(args: argparse.Namespace) -> int:
-    from .workspace import grid
+    from .workspace import default_bounds, grid
 
     _check_plot(args.plot)
+    _check_html(args.html)
     robots = _robots(args)
-    steps = [args.resolution or _auto_resolution(r) for _, r in robots]
-    if any(not (math.isfinite(s) and s > 0) for s in steps):
-        raise UsageError("--resolution: must be a positive number of metres")
-    bar = _Progress(len(robots), "workspace")
+    if args.html and len(robots) != 1:
+        raise UsageError(f"--html: one robot at a time, got {len(robots)} (name the ROBOT)")
+    steps = [args.resolution if args.resolution is not None else _auto_resolution(r) for _, r in robots]
+    sizes = [_grid_size(r, default_bounds(r), step) for (_, r), step in zip(robots, steps)]
+    bar = _Progress(sum(sizes), "workspace", "poses")
     results = []
     try:
         for k, ((spec, robot), step) in enumerate(zip(robots, steps)):
-            results.append(grid(robot, resolution=step, model=args.model, progress=bar.callback(k, 1)))
+            results.append(grid(robot, resolution=step, model=args.model,
+                                progress=bar.callback(sum(sizes[:k]), sizes[k])))
     finally:
         bar.close()
     rows = []
     for (spec, robot), step, result in zip(robots, steps, results):
         rows.append({"robot": _label(robot, spec), "motion": robot.motion, "model": args.model, "resolution": step,
+                     "steps": [float(a[1] - a[0]) if len(a) > 1 else None for a in result.axes],
+                     "bounds": [[float(a[0]), float(a[-1])] for a in result.axes],
+                     "orientation": result.orientation,
                      "grid_points": int(result.feasible.size), "feasible_points": int(result.feasible.sum()),
                      "fraction": result.fraction, "extent": [list(e) for e in result.extent()]})
     if args.json:
         _print_json({"workspaces": rows})
     else:
-        for row in rows:
-            extent = ", ".join(f"{axis} ∈ [{lo:.3f}, {hi:.3f}]" for axis, (lo, hi) in zip("xyz", row["extent"]))
-            print(f"{row['robot']} ({row['model']} model, grid step {row['resolution']:g} m): "
+        for row, result in zip(rows, results):
+            extent = ", ".join(f"{axis} ∈ [{_num(lo, 4)}, {_num(hi, 4)}]" for axis, (lo, hi) in zip("xyz", row["extent"]))
+            turn = ""
+            if len(result.orientation):
+                names = {1: ["phi"], 3: ["phix", "phiy", "phiz"]}.get(len(result.orientation), ["phiz"])
+                turn = ", " + ", ".join(f"{n} = {_num(v)} rad" for n, v in zip(names, result.orientation))
+            print(f"{row['robot']} ({row['model']} model, grid step {_steps_text(result.axes)}{turn}): "
                   f"{row['feasible_points']} of {row['grid_points']} grid points feasible "
                   f"({row['fraction']:.1%}); {extent} m")
     if args.plot:
         from . import plot
 
         _save(plot.workspaces([(r, res) for (_, r), res in zip(robots, results)]), args.plot)
+    if args.html:
+        from . import html
+
+        html.workspace(robots[0][1], results[0], args.html)
+        print(f"interactive view written to {args.html}", file=sys.stderr)
     empty = [row["robot"] for row in rows if row["feasible_points"] == 0]
     if empty:
         raise No(f"no feasible grid point for {', '.join(empty)}")
@@ -347,16 +472,22 @@ def cmd_errormap(args: argparse.Namespace) -> int:
             groups.append((f"{_label(robot, spec)}: positioning error of a {args.controller}-model controller",
                            [(_label(robot, spec), robot)]))
     total = sum(len(g[1]) for g in groups)
-    bar = _Progress(total, "error maps")
+    bar = _Progress(total, "error maps", "maps")
     rows: List[Tuple[str, List[Tuple[str, Any]]]] = []
     done = 0
     try:
         for title, items in groups:
             maps = []
             for name, robot in items:
-                maps.append((name, error_map(robot, resolution=args.resolution, controller_model=args.controller)))
+                try:
+                    maps.append((name, error_map(robot, resolution=args.resolution,
+                                                 controller_model=args.controller)))
+                except ValueError as exc:
+                    if "resolution" in str(exc):
+                        raise UsageError(str(exc).replace("resolution:", "--resolution:", 1)) from None
+                    raise
                 done += 1
-                bar.callback()(done, total)
+                bar.count(done)
             rows.append((title, maps))
     finally:
         bar.close()
@@ -368,8 +499,9 @@ def cmd_errormap(args: argparse.Namespace) -> int:
         for title, maps in rows:
             print(f"{title} (calibrated at home):")
             for name, m in maps:
-                where = f"   slice z = {m.z:.3f} m" if m.z is not None else ""
-                print(f"  {name:32s} max {1e3 * m.max:9.4f} mm   mean {1e3 * m.mean:9.4f} mm{where}")
+                where = f"   slice z = {_num(m.z, 4)} m" if m.z is not None else ""
+                print(f"  {name:32s} max {1e3 * m.max:9.4f} mm   mean {1e3 * m.mean:9.4f} mm   "
+                      f"grid step {_steps_text(m.axes)}{where}")
     if args.plot:
         from . import plot
 
@@ -382,12 +514,12 @@ def cmd_study_cables(args: argparse.Namespace) -> int:
     from . import cables
 
     _check_plot(args.plot)
-    bar = _Progress(4, "cable study")
+    bar = _Progress(4, "cable study", "experiments")
     done = [0]
 
     def progress(*_: object) -> None:
         done[0] += 1
-        bar.callback()(done[0], 4)
+        bar.count(done[0])
 
     try:
         study = cables.seed_residual_study(duration=args.duration, rate=args.rate, progress=progress)
@@ -416,7 +548,7 @@ def cmd_study(args: argparse.Namespace) -> int:
         return cmd_study_cables(args)
     _check_plot(args.plot)
     total = len(seed_experiments()) + (0 if args.seed_only else len(beyond_experiments()))
-    bar = _Progress(total, "study")
+    bar = _Progress(total, "study", "experiments")
     try:
         rows = run_study(beyond=not args.seed_only, duration=args.duration, rate=args.rate,
                          progress=bar.callback())
@@ -458,7 +590,7 @@ def cmd_convert(args: argparse.Namespace) -> int:
     else:
         if args.cable_set is not None:
             raise UsageError("--cable-set: only with --cables (CASPR)")
-        robot = load_robot(args.input, args.design, motion=args.motion)
+        robot = load_robot(args.input, args.design, motion=args.motion, convert=True)
     robot.to_file(args.output)
     if args.json:
         _print_json({"input": args.input, "cables": args.cables, "output": args.output,
@@ -471,10 +603,12 @@ def cmd_convert(args: argparse.Namespace) -> int:
 def cmd_show(args: argparse.Namespace) -> int:
     robot = load_robot(args.robot, args.design)
     pose = robot.home if args.pose is None else _pose(robot, args.pose)
-    if args.plot:
+    if args.plot or args.html:
         _check_plot(args.plot)
+        _check_html(args.html)
         if pose is None:
-            raise UsageError("--pose: the robot has no home; give the pose to draw")
+            raise UsageError(f"--pose: the robot has no home; give the pose to draw "
+                             f"({robot.dof} numbers: {_coordinates(robot)})")
     lengths = None
     if pose is not None:
         try:
@@ -493,13 +627,18 @@ def cmd_show(args: argparse.Namespace) -> int:
         if pose is not None:
             print(f"  pose                {_fmt(pose)}")
             print(f"  lengths [m]         {_fmt(lengths)}  ({args.model} model)")
-        print("  robot file:")
-        for line in robot.to_toml().splitlines():
+        print("  robot file: (numbers to 12 significant digits; cdpr convert writes the exact file)")
+        for line in _tidy_toml(robot.to_toml()).splitlines():
             print(f"    {line}")
     if args.plot:
         from . import plot
 
         _save(plot.robot(robot, pose, model=args.model), args.plot)
+    if args.html:
+        from . import html
+
+        html.robot(robot, pose, args.html, model=args.model)
+        print(f"interactive view written to {args.html}", file=sys.stderr)
     return 0
 
 
@@ -523,9 +662,9 @@ def cmd_demo(args: argparse.Namespace) -> int:
 def cmd_bench(args: argparse.Namespace) -> int:
     from . import bench as loop_bench
 
-    bar = _Progress(1, "bench")
+    bar = _Progress(None, "bench", "entries")
     try:
-        rows = loop_bench.measure(args.samples, numpy_samples=args.numpy_samples, progress=bar.callback(0, 1))
+        rows = loop_bench.measure(args.samples, numpy_samples=args.numpy_samples, progress=bar.callback())
     finally:
         bar.close()
     print(f"Per-call time in µs (p50, p99 of {args.samples} calls timed one by one; point model; FK warm "
@@ -618,6 +757,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--resolution", type=float, help="grid step in m (default: about 60 steps across a "
                    "planar frame, 45 across a spatial one; 0.01 for the seed presets)")
     _plot(p, "one figure (a row of panels per robot)")
+    _html_argument(p, "the workspace of one robot")
     _json(p)
     p.set_defaults(run=cmd_workspace)
 
@@ -655,6 +795,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--pose", nargs="+", type=float, metavar="Q", help="pose to show (default: home)")
     _model(p, "pulley")
     _plot(p, "a drawing of the robot")
+    _html_argument(p, "the robot")
     _json(p)
     p.set_defaults(run=cmd_show)
 
@@ -687,7 +828,8 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
     if args.command is None:
-        parser.print_help()
+        parser.print_usage(sys.stderr)
+        print(f"{PROG}: error: give a command (see {PROG} --help)", file=sys.stderr)
         return 2
     _one_line_warnings()
     where = f"{PROG} {args.command}"

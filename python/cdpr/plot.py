@@ -70,6 +70,46 @@ def _rotation(robot: Robot, pose: np.ndarray) -> np.ndarray:
     return rz @ ry @ rx
 
 
+def _num(value: float, digits: int = 3) -> str:
+    """A number for a label: ``digits`` significant digits, no rounding noise, no -0."""
+    v = float(value)
+    v = 0.0 if abs(v) < 5e-13 else v
+    return f"{v + 0.0:.{digits}g}"
+
+
+def _wrap(text: str, width_inches: float, fontsize: float) -> str:
+    """``text`` broken into lines that fit ``width_inches`` at ``fontsize`` points."""
+    import textwrap
+
+    chars = max(20, int(width_inches * 72 / (0.55 * fontsize)))
+    return "\n".join(textwrap.fill(line, chars) for line in text.split("\n"))
+
+
+def _model_text(robot: Robot, model: str) -> str:
+    """"pulley model", or "point model" where a robot without pulleys makes them the same."""
+    if model == "pulley" and not robot.has_pulleys:
+        return "no pulleys: point model"
+    return f"{model} model"
+
+
+def _orientation_text(robot: Robot, orientation: Any) -> str:
+    """The fixed orientation of a workspace, e.g. "φ = 0 rad" (empty without rotations)."""
+    values = np.atleast_1d(np.asarray(orientation, dtype=float))
+    if values.size == 0:
+        return ""
+    names = {"1R2T": ["φ"], "1R3T": ["φz"], "3R3T": ["φx", "φy", "φz"]}.get(robot.motion, [])
+    return ", ".join(f"{n} = {_num(v)} rad" for n, v in zip(names, values))
+
+
+def _frame_box(robot: Robot, scale: float) -> Tuple[np.ndarray, np.ndarray]:
+    """The frame's box (scaled): the anchors' bounding box, from the floor when all anchors are
+    above it (so a row of anchors at one height still makes a box)."""
+    from ._grid import frame_box
+
+    box = np.array(frame_box(robot.frame_anchors, 1 if robot.is_planar else 2)) * scale
+    return box[:, 0], box[:, 1]
+
+
 def _per_cable(value: Any, n: int) -> np.ndarray:
     arr = np.asarray(value, dtype=float)
     return np.full(n, float(arr)) if arr.ndim == 0 else arr
@@ -124,20 +164,25 @@ def robot(robot: Robot, pose: Optional[Any] = None, *, model: str = "pulley", ti
     frame_exits, platform_exits = ik.frame_exits * scale, ik.platform_exits * scale
     fp, pp = robot.frame_pulleys, robot.platform_pulleys
     name = robot.name or f"{robot.motion} robot"
-    heading = title or (f"{name} ({robot.motion}, {n} cables, {model} model) at pose "
-                        f"({', '.join(f'{v:.3g}' for v in pose)})")
+    heading = title or (f"{name} ({robot.motion}, {n} cables, {_model_text(robot, model)}) at pose "
+                        f"({', '.join(_num(v) for v in pose)})")
     t = np.linspace(0.0, 2.0 * np.pi, 73)
 
     if robot.is_planar:
-        lo, hi = frame.min(axis=0), frame.max(axis=0)
+        lo, hi = _frame_box(robot, scale)
         aspect = float((hi[1] - lo[1] + 1e-9) / (hi[0] - lo[0] + 1e-9))
         fig, ax = plt.subplots(figsize=(9, min(9.0, max(3.5, 6.2 * aspect + 1.2))), layout="constrained")
-        ax.add_patch(plt.Rectangle(lo, *(hi - lo), fill=False, ls="--", color="0.6", label="frame (anchors' box)"))
+        ax.add_patch(plt.Rectangle(lo, *(hi - lo), fill=False, ls="--", color="0.6",
+                                   label="frame (anchors' box, from the floor)"))
         ax.plot(*frame.T, "ks", ms=5, label="frame anchors")
         for k, (a, e) in enumerate(zip(frame_exits, platform_exits)):
             ax.plot(*np.c_[a, e], color="tab:blue", lw=1.4, label="cables" if k == 0 else None)
+        centre = 0.5 * (lo + hi)
         for k, a in enumerate(frame):
-            ax.annotate(str(k + 1), a, textcoords="offset points", xytext=(6, 6), fontsize=8)
+            # The label sits outside the frame, away from the cable.
+            off = np.sign(a - centre) * 8 + (a == centre) * 8
+            ax.annotate(f"cable {k}", a, textcoords="offset points", xytext=tuple(off), fontsize=8,
+                        ha="left" if off[0] > 0 else "right", va="bottom" if off[1] > 0 else "top")
         if fp is not None:
             radius = _per_cable(fp.radius, n) * scale
             for k, (a, r) in enumerate(zip(frame, radius)):
@@ -161,15 +206,12 @@ def robot(robot: Robot, pose: Optional[Any] = None, *, model: str = "pulley", ti
         ax.set_ylabel(f"y [{unit}] (up)")
         ax.grid(True, alpha=0.3)
         ax.legend(loc="center left", bbox_to_anchor=(1.01, 0.5), fontsize=8)
-        ax.set_title(heading, fontsize=10)
+        ax.set_title(_wrap(heading, 6.0, 10), fontsize=10)
         return fig
 
     fig = plt.figure(figsize=(9, 7.5), layout="constrained")
     ax = fig.add_subplot(projection="3d")
-    lo, hi = frame.min(axis=0), frame.max(axis=0)
-    if lo[2] > 0:
-        lo = lo.copy()
-        lo[2] = 0.0
+    lo, hi = _frame_box(robot, scale)
     corners = np.array([[x, y, z] for x in (lo[0], hi[0]) for y in (lo[1], hi[1]) for z in (lo[2], hi[2])])
     first = True
     for i in range(8):
@@ -182,7 +224,7 @@ def robot(robot: Robot, pose: Optional[Any] = None, *, model: str = "pulley", ti
     for k, (a, e) in enumerate(zip(frame_exits, platform_exits)):
         ax.plot(*np.c_[a, e], color="tab:blue", lw=1.2, label="cables" if k == 0 else None)
     for k, a in enumerate(frame):
-        ax.text(*a, f" {k + 1}", fontsize=7)
+        ax.text(*a, f" cable {k}", fontsize=6)
     targets = platform_exits
     if fp is not None:
         radius = _per_cable(fp.radius, n) * scale
@@ -223,12 +265,35 @@ def robot(robot: Robot, pose: Optional[Any] = None, *, model: str = "pulley", ti
             circle = c[:, None] + radius[k] * (np.outer(h, np.cos(t)) + np.outer(kk, np.sin(t)))
             ax.plot(*circle, color="tab:red", lw=0.9, label="platform pulleys" if k == 0 else None)
     ax.set_box_aspect(tuple(np.maximum(hi - lo, 1e-9)), zoom=0.85)
+    _few_ticks(ax)
     ax.set_xlabel(f"x [{unit}]")
     ax.set_ylabel(f"y [{unit}]")
     ax.set_zlabel(f"z [{unit}] (up)")
-    ax.legend(loc="upper left", fontsize=8)
-    ax.set_title(heading, fontsize=10)
+    ax.legend(loc="upper left", bbox_to_anchor=(0.0, 1.0), fontsize=8)
+    ax.set_title(_wrap(heading, 8.0, 10), fontsize=10)
     return fig
+
+
+def _few_ticks(ax: Any, n: int = 4) -> None:
+    """At most ``n`` ticks per axis of a 3-D panel, so labels do not overlap."""
+    from matplotlib.ticker import MaxNLocator
+
+    for axis in (ax.xaxis, ax.yaxis, ax.zaxis):
+        axis.set_major_locator(MaxNLocator(n))
+
+
+#: Colours of the workspace maps (the Greens colormap at 1/1.4 and 0).
+_FEASIBLE = (0.0, 0.45, 0.15, 0.7)
+_GRID = (0.97, 0.99, 0.96)
+
+
+def _step_text(result: Any, scale: float, unit: str) -> str:
+    steps = [float(a[1] - a[0]) * scale for a in result.axes if len(a) > 1]
+    if not steps:
+        return "one point"
+    if max(steps) - min(steps) <= 1e-9 * max(steps):
+        return f"{_num(steps[0])} {unit}"
+    return " × ".join(_num(v) for v in steps) + f" {unit}"
 
 
 def _workspace_planar(fig: Any, robot: Robot, result: "WorkspaceGrid", title: str) -> None:
@@ -256,20 +321,27 @@ def _workspace_planar(fig: Any, robot: Robot, result: "WorkspaceGrid", title: st
     ax.grid(True, alpha=0.3)
     ax.set_xlabel(f"x [{unit}]")
     ax.set_ylabel(f"y [{unit}]")
-    handles = [Patch(color=(0.0, 0.45, 0.15, 0.7), label="wrench-feasible"),
+    handles = [Patch(color=_FEASIBLE, label="wrench-feasible"),
+               Patch(facecolor=_GRID, edgecolor="0.8", label=f"grid point, not feasible (step {_step_text(result, scale, unit)})"),
                ax.lines[0]]
-    handles[1].set_label("frame anchors" + (" and pulleys" if robot.frame_pulleys is not None else ""))
-    ax.legend(handles=handles, loc="lower right", fontsize=8)
-    ax.set_title(title, fontsize=10)
+    handles[2].set_label("frame anchors" + (" and pulleys" if robot.frame_pulleys is not None else ""))
+    # Below the panel, so that it covers no anchor.
+    ax.legend(handles=handles, loc="upper center", bbox_to_anchor=(0.5, -0.12), ncol=2, fontsize=8, frameon=False)
+    ax.set_title(_wrap(title, 6.0, 10), fontsize=10)
 
 
 def _workspace_spatial(fig: Any, robot: Robot, result: "WorkspaceGrid", title: str) -> None:
     scale, unit = _robot_unit(robot)
+    from matplotlib.patches import Patch
+
     x, y, z = result.axes
     home_z = robot.home[2] if robot.home is not None else 0.5 * (z[0] + z[-1])
+    home_y = robot.home[1] if robot.home is not None else 0.5 * (y[0] + y[-1])
     k = int(np.argmin(np.abs(z - home_z)))
-    j = int(np.argmin(np.abs(y)))
+    j = int(np.argmin(np.abs(y - home_y)))
     frame = robot.frame_anchors * scale
+    background = [Patch(color=_FEASIBLE, label="wrench-feasible"),
+                  Patch(facecolor=_GRID, edgecolor="0.8", label="grid point, not feasible")]
 
     def region(ax, u, v, mask, xlabel, ylabel, anchors):
         ax.pcolormesh(u * scale, v * scale, mask.T, shading="nearest", cmap="Greens", vmin=0, vmax=1.4)
@@ -286,13 +358,15 @@ def _workspace_spatial(fig: Any, robot: Robot, result: "WorkspaceGrid", title: s
     ax1 = fig.add_subplot(1, 3, 1)
     region(ax1, x, y, result.feasible[:, :, k], f"x [{unit}]", f"y [{unit}]", frame[:, :2])
     ax1.plot(frame[:, 0], frame[:, 1], "ks", ms=5, label="frame anchors (x, y)")
-    ax1.set_title(f"horizontal slice z = {z[k] * scale:.4g} {unit}", fontsize=10)
-    ax1.legend(loc="lower right", fontsize=7)
+    ax1.set_title(f"horizontal slice z = {_num(z[k] * scale, 4)} {unit}", fontsize=10)
+    ax1.legend(handles=background + ax1.lines[-1:], loc="upper center", bbox_to_anchor=(0.5, -0.15),
+               ncol=2, fontsize=7, frameon=False)
     ax2 = fig.add_subplot(1, 3, 2)
     region(ax2, x, z, result.feasible[:, j, :], f"x [{unit}]", f"z [{unit}]", frame[:, ::2])
     ax2.plot(frame[:, 0], frame[:, 2], "ks", ms=5, label="frame anchors (x, z)")
-    ax2.set_title(f"vertical slice y = {y[j] * scale:.4g} {unit}", fontsize=10)
-    ax2.legend(loc="lower right", fontsize=7)
+    ax2.set_title(f"vertical slice y = {_num(y[j] * scale, 4)} {unit}", fontsize=10)
+    ax2.legend(handles=background + ax2.lines[-1:], loc="upper center", bbox_to_anchor=(0.5, -0.15),
+               ncol=2, fontsize=7, frameon=False)
     ax3 = fig.add_subplot(1, 3, 3, projection="3d")
     pts = result.points
     if len(pts) > 4000:
@@ -305,6 +379,7 @@ def _workspace_spatial(fig: Any, robot: Robot, result: "WorkspaceGrid", title: s
     ax3.set_ylabel(f"y [{unit}]")
     ax3.set_zlabel(f"z [{unit}]")
     ax3.set_box_aspect(None, zoom=0.8)
+    _few_ticks(ax3)
     ax3.legend(loc="upper left", fontsize=7, markerscale=3)
     ax3.set_title(f"feasible volume ({result.fraction:.0%} of the grid)", fontsize=10)
     fig.suptitle(title, fontsize=11)
@@ -312,8 +387,12 @@ def _workspace_spatial(fig: Any, robot: Robot, result: "WorkspaceGrid", title: s
 
 def _workspace_title(robot: Robot, result: "WorkspaceGrid") -> str:
     name = robot.name or f"{robot.motion} robot"
-    return (f"{name}: wrench-feasible workspace, {result.model} model\n"
-            f"({result.feasible.sum()} of {result.feasible.size} grid points, {result.fraction:.0%})")
+    scale, unit = _robot_unit(robot)
+    turn = _orientation_text(robot, result.orientation)
+    return (f"{name}: wrench-feasible workspace, {_model_text(robot, result.model)}"
+            f"{', ' + turn if turn else ''}\n"
+            f"({result.feasible.sum()} of {result.feasible.size} grid points, {result.fraction:.0%}; "
+            f"grid step {_step_text(result, scale, unit)})")
 
 
 def workspaces(items: Sequence[Tuple[Robot, "WorkspaceGrid"]], *, titles: Optional[Sequence[str]] = None) -> "Figure":
@@ -350,14 +429,15 @@ def _error_row(fig: Any, maps: Sequence[Tuple[str, "ErrorMap"]], title: str) -> 
                               cmap="magma", vmin=0, vmax=top)
         fig.colorbar(image, ax=ax, label="error [mm]", shrink=0.9)
         ax.plot(m.home[0] * scale, m.home[1] * scale, "c+", ms=12, label="home (calibration)")
-        where = f", slice z = {m.z * scale:.4g} {unit}" if getattr(m, "z", None) is not None else ""
-        ax.set_title(f"{name}{where}\nmax {1e3 * m.max:.3g} mm, mean {1e3 * m.mean:.3g} mm", fontsize=9)
+        where = f", slice z = {_num(m.z * scale, 4)} {unit}" if getattr(m, "z", None) is not None else ""
+        ax.set_title(f"{name}{where}\nmax {1e3 * m.max:.3g} mm, mean {1e3 * m.mean:.3g} mm; "
+                     f"grid step {_step_text(m, scale, unit)}", fontsize=9)
         ax.set_xlabel(f"x [{unit}]")
         ax.set_ylabel(f"y [{unit}]")
         ax.set_aspect("equal")
         ax.legend(loc="lower right", fontsize=7)
     if title:
-        fig.suptitle(title, fontsize=11)
+        fig.suptitle(_wrap(title, 5.0 * len(maps), 11), fontsize=11)
 
 
 def error_map_rows(rows: Sequence[Tuple[str, Sequence[Tuple[str, "ErrorMap"]]]]) -> "Figure":
@@ -387,6 +467,10 @@ def study_label(experiment: Any) -> str:
     return text + (f": {experiment.variant}" if experiment.variant else "")
 
 
+#: Path errors are drawn at least at this value (m) on the log scale: an exact 0 sits on it.
+STUDY_FLOOR_M = 1e-15
+
+
 def study(rows: Sequence["StudyRow"]) -> "Figure":
     """Path error against time for every experiment of ``study.run_study``, one panel per robot
     and trajectory (log scale, mm)."""
@@ -398,8 +482,11 @@ def study(rows: Sequence["StudyRow"]) -> "Figure":
             e = row.experiment
             if (e.robot, e.shape) != (name, shape):
                 continue
-            error_mm = 1e3 * np.maximum(row.result.path_error, 1e-15)  # log-scale floor
+            error_mm = 1e3 * np.maximum(row.result.path_error, STUDY_FLOOR_M)  # log-scale floor
             ax.semilogy(row.result.time, error_mm, label=study_label(e), lw=1.2)
+        if ax.lines:
+            ax.axhline(1e3 * STUDY_FLOOR_M, color="0.5", ls=":", lw=1,
+                       label=f"floor {1e3 * STUDY_FLOOR_M:g} mm: an error of exactly 0")
         ax.set_title(f"{name} robot, {shape} (seed §4)", fontsize=10)
         ax.set_ylabel("path error [mm] (below 1e-6: rounding)")
         ax.grid(True, which="both", alpha=0.3)

@@ -81,6 +81,9 @@ def _motion_of(center: np.ndarray, motion: Optional[str]) -> str:
 
 def _make(shape: str, center, size: float, plane: str, duration: float, rate: float,
           motion: Optional[str]) -> Trajectory:
+    if center is None:
+        raise ValueError("center: got None (a robot without a home?): pass the trajectory's centre pose, "
+                         "e.g. (x, y) for a 2T robot or (x, y, z, phiz) for a 1R3T one")
     center = np.asarray(center, dtype=float)
     motion = _motion_of(center, motion)
     if motion in _PLANAR and plane != "xy":
