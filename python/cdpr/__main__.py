@@ -430,11 +430,11 @@ def cmd_workspace(args: argparse.Namespace) -> int:
     if args.json:
         _print_json({"workspaces": rows})
     else:
-        for row, result in zip(rows, results):
+        for row, result, (_, robot) in zip(rows, results, robots):
             extent = ", ".join(f"{axis} ∈ [{_num(lo, 4)}, {_num(hi, 4)}]" for axis, (lo, hi) in zip("xyz", row["extent"]))
             turn = ""
             if len(result.orientation):
-                names = {1: ["phi"], 3: ["phix", "phiy", "phiz"]}.get(len(result.orientation), ["phiz"])
+                names = {"1R2T": ["phi"], "1R3T": ["phiz"]}.get(robot.motion, ["phix", "phiy", "phiz"])
                 turn = ", " + ", ".join(f"{n} = {_num(v)} rad" for n, v in zip(names, result.orientation))
             print(f"{row['robot']} ({row['model']} model, grid step {_steps_text(result.axes)}{turn}): "
                   f"{row['feasible_points']} of {row['grid_points']} grid points feasible "

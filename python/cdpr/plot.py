@@ -82,7 +82,7 @@ def _wrap(text: str, width_inches: float, fontsize: float) -> str:
     import textwrap
 
     chars = max(20, int(width_inches * 72 / (0.55 * fontsize)))
-    return "\n".join(textwrap.fill(line, chars) for line in text.split("\n"))
+    return "\n".join(textwrap.fill(line, chars, break_on_hyphens=False) for line in text.split("\n"))
 
 
 def _model_text(robot: Robot, model: str) -> str:
@@ -171,7 +171,7 @@ def robot(robot: Robot, pose: Optional[Any] = None, *, model: str = "pulley", ti
     if robot.is_planar:
         lo, hi = _frame_box(robot, scale)
         aspect = float((hi[1] - lo[1] + 1e-9) / (hi[0] - lo[0] + 1e-9))
-        fig, ax = plt.subplots(figsize=(9, min(9.0, max(3.5, 6.2 * aspect + 1.2))), layout="constrained")
+        fig, ax = plt.subplots(figsize=(9, min(9.5, max(4.0, 6.2 * aspect + 1.8))), layout="constrained")
         ax.add_patch(plt.Rectangle(lo, *(hi - lo), fill=False, ls="--", color="0.6",
                                    label="frame (anchors' box, from the floor)"))
         ax.plot(*frame.T, "ks", ms=5, label="frame anchors")
@@ -205,8 +205,9 @@ def robot(robot: Robot, pose: Optional[Any] = None, *, model: str = "pulley", ti
         ax.set_xlabel(f"x [{unit}]")
         ax.set_ylabel(f"y [{unit}] (up)")
         ax.grid(True, alpha=0.3)
-        ax.legend(loc="center left", bbox_to_anchor=(1.01, 0.5), fontsize=8)
-        ax.set_title(_wrap(heading, 6.0, 10), fontsize=10)
+        # Below the panel, so that it covers no anchor and is not cut at the figure's edge.
+        fig.legend(loc="outside lower center", ncol=4, fontsize=8, frameon=False)
+        ax.set_title(_wrap(heading, 8.0, 10), fontsize=10)
         return fig
 
     fig = plt.figure(figsize=(9, 7.5), layout="constrained")
@@ -359,14 +360,14 @@ def _workspace_spatial(fig: Any, robot: Robot, result: "WorkspaceGrid", title: s
     region(ax1, x, y, result.feasible[:, :, k], f"x [{unit}]", f"y [{unit}]", frame[:, :2])
     ax1.plot(frame[:, 0], frame[:, 1], "ks", ms=5, label="frame anchors (x, y)")
     ax1.set_title(f"horizontal slice z = {_num(z[k] * scale, 4)} {unit}", fontsize=10)
-    ax1.legend(handles=background + ax1.lines[-1:], loc="upper center", bbox_to_anchor=(0.5, -0.15),
-               ncol=2, fontsize=7, frameon=False)
     ax2 = fig.add_subplot(1, 3, 2)
     region(ax2, x, z, result.feasible[:, j, :], f"x [{unit}]", f"z [{unit}]", frame[:, ::2])
     ax2.plot(frame[:, 0], frame[:, 2], "ks", ms=5, label="frame anchors (x, z)")
     ax2.set_title(f"vertical slice y = {_num(y[j] * scale, 4)} {unit}", fontsize=10)
-    ax2.legend(handles=background + ax2.lines[-1:], loc="upper center", bbox_to_anchor=(0.5, -0.15),
-               ncol=2, fontsize=7, frameon=False)
+    # One legend for the slices, below the row: it covers no anchor.
+    anchors = ax1.lines[-1]
+    anchors.set_label("frame anchors (projected)")
+    fig.legend(handles=background + [anchors], loc="outside lower left", ncol=3, fontsize=8, frameon=False)
     ax3 = fig.add_subplot(1, 3, 3, projection="3d")
     pts = result.points
     if len(pts) > 4000:
