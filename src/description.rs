@@ -38,7 +38,7 @@ use serde::de::{self, Deserializer, IntoDeserializer, SeqAccess, Visitor};
 use serde::{Deserialize, Serialize, Serializer};
 
 use crate::error::{CdprError, Result};
-use crate::kinematics::pulley::Sense;
+use crate::model::Sense;
 use crate::model::{FramePulleys, Motion, PlatformPulleys, Robot, RobotSpec};
 
 /// The schema version that this library reads and writes.

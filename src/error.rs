@@ -1,7 +1,6 @@
 //! Error type of the core. Per-pose errors carry only numbers and static text, so
 //! building one never allocates.
 
-use crate::kinematics::pulley::PulleyError;
 use crate::tensions::TensionError;
 use crate::trajectory::TrajectoryError;
 
@@ -80,6 +79,23 @@ fn file_message(file: Option<&str>, field: &str, reason: &str) -> String {
     }
     message.push_str(reason);
     message
+}
+
+/// Why the real geometry of one cable over its pulleys is undefined or was not found.
+#[derive(Clone, Copy, Debug, PartialEq, thiserror::Error)]
+pub enum PulleyError {
+    /// The platform point / the other pulley lies inside or on the pulley circle (no tangent).
+    #[error("no tangent: distance {distance} m is not larger than the effective radius {radius} m")]
+    InsidePulley { distance: f64, radius: f64 },
+    /// The platform point lies on the frame swivel axis, a planar point is not in the x-y plane, …
+    #[error("degenerate pulley geometry: {0}")]
+    Degenerate(&'static str),
+    /// The iterative solve for non-parallel swivel axes did not converge.
+    #[error("swivel pulley solve did not converge after {iterations} iterations (residual {residual:e} m)")]
+    NotConverged { iterations: usize, residual: f64 },
+    /// Non-finite or non-positive radius, non-unit axis, unsupported combination, …
+    #[error("invalid pulley input: {0}")]
+    InvalidInput(&'static str),
 }
 
 pub type Result<T> = std::result::Result<T, CdprError>;

@@ -3,7 +3,23 @@
 use nalgebra::{Matrix3, Vector3};
 
 use crate::error::{CdprError, Result};
-use crate::kinematics::pulley::Sense;
+
+/// Winding sense seen from +z.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Sense {
+    Cw,
+    Ccw,
+}
+
+impl Sense {
+    /// σ = +1 for Cw (polar angle decreasing along the cable), −1 for Ccw.
+    pub(crate) fn sign(self) -> f64 {
+        match self {
+            Sense::Cw => 1.0,
+            Sense::Ccw => -1.0,
+        }
+    }
+}
 
 /// Motion pattern: which of (x, y, z, φx, φy, φz) the pose vector holds.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]

@@ -5,7 +5,7 @@
 use nalgebra::{Matrix3, Vector3};
 
 use crate::error::{CdprError, Result};
-use crate::kinematics::pulley::Sense;
+use crate::model::Sense;
 use crate::model::{FramePulleys, Motion, PlatformPulleys, Robot, RobotSpec};
 
 /// Without (`Conventional`) or with (`Reflective`) platform pulleys.

@@ -152,3 +152,25 @@ def test_wheel_installs_into_a_clean_venv_without_rust(tmp_path):
     out = subprocess.run([cli, "show", "seed_planar", "--plot", "r.png"], capture_output=True, text=True, env=env,
                          cwd=tmp_path)
     assert out.returncode == 2 and "pip install 'cdpr[plot]'" in out.stderr
+
+
+def test_every_submodule_is_reachable_without_heavy_imports():
+    """``import cdpr`` reaches every submodule as an attribute (lazily) without importing Dask,
+    pandas or matplotlib; using one of them imports what it needs."""
+    code = (
+        "import sys, cdpr\n"
+        "heavy = ('dask', 'distributed', 'pandas', 'matplotlib')\n"
+        "names = sorted(cdpr._SUBMODULES)\n"
+        "mods = [getattr(cdpr, n) for n in names]\n"
+        "assert all(m.__name__ == 'cdpr.' + n for m, n in zip(mods, names)), mods\n"
+        "assert callable(cdpr.design.sweep) and callable(cdpr.plot.robot) and callable(cdpr.io.read_wirex)\n"
+        "loaded = sorted(m for m in sys.modules if m.split('.')[0] in heavy)\n"
+        "print(len(names), loaded)\n"
+    )
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
+    assert out.returncode == 0, out.stderr
+    count, loaded = out.stdout.split(" ", 1)
+    assert int(count) >= 14
+    assert loaded.strip() == "[]"
+    with pytest.raises(AttributeError, match="no attribute 'nonexistent'"):
+        getattr(cdpr, "nonexistent")

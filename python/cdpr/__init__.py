@@ -2,7 +2,13 @@
 
 A Rust core (nalgebra) for the point-to-point model and for the real geometry over frame
 pulleys and reflective platform pulleys. See the README for the conventions.
+
+Every submodule is an attribute of the package: the light ones are imported with it, the others
+(``cdpr.design``, ``cdpr.plot``, ``cdpr.bench``, ...) on first use, so that ``import cdpr`` does not
+import Dask, pandas or matplotlib.
 """
+
+import importlib as _importlib
 
 from . import cables, io, presets, study, trajectory, workspace
 from ._core import __version__
@@ -38,3 +44,17 @@ __all__ = [
     "TrackingResult",
     "__version__",
 ]
+
+#: Submodules imported on first attribute access (module-level ``__getattr__``, PEP 562).
+_SUBMODULES = frozenset({"bench", "cables", "design", "errors", "io", "plot", "presets", "results", "robot",
+                         "seed", "statics", "study", "trajectory", "workspace"})
+
+
+def __getattr__(name: str):
+    if name in _SUBMODULES:
+        return _importlib.import_module(f"{__name__}.{name}")
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+
+
+def __dir__():
+    return sorted(set(globals()) | _SUBMODULES)

@@ -16,7 +16,9 @@ import numpy as np
 from . import presets, trajectory as traj
 from ._core import Cables, EquilibriumResult, UnstrainedResult
 from .errors import ConvergenceError
+from .results import TrackingResult
 from .robot import Robot
+from .seed import SEED_PULLEY_MAX_MM, SEED_SIZES
 
 __all__ = [
     "Cables",
@@ -29,15 +31,6 @@ __all__ = [
     "plot_seed_residual",
     "SEED_PULLEY_MAX_MM",
 ]
-
-#: The seed's measured maximum tracking errors (mm) of its pulley-equipped robots (§4.2.2, §4.3.2).
-SEED_PULLEY_MAX_MM: Dict[Tuple[str, str], float] = {
-    ("planar", "circle"): 1.26,
-    ("planar", "rhombus"): 0.76,
-    ("spatial", "circle"): 1.64,
-    ("spatial", "rhombus"): 1.01,
-}
-
 
 def with_cables(robot: Robot, axial_stiffness, linear_mass=0.0) -> Robot:
     """The same robot with other cable properties (through its description)."""
@@ -57,8 +50,6 @@ def tracking_error(robot: Robot, trajectory: traj.Trajectory, *, cable: str = "e
     controller commands ``unstrained_lengths(q_d)`` of the real model instead (exact).
     Sagging cables use the point model for the real robot (the only model they have).
     """
-    from .study import TrackingResult
-
     if trajectory.motion != robot.motion:
         raise ValueError(f"trajectory: made for motion {trajectory.motion}, but the robot is {robot.motion}")
     if cable not in ("elastic", "sagging"):
@@ -95,16 +86,9 @@ def tracking_error(robot: Robot, trajectory: traj.Trajectory, *, cable: str = "e
 
 
 def _experiment(robot_name: str, shape: str, duration: float, rate: float):
-    if robot_name == "planar":
-        robot = presets.seed_planar("reflective")
-        centre = np.array([0.0, 0.30])
-        size = 0.100 if shape == "circle" else 0.050
-    else:
-        robot = presets.seed_spatial("reflective")
-        centre = np.array([0.0, 0.0, 0.30, 0.0])
-        size = 0.150 if shape == "circle" else 0.075
+    robot = presets.seed_planar("reflective") if robot_name == "planar" else presets.seed_spatial("reflective")
     make = traj.circle if shape == "circle" else traj.rhombus
-    return robot, make(centre, size, duration=duration, rate=rate)
+    return robot, make(robot.home, SEED_SIZES[(robot_name, shape)], duration=duration, rate=rate)
 
 
 @dataclass(frozen=True)

@@ -18,8 +18,7 @@ from .robot import Robot
 if TYPE_CHECKING:  # pragma: no cover
     from matplotlib.figure import Figure
 
-    from .study import ErrorMap, StudyRow
-    from .workspace import WorkspaceGrid
+    from .results import ErrorMap, StudyRow, WorkspaceGrid
 
 PLOT_HINT = "figures need matplotlib: pip install 'cdpr[plot]'"
 

@@ -9,45 +9,15 @@ error = distance from p_a to the reference path (what the seed's camera measured
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
 from typing import List, Optional, Tuple
 
 import numpy as np
 
 from . import presets, trajectory as traj
 from .errors import ConvergenceError, GeometryError
+from .results import ErrorMap, Experiment, StudyRow, TrackingResult  # noqa: F401 (cdpr.study.X as before)
 from .robot import Robot
-
-
-@dataclass(frozen=True)
-class TrackingResult:
-    time: np.ndarray
-    desired: np.ndarray
-    """Desired poses q_d (N, dof)."""
-    actual: np.ndarray
-    """Poses q_a the real robot reaches (N, dof)."""
-    error: np.ndarray
-    """|p_a − p_d| per sample, metres."""
-    path_error: np.ndarray
-    """Distance from p_a to the reference path per sample, metres."""
-    residual: np.ndarray
-    """FK length residual per sample (non-zero when n > dof and the commands are inconsistent)."""
-
-    @property
-    def max(self) -> float:
-        return float(self.error.max())
-
-    @property
-    def mean(self) -> float:
-        return float(self.error.mean())
-
-    @property
-    def path_max(self) -> float:
-        return float(self.path_error.max())
-
-    @property
-    def path_mean(self) -> float:
-        return float(self.path_error.mean())
+from .seed import SEED_MEASURED, SEED_SIZES  # noqa: F401 (cdpr.study.SEED_* as before)
 
 
 def tracking_error(robot: Robot, trajectory: traj.Trajectory, *, controller_model: str = "point",
@@ -80,51 +50,6 @@ def tracking_error(robot: Robot, trajectory: traj.Trajectory, *, controller_mode
 
 
 # -- the study -------------------------------------------------------------------------------
-
-#: The seed's measured (max, mean) tracking errors in mm (§4.2.2, §4.3.2).
-SEED_MEASURED = {
-    ("planar", "conventional", "circle"): (6.89, 2.24),
-    ("planar", "conventional", "rhombus"): (9.00, 2.01),
-    ("planar", "reflective", "circle"): (1.26, 0.28),
-    ("planar", "reflective", "rhombus"): (0.76, 0.17),
-    ("spatial", "reflective", "circle"): (1.64, 0.44),
-    ("spatial", "reflective", "rhombus"): (1.01, 0.46),
-}
-
-#: Trajectory sizes of the seed's runs (m).
-SEED_SIZES = {("planar", "circle"): 0.100, ("planar", "rhombus"): 0.050,
-              ("spatial", "circle"): 0.150, ("spatial", "rhombus"): 0.075}
-
-
-@dataclass(frozen=True)
-class Experiment:
-    robot: str
-    """"planar" or "spatial"."""
-    design: str
-    shape: str
-    controller: str = "point"
-    variant: str = ""
-    """What differs from the preset (empty for the seed's own runs)."""
-    build: Optional[object] = field(default=None, compare=False, repr=False)
-    center: Optional[Tuple[float, ...]] = None
-
-    def make_robot(self) -> Robot:
-        if self.build is not None:
-            return self.build()
-        return presets.seed_planar(self.design) if self.robot == "planar" else presets.seed_spatial(self.design)
-
-    @property
-    def seed(self) -> Optional[Tuple[float, float]]:
-        if self.variant or self.controller != "point":
-            return None
-        return SEED_MEASURED.get((self.robot, self.design, self.shape))
-
-
-@dataclass(frozen=True)
-class StudyRow:
-    experiment: Experiment
-    result: TrackingResult
-
 
 def seed_experiments() -> List[Experiment]:
     """The seed's runs, plus the spatial conventional design, which the seed did not test."""
@@ -220,28 +145,6 @@ def plot_study(rows: List[StudyRow], filename: Optional[str] = None):
 
 
 # -- beyond the seed: error maps ----------------------------------------------------------------
-
-@dataclass(frozen=True)
-class ErrorMap:
-    """Static positioning error over a grid of positions (orientation fixed)."""
-
-    axes: Tuple[np.ndarray, ...]
-    error: np.ndarray
-    """|p_a − p_d| at each grid point, metres (NaN where the geometry or FK fails)."""
-    home: np.ndarray
-    z: Optional[float] = None
-    """The height of the horizontal slice of a spatial robot's 2-D map (None for planar maps)."""
-    failed: int = 0
-    """Grid points where the cable geometry is undefined or FK did not converge (NaN in ``error``)."""
-
-    @property
-    def max(self) -> float:
-        return float(np.nanmax(self.error))
-
-    @property
-    def mean(self) -> float:
-        return float(np.nanmean(self.error))
-
 
 def error_map(robot: Robot, *, bounds=None, resolution: float = 0.01, controller_model: str = "point",
               home=None, orientation=None) -> ErrorMap:

@@ -2,47 +2,12 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass
 from typing import Callable, Optional, Sequence, Tuple
 
 import numpy as np
 
+from .results import WorkspaceGrid  # noqa: F401 (cdpr.workspace.WorkspaceGrid as before)
 from .robot import Robot
-
-
-@dataclass(frozen=True)
-class WorkspaceGrid:
-    """Feasibility of every grid point; ``feasible[i, j(, k)]`` is at (axes[0][i], axes[1][j](, axes[2][k]))."""
-
-    axes: Tuple[np.ndarray, ...]
-    feasible: np.ndarray
-    model: str
-    orientation: np.ndarray
-    """The orientation coordinates held fixed over the grid."""
-    undefined: int = 0
-    """Grid points where the cable geometry is undefined (a cable through its anchor or
-    inside its pulley): not feasible."""
-    solver_failed: int = 0
-    """Grid points where the pulley model's iterative solver did not converge: counted as not
-    feasible, but their feasibility is unknown (not "infeasible")."""
-
-    @property
-    def fraction(self) -> float:
-        """Fraction of the grid's points that are feasible."""
-        return float(self.feasible.mean())
-
-    @property
-    def points(self) -> np.ndarray:
-        """Feasible positions (M, 2 or 3)."""
-        mesh = np.meshgrid(*self.axes, indexing="ij")
-        return np.stack([m[self.feasible] for m in mesh], axis=1)
-
-    def extent(self) -> Tuple[Tuple[float, float], ...]:
-        """(min, max) of the feasible positions along each axis."""
-        pts = self.points
-        if len(pts) == 0:
-            return tuple((np.nan, np.nan) for _ in self.axes)
-        return tuple((float(pts[:, k].min()), float(pts[:, k].max())) for k in range(pts.shape[1]))
 
 
 def default_bounds(robot: Robot) -> Tuple[Tuple[float, float], ...]:

@@ -9,22 +9,8 @@
 use core::f64::consts::{FRAC_PI_2, PI, TAU};
 use nalgebra::{Matrix4, Vector2, Vector3, Vector4};
 
-/// Winding sense seen from +z.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Sense {
-    Cw,
-    Ccw,
-}
-
-impl Sense {
-    /// σ = +1 for Cw (polar angle decreasing along the cable), −1 for Ccw.
-    fn sign(self) -> f64 {
-        match self {
-            Sense::Cw => 1.0,
-            Sense::Ccw => -1.0,
-        }
-    }
-}
+pub use crate::error::PulleyError;
+pub use crate::model::Sense;
 
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum FramePulley {
@@ -80,37 +66,6 @@ pub struct CableGeometry {
     /// Unit vector from platform_exit towards frame_exit.
     pub direction: Vector3<f64>,
 }
-
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub enum PulleyError {
-    /// The platform point / the other pulley lies inside or on the pulley circle (no tangent).
-    InsidePulley { distance: f64, radius: f64 },
-    /// The platform point lies on the frame swivel axis, a planar point is not in the x-y plane, …
-    Degenerate(&'static str),
-    /// The iterative solve for non-parallel swivel axes did not converge.
-    NotConverged { iterations: usize, residual: f64 },
-    /// Non-finite or non-positive radius, non-unit axis, unsupported combination, …
-    InvalidInput(&'static str),
-}
-
-impl std::fmt::Display for PulleyError {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        match self {
-            PulleyError::InsidePulley { distance, radius } => write!(
-                f,
-                "no tangent: distance {distance} m is not larger than the effective radius {radius} m"
-            ),
-            PulleyError::Degenerate(what) => write!(f, "degenerate pulley geometry: {what}"),
-            PulleyError::NotConverged { iterations, residual } => write!(
-                f,
-                "swivel pulley solve did not converge after {iterations} iterations (residual {residual:e} m)"
-            ),
-            PulleyError::InvalidInput(what) => write!(f, "invalid pulley input: {what}"),
-        }
-    }
-}
-
-impl std::error::Error for PulleyError {}
 
 /// Allowed deviation of an axis norm from 1.
 const AXIS_UNIT_TOLERANCE: f64 = 1e-9;

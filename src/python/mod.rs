@@ -49,7 +49,7 @@ pub(crate) enum ErrorKind {
 /// `GeometryError`; a solver that did not converge (FK without a start, the pulley model's
 /// Newton iteration) is a `ConvergenceError`; everything else is a `ValueError`.
 pub(crate) fn error_kind(error: &CdprError) -> ErrorKind {
-    use crate::kinematics::pulley::PulleyError;
+    use crate::error::PulleyError;
     match error {
         CdprError::Pulley {
             source: PulleyError::NotConverged { .. },
@@ -76,7 +76,7 @@ pub(crate) fn to_py_err(error: CdprError) -> PyErr {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::kinematics::pulley::PulleyError;
+    use crate::error::PulleyError;
 
     #[test]
     fn pulley_non_convergence_is_a_convergence_error() {

@@ -9,7 +9,7 @@ use pyo3::types::{PyString, PyTuple};
 use pyo3::BoundObject;
 
 use super::convert::{floats, shape_text, slice};
-use crate::kinematics::pulley::Sense;
+use crate::model::Sense;
 use crate::{FramePulleys, PlatformPulleys};
 
 /// One value for every cable, or one per cable.

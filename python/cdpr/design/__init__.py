@@ -1,0 +1,41 @@
+"""Design studies at scale: sweeps of metrics over robot designs, locally or on a Dask cluster.
+
+A *design* is a :class:`~cdpr.Robot`, or a row of parameters fed to a *builder*, a picklable
+callable ``builder(**params) -> Robot`` (for example :class:`PathBuilder`, which edits the base
+robot's description at dotted paths such as ``platform_pulleys.radius``). :class:`Designs`
+holds the rows: a full grid, or seeded random or Latin-hypercube samples.
+
+A *metric* is a function of one robot, vectorised over poses with the core's batch calls:
+:class:`FeasibleWorkspace`, :class:`TrajectoryTensions`, :class:`ErrorMap`,
+:class:`ConditionNumber`, or any callable ``f(robot) -> float`` (or ``-> dict`` of floats,
+wrapped by :class:`Custom` with its column names).
+
+:func:`sweep` evaluates every metric for every design and returns a structured NumPy array,
+one row per design, in the designs' order: ``design`` (the row number), the parameters, the
+metrics' columns and ``error`` (empty, or the message of what failed: such a design gets NaN
+metrics and the sweep goes on). ``as_frame=True`` returns a pandas DataFrame instead.
+
+With ``client=None`` the sweep runs in this process (the core's batch calls release the GIL and
+run on all cores; ``threads=`` runs several designs at once). With a ``dask.distributed.Client`` the rows and the
+builder (or the robots' descriptions) go to the cluster, never closures over local state.
+
+The command ``cdpr sweep SPEC.toml`` is :func:`add_arguments` and :func:`run`; the spec file
+format is in docs/sweeps.md and :func:`load_spec`.
+"""
+
+from __future__ import annotations
+
+from .bench import benchmark, metric_costs
+from .cli import add_arguments, main, run
+from .designs import TARGETS, Designs, PathBuilder, RobotList, grid, latin_hypercube, random_samples
+from .metrics import METRICS, ConditionNumber, Custom, ErrorMap, FeasibleWorkspace, Metric, TrajectoryTensions
+from .plots import UNITS, plot_sweep
+from .runner import DISTRIBUTED_HINT, evaluate_chunk, evaluate_design, sweep
+from .spec import PRESETS, Spec, load_spec
+from .table import format_table, tables_equal, to_frame, write_csv
+
+__all__ = [
+    "Designs", "PathBuilder", "RobotList", "Metric", "FeasibleWorkspace", "TrajectoryTensions", "ErrorMap",
+    "ConditionNumber", "Custom", "sweep", "to_frame", "write_csv", "plot_sweep", "load_spec", "Spec",
+    "add_arguments", "run", "benchmark", "metric_costs",
+]
