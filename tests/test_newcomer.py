@@ -340,3 +340,42 @@ def test_docs_link_the_users_conventions():
 def test_setup_is_quiet():
     script = (ROOT / "scripts" / "env.sh").read_text()
     assert re.search(r"maturin develop --release --quiet >\"\$build_log\" 2>&1", script)
+
+
+# -- sweeps ----------------------------------------------------------------------------------------
+
+def test_a_sweep_of_a_robot_file_says_so():
+    out = subprocess.run([sys.executable, "-m", "cdpr", "sweep", str(EXAMPLES / "planar_1r2t.toml")],
+                         capture_output=True, text=True, timeout=120)
+    assert out.returncode == 2 and "this is a robot file, not a sweep spec" in out.stderr
+    assert out.stderr.count(str(EXAMPLES / "planar_1r2t.toml")) == 1 and "unknown keys" not in out.stderr
+
+
+def test_sweep_tables_and_plots_name_their_units(tmp_path):
+    pytest.importorskip("matplotlib")
+    import matplotlib
+
+    matplotlib.use("Agg")
+    from cdpr.design.plots import plot_sweep
+    from cdpr.design.spec import load_spec
+    from cdpr.design.runner import sweep
+    from cdpr.design.table import format_table
+
+    spec = load_spec(EXAMPLES / "seed_planar_frame_width_sweep.toml")
+    table = sweep(spec.designs, spec.metrics)
+    text = format_table(table, planar=True)
+    header = text.splitlines()[0]
+    assert "feasible_volume [m²]" in header and "feasible_fraction [%]" in header and "tension_min [N]" in header
+    assert "SI units" in text.splitlines()[-1]
+    # Errors are printed in mm (the CSV keeps metres).
+    spec = load_spec(EXAMPLES / "seed_planar_pulley_radius_sweep.toml")
+    table = sweep(spec.designs, spec.metrics)
+    lines = format_table(table, planar=True).splitlines()
+    assert "error_max [mm]" in lines[0]
+    first = float(lines[1].split()[2])
+    assert first == pytest.approx(1e3 * table["error_max"][0], rel=1e-5) and 21 < first < 22
+    fig = plot_sweep(table, params=spec.designs.names, planar=True)
+    for ax in fig.axes:
+        if "[%]" in ax.get_ylabel():
+            assert ax.get_ylim() == (-3, 103)   # a constant 100 % is not a 96–104 % panel
+    assert not any("planar" in ax.get_ylabel() for ax in fig.axes)

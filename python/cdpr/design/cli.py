@@ -28,7 +28,10 @@ def run(args) -> int:
     try:
         spec = load_spec(args.spec)
     except (OSError, ValueError, KeyError, TypeError) as exc:
-        print(f"cdpr sweep: {args.spec}: {_message(exc)}", file=sys.stderr)
+        if isinstance(exc, ValueError) and str(exc).startswith(f"{args.spec}: "):
+            print(f"cdpr sweep: error: {exc}", file=sys.stderr)  # the message names the file already
+        else:
+            print(f"cdpr sweep: {args.spec}: {_message(exc)}", file=sys.stderr)
         return 2
     cluster = client = None
     try:
@@ -57,13 +60,15 @@ def run(args) -> int:
             client.close()
         if cluster is not None:
             cluster.close()
-    print(format_table(table))
+    planar = spec.designs.build(0).is_planar if len(spec.designs) else None
+    print(format_table(table, planar))
     print(f"{len(table)} designs in {elapsed:.2f} s ({len(table) / elapsed:.1f} designs/s)", file=sys.stderr)
     if getattr(args, "out", None):
         write_csv(table, args.out)
         print(f"table written to {args.out}", file=sys.stderr)
     if getattr(args, "plot", None):
-        plot_sweep(table, filename=args.plot, params=spec.designs.names, title=spec.title, **spec.plot)
+        plot_sweep(table, filename=args.plot, params=spec.designs.names, title=spec.title, planar=planar,
+                   **spec.plot)
         print(f"plot written to {args.plot}", file=sys.stderr)
     failed = sum(bool(e) for e in table["error"])
     if failed:
@@ -72,7 +77,7 @@ def run(args) -> int:
 
 
 def main(argv=None) -> int:
-    """``python -m cdpr.design SPEC.toml ...``: the sweep command until ``cdpr sweep`` is wired."""
+    """``python -m cdpr.design SPEC.toml ...``: the same as ``cdpr sweep``."""
     import argparse
 
     parser = argparse.ArgumentParser(prog="python -m cdpr.design", description="cdpr sweep: design studies")

@@ -59,6 +59,9 @@ def load_spec(path) -> Spec:
     path = os.fspath(path)
     spec = _load_toml(path)
     unknown = set(spec) - {"title", "robot", "sampling", "parameters", "metrics", "plot"}
+    if unknown and {"motion", "frame_anchors", "platform_anchors"} & unknown:
+        raise ValueError(f"{path}: this is a robot file, not a sweep spec (a sweep spec has [robot], "
+                         f"[[parameters]] and [[metrics]] tables; the robot file goes in [robot] file = ...)")
     if unknown:
         raise ValueError(f"{path}: unknown keys {sorted(unknown)}")
     here = os.path.dirname(os.path.abspath(path))

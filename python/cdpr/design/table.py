@@ -39,11 +39,28 @@ def tables_equal(a: np.ndarray, b: np.ndarray) -> bool:
     return True
 
 
-def format_table(table: np.ndarray) -> str:
-    """The table as aligned text (6 significant digits)."""
+def format_table(table: np.ndarray, planar=None) -> str:
+    """The table as aligned text (6 significant digits): each metric in its unit (errors in mm,
+    shares in %, tensions in N), named in its header; parameters in SI units, as in the robot
+    file. The CSV keeps SI units and full precision."""
+    from .plots import UNITS, unit_of
+
     names = table.dtype.names
-    cells = [[f"{v:.6g}" if isinstance(v, float) else str(v) for v in row.tolist()] for row in table]
-    widths = [max(len(n), *(len(c[j]) for c in cells)) if cells else len(n) for j, n in enumerate(names)]
-    lines = ["  ".join(n.rjust(w) for n, w in zip(names, widths))]
+    scales, headers = [], []
+    for n in names:
+        scale, unit = unit_of(n, planar) if n in UNITS else (1, "")
+        scales.append(scale)
+        headers.append(f"{n} [{unit}]" if unit else n)
+
+    def cell(v, scale):
+        if isinstance(v, float):
+            v = v * scale
+            return f"{0.0 if abs(v) < 5e-13 * scale else v + 0.0:.6g}"
+        return str(v)
+
+    cells = [[cell(v, sc) for v, sc in zip(row.tolist(), scales)] for row in table]
+    widths = [max(len(h), *(len(c[j]) for c in cells)) if cells else len(h) for j, h in enumerate(headers)]
+    lines = ["  ".join(h.rjust(w) for h, w in zip(headers, widths))]
     lines += ["  ".join(c.rjust(w) for c, w in zip(row, widths)) for row in cells]
+    lines.append("parameters in SI units (m, rad, kg), as in the robot file")
     return "\n".join(lines)
