@@ -306,8 +306,14 @@ PLANAR_1R2T = dict(
 )
 
 
-@pytest.mark.parametrize("platform", [None, cdpr.FixedPulleys(0.02, ("cw", "ccw", "cw", "ccw")),
-                                      cdpr.FixedPulleys([0.02, 0.03, 0.025, 0.02], ("ccw", "ccw", "cw", "cw"))])
+# The lower cables end at the side (0 rad) of their platform pulleys: an end point at the bottom
+# would lie before the tangent point of a cable arriving from below (a wrap < 0, no geometry).
+LOWER_SIDE = (-math.pi / 2, -math.pi / 2, 0.0, 0.0)
+
+
+@pytest.mark.parametrize("platform", [None, cdpr.FixedPulleys(0.02, ("cw", "ccw", "cw", "ccw"), end_angle=LOWER_SIDE),
+                                      cdpr.FixedPulleys([0.02, 0.03, 0.025, 0.02], ("ccw", "ccw", "cw", "cw"),
+                                                        end_angle=LOWER_SIDE)])
 def test_1r2t_structure_matrix_with_frame_and_platform_pulleys(platform):
     robot = cdpr.Robot("1R2T", **PLANAR_1R2T, platform_pulleys=platform)
     rng = np.random.default_rng(14)
