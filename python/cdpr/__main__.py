@@ -112,6 +112,13 @@ def _tidy_toml(text: str) -> str:
     return _FLOAT.sub(short, text)
 
 
+def _small(value: float, unit: str = "") -> str:
+    """A residual after its name: " = 4.404e-01 N", or " < 1e-12 (rounding)" where it is rounding."""
+    v = float(value)
+    unit = f" {unit}" if unit else ""
+    return f" < 1e-12{unit} (rounding)" if 0 <= v < 1e-12 else f" = {v:.3e}{unit}"
+
+
 def _fmt(values: Any, digits: int = 6) -> str:
     arr = np.atleast_1d(_tidy(values))
     return "  ".join(f"{round(float(v), digits) + 0.0:.{digits}f}" if math.isfinite(v) else str(v) for v in arr)
@@ -333,7 +340,7 @@ def cmd_fk(args: argparse.Namespace) -> int:
     else:
         print(f"{out['robot']} ({robot.motion}, {args.model} model)")
         print(f"  pose ({_coordinates(robot)})  {_fmt(fk.pose)}")
-        print(f"  converged={bool(fk.converged)}  iterations={int(fk.iterations)}  residual={float(fk.residual):.3e} m")
+        print(f"  converged={bool(fk.converged)}  iterations={int(fk.iterations)}  residual{_small(fk.residual, 'm')}")
     if not fk.converged:
         raise No(f"forward kinematics did not converge (residual {float(fk.residual):.3e} m)")
     return 0
@@ -359,7 +366,7 @@ def cmd_tensions(args: argparse.Namespace) -> int:
     else:
         print(f"{out['robot']} ({robot.motion}, {args.model} model, method {result.method}) at pose {_fmt(pose)}")
         print(f"  tensions [N]  {_fmt(result.tensions, 4)}")
-        print(f"  feasible={bool(result.feasible)}  residual |A t - w| = {float(result.residual):.3e}")
+        print(f"  feasible={bool(result.feasible)}  residual |A t - w|{_small(result.residual)}")
     if not result.feasible:
         raise No("no tensions within the limits hold this pose")
     return 0
