@@ -262,7 +262,7 @@ def test_human_numbers_have_no_float_noise(capsys):
     assert not re.search(r"e-1\d|\d\.\d*(9999999|0000000)\d", out), out
     # Residuals at rounding say so instead of printing 6.081e-16.
     code, out, _ = cli(capsys, "tensions", "seed_spatial", 0.02, 0, 0.3, 0)
-    assert code == 0 and "residual |A t - w| < 1e-12 (rounding)" in out and not re.search(r"\de-1", out)
+    assert code == 0 and "residual |A t - w| < 1e-12 (rounding)" in out and not re.search(r"\d\.\d+e-1", out)
     code, out, _ = cli(capsys, "fk", "seed_planar", 0.1, 0.1)
     assert code == 1 and re.search(r"residual = \d\.\d{3}e-01 m", out)
 
