@@ -463,3 +463,15 @@ def test_study_figure_explains_its_floor(agg):
     rows = cdpr.study.run_study(beyond=False, duration=0.5, rate=20.0)
     fig = plot.study(rows)
     assert any("an error of exactly 0" in t for t in _texts(fig))
+
+
+@settings(max_examples=100, deadline=None)
+@given(x=st.floats(-0.3, 0.3), y=st.floats(-0.3, 0.3), z=st.floats(-0.1, 0.7), phi=st.floats(-1.0, 1.0),
+       design=st.sampled_from(["conventional", "reflective"]))
+def test_swivel_pulley_lengths_are_never_negative(x, y, z, phi, design):
+    robot = cdpr.presets.seed_spatial(design)
+    try:
+        ik = robot.inverse_kinematics([x, y, z, phi], model="pulley")
+    except (cdpr.GeometryError, cdpr.ConvergenceError):
+        return
+    assert (ik.lengths >= 0).all() and (ik.free_lengths >= 0).all()
