@@ -499,7 +499,8 @@ def cmd_errormap(args: argparse.Namespace) -> int:
     finally:
         bar.close()
     out = [{"group": title, "name": name, "max_mm": 1e3 * m.max, "mean_mm": 1e3 * m.mean, "z": m.z,
-            "home": m.home} for title, maps in rows for name, m in maps]
+            "home": m.home, "steps": [float(a[1] - a[0]) if len(a) > 1 else None for a in m.axes],
+            "bounds": [[float(a[0]), float(a[-1])] for a in m.axes]} for title, maps in rows for name, m in maps]
     if args.json:
         _print_json({"controller": args.controller, "resolution": args.resolution, "maps": out})
     else:
