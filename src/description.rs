@@ -45,7 +45,7 @@ use crate::model::{FramePulleys, Motion, PlatformPulleys, Robot, RobotSpec};
 pub const FORMAT: u32 = 1;
 
 /// A robot file's content. Optional keys are `None` when absent and then take the defaults of
-/// [`RobotSpec::point`] (mass 1, inertia 0, gravity 9.81, tension limits (0, inf), no pulleys,
+/// [`RobotSpec::point`] ([`RobotSpec::MASS`], [`RobotSpec::INERTIA`], [`RobotSpec::GRAVITY`], tension limits (0, inf), no pulleys,
 /// no winch radius, no home).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -459,13 +459,8 @@ impl<T: Clone> PerCable<T> {
 }
 
 fn senses(field: &str, senses: &PerCable<String>, n: usize) -> Result<Vec<Sense>> {
-    let parse = |field: String, s: &str| match s {
-        "cw" => Ok(Sense::Cw),
-        "ccw" => Ok(Sense::Ccw),
-        other => Err(file_error(
-            field,
-            format!("expected \"cw\" or \"ccw\", got \"{other}\""),
-        )),
+    let parse = |field: String, s: &str| {
+        Sense::from_name(s).ok_or_else(|| file_error(field, format!("expected \"cw\" or \"ccw\", got \"{s}\"")))
     };
     match senses {
         PerCable::All(s) => Ok(vec![parse(field.to_string(), s)?; n]),
@@ -582,12 +577,10 @@ impl RobotFile {
             ));
         }
         let motion = Motion::from_name(&self.motion).ok_or_else(|| {
+            let names: Vec<String> = Motion::ALL.iter().map(|m| format!("\"{}\"", m.name())).collect();
             file_error(
                 "motion",
-                format!(
-                    "expected one of \"2T\", \"1R2T\", \"3T\", \"1R3T\", \"3R3T\", got \"{}\"",
-                    self.motion
-                ),
+                format!("expected one of {}, got \"{}\"", names.join(", "), self.motion),
             )
         })?;
         let dim = motion.position_dim();
@@ -596,7 +589,6 @@ impl RobotFile {
         let n = frame_anchors.len();
         let mut spec = RobotSpec::point(motion, frame_anchors, platform_anchors);
         spec.name = self.name.clone();
-        spec.inertia = Matrix3::zeros();
         if let Some(table) = &self.frame_pulleys {
             spec.frame_pulleys = Some(frame_pulleys(table, n)?);
         }
@@ -767,15 +759,7 @@ fn list(v: &Vector3<f64>, dim: usize) -> Vec<f64> {
 }
 
 fn sense_names(senses: &[Sense]) -> PerCable<String> {
-    PerCable::Each(
-        senses
-            .iter()
-            .map(|s| match s {
-                Sense::Cw => "cw".to_string(),
-                Sense::Ccw => "ccw".to_string(),
-            })
-            .collect(),
-    )
+    PerCable::Each(senses.iter().map(|s| s.name().to_string()).collect())
 }
 
 fn axis_lists(axes: &[Vector3<f64>]) -> Vectors {

@@ -50,7 +50,37 @@ pub enum CdprError {
     Trajectory(#[from] TrajectoryError),
 }
 
+/// What kind of failure an error is. The one partition of [`CdprError`]: the bindings raise a
+/// Python exception by it, and the workspace test ([`crate::workspace::Feasibility`]) reads an
+/// outcome from it.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum ErrorKind {
+    /// Invalid input: a robot description, a file, an argument (Python: `InvalidInputError`, a
+    /// `ValueError`).
+    InvalidInput,
+    /// The cable geometry is undefined at the pose: a cable through its anchor or inside its
+    /// pulley, or a pose so far away that it overflows (Python: `GeometryError`).
+    Geometry,
+    /// An iterative solver did not converge (Python: `ConvergenceError`).
+    Convergence,
+}
+
 impl CdprError {
+    /// Which kind of failure this is (see [`ErrorKind`]).
+    pub fn kind(&self) -> ErrorKind {
+        match self {
+            CdprError::Pulley {
+                source: PulleyError::NotConverged { .. },
+                ..
+            }
+            | CdprError::FkNoStart => ErrorKind::Convergence,
+            CdprError::ZeroLengthCable { .. } | CdprError::Pulley { .. } | CdprError::NonFiniteGeometry { .. } => {
+                ErrorKind::Geometry
+            }
+            _ => ErrorKind::InvalidInput,
+        }
+    }
+
     pub(crate) fn invalid(argument: &'static str, reason: impl Into<String>) -> Self {
         CdprError::InvalidArgument {
             argument,
@@ -148,5 +178,37 @@ pub(crate) fn check_result(argument: &'static str, values: &[f64]) -> Result<()>
             argument,
             "the result is not finite (the inputs are too large: it overflows)",
         ))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn pulley_non_convergence_is_a_convergence_error() {
+        let not_converged = CdprError::Pulley {
+            cable: 2,
+            source: PulleyError::NotConverged {
+                iterations: 50,
+                residual: 1e-3,
+            },
+        };
+        assert_eq!(not_converged.kind(), ErrorKind::Convergence);
+        let inside = CdprError::Pulley {
+            cable: 0,
+            source: PulleyError::InsidePulley {
+                distance: 0.01,
+                radius: 0.03,
+            },
+        };
+        assert_eq!(inside.kind(), ErrorKind::Geometry);
+        assert_eq!(CdprError::NonFiniteGeometry { cable: 1 }.kind(), ErrorKind::Geometry);
+        assert_eq!(CdprError::ZeroLengthCable { cable: 1 }.kind(), ErrorKind::Geometry);
+        assert_eq!(CdprError::FkNoStart.kind(), ErrorKind::Convergence);
+        assert_eq!(
+            CdprError::NonFinite { argument: "pose" }.kind(),
+            ErrorKind::InvalidInput
+        );
     }
 }

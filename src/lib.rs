@@ -27,7 +27,7 @@ mod python;
 pub use cables::{CableKind, CableWorkspace, Cables, EquilibriumOptions, EquilibriumReport, UnstrainedReport};
 pub use data::Data;
 pub use description::RobotFile;
-pub use error::{CdprError, Result};
+pub use error::{CdprError, ErrorKind, Result};
 pub use kinematics::forward::{FkOptions, FkReport};
 pub use kinematics::CableModel;
 pub use model::{FramePulleys, Motion, PlatformPulleys, Robot, RobotSpec, Sense};

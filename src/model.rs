@@ -12,6 +12,22 @@ pub enum Sense {
 }
 
 impl Sense {
+    /// Both senses.
+    pub const ALL: [Sense; 2] = [Sense::Cw, Sense::Ccw];
+
+    /// The sense named "cw" or "ccw".
+    pub fn from_name(name: &str) -> Option<Sense> {
+        Sense::ALL.into_iter().find(|s| s.name() == name)
+    }
+
+    /// Its name: "cw" or "ccw".
+    pub fn name(self) -> &'static str {
+        match self {
+            Sense::Cw => "cw",
+            Sense::Ccw => "ccw",
+        }
+    }
+
     /// σ = +1 for Cw (polar angle decreasing along the cable), −1 for Ccw.
     pub(crate) fn sign(self) -> f64 {
         match self {
@@ -154,8 +170,17 @@ pub struct RobotSpec {
 }
 
 impl RobotSpec {
-    /// A point-model robot with unit mass at the platform origin, no inertia given
-    /// (identity·1e-3), no pulleys, no name and no home.
+    /// Default gravitational acceleration (m/s²), along −y (planar) or −z (spatial).
+    pub const GRAVITY: f64 = 9.81;
+    /// Default platform mass (kg).
+    pub const MASS: f64 = 1.0;
+    /// Default inertia about the centre of mass: 0, a point mass (the conventions' "a point mass
+    /// has I = 0"; robot files and `cdpr.Robot` without `inertia` get it too).
+    pub const INERTIA: Matrix3<f64> = Matrix3::new(0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0);
+
+    /// A point-model robot with the default mass ([`RobotSpec::MASS`]) at the platform origin,
+    /// inertia [`RobotSpec::INERTIA`] and gravity [`RobotSpec::GRAVITY`], tension limits
+    /// (0, inf), no pulleys, no name and no home.
     pub fn point(motion: Motion, frame_anchors: Vec<Vector3<f64>>, platform_anchors: Vec<Vector3<f64>>) -> Self {
         let n = frame_anchors.len();
         RobotSpec {
@@ -165,10 +190,10 @@ impl RobotSpec {
             platform_anchors,
             frame_pulleys: None,
             platform_pulleys: None,
-            mass: 1.0,
-            inertia: Matrix3::identity() * 1e-3,
+            mass: RobotSpec::MASS,
+            inertia: RobotSpec::INERTIA,
             centre_of_mass: Vector3::zeros(),
-            gravity: 9.81,
+            gravity: RobotSpec::GRAVITY,
             t_min: vec![0.0; n],
             t_max: vec![f64::INFINITY; n],
             winch_radius: None,

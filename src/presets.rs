@@ -16,12 +16,11 @@ pub enum Design {
 }
 
 impl Design {
+    /// Both designs.
+    pub const ALL: [Design; 2] = [Design::Conventional, Design::Reflective];
+
     pub fn from_name(name: &str) -> Option<Design> {
-        match name {
-            "conventional" => Some(Design::Conventional),
-            "reflective" => Some(Design::Reflective),
-            _ => None,
-        }
+        Design::ALL.into_iter().find(|d| d.name() == name)
     }
 
     pub fn name(self) -> &'static str {
@@ -31,6 +30,9 @@ impl Design {
         }
     }
 }
+
+/// Names of the presets (`cdpr.presets.<name>` in Python).
+pub const PRESETS: [&str; 3] = ["seed_planar", "seed_spatial", "example_6dof"];
 
 pub const PULLEY_RADIUS: f64 = 0.030;
 pub const WINCH_RADIUS: f64 = 0.030;
@@ -78,7 +80,7 @@ pub fn seed_planar_with(design: Design, platform_radius: f64, platform_sense: [S
         mass,
         inertia: Matrix3::from_diagonal(&Vector3::new(0.0, 0.0, mass * (width * width + height * height) / 12.0)),
         centre_of_mass: Vector3::zeros(),
-        gravity: 9.81,
+        gravity: RobotSpec::GRAVITY,
         t_min: vec![TENSION_LIMITS.0; 2],
         t_max: vec![TENSION_LIMITS.1; 2],
         winch_radius: Some(WINCH_RADIUS),
@@ -139,7 +141,7 @@ pub fn seed_spatial_with(
         mass,
         inertia: box_inertia(mass, 0.090, 0.045, 0.060),
         centre_of_mass: Vector3::zeros(),
-        gravity: 9.81,
+        gravity: RobotSpec::GRAVITY,
         t_min: vec![TENSION_LIMITS.0; 8],
         t_max: vec![TENSION_LIMITS.1; 8],
         winch_radius: Some(WINCH_RADIUS),
@@ -179,7 +181,7 @@ pub fn example_6dof() -> Robot {
         mass,
         inertia: box_inertia(mass, lx, ly, lz),
         centre_of_mass: Vector3::zeros(),
-        gravity: 9.81,
+        gravity: RobotSpec::GRAVITY,
         t_min: vec![10.0; 8],
         t_max: vec![3000.0; 8],
         winch_radius: Some(0.05),

@@ -9,7 +9,6 @@
 
 use nalgebra::Vector3;
 use std::f64::consts::{PI, SQRT_2};
-use std::fmt;
 
 /// Coordinate plane of a path: `XY` → axes (x, y), `XZ` → (x, z), `YZ` → (y, z).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -70,20 +69,11 @@ pub struct Path {
 }
 
 /// Errors of this module.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
 pub enum TrajectoryError {
+    #[error("invalid input: {0}")]
     InvalidInput(String),
 }
-
-impl fmt::Display for TrajectoryError {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        match self {
-            TrajectoryError::InvalidInput(msg) => write!(f, "invalid input: {msg}"),
-        }
-    }
-}
-
-impl std::error::Error for TrajectoryError {}
 
 fn invalid(msg: &str) -> TrajectoryError {
     TrajectoryError::InvalidInput(msg.to_string())

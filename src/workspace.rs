@@ -4,7 +4,7 @@
 use rayon::prelude::*;
 
 use crate::data::Data;
-use crate::error::{check_rows, CdprError, PulleyError, Result};
+use crate::error::{check_rows, ErrorKind, Result};
 use crate::kinematics::CableModel;
 use crate::model::Robot;
 use crate::tensions::Method;
@@ -46,14 +46,11 @@ impl Robot {
         match result {
             Ok(report) if report.feasible => Ok(Feasibility::Feasible),
             Ok(_) => Ok(Feasibility::Infeasible),
-            Err(CdprError::Pulley {
-                source: PulleyError::NotConverged { .. },
-                ..
-            }) => Ok(Feasibility::SolverFailed),
-            Err(CdprError::Pulley { .. } | CdprError::ZeroLengthCable { .. } | CdprError::NonFiniteGeometry { .. }) => {
-                Ok(Feasibility::NoGeometry)
-            }
-            Err(e) => Err(e),
+            Err(e) => match e.kind() {
+                ErrorKind::Convergence => Ok(Feasibility::SolverFailed),
+                ErrorKind::Geometry => Ok(Feasibility::NoGeometry),
+                ErrorKind::InvalidInput => Err(e),
+            },
         }
     }
 
@@ -104,6 +101,24 @@ pub enum Feasibility {
 }
 
 impl Feasibility {
+    /// Every outcome, in the order of their codes.
+    pub const ALL: [Feasibility; 4] = [
+        Feasibility::Feasible,
+        Feasibility::Infeasible,
+        Feasibility::NoGeometry,
+        Feasibility::SolverFailed,
+    ];
+
+    /// Its name: "feasible", "infeasible", "no_geometry" or "solver_failed".
+    pub fn name(self) -> &'static str {
+        match self {
+            Feasibility::Feasible => "feasible",
+            Feasibility::Infeasible => "infeasible",
+            Feasibility::NoGeometry => "no_geometry",
+            Feasibility::SolverFailed => "solver_failed",
+        }
+    }
+
     /// A small integer code: 0 feasible, 1 infeasible, 2 no geometry, 3 solver failed.
     pub fn code(self) -> u8 {
         match self {

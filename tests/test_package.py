@@ -174,3 +174,38 @@ def test_every_submodule_is_reachable_without_heavy_imports():
     assert loaded.strip() == "[]"
     with pytest.raises(AttributeError, match="no attribute 'nonexistent'"):
         getattr(cdpr, "nonexistent")
+
+
+def test_the_core_tables_are_the_only_ones():
+    """Motions, methods, workspace outcomes, presets and defaults come from the core; the
+    keyword defaults of ``Robot`` are the core's (a signature can only show literals)."""
+    import inspect
+
+    motions = cdpr.Motion.all()
+    assert tuple(m.name for m in motions) == _core.MOTIONS == cdpr.robot.MOTIONS
+    assert {m.name: m.dof for m in motions} == cdpr.io.DOF
+    assert [m.name for m in motions if m.is_planar] == list(cdpr.robot.PLANAR_MOTIONS)
+    assert cdpr.Motion("1R3T").coordinates == (0, 1, 2, 5) and cdpr.Motion("3R3T").dof == 6
+    with pytest.raises(cdpr.InvalidInputError, match="motion: expected one of '2T'"):
+        cdpr.Motion("2R")
+    assert cdpr.statics.METHODS == _core.METHODS
+    assert sorted(_core.FEASIBILITY.values()) == [0, 1, 2, 3]
+    assert cdpr.presets.PRESETS == _core.PRESETS and all(callable(getattr(cdpr.presets, n)) for n in _core.PRESETS)
+    defaults = inspect.signature(cdpr.Robot).parameters
+    assert defaults["gravity"].default == _core.GRAVITY == cdpr.io.GRAVITY
+    robot = cdpr.Robot("2T", [[-1.0, 1.0], [1.0, 1.0]], [[0.0, 0.0], [0.0, 0.0]])
+    assert robot.gravity == _core.GRAVITY and robot.mass == defaults["mass"].default
+    assert not robot.inertia.any()  # a point mass, as from a robot file without inertia
+
+
+def test_every_error_raised_on_purpose_is_a_cdpr_error():
+    robot = cdpr.Robot("2T", [[-1.0, 1.0], [1.0, 1.0]], [[0.0, 0.0], [0.0, 0.0]])
+    for error in (cdpr.GeometryError, cdpr.InfeasibleError, cdpr.InvalidInputError):
+        assert issubclass(error, cdpr.CdprError) and issubclass(error, ValueError)
+    assert issubclass(cdpr.ConvergenceError, cdpr.CdprError) and issubclass(cdpr.ConvergenceError, RuntimeError)
+    with pytest.raises(cdpr.InvalidInputError):
+        robot.cable_lengths([0.0, 0.0, 0.0])
+    with pytest.raises(cdpr.GeometryError):
+        robot.cable_lengths([1.0, 1.0])
+    with pytest.raises(cdpr.InvalidInputError):
+        cdpr.trajectory.circle([0.0, 0.3], -1.0)

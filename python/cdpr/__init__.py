@@ -13,13 +13,14 @@ import importlib as _importlib
 from . import cables, io, presets, study, trajectory, workspace
 from ._core import __version__
 from .cables import Cables, EquilibriumResult, UnstrainedResult
-from .errors import ConvergenceError, GeometryError, InfeasibleError
+from .errors import CdprError, ConvergenceError, GeometryError, InfeasibleError, InvalidInputError
 from .statics import TensionResult, distribute_tensions
-from .robot import ControlLoop, FixedPulleys, FKResult, IKResult, LoopState, Robot, SimulationResult, SwivelPulleys
+from .robot import ControlLoop, FixedPulleys, FKResult, IKResult, LoopState, Motion, Robot, SimulationResult, SwivelPulleys
 from .study import TrackingResult, tracking_error
 
 __all__ = [
     "Robot",
+    "Motion",
     "Cables",
     "UnstrainedResult",
     "EquilibriumResult",
@@ -31,6 +32,8 @@ __all__ = [
     "SimulationResult",
     "ControlLoop",
     "LoopState",
+    "CdprError",
+    "InvalidInputError",
     "GeometryError",
     "ConvergenceError",
     "InfeasibleError",

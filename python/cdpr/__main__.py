@@ -24,8 +24,7 @@ import numpy as np
 from .errors import ConvergenceError, GeometryError, InfeasibleError
 from .robot import Robot
 
-PRESETS = ("seed_planar", "seed_spatial", "example_6dof")
-DESIGNS = ("conventional", "reflective")
+from ._core import DESIGNS, METHODS, PRESETS
 PLOT_EXTENSIONS = (".png", ".pdf", ".svg", ".jpg", ".jpeg", ".eps", ".ps", ".tif", ".tiff", ".webp")
 PROG = "cdpr"
 
@@ -573,7 +572,6 @@ def _plot(p: argparse.ArgumentParser, what: str) -> None:
 
 
 def build_parser() -> argparse.ArgumentParser:
-    from .statics import METHODS
 
     parser = _Parser(prog=PROG, description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     from . import __version__
@@ -588,7 +586,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--cable", default="rigid", choices=("rigid", "elastic", "sagging"),
                    help="cable mechanics: elastic or sagging give the unstrained lengths L0 that hold the pose "
                         "(needs the robot's [cables] table; sagging uses the point model)")
-    p.add_argument("--method", default="exact", choices=("exact", "closed_form", "improved_closed_form", "centroid"),
+    p.add_argument("--method", default="exact", choices=METHODS,
                    help="tension method for --cable (exact)")
     _json(p)
     p.set_defaults(run=cmd_ik)

@@ -9,9 +9,13 @@ import numpy.typing as npt
 
 __all__ = [
     "__version__",
-    "GeometryError",
-    "ConvergenceError",
-    "InfeasibleError",
+    "Motion",
+    "MOTIONS",
+    "METHODS",
+    "FEASIBILITY",
+    "PRESETS",
+    "DESIGNS",
+    "GRAVITY",
     "Robot",
     "FixedPulleys",
     "SwivelPulleys",
@@ -33,9 +37,44 @@ __all__ = [
 
 __version__: str
 
-class GeometryError(ValueError): ...
-class ConvergenceError(RuntimeError): ...
-class InfeasibleError(ValueError): ...
+#: Names of the motion patterns, in the order of ``Motion.all()``.
+MOTIONS: Tuple[str, ...]
+#: Names of the tension-distribution methods.
+METHODS: Tuple[str, ...]
+#: Codes of the workspace test's outcomes: feasible, infeasible, no_geometry, solver_failed.
+FEASIBILITY: dict[str, int]
+#: Names of the core's preset robots.
+PRESETS: Tuple[str, ...]
+#: Names of the seed presets' designs.
+DESIGNS: Tuple[str, ...]
+#: The default gravitational acceleration (m/s²) of a robot.
+GRAVITY: float
+
+@final
+class Motion:
+    """A motion pattern: which of (x, y, z, φx, φy, φz) the pose vector holds."""
+
+    def __new__(cls, name: str) -> "Motion": ...
+    @staticmethod
+    def all() -> list["Motion"]:
+        """Every motion pattern, in the order 2T, 1R2T, 3T, 1R3T, 3R3T."""
+    @property
+    def name(self) -> str:
+        """Its name, e.g. "1R3T"."""
+    @property
+    def dof(self) -> int:
+        """Degrees of freedom: the length of a pose vector."""
+    @property
+    def coordinates(self) -> Tuple[int, ...]:
+        """Indices into (x, y, z, φx, φy, φz) of the pose coordinates (and of the wrench rows)."""
+    @property
+    def is_planar(self) -> bool:
+        """Whether the motion is planar (2T, 1R2T)."""
+    @property
+    def position_dim(self) -> int:
+        """Number of position coordinates: 2 planar, 3 spatial."""
+    def __eq__(self, value: object, /) -> bool: ...
+    def __hash__(self) -> int: ...
 
 _F64 = npt.NDArray[np.float64]
 _ArrayLike = Union[float, Sequence[float], Sequence[Sequence[float]], npt.ArrayLike]

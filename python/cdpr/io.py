@@ -22,14 +22,15 @@ from typing import Any, Dict, List, Optional, Sequence, Tuple, Union
 
 import numpy as np
 
-from .robot import MOTIONS, PLANAR_MOTIONS, FixedPulleys, Robot, SwivelPulleys
+from ._core import GRAVITY
+from .errors import InvalidInputError
+from .robot import MOTIONS, PLANAR_MOTIONS, FixedPulleys, Motion, Robot, SwivelPulleys
 
 __all__ = ["read_wirex", "read_caspr", "wirex_description", "caspr_description"]
 
 PathLike = Union[str, "os.PathLike[str]"]
 
-DOF = {"2T": 2, "1R2T": 3, "3T": 3, "1R3T": 4, "3R3T": 6}
-GRAVITY = 9.81
+DOF = {m.name: m.dof for m in Motion.all()}
 
 AXIS_TOLERANCE = 1e-3
 """A WireX pulley axis R_A[:, 2] whose length is further than this from 1 is rejected."""
@@ -62,20 +63,20 @@ def _parse(path: PathLike) -> ET.Element:
     try:
         return ET.parse(os.fspath(path)).getroot()
     except ET.ParseError as error:
-        raise ValueError(f"{_name(path)}: malformed XML ({error})") from None
+        raise InvalidInputError(f"{_name(path)}: malformed XML ({error})") from None
     except LookupError as error:  # an XML declaration naming an unknown encoding
-        raise ValueError(f"{_name(path)}: malformed XML ({error})") from None
+        raise InvalidInputError(f"{_name(path)}: malformed XML ({error})") from None
 
 
 def _number(text: Optional[str], file: str, where: str) -> float:
     if text is None:
-        raise ValueError(f"{file}: {where} is missing")
+        raise InvalidInputError(f"{file}: {where} is missing")
     try:
         value = float(text)
     except ValueError:
-        raise ValueError(f"{file}: {where} is not a number: {text!r}") from None
+        raise InvalidInputError(f"{file}: {where} is not a number: {text!r}") from None
     if not math.isfinite(value):
-        raise ValueError(f"{file}: {where} is not finite: {text!r}")
+        raise InvalidInputError(f"{file}: {where} is not finite: {text!r}")
     return value
 
 
@@ -89,17 +90,17 @@ def _attribute(element: ET.Element, name: str, file: str, where: str, default: O
 
 def _vector_text(element: Optional[ET.Element], file: str, where: str, size: int) -> List[float]:
     if element is None or element.text is None:
-        raise ValueError(f"{file}: <{where}> is missing")
+        raise InvalidInputError(f"{file}: <{where}> is missing")
     parts = element.text.split()
     if len(parts) != size:
-        raise ValueError(f"{file}: <{where}> must hold {size} numbers, got {element.text.strip()!r}")
+        raise InvalidInputError(f"{file}: <{where}> must hold {size} numbers, got {element.text.strip()!r}")
     return [_number(part, file, f"<{where}>") for part in parts]
 
 
 def _child(element: ET.Element, tag: str, file: str, where: str) -> ET.Element:
     found = element.find(tag)
     if found is None:
-        raise ValueError(f"{file}: <{where}/{tag}> is missing")
+        raise InvalidInputError(f"{file}: <{where}/{tag}> is missing")
     return found
 
 
@@ -122,7 +123,7 @@ def _planar_xy(points: Sequence[Sequence[float]], file: str, where: str) -> List
     """Keeps x and y of points that lie in z = 0; anything else is a ValueError."""
     for i, point in enumerate(points):
         if point[2] != 0.0:
-            raise ValueError(f"{file}: {where.format(i + 1)} has z = {point[2]}; a planar robot lives in z = 0")
+            raise InvalidInputError(f"{file}: {where.format(i + 1)} has z = {point[2]}; a planar robot lives in z = 0")
     return [[float(p[0]), float(p[1])] for p in points]
 
 
@@ -161,7 +162,7 @@ def _orientation(element: ET.Element, file: str, where: str) -> Optional[np.ndar
         return None
     if len(present) != 9:
         missing = [key for key in _MATRIX if key not in present]
-        raise ValueError(f"{file}: {where} gives only part of its orientation matrix (missing {', '.join(missing)})")
+        raise InvalidInputError(f"{file}: {where} gives only part of its orientation matrix (missing {', '.join(missing)})")
     matrix = np.empty((3, 3))
     for key in _MATRIX:
         matrix[int(key[1]) - 1, int(key[2]) - 1] = _attribute(element, key, file, where)
@@ -183,7 +184,7 @@ def _wirex_inertia(platform: Optional[ET.Element], file: str) -> np.ndarray:
             lower = _attribute(tensor, f"I{axes[j]}{axes[i]}", file, where, None, required=False)
             if upper is not None and lower is not None and abs(upper - lower) > INERTIA_TOLERANCE * max(
                     abs(upper), abs(lower)):
-                raise ValueError(
+                raise InvalidInputError(
                     f"{file}: {where} is not symmetric: I{axes[i]}{axes[j]} = {upper} but "
                     f"I{axes[j]}{axes[i]} = {lower}"
                 )
@@ -237,10 +238,10 @@ def wirex_description(path: PathLike, *, motion: Optional[str] = None, inertia=N
     file = _name(path)
     root = _parse(path)
     if root.tag != "models":
-        raise ValueError(f"{file}: the root element is <{root.tag}>, expected <models>")
+        raise InvalidInputError(f"{file}: the root element is <{root.tag}>, expected <models>")
     robots = root.findall("robot")
     if len(robots) != 1:
-        raise ValueError(f"{file}: expected one <models/robot>, found {len(robots)}")
+        raise InvalidInputError(f"{file}: expected one <models/robot>, found {len(robots)}")
     robot = robots[0]
     notes: List[str] = []
 
@@ -250,22 +251,22 @@ def wirex_description(path: PathLike, *, motion: Optional[str] = None, inertia=N
             pattern = "3R3T"
             notes.append("robot@motionpattern is missing; read as '3R3T' (WireLib's default)")
         if pattern not in MOTIONS:
-            raise ValueError(
+            raise InvalidInputError(
                 f"{file}: robot@motionpattern={pattern!r} is not a cdpr motion "
                 f"({', '.join(MOTIONS)}); pass motion= to read it as one"
             )
         motion = pattern
     elif motion not in MOTIONS:
-        raise ValueError(f"motion: expected one of {', '.join(map(repr, MOTIONS))}, got {motion!r}")
+        raise InvalidInputError(f"motion: expected one of {', '.join(map(repr, MOTIONS))}, got {motion!r}")
     planar = motion in PLANAR_MOTIONS
 
     geometry = _child(robot, "geometry", file, "robot")
     chains = geometry.findall("chain")
     if not chains:
-        raise ValueError(f"{file}: <robot/geometry> has no <chain>")
+        raise InvalidInputError(f"{file}: <robot/geometry> has no <chain>")
     n = len(chains)
     if n < DOF[motion]:
-        raise ValueError(f"{file}: {n} <geometry/chain> cables are fewer than the {DOF[motion]} dof of {motion}")
+        raise InvalidInputError(f"{file}: {n} <geometry/chain> cables are fewer than the {DOF[motion]} dof of {motion}")
 
     frame, platform, radii, axes, winch_types = [], [], [], [], []
     for i, chain in enumerate(chains, start=1):
@@ -281,7 +282,7 @@ def wirex_description(path: PathLike, *, motion: Optional[str] = None, inertia=N
         axis = rotation[:, 2]
         length = float(np.linalg.norm(axis))
         if abs(length - 1.0) > AXIS_TOLERANCE:
-            raise ValueError(
+            raise InvalidInputError(
                 f"{file}: {where}/base: the pulley axis (a13, a23, a33) = {axis.tolist()} has length "
                 f"{length:.6g}, far from 1"
             )
@@ -291,7 +292,7 @@ def wirex_description(path: PathLike, *, motion: Optional[str] = None, inertia=N
             radius = WIREX_DEFAULT_PULLEY_RADIUS
             notes.append(f"{where}/base@radius is missing; WireLib's {radius} is used")
         if radius < 0.0:
-            raise ValueError(f"{file}: {where}/base@radius = {radius} is negative")
+            raise InvalidInputError(f"{file}: {where}/base@radius = {radius} is negative")
         radii.append(radius)
         tip_rotation = _orientation(tip, file, f"{where}/platform")
         if tip_rotation is not None and not np.allclose(tip_rotation, np.eye(3), atol=1e-6):
@@ -309,7 +310,7 @@ def wirex_description(path: PathLike, *, motion: Optional[str] = None, inertia=N
             frame_pulleys = {"kind": "swivel", "radius": radii, "axis": axes}
     elif any(positive):
         zero = [i + 1 for i, p in enumerate(positive) if not p]
-        raise ValueError(
+        raise InvalidInputError(
             f"{file}: geometry/chain {zero} have base@radius 0 (no pulley) but the others have pulleys; "
             "cdpr needs pulleys on every cable or on none"
         )
@@ -317,16 +318,16 @@ def wirex_description(path: PathLike, *, motion: Optional[str] = None, inertia=N
     # mass properties
     body = robot.find("platform")
     if body is None:
-        raise ValueError(f"{file}: <robot/platform> is missing (it holds the mass)")
+        raise InvalidInputError(f"{file}: <robot/platform> is missing (it holds the mass)")
     mass = _attribute(body, "mass", file, "robot/platform")
     if mass <= 0.0:
-        raise ValueError(f"{file}: robot/platform@mass = {mass} must be > 0")
+        raise InvalidInputError(f"{file}: robot/platform@mass = {mass} must be > 0")
     gravity_centre = body.find("centerofgravity")
     com = [0.0, 0.0, 0.0]
     if gravity_centre is not None:
         present = [key for key in "xyz" if gravity_centre.get(key) is not None]
         if present and len(present) != 3:
-            raise ValueError(f"{file}: robot/platform/centerofgravity gives only {', '.join(present)}")
+            raise InvalidInputError(f"{file}: robot/platform/centerofgravity gives only {', '.join(present)}")
         if present:
             com = [_attribute(gravity_centre, key, file, "robot/platform/centerofgravity") for key in "xyz"]
     file_inertia = _wirex_inertia(body, file)
@@ -354,7 +355,7 @@ def wirex_description(path: PathLike, *, motion: Optional[str] = None, inertia=N
         elif len(winches) == 1:
             winch = winches[0]
         else:
-            raise ValueError(f"{file}: geometry/chain[{i}]@winchtype={winch_type!r} names none of the "
+            raise InvalidInputError(f"{file}: geometry/chain[{i}]@winchtype={winch_type!r} names none of the "
                              f"{len(winches)} <winch> elements")
         where = f"winch[@name={winch.get('name')!r}]"
         cable = winch.find("cable")
@@ -363,15 +364,15 @@ def wirex_description(path: PathLike, *, motion: Optional[str] = None, inertia=N
             notes.append(f"{where}/cable@f_max is missing: t_max = inf")
             f_max = math.inf
         elif f_max <= 0.0:
-            raise ValueError(f"{file}: {where}/cable@f_max = {f_max} must be > 0")
+            raise InvalidInputError(f"{file}: {where}/cable@f_max = {f_max} must be > 0")
         t_max.append(f_max)
         drum = winch.find("drum")
         r_drum = None if drum is None else _attribute(drum, "r_drum", file, f"{where}/drum", None, required=False)
         if r_drum is not None and r_drum <= 0.0:
-            raise ValueError(f"{file}: {where}/drum@r_drum = {r_drum} must be > 0")
+            raise InvalidInputError(f"{file}: {where}/drum@r_drum = {r_drum} must be > 0")
         drum_radii.add(r_drum)
     if len(drum_radii) > 1:
-        raise ValueError(f"{file}: the chains' winches have different winch/drum@r_drum {sorted(map(str, drum_radii))}; "
+        raise InvalidInputError(f"{file}: the chains' winches have different winch/drum@r_drum {sorted(map(str, drum_radii))}; "
                          "cdpr has one winch radius")
     winch_radius = drum_radii.pop() if drum_radii else None
     if winches and winch_radius is None:
@@ -396,11 +397,11 @@ def wirex_description(path: PathLike, *, motion: Optional[str] = None, inertia=N
                           "cable's elasticity and weight are not used")
                     break
         if len(set(loads)) > 1:
-            raise ValueError(f"{file}: the <cable> types have different minimum_load {loads}; the file does not "
+            raise InvalidInputError(f"{file}: the <cable> types have different minimum_load {loads}; the file does not "
                              "say which chain uses which")
         t_min_value = loads[0]
     if t_min_value < 0.0:
-        raise ValueError(f"{file}: cable@minimum_load = {t_min_value} is negative")
+        raise InvalidInputError(f"{file}: cable@minimum_load = {t_min_value} is negative")
 
     if notes:
         _warn(f"{file}: " + "; ".join(notes))
@@ -409,7 +410,7 @@ def wirex_description(path: PathLike, *, motion: Optional[str] = None, inertia=N
         frame = _planar_xy(frame, file, "geometry/chain[{}]/base")
         platform = _planar_xy(platform, file, "geometry/chain[{}]/platform")
         if com[2] != 0.0:
-            raise ValueError(f"{file}: robot/platform/centerofgravity has z = {com[2]}; a planar robot lives in z = 0")
+            raise InvalidInputError(f"{file}: robot/platform/centerofgravity has z = {com[2]}; a planar robot lives in z = 0")
         com = com[:2]
     return _description(robot.get("name", os.path.splitext(os.path.basename(file))[0]), motion, frame,
                         platform, frame_pulleys, mass, inertia_matrix, com, GRAVITY, [t_min_value] * n, t_max,
@@ -473,12 +474,12 @@ def caspr_angles_to_cdpr(angles: Sequence[float]) -> Tuple[float, float, float]:
 
 def _caspr_body(file: str, root: ET.Element):
     if root.tag != "bodies_system":
-        raise ValueError(f"{file}: the root element is <{root.tag}>, expected <bodies_system>")
+        raise InvalidInputError(f"{file}: the root element is <{root.tag}>, expected <bodies_system>")
     links = _child(root, "links", file, "bodies_system")
     children = list(links)
     if len(children) != 1 or children[0].tag != "link_rigid":
         tags = ", ".join(f"<{c.tag} num={c.get('num')!r}>" for c in children) or "nothing"
-        raise ValueError(f"{file}: <links> must hold exactly one <link_rigid> (cdpr has one platform), "
+        raise InvalidInputError(f"{file}: <links> must hold exactly one <link_rigid> (cdpr has one platform), "
                          f"found {tags}")
     return children[0]
 
@@ -530,24 +531,24 @@ def caspr_description(bodies_xml: PathLike, cables_xml: PathLike, *,
     joint = _child(link, "joint", bodies_file, link_where)
     joint_type = joint.get("type")
     if joint_type not in CASPR_JOINTS:
-        raise ValueError(f"{bodies_file}: {link_where}/joint@type={joint_type!r} cannot be represented "
+        raise InvalidInputError(f"{bodies_file}: {link_where}/joint@type={joint_type!r} cannot be represented "
                          f"(cdpr reads {', '.join(CASPR_JOINTS)})")
     motion = CASPR_JOINTS[joint_type]
     planar = motion in PLANAR_MOTIONS
     dof = DOF[motion]
     q_text = joint.get("q_initial")
     if q_text is None:
-        raise ValueError(f"{bodies_file}: {link_where}/joint@q_initial is missing")
+        raise InvalidInputError(f"{bodies_file}: {link_where}/joint@q_initial is missing")
     q_initial = [_number(v, bodies_file, f"{link_where}/joint@q_initial") for v in q_text.split()]
     if len(q_initial) != dof:
-        raise ValueError(f"{bodies_file}: {link_where}/joint@q_initial has {len(q_initial)} values; "
+        raise InvalidInputError(f"{bodies_file}: {link_where}/joint@q_initial has {len(q_initial)} values; "
                          f"{joint_type} needs {dof}")
 
     physical = _child(link, "physical", bodies_file, link_where)
     mass = _number(_child(physical, "mass", bodies_file, f"{link_where}/physical").text, bodies_file,
                    f"{link_where}/physical/mass")
     if mass <= 0.0:
-        raise ValueError(f"{bodies_file}: {link_where}/physical/mass = {mass} must be > 0")
+        raise InvalidInputError(f"{bodies_file}: {link_where}/physical/mass = {mass} must be > 0")
     com = np.array(_vector_text(physical.find("com_location"), bodies_file, f"{link_where}/physical/com_location", 3))
     inertia_element = _child(physical, "inertia", bodies_file, f"{link_where}/physical")
     where = f"{link_where}/physical/inertia"
@@ -561,7 +562,7 @@ def caspr_description(bodies_xml: PathLike, cables_xml: PathLike, *,
     if reference == "joint":
         inertia = inertia - mass * (float(com @ com) * np.eye(3) - np.outer(com, com))
     elif reference != "com":
-        raise ValueError(f"{bodies_file}: {where}@ref={reference!r}; expected 'com' or 'joint'")
+        raise InvalidInputError(f"{bodies_file}: {where}@ref={reference!r}; expected 'com' or 'joint'")
     reason = _check_inertia(inertia, planar)
     if reason is not None:
         _warn(f"{bodies_file}: {where} (about the centre of mass) is not a valid inertia: {reason}")
@@ -570,40 +571,40 @@ def caspr_description(bodies_xml: PathLike, cables_xml: PathLike, *,
     parent_num = _number(_child(parent, "num", bodies_file, f"{link_where}/parent").text, bodies_file,
                          f"{link_where}/parent/num")
     if parent_num != 0:
-        raise ValueError(f"{bodies_file}: {link_where}/parent/num = {parent_num:g}; the platform must hang "
+        raise InvalidInputError(f"{bodies_file}: {link_where}/parent/num = {parent_num:g}; the platform must hang "
                          "from the world (0)")
     offset = np.array(_vector_text(parent.find("location"), bodies_file, f"{link_where}/parent/location", 3))
 
     # cables
     cables_root = _parse(cables_xml)
     if cables_root.tag != "cables":
-        raise ValueError(f"{cables_file}: the root element is <{cables_root.tag}>, expected <cables>")
+        raise InvalidInputError(f"{cables_file}: the root element is <{cables_root.tag}>, expected <cables>")
     wanted = cable_set if cable_set is not None else cables_root.get("default_cable_set")
     sets = cables_root.findall("cable_set")
     chosen = [s for s in sets if s.get("id") == wanted]
     if wanted is None or not chosen:
         available = ", ".join(repr(s.get("id")) for s in sets) or "none"
-        raise ValueError(f"{cables_file}: no <cable_set id={wanted!r}> (the file has {available})")
+        raise InvalidInputError(f"{cables_file}: no <cable_set id={wanted!r}> (the file has {available})")
     set_where = f"cable_set[@id={wanted!r}]"
     frame, platform, t_min, t_max = [], [], [], []
     for k, cable in enumerate(list(chosen[0]), start=1):
         label = f"{set_where}/{cable.tag}[{k}]"
         if not cable.tag.startswith("cable_"):
-            raise ValueError(f"{cables_file}: {label} (name={cable.get('name')!r}) is not a cable cdpr can represent")
+            raise InvalidInputError(f"{cables_file}: {label} (name={cable.get('name')!r}) is not a cable cdpr can represent")
         ideal = cable.tag == "cable_ideal"
         if not ideal:
             _warn(f"{cables_file}: {label} name={cable.get('name')!r} uses the cable model <{cable.tag}>; cdpr keeps "
                   "its geometry and treats it as an ideal (rigid, massless) cable")
         reference = cable.get("attachment_reference")
         if reference not in ("com", "joint"):
-            raise ValueError(f"{cables_file}: {label}@attachment_reference={reference!r}; expected 'com' or 'joint'")
+            raise InvalidInputError(f"{cables_file}: {label}@attachment_reference={reference!r}; expected 'com' or 'joint'")
         properties = cable.find("properties")
         limits = []
         for key, default in (("force_min", 0.0), ("force_max", math.inf)):
             element = None if properties is None else properties.find(key)
             if element is None:
                 if ideal:
-                    raise ValueError(f"{cables_file}: {label}/properties/{key} is missing")
+                    raise InvalidInputError(f"{cables_file}: {label}/properties/{key} is missing")
                 _warn(f"{cables_file}: {label} has no properties/{key}; {default} is used")
                 limits.append(default)
             else:
@@ -612,7 +613,7 @@ def caspr_description(bodies_xml: PathLike, cables_xml: PathLike, *,
         attachments = list(attachments_element)
         if len(attachments) != 2 or any(a.tag != "attachment" for a in attachments):
             tags = ", ".join(f"<{a.tag}>" for a in attachments)
-            raise ValueError(f"{cables_file}: {label}/attachments holds {tags}; cdpr needs exactly two <attachment> "
+            raise InvalidInputError(f"{cables_file}: {label}/attachments holds {tags}; cdpr needs exactly two <attachment> "
                              "(one on link 0, one on link 1)")
         points = {}
         for attachment in attachments:
@@ -620,7 +621,7 @@ def caspr_description(bodies_xml: PathLike, cables_xml: PathLike, *,
                                f"{label}/attachment/link")
             location = _vector_text(attachment.find("location"), cables_file, f"{label}/attachment/location", 3)
             if link_num not in (0.0, 1.0) or link_num in points:
-                raise ValueError(f"{cables_file}: {label} attaches to links {[a.findtext('link') for a in attachments]}; "
+                raise InvalidInputError(f"{cables_file}: {label} attaches to links {[a.findtext('link') for a in attachments]}; "
                                  "cdpr needs one attachment on link 0 (world) and one on link 1")
             points[link_num] = np.array(location)
         frame.append(points[0.0].tolist())
@@ -629,7 +630,7 @@ def caspr_description(bodies_xml: PathLike, cables_xml: PathLike, *,
         t_max.append(limits[1])
     n = len(frame)
     if n < dof:
-        raise ValueError(f"{cables_file}: {set_where} has {n} cables, fewer than the {dof} dof of {motion}")
+        raise InvalidInputError(f"{cables_file}: {set_where} has {n} cables, fewer than the {dof} dof of {motion}")
 
     # home and the planar reduction
     if joint_type == "SPATIAL_EULER_XYZ":
@@ -646,7 +647,7 @@ def caspr_description(bodies_xml: PathLike, cables_xml: PathLike, *,
         platform = _planar_xy(platform, cables_file, set_where + "/cable[{}] link-1 attachment")
         for label, value in (("physical/com_location", com[2]), ("parent/location", offset[2])):
             if value != 0.0:
-                raise ValueError(f"{bodies_file}: {link_where}/{label} has z = {value}; a planar robot lives in z = 0")
+                raise InvalidInputError(f"{bodies_file}: {link_where}/{label} has z = {value}; a planar robot lives in z = 0")
         com_out = com_out[:2]
     return _description(link.get("name") or os.path.basename(bodies_file), motion, frame, platform, None, mass,
                         inertia, com_out, gravity, t_min, t_max, None, home)

@@ -13,6 +13,7 @@ from typing import TYPE_CHECKING, Any, List, Optional, Sequence, Tuple
 
 import numpy as np
 
+from .errors import CdprError, InvalidInputError
 from .robot import Robot
 
 if TYPE_CHECKING:  # pragma: no cover
@@ -26,7 +27,7 @@ __all__ = ["PLOT_HINT", "MissingPlotDependency", "robot", "workspace", "workspac
            "error_map_rows", "study", "study_label"]
 
 
-class MissingPlotDependency(ImportError):
+class MissingPlotDependency(CdprError, ImportError):
     """matplotlib is not installed."""
 
 
@@ -108,11 +109,11 @@ def robot(robot: Robot, pose: Optional[Any] = None, *, model: str = "pulley", ti
     plt = _pyplot()
     if pose is None:
         if robot.home is None:
-            raise ValueError("pose: the robot has no home; give a pose")
+            raise InvalidInputError("pose: the robot has no home; give a pose")
         pose = robot.home
     pose = np.asarray(pose, dtype=float)
     if pose.shape != (robot.dof,):
-        raise ValueError(f"pose: expected {robot.dof} numbers for motion {robot.motion}, got shape {pose.shape}")
+        raise InvalidInputError(f"pose: expected {robot.dof} numbers for motion {robot.motion}, got shape {pose.shape}")
     ik = robot.inverse_kinematics(pose, model=model)
     scale, unit = _robot_unit(robot)
     n, d = robot.n_cables, 2 if robot.is_planar else 3
@@ -321,7 +322,7 @@ def workspaces(items: Sequence[Tuple[Robot, "WorkspaceGrid"]], *, titles: Option
     slice at the home height, a vertical x–z slice through y = 0 and the feasible volume."""
     plt = _pyplot()
     if not items:
-        raise ValueError("workspaces: no robots")
+        raise InvalidInputError("workspaces: no robots")
     spatial = any(not r.is_planar for r, _ in items)
     fig = plt.figure(figsize=(16 if spatial else 7, 5.6 * len(items)), layout="constrained")
     subfigs = np.atleast_1d(fig.subfigures(len(items), 1)) if len(items) > 1 else [fig]
@@ -364,7 +365,7 @@ def error_map_rows(rows: Sequence[Tuple[str, Sequence[Tuple[str, "ErrorMap"]]]])
     (row title, [(panel name, ErrorMap), ...])."""
     plt = _pyplot()
     if not rows:
-        raise ValueError("error_map_rows: no maps")
+        raise InvalidInputError("error_map_rows: no maps")
     width = max(len(maps) for _, maps in rows)
     fig = plt.figure(figsize=(5.2 * width, 4.8 * len(rows)), layout="constrained")
     subfigs = np.atleast_1d(fig.subfigures(len(rows), 1)) if len(rows) > 1 else [fig]

@@ -10,7 +10,9 @@ from typing import Optional, Sequence, Tuple
 from . import _core
 from .robot import Robot
 
-DESIGNS = ("conventional", "reflective")
+#: Names of the presets and of the seed presets' designs (the core's).
+PRESETS: Tuple[str, ...] = _core.PRESETS
+DESIGNS: Tuple[str, ...] = _core.DESIGNS
 
 # The seed's dimensions, read back from the core's preset (they are defined there only).
 _SEED = _core._preset("seed_planar")

@@ -9,13 +9,16 @@ from ._core import (
     FKResult,
     IKResult,
     LoopState,
+    Motion,
     Robot,
     SimulationResult,
     SwivelPulleys,
 )
 
-MOTIONS = ("2T", "1R2T", "3T", "1R3T", "3R3T")
-PLANAR_MOTIONS = ("2T", "1R2T")
+from ._core import MOTIONS
+
+#: Names of the planar motion patterns.
+PLANAR_MOTIONS = tuple(m.name for m in Motion.all() if m.is_planar)
 
 __all__ = [
     "Robot",
@@ -26,6 +29,7 @@ __all__ = [
     "SimulationResult",
     "ControlLoop",
     "LoopState",
+    "Motion",
     "MOTIONS",
     "PLANAR_MOTIONS",
 ]

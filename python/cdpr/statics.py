@@ -2,8 +2,6 @@
 
 from __future__ import annotations
 
-from ._core import TensionResult, distribute_tensions
-
-METHODS = ("exact", "closed_form", "improved_closed_form", "centroid")
+from ._core import METHODS, TensionResult, distribute_tensions
 
 __all__ = ["METHODS", "TensionResult", "distribute_tensions"]

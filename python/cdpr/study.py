@@ -14,7 +14,7 @@ from typing import List, Optional, Tuple
 import numpy as np
 
 from . import presets, trajectory as traj
-from .errors import ConvergenceError, GeometryError
+from .errors import ConvergenceError, GeometryError, InvalidInputError
 from .results import ErrorMap, Experiment, StudyRow, TrackingResult  # noqa: F401 (cdpr.study.X as before)
 from .robot import Robot
 from .seed import SEED_MEASURED, SEED_SIZES  # noqa: F401 (cdpr.study.SEED_* as before)
@@ -34,7 +34,7 @@ def tracking_error(robot: Robot, trajectory: traj.Trajectory, *, controller_mode
         return cable_tracking_error(robot, trajectory, cable=cable, controller_model=controller_model,
                                     tension_aware=tension_aware, home=home)
     if trajectory.motion != robot.motion:
-        raise ValueError(f"trajectory: made for motion {trajectory.motion}, but the robot is {robot.motion}")
+        raise InvalidInputError(f"trajectory: made for motion {trajectory.motion}, but the robot is {robot.motion}")
     home = trajectory.center if home is None else home
     path = (trajectory.shape, trajectory.size, traj._centre3(trajectory.center, trajectory.motion), trajectory.plane)
     out = robot._track(trajectory.poses, home, controller_model, path, float(tol),
@@ -156,7 +156,7 @@ def error_map(robot: Robot, *, bounds=None, resolution: float = 0.01, controller
     """
     home = robot.home if home is None else np.asarray(home, dtype=float)
     if home is None or home.shape != (robot.dof,):
-        raise ValueError(f"home: expected shape ({robot.dof},) for motion {robot.motion}, got "
+        raise InvalidInputError(f"home: expected shape ({robot.dof},) for motion {robot.motion}, got "
                          f"{None if home is None else home.shape}")
     dims = 2 if robot.is_planar else 3
     if bounds is None:

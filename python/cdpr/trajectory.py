@@ -13,9 +13,13 @@ from typing import Optional
 import numpy as np
 
 from . import _core
+from .errors import InvalidInputError
 
+#: The motion patterns (the core's), by name.
+_MOTIONS = {m.name: m for m in _core.Motion.all()}
+_PLANAR = tuple(name for name, m in _MOTIONS.items() if m.is_planar)
+#: The motion a centre of each length means when no motion is given (3 is ambiguous).
 _MOTION_BY_DOF = {2: "2T", 4: "1R3T", 6: "3R3T"}
-_PLANAR = ("2T", "1R2T")
 
 
 @dataclass(frozen=True)
@@ -66,16 +70,16 @@ def _centre3(center: np.ndarray, motion: str):
 
 def _motion_of(center: np.ndarray, motion: Optional[str]) -> str:
     if motion is not None:
-        dof = {"2T": 2, "1R2T": 3, "3T": 3, "1R3T": 4, "3R3T": 6}.get(motion)
-        if dof is None:
-            raise ValueError(f"motion: expected one of '2T', '1R2T', '3T', '1R3T', '3R3T', got {motion!r}")
+        if motion not in _MOTIONS:
+            raise InvalidInputError(f"motion: expected one of {', '.join(map(repr, _MOTIONS))}, got {motion!r}")
+        dof = _MOTIONS[motion].dof
         if center.shape != (dof,):
-            raise ValueError(f"center: expected shape ({dof},) for motion {motion}, got {center.shape}")
+            raise InvalidInputError(f"center: expected shape ({dof},) for motion {motion}, got {center.shape}")
         return motion
     if center.ndim != 1 or len(center) not in _MOTION_BY_DOF:
         if center.ndim == 1 and len(center) == 3:
-            raise ValueError("center: a 3-vector is (x, y, φ) for '1R2T' or (x, y, z) for '3T': pass motion=")
-        raise ValueError(f"center: expected a pose of length 2, 3, 4 or 6, got shape {center.shape}")
+            raise InvalidInputError("center: a 3-vector is (x, y, φ) for '1R2T' or (x, y, z) for '3T': pass motion=")
+        raise InvalidInputError(f"center: expected a pose of length 2, 3, 4 or 6, got shape {center.shape}")
     return _MOTION_BY_DOF[len(center)]
 
 
@@ -84,9 +88,9 @@ def _make(shape: str, center, size: float, plane: str, duration: float, rate: fl
     center = np.asarray(center, dtype=float)
     motion = _motion_of(center, motion)
     if motion in _PLANAR and plane != "xy":
-        raise ValueError(f"plane: a planar robot moves in 'xy', got {plane!r}")
+        raise InvalidInputError(f"plane: a planar robot moves in 'xy', got {plane!r}")
     if not np.all(np.isfinite(center)):
-        raise ValueError("center: contains NaN or inf")
+        raise InvalidInputError("center: contains NaN or inf")
     time, pos, vel, acc = _core.sample_path(shape, float(size), _centre3(center, motion), plane,
                                             float(duration), float(rate))
     dims = _position_dim(motion)

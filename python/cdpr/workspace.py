@@ -6,6 +6,8 @@ from typing import Callable, Optional, Sequence, Tuple
 
 import numpy as np
 
+from ._core import FEASIBILITY
+from .errors import InvalidInputError
 from .results import WorkspaceGrid  # noqa: F401 (cdpr.workspace.WorkspaceGrid as before)
 from .robot import Robot
 
@@ -35,16 +37,16 @@ def grid(robot: Robot, *, bounds: Optional[Sequence[Tuple[float, float]]] = None
     ``solver_failed``).
     """
     if not (np.isfinite(resolution) and resolution > 0):
-        raise ValueError(f"resolution: must be finite and > 0, got {resolution}")
+        raise InvalidInputError(f"resolution: must be finite and > 0, got {resolution}")
     dims = 2 if robot.is_planar else 3
     bounds = default_bounds(robot) if bounds is None else tuple(tuple(map(float, b)) for b in bounds)
     if len(bounds) != dims or any(len(b) != 2 or not b[0] < b[1] for b in bounds):
-        raise ValueError(f"bounds: expected {dims} pairs (low, high) with low < high, got {bounds}")
+        raise InvalidInputError(f"bounds: expected {dims} pairs (low, high) with low < high, got {bounds}")
     axes = tuple(np.arange(b[0], b[1] + 0.5 * resolution, resolution) for b in bounds)
     n_rot = robot.dof - dims
     orientation = np.zeros(n_rot) if orientation is None else np.asarray(orientation, dtype=float)
     if orientation.shape != (n_rot,):
-        raise ValueError(f"orientation: expected shape ({n_rot},) for motion {robot.motion}, got {orientation.shape}")
+        raise InvalidInputError(f"orientation: expected shape ({n_rot},) for motion {robot.motion}, got {orientation.shape}")
     mesh = np.meshgrid(*axes, indexing="ij")
     positions = np.stack([m.ravel() for m in mesh], axis=1)
     poses = np.hstack([positions, np.tile(orientation, (len(positions), 1))])
@@ -57,9 +59,10 @@ def grid(robot: Robot, *, bounds: Optional[Sequence[Tuple[float, float]]] = None
             parts.append(robot._wrench_feasibility(poses[chunk], model=model, wrench=wrench))
             progress(k + 1, len(chunks))
         codes = np.concatenate(parts)
-    feasible = (codes == 0).reshape(mesh[0].shape)
-    return WorkspaceGrid(axes, feasible, model, orientation, undefined=int(np.count_nonzero(codes == 2)),
-                         solver_failed=int(np.count_nonzero(codes == 3)))
+    feasible = (codes == FEASIBILITY["feasible"]).reshape(mesh[0].shape)
+    return WorkspaceGrid(axes, feasible, model, orientation,
+                         undefined=int(np.count_nonzero(codes == FEASIBILITY["no_geometry"])),
+                         solver_failed=int(np.count_nonzero(codes == FEASIBILITY["solver_failed"])))
 
 
 def plot_workspace(robot: Robot, result: WorkspaceGrid, filename: Optional[str] = None, *, title: str = ""):

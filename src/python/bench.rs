@@ -5,8 +5,8 @@ use std::hint::black_box;
 use std::sync::Arc;
 use std::time::Instant;
 
+use super::InvalidInputError;
 use numpy::PyArray1;
-use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 
 use super::convert::{slice, vector};
@@ -117,7 +117,7 @@ pub(crate) fn _time_rust<'py>(
         }
     });
     let times = times.map_err(|e| match e {
-        crate::CdprError::InvalidArgument { argument: "call", .. } => PyValueError::new_err(format!(
+        crate::CdprError::InvalidArgument { argument: "call", .. } => InvalidInputError::new_err(format!(
             "call: expected 'cable_lengths', 'structure_matrix', 'forward_kinematics', 'tensions', \
              'distribute_tensions' or 'loop_step', got '{call}'"
         )),

@@ -2,8 +2,8 @@
 
 use std::sync::Arc;
 
+use super::InvalidInputError;
 use numpy::{PyArray1, PyArrayMethods};
-use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use pyo3::{PyTraverseError, PyVisit};
 
@@ -70,7 +70,7 @@ impl PyRobot {
         };
         let home = match (home.filter(|h| !h.is_none()), me.robot.home()) {
             (None, None) if me.robot.winch_radius().is_some() => {
-                return Err(PyValueError::new_err(
+                return Err(InvalidInputError::new_err(
                     "home: pass a home pose for the actuator angles (this robot has no default home)",
                 ))
             }
@@ -79,9 +79,9 @@ impl PyRobot {
         };
         let start = match optional_vector("start", start, me.robot.dof())? {
             Some(s) => slice(&s).to_vec(),
-            None => home
-                .clone()
-                .ok_or_else(|| PyValueError::new_err("start: pass a starting pose (this robot has no default home)"))?,
+            None => home.clone().ok_or_else(|| {
+                InvalidInputError::new_err("start: pass a starting pose (this robot has no default home)")
+            })?,
         };
         let core = CoreLoop::new(
             Arc::clone(&me.robot),

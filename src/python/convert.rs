@@ -2,11 +2,11 @@
 //! name the argument. A contiguous float64 ndarray is used in place; anything else (lists,
 //! float32, Fortran order, strided views) goes through `numpy.asarray(..., order="C")` once.
 
+use super::InvalidInputError;
 use nalgebra::Vector3;
 use numpy::ndarray::Array2;
 use numpy::npyffi::NPY_ARRAY_WRITEABLE;
 use numpy::{IntoPyArray, PyArray1, PyArray2, PyArrayDyn, PyArrayMethods, PyUntypedArrayMethods};
-use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use pyo3::sync::PyOnceLock;
 use pyo3::types::IntoPyDict;
@@ -49,7 +49,7 @@ pub(crate) fn floats<'py>(argument: &str, obj: &Bound<'py, PyAny>) -> PyResult<F
     let py = obj.py();
     let converted = asarray(py)?
         .call((obj, "float64"), Some(&[("order", "C")].into_py_dict(py)?))
-        .map_err(|e| PyValueError::new_err(format!("{argument}: expected an array of numbers ({e})")))?;
+        .map_err(|e| InvalidInputError::new_err(format!("{argument}: expected an array of numbers ({e})")))?;
     Ok(Floats(converted.cast_into::<PyArrayDyn<f64>>()?))
 }
 
@@ -68,7 +68,7 @@ pub(crate) fn shape_text(shape: &[usize]) -> String {
 pub(crate) fn vector<'py>(argument: &str, obj: &Bound<'py, PyAny>, expected: usize) -> PyResult<Floats<'py>> {
     let array = floats(argument, obj)?;
     if array.shape() != [expected] {
-        return Err(PyValueError::new_err(format!(
+        return Err(InvalidInputError::new_err(format!(
             "{argument}: expected shape ({expected},), got {}",
             shape_text(array.shape())
         )));
@@ -98,7 +98,7 @@ pub(crate) fn single_or_batch<'py>(
     match array.shape() {
         [w] if *w == width => Ok((array, false)),
         [_, w] if *w == width => Ok((array, true)),
-        shape => Err(PyValueError::new_err(format!(
+        shape => Err(InvalidInputError::new_err(format!(
             "{argument}: expected shape ({width},) or (N, {width}){}, got {}",
             motion.map(|m| format!(" for motion {m}")).unwrap_or_default(),
             shape_text(shape)
@@ -111,7 +111,7 @@ pub(crate) fn batch<'py>(argument: &str, obj: &Bound<'py, PyAny>, width: usize) 
     let array = floats(argument, obj)?;
     match array.shape() {
         [_, w] if *w == width => Ok(array),
-        shape => Err(PyValueError::new_err(format!(
+        shape => Err(InvalidInputError::new_err(format!(
             "{argument}: expected shape (N, {width}), got {}",
             shape_text(shape)
         ))),
@@ -131,26 +131,26 @@ pub(crate) fn out_buffer<'a, 'py>(
     shape: &[usize],
 ) -> PyResult<&'a Bound<'py, PyArrayDyn<f64>>> {
     let array = obj.cast::<PyArrayDyn<f64>>().map_err(|_| {
-        PyValueError::new_err(format!(
+        InvalidInputError::new_err(format!(
             "out: expected a float64 numpy array of shape {}, got {}",
             shape_text(shape),
             describe(obj)
         ))
     })?;
     if array.shape() != shape {
-        return Err(PyValueError::new_err(format!(
+        return Err(InvalidInputError::new_err(format!(
             "out: expected shape {}, got {}",
             shape_text(shape),
             shape_text(array.shape())
         )));
     }
     if !array.is_c_contiguous() {
-        return Err(PyValueError::new_err("out: must be C-contiguous"));
+        return Err(InvalidInputError::new_err("out: must be C-contiguous"));
     }
     // SAFETY: `array` is a live ndarray; reading its flags field has no side effect.
     let flags = unsafe { (*array.as_array_ptr()).fields.flags };
     if flags & NPY_ARRAY_WRITEABLE == 0 {
-        return Err(PyValueError::new_err("out: the array is read-only"));
+        return Err(InvalidInputError::new_err("out: the array is read-only"));
     }
     Ok(array)
 }
@@ -180,7 +180,7 @@ pub(crate) fn points(argument: &str, obj: &Bound<'_, PyAny>, planar: bool) -> Py
     let width = if planar { 2 } else { 3 };
     let shape = array.shape().to_vec();
     if shape.len() != 2 || shape[1] != width {
-        return Err(PyValueError::new_err(format!(
+        return Err(InvalidInputError::new_err(format!(
             "{argument}: expected shape (n, {width}) for a {} robot, got {}",
             if planar { "planar" } else { "spatial" },
             shape_text(&shape)
@@ -217,5 +217,5 @@ pub(crate) fn matrix<'py>(
 ) -> PyResult<Bound<'py, PyArray2<f64>>> {
     Array2::from_shape_vec((rows, cols), flat)
         .map(|a| a.into_pyarray(py))
-        .map_err(|e| PyValueError::new_err(e.to_string()))
+        .map_err(|e| InvalidInputError::new_err(e.to_string()))
 }

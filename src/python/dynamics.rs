@@ -1,6 +1,6 @@
 //! Forward dynamics.
 
-use pyo3::exceptions::PyValueError;
+use super::InvalidInputError;
 use pyo3::prelude::*;
 
 use super::convert::{floats, matrix, optional_vector, shape_text, slice, vector};
@@ -27,14 +27,16 @@ impl PyRobot {
     ) -> PyResult<SimulationResult> {
         let model = parse_model(model)?;
         if substeps < 1 {
-            return Err(PyValueError::new_err(format!("substeps: must be ≥ 1, got {substeps}")));
+            return Err(InvalidInputError::new_err(format!(
+                "substeps: must be ≥ 1, got {substeps}"
+            )));
         }
         let (dof, n) = (self.robot.dof(), self.robot.n_cables());
         let q0 = vector("pose", pose, dof)?;
         let v0 = vector("velocity", velocity, dof)?;
         let time_array = floats("time", time)?;
         if time_array.ndim() != 1 {
-            return Err(PyValueError::new_err(format!(
+            return Err(InvalidInputError::new_err(format!(
                 "time: expected a 1-D array, got shape {}",
                 shape_text(time_array.shape())
             )));
@@ -42,7 +44,7 @@ impl PyRobot {
         let samples = time_array.len();
         let tensions = floats("tensions", tensions)?;
         if tensions.shape() != [samples, n] {
-            return Err(PyValueError::new_err(format!(
+            return Err(InvalidInputError::new_err(format!(
                 "tensions: expected shape ({samples}, {n}), got {}",
                 shape_text(tensions.shape())
             )));

@@ -1,105 +1,74 @@
 //! `FixedPulleys` and `SwivelPulleys`: the pulley descriptions a user passes to `Robot`.
-//! They hold what was given (one value for all cables, or one per cable); `Robot` spreads
-//! and validates them, and reads them back from the core.
+//! They hold what was given (one value for all cables, or one per cable) as the robot file's
+//! pulley table does; `Robot` builds them through the file schema, and reads them back from
+//! the core.
 
 use nalgebra::Vector3;
-use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use pyo3::types::{PyString, PyTuple};
 use pyo3::BoundObject;
 
 use super::convert::{floats, shape_text, slice};
+use super::InvalidInputError;
+use crate::description::{PerCable, PulleyKind, PulleyTable, Vectors};
 use crate::model::Sense;
 use crate::{FramePulleys, PlatformPulleys};
 
-/// One value for every cable, or one per cable.
-#[derive(Clone, Debug, PartialEq)]
-pub(crate) enum Spread<T> {
-    One(T),
-    Each(Vec<T>),
+fn to_object<T: Clone + for<'py> IntoPyObject<'py>>(value: &PerCable<T>, py: Python<'_>) -> PyResult<Py<PyAny>> {
+    Ok(match value {
+        PerCable::All(v) => v.clone().into_pyobject(py).map_err(Into::into)?.into_any().unbind(),
+        PerCable::Each(v) => PyTuple::new(py, v.iter().cloned())?.into_any().unbind(),
+    })
 }
 
-impl<T: Clone> Spread<T> {
-    pub(crate) fn spread(&self, argument: &str, n: usize) -> PyResult<Vec<T>> {
-        match self {
-            Spread::One(v) => Ok(vec![v.clone(); n]),
-            Spread::Each(v) if v.len() == n => Ok(v.clone()),
-            Spread::Each(v) => Err(PyValueError::new_err(format!(
-                "{argument}: expected one value or {n} (one per cable), got {}",
-                v.len()
-            ))),
-        }
-    }
-}
-
-impl<T: Clone + for<'py> IntoPyObject<'py>> Spread<T> {
-    fn to_object(&self, py: Python<'_>) -> PyResult<Py<PyAny>> {
-        Ok(match self {
-            Spread::One(v) => v.clone().into_pyobject(py).map_err(Into::into)?.into_any().unbind(),
-            Spread::Each(v) => PyTuple::new(py, v.iter().cloned())?.into_any().unbind(),
-        })
-    }
-}
-
-fn repr_spread<T: std::fmt::Debug>(value: &Spread<T>) -> String {
+fn repr_per_cable<T: std::fmt::Debug>(value: &PerCable<T>) -> String {
     match value {
-        Spread::One(v) => format!("{v:?}"),
-        Spread::Each(v) => format!(
+        PerCable::All(v) => format!("{v:?}"),
+        PerCable::Each(v) => format!(
             "({})",
             v.iter().map(|x| format!("{x:?}")).collect::<Vec<_>>().join(", ")
         ),
     }
 }
 
-fn numbers(argument: &str, obj: &Bound<'_, PyAny>) -> PyResult<Spread<f64>> {
+fn numbers(argument: &str, obj: &Bound<'_, PyAny>) -> PyResult<PerCable<f64>> {
     let array = floats(argument, obj)?;
     match array.shape() {
-        [] => Ok(Spread::One(slice(&array)[0])),
-        [_] => Ok(Spread::Each(slice(&array).to_vec())),
-        shape => Err(PyValueError::new_err(format!(
+        [] => Ok(PerCable::All(slice(&array)[0])),
+        [_] => Ok(PerCable::Each(slice(&array).to_vec())),
+        shape => Err(InvalidInputError::new_err(format!(
             "{argument}: expected a scalar or shape (n,), got shape {}",
             shape_text(shape)
         ))),
     }
 }
 
-fn senses(argument: &str, obj: &Bound<'_, PyAny>) -> PyResult<Spread<String>> {
+fn senses(argument: &str, obj: &Bound<'_, PyAny>) -> PyResult<PerCable<String>> {
     if let Ok(s) = obj.cast::<PyString>() {
-        return Ok(Spread::One(s.to_cow()?.into_owned()));
+        return Ok(PerCable::All(s.to_cow()?.into_owned()));
     }
     obj.extract::<Vec<String>>()
-        .map(Spread::Each)
-        .map_err(|_| PyValueError::new_err(format!("{argument}: expected 'cw', 'ccw' or a sequence of them")))
+        .map(PerCable::Each)
+        .map_err(|_| InvalidInputError::new_err(format!("{argument}: expected 'cw', 'ccw' or a sequence of them")))
 }
 
-fn axes(argument: &str, obj: &Bound<'_, PyAny>) -> PyResult<Spread<[f64; 3]>> {
+fn axes(argument: &str, obj: &Bound<'_, PyAny>) -> PyResult<PerCable<[f64; 3]>> {
     let array = floats(argument, obj)?;
     let flat = slice(&array);
     match array.shape() {
-        [3] => Ok(Spread::One([flat[0], flat[1], flat[2]])),
-        [_, 3] => Ok(Spread::Each(flat.chunks(3).map(|c| [c[0], c[1], c[2]]).collect())),
-        shape => Err(PyValueError::new_err(format!(
+        [3] => Ok(PerCable::All([flat[0], flat[1], flat[2]])),
+        [_, 3] => Ok(PerCable::Each(flat.chunks(3).map(|c| [c[0], c[1], c[2]]).collect())),
+        shape => Err(InvalidInputError::new_err(format!(
             "{argument}: expected shape (3,) or (n, 3), got {}",
             shape_text(shape)
         ))),
     }
 }
 
+/// The sense named `sense` ("cw" or "ccw"), or a ValueError in Python's words.
 pub(crate) fn parse_sense(argument: &str, sense: &str) -> PyResult<Sense> {
-    match sense {
-        "cw" => Ok(Sense::Cw),
-        "ccw" => Ok(Sense::Ccw),
-        other => Err(PyValueError::new_err(format!(
-            "{argument}: expected 'cw' or 'ccw', got '{other}'"
-        ))),
-    }
-}
-
-pub(crate) fn sense_name(sense: Sense) -> String {
-    match sense {
-        Sense::Cw => "cw".into(),
-        Sense::Ccw => "ccw".into(),
-    }
+    Sense::from_name(sense)
+        .ok_or_else(|| InvalidInputError::new_err(format!("{argument}: expected 'cw' or 'ccw', got '{sense}'")))
 }
 
 /// Planar pulleys (x–y plane).
@@ -112,9 +81,9 @@ pub(crate) fn sense_name(sense: Sense) -> String {
 #[pyclass(module = "cdpr", frozen, eq, from_py_object)]
 #[derive(Clone, Debug, PartialEq)]
 pub struct FixedPulleys {
-    pub(crate) radius: Spread<f64>,
-    pub(crate) sense: Spread<String>,
-    pub(crate) end_angle: Spread<f64>,
+    pub(crate) radius: PerCable<f64>,
+    pub(crate) sense: PerCable<String>,
+    pub(crate) end_angle: PerCable<f64>,
 }
 
 #[pymethods]
@@ -131,28 +100,28 @@ impl FixedPulleys {
             sense: senses("sense", sense)?,
             end_angle: match end_angle {
                 Some(a) => numbers("end_angle", a)?,
-                None => Spread::One(-std::f64::consts::FRAC_PI_2),
+                None => PerCable::All(-std::f64::consts::FRAC_PI_2),
             },
         })
     }
     #[getter]
     fn radius(&self, py: Python<'_>) -> PyResult<Py<PyAny>> {
-        self.radius.to_object(py)
+        to_object(&self.radius, py)
     }
     #[getter]
     fn sense(&self, py: Python<'_>) -> PyResult<Py<PyAny>> {
-        self.sense.to_object(py)
+        to_object(&self.sense, py)
     }
     #[getter]
     fn end_angle(&self, py: Python<'_>) -> PyResult<Py<PyAny>> {
-        self.end_angle.to_object(py)
+        to_object(&self.end_angle, py)
     }
     fn __repr__(&self) -> String {
         format!(
             "FixedPulleys(radius={}, sense={}, end_angle={})",
-            repr_spread(&self.radius),
-            repr_spread(&self.sense).replace('"', "'"),
-            repr_spread(&self.end_angle)
+            repr_per_cable(&self.radius),
+            repr_per_cable(&self.sense).replace('"', "'"),
+            repr_per_cable(&self.end_angle)
         )
     }
     fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyTuple>)> {
@@ -173,8 +142,8 @@ impl FixedPulleys {
 #[pyclass(module = "cdpr", frozen, eq, from_py_object)]
 #[derive(Clone, Debug, PartialEq)]
 pub struct SwivelPulleys {
-    pub(crate) radius: Spread<f64>,
-    pub(crate) axis: Spread<[f64; 3]>,
+    pub(crate) radius: PerCable<f64>,
+    pub(crate) axis: PerCable<[f64; 3]>,
 }
 
 #[pymethods]
@@ -186,23 +155,23 @@ impl SwivelPulleys {
             radius: numbers("radius", radius)?,
             axis: match axis {
                 Some(a) => axes("axis", a)?,
-                None => Spread::One([0.0, 0.0, 1.0]),
+                None => PerCable::All([0.0, 0.0, 1.0]),
             },
         })
     }
     #[getter]
     fn radius(&self, py: Python<'_>) -> PyResult<Py<PyAny>> {
-        self.radius.to_object(py)
+        to_object(&self.radius, py)
     }
     #[getter]
     fn axis(&self, py: Python<'_>) -> PyResult<Py<PyAny>> {
-        self.axis.to_object(py)
+        to_object(&self.axis, py)
     }
     fn __repr__(&self) -> String {
         format!(
             "SwivelPulleys(radius={}, axis={})",
-            repr_spread(&self.radius),
-            repr_spread(&self.axis).replace('[', "(").replace(']', ")")
+            repr_per_cable(&self.radius),
+            repr_per_cable(&self.axis).replace('[', "(").replace(']', ")")
         )
     }
     fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyTuple>)> {
@@ -213,72 +182,59 @@ impl SwivelPulleys {
     }
 }
 
-fn vectors(axis: &[[f64; 3]]) -> Vec<Vector3<f64>> {
-    axis.iter().map(|a| Vector3::from(*a)).collect()
+fn vectors(axis: &PerCable<[f64; 3]>) -> Vectors {
+    match axis {
+        PerCable::All(a) => Vectors::All(a.to_vec()),
+        PerCable::Each(list) => Vectors::Each(list.iter().map(|a| a.to_vec()).collect()),
+    }
 }
 
 fn arrays(axis: &[Vector3<f64>]) -> Vec<[f64; 3]> {
     axis.iter().map(|a| [a.x, a.y, a.z]).collect()
 }
 
-/// A pulley argument as the core's frame pulleys, spread over `n` cables.
-pub(crate) fn frame_pulleys(obj: Option<&Bound<'_, PyAny>>, n: usize) -> PyResult<Option<FramePulleys>> {
+/// A pulley argument (`frame_pulleys` or `platform_pulleys`) as the robot file's pulley table.
+pub(crate) fn pulley_table(argument: &str, obj: Option<&Bound<'_, PyAny>>) -> PyResult<Option<PulleyTable>> {
     let Some(obj) = obj.filter(|o| !o.is_none()) else {
         return Ok(None);
     };
+    let platform = argument == "platform_pulleys";
     if let Ok(p) = obj.cast::<FixedPulleys>() {
         let p = p.get();
-        let sense = p.sense.spread("frame_pulleys.sense", n)?;
-        return Ok(Some(FramePulleys::Fixed {
-            radius: p.radius.spread("frame_pulleys.radius", n)?,
-            sense: sense
-                .iter()
-                .map(|s| parse_sense("frame_pulleys.sense", s))
-                .collect::<PyResult<_>>()?,
+        let field = format!("{argument}.sense");
+        let given: &[String] = match &p.sense {
+            PerCable::All(s) => std::slice::from_ref(s),
+            PerCable::Each(list) => list,
+        };
+        for s in given {
+            parse_sense(&field, s)?;
+        }
+        return Ok(Some(PulleyTable {
+            kind: PulleyKind::Fixed,
+            radius: p.radius.clone(),
+            sense: Some(p.sense.clone()),
+            axis: None,
+            end_angle: platform.then(|| p.end_angle.clone()),
         }));
     }
     if let Ok(p) = obj.cast::<SwivelPulleys>() {
         let p = p.get();
-        return Ok(Some(FramePulleys::Swivel {
-            radius: p.radius.spread("frame_pulleys.radius", n)?,
-            axis: vectors(&p.axis.spread("frame_pulleys.axis", n)?),
+        return Ok(Some(PulleyTable {
+            kind: PulleyKind::Swivel,
+            radius: p.radius.clone(),
+            sense: None,
+            axis: Some(vectors(&p.axis)),
+            end_angle: None,
         }));
     }
-    Err(wrong_pulley_type("frame_pulleys", obj))
-}
-
-/// A pulley argument as the core's platform pulleys, spread over `n` cables.
-pub(crate) fn platform_pulleys(obj: Option<&Bound<'_, PyAny>>, n: usize) -> PyResult<Option<PlatformPulleys>> {
-    let Some(obj) = obj.filter(|o| !o.is_none()) else {
-        return Ok(None);
-    };
-    if let Ok(p) = obj.cast::<FixedPulleys>() {
-        let p = p.get();
-        let sense = p.sense.spread("platform_pulleys.sense", n)?;
-        return Ok(Some(PlatformPulleys::Fixed {
-            radius: p.radius.spread("platform_pulleys.radius", n)?,
-            sense: sense
-                .iter()
-                .map(|s| parse_sense("platform_pulleys.sense", s))
-                .collect::<PyResult<_>>()?,
-            end_angle: p.end_angle.spread("platform_pulleys.end_angle", n)?,
-        }));
-    }
-    if let Ok(p) = obj.cast::<SwivelPulleys>() {
-        let p = p.get();
-        return Ok(Some(PlatformPulleys::Swivel {
-            radius: p.radius.spread("platform_pulleys.radius", n)?,
-            axis: vectors(&p.axis.spread("platform_pulleys.axis", n)?),
-        }));
-    }
-    Err(wrong_pulley_type("platform_pulleys", obj))
-}
-
-fn wrong_pulley_type(argument: &str, obj: &Bound<'_, PyAny>) -> PyErr {
     let name = obj.get_type().name().map(|n| n.to_string()).unwrap_or_default();
-    PyValueError::new_err(format!(
+    Err(InvalidInputError::new_err(format!(
         "{argument}: expected FixedPulleys, SwivelPulleys or None, got {name}"
-    ))
+    )))
+}
+
+fn sense_names(sense: &[Sense]) -> PerCable<String> {
+    PerCable::Each(sense.iter().map(|s| s.name().to_string()).collect())
 }
 
 /// The core's frame pulleys as a Python object (per-cable values).
@@ -288,17 +244,17 @@ pub(crate) fn frame_pulleys_object(py: Python<'_>, pulleys: Option<&FramePulleys
         Some(FramePulleys::Fixed { radius, sense }) => Py::new(
             py,
             FixedPulleys {
-                radius: Spread::Each(radius.clone()),
-                sense: Spread::Each(sense.iter().map(|s| sense_name(*s)).collect()),
-                end_angle: Spread::One(-std::f64::consts::FRAC_PI_2),
+                radius: PerCable::Each(radius.clone()),
+                sense: sense_names(sense),
+                end_angle: PerCable::All(-std::f64::consts::FRAC_PI_2),
             },
         )?
         .into_any(),
         Some(FramePulleys::Swivel { radius, axis }) => Py::new(
             py,
             SwivelPulleys {
-                radius: Spread::Each(radius.clone()),
-                axis: Spread::Each(arrays(axis)),
+                radius: PerCable::Each(radius.clone()),
+                axis: PerCable::Each(arrays(axis)),
             },
         )?
         .into_any(),
@@ -316,17 +272,17 @@ pub(crate) fn platform_pulleys_object(py: Python<'_>, pulleys: Option<&PlatformP
         }) => Py::new(
             py,
             FixedPulleys {
-                radius: Spread::Each(radius.clone()),
-                sense: Spread::Each(sense.iter().map(|s| sense_name(*s)).collect()),
-                end_angle: Spread::Each(end_angle.clone()),
+                radius: PerCable::Each(radius.clone()),
+                sense: sense_names(sense),
+                end_angle: PerCable::Each(end_angle.clone()),
             },
         )?
         .into_any(),
         Some(PlatformPulleys::Swivel { radius, axis }) => Py::new(
             py,
             SwivelPulleys {
-                radius: Spread::Each(radius.clone()),
-                axis: Spread::Each(arrays(axis)),
+                radius: PerCable::Each(radius.clone()),
+                axis: PerCable::Each(arrays(axis)),
             },
         )?
         .into_any(),

@@ -3,10 +3,8 @@
 
 use std::sync::{Arc, Mutex};
 
-use nalgebra::Matrix3;
 use numpy::ndarray::{Array1, Array2, Array3};
 use numpy::{IntoPyArray, PyArray1, PyArrayMethods};
-use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use pyo3::types::PyTuple;
 use rayon::prelude::*;
@@ -15,10 +13,12 @@ use super::convert::{
     fill, floats, matrix, optional_vector, out_buffer, points, points_array, read_only, read_only_vector, shape_text,
     single_or_batch, slice, vector,
 };
+use super::names::{parse_design, parse_motion};
 use super::pulleys::{self, frame_pulleys_object, platform_pulleys_object};
 use super::results::{FKResult, IKResult};
-use super::to_py_err;
-use crate::{CableModel, Data, FkOptions, Motion, Robot, RobotSpec};
+use super::{to_py_err, InvalidInputError};
+use crate::description::{Inertia, Limit, PerCable, RobotFile, TensionLimits, FORMAT};
+use crate::{CableModel, Data, FkOptions, Motion, Robot};
 
 #[pyclass(module = "cdpr", name = "Robot", frozen)]
 pub struct PyRobot {
@@ -28,43 +28,30 @@ pub struct PyRobot {
 
 pub(crate) fn parse_model(model: &str) -> PyResult<CableModel> {
     CableModel::from_name(model)
-        .ok_or_else(|| PyValueError::new_err(format!("model: expected 'point' or 'pulley', got '{model}'")))
+        .ok_or_else(|| InvalidInputError::new_err(format!("model: expected 'point' or 'pulley', got '{model}'")))
 }
 
-fn parse_motion(motion: &str) -> PyResult<Motion> {
-    Motion::from_name(motion).ok_or_else(|| {
-        PyValueError::new_err(format!(
-            "motion: expected one of '2T', '1R2T', '3T', '1R3T', '3R3T', got '{motion}'"
-        ))
-    })
-}
-
-/// Per-cable values from a scalar or an (n,) array.
-fn per_cable(argument: &str, obj: &Bound<'_, PyAny>, n: usize) -> PyResult<Vec<f64>> {
+/// Per-cable values from a scalar or an (n,) array, as the robot file holds them.
+fn per_cable(argument: &str, obj: &Bound<'_, PyAny>, n: usize) -> PyResult<PerCable<f64>> {
     let array = floats(argument, obj)?;
     match array.shape() {
-        [] => Ok(vec![slice(&array)[0]; n]),
-        [m] if *m == n => Ok(slice(&array).to_vec()),
-        shape => Err(PyValueError::new_err(format!(
+        [] => Ok(PerCable::All(slice(&array)[0])),
+        [m] if *m == n => Ok(PerCable::Each(slice(&array).to_vec())),
+        shape => Err(InvalidInputError::new_err(format!(
             "{argument}: expected a scalar or shape ({n},), got shape {}",
             shape_text(shape)
         ))),
     }
 }
 
-fn inertia_matrix(obj: Option<&Bound<'_, PyAny>>, planar: bool) -> PyResult<Matrix3<f64>> {
-    let Some(obj) = obj.filter(|o| !o.is_none()) else {
-        return Ok(Matrix3::zeros());
-    };
+/// The inertia argument as the robot file holds it: a 3×3 matrix, or (planar motions) I_zz.
+fn inertia_table(obj: &Bound<'_, PyAny>, planar: bool) -> PyResult<Inertia> {
     let array = floats("inertia", obj)?;
     let values = slice(&array);
     match array.shape() {
-        [] if planar => Ok(Matrix3::from_diagonal(&nalgebra::Vector3::new(0.0, 0.0, values[0]))),
-        [] => Err(PyValueError::new_err(
-            "inertia: a scalar inertia is only for planar motions; give a 3×3 matrix",
-        )),
-        [3, 3] => Ok(Matrix3::from_row_slice(values)),
-        shape => Err(PyValueError::new_err(format!(
+        [] => Ok(Inertia::Scalar(values[0])),
+        [3, 3] => Ok(Inertia::Matrix(values.chunks(3).map(<[f64]>::to_vec).collect())),
+        shape => Err(InvalidInputError::new_err(format!(
             "inertia: expected a 3×3 matrix{}, got shape {}",
             if planar { " or a scalar" } else { "" },
             shape_text(shape)
@@ -107,11 +94,11 @@ impl PyRobot {
     pub(crate) fn home_or(&self, home: Option<&Bound<'_, PyAny>>) -> PyResult<Vec<f64>> {
         match home.filter(|h| !h.is_none()) {
             Some(h) => Ok(slice(&vector("home", h, self.robot.dof())?).to_vec()),
-            None => self
-                .robot
-                .home()
-                .map(<[f64]>::to_vec)
-                .ok_or_else(|| PyValueError::new_err("home: pass a home pose (this robot has no default home)")),
+            None => {
+                self.robot.home().map(<[f64]>::to_vec).ok_or_else(|| {
+                    InvalidInputError::new_err("home: pass a home pose (this robot has no default home)")
+                })
+            }
         }
     }
 
@@ -154,7 +141,9 @@ pub(crate) fn write_out<'py>(
 
 #[pymethods]
 impl PyRobot {
-    /// A cable-driven parallel robot: see the class documentation in `cdpr/_core.pyi`.
+    /// A cable-driven parallel robot: see the class documentation in `cdpr/_core.pyi`. The
+    /// defaults of `mass` and `gravity` are `RobotSpec::MASS` and `RobotSpec::GRAVITY` (a
+    /// signature shows literals only; tests/test_package.py checks that they agree).
     #[new]
     #[pyo3(signature = (
         motion, frame_anchors, platform_anchors, *, frame_pulleys=None, platform_pulleys=None,
@@ -178,59 +167,61 @@ impl PyRobot {
         name: Option<String>,
         cables: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<Self> {
-        let motion = parse_motion(motion)?;
-        let planar = motion.is_planar();
+        // The arguments become a robot file's content, and the file schema makes the robot: one
+        // way to build it. Here only Python objects are converted (with Python's messages).
+        let kind = parse_motion(motion)?;
+        let planar = kind.is_planar();
+        let dim = kind.position_dim();
+        let rows = |points: Vec<nalgebra::Vector3<f64>>| -> Vec<Vec<f64>> {
+            points.iter().map(|p| p.as_slice()[..dim].to_vec()).collect()
+        };
         let frame = points("frame_anchors", frame_anchors, planar)?;
         let platform = points("platform_anchors", platform_anchors, planar)?;
         let n = frame.len();
         if platform.len() != n {
-            return Err(PyValueError::new_err(format!(
+            return Err(InvalidInputError::new_err(format!(
                 "platform_anchors: has {} anchors but frame_anchors has {n}",
                 platform.len()
             )));
         }
-        let (t_min, t_max) = match tension_limits.filter(|t| !t.is_none()) {
-            None => (vec![0.0; n], vec![f64::INFINITY; n]),
+        let tension_limits = match tension_limits.filter(|t| !t.is_none()) {
+            None => None,
             Some(limits) => {
                 let pair = limits
                     .extract::<(Bound<'_, PyAny>, Bound<'_, PyAny>)>()
-                    .map_err(|_| PyValueError::new_err("tension_limits: expected a pair (t_min, t_max)"))?;
-                (
-                    per_cable("tension_limits[0]", &pair.0, n)?,
-                    per_cable("tension_limits[1]", &pair.1, n)?,
-                )
+                    .map_err(|_| InvalidInputError::new_err("tension_limits: expected a pair (t_min, t_max)"))?;
+                let limit = |values: PerCable<f64>| match values {
+                    PerCable::All(v) => PerCable::All(Limit(v)),
+                    PerCable::Each(v) => PerCable::Each(v.into_iter().map(Limit).collect()),
+                };
+                Some(TensionLimits {
+                    min: limit(per_cable("tension_limits[0]", &pair.0, n)?),
+                    max: limit(per_cable("tension_limits[1]", &pair.1, n)?),
+                })
             }
         };
-        let width = motion.position_dim();
-        let centre_of_mass = match centre_of_mass.filter(|c| !c.is_none()) {
-            Some(c) => {
-                let c = vector("centre_of_mass", c, width)?;
-                let c = slice(&c);
-                nalgebra::Vector3::new(c[0], c[1], if width == 3 { c[2] } else { 0.0 })
-            }
-            None => nalgebra::Vector3::zeros(),
-        };
-        let home = home
-            .filter(|h| !h.is_none())
-            .map(|h| vector("home", h, motion.dof()).map(|h| slice(&h).to_vec()))
-            .transpose()?;
-        let spec = RobotSpec {
+        let file = RobotFile {
+            format: FORMAT,
             name,
-            centre_of_mass,
-            home,
-            motion,
-            frame_pulleys: pulleys::frame_pulleys(frame_pulleys, n)?,
-            platform_pulleys: pulleys::platform_pulleys(platform_pulleys, n)?,
-            frame_anchors: frame,
-            platform_anchors: platform,
-            mass,
-            inertia: inertia_matrix(inertia, planar)?,
-            gravity,
-            t_min,
-            t_max,
+            motion: motion.to_string(),
+            mass: Some(mass),
+            inertia: inertia
+                .filter(|i| !i.is_none())
+                .map(|i| inertia_table(i, planar))
+                .transpose()?,
+            centre_of_mass: optional_vector("centre_of_mass", centre_of_mass, dim)?.map(|c| slice(&c).to_vec()),
+            gravity: Some(gravity),
+            tension_limits,
             winch_radius,
-            cables: super::cables::robot_cables(cables, n)?,
+            home: optional_vector("home", home, kind.dof())?.map(|h| slice(&h).to_vec()),
+            frame_anchors: rows(frame),
+            platform_anchors: rows(platform),
+            frame_pulleys: pulleys::pulley_table("frame_pulleys", frame_pulleys)?,
+            platform_pulleys: pulleys::pulley_table("platform_pulleys", platform_pulleys)?,
+            cables: None,
         };
+        let mut spec = file.to_spec().map_err(to_py_err)?;
+        spec.cables = super::cables::robot_cables(cables, n)?;
         Ok(PyRobot::from_robot(Robot::new(spec).map_err(to_py_err)?))
     }
 
@@ -395,7 +386,7 @@ impl PyRobot {
         let q = slice(&array);
         if batched {
             if out.is_some() {
-                return Err(PyValueError::new_err("out: only for a single pose"));
+                return Err(InvalidInputError::new_err("out: only for a single pose"));
             }
             let (dof, n) = (self.robot.dof(), self.robot.n_cables());
             let lengths = self.batch(py, q, dof, n, |robot, data, q, slot: &mut [f64]| {
@@ -477,7 +468,7 @@ impl PyRobot {
         let (dof, n) = (self.robot.dof(), self.robot.n_cables());
         if batched {
             if out.is_some() {
-                return Err(PyValueError::new_err("out: only for a single pose"));
+                return Err(InvalidInputError::new_err("out: only for a single pose"));
             }
             let flat = self.batch(py, q, dof, dof * n, |robot, data, q, slot: &mut [f64]| {
                 robot.structure_matrix_mut(q, model, data)?;
@@ -485,7 +476,7 @@ impl PyRobot {
                 Ok(())
             })?;
             return Ok(Array3::from_shape_vec((q.len() / dof, dof, n), flat)
-                .map_err(|e| PyValueError::new_err(e.to_string()))?
+                .map_err(|e| InvalidInputError::new_err(e.to_string()))?
                 .into_pyarray(py)
                 .into_any());
         }
@@ -545,14 +536,14 @@ impl PyRobot {
             });
         }
         if out.is_some() {
-            return Err(PyValueError::new_err("out: only for a single set of lengths"));
+            return Err(InvalidInputError::new_err("out: only for a single set of lengths"));
         }
         let count = flat.len() / n.max(1);
         let guess = match guess.filter(|g| !g.is_none()) {
             Some(g) => {
                 let g = floats("guess", g)?;
                 if g.shape() != [count, dof] {
-                    return Err(PyValueError::new_err(format!(
+                    return Err(InvalidInputError::new_err(format!(
                         "guess: expected shape ({count}, {dof}), got {}",
                         shape_text(g.shape())
                     )));
@@ -627,19 +618,23 @@ pub(crate) fn fk_options(
     let mut options = FkOptions::default();
     if let Some(tol) = tol {
         if !(tol.is_finite() && tol > 0.0) {
-            return Err(PyValueError::new_err(format!("tol: must be finite and > 0, got {tol}")));
+            return Err(InvalidInputError::new_err(format!(
+                "tol: must be finite and > 0, got {tol}"
+            )));
         }
         options.tolerance = tol;
     }
     if let Some(m) = max_iterations {
         if m < 1 {
-            return Err(PyValueError::new_err(format!("max_iterations: must be ≥ 1, got {m}")));
+            return Err(InvalidInputError::new_err(format!(
+                "max_iterations: must be ≥ 1, got {m}"
+            )));
         }
         options.max_iterations = m as usize;
     }
     if let Some(r) = max_residual {
         if r.is_nan() || r < 0.0 {
-            return Err(PyValueError::new_err(format!(
+            return Err(InvalidInputError::new_err(format!(
                 "max_residual: must be ≥ 0 (metres), got {r}"
             )));
         }
@@ -669,12 +664,8 @@ pub(crate) fn _preset(
     platform_axis: Option<[f64; 3]>,
     motion: Option<&str>,
 ) -> PyResult<PyRobot> {
-    use crate::presets::{self, Design};
-    let design = Design::from_name(design).ok_or_else(|| {
-        PyValueError::new_err(format!(
-            "design: expected 'conventional' or 'reflective', got '{design}'"
-        ))
-    })?;
+    use crate::presets;
+    let design = parse_design(design)?;
     let radius = platform_radius.unwrap_or(presets::PULLEY_RADIUS);
     let robot = match name {
         "seed_planar" => {
@@ -696,7 +687,7 @@ pub(crate) fn _preset(
             presets::seed_spatial_with(design, radius, axis, motion)
         }
         "example_6dof" => Ok(presets::example_6dof()),
-        other => return Err(PyValueError::new_err(format!("name: no preset '{other}'"))),
+        other => return Err(InvalidInputError::new_err(format!("name: no preset '{other}'"))),
     }
     .map_err(to_py_err)?;
     Ok(PyRobot::from_robot(robot))
@@ -742,7 +733,7 @@ fn to_json_value(obj: &Bound<'_, PyAny>) -> PyResult<serde_json::Value> {
         for (k, v) in d.iter() {
             let key = k
                 .cast::<PyString>()
-                .map_err(|_| PyValueError::new_err(format!("robot dict: keys must be strings, got {k}")))?;
+                .map_err(|_| InvalidInputError::new_err(format!("robot dict: keys must be strings, got {k}")))?;
             map.insert(key.to_cow()?.into_owned(), to_json_value(&v)?);
         }
         return Ok(Value::Object(map));
@@ -757,7 +748,7 @@ fn to_json_value(obj: &Bound<'_, PyAny>) -> PyResult<serde_json::Value> {
             .collect::<PyResult<Vec<_>>>()
             .map(Value::Array);
     }
-    Err(PyValueError::new_err(format!(
+    Err(InvalidInputError::new_err(format!(
         "robot dict: cannot represent {} in a robot file",
         obj.get_type().name()?
     )))
@@ -810,7 +801,7 @@ impl PyRobot {
     /// The robot as a dict in the robot-file schema (canonical form: one value per cable).
     fn to_dict<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
         let value = serde_json::to_value(self.robot.description())
-            .map_err(|e| PyValueError::new_err(format!("robot dict: {e}")))?;
+            .map_err(|e| InvalidInputError::new_err(format!("robot dict: {e}")))?;
         from_json_value(py, &value, false)
     }
 }

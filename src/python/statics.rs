@@ -2,8 +2,8 @@
 
 use std::cell::RefCell;
 
+use super::InvalidInputError;
 use numpy::{PyArray1, PyArrayMethods};
-use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use pyo3::types::PyFloat;
 
@@ -31,13 +31,7 @@ thread_local! {
     });
 }
 
-pub(crate) fn parse_method(method: &str) -> PyResult<Method> {
-    Method::from_name(method).ok_or_else(|| {
-        PyValueError::new_err(format!(
-            "method: expected 'exact', 'closed_form', 'improved_closed_form' or 'centroid', got '{method}'"
-        ))
-    })
-}
+pub(crate) use super::names::parse_method;
 
 fn result(py: Python<'_>, tensions: Bound<'_, PyAny>, report: TensionReport) -> PyResult<TensionResult> {
     Ok(TensionResult {
@@ -75,7 +69,7 @@ fn bounds<'py>(argument: &str, obj: &Bound<'py, PyAny>, n: usize) -> PyResult<Bo
     match array.shape() {
         [] => Ok(Bounds::Scalar(slice(&array)[0])),
         [m] if *m == n => Ok(Bounds::Array(array)),
-        shape => Err(PyValueError::new_err(format!(
+        shape => Err(InvalidInputError::new_err(format!(
             "{argument}: expected a scalar or shape ({n},), got shape {}",
             shape_text(shape)
         ))),
@@ -97,14 +91,14 @@ pub(crate) fn distribute_tensions<'py>(
     let method = parse_method(method)?;
     let a = floats("A", a)?;
     let [m, n] = *a.shape() else {
-        return Err(PyValueError::new_err(format!(
+        return Err(InvalidInputError::new_err(format!(
             "A: expected a 2-D structure matrix (m, n), got shape {}",
             shape_text(a.shape())
         )));
     };
     let w_array = floats("w", w)?;
     if w_array.len() != m || w_array.ndim() > 2 || (w_array.ndim() == 2 && w_array.shape()[1] != 1) {
-        return Err(PyValueError::new_err(format!(
+        return Err(InvalidInputError::new_err(format!(
             "w: expected shape ({m},), got {}",
             shape_text(w_array.shape())
         )));
@@ -173,7 +167,7 @@ impl PyRobot {
         let external = optional_vector("wrench", wrench, dof)?;
         for (argument, values) in [("pose", Some(pose)), ("wrench", external.as_ref().map(slice))] {
             if values.is_some_and(|v| !v.iter().all(|x| x.is_finite())) {
-                return Err(PyValueError::new_err(format!("{argument}: contains NaN or inf")));
+                return Err(InvalidInputError::new_err(format!("{argument}: contains NaN or inf")));
             }
         }
         let rest = &[0.0; 6][..dof];
@@ -231,7 +225,7 @@ impl PyRobot {
         let (dof, n) = (self.robot.dof(), self.robot.n_cables());
         if batched {
             if out.is_some() {
-                return Err(PyValueError::new_err("out: only for a single pose"));
+                return Err(InvalidInputError::new_err("out: only for a single pose"));
             }
             return self.tensions_batch(py, q, velocity, acceleration, wrench, model, method, check);
         }
@@ -340,7 +334,7 @@ impl PyRobot {
                 Some(v) => {
                     let a = floats(name, v)?;
                     if a.shape() != [count, dof] {
-                        return Err(PyValueError::new_err(format!(
+                        return Err(InvalidInputError::new_err(format!(
                             "{name}: expected shape ({count}, {dof}) like the poses, got {}",
                             shape_text(a.shape())
                         )));

@@ -1,9 +1,9 @@
 //! Trajectories and the tracking-error study.
 
+use super::InvalidInputError;
 use nalgebra::Vector3;
 use numpy::ndarray::Array2;
 use numpy::{IntoPyArray, PyArray1, PyArray2};
-use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
@@ -16,12 +16,12 @@ use crate::trajectory::{self, Path, Plane, Shape};
 /// A path from its Python description: (shape, size, centre, plane).
 pub(crate) fn make_path(shape: &str, size: f64, centre: [f64; 3], plane: &str) -> PyResult<Path> {
     let plane = Plane::from_name(plane)
-        .ok_or_else(|| PyValueError::new_err(format!("plane: expected 'xy', 'xz' or 'yz', got '{plane}'")))?;
+        .ok_or_else(|| InvalidInputError::new_err(format!("plane: expected 'xy', 'xz' or 'yz', got '{plane}'")))?;
     let shape = match shape {
         "circle" => Shape::Circle { diameter: size },
         "rhombus" => Shape::Rhombus { side: size },
         other => {
-            return Err(PyValueError::new_err(format!(
+            return Err(InvalidInputError::new_err(format!(
                 "shape: expected 'circle' or 'rhombus', got '{other}'"
             )))
         }

@@ -17,7 +17,6 @@
 #![allow(clippy::needless_range_loop)]
 
 use nalgebra::{DMatrix, Dyn, Matrix, RawStorage};
-use std::fmt;
 
 mod active_set;
 mod closed_form;
@@ -91,66 +90,31 @@ pub struct TensionReport {
     pub residual: f64,
 }
 
-#[derive(Clone, Debug, PartialEq)]
+/// Why a tension distribution has no answer (invalid input, not infeasibility).
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
 pub enum TensionError {
+    #[error("dimension mismatch: {0}")]
     DimensionMismatch(String),
     /// Names the input holding a NaN or infinity.
+    #[error("{0} contains NaN or infinity")]
     NonFinite(&'static str),
-    BoundsOrder {
-        cable: usize,
-        t_min: f64,
-        t_max: f64,
-    },
-    TooFewCables {
-        m: usize,
-        n: usize,
-    },
-    MethodNeedsRedundancy2 {
-        redundancy: usize,
-    },
+    #[error("cable {cable}: lower tension bound {t_min} exceeds upper bound {t_max}")]
+    BoundsOrder { cable: usize, t_min: f64, t_max: f64 },
+    #[error("{n} cables cannot balance a {m}-dimensional wrench (need n >= m)")]
+    TooFewCables { m: usize, n: usize },
+    #[error("the centroid method needs redundancy n - m = 2, got {redundancy}")]
+    MethodNeedsRedundancy2 { redundancy: usize },
     /// An infinite upper bound is only supported by the exact method.
-    InfiniteUpperBound {
-        method: &'static str,
-    },
+    #[error("t_max is infinite: the {method} method needs finite upper bounds (use method \"exact\")")]
+    InfiniteUpperBound { method: &'static str },
     /// Finite inputs so large that the computation overflows (e.g. a wrench of 1e300 N).
+    #[error("the tensions are not finite: the wrench or the bounds are too large (it overflows)")]
     Overflow,
     /// Centroid only: `A` is rank deficient and `w ∈ range A`, so the feasible set is a polytope
     /// of dimension > 2.
+    #[error("structure matrix is rank deficient: the centroid method needs a 2-D feasible set")]
     RankDeficient,
 }
-
-impl fmt::Display for TensionError {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        match self {
-            TensionError::DimensionMismatch(what) => write!(f, "dimension mismatch: {what}"),
-            TensionError::NonFinite(what) => write!(f, "{what} contains NaN or infinity"),
-            TensionError::BoundsOrder { cable, t_min, t_max } => write!(
-                f,
-                "cable {cable}: lower tension bound {t_min} exceeds upper bound {t_max}"
-            ),
-            TensionError::TooFewCables { m, n } => {
-                write!(f, "{n} cables cannot balance a {m}-dimensional wrench (need n >= m)")
-            }
-            TensionError::MethodNeedsRedundancy2 { redundancy } => {
-                write!(f, "the centroid method needs redundancy n - m = 2, got {redundancy}")
-            }
-            TensionError::InfiniteUpperBound { method } => write!(
-                f,
-                "t_max is infinite: the {method} method needs finite upper bounds (use method \"exact\")"
-            ),
-            TensionError::Overflow => write!(
-                f,
-                "the tensions are not finite: the wrench or the bounds are too large (it overflows)"
-            ),
-            TensionError::RankDeficient => write!(
-                f,
-                "structure matrix is rank deficient: the centroid method needs a 2-D feasible set"
-            ),
-        }
-    }
-}
-
-impl std::error::Error for TensionError {}
 
 /// Preallocated scratch for problems up to (m, n). Reusable across calls of any size ≤ that.
 #[derive(Clone, Debug)]

@@ -45,7 +45,10 @@ pub fn random_robot(motion: Motion, n: usize, rng: &mut Lcg) -> Robot {
             ));
         }
     }
-    Robot::new(RobotSpec::point(motion, frame, platform)).expect("valid robot")
+    let mut spec = RobotSpec::point(motion, frame, platform);
+    // A small inertia, so that forward dynamics is defined for the rotational motions.
+    spec.inertia = nalgebra::Matrix3::identity() * 1e-3;
+    Robot::new(spec).expect("valid robot")
 }
 
 /// A random pose near the origin (positions within ±0.2, angles within ±0.3 rad).

@@ -8,7 +8,8 @@ from typing import Any, Callable, Dict, Mapping, Optional, Sequence, Tuple, Unio
 
 import numpy as np
 
-from ..robot import Robot
+from ..errors import InvalidInputError
+from ..robot import Motion, Robot
 
 
 def _set_path(description: dict, path: str, value) -> None:
@@ -30,7 +31,7 @@ def _set_path(description: dict, path: str, value) -> None:
 
 
 def _vertical(description: dict) -> int:
-    return 1 if description["motion"] in ("2T", "1R2T") else 2
+    return 1 if Motion(description["motion"]).is_planar else 2
 
 
 def _frame_span(description: dict, axis: int, value: float) -> None:
@@ -38,7 +39,7 @@ def _frame_span(description: dict, axis: int, value: float) -> None:
     centre = 0.5 * (anchors[:, axis].min() + anchors[:, axis].max())
     span = anchors[:, axis].max() - anchors[:, axis].min()
     if span <= 0:
-        raise ValueError(f"frame anchors have no extent along axis {axis} to scale")
+        raise InvalidInputError(f"frame anchors have no extent along axis {axis} to scale")
     anchors[:, axis] = centre + (anchors[:, axis] - centre) * (value / span)
     description["frame_anchors"] = anchors.tolist()
 
@@ -48,7 +49,7 @@ def _frame_height(description: dict, value: float) -> None:
     v = _vertical(description)
     top = anchors[:, v].max()
     if top <= 0:
-        raise ValueError("frame.height: the highest frame anchor must be above the floor (0)")
+        raise InvalidInputError("frame.height: the highest frame anchor must be above the floor (0)")
     anchors[:, v] *= value / top
     description["frame_anchors"] = anchors.tolist()
 
@@ -147,7 +148,7 @@ class Designs:
         """The full grid of the given values, the first parameter varying slowest."""
         names = tuple(axes)
         if not names:
-            raise ValueError("grid: give at least one parameter")
+            raise InvalidInputError("grid: give at least one parameter")
         mesh = np.meshgrid(*(np.asarray(axes[n], dtype=float).ravel() for n in names), indexing="ij")
         return cls(builder, names, np.stack([m.ravel() for m in mesh], axis=1))
 
@@ -181,10 +182,10 @@ class Designs:
     def _ranges(ranges):
         names = tuple(ranges)
         if not names:
-            raise ValueError("give at least one parameter range, e.g. radius=(0.0, 0.045)")
+            raise InvalidInputError("give at least one parameter range, e.g. radius=(0.0, 0.045)")
         bounds = np.array([tuple(map(float, ranges[n])) for n in names])
         if bounds.shape != (len(names), 2) or np.any(bounds[:, 0] > bounds[:, 1]):
-            raise ValueError(f"ranges: expected (low, high) with low <= high, got {ranges}")
+            raise InvalidInputError(f"ranges: expected (low, high) with low <= high, got {ranges}")
         return names, bounds[:, 0], bounds[:, 1]
 
 

@@ -9,6 +9,7 @@ from typing import Any, Callable, Mapping, Optional, Tuple
 import numpy as np
 
 from .. import study, trajectory as traj, workspace
+from ..errors import InvalidInputError
 from ..robot import Robot
 
 
@@ -32,7 +33,7 @@ def _region(robot: Robot, bounds, resolution: float, orientation=None) -> np.nda
     ``orientation`` or the home's."""
     home = robot.home
     if home is None:
-        raise ValueError("the robot has no home pose: give the region's bounds and orientation")
+        raise InvalidInputError("the robot has no home pose: give the region's bounds and orientation")
     dims = 2 if robot.is_planar else 3
     if bounds is None:
         span = 0.15 if robot.is_planar else 0.2
@@ -90,7 +91,7 @@ class TrajectoryTensions(Metric):
     def trajectory(self, robot):
         center = robot.home if self.center is None else np.asarray(self.center, dtype=float)
         if center is None:
-            raise ValueError("the robot has no home pose: give the trajectory's center")
+            raise InvalidInputError("the robot has no home pose: give the trajectory's center")
         size = self.size
         if size is None:
             size = study.SEED_SIZES[("planar" if robot.is_planar else "spatial", self.shape)]
@@ -195,7 +196,7 @@ def _as_metrics(metrics) -> Tuple[Metric, ...]:
     columns = [c for m in out for c in m.columns]
     duplicated = sorted({c for c in columns if columns.count(c) > 1})
     if duplicated:
-        raise ValueError(f"metrics: duplicated column names {duplicated}")
+        raise InvalidInputError(f"metrics: duplicated column names {duplicated}")
     if not out:
-        raise ValueError("metrics: give at least one")
+        raise InvalidInputError("metrics: give at least one")
     return out

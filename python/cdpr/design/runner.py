@@ -10,6 +10,7 @@ from typing import List, Mapping, Optional, Sequence, Tuple
 
 import numpy as np
 
+from ..errors import InvalidInputError
 from .designs import Designs, _as_designs
 from .metrics import Custom, Metric, _as_metrics
 from .table import to_frame
@@ -35,7 +36,7 @@ def evaluate_design(builder, params: Mapping[str, float], metrics: Sequence[Metr
         try:
             out = tuple(float(v) for v in m.evaluate(robot))
             if len(out) != len(m.columns):
-                raise ValueError(f"returned {len(out)} values for columns {m.columns}")
+                raise InvalidInputError(f"returned {len(out)} values for columns {m.columns}")
             values.extend(out)
         except Exception as exc:
             values.extend([math.nan] * len(m.columns))

@@ -9,13 +9,14 @@ from typing import Any, Dict, Tuple
 import numpy as np
 
 from .. import presets
+from ..errors import InvalidInputError
 from ..robot import Robot
 from .designs import Designs, PathBuilder
 from .metrics import METRICS, Metric, _as_metrics
 
 
-PRESETS = {"seed_planar": presets.seed_planar, "seed_spatial": presets.seed_spatial,
-           "example_6dof": presets.example_6dof}
+#: The presets a spec's ``[robot] preset = ...`` names: the core's, by name.
+PRESETS = {name: getattr(presets, name) for name in presets.PRESETS}
 
 
 @dataclass
@@ -60,25 +61,25 @@ def load_spec(path) -> Spec:
     spec = _load_toml(path)
     unknown = set(spec) - {"title", "robot", "sampling", "parameters", "metrics", "plot"}
     if unknown:
-        raise ValueError(f"{path}: unknown keys {sorted(unknown)}")
+        raise InvalidInputError(f"{path}: unknown keys {sorted(unknown)}")
     here = os.path.dirname(os.path.abspath(path))
     robot_spec = dict(spec.get("robot", {}))
     if ("file" in robot_spec) == ("preset" in robot_spec):
-        raise ValueError(f"{path}: [robot] needs exactly one of file = ... or preset = ...")
+        raise InvalidInputError(f"{path}: [robot] needs exactly one of file = ... or preset = ...")
     if "file" in robot_spec:
         base = Robot.from_file(os.path.join(here, robot_spec["file"]))
     else:
         name = robot_spec["preset"]
         if name not in PRESETS:
-            raise ValueError(f"{path}: [robot] preset {name!r}: expected one of {sorted(PRESETS)}")
+            raise InvalidInputError(f"{path}: [robot] preset {name!r}: expected one of {sorted(PRESETS)}")
         base = PRESETS[name](**robot_spec.get("args", {}))
     parameters = spec.get("parameters", [])
     if not parameters:
-        raise ValueError(f"{path}: give at least one [[parameters]] table")
+        raise InvalidInputError(f"{path}: give at least one [[parameters]] table")
     targets = {}
     for p in parameters:
         if "name" not in p or "target" not in p:
-            raise ValueError(f"{path}: each [[parameters]] needs name and target, got {p}")
+            raise InvalidInputError(f"{path}: each [[parameters]] needs name and target, got {p}")
         targets[p["name"]] = p["target"]
     builder = PathBuilder(base, targets)
     sampling = dict(spec.get("sampling", {}))
@@ -91,20 +92,20 @@ def load_spec(path) -> Spec:
             elif {"low", "high", "count"} <= set(p):
                 axes[p["name"]] = np.linspace(float(p["low"]), float(p["high"]), int(p["count"]))
             else:
-                raise ValueError(f"{path}: parameter {p['name']!r}: a grid needs values, or low, high and count")
+                raise InvalidInputError(f"{path}: parameter {p['name']!r}: a grid needs values, or low, high and count")
         designs = Designs.grid(builder, **axes)
     elif method in ("random", "latin_hypercube"):
         ranges = {p["name"]: (float(p["low"]), float(p["high"])) for p in parameters}
         make = Designs.random if method == "random" else Designs.latin_hypercube
         designs = make(builder, int(sampling["samples"]), seed=int(sampling.get("seed", 0)), **ranges)
     else:
-        raise ValueError(f"{path}: [sampling] method {method!r}: expected grid, random or latin_hypercube")
+        raise InvalidInputError(f"{path}: [sampling] method {method!r}: expected grid, random or latin_hypercube")
     metrics = []
     for m in spec.get("metrics", []):
         m = dict(m)
         kind = m.pop("kind", None)
         if kind not in METRICS:
-            raise ValueError(f"{path}: [[metrics]] kind {kind!r}: expected one of {sorted(METRICS)}")
+            raise InvalidInputError(f"{path}: [[metrics]] kind {kind!r}: expected one of {sorted(METRICS)}")
         for key in ("bounds", "center"):
             if key in m:
                 m[key] = tuple(tuple(v) if isinstance(v, list) else v for v in m[key])
