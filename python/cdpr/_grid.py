@@ -8,6 +8,8 @@ from typing import Optional, Sequence, Tuple
 
 import numpy as np
 
+from .errors import InvalidInputError
+
 #: The most grid points one grid may have (checked before anything is allocated).
 MAX_GRID_POINTS = 5_000_000
 
@@ -28,7 +30,7 @@ def clip(bounds: Sequence[Tuple[float, float]], box: Sequence[Tuple[float, float
     for axis, ((lo, hi), (box_lo, box_hi)) in enumerate(zip(bounds, box)):
         a, b = max(float(lo), box_lo), min(float(hi), box_hi)
         if not a <= b:
-            raise ValueError(f"{what}: {'xyz'[axis]} ∈ [{_g(lo)}, {_g(hi)}] lies outside the frame's "
+            raise InvalidInputError(f"{what}: {'xyz'[axis]} ∈ [{_g(lo)}, {_g(hi)}] lies outside the frame's "
                              f"[{_g(box_lo)}, {_g(box_hi)}] m")
         out.append((a, b))
     return tuple(out)
@@ -59,9 +61,9 @@ def check_resolution(resolution: float, bounds: Sequence[Tuple[float, float]],
     try:
         resolution = float(resolution)
     except (TypeError, ValueError):
-        raise ValueError(f"{what}: must be a number of metres, got {resolution!r}") from None
+        raise InvalidInputError(f"{what}: must be a number of metres, got {resolution!r}") from None
     if not (math.isfinite(resolution) and resolution > 0):
-        raise ValueError(f"{what}: must be a finite step > 0 m, got {resolution:g}")
+        raise InvalidInputError(f"{what}: must be a finite step > 0 m, got {resolution:g}")
     counts = steps(bounds, resolution)
     points = math.prod(n + 1 for n in counts)
     if points > limit:
@@ -72,7 +74,7 @@ def check_resolution(resolution: float, bounds: Sequence[Tuple[float, float]],
         finest = round(math.ceil(finest / 10 ** digits) * 10 ** digits, -digits)
         while math.prod(n + 1 for n in steps(bounds, finest)) > limit:
             finest = round(finest + 10 ** digits, -digits)
-        raise ValueError(f"{what}: {resolution:g} m gives {points:.2g} grid points, more than the "
+        raise InvalidInputError(f"{what}: {resolution:g} m gives {points:.2g} grid points, more than the "
                          f"limit of {limit:,}; use a step of at least {finest:.2g} m")
     return steps(bounds, resolution)
 

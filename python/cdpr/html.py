@@ -17,6 +17,8 @@ from typing import TYPE_CHECKING, Any, List, Optional
 
 import numpy as np
 
+from .errors import InvalidInputError
+
 from .robot import Robot
 
 if TYPE_CHECKING:  # pragma: no cover
@@ -56,11 +58,11 @@ def _plotly() -> Any:
 def _pose(robot: Robot, pose: Optional[Any]) -> np.ndarray:
     if pose is None:
         if robot.home is None:
-            raise ValueError("pose: the robot has no home; give a pose")
+            raise InvalidInputError("pose: the robot has no home; give a pose")
         pose = robot.home
     pose = np.asarray(pose, dtype=float)
     if pose.shape != (robot.dof,):
-        raise ValueError(f"pose: expected {robot.dof} numbers for motion {robot.motion}, got shape {pose.shape}")
+        raise InvalidInputError(f"pose: expected {robot.dof} numbers for motion {robot.motion}, got shape {pose.shape}")
     return pose
 
 

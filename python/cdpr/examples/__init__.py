@@ -13,6 +13,8 @@ import os
 import shutil
 from typing import List
 
+from ..errors import InvalidInputError
+
 _HERE = os.path.dirname(os.path.abspath(__file__))
 _EXTENSIONS = (".toml", ".json", ".wcrfx", ".xml")
 
@@ -27,7 +29,7 @@ def names() -> List[str]:
 def path(name: str) -> str:
     """The path of the example file ``name`` (e.g. ``"planar_1r2t.toml"``)."""
     if name not in names():
-        raise ValueError(f"name: no example file '{name}'; the examples are {', '.join(names())}")
+        raise InvalidInputError(f"name: no example file '{name}'; the examples are {', '.join(names())}")
     return os.path.join(_HERE, name)
 
 
