@@ -202,6 +202,7 @@ def cmd_ik_cables(args: argparse.Namespace, robot, pose) -> int:
 
 
 def cmd_ik(args: argparse.Namespace) -> int:
+    """``cdpr ik``: cable lengths (and unstrained lengths) at poses."""
     robot = load_robot(args.robot, args.design)
     pose = _pose(robot, args.pose)
     if args.cable != "rigid":
@@ -229,6 +230,7 @@ def cmd_ik(args: argparse.Namespace) -> int:
 
 
 def cmd_fk(args: argparse.Namespace) -> int:
+    """``cdpr fk``: the pose from cable lengths."""
     robot = load_robot(args.robot, args.design)
     lengths = np.asarray(args.lengths, dtype=float)
     if lengths.shape != (robot.n_cables,):
@@ -250,6 +252,7 @@ def cmd_fk(args: argparse.Namespace) -> int:
 
 
 def cmd_tensions(args: argparse.Namespace) -> int:
+    """``cdpr tensions``: feasible cable tensions at a pose."""
     robot = load_robot(args.robot, args.design)
     pose = _pose(robot, args.pose)
     wrench = None if args.wrench is None else np.asarray(args.wrench, dtype=float)
@@ -291,6 +294,7 @@ def _auto_resolution(robot: Robot) -> float:
 
 
 def cmd_workspace(args: argparse.Namespace) -> int:
+    """``cdpr workspace``: the wrench-feasible workspace on a grid."""
     from .workspace import grid
 
     _check_plot(args.plot)
@@ -329,6 +333,7 @@ def cmd_workspace(args: argparse.Namespace) -> int:
 
 
 def cmd_errormap(args: argparse.Namespace) -> int:
+    """``cdpr errormap``: the static positioning error over a grid."""
     from . import presets
     from .study import error_map
 
@@ -409,6 +414,7 @@ def cmd_study_cables(args: argparse.Namespace) -> int:
 
 
 def cmd_study(args: argparse.Namespace) -> int:
+    """``cdpr study``: the seed's tracking-error study (or, with ``--cables``, the seed-residual study)."""
     from .study import beyond_experiments, format_table, run_study, seed_experiments
 
     if args.cables:
@@ -442,6 +448,7 @@ def cmd_study(args: argparse.Namespace) -> int:
 
 
 def cmd_convert(args: argparse.Namespace) -> int:
+    """``cdpr convert``: a robot file (or a WireX/CASPR file) written as TOML or JSON."""
     from . import io
 
     out_ext = os.path.splitext(args.output)[1].lower()
@@ -468,6 +475,7 @@ def cmd_convert(args: argparse.Namespace) -> int:
 
 
 def cmd_show(args: argparse.Namespace) -> int:
+    """``cdpr show``: a robot's description (and optionally its figure)."""
     robot = load_robot(args.robot, args.design)
     pose = robot.home if args.pose is None else _pose(robot, args.pose)
     if args.plot:
@@ -503,6 +511,7 @@ def cmd_show(args: argparse.Namespace) -> int:
 
 
 def cmd_demo(args: argparse.Namespace) -> int:
+    """``cdpr demo``: kinematics of the seed presets at their home poses."""
     from . import presets
 
     np.set_printoptions(precision=6, suppress=True)
@@ -520,6 +529,7 @@ def cmd_demo(args: argparse.Namespace) -> int:
 
 
 def cmd_bench(args: argparse.Namespace) -> int:
+    """``cdpr bench``: control-loop timings."""
     from . import bench as loop_bench
 
     bar = _Progress(1, "bench")
@@ -572,6 +582,7 @@ def _plot(p: argparse.ArgumentParser, what: str) -> None:
 
 
 def build_parser() -> argparse.ArgumentParser:
+    """The argument parser of the command line."""
 
     parser = _Parser(prog=PROG, description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     from . import __version__

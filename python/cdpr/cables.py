@@ -25,7 +25,6 @@ __all__ = [
     "UnstrainedResult",
     "EquilibriumResult",
     "with_cables",
-    "tracking_error",
     "seed_residual_study",
     "fit_axial_stiffness",
     "plot_seed_residual",
@@ -39,7 +38,7 @@ def with_cables(robot: Robot, axial_stiffness, linear_mass=0.0) -> Robot:
     return Robot.from_dict(description)
 
 
-def tracking_error(robot: Robot, trajectory: traj.Trajectory, *, cable: str = "elastic",
+def _tracking_error(robot: Robot, trajectory: traj.Trajectory, *, cable: str = "elastic",
                    controller_model: str = "point", tension_aware: bool = False, home=None):
     """Tracking error of a robot with real cables (its pulley geometry and its ``robot.cables``).
 
@@ -106,7 +105,7 @@ def _max_error(robot, trajectory, ea, rho, cable) -> float:
     """The max error, or inf where some sample has no equilibrium near the last one (very soft
     cables: the commands slacken cables until the platform drops)."""
     try:
-        return tracking_error(with_cables(robot, ea, rho), trajectory, cable=cable).max
+        return _tracking_error(with_cables(robot, ea, rho), trajectory, cable=cable).max
     except ConvergenceError:
         return math.inf
 

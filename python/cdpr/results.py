@@ -17,6 +17,8 @@ __all__ = ["TrackingResult", "Experiment", "StudyRow", "ErrorMap", "WorkspaceGri
 
 @dataclass(frozen=True)
 class TrackingResult:
+    """Tracking errors of one run along a trajectory (``cdpr.tracking_error``)."""
+
     time: np.ndarray
     desired: np.ndarray
     """Desired poses q_d (N, dof)."""
@@ -31,23 +33,29 @@ class TrackingResult:
 
     @property
     def max(self) -> float:
+        """Largest error, metres."""
         return float(self.error.max())
 
     @property
     def mean(self) -> float:
+        """Mean error, metres."""
         return float(self.error.mean())
 
     @property
     def path_max(self) -> float:
+        """Largest path error, metres."""
         return float(self.path_error.max())
 
     @property
     def path_mean(self) -> float:
+        """Mean path error, metres."""
         return float(self.path_error.mean())
 
 
 @dataclass(frozen=True)
 class Experiment:
+    """One run of the study: a robot, a design, a trajectory shape and a controller model."""
+
     robot: str
     """"planar" or "spatial"."""
     design: str
@@ -59,12 +67,14 @@ class Experiment:
     center: Optional[Tuple[float, ...]] = None
 
     def make_robot(self) -> Robot:
+        """The robot of the run: ``build()`` if given, else the seed preset of ``robot`` and ``design``."""
         if self.build is not None:
             return self.build()
         return presets.seed_planar(self.design) if self.robot == "planar" else presets.seed_spatial(self.design)
 
     @property
     def seed(self) -> Optional[Tuple[float, float]]:
+        """The seed's measured (max, mean) error in mm for its own runs, else None."""
         if self.variant or self.controller != "point":
             return None
         return SEED_MEASURED.get((self.robot, self.design, self.shape))
@@ -72,6 +82,8 @@ class Experiment:
 
 @dataclass(frozen=True)
 class StudyRow:
+    """An experiment and its result."""
+
     experiment: Experiment
     result: TrackingResult
 
@@ -91,10 +103,12 @@ class ErrorMap:
 
     @property
     def max(self) -> float:
+        """Largest error over the points where it is defined, metres."""
         return float(np.nanmax(self.error))
 
     @property
     def mean(self) -> float:
+        """Mean error over the points where it is defined, metres."""
         return float(np.nanmean(self.error))
 
 

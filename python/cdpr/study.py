@@ -26,10 +26,11 @@ def tracking_error(robot: Robot, trajectory: traj.Trajectory, *, controller_mode
     """Tracking error of ``robot`` (its real pulley geometry) driven by a ``controller_model``
     controller along ``trajectory``, calibrated at ``home`` (default: the trajectory's centre).
     ``cable="elastic"`` or ``"sagging"``: the real robot's cables stretch (and sag) by its
-    ``robot.cables``; see ``cdpr.cables.tracking_error``.
+    ``robot.cables``: the platform settles at the equilibrium of the commanded unstrained lengths
+    (``tension_aware=True``: the controller commands the real model's unstrained lengths).
     """
     if cable != "rigid":
-        from .cables import tracking_error as cable_tracking_error
+        from .cables import _tracking_error as cable_tracking_error
 
         return cable_tracking_error(robot, trajectory, cable=cable, controller_model=controller_model,
                                     tension_aware=tension_aware, home=home)
@@ -87,6 +88,7 @@ def beyond_experiments(tilt_deg: float = 1.0) -> List[Experiment]:
 
 
 def run_experiment(experiment: Experiment, *, duration: float = 10.0, rate: float = 100.0) -> StudyRow:
+    """Runs one experiment: the seed's trajectory size, centred at ``experiment.center`` or the robot's home."""
     robot = experiment.make_robot()
     center = experiment.center if experiment.center is not None else robot.home
     size = SEED_SIZES[(experiment.robot, experiment.shape)]
@@ -96,6 +98,7 @@ def run_experiment(experiment: Experiment, *, duration: float = 10.0, rate: floa
 
 
 def run_study(*, beyond: bool = True, duration: float = 10.0, rate: float = 100.0, progress=None) -> List[StudyRow]:
+    """Runs the seed's experiments (and, with ``beyond``, the ones beyond the seed); ``progress(done, total)`` after each."""
     experiments = seed_experiments() + (beyond_experiments() if beyond else [])
     rows = []
     for k, experiment in enumerate(experiments):

@@ -6,7 +6,7 @@ robot's description at dotted paths such as ``platform_pulleys.radius``). :class
 holds the rows: a full grid, or seeded random or Latin-hypercube samples.
 
 A *metric* is a function of one robot, vectorised over poses with the core's batch calls:
-:class:`FeasibleWorkspace`, :class:`TrajectoryTensions`, :class:`ErrorMap`,
+:class:`FeasibleWorkspace`, :class:`TrajectoryTensions`, :class:`ErrorMapMetric`,
 :class:`ConditionNumber`, or any callable ``f(robot) -> float`` (or ``-> dict`` of floats,
 wrapped by :class:`Custom` with its column names).
 
@@ -28,14 +28,26 @@ from __future__ import annotations
 from .bench import benchmark, metric_costs
 from .cli import add_arguments, main, run
 from .designs import TARGETS, Designs, PathBuilder, RobotList, grid, latin_hypercube, random_samples
-from .metrics import METRICS, ConditionNumber, Custom, ErrorMap, FeasibleWorkspace, Metric, TrajectoryTensions
+from .metrics import METRICS, ConditionNumber, Custom, ErrorMapMetric, FeasibleWorkspace, Metric, TrajectoryTensions
 from .plots import UNITS, plot_sweep
 from .runner import DISTRIBUTED_HINT, evaluate_chunk, evaluate_design, sweep
 from .spec import PRESETS, Spec, load_spec
-from .table import format_table, tables_equal, to_frame, write_csv
+from .table import format_sweep, tables_equal, to_frame, write_csv
 
 __all__ = [
-    "Designs", "PathBuilder", "RobotList", "Metric", "FeasibleWorkspace", "TrajectoryTensions", "ErrorMap",
+    "Designs", "PathBuilder", "RobotList", "Metric", "FeasibleWorkspace", "TrajectoryTensions", "ErrorMapMetric",
     "ConditionNumber", "Custom", "sweep", "to_frame", "write_csv", "plot_sweep", "load_spec", "Spec",
     "add_arguments", "run", "benchmark", "metric_costs",
 ]
+
+
+def __getattr__(name: str):
+    # ``ErrorMap``, the metric's first name, is also the name of the study's result
+    # (``cdpr.results.ErrorMap``): the metric is ``ErrorMapMetric``; the old name stays for specs
+    # and scripts that use it.
+    if name == "ErrorMap":
+        import warnings
+
+        warnings.warn("cdpr.design.ErrorMap is cdpr.design.ErrorMapMetric", DeprecationWarning, stacklevel=2)
+        return ErrorMapMetric
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")

@@ -13,7 +13,7 @@ import numpy as np
 from .. import presets, workspace
 from ..robot import Robot
 from .designs import Designs, PathBuilder
-from .metrics import ConditionNumber, ErrorMap, FeasibleWorkspace, Metric, TrajectoryTensions, _as_metrics
+from .metrics import ConditionNumber, ErrorMapMetric, FeasibleWorkspace, Metric, TrajectoryTensions, _as_metrics
 from .runner import _local_cluster, sweep
 from .spec import load_spec
 from .table import tables_equal
@@ -29,7 +29,7 @@ def _metrics_for_poses(robot: Robot, n_poses: int) -> List[Metric]:
     else:
         ws_res = (np.prod([hi - lo for lo, hi in box]) / n_poses) ** (1 / 3)
     return [FeasibleWorkspace(resolution=ws_res), TrajectoryTensions(rate=(n_poses - 1) / 10.0),
-            ErrorMap(resolution=region / (side - 1)), ConditionNumber(resolution=region / (side - 1))]
+            ErrorMapMetric(resolution=region / (side - 1)), ConditionNumber(resolution=region / (side - 1))]
 
 
 def metric_costs(robot: Robot, n_poses: int = 10_000, repeat: int = 3) -> List[Tuple[str, int, float]]:
@@ -54,7 +54,7 @@ def benchmark(n_designs: int = 200, workers: Sequence[int] = (1, 2), *, spec: Op
     if spec is None:
         builder = PathBuilder(presets.seed_planar("reflective"), {"platform_radius": "platform_pulleys.radius"})
         designs = Designs.random(builder, n_designs, seed=0, platform_radius=(0.0, 0.045))
-        metrics = _as_metrics([ErrorMap(resolution=0.005), TrajectoryTensions(model="pulley")])
+        metrics = _as_metrics([ErrorMapMetric(resolution=0.005), TrajectoryTensions(model="pulley")])
     else:
         s = load_spec(spec)
         designs, metrics = s.designs, s.metrics

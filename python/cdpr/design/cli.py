@@ -8,7 +8,7 @@ import time
 from .plots import plot_sweep
 from .runner import _local_cluster, _message, sweep, DISTRIBUTED_HINT
 from .spec import load_spec
-from .table import format_table, write_csv
+from .table import format_sweep, write_csv
 
 
 def add_arguments(parser) -> None:
@@ -57,7 +57,7 @@ def run(args) -> int:
             client.close()
         if cluster is not None:
             cluster.close()
-    print(format_table(table))
+    print(format_sweep(table))
     print(f"{len(table)} designs in {elapsed:.2f} s ({len(table) / elapsed:.1f} designs/s)", file=sys.stderr)
     if getattr(args, "out", None):
         write_csv(table, args.out)

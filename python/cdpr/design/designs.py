@@ -138,9 +138,11 @@ class Designs:
         return len(self.values)
 
     def params(self, k: int) -> Dict[str, float]:
+        """The parameters of design ``k`` by name."""
         return {n: float(v) for n, v in zip(self.names, self.values[k])}
 
     def build(self, k: int) -> Robot:
+        """The robot of design ``k``."""
         return self.builder(**self.params(k))
 
     @classmethod

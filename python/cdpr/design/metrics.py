@@ -11,6 +11,7 @@ import numpy as np
 from .. import study, trajectory as traj, workspace
 from ..errors import InvalidInputError
 from ..robot import Robot
+from ..seed import SEED_SIZES
 
 
 class Metric:
@@ -20,6 +21,7 @@ class Metric:
     columns: Tuple[str, ...] = ()
 
     def evaluate(self, robot: Robot) -> Tuple[float, ...]:  # pragma: no cover - abstract
+        """The values of ``columns`` for ``robot``."""
         raise NotImplementedError
 
     def poses(self, robot: Robot) -> int:
@@ -63,11 +65,13 @@ class FeasibleWorkspace(Metric):
     columns: Tuple[str, ...] = ("feasible_fraction", "feasible_volume")
 
     def evaluate(self, robot):
+        """The values of ``columns`` for ``robot`` (see the class)."""
         g = workspace.grid(robot, bounds=self.bounds, resolution=self.resolution, model=self.model)
         cell = self.resolution ** len(g.axes)
         return g.fraction, float(g.feasible.sum()) * cell
 
     def poses(self, robot):
+        """How many poses one evaluation computes."""
         return _grid_size(self.bounds or workspace.default_bounds(robot), self.resolution)
 
 
@@ -89,16 +93,18 @@ class TrajectoryTensions(Metric):
     columns: Tuple[str, ...] = ("tension_min", "tension_max", "tension_ratio", "tension_feasible")
 
     def trajectory(self, robot):
+        """The trajectory the tensions are computed along."""
         center = robot.home if self.center is None else np.asarray(self.center, dtype=float)
         if center is None:
             raise InvalidInputError("the robot has no home pose: give the trajectory's center")
         size = self.size
         if size is None:
-            size = study.SEED_SIZES[("planar" if robot.is_planar else "spatial", self.shape)]
+            size = SEED_SIZES[("planar" if robot.is_planar else "spatial", self.shape)]
         make = traj.circle if self.shape == "circle" else traj.rhombus
         return make(center, size, duration=self.duration, rate=self.rate, motion=robot.motion)
 
     def evaluate(self, robot):
+        """The values of ``columns`` for ``robot`` (see the class)."""
         t = self.trajectory(robot)
         kwargs = dict(velocity=t.velocities, acceleration=t.accelerations) if self.dynamic else {}
         result = robot.tensions(t.poses, model=self.model, method=self.method, check=False, **kwargs)
@@ -111,11 +117,12 @@ class TrajectoryTensions(Metric):
         return lo, hi, (hi / lo if lo > 0 else math.inf), fraction
 
     def poses(self, robot):
+        """How many poses one evaluation computes."""
         return int(round(self.duration * self.rate)) + 1
 
 
 @dataclass(frozen=True)
-class ErrorMap(Metric):
+class ErrorMapMetric(Metric):
     """The max and mean positioning error (m) of a point-model controller calibrated at home, over a
     region (:func:`cdpr.study.error_map`: by default ±0.15 m about home planar, ±0.2 m at the home
     height spatial). NaN points (FK failed) are left out of both."""
@@ -126,6 +133,7 @@ class ErrorMap(Metric):
     columns: Tuple[str, ...] = ("error_max", "error_mean")
 
     def evaluate(self, robot):
+        """The values of ``columns`` for ``robot`` (see the class)."""
         m = study.error_map(robot, bounds=self.bounds, resolution=self.resolution,
                             controller_model=self.controller_model)
         if np.all(np.isnan(m.error)):
@@ -133,6 +141,7 @@ class ErrorMap(Metric):
         return m.max, m.mean
 
     def poses(self, robot):
+        """How many poses one evaluation computes."""
         return len(_region(robot, self.bounds, self.resolution))
 
 
@@ -148,6 +157,7 @@ class ConditionNumber(Metric):
     columns: Tuple[str, ...] = ("condition_max",)
 
     def evaluate(self, robot):
+        """The values of ``columns`` for ``robot`` (see the class)."""
         a = robot.structure_matrix(_region(robot, self.bounds, self.resolution), model=self.model)
         a = a[np.all(np.isfinite(a), axis=(1, 2))]
         if len(a) == 0:
@@ -157,6 +167,7 @@ class ConditionNumber(Metric):
             return (float(np.max(s[:, 0] / s[:, -1])),)
 
     def poses(self, robot):
+        """How many poses one evaluation computes."""
         return len(_region(robot, self.bounds, self.resolution))
 
 
@@ -174,6 +185,7 @@ class Custom(Metric):
             object.__setattr__(self, "columns", (getattr(self.function, "__name__", "metric"),))
 
     def evaluate(self, robot):
+        """The values of ``columns`` for ``robot`` (see the class)."""
         value = self.function(robot)
         if isinstance(value, Mapping):
             return tuple(float(value[c]) for c in self.columns)
@@ -184,7 +196,7 @@ class Custom(Metric):
 
 #: Built-in metrics by the name used in spec files.
 METRICS = {"feasible_workspace": FeasibleWorkspace, "trajectory_tensions": TrajectoryTensions,
-           "error_map": ErrorMap, "condition_number": ConditionNumber}
+           "error_map": ErrorMapMetric, "condition_number": ConditionNumber}
 
 
 def _as_metrics(metrics) -> Tuple[Metric, ...]:

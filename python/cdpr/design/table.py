@@ -39,7 +39,7 @@ def tables_equal(a: np.ndarray, b: np.ndarray) -> bool:
     return True
 
 
-def format_table(table: np.ndarray) -> str:
+def format_sweep(table: np.ndarray) -> str:
     """The table as aligned text (6 significant digits)."""
     names = table.dtype.names
     cells = [[f"{v:.6g}" if isinstance(v, float) else str(v) for v in row.tolist()] for row in table]
