@@ -24,6 +24,11 @@ pub mod workspace;
 #[cfg(feature = "python")]
 mod python;
 
+/// The tests' random generator (one file for the unit tests, the integration tests and benches).
+#[cfg(test)]
+#[path = "../tests/common/splitmix.rs"]
+mod splitmix;
+
 pub use cables::{CableKind, CableWorkspace, Cables, EquilibriumOptions, EquilibriumReport, UnstrainedReport};
 pub use data::Data;
 pub use description::RobotFile;

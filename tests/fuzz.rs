@@ -43,28 +43,24 @@ fn config() -> ProptestConfig {
     }
 }
 
-/// SplitMix64: the case's randomness, from one proptest seed (so a failure shrinks to a seed).
-struct Rng(u64);
+#[path = "common/splitmix.rs"]
+mod splitmix;
 
-impl Rng {
-    fn next(&mut self) -> u64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        z ^ (z >> 31)
-    }
-    fn unit(&mut self) -> f64 {
-        (self.next() >> 11) as f64 / (1u64 << 53) as f64
-    }
+// The case's randomness, from one proptest seed (so a failure shrinks to a seed).
+use splitmix::SplitMix64 as Rng;
+
+/// What the fuzz cases draw besides the generator's own numbers.
+trait Draws {
+    fn range(&mut self, lo: f64, hi: f64) -> f64;
+    fn extreme(&mut self) -> f64;
+    fn value(&mut self, lo: f64, hi: f64, p: f64) -> f64;
+    fn unit_vector(&mut self) -> Vector3<f64>;
+}
+
+impl Draws for Rng {
+    /// Uniform in [lo, hi).
     fn range(&mut self, lo: f64, hi: f64) -> f64 {
-        lo + (hi - lo) * self.unit()
-    }
-    fn below(&mut self, n: usize) -> usize {
-        (self.next() % n as u64) as usize
-    }
-    fn chance(&mut self, p: f64) -> bool {
-        self.unit() < p
+        self.uniform(lo, hi)
     }
     /// ±0, subnormals, the smallest normal, 1e±300, NaN, ±inf and large values.
     fn extreme(&mut self) -> f64 {
@@ -447,7 +443,7 @@ fn corrupt(rng: &mut Rng, text: &str) -> String {
         }
         let at = rng.below(bytes.len());
         match rng.below(5) {
-            0 => bytes[at] = (rng.next() & 0x7f) as u8,
+            0 => bytes[at] = (rng.next_u64() & 0x7f) as u8,
             1 => {
                 bytes.remove(at);
             }

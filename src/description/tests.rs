@@ -8,27 +8,17 @@ use proptest::prelude::*;
 // ---------------------------------------------------------------------------------------------
 // Random robots
 
-/// SplitMix64: small, seeded, reproducible.
-struct Rng(u64);
+use crate::splitmix::SplitMix64 as Rng;
 
-impl Rng {
-    fn next(&mut self) -> u64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        z ^ (z >> 31)
-    }
-    fn unit(&mut self) -> f64 {
-        (self.next() >> 11) as f64 / (1u64 << 53) as f64
-    }
-    fn uniform(&mut self, lo: f64, hi: f64) -> f64 {
-        lo + (hi - lo) * self.unit()
-    }
-    fn below(&mut self, n: u64) -> u64 {
-        self.next() % n
-    }
+/// What these tests draw besides the generator's own numbers.
+trait Draws {
     /// A full-precision number of any sign and a scale from 1e-12 to 1e12, sometimes ±0.
+    fn any(&mut self) -> f64;
+    fn positive(&mut self) -> f64;
+    fn unit_vector(&mut self) -> Vector3<f64>;
+}
+
+impl Draws for Rng {
     fn any(&mut self) -> f64 {
         match self.below(12) {
             0 => 0.0,
@@ -56,7 +46,7 @@ impl Rng {
 
 fn random_robot(motion: Motion, seed: u64) -> Robot {
     let mut rng = Rng(seed);
-    let n = motion.dof() + rng.below(4) as usize;
+    let n = motion.dof() + rng.below(4);
     let planar = motion.is_planar();
     let point = |rng: &mut Rng| Vector3::new(rng.any(), rng.any(), if planar { 0.0 } else { rng.any() });
     let frame: Vec<_> = (0..n).map(|_| point(&mut rng)).collect();
@@ -70,7 +60,7 @@ fn random_robot(motion: Motion, seed: u64) -> Robot {
         "[1, 2] = [[x]]",
         "αβγ",
     ];
-    spec.name = (rng.below(4) > 0).then(|| names[rng.below(names.len() as u64) as usize].to_string());
+    spec.name = (rng.below(4) > 0).then(|| names[rng.below(names.len())].to_string());
     spec.mass = rng.positive();
     let a = nalgebra::Matrix3::from_fn(|_, _| rng.uniform(-1.0, 1.0));
     spec.inertia = match rng.below(3) {

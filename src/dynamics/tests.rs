@@ -9,18 +9,15 @@ use crate::trajectory::{sample, sample_count, Path, Plane, Shape};
 use crate::RobotSpec;
 use std::f64::consts::FRAC_PI_2;
 
-/// SplitMix64: small, seeded, reproducible.
-struct Rng(u64);
+use crate::splitmix::SplitMix64 as Rng;
 
-impl Rng {
-    fn uniform(&mut self, lo: f64, hi: f64) -> f64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        z ^= z >> 31;
-        lo + (hi - lo) * ((z >> 11) as f64 / (1u64 << 53) as f64)
-    }
+/// What these tests draw besides the generator's own numbers.
+trait Draws {
+    /// `len` numbers uniform in [lo, hi).
+    fn vector(&mut self, len: usize, lo: f64, hi: f64) -> Vec<f64>;
+}
+
+impl Draws for Rng {
     fn vector(&mut self, len: usize, lo: f64, hi: f64) -> Vec<f64> {
         (0..len).map(|_| self.uniform(lo, hi)).collect()
     }
