@@ -364,18 +364,18 @@ def test_sweep_tables_and_plots_name_their_units(tmp_path):
     from cdpr.design.plots import plot_sweep
     from cdpr.design.spec import load_spec
     from cdpr.design.runner import sweep
-    from cdpr.design.table import format_table
+    from cdpr.design.table import format_sweep
 
     spec = load_spec(EXAMPLES / "seed_planar_frame_width_sweep.toml")
     table = sweep(spec.designs, spec.metrics)
-    text = format_table(table, planar=True)
+    text = format_sweep(table, planar=True)
     header = text.splitlines()[0]
     assert "feasible_volume [m²]" in header and "feasible_fraction [%]" in header and "tension_min [N]" in header
     assert "SI units" in text.splitlines()[-1]
     # Errors are printed in mm (the CSV keeps metres).
     spec = load_spec(EXAMPLES / "seed_planar_pulley_radius_sweep.toml")
     table = sweep(spec.designs, spec.metrics)
-    lines = format_table(table, planar=True).splitlines()
+    lines = format_sweep(table, planar=True).splitlines()
     assert "error_max [mm]" in lines[0]
     first = float(lines[1].split()[2])
     assert first == pytest.approx(1e3 * table["error_max"][0], rel=1e-5) and 21 < first < 22

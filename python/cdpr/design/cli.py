@@ -8,7 +8,7 @@ import time
 from .plots import plot_sweep
 from .runner import _local_cluster, _message, sweep, DISTRIBUTED_HINT
 from .spec import load_spec
-from .table import format_table, write_csv
+from .table import format_sweep, write_csv
 
 
 def add_arguments(parser) -> None:
@@ -61,7 +61,7 @@ def run(args) -> int:
         if cluster is not None:
             cluster.close()
     planar = spec.designs.build(0).is_planar if len(spec.designs) else None
-    print(format_table(table, planar))
+    print(format_sweep(table, planar))
     print(f"{len(table)} designs in {elapsed:.2f} s ({len(table) / elapsed:.1f} designs/s)", file=sys.stderr)
     if getattr(args, "out", None):
         write_csv(table, args.out)

@@ -39,7 +39,7 @@ def tables_equal(a: np.ndarray, b: np.ndarray) -> bool:
     return True
 
 
-def format_table(table: np.ndarray, planar=None) -> str:
+def format_sweep(table: np.ndarray, planar=None) -> str:
     """The table as aligned text (6 significant digits): each metric in its unit (errors in mm,
     shares in %, tensions in N), named in its header; parameters in SI units, as in the robot
     file. The CSV keeps SI units and full precision."""
