@@ -113,12 +113,15 @@ impl ControlLoop {
         })
     }
 
+    /// The robot the loop runs.
     pub fn robot(&self) -> &Arc<Robot> {
         &self.robot
     }
+    /// The loop's settings.
     pub fn settings(&self) -> &LoopSettings {
         &self.settings
     }
+    /// The outputs of the last step.
     pub fn output(&self) -> &StepOutput {
         &self.output
     }

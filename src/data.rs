@@ -36,6 +36,7 @@ pub struct Data {
 }
 
 impl Data {
+    /// Scratch sized for `robot` (what `robot.data()` returns).
     pub fn new(robot: &Robot) -> Data {
         let n = robot.n_cables();
         let dof = robot.dof();

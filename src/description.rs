@@ -102,6 +102,7 @@ pub struct PulleyTable {
     pub end_angle: Option<PerCable<f64>>,
 }
 
+/// A pulley table's `kind`: "fixed" or "swivel".
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum PulleyKind {

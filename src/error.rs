@@ -4,6 +4,7 @@
 use crate::tensions::TensionError;
 use crate::trajectory::TrajectoryError;
 
+/// Every error of the core; [`CdprError::kind`] says which kind of failure it is.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum CdprError {
     /// Invalid robot description or argument, found by validation (may allocate).
@@ -128,6 +129,7 @@ pub enum PulleyError {
     InvalidInput(&'static str),
 }
 
+/// The core's result type.
 pub type Result<T> = std::result::Result<T, CdprError>;
 
 /// Checks a slice's length.

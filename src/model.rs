@@ -53,8 +53,10 @@ pub enum Motion {
 }
 
 impl Motion {
+    /// Every motion pattern.
     pub const ALL: [Motion; 5] = [Motion::T2, Motion::R1T2, Motion::T3, Motion::R1T3, Motion::R3T3];
 
+    /// The motion named "2T", "1R2T", "3T", "1R3T" or "3R3T".
     pub fn from_name(name: &str) -> Option<Motion> {
         match name {
             "2T" => Some(Motion::T2),
@@ -66,6 +68,7 @@ impl Motion {
         }
     }
 
+    /// Its name, e.g. "1R3T".
     pub fn name(self) -> &'static str {
         match self {
             Motion::T2 => "2T",
@@ -88,10 +91,12 @@ impl Motion {
         }
     }
 
+    /// Degrees of freedom: the length of a pose vector.
     pub fn dof(self) -> usize {
         self.coordinates().len()
     }
 
+    /// Whether the motion is planar (2T, 1R2T).
     pub fn is_planar(self) -> bool {
         matches!(self, Motion::T2 | Motion::R1T2)
     }
@@ -254,6 +259,7 @@ fn check_axes(argument: &'static str, axis: &[Vector3<f64>], n: usize) -> Result
 }
 
 impl Robot {
+    /// Validates `spec` and builds the robot; every later call relies on these checks.
     pub fn new(spec: RobotSpec) -> Result<Robot> {
         let n = spec.frame_anchors.len();
         let dof = spec.motion.dof();
@@ -445,30 +451,39 @@ impl Robot {
         Ok(Robot { spec })
     }
 
+    /// The description the robot was built from.
     pub fn spec(&self) -> &RobotSpec {
         &self.spec
     }
+    /// The motion pattern.
     pub fn motion(&self) -> Motion {
         self.spec.motion
     }
+    /// Degrees of freedom of the robot's motion.
     pub fn dof(&self) -> usize {
         self.spec.motion.dof()
     }
+    /// The number of cables.
     pub fn n_cables(&self) -> usize {
         self.spec.frame_anchors.len()
     }
+    /// The frame anchors a_i (world).
     pub fn frame_anchors(&self) -> &[Vector3<f64>] {
         &self.spec.frame_anchors
     }
+    /// The platform anchors b_i (platform frame).
     pub fn platform_anchors(&self) -> &[Vector3<f64>] {
         &self.spec.platform_anchors
     }
+    /// The frame pulleys, if any.
     pub fn frame_pulleys(&self) -> Option<&FramePulleys> {
         self.spec.frame_pulleys.as_ref()
     }
+    /// The platform pulleys, if any.
     pub fn platform_pulleys(&self) -> Option<&PlatformPulleys> {
         self.spec.platform_pulleys.as_ref()
     }
+    /// The platform's mass (kg).
     pub fn mass(&self) -> f64 {
         self.spec.mass
     }
@@ -480,24 +495,31 @@ impl Robot {
     pub fn centre_of_mass(&self) -> &Vector3<f64> {
         &self.spec.centre_of_mass
     }
+    /// The home pose, if any.
     pub fn home(&self) -> Option<&[f64]> {
         self.spec.home.as_deref()
     }
+    /// The robot's label, if any.
     pub fn name(&self) -> Option<&str> {
         self.spec.name.as_deref()
     }
+    /// The gravitational acceleration (m/s²).
     pub fn gravity(&self) -> f64 {
         self.spec.gravity
     }
+    /// The lower tension limits, per cable (N).
     pub fn tension_min(&self) -> &[f64] {
         &self.spec.t_min
     }
+    /// The upper tension limits, per cable (N; may be infinite).
     pub fn tension_max(&self) -> &[f64] {
         &self.spec.t_max
     }
+    /// The winch radius (m), if any.
     pub fn winch_radius(&self) -> Option<f64> {
         self.spec.winch_radius
     }
+    /// Whether the robot has frame pulleys (the pulley model differs from the point model).
     pub fn has_pulleys(&self) -> bool {
         self.spec.frame_pulleys.is_some()
     }

@@ -80,6 +80,7 @@ impl Pose {
         Ok(Pose::from_full(&expand_coordinates(motion, q)))
     }
 
+    /// The pose of the six coordinates (x, y, z, φx, φy, φz).
     pub fn from_full(full: &[f64; 6]) -> Pose {
         let angles = Vector3::new(full[3], full[4], full[5]);
         Pose {
@@ -89,6 +90,7 @@ impl Pose {
         }
     }
 
+    /// The six coordinates (x, y, z, φx, φy, φz).
     pub fn full(&self) -> [f64; 6] {
         [
             self.position.x,

@@ -19,10 +19,12 @@ impl Design {
     /// Both designs.
     pub const ALL: [Design; 2] = [Design::Conventional, Design::Reflective];
 
+    /// The design named "conventional" or "reflective".
     pub fn from_name(name: &str) -> Option<Design> {
         Design::ALL.into_iter().find(|d| d.name() == name)
     }
 
+    /// Its name: "conventional" or "reflective".
     pub fn name(self) -> &'static str {
         match self {
             Design::Conventional => "conventional",
@@ -34,10 +36,15 @@ impl Design {
 /// Names of the presets (`cdpr.presets.<name>` in Python).
 pub const PRESETS: [&str; 3] = ["seed_planar", "seed_spatial", "example_6dof"];
 
+/// The seed's pulley radius (m), frame and platform.
 pub const PULLEY_RADIUS: f64 = 0.030;
+/// The seed's winch radius (m).
 pub const WINCH_RADIUS: f64 = 0.030;
+/// The seed's tension limits (t_min, t_max) in N.
 pub const TENSION_LIMITS: (f64, f64) = (0.05, 13.0);
+/// The seed's planar home (x, y).
 pub const PLANAR_HOME: [f64; 2] = [0.0, 0.30];
+/// The seed's spatial home (x, y, z, φz).
 pub const SPATIAL_HOME: [f64; 4] = [0.0, 0.0, 0.30, 0.0];
 /// The seed's spatial home with all six coordinates (`seed_spatial_with(.., Motion::R3T3)`).
 pub const SPATIAL_HOME_6: [f64; 6] = [0.0, 0.0, 0.30, 0.0, 0.0, 0.0];
@@ -151,6 +158,7 @@ pub fn seed_spatial_with(
     Robot::new(spec)
 }
 
+/// The 6-DoF example's home (x, y, z, φx, φy, φz).
 pub const EXAMPLE_6DOF_HOME: [f64; 6] = [0.0, 0.0, 1.5, 0.0, 0.0, 0.0];
 
 /// A 6-DoF, 8-cable robot of hall size (this project's own layout, not any lab's file): a

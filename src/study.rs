@@ -28,6 +28,7 @@ pub struct Tracking {
 }
 
 impl Tracking {
+    /// Buffers for `samples` samples of `dof` coordinates.
     pub fn with_capacity(samples: usize, dof: usize) -> Tracking {
         Tracking {
             actual: vec![0.0; samples * dof],

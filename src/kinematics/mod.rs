@@ -21,6 +21,7 @@ pub enum CableModel {
 }
 
 impl CableModel {
+    /// The cable model named "point" or "pulley".
     pub fn from_name(name: &str) -> Option<CableModel> {
         match name {
             "point" => Some(CableModel::Point),
@@ -28,6 +29,7 @@ impl CableModel {
             _ => None,
         }
     }
+    /// Its name: "point" or "pulley".
     pub fn name(self) -> &'static str {
         match self {
             CableModel::Point => "point",

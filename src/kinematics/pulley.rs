@@ -12,6 +12,7 @@ use nalgebra::{Matrix4, Vector2, Vector3, Vector4};
 pub use crate::error::PulleyError;
 pub use crate::model::Sense;
 
+/// The frame pulley of one cable, in world coordinates.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum FramePulley {
     /// Planar pulley in the x-y plane (all z = 0); `centre` is the frame anchor a_i.
@@ -42,6 +43,7 @@ pub enum PlatformPulley {
     Swivel { radius: f64, axis: Vector3<f64> },
 }
 
+/// The real geometry of one cable over its pulleys at a pose.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct CableGeometry {
     /// r_f·frame_wrap + free_length + r_p·platform_wrap (no other constant).

@@ -56,6 +56,7 @@ pub enum Method {
 }
 
 impl Method {
+    /// Every method.
     pub const ALL: [Method; 4] = [
         Method::Exact,
         Method::ClosedForm,
@@ -63,6 +64,7 @@ impl Method {
         Method::Centroid,
     ];
 
+    /// Its name: "exact", "closed_form", "improved_closed_form" or "centroid".
     pub fn name(&self) -> &'static str {
         match self {
             Method::Exact => "exact",
@@ -72,6 +74,7 @@ impl Method {
         }
     }
 
+    /// The method of that name.
     pub fn from_name(s: &str) -> Option<Method> {
         Method::ALL.into_iter().find(|m| m.name() == s)
     }
@@ -144,6 +147,7 @@ pub struct TensionWorkspace {
 }
 
 impl TensionWorkspace {
+    /// Scratch for problems up to m = `max_m` wrench rows and n = `max_n` cables.
     pub fn new(max_m: usize, max_n: usize) -> Self {
         Self {
             max_m,
@@ -167,10 +171,12 @@ impl TensionWorkspace {
         }
     }
 
+    /// The largest wrench dimension m it holds scratch for.
     pub fn max_m(&self) -> usize {
         self.max_m
     }
 
+    /// The largest cable count n it holds scratch for.
     pub fn max_n(&self) -> usize {
         self.max_n
     }
