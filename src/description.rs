@@ -636,7 +636,7 @@ impl RobotFile {
             per_cable("cables.axial_stiffness", axial_stiffness.len())?;
             let linear_mass = table.linear_mass.as_ref().map_or_else(|| vec![0.0; n], |m| m.expand(n));
             per_cable("cables.linear_mass", linear_mass.len())?;
-            spec.cables = Some(crate::cables::Cables {
+            spec.cables = Some(crate::cable_properties::Cables {
                 axial_stiffness,
                 linear_mass,
             });

@@ -5,6 +5,7 @@
 //! preallocated [`Data`] per thread. Per-pose functions (`*_mut`) write into `Data` and
 //! never allocate.
 
+pub mod cable_properties;
 pub mod cables;
 pub mod control;
 pub mod data;

@@ -134,7 +134,7 @@ pub struct RobotSpec {
     /// Home pose (length dof): where actuator angles are zero and studies are calibrated.
     pub home: Option<Vec<f64>>,
     /// Cable properties (EA, ρ per cable); None: rigid, massless cables.
-    pub cables: Option<crate::cables::Cables>,
+    pub cables: Option<crate::cable_properties::Cables>,
 }
 
 impl RobotSpec {

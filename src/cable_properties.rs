@@ -1,0 +1,57 @@
+//! Cable properties (conventions, "Cable mechanics"): what the robot model stores about its
+//! cables. Kept below `model.rs`; the mechanics that use them live in `cables/`.
+// `!(x > 0.0)` is meant: it rejects NaN too.
+#![allow(clippy::neg_cmp_op_on_partial_ord)]
+
+use crate::error::{CdprError, Result};
+
+/// Cable properties, one entry per cable: the axial stiffness EA (N; `inf` for inextensible)
+/// and the linear mass ρ (kg/m). A robot without them has rigid, massless cables.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Cables {
+    pub axial_stiffness: Vec<f64>,
+    pub linear_mass: Vec<f64>,
+}
+
+impl Cables {
+    /// The same EA and ρ for all `n` cables.
+    pub fn uniform(n: usize, axial_stiffness: f64, linear_mass: f64) -> Cables {
+        Cables {
+            axial_stiffness: vec![axial_stiffness; n],
+            linear_mass: vec![linear_mass; n],
+        }
+    }
+
+    pub(crate) fn validate(&self, n: usize) -> Result<()> {
+        for (argument, values) in [
+            ("cables.axial_stiffness", &self.axial_stiffness),
+            ("cables.linear_mass", &self.linear_mass),
+        ] {
+            if values.len() != n {
+                return Err(CdprError::WrongLength {
+                    argument,
+                    expected: n,
+                    got: values.len(),
+                });
+            }
+        }
+        if let Some(i) = self.axial_stiffness.iter().position(|ea| !(*ea > 0.0)) {
+            return Err(CdprError::entry(
+                "cables.axial_stiffness",
+                i,
+                format!(
+                    "must be > 0 (newtons; inf for an inextensible cable), got {}",
+                    self.axial_stiffness[i]
+                ),
+            ));
+        }
+        if let Some(i) = self.linear_mass.iter().position(|r| !(r.is_finite() && *r >= 0.0)) {
+            return Err(CdprError::entry(
+                "cables.linear_mass",
+                i,
+                format!("must be finite and ≥ 0 (kg/m), got {}", self.linear_mass[i]),
+            ));
+        }
+        Ok(())
+    }
+}

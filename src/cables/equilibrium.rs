@@ -1,0 +1,250 @@
+//! Equilibrium (FK with cable mechanics): the pose where given unstrained lengths hold the
+//! platform.
+// `!(x > 0.0)` is meant: it rejects NaN too.
+#![allow(
+    clippy::needless_range_loop,
+    clippy::too_many_arguments,
+    clippy::neg_cmp_op_on_partial_ord
+)]
+
+use nalgebra::{Matrix6, Vector6};
+
+use super::{CableKind, CableWorkspace, EquilibriumOptions, EquilibriumReport, EQUILIBRIUM_HALVINGS};
+use crate::error::{check_length, check_vector, CdprError, Result};
+use crate::kinematics::forward::FkOptions;
+use crate::kinematics::CableModel;
+use crate::model::{Motion, Robot};
+use crate::pose::{angular_velocity_map, wrap_pose_angles, Pose};
+
+impl Robot {
+    /// Wrench balance r = W_cables − w (motion rows) at `pose`; returns (‖r‖, catenaries ok).
+    fn balance(
+        &self,
+        pose: &Pose,
+        q: &[f64],
+        l0: &[f64],
+        kind: CableKind,
+        model: CableModel,
+        external: Option<&[f64]>,
+        ws: &mut CableWorkspace,
+        r: &mut [f64; 6],
+    ) -> Result<(f64, bool)> {
+        let ok = self.state_at(pose, l0, kind, model, ws)?;
+        let dof = self.dof();
+        let mut w = [0.0; 6];
+        self.static_wrench(q, external, &mut w[..dof])?;
+        let w6 = self.cable_wrench6(ws);
+        let mut norm = 0.0;
+        for (row, &k) in self.motion().coordinates().iter().enumerate() {
+            r[row] = w6[k] - w[row];
+            norm += r[row] * r[row];
+        }
+        Ok((norm.sqrt(), ok))
+    }
+
+    /// The pose where cables of unstrained lengths `l0` hold the platform (static equilibrium,
+    /// with the external wrench `external`): damped Newton on the pose with the analytic
+    /// stiffness as Jacobian, from `guess` or from the rigid FK of `l0`. Writes the pose to
+    /// `q_out`; the tensions and forces stay in `ws`. Sagging cables: each step solves every
+    /// catenary for its (fx, fz) (nested Newton, warm-started).
+    pub fn equilibrium_mut(
+        &self,
+        l0: &[f64],
+        kind: CableKind,
+        model: CableModel,
+        guess: Option<&[f64]>,
+        external: Option<&[f64]>,
+        options: &EquilibriumOptions,
+        ws: &mut CableWorkspace,
+        q_out: &mut [f64],
+    ) -> Result<EquilibriumReport> {
+        let (n, dof, motion) = (self.n_cables(), self.dof(), self.motion());
+        check_vector("unstrained_lengths", l0, n)?;
+        if let Some(i) = l0.iter().position(|l| !(*l > 0.0)) {
+            return Err(CdprError::entry(
+                "unstrained_lengths",
+                i,
+                format!("must be > 0, got {}", l0[i]),
+            ));
+        }
+        check_length("q_out", q_out, dof)?;
+        if let Some(e) = external {
+            check_vector("wrench", e, dof)?;
+        }
+        if !(options.tolerance.is_finite() && options.tolerance > 0.0) {
+            return Err(CdprError::invalid(
+                "tol",
+                format!("must be finite and > 0, got {}", options.tolerance),
+            ));
+        }
+        self.check_cable_kind(kind, model, true)?;
+        let rigid_model = if kind == CableKind::Sagging {
+            CableModel::Point
+        } else {
+            model
+        };
+        let mut q = [0.0; 6];
+        match guess {
+            Some(g) => {
+                check_vector("guess", g, dof)?;
+                q[..dof].copy_from_slice(g);
+            }
+            None => {
+                let fk = FkOptions {
+                    max_residual: f64::INFINITY,
+                    ..FkOptions::default()
+                };
+                self.forward_kinematics_mut(l0, rigid_model, None, &fk, &mut ws.data, &mut q[..dof])?;
+                ws.reset_warm_start();
+            }
+        }
+        let external_norm = external.map_or(0.0, |e| e.iter().map(|v| v * v).sum::<f64>().sqrt());
+        let base_scale = 1.0 + self.mass() * self.gravity().abs() + external_norm;
+        // Rounding floor: a pose known to ε·L moves a cable's force by ε·L·EA/L0 ≈ ε·EA.
+        let floor = 64.0
+            * f64::EPSILON
+            * (0..n)
+                .map(|i| self.axial_stiffness(i))
+                .filter(|ea| ea.is_finite())
+                .sum::<f64>();
+        let tolerance = |ws: &CableWorkspace| {
+            let sum = ws.tensions.iter().sum::<f64>();
+            (options.tolerance * (base_scale + sum)).max(floor + 64.0 * f64::EPSILON * sum)
+        };
+        let step_limit = 0.2 * l0.iter().fold(f64::INFINITY, |m, &l| m.min(l));
+
+        let mut r = [0.0; 6];
+        let mut pose = Pose::from_coordinates(motion, &q[..dof])?;
+        let mut start = self.balance(&pose, &q[..dof], l0, kind, model, external, ws, &mut r);
+        // A guess where fewer than dof cables are taut gives no Newton step: start from the
+        // rigid FK of L0 instead.
+        let slack_start = match &start {
+            Ok(_) => ws.gradients.iter().filter(|g| g.abs().max() > 0.0).count() < dof,
+            Err(_) => true,
+        };
+        if guess.is_some() && slack_start {
+            let fk = FkOptions {
+                max_residual: f64::INFINITY,
+                ..FkOptions::default()
+            };
+            self.forward_kinematics_mut(l0, rigid_model, None, &fk, &mut ws.data, &mut q[..dof])?;
+            ws.reset_warm_start();
+            pose = Pose::from_coordinates(motion, &q[..dof])?;
+            start = self.balance(&pose, &q[..dof], l0, kind, model, external, ws, &mut r);
+        }
+        let (mut norm, mut ok) = start?;
+        let mut iterations = 0;
+        while iterations < options.max_iterations && !(ok && norm <= 1e-3 * tolerance(ws)) {
+            iterations += 1;
+            // Jacobian of r in q: −(K_cables − K_g)·T, T = ∂x/∂q.
+            let k6 = self.cable_stiffness6(ws) - self.gravity_stiffness6(&pose);
+            let mut t6 = Matrix6::identity();
+            if motion == Motion::R3T3 {
+                t6.fixed_view_mut::<3, 3>(3, 3)
+                    .copy_from(&angular_velocity_map(&pose.angles));
+            }
+            let kt = k6 * t6;
+            let idx = motion.coordinates();
+            let mut a = Matrix6::identity();
+            let mut rhs = Vector6::zeros();
+            for (row, &ki) in idx.iter().enumerate() {
+                for (col, &kj) in idx.iter().enumerate() {
+                    a[(row, col)] = kt[(ki, kj)];
+                }
+                rhs[row] = r[row];
+            }
+            let step = match a.lu().solve(&rhs) {
+                Some(s) if s.iter().all(|v| v.is_finite()) => s,
+                _ => {
+                    let scale = (0..dof).fold(0.0f64, |m, i| m.max(a[(i, i)].abs())).max(1e-300);
+                    let mut reg = a;
+                    for i in 0..dof {
+                        reg[(i, i)] += 1e-8 * scale;
+                    }
+                    match reg.lu().solve(&rhs) {
+                        Some(s) => s,
+                        None => break,
+                    }
+                }
+            };
+            // δq with r + J·δq = 0, J = −K·T: δq = (K·T)⁻¹·r. Keep steps modest.
+            let mut alpha = 1.0f64;
+            let (mut position, mut angle) = (0.0f64, 0.0f64);
+            for (row, &k) in idx.iter().enumerate() {
+                if k < 3 {
+                    position += step[row] * step[row];
+                } else {
+                    angle = angle.max(step[row].abs());
+                }
+            }
+            alpha = alpha
+                .min(step_limit / position.sqrt().max(1e-300))
+                .min(0.5 / angle.max(1e-300));
+            let mut accepted = false;
+            let mut trial_q = [0.0; 6];
+            for _ in 0..EQUILIBRIUM_HALVINGS {
+                for j in 0..dof {
+                    trial_q[j] = q[j] + alpha * step[j];
+                }
+                let trial_pose = Pose::from_coordinates(motion, &trial_q[..dof])?;
+                let mut trial_r = [0.0; 6];
+                match self.balance(
+                    &trial_pose,
+                    &trial_q[..dof],
+                    l0,
+                    kind,
+                    model,
+                    external,
+                    ws,
+                    &mut trial_r,
+                ) {
+                    Ok((trial_norm, trial_ok)) if trial_ok && (trial_norm < norm || !ok) => {
+                        q = trial_q;
+                        pose = trial_pose;
+                        r = trial_r;
+                        norm = trial_norm;
+                        ok = trial_ok;
+                        accepted = true;
+                        break;
+                    }
+                    Ok(_)
+                    | Err(
+                        CdprError::ZeroLengthCable { .. } | CdprError::Pulley { .. } | CdprError::InvalidEntry { .. },
+                    ) => {}
+                    Err(e) => return Err(e),
+                }
+                alpha *= 0.5;
+            }
+            if !accepted {
+                // Restore the state of the current pose (the trials overwrote it).
+                let (n0, o0) = self.balance(&pose, &q[..dof], l0, kind, model, external, ws, &mut r)?;
+                norm = n0;
+                ok = o0;
+                break;
+            }
+        }
+        wrap_pose_angles(motion, &mut q[..dof]);
+        let converged = ok && norm <= tolerance(ws);
+        if !converged && guess.is_some() {
+            // The guess led Newton into a stall (e.g. cables gone slack): once more from the
+            // rigid FK of L0; keep whichever ends with the smaller residual.
+            let mut cold = [0.0; 6];
+            let again = self.equilibrium_mut(l0, kind, model, None, external, options, ws, &mut cold[..dof])?;
+            if again.converged || again.residual < norm {
+                q_out.copy_from_slice(&cold[..dof]);
+                return Ok(EquilibriumReport {
+                    iterations: iterations + again.iterations,
+                    ..again
+                });
+            }
+            let pose = Pose::from_coordinates(motion, &q[..dof])?;
+            self.balance(&pose, &q[..dof], l0, kind, model, external, ws, &mut r)?;
+        }
+        q_out.copy_from_slice(&q[..dof]);
+        Ok(EquilibriumReport {
+            converged,
+            iterations,
+            residual: norm,
+        })
+    }
+}
