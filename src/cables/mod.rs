@@ -16,9 +16,10 @@ mod catenary;
 mod equilibrium;
 mod state;
 mod stiffness;
+mod swivel;
 mod unstrained;
 
-use nalgebra::{DMatrix, Matrix3, Vector3};
+use nalgebra::{DMatrix, Matrix3, Matrix6, Vector3};
 
 use crate::data::Data;
 use crate::model::Robot;
@@ -116,6 +117,8 @@ pub struct CableWorkspace {
     pub fz: Vec<f64>,
     arms: Vec<Vector3<f64>>,
     gradients: Vec<Matrix3<f64>>,
+    /// Pulley model: the swivel pulleys' part of each cable's stiffness (6 × 6).
+    swivel: Vec<Matrix6<f64>>,
     warm: Vec<bool>,
     beta: Vec<f64>,
     structure: DMatrix<f64>,
@@ -134,6 +137,7 @@ impl CableWorkspace {
             fz: vec![0.0; n],
             arms: vec![Vector3::zeros(); n],
             gradients: vec![Matrix3::zeros(); n],
+            swivel: vec![Matrix6::zeros(); n],
             warm: vec![false; n],
             beta: vec![0.0; n],
             structure: DMatrix::zeros(robot.dof(), n),

@@ -7,7 +7,7 @@
     clippy::neg_cmp_op_on_partial_ord
 )]
 
-use nalgebra::{Matrix2, Matrix3, Vector3, Vector6};
+use nalgebra::{Matrix2, Matrix3, Matrix6, Vector3, Vector6};
 
 use super::catenary::{catenary, solve_catenary};
 use super::{CableKind, CableWorkspace, TAUT_RTOL};
@@ -155,13 +155,20 @@ impl Robot {
                     ws.tensions[i] = t;
                     ws.forces[i] = u * t;
                     let uu = u * u.transpose();
-                    ws.gradients[i] = if l >= l0[i] * (1.0 - TAUT_RTOL) {
+                    let taut = l >= l0[i] * (1.0 - TAUT_RTOL);
+                    ws.gradients[i] = if taut {
                         -uu * (ea / l0[i]) - (Matrix3::identity() - uu) * (t / free)
                     } else {
                         Matrix3::zeros()
                     };
+                    ws.swivel[i] = if taut && model == CableModel::Pulley {
+                        self.swivel_stiffness(pose, &ws.data, i, t)
+                    } else {
+                        Matrix6::zeros()
+                    };
                 }
                 CableKind::Sagging => {
+                    ws.swivel[i] = Matrix6::zeros();
                     let a = self.frame_anchors()[i];
                     let (h, up, x, z) = self.cable_plane(&exit, &a, i)?;
                     let (c, w) = (self.compliance(i), self.weight_per_length(i));

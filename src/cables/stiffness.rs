@@ -28,6 +28,7 @@ impl Robot {
                 let mut view = k.fixed_view_mut::<3, 3>(row, col);
                 view -= b;
             }
+            k += ws.swivel[i];
         }
         k
     }

@@ -188,6 +188,12 @@ pub fn solve_cable(
     }
 }
 
+/// The unit radial direction û (anchor → centre) of a swivel pulley with unit `axis` at the
+/// azimuth `swivel`, the `frame_swivel` / `platform_swivel` output of [`solve_cable`].
+pub fn swivel_radial(axis: &Vector3<f64>, swivel: f64) -> Vector3<f64> {
+    SwivelAxis::new(Vector3::zeros(), 1.0, *axis).radial_at(swivel)
+}
+
 const MIXED_PULLEYS: PulleyError =
     PulleyError::InvalidInput("Fixed (planar) and Swivel (spatial) pulleys cannot be combined in one cable");
 

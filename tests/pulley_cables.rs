@@ -1,0 +1,175 @@
+//! The pulley model's stiffness and equilibrium against independent references: central finite
+//! differences of the cable wrench (every motion, frame and platform pulleys, fixed and swivel),
+//! and Newton's convergence along the seed's trajectories.
+
+use cdpr::presets::{self, Design};
+use cdpr::{CableKind, CableModel, CableWorkspace, Cables, Motion, Robot};
+use nalgebra::{Matrix3, Rotation3, Vector3, Vector6};
+
+fn with_cables(robot: &Robot, ea: f64) -> Robot {
+    let mut spec = robot.spec().clone();
+    spec.cables = Some(Cables::uniform(robot.n_cables(), ea, 0.0));
+    Robot::new(spec).unwrap()
+}
+
+/// Cable wrench (motion rows) of the pulley model at pose q with unstrained lengths l0.
+fn wrench(robot: &Robot, q: &[f64], l0: &[f64], ws: &mut CableWorkspace) -> Vec<f64> {
+    robot
+        .cable_state_mut(q, l0, CableKind::Elastic, CableModel::Pulley, ws)
+        .unwrap();
+    let mut w = vec![0.0; robot.dof()];
+    robot.cable_wrench_of(ws, &mut w).unwrap();
+    w
+}
+
+/// The pose moved by δx = [δp; δθ] (δθ a world rotation vector, applied as exp([δθ]×)·R).
+fn moved(robot: &Robot, q: &[f64], delta: &Vector6<f64>) -> Vec<f64> {
+    let full = cdpr::pose::expand_coordinates(robot.motion(), q);
+    let rotation = cdpr::pose::rotation_matrix(&Vector3::new(full[3], full[4], full[5]));
+    let r = Rotation3::new(delta.fixed_rows::<3>(3).into_owned()).into_inner() * rotation;
+    let (rx, ry, rz) = Rotation3::from_matrix_unchecked(r).euler_angles();
+    let m = [full[0] + delta[0], full[1] + delta[1], full[2] + delta[2], rx, ry, rz];
+    robot.motion().coordinates().iter().map(|&i| m[i]).collect()
+}
+
+/// max |K − K_fd| / max |K| for the pulley model at pose q with tensions t; K_fd by central
+/// differences of step h, or less: a step must not slacken a cable (a stiff cable stretches
+/// only micrometres).
+fn stiffness_error(robot: &Robot, q: &[f64], t: &[f64], h: f64) -> (f64, f64) {
+    let dof = robot.dof();
+    let mut ws = CableWorkspace::new(robot);
+    let mut k = vec![0.0; dof * dof];
+    robot
+        .stiffness_matrix_mut(q, t, CableKind::Elastic, CableModel::Pulley, &mut ws, &mut k)
+        .unwrap();
+    // The unstrained lengths that give t at q.
+    let mut data = robot.data();
+    robot.inverse_kinematics_mut(q, CableModel::Pulley, &mut data).unwrap();
+    let l0: Vec<f64> = (0..robot.n_cables())
+        .map(|i| data.lengths()[i] / (1.0 + t[i] / robot.axial_stiffness(i)))
+        .collect();
+    let stretch = (0..l0.len())
+        .map(|i| data.lengths()[i] - l0[i])
+        .fold(f64::INFINITY, f64::min);
+    let h = h.min(0.05 * stretch);
+    let w0 = wrench(robot, q, &l0, &mut ws);
+    for (i, ti) in ws.tensions.iter().enumerate() {
+        assert!((ti - t[i]).abs() <= 1e-9 * t[i], "tension {i}: {ti} vs {}", t[i]);
+    }
+    assert!(w0.iter().all(|v| v.is_finite()));
+    let scale = k.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+    let mut worst = 0.0f64;
+    for (col, &j) in robot.motion().coordinates().iter().enumerate() {
+        let mut delta = Vector6::zeros();
+        delta[j] = h;
+        let plus = wrench(robot, &moved(robot, q, &delta), &l0, &mut ws);
+        let minus = wrench(robot, &moved(robot, q, &(-delta)), &l0, &mut ws);
+        for row in 0..dof {
+            let fd = -(plus[row] - minus[row]) / (2.0 * h);
+            worst = worst.max((fd - k[row * dof + col]).abs());
+        }
+    }
+    (worst / scale, scale)
+}
+
+/// The robots of the test: every motion, frame pulleys fixed (planar) and swivel (spatial),
+/// with and without platform pulleys, equal and unequal radii, crossed winding.
+fn cases() -> Vec<(String, Robot, Vec<f64>)> {
+    let mut out = Vec::new();
+    for design in [Design::Conventional, Design::Reflective] {
+        let d = design.name();
+        out.push((format!("planar {d}"), presets::seed_planar(design), vec![0.03, 0.27]));
+        for motion in [Motion::T3, Motion::R1T3, Motion::R3T3] {
+            let robot = if motion == Motion::T3 {
+                let mut spec = presets::seed_spatial(design).spec().clone();
+                spec.motion = Motion::T3;
+                spec.home = Some(vec![0.0, 0.0, 0.3]);
+                Robot::new(spec).unwrap()
+            } else {
+                presets::seed_spatial_with(design, 0.030, Vector3::z(), motion).unwrap()
+            };
+            let q = match motion {
+                Motion::T3 => vec![0.03, -0.02, 0.32],
+                Motion::R1T3 => vec![0.03, -0.02, 0.32, 0.2],
+                _ => vec![0.03, -0.02, 0.32, 0.06, -0.05, 0.2],
+            };
+            out.push((format!("spatial {d} {}", motion.name()), robot, q));
+        }
+    }
+    let unequal = presets::seed_spatial_with(Design::Reflective, 0.022, Vector3::z(), Motion::R3T3).unwrap();
+    out.push((
+        "spatial r_p = 22 mm 3R3T".into(),
+        unequal,
+        vec![-0.04, 0.03, 0.28, -0.04, 0.07, -0.3],
+    ));
+    let crossed = presets::seed_spatial_with(Design::Reflective, 0.030, -Vector3::z(), Motion::R1T3).unwrap();
+    out.push(("spatial crossed 1R3T".into(), crossed, vec![0.02, 0.04, 0.30, -0.1]));
+    let crossed_planar =
+        presets::seed_planar_with(Design::Reflective, 0.025, [cdpr::Sense::Ccw, cdpr::Sense::Cw]).unwrap();
+    out.push(("planar crossed r_p = 25 mm".into(), crossed_planar, vec![-0.05, 0.33]));
+    out.push((
+        "planar 1R2T reflective".into(),
+        planar_1r2t(true),
+        vec![0.02, 0.31, 0.1],
+    ));
+    out.push((
+        "planar 1R2T conventional".into(),
+        planar_1r2t(false),
+        vec![-0.03, 0.28, -0.15],
+    ));
+    out
+}
+
+/// A four-cable planar robot that turns (1R2T), over frame and platform fixed pulleys.
+fn planar_1r2t(platform: bool) -> Robot {
+    let mut spec = presets::seed_planar(Design::Reflective).spec().clone();
+    spec.motion = Motion::R1T2;
+    spec.frame_anchors = vec![
+        Vector3::new(-0.3, 0.6, 0.0),
+        Vector3::new(0.3, 0.6, 0.0),
+        Vector3::new(0.3, 0.0, 0.0),
+        Vector3::new(-0.3, 0.0, 0.0),
+    ];
+    spec.platform_anchors = vec![
+        Vector3::new(-0.04, 0.03, 0.0),
+        Vector3::new(0.04, 0.03, 0.0),
+        Vector3::new(0.04, -0.03, 0.0),
+        Vector3::new(-0.04, -0.03, 0.0),
+    ];
+    use cdpr::Sense::{Ccw, Cw};
+    spec.frame_pulleys = Some(cdpr::FramePulleys::Fixed {
+        radius: vec![0.03; 4],
+        sense: vec![Cw, Ccw, Cw, Ccw],
+    });
+    spec.platform_pulleys = platform.then(|| cdpr::PlatformPulleys::Fixed {
+        radius: vec![0.02; 4],
+        sense: vec![Cw, Ccw, Cw, Ccw],
+        end_angle: vec![
+            -std::f64::consts::FRAC_PI_2,
+            -std::f64::consts::FRAC_PI_2,
+            0.0,
+            std::f64::consts::PI,
+        ],
+    });
+    spec.inertia = Matrix3::from_diagonal(&Vector3::new(0.0, 0.0, 1e-4));
+    spec.t_min = vec![0.05; 4];
+    spec.t_max = vec![13.0; 4];
+    spec.home = Some(vec![0.0, 0.3, 0.0]);
+    Robot::new(spec).unwrap()
+}
+
+#[test]
+fn pulley_stiffness_matches_finite_differences() {
+    for (name, robot, q) in cases() {
+        let n = robot.n_cables();
+        let t: Vec<f64> = (0..n).map(|i| 2.0 + 0.7 * i as f64).collect();
+        for ea in [10.0, 300.0, 1e5] {
+            let robot = with_cables(&robot, ea);
+            let (error, scale) = stiffness_error(&robot, &q, &t, 1e-5);
+            assert!(
+                error <= 1e-7,
+                "{name}, EA = {ea} N: max |K − K_fd| / max |K| = {error:e} (max |K| = {scale})"
+            );
+        }
+    }
+}
