@@ -23,8 +23,10 @@ pub struct Tracking {
     /// Distance from position(q_a) to the reference path (NaN without a path).
     pub path_error: Vec<f64>,
     pub converged: Vec<bool>,
-    /// FK length residual per sample, metres.
+    /// FK length residual per sample, metres (with cable mechanics: the wrench balance, N).
     pub residual: Vec<f64>,
+    /// Solver iterations per sample.
+    pub iterations: Vec<usize>,
 }
 
 impl Tracking {
@@ -35,7 +37,26 @@ impl Tracking {
             path_error: vec![0.0; samples],
             converged: vec![false; samples],
             residual: vec![0.0; samples],
+            iterations: vec![0; samples],
         }
+    }
+
+    /// Errors unless the buffers hold `samples` samples of `dof` coordinates.
+    pub(crate) fn check(&self, samples: usize, dof: usize) -> Result<()> {
+        if self.actual.len() != samples * dof
+            || self.error.len() != samples
+            || self.path_error.len() != samples
+            || self.converged.len() != samples
+            || self.residual.len() != samples
+            || self.iterations.len() != samples
+        {
+            return Err(CdprError::WrongLength {
+                argument: "out",
+                expected: samples,
+                got: self.error.len(),
+            });
+        }
+        Ok(())
     }
 }
 
@@ -72,18 +93,7 @@ impl Robot {
         check_rows("desired", desired, dof)?;
         let samples = desired.len() / dof;
         data.check(self)?;
-        if out.actual.len() != samples * dof
-            || out.error.len() != samples
-            || out.path_error.len() != samples
-            || out.converged.len() != samples
-            || out.residual.len() != samples
-        {
-            return Err(CdprError::WrongLength {
-                argument: "out",
-                expected: samples,
-                got: out.error.len(),
-            });
-        }
+        out.check(samples, dof)?;
         // Calibration at home: commanded and real lengths agree there.
         let mut scratch = vec![0.0; 3 * n];
         let (controller_home, rest) = scratch.split_at_mut(n);
@@ -112,6 +122,7 @@ impl Robot {
             out.path_error[k] = path.map_or(f64::NAN, |p| p.distance(&actual));
             out.converged[k] = report.converged;
             out.residual[k] = report.residual;
+            out.iterations[k] = report.iterations;
         }
         Ok(())
     }

@@ -3,7 +3,9 @@
 //! and Newton's convergence along the seed's trajectories.
 
 use cdpr::presets::{self, Design};
-use cdpr::{CableKind, CableModel, CableWorkspace, Cables, Motion, Robot};
+use cdpr::study::Tracking;
+use cdpr::trajectory::{self, Path, Plane, Shape};
+use cdpr::{CableKind, CableModel, CableWorkspace, Cables, EquilibriumOptions, Motion, Robot};
 use nalgebra::{Matrix3, Rotation3, Vector3, Vector6};
 
 fn with_cables(robot: &Robot, ea: f64) -> Robot {
@@ -170,6 +172,105 @@ fn pulley_stiffness_matches_finite_differences() {
                 error <= 1e-7,
                 "{name}, EA = {ea} N: max |K − K_fd| / max |K| = {error:e} (max |K| = {scale})"
             );
+        }
+    }
+}
+
+/// The seed's trajectory (circle d or rhombus s about the preset's home, 10 s at 100 Hz) as
+/// N × dof poses, and its path.
+fn seed_trajectory(robot: &Robot, circle: bool) -> (Vec<f64>, Path) {
+    let home = robot.home().unwrap().to_vec();
+    let planar = robot.dof() == 2;
+    let size = match (planar, circle) {
+        (true, true) => 0.100,
+        (true, false) => 0.050,
+        (false, true) => 0.150,
+        (false, false) => 0.075,
+    };
+    let shape = if circle {
+        Shape::Circle { diameter: size }
+    } else {
+        Shape::Rhombus { side: size }
+    };
+    let centre = Vector3::new(home[0], home[1], if planar { 0.0 } else { home[2] });
+    let path = Path::new(centre, Plane::XY, shape).unwrap();
+    let samples = trajectory::sample_count(10.0, 100.0).unwrap();
+    let (mut time, mut pos, mut vel, mut acc) = (
+        vec![0.0; samples],
+        vec![Vector3::zeros(); samples],
+        vec![Vector3::zeros(); samples],
+        vec![Vector3::zeros(); samples],
+    );
+    trajectory::sample(&path, 10.0, 100.0, &mut time, &mut pos, &mut vel, &mut acc).unwrap();
+    let mut poses = Vec::new();
+    for p in &pos {
+        poses.extend_from_slice(&[p.x, p.y]);
+        if !planar {
+            poses.push(p.z);
+            poses.extend_from_slice(&home[3..]);
+        }
+    }
+    (poses, path)
+}
+
+/// Newton on the pose with the exact Jacobian: every sample of the seed's four trajectories, on
+/// both designs, converges for EA from 10 N to 1e5 N, in a few iterations from the previous
+/// sample (a contraction of 0.97 per step, as with the rigid-exit Jacobian, needs hundreds).
+#[test]
+fn pulley_equilibrium_converges_along_the_seed_trajectories() {
+    let mut summary = Vec::new();
+    let mut checks = Vec::new();
+    for design in [Design::Conventional, Design::Reflective] {
+        for base in [presets::seed_planar(design), presets::seed_spatial(design)] {
+            for circle in [true, false] {
+                let (poses, path) = seed_trajectory(&base, circle);
+                let samples = poses.len() / base.dof();
+                for ea in [10.0, 100.0, 1e3, 1e4, 1e5] {
+                    let robot = with_cables(&base, ea);
+                    let mut ws = CableWorkspace::new(&robot);
+                    let mut out = Tracking::with_capacity(samples, robot.dof());
+                    robot
+                        .track_cables_mut(
+                            &poses,
+                            robot.home().unwrap(),
+                            CableModel::Point,
+                            CableKind::Elastic,
+                            false,
+                            Some(&path),
+                            &EquilibriumOptions::default(),
+                            &mut ws,
+                            &mut out,
+                        )
+                        .unwrap();
+                    let failed = out.converged.iter().filter(|c| !**c).count();
+                    let max_it = *out.iterations.iter().max().unwrap();
+                    let mean_it = out.iterations.iter().sum::<usize>() as f64 / samples as f64;
+                    let name = format!(
+                        "{} {} {} EA = {ea}",
+                        design.name(),
+                        if base.dof() == 2 { "planar" } else { "spatial" },
+                        if circle { "circle" } else { "rhombus" }
+                    );
+                    summary.push(format!(
+                        "{name}: failed {failed}, iterations max {max_it} mean {mean_it:.2}"
+                    ));
+                    let smooth = base.dof() == 2 || ea <= 1e3;
+                    checks.push((name, failed, max_it, mean_it, smooth));
+                }
+            }
+        }
+    }
+    println!("{}", summary.join("\n"));
+    for (name, failed, max_it, mean_it, smooth) in checks {
+        assert_eq!(failed, 0, "{name}: {failed} samples did not converge");
+        // From the extrapolated previous poses, Newton converges quadratically: the tolerance,
+        // then one polishing step.
+        assert!(mean_it <= 3.5, "{name}: {mean_it} iterations per sample");
+        if smooth {
+            assert!(max_it <= 6, "{name}: {max_it} iterations");
+        } else {
+            // Stiff spatial cables: a few samples (where the extrapolation is poor) need more.
+            assert!(max_it <= 40, "{name}: {max_it} iterations");
         }
     }
 }

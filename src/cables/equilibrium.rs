@@ -134,7 +134,16 @@ impl Robot {
         }
         let (mut norm, mut ok) = start?;
         let mut iterations = 0;
+        // Newton converges quadratically with the exact Jacobian: once within the tolerance,
+        // one more step polishes the pose (1e-3 of the tolerance, or the rounding floor).
+        let mut polished = false;
         while iterations < options.max_iterations && !(ok && norm <= 1e-3 * tolerance(ws)) {
+            if ok && norm <= tolerance(ws) {
+                if polished {
+                    break;
+                }
+                polished = true;
+            }
             iterations += 1;
             // Jacobian of r in q: −(K_cables − K_g)·T, T = ∂x/∂q.
             let k6 = self.cable_stiffness6(ws) - self.gravity_stiffness6(&pose);

@@ -17,6 +17,7 @@ mod equilibrium;
 mod state;
 mod stiffness;
 mod swivel;
+mod track;
 mod unstrained;
 
 use nalgebra::{DMatrix, Matrix3, Matrix6, Vector3};
