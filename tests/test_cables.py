@@ -106,3 +106,70 @@ def test_tracking_error_elastic_and_tension_aware():
     # Stiffer cables, proportionally smaller error (first order in 1/EA).
     stiff = cdpr.tracking_error(cables.with_cables(robot, 1000.0), trajectory, cable="elastic")
     assert 8.0 < elastic.max / stiff.max < 12.0
+
+
+def _python_tracking(robot, trajectory, cable, tension_aware=False):
+    """The per-sample loop that cdpr.cables.tracking_error ran in Python before the core did it."""
+    real = "point" if cable == "sagging" else "pulley"
+    home = trajectory.center
+    base = robot.unstrained_lengths(home, cable=cable, model=real)
+    l_home = robot.cable_lengths(home, "point")
+    actual = []
+    guess = trajectory.poses[0]
+    for q_d in trajectory.poses:
+        l0 = (robot.unstrained_lengths(q_d, cable=cable, model=real).lengths if tension_aware
+              else base.lengths + robot.cable_lengths(q_d, "point") - l_home)
+        eq = robot.equilibrium(l0, cable=cable, model=real, guess=guess)
+        assert eq.converged
+        actual.append(eq.pose)
+        guess = eq.pose
+    return np.array(actual)
+
+
+@pytest.mark.parametrize("name,cable,aware", [("planar", "elastic", False), ("spatial", "elastic", False),
+                                              ("spatial", "elastic", True), ("planar", "sagging", False)])
+def test_tracking_in_the_core_matches_the_python_loop(name, cable, aware):
+    base = cdpr.presets.seed_planar("reflective") if name == "planar" else cdpr.presets.seed_spatial("reflective")
+    robot = cables.with_cables(base, 80.0, 0.002 if cable == "sagging" else 0.0)
+    trajectory = cdpr.trajectory.circle(base.home, 0.1, duration=2.0, rate=20.0)
+    result = cables.tracking_error(robot, trajectory, cable=cable, tension_aware=aware)
+    reference = _python_tracking(robot, trajectory, cable, aware)
+    np.testing.assert_allclose(result.actual, reference, atol=1e-10, rtol=0)
+    width = 2 if robot.is_planar else 3
+    np.testing.assert_allclose(result.error, np.linalg.norm(reference[:, :width] - trajectory.poses[:, :width], axis=1),
+                               atol=1e-10, rtol=0)
+    assert result.max > (1e-9 if aware else 1e-5) or aware
+    if aware:
+        assert result.max < 1e-9
+
+
+def test_seed_residual_fits_reproduce_their_targets():
+    study = cables.seed_residual_study([20.0, 200.0, 2000.0], duration=2.0, rate=20.0)
+    for (robot, shape, measure), fit in study.fits.items():
+        target = cdpr.seed.SEED_PULLEY_MAX_MM[(robot, shape)] * 1e-3
+        got = fit.result.max if measure == "error" else fit.result.path_max
+        assert abs(got - target) <= 0.01 * target, (robot, shape, measure, fit.axial_stiffness, got)
+        # Re-evaluating from scratch gives the same number (no state leaks between evaluations).
+        again = cables.tracking_error(cables.with_cables(cables._experiment(robot, shape, 2.0, 20.0)[0],
+                                                         fit.axial_stiffness),
+                                      cables._experiment(robot, shape, 2.0, 20.0)[1])
+        assert abs((again.max if measure == "error" else again.path_max) - got) <= 1e-12
+
+
+def test_a_sample_without_equilibrium_stops_the_fit(monkeypatch):
+    # With the exact Jacobian every sample of the seed's runs has an equilibrium down to EA < 1 N,
+    # so the failure is injected: an evaluation inside the bracket raises ConvergenceError.
+    real = cables.tracking_error
+    calls = []
+
+    def failing(robot, trajectory, **kw):
+        ea = float(np.atleast_1d(robot.cables.axial_stiffness)[0])
+        calls.append(ea)
+        if 30.0 < ea < 100.0:
+            raise cdpr.ConvergenceError("equilibrium did not converge at sample 7")
+        return real(robot, trajectory, **kw)
+
+    monkeypatch.setattr(cables, "tracking_error", failing)
+    with pytest.raises(cables.FitError, match="sample 7.*the study stops here"):
+        cables.fit_axial_stiffness("spatial", "circle", 1.64, duration=2.0, rate=20.0)
+    assert 30.0 < calls[-1] < 100.0  # it stopped at the first failure, not after it

@@ -242,11 +242,18 @@ def test_study_cables_fits_the_seed_maxima():
     assert out.returncode == 0, out.stderr
     result = json.loads(out.stdout)
     assert len(result["experiments"]) == 4
+    keys = {"robot", "trajectory", "seed_max_mm", "seed_mean_mm", "ea_fit_error_N", "ea_fit_path_N",
+            "mean_error_mm_at_fit", "mean_path_mm_at_fit"}
     for e in result["experiments"]:
-        # The error falls as the cables stiffen, and the fit sits where the seed's maximum is crossed.
-        finite = [m for m in e["max_mm"] if m is not None and math.isfinite(m)]
-        assert finite[0] > finite[-1]
-        assert e["fitted_axial_stiffness"] is not None and 1.0 < e["fitted_axial_stiffness"] < 1e4
+        assert keys <= set(e)
+        # The error falls as the cables stiffen.
+        assert e["max_mm"][0] > e["max_mm"][-1] and e["max_path_mm"][0] > e["max_path_mm"][-1]
+        # Each fit, re-evaluated, reproduces its own target within 1 %.
+        assert e["ea_fit_error_N"] is not None and e["ea_fit_path_N"] is not None
+        assert abs(e["max_error_mm_at_fit"] - e["seed_max_mm"]) <= 0.01 * e["seed_max_mm"]
+        assert abs(e["max_path_mm_at_fit"] - e["seed_max_mm"]) <= 0.01 * e["seed_max_mm"]
+        assert 0 < e["mean_error_mm_at_fit"] < e["max_error_mm_at_fit"]
+        assert 0 < e["mean_path_mm_at_fit"] < e["max_path_mm_at_fit"]
 
 
 @pytest.mark.parametrize("cable", ["elastic", "sagging"])

@@ -394,11 +394,7 @@ def cmd_study_cables(args: argparse.Namespace) -> int:
     finally:
         bar.close()
     if args.json:
-        _print_json({"axial_stiffness": study.axial_stiffness.tolist(),
-                     "experiments": [{"robot": r, "trajectory": t, "max_mm": (1e3 * e).tolist(),
-                                      "seed_max_mm": cables.SEED_PULLEY_MAX_MM[(r, t)],
-                                      "fitted_axial_stiffness": study.fitted.get((r, t))}
-                                     for (r, t), e in study.max_error.items()]})
+        _print_json({"axial_stiffness": study.axial_stiffness.tolist(), "experiments": cables.study_rows(study)})
     else:
         print("Reflective seed robots with elastic cables: the EA whose max tracking error equals the "
               "seed's measurement (a hypothesis; see docs/cables.md)")

@@ -530,6 +530,15 @@ class Robot:
         tol: float,
         max_iterations: int,
     ) -> dict[str, np.ndarray]: ...
+    def _track_cables(
+        self,
+        desired: _ArrayLike,
+        home: _ArrayLike,
+        controller_model: str,
+        cable: str,
+        tension_aware: bool,
+        path: Optional[Tuple[str, float, Sequence[float], str]],
+    ) -> dict[str, np.ndarray]: ...
 
 def distribute_tensions(
     a: _ArrayLike,

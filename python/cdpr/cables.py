@@ -18,7 +18,7 @@ from ._core import Cables, EquilibriumResult, UnstrainedResult
 from .errors import ConvergenceError
 from .results import TrackingResult
 from .robot import Robot
-from .seed import SEED_PULLEY_MAX_MM, SEED_SIZES
+from .seed import SEED_MEASURED, SEED_PULLEY_MAX_MM, SEED_SIZES
 
 __all__ = [
     "Cables",
@@ -28,6 +28,7 @@ __all__ = [
     "tracking_error",
     "seed_residual_study",
     "fit_axial_stiffness",
+    "FitError",
     "plot_seed_residual",
     "SEED_PULLEY_MAX_MM",
 ]
@@ -49,6 +50,8 @@ def tracking_error(robot: Robot, trajectory: traj.Trajectory, *, cable: str = "e
     platform settles at the equilibrium of those unstrained lengths. A ``tension_aware``
     controller commands ``unstrained_lengths(q_d)`` of the real model instead (exact).
     Sagging cables use the point model for the real robot (the only model they have).
+    The loop over the samples runs in the core; ``residual`` is the wrench balance (N). A sample
+    without an equilibrium raises ``ConvergenceError`` naming it.
     """
     if trajectory.motion != robot.motion:
         raise ValueError(f"trajectory: made for motion {trajectory.motion}, but the robot is {robot.motion}")
@@ -56,33 +59,16 @@ def tracking_error(robot: Robot, trajectory: traj.Trajectory, *, cable: str = "e
         raise ValueError(f"cable: expected 'elastic' or 'sagging', got {cable!r}")
     if robot.cables is None:
         raise ValueError("cable: the robot has rigid cables; give it cables=cdpr.Cables(axial_stiffness=EA, ...)")
-    real = "point" if cable == "sagging" else "pulley"
     home = np.asarray(trajectory.center if home is None else home, dtype=float)
-    base = robot.unstrained_lengths(home, cable=cable, model=real)
-    if not base.feasible:
-        raise ValueError("home: no feasible tensions hold the platform at the calibration pose")
-    l_home = robot.cable_lengths(home, controller_model)
-    poses = trajectory.poses
-    actual = np.empty_like(poses)
-    residual = np.empty(len(poses))
-    guess = poses[0] if len(poses) else home
-    for k, q_d in enumerate(poses):
-        if tension_aware:
-            l0 = robot.unstrained_lengths(q_d, cable=cable, model=real).lengths
-        else:
-            l0 = base.lengths + robot.cable_lengths(q_d, controller_model) - l_home
-        eq = robot.equilibrium(l0, cable=cable, model=real, guess=guess)
-        if not eq.converged:
-            raise ConvergenceError(
-                f"equilibrium did not converge at sample {k} (t = {trajectory.time[k]:.3f} s, "
-                f"residual {eq.residual:.3e} N)")
-        actual[k] = eq.pose
-        residual[k] = eq.residual
-        guess = eq.pose
-    width = 2 if robot.is_planar else 3
-    error = np.linalg.norm(actual[:, :width] - poses[:, :width], axis=1)
-    path_error = trajectory.path_distance(actual[:, :width])
-    return TrackingResult(trajectory.time, poses, actual, error, path_error, residual)
+    path = (trajectory.shape, trajectory.size, traj._centre3(trajectory.center, trajectory.motion), trajectory.plane)
+    out = robot._track_cables(trajectory.poses, home, controller_model, cable, bool(tension_aware), path)
+    if not out["converged"].all():
+        k = int(np.flatnonzero(~out["converged"])[0])
+        raise ConvergenceError(
+            f"equilibrium did not converge at sample {k} (t = {trajectory.time[k]:.3f} s, "
+            f"residual {out['residual'][k]:.3e} N)")
+    return TrackingResult(trajectory.time, trajectory.poses, out["actual"], out["error"], out["path_error"],
+                          out["residual"])
 
 
 def _experiment(robot_name: str, shape: str, duration: float, rate: float):
@@ -91,97 +77,188 @@ def _experiment(robot_name: str, shape: str, duration: float, rate: float):
     return robot, make(robot.home, SEED_SIZES[(robot_name, shape)], duration=duration, rate=rate)
 
 
+class FitError(ConvergenceError):
+    """The EA fit met a sample without an equilibrium: it stops rather than guess."""
+
+
+#: What the fits match: the max of |p_a − p_d| ("error") or of the distance to the path ("path").
+MEASURES = ("error", "path")
+
+
+@dataclass(frozen=True)
+class Fit:
+    """One fitted EA and the tracking it gives when re-evaluated."""
+
+    axial_stiffness: Optional[float]
+    """EA (N) whose max error (or max path error) equals the seed's measured max; None when the
+    bounds do not bracket it."""
+    result: Optional[TrackingResult]
+    """The tracking re-evaluated at that EA."""
+
+
 @dataclass(frozen=True)
 class SeedResidualStudy:
     axial_stiffness: np.ndarray
     """The EA values swept (N)."""
     max_error: Dict[Tuple[str, str], np.ndarray]
-    """Max tracking error (m) per (robot, shape), one per EA."""
-    fitted: Dict[Tuple[str, str], float]
-    """EA (N) at which the max error equals the seed's measured maximum."""
+    """Max |p_a − p_d| (m) per (robot, shape), one per EA."""
+    max_path: Dict[Tuple[str, str], np.ndarray]
+    """Max distance to the path (m) per (robot, shape), one per EA."""
+    fits: Dict[Tuple[str, str, str], Fit]
+    """Per (robot, shape, measure) with measure "error" or "path"."""
     linear_mass: float
+    lengths: Dict[str, Tuple[float, float]]
+    """Per robot: the mean free length and the mean stretched (total) length of the model's
+    cables at home (m)."""
+
+    @property
+    def fitted(self) -> Dict[Tuple[str, str], Optional[float]]:
+        """EA fitted to the max |p_a − p_d| per (robot, shape)."""
+        return {(r, s): f.axial_stiffness for (r, s, m), f in self.fits.items() if m == "error"}
 
 
-def _max_error(robot, trajectory, ea, rho, cable) -> float:
-    """The max error, or inf where some sample has no equilibrium near the last one (very soft
-    cables: the commands slacken cables until the platform drops)."""
+def _track(robot, trajectory, ea, rho, cable) -> TrackingResult:
     try:
-        return tracking_error(with_cables(robot, ea, rho), trajectory, cable=cable).max
-    except ConvergenceError:
-        return math.inf
+        return tracking_error(with_cables(robot, ea, rho), trajectory, cable=cable)
+    except ConvergenceError as e:
+        raise FitError(f"EA = {ea:.6g} N: {e}; the study stops here (a sample without an equilibrium "
+                       "says nothing about the size of the error)") from None
 
 
-def fit_axial_stiffness(robot_name: str, shape: str, target_mm: float, *, linear_mass: float = 0.0,
-                        cable: str = "elastic", duration: float = 10.0, rate: float = 100.0,
-                        bounds=(1.0, 1e6), rtol: float = 1e-3) -> float:
-    """The EA for which the reflective seed robot's max tracking error equals ``target_mm``
-    (bisection in log EA; the error falls monotonically with EA)."""
+def _measure(result: TrackingResult, measure: str) -> float:
+    return result.max if measure == "error" else result.path_max
+
+
+def fit_axial_stiffness(robot_name: str, shape: str, target_mm: float, *, measure: str = "error",
+                        linear_mass: float = 0.0, cable: str = "elastic", duration: float = 10.0,
+                        rate: float = 100.0, bounds=(10.0, 1e5), rtol: float = 1e-4) -> Fit:
+    """The EA for which the reflective seed robot's max tracking error (``measure="error"``) or
+    max path error (``"path"``) equals ``target_mm``: bisection in log EA (the error falls
+    monotonically with EA). Raises ``FitError`` when a sample has no equilibrium."""
+    if measure not in MEASURES:
+        raise ValueError(f"measure: expected 'error' or 'path', got {measure!r}")
     robot, trajectory = _experiment(robot_name, shape, duration, rate)
-    lo, hi = math.log(bounds[0]), math.log(bounds[1])
     target = target_mm * 1e-3
-    if _max_error(robot, trajectory, math.exp(hi), linear_mass, cable) > target:
-        return math.inf
-    for _ in range(60):
+    lo, hi = math.log(bounds[0]), math.log(bounds[1])
+    if _measure(_track(robot, trajectory, bounds[1], linear_mass, cable), measure) > target:
+        return Fit(None, None)
+    if _measure(_track(robot, trajectory, bounds[0], linear_mass, cable), measure) < target:
+        return Fit(None, None)
+    for _ in range(100):
+        if hi - lo < rtol:
+            break
         mid = 0.5 * (lo + hi)
-        if _max_error(robot, trajectory, math.exp(mid), linear_mass, cable) > target:
+        if _measure(_track(robot, trajectory, math.exp(mid), linear_mass, cable), measure) > target:
             lo = mid
         else:
             hi = mid
-        if hi - lo < rtol:
-            break
-    return math.exp(0.5 * (lo + hi))
+    ea = math.exp(0.5 * (lo + hi))
+    return Fit(ea, _track(robot, trajectory, ea, linear_mass, cable))
+
+
+def _home_lengths(robot: Robot) -> Tuple[float, float]:
+    g = robot.inverse_kinematics(robot.home, model="pulley")
+    return float(np.mean(g.free_lengths)), float(np.mean(g.lengths))
 
 
 def seed_residual_study(axial_stiffness: Optional[Sequence[float]] = None, *, linear_mass: float = 0.0,
                         duration: float = 10.0, rate: float = 100.0, fit: bool = True,
                         progress=None) -> SeedResidualStudy:
-    """Max tracking error of the seed's reflective test-beds against the cables' EA, and the EA
-    that reproduces each of the seed's measured maxima (a hypothesis: the rest of the seed's
-    error is cable stretch)."""
+    """Max tracking error and max path error of the seed's reflective test-beds against the
+    cables' EA, and the EA that reproduces each of the seed's measured maxima, fitted to either
+    measure (a hypothesis: the rest of the seed's error is cable stretch)."""
     ea = np.geomspace(10.0, 1e4, 19) if axial_stiffness is None else np.asarray(axial_stiffness, dtype=float)
-    max_error = {}
-    fitted = {}
+    max_error, max_path, fits, lengths = {}, {}, {}, {}
     for (robot_name, shape), target in SEED_PULLEY_MAX_MM.items():
         robot, trajectory = _experiment(robot_name, shape, duration, rate)
-        max_error[(robot_name, shape)] = np.array(
-            [_max_error(robot, trajectory, v, linear_mass, "elastic") for v in ea])
+        lengths[robot_name] = _home_lengths(robot)
+        results = [_track(robot, trajectory, v, linear_mass, "elastic") for v in ea]
+        max_error[(robot_name, shape)] = np.array([r.max for r in results])
+        max_path[(robot_name, shape)] = np.array([r.path_max for r in results])
         if fit:
-            fitted[(robot_name, shape)] = fit_axial_stiffness(
-                robot_name, shape, target, linear_mass=linear_mass, duration=duration, rate=rate)
+            for measure in MEASURES:
+                fits[(robot_name, shape, measure)] = fit_axial_stiffness(
+                    robot_name, shape, target, measure=measure, linear_mass=linear_mass, duration=duration,
+                    rate=rate)
         if progress is not None:
             progress(robot_name, shape)
-    return SeedResidualStudy(ea, max_error, fitted, linear_mass)
+    return SeedResidualStudy(ea, max_error, max_path, fits, linear_mass, lengths)
+
+
+def _mm(fit: Fit, attribute: str) -> Optional[float]:
+    return None if fit is None or fit.result is None else 1e3 * getattr(fit.result, attribute)
+
+
+def study_rows(study: SeedResidualStudy) -> List[dict]:
+    """One dict per experiment (the ``--json`` output of ``cdpr study --cables``); lengths in mm,
+    EA in N, None where a fit is missing."""
+    rows = []
+    for (robot_name, shape), seed_max in SEED_PULLEY_MAX_MM.items():
+        e = study.fits.get((robot_name, shape, "error"))
+        p = study.fits.get((robot_name, shape, "path"))
+        free, total = study.lengths[robot_name]
+        rows.append({
+            "robot": robot_name,
+            "trajectory": shape,
+            "seed_max_mm": seed_max,
+            "seed_mean_mm": SEED_MEASURED[(robot_name, "reflective", shape)][1],
+            "ea_fit_error_N": None if e is None else e.axial_stiffness,
+            "ea_fit_path_N": None if p is None else p.axial_stiffness,
+            "max_error_mm_at_fit": _mm(e, "max"),
+            "mean_error_mm_at_fit": _mm(e, "mean"),
+            "max_path_mm_at_fit": _mm(p, "path_max"),
+            "mean_path_mm_at_fit": _mm(p, "path_mean"),
+            "max_mm": (1e3 * study.max_error[(robot_name, shape)]).tolist(),
+            "max_path_mm": (1e3 * study.max_path[(robot_name, shape)]).tolist(),
+            "home_free_length_m": free,
+            "home_stretched_length_m": total,
+        })
+    return rows
 
 
 def format_seed_residual(study: SeedResidualStudy) -> str:
-    lines = ["robot    shape    seed max (mm)   EA fit (N)"]
-    for key, target in SEED_PULLEY_MAX_MM.items():
-        fit = study.fitted.get(key, float("nan"))
-        lines.append(f"{key[0]:<8} {key[1]:<8} {target:>13.2f}   {fit:>10.1f}")
-    return "\n".join(lines)
+    header = ("robot", "shape", "seed max", "seed mean", "EA fit |e|", "mean |e| at fit", "EA fit path",
+              "mean path at fit")
+    lines = []
+    for row in study_rows(study):
+        f = lambda v, d=2: "—" if v is None else f"{v:.{d}f}"  # noqa: E731
+        lines.append((row["robot"], row["trajectory"], f(row["seed_max_mm"]), f(row["seed_mean_mm"]),
+                      f(row["ea_fit_error_N"], 1), f(row["mean_error_mm_at_fit"], 3), f(row["ea_fit_path_N"], 1),
+                      f(row["mean_path_mm_at_fit"], 3)))
+    widths = [max(len(h), *(len(line[i]) for line in lines)) for i, h in enumerate(header)]
+    fmt = lambda cells: "  ".join(c.ljust(w) if i < 2 else c.rjust(w)  # noqa: E731
+                                  for i, (c, w) in enumerate(zip(cells, widths)))
+    out = [fmt(header), "  ".join("-" * w for w in widths)] + [fmt(line) for line in lines]
+    out.append("mm and N; |e| = |p_a − p_d|, path = distance to the path (what the seed's camera measured).")
+    return "\n".join(out)
 
 
 def plot_seed_residual(study: SeedResidualStudy, filename: str) -> None:
-    """Max error vs EA (log-log) per experiment, with the seed's measured maxima marked."""
+    """Max error and max path error vs EA (log-log) per experiment, the seed's measured maxima
+    (dotted) and every fit on its curve (star: |p_a − p_d|; diamond: path error)."""
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    fig, ax = plt.subplots(figsize=(7, 4.5))
+    fig, ax = plt.subplots(figsize=(8, 5))
     for (key, errors), colour in zip(study.max_error.items(), ["C0", "C1", "C2", "C3"]):
         label = f"{key[0]} {key[1]}"
-        errors = np.where(np.isfinite(errors), errors, np.nan)
-        ax.loglog(study.axial_stiffness, errors * 1e3, "-o", ms=3, color=colour, label=label)
+        ax.loglog(study.axial_stiffness, errors * 1e3, "-", color=colour, label=f"{label}: max |e|")
+        ax.loglog(study.axial_stiffness, study.max_path[key] * 1e3, "--", color=colour, label=f"{label}: max path")
         target = SEED_PULLEY_MAX_MM[key]
         ax.axhline(target, color=colour, ls=":", lw=0.8)
-        if key in study.fitted and math.isfinite(study.fitted[key]):
-            ax.plot([study.fitted[key]], [target], "*", ms=12, color=colour)
+        for measure, marker in (("error", "*"), ("path", "D")):
+            fit = study.fits.get((key[0], key[1], measure))
+            if fit is not None and fit.result is not None:
+                ax.plot([fit.axial_stiffness], [_measure(fit.result, measure) * 1e3], marker, ms=9, color=colour,
+                        mec="k", mew=0.5)
     ax.set_xlabel("axial stiffness EA of each model cable (N)")
     ax.set_ylabel("max tracking error (mm)")
-    ax.set_title("Reflective seed robots, elastic cables: max error vs EA\n(dotted: seed's measured max; star: fit)")
+    ax.set_title("Reflective seed robots, elastic cables: max error vs EA\n"
+                 "(dotted: seed's measured max; ★ fit to max |e|, ◆ fit to max path error, both re-evaluated)")
     ax.grid(True, which="both", alpha=0.3)
-    ax.legend()
+    ax.legend(fontsize=7, ncol=2)
     fig.tight_layout()
     fig.savefig(filename, dpi=120)
     plt.close(fig)

@@ -14,6 +14,7 @@ use super::to_py_err;
 type Reduced<'py> = (Bound<'py, PyAny>, (Py<PyAny>, Py<PyAny>));
 
 use crate::cables::{CableKind, CableWorkspace, Cables, EquilibriumOptions};
+use crate::model::Robot;
 
 fn parse_cable(cable: &str) -> PyResult<CableKind> {
     CableKind::from_name(cable).ok_or_else(|| {
@@ -231,6 +232,23 @@ fn square<'py>(py: Python<'py>, dof: usize, flat: Vec<f64>) -> PyResult<Bound<'p
         .into_any())
 }
 
+impl PyRobot {
+    /// Runs `f` with the cached cable workspace (as `with_data`: a poisoned lock is recovered,
+    /// a busy one gives a workspace of its own). The sagging warm start is reset first, so a
+    /// call's result never depends on the previous call.
+    pub(crate) fn with_cable_workspace<T>(&self, f: impl FnOnce(&Robot, &mut CableWorkspace) -> T) -> T {
+        let robot = &*self.robot;
+        crate::data::with_scratch(
+            &self.cable_workspace,
+            || CableWorkspace::new(robot),
+            |ws| {
+                ws.reset_warm_start();
+                f(robot, ws)
+            },
+        )
+    }
+}
+
 #[pymethods]
 impl PyRobot {
     /// The cable properties, or None for rigid, massless cables.
@@ -256,27 +274,28 @@ impl PyRobot {
         let robot = &*self.robot;
         let q = vector("pose", pose, robot.dof())?;
         let external = optional_vector("wrench", wrench, robot.dof())?;
-        let mut ws = CableWorkspace::new(robot);
-        let report = robot
-            .unstrained_lengths_mut(slice(&q), kind, model, method, external.as_ref().map(slice), &mut ws)
-            .map_err(to_py_err)?;
-        let width = robot.motion().position_dim();
-        let sag = |v: &[f64]| -> Py<PyAny> {
-            if kind == CableKind::Sagging {
-                PyArray1::from_slice(py, v).into_any().unbind()
-            } else {
-                py.None()
-            }
-        };
-        Ok(UnstrainedResult {
-            lengths: PyArray1::from_slice(py, &ws.unstrained).into_any().unbind(),
-            tensions: PyArray1::from_slice(py, &ws.tensions).into_any().unbind(),
-            forces: points_array(py, &ws.forces, width).into_any().unbind(),
-            feasible: report.feasible,
-            iterations: report.iterations,
-            residual: report.residual,
-            fx: sag(&ws.fx),
-            fz: sag(&ws.fz),
+        self.with_cable_workspace(|robot, ws| {
+            let report = robot
+                .unstrained_lengths_mut(slice(&q), kind, model, method, external.as_ref().map(slice), ws)
+                .map_err(to_py_err)?;
+            let width = robot.motion().position_dim();
+            let sag = |v: &[f64]| -> Py<PyAny> {
+                if kind == CableKind::Sagging {
+                    PyArray1::from_slice(py, v).into_any().unbind()
+                } else {
+                    py.None()
+                }
+            };
+            Ok(UnstrainedResult {
+                lengths: PyArray1::from_slice(py, &ws.unstrained).into_any().unbind(),
+                tensions: PyArray1::from_slice(py, &ws.tensions).into_any().unbind(),
+                forces: points_array(py, &ws.forces, width).into_any().unbind(),
+                feasible: report.feasible,
+                iterations: report.iterations,
+                residual: report.residual,
+                fx: sag(&ws.fx),
+                fz: sag(&ws.fz),
+            })
         })
     }
 
@@ -314,29 +333,30 @@ impl PyRobot {
             }
             options.max_iterations = m as usize;
         }
-        let mut ws = CableWorkspace::new(robot);
-        let mut q = [0.0; 6];
-        let report = robot
-            .equilibrium_mut(
-                slice(&l0),
-                kind,
-                model,
-                guess.as_ref().map(slice),
-                external.as_ref().map(slice),
-                &options,
-                &mut ws,
-                &mut q[..dof],
-            )
-            .map_err(to_py_err)?;
-        Ok(EquilibriumResult {
-            pose: PyArray1::from_slice(py, &q[..dof]).into_any().unbind(),
-            tensions: PyArray1::from_slice(py, &ws.tensions).into_any().unbind(),
-            forces: points_array(py, &ws.forces, robot.motion().position_dim())
-                .into_any()
-                .unbind(),
-            converged: report.converged,
-            iterations: report.iterations,
-            residual: report.residual,
+        self.with_cable_workspace(|robot, ws| {
+            let mut q = [0.0; 6];
+            let report = robot
+                .equilibrium_mut(
+                    slice(&l0),
+                    kind,
+                    model,
+                    guess.as_ref().map(slice),
+                    external.as_ref().map(slice),
+                    &options,
+                    ws,
+                    &mut q[..dof],
+                )
+                .map_err(to_py_err)?;
+            Ok(EquilibriumResult {
+                pose: PyArray1::from_slice(py, &q[..dof]).into_any().unbind(),
+                tensions: PyArray1::from_slice(py, &ws.tensions).into_any().unbind(),
+                forces: points_array(py, &ws.forces, robot.motion().position_dim())
+                    .into_any()
+                    .unbind(),
+                converged: report.converged,
+                iterations: report.iterations,
+                residual: report.residual,
+            })
         })
     }
 
@@ -356,18 +376,19 @@ impl PyRobot {
         let robot = &*self.robot;
         let q = vector("pose", pose, robot.dof())?;
         let l0 = vector("unstrained_lengths", unstrained_lengths, robot.n_cables())?;
-        let mut ws = CableWorkspace::new(robot);
-        let ok = robot
-            .cable_state_mut(slice(&q), slice(&l0), kind, model, &mut ws)
-            .map_err(to_py_err)?;
-        if !ok {
-            return Err(super::ConvergenceError::new_err(
-                "cable_wrench: a sagging cable's catenary did not converge",
-            ));
-        }
-        let mut out = vec![0.0; robot.dof()];
-        robot.cable_wrench_of(&ws, &mut out).map_err(to_py_err)?;
-        Ok(PyArray1::from_vec(py, out))
+        self.with_cable_workspace(|robot, ws| {
+            let ok = robot
+                .cable_state_mut(slice(&q), slice(&l0), kind, model, ws)
+                .map_err(to_py_err)?;
+            if !ok {
+                return Err(super::ConvergenceError::new_err(
+                    "cable_wrench: a sagging cable's catenary did not converge",
+                ));
+            }
+            let mut out = vec![0.0; robot.dof()];
+            robot.cable_wrench_of(ws, &mut out).map_err(to_py_err)?;
+            Ok(PyArray1::from_vec(py, out))
+        })
     }
 
     /// Stiffness K (dof, dof): δW = −K·δx at fixed L0, δx = [δp; δθ]; see `cdpr/_core.pyi`.
@@ -386,12 +407,13 @@ impl PyRobot {
         let dof = robot.dof();
         let q = vector("pose", pose, dof)?;
         let t = vector("tensions", tensions, robot.n_cables())?;
-        let mut ws = CableWorkspace::new(robot);
-        let mut out = vec![0.0; dof * dof];
-        robot
-            .stiffness_matrix_mut(slice(&q), slice(&t), kind, model, &mut ws, &mut out)
-            .map_err(to_py_err)?;
-        square(py, dof, out)
+        self.with_cable_workspace(|robot, ws| {
+            let mut out = vec![0.0; dof * dof];
+            robot
+                .stiffness_matrix_mut(slice(&q), slice(&t), kind, model, ws, &mut out)
+                .map_err(to_py_err)?;
+            square(py, dof, out)
+        })
     }
 
     /// Natural frequencies in Hz (dof,), ascending: K v = ω² M v; see `cdpr/_core.pyi`.
@@ -410,12 +432,13 @@ impl PyRobot {
         let dof = robot.dof();
         let q = vector("pose", pose, dof)?;
         let t = vector("tensions", tensions, robot.n_cables())?;
-        let mut ws = CableWorkspace::new(robot);
-        let mut out = vec![0.0; dof];
-        robot
-            .natural_frequencies_mut(slice(&q), slice(&t), kind, model, &mut ws, &mut out)
-            .map_err(to_py_err)?;
-        Ok(PyArray1::from_vec(py, out))
+        self.with_cable_workspace(|robot, ws| {
+            let mut out = vec![0.0; dof];
+            robot
+                .natural_frequencies_mut(slice(&q), slice(&t), kind, model, ws, &mut out)
+                .map_err(to_py_err)?;
+            Ok(PyArray1::from_vec(py, out))
+        })
     }
 
     /// The 6 × 6 mass matrix in δx = [δp; δθ] at `pose` (world frame), reduced to the motion's
@@ -429,5 +452,63 @@ impl PyRobot {
         let idx = robot.motion().coordinates();
         let flat = idx.iter().flat_map(|&r| idx.iter().map(move |&c| m[(r, c)])).collect();
         square(py, dof, flat)
+    }
+}
+
+#[pymethods]
+impl PyRobot {
+    /// Tracking with elastic or sagging cables on desired poses (N, dof); see
+    /// `cdpr.cables.tracking_error`. `path` = (shape, size, centre, plane).
+    #[pyo3(signature = (desired, home, controller_model, cable, tension_aware, path))]
+    #[allow(clippy::too_many_arguments)]
+    fn _track_cables<'py>(
+        &self,
+        py: Python<'py>,
+        desired: &Bound<'py, PyAny>,
+        home: &Bound<'py, PyAny>,
+        controller_model: &str,
+        cable: &str,
+        tension_aware: bool,
+        path: Option<(String, f64, [f64; 3], String)>,
+    ) -> PyResult<Bound<'py, pyo3::types::PyDict>> {
+        let controller = parse_model(controller_model)?;
+        let kind = parse_cable(cable)?;
+        let dof = self.robot.dof();
+        let home = vector("home", home, dof)?;
+        let desired = super::convert::batch("desired", desired, dof)?;
+        let (home, flat) = (slice(&home), slice(&desired));
+        let path = match &path {
+            Some((shape, size, centre, plane)) => Some(super::study::make_path(shape, *size, *centre, plane)?),
+            None => None,
+        };
+        let samples = flat.len() / dof;
+        let tracking = py
+            .detach(|| {
+                self.with_cable_workspace(|robot, ws| {
+                    let mut out = crate::study::Tracking::with_capacity(samples, dof);
+                    robot
+                        .track_cables_mut(
+                            flat,
+                            home,
+                            controller,
+                            kind,
+                            tension_aware,
+                            path.as_ref(),
+                            &EquilibriumOptions::default(),
+                            ws,
+                            &mut out,
+                        )
+                        .map(|_| out)
+                })
+            })
+            .map_err(to_py_err)?;
+        let result = pyo3::types::PyDict::new(py);
+        result.set_item("actual", super::convert::matrix(py, samples, dof, tracking.actual)?)?;
+        result.set_item("error", PyArray1::from_vec(py, tracking.error))?;
+        result.set_item("path_error", PyArray1::from_vec(py, tracking.path_error))?;
+        result.set_item("converged", PyArray1::from_vec(py, tracking.converged))?;
+        result.set_item("residual", PyArray1::from_vec(py, tracking.residual))?;
+        result.set_item("iterations", PyArray1::from_vec(py, tracking.iterations))?;
+        Ok(result)
     }
 }

@@ -24,6 +24,8 @@ use crate::{CableModel, Data, FkOptions, Motion, Robot, RobotSpec};
 pub struct PyRobot {
     pub(crate) robot: Arc<Robot>,
     data: Mutex<Data>,
+    /// The cable-mechanics scratch, cached like `data` (see `with_cable_workspace`).
+    pub(crate) cable_workspace: Mutex<crate::CableWorkspace>,
 }
 
 pub(crate) fn parse_model(model: &str) -> PyResult<CableModel> {
@@ -75,9 +77,11 @@ fn inertia_matrix(obj: Option<&Bound<'_, PyAny>>, planar: bool) -> PyResult<Matr
 impl PyRobot {
     pub(crate) fn from_robot(robot: Robot) -> PyRobot {
         let data = Mutex::new(robot.data());
+        let cable_workspace = Mutex::new(crate::CableWorkspace::new(&robot));
         PyRobot {
             robot: Arc::new(robot),
             data,
+            cable_workspace,
         }
     }
 
