@@ -8,6 +8,7 @@
 
 use std::sync::Arc;
 
+use crate::cables::{CableKind, CableWorkspace, EquilibriumOptions};
 use crate::data::Data;
 use crate::error::{check_vector, CdprError, Result};
 use crate::kinematics::forward::{FkOptions, FkReport};
@@ -67,6 +68,20 @@ pub struct ControlLoop {
     wrench: Vec<f64>,
     home_lengths: Vec<f64>,
     output: StepOutput,
+    /// Elastic or sagging cables ([`ControlLoop::with_cables`]); None: rigid.
+    cables: Option<LoopCables>,
+}
+
+/// The scratch of a loop with cable mechanics.
+#[derive(Clone, Debug)]
+struct LoopCables {
+    kind: CableKind,
+    ws: CableWorkspace,
+    options: EquilibriumOptions,
+    /// −F_g at the target, then the external wrench that makes the static balance ask for the
+    /// required (dynamic) wrench.
+    gravity: Vec<f64>,
+    external: Vec<f64>,
 }
 
 impl ControlLoop {
@@ -110,7 +125,47 @@ impl ControlLoop {
             home_lengths,
             output,
             robot,
+            cables: None,
         })
+    }
+
+    /// The same loop with elastic or sagging cables (the robot's `cables`): each step's FK is
+    /// the equilibrium of the measured lengths, read as the unstrained lengths L0 that the
+    /// winches have paid out, and its commands are the unstrained lengths that hold the target
+    /// with the tensions of `settings.method` for the required wrench. Angles are measured from
+    /// the unstrained lengths that hold `home`. `fk.converged` is the equilibrium's, and
+    /// `fk.residual` its wrench balance in newtons. Sagging cables need `model` point.
+    pub fn with_cables(mut self, kind: CableKind, home: &[f64], options: EquilibriumOptions) -> Result<ControlLoop> {
+        if kind == CableKind::Rigid {
+            self.cables = None;
+            return Ok(self);
+        }
+        let robot = &*self.robot;
+        let dof = robot.dof();
+        check_vector("home", home, dof)?;
+        let mut ws = CableWorkspace::new(robot);
+        let report =
+            robot.unstrained_lengths_mut(home, kind, self.settings.model, self.settings.method, None, &mut ws)?;
+        if !report.feasible {
+            return Err(CdprError::invalid(
+                "home",
+                "no feasible tensions hold the platform at home, so the angles have no reference",
+            ));
+        }
+        self.home_lengths.copy_from_slice(&ws.unstrained);
+        self.cables = Some(LoopCables {
+            kind,
+            ws,
+            options,
+            gravity: vec![0.0; dof],
+            external: vec![0.0; dof],
+        });
+        Ok(self)
+    }
+
+    /// The cable mechanics of the loop (rigid without [`ControlLoop::with_cables`]).
+    pub fn cable_kind(&self) -> CableKind {
+        self.cables.as_ref().map_or(CableKind::Rigid, |c| c.kind)
     }
 
     pub fn robot(&self) -> &Arc<Robot> {
@@ -160,6 +215,9 @@ impl ControlLoop {
             &mut self.wrench,
         )?;
 
+        if self.cables.is_some() {
+            return self.step_cables(measured, target, external);
+        }
         // FK, warm from the last estimate (or its extrapolation).
         for k in 0..dof {
             self.guess[k] = if self.settings.extrapolate && self.has_previous {
@@ -212,6 +270,89 @@ impl ControlLoop {
                     .angles
                     .iter_mut()
                     .zip(&self.data.lengths)
+                    .zip(&self.home_lengths)
+                {
+                    *alpha = -(l - l_home) / r;
+                }
+            }
+            None => self.output.angles.fill(f64::NAN),
+        }
+        Ok(&self.output)
+    }
+
+    /// [`ControlLoop::step`] with cable mechanics, after the required wrench is in `self.wrench`.
+    fn step_cables(&mut self, measured: &[f64], target: &[f64], external: Option<&[f64]>) -> Result<&StepOutput> {
+        let robot = &*self.robot;
+        let dof = robot.dof();
+        let cables = self.cables.as_mut().expect("checked by the caller");
+        check_vector("measured", measured, robot.n_cables())?;
+        for k in 0..dof {
+            self.guess[k] = if self.settings.extrapolate && self.has_previous {
+                2.0 * self.estimate[k] - self.previous[k]
+            } else {
+                self.estimate[k]
+            };
+        }
+        let fk = match robot.equilibrium_mut(
+            measured,
+            cables.kind,
+            self.settings.model,
+            Some(&self.guess),
+            external,
+            &cables.options,
+            &mut cables.ws,
+            &mut self.output.pose,
+        ) {
+            Ok(report) => FkReport {
+                converged: report.converged,
+                iterations: report.iterations,
+                residual: report.residual,
+            },
+            Err(CdprError::Pulley { .. } | CdprError::ZeroLengthCable { .. } | CdprError::NonFiniteGeometry { .. }) => {
+                self.output.pose.copy_from_slice(&self.guess);
+                FkReport {
+                    converged: false,
+                    iterations: 0,
+                    residual: f64::INFINITY,
+                }
+            }
+            Err(e) => return Err(e),
+        };
+        self.output.fk = fk;
+        if fk.converged {
+            self.previous.copy_from_slice(&self.estimate);
+            self.estimate.copy_from_slice(&self.output.pose);
+            self.has_previous = true;
+        }
+        // The static balance asks for −F_g − F_ext: choose F_ext so that it asks for the
+        // required wrench w, F_ext = −F_g − w.
+        robot.static_wrench(target, None, &mut cables.gravity)?;
+        for k in 0..dof {
+            cables.external[k] = cables.gravity[k] - self.wrench[k];
+        }
+        let report = robot.unstrained_lengths_mut(
+            target,
+            cables.kind,
+            self.settings.model,
+            self.settings.method,
+            Some(&cables.external),
+            &mut cables.ws,
+        )?;
+        self.output.tension_report = TensionReport {
+            feasible: report.feasible,
+            method: self.settings.method,
+            iterations: report.iterations,
+            residual: report.residual,
+        };
+        self.output.tensions.copy_from_slice(&cables.ws.tensions);
+        self.output.lengths.copy_from_slice(&cables.ws.unstrained);
+        match robot.winch_radius() {
+            Some(r) => {
+                for ((alpha, l), l_home) in self
+                    .output
+                    .angles
+                    .iter_mut()
+                    .zip(&cables.ws.unstrained)
                     .zip(&self.home_lengths)
                 {
                     *alpha = -(l - l_home) / r;

@@ -201,3 +201,83 @@ fn a_step_allocates_nothing() {
         }
     }
 }
+
+fn with_cables(robot: &Robot, ea: f64, rho: f64) -> Robot {
+    let mut spec = robot.spec().clone();
+    spec.cables = Some(cdpr::Cables::uniform(robot.n_cables(), ea, rho));
+    Robot::new(spec).unwrap()
+}
+
+/// With elastic or sagging cables the loop's FK is the equilibrium of the measured unstrained
+/// lengths and its commands are `unstrained_lengths(target)`: measuring the unstrained lengths
+/// that hold a pose gives that pose back, and commanding it gives those lengths.
+#[test]
+fn the_cable_loop_is_the_equilibrium_and_the_unstrained_lengths() {
+    use cdpr::{CableKind, CableWorkspace, EquilibriumOptions};
+    let cases = [
+        (
+            with_cables(&presets::example_6dof(), 1e5, 0.0025),
+            presets::EXAMPLE_6DOF_HOME.to_vec(),
+            vec![0.3, -0.2, 1.6, 0.02, -0.03, 0.05],
+        ),
+        (
+            with_cables(&presets::seed_spatial(Design::Reflective), 60.0, 1e-4),
+            presets::SPATIAL_HOME.to_vec(),
+            vec![0.03, -0.02, 0.31, 0.1],
+        ),
+        (
+            with_cables(&presets::seed_planar(Design::Reflective), 20.0, 1e-4),
+            presets::PLANAR_HOME.to_vec(),
+            vec![0.02, 0.31],
+        ),
+    ];
+    for (robot, home, q) in cases {
+        let robot = Arc::new(robot);
+        for (kind, model) in [
+            (CableKind::Elastic, CableModel::Point),
+            (CableKind::Elastic, CableModel::Pulley),
+            (CableKind::Sagging, CableModel::Point),
+        ] {
+            let mut ws = CableWorkspace::new(&robot);
+            robot
+                .unstrained_lengths_mut(&q, kind, model, Method::Exact, None, &mut ws)
+                .unwrap();
+            let (l0, t) = (ws.unstrained.clone(), ws.tensions.clone());
+            robot
+                .unstrained_lengths_mut(&home, kind, model, Method::Exact, None, &mut ws)
+                .unwrap();
+            let l0_home = ws.unstrained.clone();
+            let settings = LoopSettings {
+                model,
+                ..LoopSettings::default()
+            };
+            let mut lp = ControlLoop::new(Arc::clone(&robot), settings, &home, &home)
+                .unwrap()
+                .with_cables(kind, &home, EquilibriumOptions::default())
+                .unwrap();
+            assert_eq!(lp.cable_kind(), kind);
+            let out = lp.step(&l0, &q, None, None, None).unwrap().clone();
+            let name = format!("{} {kind:?} {model:?}", robot.name().unwrap_or(""));
+            assert!(out.fk.converged && out.tension_report.feasible, "{name}");
+            for (a, b) in out.pose.iter().zip(&q) {
+                assert!((a - b).abs() < 1e-9, "{name}: pose {:?} vs {q:?}", out.pose);
+            }
+            for i in 0..robot.n_cables() {
+                assert!((out.lengths[i] - l0[i]).abs() < 1e-12, "{name}: L0 {i}");
+                assert!((out.tensions[i] - t[i]).abs() < 1e-9 * (1.0 + t[i]), "{name}: t {i}");
+                if let Some(r) = robot.winch_radius() {
+                    assert!(
+                        (out.angles[i] + (l0[i] - l0_home[i]) / r).abs() < 1e-12,
+                        "{name}: angle {i}"
+                    );
+                }
+            }
+            // Rigid cables: the same loop as before.
+            let rigid = ControlLoop::new(Arc::clone(&robot), settings, &home, &home)
+                .unwrap()
+                .with_cables(CableKind::Rigid, &home, EquilibriumOptions::default())
+                .unwrap();
+            assert_eq!(rigid.cable_kind(), CableKind::Rigid);
+        }
+    }
+}

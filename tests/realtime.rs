@@ -126,3 +126,98 @@ fn garbage_poses_return_errors_not_panics() {
         }
     }
 }
+
+fn with_cables(robot: &Robot, ea: f64, rho: f64) -> Robot {
+    let mut spec = robot.spec().clone();
+    spec.cables = Some(cdpr::Cables::uniform(robot.n_cables(), ea, rho));
+    Robot::new(spec).unwrap()
+}
+
+/// The cable-mechanics calls and the control loop with elastic and sagging cables allocate
+/// nothing per pose or step, for both models.
+#[test]
+fn cable_mechanics_and_the_cable_loop_do_not_allocate() {
+    use cdpr::control::{ControlLoop, LoopSettings};
+    use cdpr::{CableKind, CableWorkspace, EquilibriumOptions};
+    use std::sync::Arc;
+    let cases = [
+        (
+            with_cables(&presets::example_6dof(), 1e5, 0.0025),
+            presets::EXAMPLE_6DOF_HOME.to_vec(),
+        ),
+        (
+            with_cables(&presets::seed_spatial(Design::Reflective), 300.0, 1e-4),
+            presets::SPATIAL_HOME.to_vec(),
+        ),
+        (
+            with_cables(&presets::seed_planar(Design::Conventional), 150.0, 1e-4),
+            presets::PLANAR_HOME.to_vec(),
+        ),
+    ];
+    let mut steps = 0;
+    for (robot, home) in cases {
+        let robot = Arc::new(robot);
+        let target: Vec<f64> = home
+            .iter()
+            .enumerate()
+            .map(|(k, v)| v + 0.004 * (k as f64 + 1.0))
+            .collect();
+        for (kind, model) in [
+            (CableKind::Elastic, CableModel::Point),
+            (CableKind::Elastic, CableModel::Pulley),
+            (CableKind::Sagging, CableModel::Point),
+        ] {
+            let mut ws = CableWorkspace::new(&robot);
+            robot
+                .unstrained_lengths_mut(&target, kind, model, Method::Exact, None, &mut ws)
+                .unwrap();
+            let measured = ws.unstrained.clone();
+            let (t, mut q, mut k) = (
+                ws.tensions.clone(),
+                vec![0.0; robot.dof()],
+                vec![0.0; robot.dof().pow(2)],
+            );
+            let settings = LoopSettings {
+                model,
+                ..LoopSettings::default()
+            };
+            let mut lp = ControlLoop::new(Arc::clone(&robot), settings, &home, &home)
+                .unwrap()
+                .with_cables(kind, &home, EquilibriumOptions::default())
+                .unwrap();
+            let count = allocations_in(|| {
+                robot
+                    .unstrained_lengths_mut(&target, kind, model, Method::Exact, None, &mut ws)
+                    .unwrap();
+                let r = robot
+                    .equilibrium_mut(
+                        &measured,
+                        kind,
+                        model,
+                        Some(&home),
+                        None,
+                        &EquilibriumOptions::default(),
+                        &mut ws,
+                        &mut q,
+                    )
+                    .unwrap();
+                assert!(r.converged);
+                robot
+                    .stiffness_matrix_mut(&target, &t, kind, model, &mut ws, &mut k)
+                    .unwrap();
+                for _ in 0..3 {
+                    let out = lp.step(&measured, &target, None, None, None).unwrap();
+                    assert!(out.fk.converged && out.tension_report.feasible);
+                    steps += 1;
+                }
+            });
+            assert_eq!(
+                count,
+                0,
+                "{} {kind:?} {model:?}: {count} allocations",
+                robot.name().unwrap_or("")
+            );
+        }
+    }
+    assert_eq!(steps, 27);
+}

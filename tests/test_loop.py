@@ -262,3 +262,20 @@ def test_bench_table_runs():
     assert len(rows) == 3 * len(cdpr_bench.CALLS)
     assert "loop_step" in table and "example_6dof" in table
     assert all(np.all(row.rust >= 0) and np.all(row.python > 0) for row in rows)
+
+
+@pytest.mark.parametrize("cable,model", [("elastic", "point"), ("elastic", "pulley"), ("sagging", "point")])
+def test_cable_loop_is_the_equilibrium_and_the_unstrained_lengths(cable, model):
+    from cdpr import cables
+
+    robot = cables.with_cables(cdpr.presets.seed_spatial("reflective"), 60.0, 1e-4)
+    target = np.array([0.03, -0.02, 0.31, 0.1])
+    ik = robot.unstrained_lengths(target, cable=cable, model=model)
+    lp = robot.control_loop(model, cable=cable)
+    out = lp.step(ik.lengths, target)
+    assert out.converged and out.feasible
+    np.testing.assert_allclose(out.pose, target, atol=1e-9)
+    np.testing.assert_allclose(out.lengths, ik.lengths, atol=1e-12)
+    np.testing.assert_allclose(out.tensions, ik.tensions, rtol=1e-9)
+    with pytest.raises(ValueError, match="cable"):
+        robot.control_loop(model, cable="stretchy")

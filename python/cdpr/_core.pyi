@@ -516,11 +516,15 @@ class Robot:
         max_iterations: Optional[int] = None,
         max_residual: Optional[float] = None,
         extrapolate: bool = True,
+        cable: str = "rigid",
     ) -> ControlLoop:
         """A ``ControlLoop`` whose FK starts at ``start`` (default: ``home``). Actuator angles
         are measured from the lengths at ``home`` (default: the robot's home; needed when the
         robot has a winch radius). FK options as in ``forward_kinematics``; ``extrapolate``
-        warm-starts FK at 2·q_k − q_(k−1) of the last two converged estimates."""
+        warm-starts FK at 2·q_k − q_(k−1) of the last two converged estimates.
+        ``cable="elastic"`` or ``"sagging"`` (the robot's ``cables``): the measured lengths are
+        the unstrained lengths L0, FK is their ``equilibrium`` (residual in N), the commands
+        are ``unstrained_lengths(target)`` and the angles count from the L0 that hold home."""
     def _track(
         self,
         desired: _ArrayLike,

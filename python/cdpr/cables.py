@@ -248,15 +248,16 @@ def plot_seed_residual(study: SeedResidualStudy, filename: str) -> None:
         ax.loglog(study.axial_stiffness, study.max_path[key] * 1e3, "--", color=colour, label=f"{label}: max path")
         target = SEED_PULLEY_MAX_MM[key]
         ax.axhline(target, color=colour, ls=":", lw=0.8)
-        for measure, marker in (("error", "*"), ("path", "D")):
+        for measure, marker, size, face in (("path", "D", 11, "none"), ("error", "*", 9, colour)):
             fit = study.fits.get((key[0], key[1], measure))
             if fit is not None and fit.result is not None:
-                ax.plot([fit.axial_stiffness], [_measure(fit.result, measure) * 1e3], marker, ms=9, color=colour,
-                        mec="k", mew=0.5)
+                ax.plot([fit.axial_stiffness], [_measure(fit.result, measure) * 1e3], marker, ms=size, mfc=face,
+                        mec=colour if face == "none" else "k", mew=1.2 if face == "none" else 0.5, zorder=5)
     ax.set_xlabel("axial stiffness EA of each model cable (N)")
     ax.set_ylabel("max tracking error (mm)")
     ax.set_title("Reflective seed robots, elastic cables: max error vs EA\n"
-                 "(dotted: seed's measured max; ★ fit to max |e|, ◆ fit to max path error, both re-evaluated)")
+                 "dotted: seed's measured max; ★ fit to max |e|, ◇ fit to max path error (re-evaluated)",
+                 fontsize=10)
     ax.grid(True, which="both", alpha=0.3)
     ax.legend(fontsize=7, ncol=2)
     fig.tight_layout()

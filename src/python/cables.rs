@@ -512,3 +512,18 @@ impl PyRobot {
         Ok(result)
     }
 }
+
+/// The `cable=` option of `Robot.control_loop`: the loop with elastic or sagging cables (their
+/// equilibrium with its default options); "rigid" leaves it unchanged.
+pub(crate) fn loop_with_cables(
+    core: crate::control::ControlLoop,
+    cable: &str,
+    home: &[f64],
+) -> PyResult<crate::control::ControlLoop> {
+    match parse_cable(cable)? {
+        CableKind::Rigid => Ok(core),
+        kind => core
+            .with_cables(kind, home, EquilibriumOptions::default())
+            .map_err(to_py_err),
+    }
+}

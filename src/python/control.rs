@@ -47,7 +47,7 @@ fn refresh(py: Python<'_>, array: &Py<PyArray1<f64>>, values: &[f64]) {
 #[pymethods]
 impl PyRobot {
     /// A `ControlLoop` for this robot; see `cdpr/_core.pyi`.
-    #[pyo3(signature = (model="point", method="exact", *, start=None, home=None, tol=None, max_iterations=None, max_residual=None, extrapolate=true))]
+    #[pyo3(signature = (model="point", method="exact", *, start=None, home=None, tol=None, max_iterations=None, max_residual=None, extrapolate=true, cable="rigid"))]
     #[allow(clippy::too_many_arguments)]
     fn control_loop(
         slf: &Bound<'_, Self>,
@@ -59,6 +59,7 @@ impl PyRobot {
         max_iterations: Option<i64>,
         max_residual: Option<f64>,
         extrapolate: bool,
+        cable: &str,
     ) -> PyResult<ControlLoop> {
         let py = slf.py();
         let me = slf.get();
@@ -90,6 +91,7 @@ impl PyRobot {
             home.as_deref().unwrap_or(&start),
         )
         .map_err(to_py_err)?;
+        let core = super::cables::loop_with_cables(core, cable, home.as_deref().unwrap_or(&start))?;
         let out = core.output();
         Ok(ControlLoop {
             pose: owned_array(py, &out.pose),
