@@ -517,6 +517,8 @@ fn description_case(seed: u64) -> Result<(), TestCaseError> {
 /// Unstrained lengths, their equilibrium and the stiffness are finite or an error; a feasible
 /// answer has positive L0 and finite tensions; `converged` means the wrench residual is finite.
 static CABLE_FEASIBLE: std::sync::atomic::AtomicUsize = std::sync::atomic::AtomicUsize::new(0);
+/// Feasible cases of elastic cables over real pulleys (`model` pulley on a robot with pulleys).
+static PULLEY_FEASIBLE: std::sync::atomic::AtomicUsize = std::sync::atomic::AtomicUsize::new(0);
 
 fn cables_case(seed: u64) -> Result<(), TestCaseError> {
     let mut rng = Rng(seed);
@@ -569,6 +571,10 @@ fn cables_case(seed: u64) -> Result<(), TestCaseError> {
         return Ok(());
     }
     CABLE_FEASIBLE.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+    let over_pulleys = model == CableModel::Pulley && robot.has_pulleys();
+    if over_pulleys {
+        PULLEY_FEASIBLE.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+    }
     let (l0, t) = (ws.unstrained.clone(), ws.tensions.clone());
     ensure(finite(&l0) && l0.iter().all(|l| *l > 0.0), || {
         format!("cables: feasible with unstrained lengths {l0:?}")
@@ -590,6 +596,22 @@ fn cables_case(seed: u64) -> Result<(), TestCaseError> {
             ensure(eq.residual.is_finite() && finite(&pose), || {
                 format!("cables: converged with residual {} at {pose:?}", eq.residual)
             })?;
+            // `converged` is checked on the returned pose: the cables' wrench there balances
+            // gravity as reported (both models).
+            let mut w = vec![0.0; robot.dof()];
+            let mut g = vec![0.0; robot.dof()];
+            if robot.cable_state_mut(&pose, &l0, kind, model, &mut ws).unwrap_or(false)
+                && robot.cable_wrench_of(&ws, &mut w).is_ok()
+                && robot.static_wrench(&pose, None, &mut g).is_ok()
+            {
+                let r = w.iter().zip(&g).map(|(a, b)| (a - b).powi(2)).sum::<f64>().sqrt();
+                ensure((r - eq.residual).abs() <= 1e-9 * (1.0 + r), || {
+                    format!(
+                        "cables ({model:?}): residual {r} at the returned pose, reported {}",
+                        eq.residual
+                    )
+                })?;
+            }
         }
     }
     let mut k = vec![0.0; robot.dof() * robot.dof()];
@@ -633,7 +655,9 @@ fn fuzz_cable_mechanics() {
     report("cable_mechanics");
     proptest!(config(), |(seed in any::<u64>())| { cables_case(seed)?; });
     let feasible = CABLE_FEASIBLE.load(std::sync::atomic::Ordering::Relaxed);
-    eprintln!("  (cable_mechanics: {feasible} cases reached a feasible equilibrium)");
+    let pulley = PULLEY_FEASIBLE.load(std::sync::atomic::Ordering::Relaxed);
+    eprintln!("  (cable_mechanics: {feasible} cases reached a feasible equilibrium, {pulley} over pulleys)");
+    assert!(cases() < 100 || pulley > 0, "no feasible case of the pulley model");
     // The corpus must exercise the equilibrium and stiffness paths, not only rejections.
     assert!(
         cases() < 100 || feasible as u32 * 20 > cases(),
