@@ -64,6 +64,29 @@ fn bench(c: &mut Criterion, name: &str, robot: &Robot, q: &[f64]) {
             r
         })
     });
+    // Sagging: the nested form, every catenary solved (warm) inside each pose evaluation.
+    robot
+        .unstrained_lengths_mut(q, CableKind::Sagging, CableModel::Point, Method::Exact, None, &mut ws)
+        .unwrap();
+    let l0 = ws.unstrained.clone();
+    group.bench_function("equilibrium/sagging/warm", |b| {
+        b.iter(|| {
+            let r = robot
+                .equilibrium_mut(
+                    black_box(&l0),
+                    CableKind::Sagging,
+                    CableModel::Point,
+                    Some(&guess),
+                    None,
+                    &options,
+                    &mut ws,
+                    &mut out,
+                )
+                .unwrap();
+            assert!(r.converged);
+            r.iterations
+        })
+    });
     group.finish();
 }
 

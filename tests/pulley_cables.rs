@@ -274,3 +274,43 @@ fn pulley_equilibrium_converges_along_the_seed_trajectories() {
         }
     }
 }
+
+/// Sagging cables solve every catenary inside each pose evaluation (the nested form). With the
+/// catenaries' exact flexibility in the Jacobian, the outer Newton is Newton on the pose alone
+/// (the catenary unknowns eliminated), and it stays quadratic: along the seed's circle it needs
+/// at most 5 iterations per sample. It takes about one more per sample than the elastic
+/// equilibrium of the same robot (measured 3.25 against 2.09), which this test bounds.
+#[test]
+fn nested_sagging_equilibrium_converges_as_fast_as_elastic() {
+    let base = presets::seed_spatial(Design::Reflective);
+    let (poses, path) = seed_trajectory(&base, true);
+    let samples = poses.len() / base.dof();
+    let mut means = Vec::new();
+    for (kind, rho) in [(CableKind::Elastic, 0.0), (CableKind::Sagging, 0.01)] {
+        let mut spec = base.spec().clone();
+        spec.cables = Some(Cables::uniform(8, 1e3, rho));
+        let robot = Robot::new(spec).unwrap();
+        let mut ws = CableWorkspace::new(&robot);
+        let mut out = Tracking::with_capacity(samples, robot.dof());
+        robot
+            .track_cables_mut(
+                &poses,
+                robot.home().unwrap(),
+                CableModel::Point,
+                kind,
+                false,
+                Some(&path),
+                &EquilibriumOptions::default(),
+                &mut ws,
+                &mut out,
+            )
+            .unwrap();
+        assert!(out.converged.iter().all(|c| *c), "{kind:?}");
+        let mean = out.iterations.iter().sum::<usize>() as f64 / samples as f64;
+        let max = *out.iterations.iter().max().unwrap();
+        println!("{kind:?}: iterations mean {mean:.2} max {max}");
+        assert!(max <= 6, "{kind:?}: {max}");
+        means.push(mean);
+    }
+    assert!(means[1] <= means[0] + 1.5, "sagging {} vs elastic {}", means[1], means[0]);
+}
