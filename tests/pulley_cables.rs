@@ -312,5 +312,10 @@ fn nested_sagging_equilibrium_converges_as_fast_as_elastic() {
         assert!(max <= 6, "{kind:?}: {max}");
         means.push(mean);
     }
-    assert!(means[1] <= means[0] + 1.5, "sagging {} vs elastic {}", means[1], means[0]);
+    assert!(
+        means[1] <= means[0] + 1.5,
+        "sagging {} vs elastic {}",
+        means[1],
+        means[0]
+    );
 }

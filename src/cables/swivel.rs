@@ -99,3 +99,52 @@ impl Robot {
         k
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::cables::{CableKind, CableWorkspace};
+    use crate::kinematics::CableModel;
+    use crate::presets::{self, Design};
+
+    /// The swivel term is what the finite-difference test of `tests/pulley_cables.rs` sees: on
+    /// the spatial presets it is far above that test's 1e-7 (the rigid-exit formula alone fails it),
+    /// and on the planar ones (fixed pulleys) it is zero.
+    #[test]
+    fn the_swivel_term_matters_on_swivels_only() {
+        for (design, planar, q) in [
+            (Design::Conventional, false, vec![0.03, -0.02, 0.32, 0.2]),
+            (Design::Reflective, false, vec![0.03, -0.02, 0.32, 0.2]),
+            (Design::Reflective, true, vec![0.03, 0.27]),
+        ] {
+            let base = if planar {
+                presets::seed_planar(design)
+            } else {
+                presets::seed_spatial(design)
+            };
+            let mut spec = base.spec().clone();
+            spec.cables = Some(crate::Cables::uniform(base.n_cables(), 300.0, 0.0));
+            let robot = Robot::new(spec).unwrap();
+            let t: Vec<f64> = (0..robot.n_cables()).map(|i| 2.0 + 0.7 * i as f64).collect();
+            let mut ws = CableWorkspace::new(&robot);
+            let dof = robot.dof();
+            let mut k = vec![0.0; dof * dof];
+            robot
+                .stiffness_matrix_mut(&q, &t, CableKind::Elastic, CableModel::Pulley, &mut ws, &mut k)
+                .unwrap();
+            let scale = k.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+            let swivel: Matrix6<f64> = ws.swivel.iter().sum();
+            let idx = robot.motion().coordinates();
+            let size = idx
+                .iter()
+                .flat_map(|&r| idx.iter().map(move |&c| swivel[(r, c)].abs()))
+                .fold(0.0, f64::max)
+                / scale;
+            if planar {
+                assert_eq!(size, 0.0);
+            } else {
+                assert!(size > 1e-5, "{design:?}: swivel term {size:e} of max |K|");
+            }
+        }
+    }
+}
