@@ -132,7 +132,7 @@ def test_tracking_in_the_core_matches_the_python_loop(name, cable, aware):
     base = cdpr.presets.seed_planar("reflective") if name == "planar" else cdpr.presets.seed_spatial("reflective")
     robot = cables.with_cables(base, 80.0, 0.002 if cable == "sagging" else 0.0)
     trajectory = cdpr.trajectory.circle(base.home, 0.1, duration=2.0, rate=20.0)
-    result = cables.tracking_error(robot, trajectory, cable=cable, tension_aware=aware)
+    result = cables._tracking_error(robot, trajectory, cable=cable, tension_aware=aware)
     reference = _python_tracking(robot, trajectory, cable, aware)
     np.testing.assert_allclose(result.actual, reference, atol=1e-10, rtol=0)
     width = 2 if robot.is_planar else 3
@@ -150,7 +150,7 @@ def test_seed_residual_fits_reproduce_their_targets():
         got = fit.result.max if measure == "error" else fit.result.path_max
         assert abs(got - target) <= 0.01 * target, (robot, shape, measure, fit.axial_stiffness, got)
         # Re-evaluating from scratch gives the same number (no state leaks between evaluations).
-        again = cables.tracking_error(cables.with_cables(cables._experiment(robot, shape, 2.0, 20.0)[0],
+        again = cables._tracking_error(cables.with_cables(cables._experiment(robot, shape, 2.0, 20.0)[0],
                                                          fit.axial_stiffness),
                                       cables._experiment(robot, shape, 2.0, 20.0)[1])
         assert abs((again.max if measure == "error" else again.path_max) - got) <= 1e-12
@@ -159,7 +159,7 @@ def test_seed_residual_fits_reproduce_their_targets():
 def test_a_sample_without_equilibrium_stops_the_fit(monkeypatch):
     # With the exact Jacobian every sample of the seed's runs has an equilibrium down to EA < 1 N,
     # so the failure is injected: an evaluation inside the bracket raises ConvergenceError.
-    real = cables.tracking_error
+    real = cables._tracking_error
     calls = []
 
     def failing(robot, trajectory, **kw):
@@ -169,7 +169,7 @@ def test_a_sample_without_equilibrium_stops_the_fit(monkeypatch):
             raise cdpr.ConvergenceError("equilibrium did not converge at sample 7")
         return real(robot, trajectory, **kw)
 
-    monkeypatch.setattr(cables, "tracking_error", failing)
+    monkeypatch.setattr(cables, "_tracking_error", failing)
     with pytest.raises(cables.FitError, match="sample 7.*the study stops here"):
         cables.fit_axial_stiffness("spatial", "circle", 1.64, duration=2.0, rate=20.0)
     assert 30.0 < calls[-1] < 100.0  # it stopped at the first failure, not after it

@@ -25,7 +25,6 @@ __all__ = [
     "UnstrainedResult",
     "EquilibriumResult",
     "with_cables",
-    "tracking_error",
     "seed_residual_study",
     "fit_axial_stiffness",
     "FitError",
@@ -40,7 +39,7 @@ def with_cables(robot: Robot, axial_stiffness, linear_mass=0.0) -> Robot:
     return Robot.from_dict(description)
 
 
-def tracking_error(robot: Robot, trajectory: traj.Trajectory, *, cable: str = "elastic",
+def _tracking_error(robot: Robot, trajectory: traj.Trajectory, *, cable: str = "elastic",
                    controller_model: str = "point", tension_aware: bool = False, home=None):
     """Tracking error of a robot with real cables (its pulley geometry and its ``robot.cables``).
 
@@ -119,7 +118,7 @@ class SeedResidualStudy:
 
 def _track(robot, trajectory, ea, rho, cable) -> TrackingResult:
     try:
-        return tracking_error(with_cables(robot, ea, rho), trajectory, cable=cable)
+        return _tracking_error(with_cables(robot, ea, rho), trajectory, cable=cable)
     except ConvergenceError as e:
         raise FitError(f"EA = {ea:.6g} N: {e}; the study stops here (a sample without an equilibrium "
                        "says nothing about the size of the error)") from None
