@@ -168,12 +168,15 @@ impl ControlLoop {
         self.cables.as_ref().map_or(CableKind::Rigid, |c| c.kind)
     }
 
+    /// The robot the loop runs.
     pub fn robot(&self) -> &Arc<Robot> {
         &self.robot
     }
+    /// The loop's settings.
     pub fn settings(&self) -> &LoopSettings {
         &self.settings
     }
+    /// The outputs of the last step.
     pub fn output(&self) -> &StepOutput {
         &self.output
     }
