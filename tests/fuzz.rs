@@ -513,6 +513,8 @@ fn description_case(seed: u64) -> Result<(), TestCaseError> {
 /// Unstrained lengths, their equilibrium and the stiffness are finite or an error; a feasible
 /// answer has positive L0 and finite tensions; `converged` means the wrench residual is finite.
 static CABLE_FEASIBLE: std::sync::atomic::AtomicUsize = std::sync::atomic::AtomicUsize::new(0);
+/// Feasible cases of elastic cables over real pulleys (`model` pulley on a robot with pulleys).
+static PULLEY_FEASIBLE: std::sync::atomic::AtomicUsize = std::sync::atomic::AtomicUsize::new(0);
 
 fn cables_case(seed: u64) -> Result<(), TestCaseError> {
     let mut rng = Rng(seed);
@@ -565,6 +567,10 @@ fn cables_case(seed: u64) -> Result<(), TestCaseError> {
         return Ok(());
     }
     CABLE_FEASIBLE.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+    let over_pulleys = model == CableModel::Pulley && robot.has_pulleys();
+    if over_pulleys {
+        PULLEY_FEASIBLE.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+    }
     let (l0, t) = (ws.unstrained.clone(), ws.tensions.clone());
     ensure(finite(&l0) && l0.iter().all(|l| *l > 0.0), || {
         format!("cables: feasible with unstrained lengths {l0:?}")
@@ -629,7 +635,9 @@ fn fuzz_cable_mechanics() {
     report("cable_mechanics");
     proptest!(config(), |(seed in any::<u64>())| { cables_case(seed)?; });
     let feasible = CABLE_FEASIBLE.load(std::sync::atomic::Ordering::Relaxed);
-    eprintln!("  (cable_mechanics: {feasible} cases reached a feasible equilibrium)");
+    let pulley = PULLEY_FEASIBLE.load(std::sync::atomic::Ordering::Relaxed);
+    eprintln!("  (cable_mechanics: {feasible} cases reached a feasible equilibrium, {pulley} over pulleys)");
+    assert!(cases() < 100 || pulley > 0, "no feasible case of the pulley model");
     // The corpus must exercise the equilibrium and stiffness paths, not only rejections.
     assert!(
         cases() < 100 || feasible as u32 * 20 > cases(),
