@@ -124,17 +124,25 @@ impl Robot {
             None => self.initial_estimate_mut(lengths, model, data, q_out)?,
         }
 
-        let (met, iterations, cost) = match dof {
+        // Iterate on wrapped angles: a huge angle (1e150 rad) is a different rotation once
+        // reduced (2π is not exact in floating point), so the pose returned must be the one
+        // whose residual is reported.
+        wrap_pose_angles(self.motion(), q_out);
+        let (met, iterations, mut cost) = match dof {
             2 => self.gauss_newton::<2>(lengths, model, options, data, q_out)?,
             3 => self.gauss_newton::<3>(lengths, model, options, data, q_out)?,
             4 => self.gauss_newton::<4>(lengths, model, options, data, q_out)?,
             _ => self.gauss_newton::<6>(lengths, model, options, data, q_out)?,
         };
+        let mut wrapped = [0.0; 6];
+        wrapped[..dof].copy_from_slice(q_out);
+        wrap_pose_angles(self.motion(), &mut wrapped[..dof]);
+        if wrapped[..dof] != q_out[..] {
+            // The residual and `data` of the wrapped pose, the one returned.
+            q_out.copy_from_slice(&wrapped[..dof]);
+            cost = self.residual_at(q_out, lengths, model, data)?;
+        }
         let residual = cost.sqrt();
-        wrap_pose_angles(self.motion(), q_out);
-        // The same rotation; the pose's coordinates now match `q_out`.
-        let full = expand_coordinates(self.motion(), q_out);
-        data.pose.angles = Vector3::new(full[3], full[4], full[5]);
         Ok(FkReport {
             converged: met && residual <= options.max_residual,
             iterations,

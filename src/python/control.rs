@@ -2,8 +2,8 @@
 
 use std::sync::Arc;
 
-use numpy::{PyArray1, PyArrayMethods};
-use pyo3::exceptions::PyValueError;
+use numpy::{PyArray1, PyArrayDescrMethods, PyArrayMethods, PyUntypedArrayMethods};
+use pyo3::exceptions::{PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::{PyTraverseError, PyVisit};
 
@@ -35,13 +35,32 @@ fn owned_array(py: Python<'_>, values: &[f64]) -> Py<PyArray1<f64>> {
     read_only(PyArray1::from_slice(py, values)).unbind()
 }
 
-/// Copies into an array this loop owns (read-only to its users).
-fn refresh(py: Python<'_>, array: &Py<PyArray1<f64>>, values: &[f64]) {
-    // SAFETY: the array was created by this loop, holds f64, is contiguous and of this length;
-    // the GIL is held and no Rust borrow of it is alive.
-    unsafe { array.bind(py).as_slice_mut() }
-        .expect("owned arrays are contiguous")
-        .copy_from_slice(values);
+/// Copies into an array this loop owns (read-only to its users). A user can still change a
+/// returned array in place (its `dtype`, `shape` or `strides`, `resize(refcheck=False)`): such an
+/// array is left to the user and replaced by a new one, so the next step always works.
+fn refresh(py: Python<'_>, array: &mut Py<PyArray1<f64>>, values: &[f64]) {
+    let intact = {
+        let a = array.bind(py);
+        a.ndim() == 1
+            && a.len() == values.len()
+            && a.is_c_contiguous()
+            && a.dtype().is_equiv_to(&numpy::dtype::<f64>(py))
+    };
+    if intact {
+        // SAFETY: checked just above: a 1-D, C-contiguous float64 array of this length; the GIL
+        // is held, no Rust borrow of it is alive, and nothing runs Python code until the copy ends.
+        if let Ok(target) = unsafe { array.bind(py).as_slice_mut() } {
+            target.copy_from_slice(values);
+            return;
+        }
+    }
+    *array = owned_array(py, values);
+}
+
+/// The loop is borrowed mutably by a step (an `__array__` of an argument, or another thread,
+/// reads it meanwhile).
+fn busy() -> PyErr {
+    PyRuntimeError::new_err("the ControlLoop is in the middle of a step: read it after the step returns")
 }
 
 #[pymethods]
@@ -109,7 +128,7 @@ impl ControlLoop {
     /// `target_pose`. Returns the loop's `LoopState`, overwritten by the next step.
     #[pyo3(signature = (measured_lengths, target_pose, *, velocity=None, acceleration=None, wrench=None))]
     fn step(
-        mut slf: PyRefMut<'_, Self>,
+        slf: &Bound<'_, Self>,
         measured_lengths: &Bound<'_, PyAny>,
         target_pose: &Bound<'_, PyAny>,
         velocity: Option<&Bound<'_, PyAny>>,
@@ -117,13 +136,18 @@ impl ControlLoop {
         wrench: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<Py<LoopState>> {
         let py = slf.py();
-        let (n, dof) = (slf.core.robot().n_cables(), slf.core.robot().dof());
+        let (n, dof) = {
+            let this = slf.try_borrow().map_err(|_| busy())?;
+            (this.core.robot().n_cables(), this.core.robot().dof())
+        };
+        // The arguments are converted before the loop is borrowed: their `__array__` may read it.
         let measured = vector("measured_lengths", measured_lengths, n)?;
         let target = vector("target_pose", target_pose, dof)?;
         let velocity = optional_vector("velocity", velocity, dof)?;
         let acceleration = optional_vector("acceleration", acceleration, dof)?;
         let wrench = optional_vector("wrench", wrench, dof)?;
-        let this = &mut *slf;
+        let mut guard = slf.try_borrow_mut().map_err(|_| busy())?;
+        let this = &mut *guard;
         let out = this
             .core
             .step(
@@ -134,21 +158,20 @@ impl ControlLoop {
                 wrench.as_ref().map(slice),
             )
             .map_err(to_py_err)?;
-        refresh(py, &this.pose, &out.pose);
-        refresh(py, &this.tensions, &out.tensions);
-        refresh(py, &this.lengths, &out.lengths);
-        refresh(py, &this.angles, &out.angles);
+        refresh(py, &mut this.pose, &out.pose);
+        refresh(py, &mut this.tensions, &out.tensions);
+        refresh(py, &mut this.lengths, &out.lengths);
+        refresh(py, &mut this.angles, &out.angles);
         if let Some(state) = &this.state {
             return Ok(state.clone_ref(py));
         }
-        let owner: Py<ControlLoop> = slf.into();
         let state = Py::new(
             py,
             LoopState {
-                owner: owner.clone_ref(py),
+                owner: slf.clone().unbind(),
             },
         )?;
-        owner.borrow_mut(py).state = Some(state.clone_ref(py));
+        this.state = Some(state.clone_ref(py));
         Ok(state)
     }
 
@@ -190,8 +213,9 @@ impl ControlLoop {
 }
 
 impl LoopState {
-    fn with<T>(&self, py: Python<'_>, f: impl FnOnce(&ControlLoop) -> T) -> T {
-        f(&self.owner.borrow(py))
+    fn with<T>(&self, py: Python<'_>, f: impl FnOnce(&ControlLoop) -> T) -> PyResult<T> {
+        let owner = self.owner.bind(py).try_borrow().map_err(|_| busy())?;
+        Ok(f(&owner))
     }
 }
 
@@ -203,49 +227,49 @@ impl LoopState {
 
     /// FK's estimate of the pose (dof,), from the measured lengths.
     #[getter]
-    fn pose(&self, py: Python<'_>) -> Py<PyArray1<f64>> {
+    fn pose(&self, py: Python<'_>) -> PyResult<Py<PyArray1<f64>>> {
         self.with(py, |l| l.pose.clone_ref(py))
     }
     /// FK met its stopping test with residual ≤ max_residual.
     #[getter]
-    fn converged(&self, py: Python<'_>) -> bool {
+    fn converged(&self, py: Python<'_>) -> PyResult<bool> {
         self.with(py, |l| l.core.output().fk.converged)
     }
     /// ‖l(pose) − measured‖₂ in metres.
     #[getter]
-    fn residual(&self, py: Python<'_>) -> f64 {
+    fn residual(&self, py: Python<'_>) -> PyResult<f64> {
         self.with(py, |l| l.core.output().fk.residual)
     }
     #[getter]
-    fn iterations(&self, py: Python<'_>) -> usize {
+    fn iterations(&self, py: Python<'_>) -> PyResult<usize> {
         self.with(py, |l| l.core.output().fk.iterations)
     }
     /// Tensions (n,) for the target's wrench.
     #[getter]
-    fn tensions(&self, py: Python<'_>) -> Py<PyArray1<f64>> {
+    fn tensions(&self, py: Python<'_>) -> PyResult<Py<PyArray1<f64>>> {
         self.with(py, |l| l.tensions.clone_ref(py))
     }
     /// A·t = w within the limits for `tensions`.
     #[getter]
-    fn feasible(&self, py: Python<'_>) -> bool {
+    fn feasible(&self, py: Python<'_>) -> PyResult<bool> {
         self.with(py, |l| l.core.output().tension_report.feasible)
     }
     /// ‖A·t − w‖₂ of `tensions`.
     #[getter]
-    fn tension_residual(&self, py: Python<'_>) -> f64 {
+    fn tension_residual(&self, py: Python<'_>) -> PyResult<f64> {
         self.with(py, |l| l.core.output().tension_report.residual)
     }
     /// Commanded cable lengths (n,) at the target.
     #[getter]
-    fn lengths(&self, py: Python<'_>) -> Py<PyArray1<f64>> {
+    fn lengths(&self, py: Python<'_>) -> PyResult<Py<PyArray1<f64>>> {
         self.with(py, |l| l.lengths.clone_ref(py))
     }
     /// Commanded actuator angles (n,), α = −(l − l_home)/r_w; NaN without a winch radius.
     #[getter]
-    fn angles(&self, py: Python<'_>) -> Py<PyArray1<f64>> {
+    fn angles(&self, py: Python<'_>) -> PyResult<Py<PyArray1<f64>>> {
         self.with(py, |l| l.angles.clone_ref(py))
     }
-    fn __repr__(&self, py: Python<'_>) -> String {
+    fn __repr__(&self, py: Python<'_>) -> PyResult<String> {
         self.with(py, |l| {
             let out = l.core.output();
             format!(

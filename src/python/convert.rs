@@ -5,7 +5,7 @@
 use nalgebra::Vector3;
 use numpy::ndarray::Array2;
 use numpy::npyffi::NPY_ARRAY_WRITEABLE;
-use numpy::{IntoPyArray, PyArray1, PyArray2, PyArrayDyn, PyArrayMethods, PyUntypedArrayMethods};
+use numpy::{IntoPyArray, PyArray1, PyArray2, PyArrayDescrMethods, PyArrayDyn, PyArrayMethods, PyUntypedArrayMethods};
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use pyo3::sync::PyOnceLock;
@@ -118,11 +118,26 @@ pub(crate) fn batch<'py>(argument: &str, obj: &Bound<'py, PyAny>, width: usize) 
     }
 }
 
-/// The contiguous data of an array from [`floats`].
+/// The contiguous data of an array from [`floats`]. Python code that ran since [`floats`]
+/// checked it (an `__array__` of a later argument) may have changed it in place: an array no
+/// longer C-contiguous float64 gives an empty slice, which the core rejects by its length.
 pub(crate) fn slice<'a>(array: &'a Floats<'_>) -> &'a [f64] {
-    // SAFETY: C-contiguous float64 (checked by `floats`); see `Floats` for why no Rust
-    // reference writes to it while this slice is alive.
-    unsafe { array.0.as_slice() }.expect("floats() returns C-contiguous arrays")
+    if !array.0.dtype().is_equiv_to(&numpy::dtype::<f64>(array.0.py())) {
+        return &[];
+    }
+    // SAFETY: C-contiguous float64 (`as_slice` checks the layout, the line above the dtype);
+    // see `Floats` for why no Rust reference writes to it while this slice is alive.
+    unsafe { array.0.as_slice() }.unwrap_or(&[])
+}
+
+/// At most 200 characters of `text`, with non-printable characters escaped: safe to echo in
+/// an error message or on a terminal.
+pub(crate) fn shorten(text: &str) -> String {
+    let escaped: String = text.chars().flat_map(char::escape_debug).collect();
+    match escaped.char_indices().nth(200) {
+        Some((end, _)) => format!("{}...", &escaped[..end]),
+        None => escaped,
+    }
 }
 
 /// Checks a caller's `out=` buffer: a writeable, C-contiguous float64 array of exactly `shape`.
@@ -156,11 +171,18 @@ pub(crate) fn out_buffer<'a, 'py>(
 }
 
 /// Copies `values` into a buffer checked by [`out_buffer`] (or created here).
-pub(crate) fn fill(array: &Bound<'_, PyArrayDyn<f64>>, values: &[f64]) {
+pub(crate) fn fill(array: &Bound<'_, PyArrayDyn<f64>>, values: &[f64]) -> PyResult<()> {
     // SAFETY: checked C-contiguous, writeable float64 of this size; the GIL is held and the
     // callers hold no Rust reference into it (inputs are read before results are written).
-    let target = unsafe { array.as_slice_mut() }.expect("checked C-contiguous");
-    target.copy_from_slice(values);
+    match unsafe { array.as_slice_mut() } {
+        Ok(target) if target.len() == values.len() => {
+            target.copy_from_slice(values);
+            Ok(())
+        }
+        _ => Err(PyValueError::new_err(
+            "out: the array changed shape or layout during the call",
+        )),
+    }
 }
 
 fn describe(obj: &Bound<'_, PyAny>) -> String {

@@ -145,7 +145,7 @@ pub(crate) fn write_out<'py>(
 ) -> PyResult<Bound<'py, PyAny>> {
     match out {
         Some(buffer) => {
-            fill(out_buffer(buffer, &[values.len()])?, values);
+            fill(out_buffer(buffer, &[values.len()])?, values)?;
             Ok(buffer.clone())
         }
         None => Ok(PyArray1::from_slice(py, values).into_any()),
@@ -702,11 +702,20 @@ pub(crate) fn _preset(
     Ok(PyRobot::from_robot(robot))
 }
 
+/// How deeply a robot dict may nest: the schema needs 4 levels (a table of per-cable lists of
+/// vectors); deeper input, or a list that holds itself, is refused before it exhausts the stack.
+const MAX_DICT_DEPTH: usize = 16;
+
 /// A Python value (dict, list, tuple, ndarray, number, str, bool, None) as JSON. Floats that
 /// JSON cannot hold become the strings "inf", "-inf" and "nan", which the schema names.
-fn to_json_value(obj: &Bound<'_, PyAny>) -> PyResult<serde_json::Value> {
+fn to_json_value(obj: &Bound<'_, PyAny>, depth: usize) -> PyResult<serde_json::Value> {
     use pyo3::types::{PyBool, PyDict, PyFloat, PyInt, PyList, PyString, PyTuple};
     use serde_json::Value;
+    if depth > MAX_DICT_DEPTH {
+        return Err(PyValueError::new_err(format!(
+            "robot dict: nested more than {MAX_DICT_DEPTH} levels deep (or a list that contains itself)"
+        )));
+    }
     if obj.is_none() {
         return Ok(Value::Null);
     }
@@ -714,10 +723,16 @@ fn to_json_value(obj: &Bound<'_, PyAny>) -> PyResult<serde_json::Value> {
         return Ok(Value::Bool(b.is_true()));
     }
     if let Ok(i) = obj.cast::<PyInt>() {
-        return Ok(match i.extract::<i64>() {
-            Ok(v) => Value::from(v),
-            Err(_) => Value::from(i.extract::<f64>()?),
-        });
+        return match i.extract::<i64>() {
+            Ok(v) => Ok(Value::from(v)),
+            Err(_) => match i.extract::<f64>() {
+                Ok(v) => Ok(Value::from(v)),
+                Err(_) => Err(PyValueError::new_err(format!(
+                    "robot dict: the integer {} is too large (beyond the range of a float)",
+                    super::convert::shorten(&i.to_string())
+                ))),
+            },
+        };
     }
     if let Ok(s) = obj.cast::<PyString>() {
         return Ok(Value::String(s.to_cow()?.into_owned()));
@@ -739,21 +754,26 @@ fn to_json_value(obj: &Bound<'_, PyAny>) -> PyResult<serde_json::Value> {
     }
     if let Ok(d) = obj.cast::<PyDict>() {
         let mut map = serde_json::Map::new();
-        for (k, v) in d.iter() {
-            let key = k
-                .cast::<PyString>()
-                .map_err(|_| PyValueError::new_err(format!("robot dict: keys must be strings, got {k}")))?;
-            map.insert(key.to_cow()?.into_owned(), to_json_value(&v)?);
+        // A snapshot of the items: a value's `tolist()` may change the dict while it is read.
+        for item in d.items().iter() {
+            let (k, v): (Bound<'_, PyAny>, Bound<'_, PyAny>) = item.extract()?;
+            let key = k.cast::<PyString>().map_err(|_| {
+                PyValueError::new_err(format!(
+                    "robot dict: keys must be strings, got {}",
+                    super::convert::shorten(&k.repr().map_or_else(|_| String::from("?"), |r| r.to_string()))
+                ))
+            })?;
+            map.insert(key.to_cow()?.into_owned(), to_json_value(&v, depth + 1)?);
         }
         return Ok(Value::Object(map));
     }
     if obj.hasattr("tolist")? && obj.hasattr("dtype")? {
-        return to_json_value(&obj.call_method0("tolist")?);
+        return to_json_value(&obj.call_method0("tolist")?, depth + 1);
     }
     if obj.cast::<PyList>().is_ok() || obj.cast::<PyTuple>().is_ok() {
         return obj
             .try_iter()?
-            .map(|item| to_json_value(&item?))
+            .map(|item| to_json_value(&item?, depth + 1))
             .collect::<PyResult<Vec<_>>>()
             .map(Value::Array);
     }
@@ -803,7 +823,7 @@ impl PyRobot {
     /// may be lists or NumPy arrays).
     #[staticmethod]
     fn from_dict(description: &Bound<'_, PyAny>) -> PyResult<Self> {
-        let text = to_json_value(description)?.to_string();
+        let text = to_json_value(description, 0)?.to_string();
         Ok(PyRobot::from_robot(Robot::from_json_str(&text).map_err(to_py_err)?))
     }
 

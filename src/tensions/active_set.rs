@@ -39,6 +39,11 @@ pub(super) struct NullSpaceBounds<'a> {
     pub d: usize,
     pub lo: &'a [f64],
     pub hi: &'a [f64],
+    /// The absolute bounds, for the tolerance of each constraint.
+    pub t_min: &'a [f64],
+    pub t_max: &'a [f64],
+    /// Constraint c holds when violated by at most `tol_scale` times its bound's tolerance.
+    pub tol_scale: f64,
     /// Rows of N shorter than this are skipped (the caller checks those cables).
     pub row_tiny: f64,
 }
@@ -66,8 +71,15 @@ impl NullSpaceBounds<'_> {
         }
     }
 
-    /// The most violated constraint (by more than `tol`) and its slack.
-    fn most_violated(&self, x: &[f64], tol: f64) -> Option<(usize, f64)> {
+    /// The tolerance of constraint `c` (infinite for an infinite bound).
+    pub(super) fn tol(&self, c: usize) -> f64 {
+        let i = c / 2;
+        let bound = if c & 1 == 0 { self.t_min[i] } else { self.t_max[i] };
+        self.tol_scale * super::bound_tol(bound)
+    }
+
+    /// The most violated constraint (by more than its tolerance) and its slack.
+    fn most_violated(&self, x: &[f64]) -> Option<(usize, f64)> {
         let mut worst: Option<(usize, f64)> = None;
         for i in 0..self.n {
             if self.row_norm(i) <= self.row_tiny {
@@ -75,7 +87,7 @@ impl NullSpaceBounds<'_> {
             }
             for c in [2 * i, 2 * i + 1] {
                 let s = self.slack(c, x);
-                if s < -tol && worst.is_none_or(|(_, ws)| s < ws) {
+                if s < -self.tol(c) && worst.is_none_or(|(_, ws)| s < ws) {
                     worst = Some((c, s));
                 }
             }
@@ -104,7 +116,6 @@ impl DualWorkspace {
         &mut self,
         bounds: &NullSpaceBounds<'_>,
         x: &mut [f64],
-        tol: f64,
         max_iterations: usize,
     ) -> (DualOutcome, usize) {
         let d = bounds.d;
@@ -116,7 +127,7 @@ impl DualWorkspace {
         let mut q = 0; // number of active constraints
         let mut iterations = 0;
         loop {
-            let Some((p, mut slack_p)) = bounds.most_violated(x, tol) else {
+            let Some((p, mut slack_p)) = bounds.most_violated(x) else {
                 return (DualOutcome::Optimal, iterations);
             };
             let sign = if p & 1 == 0 { 1.0 } else { -1.0 };

@@ -73,7 +73,7 @@ pub(super) fn improved_closed_form(ws: &mut TensionWorkspace, p: &Problem<'_>, t
             } else {
                 (above, p.t_max[c])
             };
-            if violation > p.tol_bound && worst.is_none_or(|(_, v, _)| violation > v) {
+            if violation > super::bound_tol(bound) && worst.is_none_or(|(_, v, _)| violation > v) {
                 worst = Some((pos, violation, bound));
             }
         }

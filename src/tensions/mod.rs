@@ -30,11 +30,10 @@ use self::active_set::{DualOutcome, DualWorkspace, NullSpaceBounds};
 use self::householder::PivotedQr;
 use self::polygon::{Built, PolygonWorkspace};
 
-/// Bounds hold when violated by at most this times `1 + max |bound|`.
+/// A bound holds when violated by at most this times `1 + |bound|`: each bound has its own
+/// tolerance, so a large (or infinite) `t_max` of one cable never loosens the others' bounds. A
+/// clamp by that much moves `A·t` by far less than the equality tolerance.
 const BOUND_RTOL: f64 = 1e-12;
-/// An infinite `t_max` (Exact only) is capped at this factor times the problem's scale,
-/// 1 + max(|w|, |t_min|, finite |t_max|, |reference|): a pose that needs more is reported infeasible.
-const UNBOUNDED_CAP: f64 = 1e4;
 /// `A·t = w` holds when `‖A·t − w‖₂ ≤ EQUALITY_RTOL · (1 + ‖w‖∞ + max|A_ij| · ‖t‖₁)`.
 const EQUALITY_RTOL: f64 = 1e-10;
 /// Singular directions of `A` below this fraction of its largest column norm are dropped.
@@ -173,8 +172,6 @@ pub struct TensionWorkspace {
     sub: Vec<f64>,
     dual: DualWorkspace,
     polygon: PolygonWorkspace,
-    /// `t_max` with infinite entries replaced by the cap (Exact only).
-    t_max_capped: Vec<f64>,
     /// Tests only: solve every Exact problem with d ≥ 1 by the dual active-set method.
     force_dual: bool,
 }
@@ -198,7 +195,6 @@ impl TensionWorkspace {
             sub: vec![0.0; max_n],
             dual: DualWorkspace::new(max_n),
             polygon: PolygonWorkspace::new(max_n),
-            t_max_capped: vec![0.0; max_n],
             force_dual: false,
         }
     }
@@ -329,7 +325,23 @@ struct Problem<'a> {
     w: &'a [f64],
     t_min: &'a [f64],
     t_max: &'a [f64],
-    tol_bound: f64,
+}
+
+/// The tolerance of one bound: [`BOUND_RTOL`] relative to the bound (infinite for an infinite one).
+pub(super) fn bound_tol(bound: f64) -> f64 {
+    BOUND_RTOL * (1.0 + bound.abs())
+}
+
+impl Problem<'_> {
+    /// `t_i` is below `t_min_i` by more than `scale` times its tolerance.
+    fn below(&self, i: usize, t: f64, scale: f64) -> bool {
+        t < self.t_min[i] - scale * bound_tol(self.t_min[i])
+    }
+
+    /// `t_i` is above `t_max_i` by more than `scale` times its tolerance.
+    fn above(&self, i: usize, t: f64, scale: f64) -> bool {
+        t > self.t_max[i] + scale * bound_tol(self.t_max[i])
+    }
 }
 
 /// [`solve_inputs`], with a finite answer or [`TensionError::Overflow`].
@@ -380,37 +392,11 @@ fn solve_inputs(
     if t_max.iter().any(|v| v.is_nan() || *v == f64::NEG_INFINITY) {
         return Err(TensionError::NonFinite("t_max"));
     }
-    if t_max.iter().any(|v| v.is_infinite()) {
-        if method != Method::Exact {
-            return Err(TensionError::InfiniteUpperBound { method: method.name() });
-        }
-        // Unbounded cables: a cap far above any tension a non-singular pose needs.
-        let largest = |x: &[f64]| x.iter().filter(|v| v.is_finite()).fold(0.0_f64, |s, v| s.max(v.abs()));
-        let cap = UNBOUNDED_CAP * (1.0 + largest(w) + largest(t_min) + largest(t_max) + reference.map_or(0.0, largest));
-        let mut capped = std::mem::take(&mut ws.t_max_capped);
-        for (slot, &hi) in capped.iter_mut().zip(t_max) {
-            *slot = hi.min(cap);
-        }
-        let result = solve_bounded(m, n, w, t_min, &capped[..n], method, reference, ws, t_out);
-        ws.t_max_capped = capped;
-        return result;
+    // An infinite t_max (Exact only) is used as it is: no finite stand-in, so no tolerance or
+    // polygon grows with it.
+    if method != Method::Exact && t_max.iter().any(|v| v.is_infinite()) {
+        return Err(TensionError::InfiniteUpperBound { method: method.name() });
     }
-    solve_bounded(m, n, w, t_min, t_max, method, reference, ws, t_out)
-}
-
-/// [`solve`] once every bound is finite.
-#[allow(clippy::too_many_arguments)]
-fn solve_bounded(
-    m: usize,
-    n: usize,
-    w: &[f64],
-    t_min: &[f64],
-    t_max: &[f64],
-    method: Method,
-    reference: Option<&[f64]>,
-    ws: &mut TensionWorkspace,
-    t_out: &mut [f64],
-) -> Result<TensionReport, TensionError> {
     for (cable, (&lo, &hi)) in t_min.iter().zip(t_max).enumerate() {
         if lo > hi {
             return Err(TensionError::BoundsOrder {
@@ -423,15 +409,7 @@ fn solve_bounded(
     if method == Method::Centroid && n - m != 2 {
         return Err(TensionError::MethodNeedsRedundancy2 { redundancy: n - m });
     }
-    let bound_scale = t_min.iter().chain(t_max).fold(1.0_f64, |s, v| s.max(1.0 + v.abs()));
-    let p = Problem {
-        m,
-        n,
-        w,
-        t_min,
-        t_max,
-        tol_bound: BOUND_RTOL * bound_scale,
-    };
+    let p = Problem { m, n, w, t_min, t_max };
     let (claimed, iterations) = match method {
         Method::Exact => exact(ws, &p, reference, t_out),
         Method::ClosedForm => closed_form::closed_form(ws, &p, t_out),
@@ -454,10 +432,10 @@ fn finish(
     for i in 0..p.n {
         let (lo, hi) = (p.t_min[i], p.t_max[i]);
         if !t[i].is_finite() {
-            t[i] = 0.5 * (lo + hi);
+            t[i] = if hi.is_finite() { 0.5 * (lo + hi) } else { lo };
             feasible = false;
         }
-        if t[i] < lo - p.tol_bound || t[i] > hi + p.tol_bound {
+        if p.below(i, t[i], 1.0) || p.above(i, t[i], 1.0) {
             feasible = false;
         }
         t[i] = t[i].clamp(lo, hi);
@@ -536,28 +514,36 @@ fn null_space_point(ws: &TensionWorkspace, n: usize, d: usize, lam: &[f64], t: &
     }
 }
 
-/// The constraints `lo_i ≤ n_iᵀλ ≤ hi_i` from the workspace fields.
+/// The constraints `lo_i ≤ n_iᵀλ ≤ hi_i` from the workspace fields, each to half its bound's
+/// tolerance (the final check allows the whole).
 fn null_space_bounds<'a>(
     null_basis: &'a [f64],
     lo: &'a [f64],
     hi: &'a [f64],
-    n: usize,
+    p: &Problem<'a>,
     d: usize,
 ) -> NullSpaceBounds<'a> {
+    let n = p.n;
     NullSpaceBounds {
         null_basis: &null_basis[..n * d],
         n,
         d,
         lo: &lo[..n],
         hi: &hi[..n],
+        t_min: &p.t_min[..n],
+        t_max: &p.t_max[..n],
+        tol_scale: 0.5,
         row_tiny: NULL_ROW_TINY,
     }
 }
 
 /// Cables the null space cannot move must already be within bounds at `t_p`.
-fn immovable_cables_ok(ws: &TensionWorkspace, n: usize, d: usize, tol: f64) -> bool {
-    let bounds = null_space_bounds(&ws.null_basis, &ws.lo, &ws.hi, n, d);
-    (0..n).all(|i| bounds.row_norm(i) > NULL_ROW_TINY || (bounds.lo[i] <= tol && bounds.hi[i] >= -tol))
+fn immovable_cables_ok(ws: &TensionWorkspace, p: &Problem<'_>, d: usize) -> bool {
+    let bounds = null_space_bounds(&ws.null_basis, &ws.lo, &ws.hi, p, d);
+    (0..p.n).all(|i| {
+        bounds.row_norm(i) > NULL_ROW_TINY
+            || (bounds.lo[i] <= bound_tol(p.t_min[i]) && bounds.hi[i] >= -bound_tol(p.t_max[i]))
+    })
 }
 
 /// Radius of a ball about the origin of λ-space holding the feasible set (‖N·λ‖ = ‖λ‖).
@@ -603,7 +589,7 @@ fn exact(ws: &mut TensionWorkspace, p: &Problem<'_>, reference: Option<&[f64]>, 
     // start point is feasible; the closed forms for d ≤ 2 count one step.
     let by_dual = d >= 3 || (ws.force_dual && d >= 1);
     // Half the tolerance, as the dual method's own optimality test.
-    if within_tol(t_out, p, 0.5 * p.tol_bound) {
+    if within_tol(t_out, p, 0.5) {
         return (true, if by_dual { 0 } else { 1 });
     }
     if d == 0 {
@@ -614,23 +600,26 @@ fn exact(ws: &mut TensionWorkspace, p: &Problem<'_>, reference: Option<&[f64]>, 
         ws.lo[i] = p.t_min[i] - ws.t_p[i];
         ws.hi[i] = p.t_max[i] - ws.t_p[i];
     }
-    if !immovable_cables_ok(ws, n, d, p.tol_bound) {
+    if !immovable_cables_ok(ws, p, d) {
         return (false, 1);
     }
     ws.lam[..d].fill(0.0);
+    // The polygon needs a bounded feasible set: with an infinite t_max the dual method solves d = 2.
+    let bounded = p.t_max.iter().all(|v| v.is_finite());
     match d {
         1 if !by_dual => exact_interval(ws, p, t_out),
-        2 if !by_dual => exact_polygon(ws, p, t_out),
+        2 if !by_dual && bounded => exact_polygon(ws, p, t_out),
         _ => exact_dual(ws, p, d, t_out),
     }
 }
 
 fn within_bounds(t: &[f64], p: &Problem<'_>) -> bool {
-    within_tol(t, p, p.tol_bound)
+    within_tol(t, p, 1.0)
 }
 
-fn within_tol(t: &[f64], p: &Problem<'_>, tol: f64) -> bool {
-    (0..p.n).all(|i| t[i] >= p.t_min[i] - tol && t[i] <= p.t_max[i] + tol)
+/// Every bound holds to `scale` times its tolerance.
+fn within_tol(t: &[f64], p: &Problem<'_>, scale: f64) -> bool {
+    (0..p.n).all(|i| !p.below(i, t[i], scale) && !p.above(i, t[i], scale))
 }
 
 /// d = 1: the feasible λ form an interval; clamp λ* into it.
@@ -670,33 +659,28 @@ fn exact_polygon(ws: &mut TensionWorkspace, p: &Problem<'_>, t_out: &mut [f64]) 
     let n = p.n;
     let target = [ws.lam[0], ws.lam[1]];
     let radius = feasible_radius(ws, n);
-    let bounds = null_space_bounds(&ws.null_basis, &ws.lo, &ws.hi, n, 2);
-    match ws.polygon.build(&bounds, radius, 0.5 * p.tol_bound) {
-        Built::Empty => (false, 1),
-        // Cannot happen for convex clipping; fall back to the general method.
-        Built::Overflow => exact_dual(ws, p, 2, t_out),
-        Built::NonEmpty => {
-            let lam = ws.polygon.nearest_boundary_point(target);
-            null_space_point(ws, n, 2, &lam, t_out);
-            if within_bounds(t_out, p) {
-                (true, 1)
-            } else {
-                null_space_point(ws, n, 2, &target, t_out);
-                (false, 1)
-            }
+    let bounds = null_space_bounds(&ws.null_basis, &ws.lo, &ws.hi, p, 2);
+    if ws.polygon.build(&bounds, radius) == Built::NonEmpty {
+        let lam = ws.polygon.nearest_boundary_point(target);
+        null_space_point(ws, n, 2, &lam, t_out);
+        if within_bounds(t_out, p) {
+            return (true, 1);
         }
     }
+    // The clipped polygon rounds to about `radius · ε`, which a wide bound makes larger than a
+    // narrow bound's tolerance: the dual method, which needs no radius, decides.
+    ws.lam[..2].copy_from_slice(&target);
+    null_space_point(ws, n, 2, &target, t_out);
+    exact_dual(ws, p, 2, t_out)
 }
 
 /// Any d: the dual active-set method from λ* = `ws.lam` (zero for Exact). `t_out` holds the
 /// unconstrained solution on entry and keeps it when the method fails.
 fn exact_dual(ws: &mut TensionWorkspace, p: &Problem<'_>, d: usize, t_out: &mut [f64]) -> (bool, usize) {
     let n = p.n;
-    let bounds = null_space_bounds(&ws.null_basis, &ws.lo, &ws.hi, n, d);
+    let bounds = null_space_bounds(&ws.null_basis, &ws.lo, &ws.hi, p, d);
     let max_iterations = 10 * (2 * n) + 50;
-    let (outcome, iterations) = ws
-        .dual
-        .solve(&bounds, &mut ws.lam[..d], 0.5 * p.tol_bound, max_iterations);
+    let (outcome, iterations) = ws.dual.solve(&bounds, &mut ws.lam[..d], max_iterations);
     let optimal = matches!(outcome, DualOutcome::Optimal);
     if optimal {
         null_space_point(ws, n, d, &ws.lam, t_out);
@@ -719,12 +703,12 @@ fn centroid(ws: &mut TensionWorkspace, p: &Problem<'_>, t_out: &mut [f64]) -> Re
     if d != 2 {
         return Err(TensionError::RankDeficient);
     }
-    if !immovable_cables_ok(ws, n, d, p.tol_bound) {
+    if !immovable_cables_ok(ws, p, d) {
         return Ok((false, 1));
     }
     let radius = feasible_radius(ws, n);
-    let bounds = null_space_bounds(&ws.null_basis, &ws.lo, &ws.hi, n, 2);
-    if ws.polygon.build(&bounds, radius, 0.5 * p.tol_bound) != Built::NonEmpty {
+    let bounds = null_space_bounds(&ws.null_basis, &ws.lo, &ws.hi, p, 2);
+    if ws.polygon.build(&bounds, radius) != Built::NonEmpty {
         return Ok((false, 1));
     }
     let lam = ws.polygon.centroid();

@@ -40,9 +40,9 @@ impl PolygonWorkspace {
         &self.vertices[..self.len]
     }
 
-    /// Builds the polygon (requires `bounds.d == 2`); half-planes are widened by `tol` so that
-    /// segments and points survive. `radius` bounds ‖λ‖ on the feasible set.
-    pub(super) fn build(&mut self, bounds: &NullSpaceBounds<'_>, radius: f64, tol: f64) -> Built {
+    /// Builds the polygon (requires `bounds.d == 2`); each half-plane is widened by its bound's
+    /// tolerance so that segments and points survive. `radius` bounds ‖λ‖ on the feasible set.
+    pub(super) fn build(&mut self, bounds: &NullSpaceBounds<'_>, radius: f64) -> Built {
         let r = 2.0 * radius + 1.0;
         self.vertices[..4].copy_from_slice(&[[-r, -r], [r, -r], [r, r], [-r, r]]);
         self.len = 4;
@@ -53,10 +53,10 @@ impl PolygonWorkspace {
             let normal = [bounds.null_basis[i], bounds.null_basis[i + bounds.n]];
             // n·λ ≤ hi and −n·λ ≤ −lo.
             let half_planes = [
-                ([normal[0], normal[1]], bounds.hi[i]),
-                ([-normal[0], -normal[1]], -bounds.lo[i]),
+                ([normal[0], normal[1]], bounds.hi[i], bounds.tol(2 * i + 1)),
+                ([-normal[0], -normal[1]], -bounds.lo[i], bounds.tol(2 * i)),
             ];
-            for (a, b) in half_planes {
+            for (a, b, tol) in half_planes {
                 if !self.clip(a, b, tol) {
                     self.len = 0;
                     return Built::Overflow;

@@ -781,10 +781,13 @@ fn centroid_is_basis_independent() {
                 d: 2,
                 lo: &lo,
                 hi: &hi,
+                t_min: &case.t_min,
+                t_max: &case.t_max,
+                tol_scale: 0.1,
                 row_tiny: NULL_ROW_TINY,
             };
             let mut polygon = PolygonWorkspace::new(5);
-            assert_eq!(polygon.build(&bounds, 100.0, 1e-13), Built::NonEmpty);
+            assert_eq!(polygon.build(&bounds, 100.0), Built::NonEmpty);
             let l = polygon.centroid();
             let t_rot: Vec<f64> = (0..5)
                 .map(|i| t_p[i] + rotated[(i, 0)] * l[0] + rotated[(i, 1)] * l[1])

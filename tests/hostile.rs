@@ -1,0 +1,87 @@
+//! Issue 16: hostile inputs to the public Rust API. Each class gets a result or a documented
+//! error, never a panic, an abort or a wrong answer.
+
+use cdpr::tensions::{distribute, Method, TensionWorkspace};
+use nalgebra::{DMatrix, DVector};
+use proptest::prelude::*;
+
+fn exact(a: &DMatrix<f64>, w: &[f64], t_min: &[f64], t_max: &[f64]) -> (bool, Vec<f64>) {
+    let (m, n) = a.shape();
+    let mut ws = TensionWorkspace::new(m, n);
+    let mut t = vec![0.0; n];
+    let report = distribute(a, w, t_min, t_max, Method::Exact, None, &mut ws, &mut t).unwrap();
+    (report.feasible, t)
+}
+
+/// `feasible` is True only when A·t = w and the bounds hold for the tensions returned.
+fn assert_honest(a: &DMatrix<f64>, w: &[f64], t_min: &[f64], t_max: &[f64], t: &[f64]) {
+    let r = a * DVector::from_column_slice(t) - DVector::from_column_slice(w);
+    let scale = 1.0 + t.iter().map(|v| v.abs()).sum::<f64>() * a.amax() + w.iter().fold(0.0_f64, |s, v| s.max(v.abs()));
+    assert!(r.norm() <= 1e-9 * scale, "residual {} scale {scale}", r.norm());
+    for i in 0..t.len() {
+        assert!(
+            t[i] >= t_min[i] && t[i] <= t_max[i],
+            "cable {i}: {} not in [{}, {}]",
+            t[i],
+            t_min[i],
+            t_max[i]
+        );
+    }
+}
+
+/// The issue's example: feasible with t = (4, 6, 1, 1) for t_max = 100, so for every larger t_max.
+#[test]
+fn a_larger_upper_bound_keeps_the_issue_example_feasible() {
+    let a = DMatrix::from_row_slice(2, 4, &[-2.0, 1.0, 1.0, 1.0, 2.0, -2.0, 0.0, 2.0]);
+    let w = [0.0, -2.0];
+    let t_min = [1.0; 4];
+    for t_max in [100.0, 1e3, 1e5, 1e7, 1e15, 1e300, f64::INFINITY] {
+        let (feasible, t) = exact(&a, &w, &t_min, &[t_max; 4]);
+        assert!(feasible, "t_max = {t_max}: {t:?}");
+        assert_honest(&a, &w, &t_min, &[t_max; 4], &t);
+        // The minimum-norm feasible point is (4, 6, 1, 1) whatever the upper bound.
+        for (got, want) in t.iter().zip([4.0, 6.0, 1.0, 1.0]) {
+            assert!((got - want).abs() <= 1e-9, "t_max = {t_max}: {t:?}");
+        }
+    }
+}
+
+fn problem() -> impl Strategy<Value = (DMatrix<f64>, Vec<f64>, Vec<f64>)> {
+    (1usize..=6, 0usize..=4).prop_flat_map(|(m, extra)| {
+        let n = m + extra;
+        (
+            prop::collection::vec(-1.0f64..1.0, m * n),
+            prop::collection::vec(0.0f64..3.0, n),
+            prop::collection::vec(0.0f64..1.0, n),
+        )
+            .prop_map(move |(a, t0, t_min)| {
+                let a = DMatrix::from_column_slice(m, n, &a);
+                // Wrenches from tensions above t_min: feasible for a large enough t_max.
+                let t: Vec<f64> = t0.iter().zip(&t_min).map(|(x, lo)| x + lo).collect();
+                let w = (&a * DVector::from_column_slice(&t)).as_slice().to_vec();
+                (a, w, t_min)
+            })
+    })
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 400, ..ProptestConfig::default() })]
+
+    /// A larger upper bound never shrinks feasibility, and every claim is honest.
+    #[test]
+    fn feasibility_is_monotone_in_t_max((a, w, t_min) in problem()) {
+        let n = a.ncols();
+        let mut was_feasible = false;
+        for t_max in [2.0, 10.0, 1e3, 1e5, 1e7, 1e12, f64::INFINITY] {
+            let upper = vec![t_max; n];
+            let (feasible, t) = exact(&a, &w, &t_min, &upper);
+            prop_assert!(feasible || !was_feasible, "feasible below, infeasible at t_max = {}", t_max);
+            if feasible {
+                assert_honest(&a, &w, &t_min, &upper, &t);
+            }
+            was_feasible = feasible;
+        }
+        // The wrench was built from tensions below 4: feasible from t_max = 10 on.
+        prop_assert!(was_feasible);
+    }
+}
