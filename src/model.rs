@@ -212,10 +212,22 @@ fn check_axes(argument: &'static str, axis: &[Vector3<f64>], n: usize) -> Result
     Ok(())
 }
 
+/// The most cables a robot may have. Real robots have a few dozen at most (IPAnema 3 and
+/// CoGiRo: 8; the largest built have fewer than 50); 256 leaves a wide margin while it bounds
+/// every per-robot buffer (the tension solver's n × n null basis: 0.5 MB) and the time of one
+/// exact tension solve (O(n³): milliseconds).
+pub const MAX_CABLES: usize = 256;
+
 impl Robot {
     pub fn new(spec: RobotSpec) -> Result<Robot> {
         let n = spec.frame_anchors.len();
         let dof = spec.motion.dof();
+        if n > MAX_CABLES {
+            return Err(CdprError::invalid(
+                "frame_anchors",
+                format!("{n} cables: at most {MAX_CABLES} are supported (real robots have a few dozen)"),
+            ));
+        }
         if spec.platform_anchors.len() != n {
             return Err(CdprError::invalid(
                 "platform_anchors",

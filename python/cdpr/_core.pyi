@@ -9,6 +9,7 @@ import numpy.typing as npt
 
 __all__ = [
     "__version__",
+    "MAX_CABLES",
     "GeometryError",
     "ConvergenceError",
     "InfeasibleError",
@@ -32,6 +33,8 @@ __all__ = [
 ]
 
 __version__: str
+MAX_CABLES: int
+"""The most cables a robot (or a structure matrix) may have; more raise ValueError."""
 
 class GeometryError(ValueError): ...
 class ConvergenceError(RuntimeError): ...

@@ -17,9 +17,18 @@ use crate::control::{ControlLoop, LoopSettings};
 use crate::tensions::{distribute, TensionWorkspace};
 use crate::FkOptions;
 
+/// The most calls one timing makes (80 MB of results; minutes at 10 µs a call).
+pub(crate) const MAX_SAMPLES: usize = 10_000_000;
+
 /// Nanoseconds of each of `samples` calls of `f` (the timer's own cost subtracted).
 fn time_calls(samples: usize, mut f: impl FnMut() -> crate::Result<()>) -> crate::Result<Vec<f64>> {
-    let mut timer = Vec::with_capacity(samples);
+    if !(1..=MAX_SAMPLES).contains(&samples) {
+        return Err(crate::CdprError::invalid(
+            "samples",
+            format!("must be between 1 and {MAX_SAMPLES}, got {samples}"),
+        ));
+    }
+    let mut timer = Vec::with_capacity(samples.min(10_000));
     for _ in 0..samples.min(10_000) {
         let start = Instant::now();
         timer.push(start.elapsed().as_nanos() as f64);

@@ -26,8 +26,12 @@ impl PyRobot {
         substeps: i64,
     ) -> PyResult<SimulationResult> {
         let model = parse_model(model)?;
-        if substeps < 1 {
-            return Err(PyValueError::new_err(format!("substeps: must be ≥ 1, got {substeps}")));
+        // The work is samples × substeps integration steps: a bound keeps a call finite.
+        const MAX_SUBSTEPS: i64 = 10_000;
+        if !(1..=MAX_SUBSTEPS).contains(&substeps) {
+            return Err(PyValueError::new_err(format!(
+                "substeps: must be between 1 and {MAX_SUBSTEPS}, got {substeps}"
+            )));
         }
         let (dof, n) = (self.robot.dof(), self.robot.n_cables());
         let q0 = vector("pose", pose, dof)?;

@@ -112,6 +112,7 @@ mod tests {
 #[pymodule]
 fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
+    m.add("MAX_CABLES", crate::model::MAX_CABLES)?;
     m.add("GeometryError", m.py().get_type::<GeometryError>())?;
     m.add("ConvergenceError", m.py().get_type::<ConvergenceError>())?;
     m.add("InfeasibleError", m.py().get_type::<InfeasibleError>())?;

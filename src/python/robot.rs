@@ -126,8 +126,15 @@ impl PyRobot {
     ) -> PyResult<Vec<T>> {
         let count = poses.len() / width.max(1);
         let robot = &*self.robot;
+        let size = count.checked_mul(out_width).ok_or_else(|| {
+            pyo3::exceptions::PyMemoryError::new_err(format!("{count} poses: the result is too large"))
+        })?;
+        let mut out = Vec::new();
+        out.try_reserve_exact(size).map_err(|e| {
+            pyo3::exceptions::PyMemoryError::new_err(format!("{count} poses: cannot allocate the result ({e})"))
+        })?;
+        out.resize(size, T::default());
         py.detach(|| {
-            let mut out = vec![T::default(); count * out_width];
             out.par_chunks_mut(out_width.max(1))
                 .zip(poses.par_chunks(width.max(1)))
                 .try_for_each_init(|| robot.data(), |data, (slot, q)| per_pose(robot, data, q, slot))

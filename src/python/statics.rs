@@ -102,6 +102,12 @@ pub(crate) fn distribute_tensions<'py>(
             shape_text(a.shape())
         )));
     };
+    if n > crate::model::MAX_CABLES {
+        return Err(PyValueError::new_err(format!(
+            "A: {n} cables (columns): at most {} are supported",
+            crate::model::MAX_CABLES
+        )));
+    }
     let w_array = floats("w", w)?;
     if w_array.len() != m || w_array.ndim() > 2 || (w_array.ndim() == 2 && w_array.shape()[1] != 1) {
         return Err(PyValueError::new_err(format!(
