@@ -747,8 +747,10 @@ enum Format {
     Json,
 }
 
+/// The format of a robot file, by its extension in any case (`.toml`, `.TOML`, `.Json`).
 fn format_of(path: &Path) -> Result<Format> {
-    match path.extension().and_then(|e| e.to_str()) {
+    let extension = path.extension().and_then(|e| e.to_str()).map(str::to_ascii_lowercase);
+    match extension.as_deref() {
         Some("toml") => Ok(Format::Toml),
         Some("json") => Ok(Format::Json),
         _ => Err(CdprError::File {
@@ -958,6 +960,24 @@ impl Robot {
             Format::Json => Robot::from_json_str(&text),
         }
         .map_err(|e| with_file(e, path))
+    }
+
+    /// [`Robot::from_file`] for the `text` already read from `path` (its extension gives the format).
+    pub fn from_file_text(path: impl AsRef<Path>, text: &str) -> Result<Robot> {
+        let path = path.as_ref();
+        match format_of(path)? {
+            Format::Toml => Robot::from_toml_str(text),
+            Format::Json => Robot::from_json_str(text),
+        }
+        .map_err(|e| with_file(e, path))
+    }
+
+    /// The text that [`Robot::to_file`] writes to `path` (TOML or JSON by its extension).
+    pub fn to_file_text(&self, path: impl AsRef<Path>) -> Result<String> {
+        Ok(match format_of(path.as_ref())? {
+            Format::Toml => self.to_toml_string(),
+            Format::Json => self.to_json_string(),
+        })
     }
 
     /// Writes the canonical description, TOML or JSON by the extension of `path`.

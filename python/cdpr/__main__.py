@@ -21,6 +21,7 @@ from typing import Any, Callable, Dict, List, NoReturn, Optional, Sequence, Tupl
 
 import numpy as np
 
+from .text import printable
 from .errors import ConvergenceError, GeometryError, InfeasibleError
 from .robot import Robot
 
@@ -74,7 +75,8 @@ def load_robot(spec: str, design: Optional[str] = None, *, motion: Optional[str]
 
 
 def _label(robot: Robot, spec: str) -> str:
-    return robot.name or os.path.splitext(os.path.basename(spec))[0]
+    """The robot's name (or file's stem) as the CLI prints it: non-printable characters escaped."""
+    return printable(robot.name or os.path.splitext(os.path.basename(spec))[0])
 
 
 def _tidy(values: Any) -> Any:
@@ -464,7 +466,7 @@ def cmd_convert(args: argparse.Namespace) -> int:
         _print_json({"input": args.input, "cables": args.cables, "output": args.output,
                      "robot": robot.name, "motion": robot.motion, "n_cables": robot.n_cables})
     else:
-        print(f"{args.output}: {robot.name or 'robot'} ({robot.motion}, {robot.n_cables} cables)")
+        print(f"{printable(args.output)}: {printable(robot.name or 'robot')} ({robot.motion}, {robot.n_cables} cables)")
     return 0
 
 
@@ -522,6 +524,14 @@ def cmd_demo(args: argparse.Namespace) -> int:
 
 def cmd_bench(args: argparse.Namespace) -> int:
     from . import bench as loop_bench
+    from ._core import _BENCH_MAX_SAMPLES
+
+    for option, value in (("--samples", args.samples), ("--numpy-samples", args.numpy_samples)):
+        if not 1 <= value <= _BENCH_MAX_SAMPLES:
+            raise UsageError(f"{option}: must be between 1 and {_BENCH_MAX_SAMPLES}, got {value}")
+    # The two-loop test runs 1 s at this rate: at least 1 Hz, at most 1 MHz (a step takes µs).
+    if not (math.isfinite(args.rate) and 1.0 <= args.rate <= 1e6):
+        raise UsageError(f"--rate: must be between 1 and 1e6 Hz, got {args.rate:g}")
 
     bar = _Progress(1, "bench")
     try:
@@ -696,13 +706,13 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
         sys.stdout.flush()
         return code
     except No as exc:
-        print(f"{where}: no: {exc}", file=sys.stderr)
+        print(f"{where}: no: {printable(exc)}", file=sys.stderr)
         return 1
     except (InfeasibleError, ConvergenceError) as exc:
-        print(f"{where}: no: {exc}", file=sys.stderr)
+        print(f"{where}: no: {printable(exc)}", file=sys.stderr)
         return 1
     except GeometryError as exc:
-        print(f"{where}: no: {exc}", file=sys.stderr)
+        print(f"{where}: no: {printable(exc)}", file=sys.stderr)
         return 1
     except BrokenPipeError:
         # The reader (e.g. `head`) stopped: not an error. Silence the flush at exit.
@@ -712,8 +722,8 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     except KeyboardInterrupt:
         print(f"{where}: interrupted", file=sys.stderr)
         return 130
-    except (UsageError, ValueError, ImportError, OSError) as exc:
-        message = " ".join(str(exc).split()) or type(exc).__name__
+    except (UsageError, ValueError, ImportError, OSError, MemoryError) as exc:
+        message = printable(" ".join(str(exc).split()) or type(exc).__name__)
         print(f"{where}: error: {message}", file=sys.stderr)
         return 2
 

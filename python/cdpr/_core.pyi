@@ -35,6 +35,7 @@ __all__ = [
 __version__: str
 MAX_CABLES: int
 """The most cables a robot (or a structure matrix) may have; more raise ValueError."""
+_BENCH_MAX_SAMPLES: int
 
 class GeometryError(ValueError): ...
 class ConvergenceError(RuntimeError): ...

@@ -8,6 +8,7 @@ Rust, from Python, and (for the loop step) as a straightforward NumPy/SciPy step
 from __future__ import annotations
 
 import threading
+import math
 import time
 from dataclasses import dataclass
 from typing import Callable, Dict, List, Optional, Sequence, Tuple
@@ -195,6 +196,10 @@ def two_loops(rate: float = 2000.0, duration: float = 1.0) -> List[Dict[str, flo
     """Two threads, each with its own ``ControlLoop`` on the 6-DoF robot, each stepping at
     ``rate`` Hz against a deadline. Reports, per thread, the steps done, the deadlines missed
     and the step's p50/p99 in µs."""
+    if not (math.isfinite(rate) and 1.0 <= rate <= 1e6):
+        raise ValueError(f"rate: must be between 1 and 1e6 Hz, got {rate!r}")
+    if not (math.isfinite(duration) and 0 < duration <= 3600):
+        raise ValueError(f"duration: must be between 0 and 3600 s, got {duration!r}")
     robot = presets.example_6dof()
     q = np.array([0.3, -0.2, 1.6, 0.02, -0.03, 0.05])
     lengths = robot.cable_lengths(q)

@@ -292,7 +292,7 @@ impl PyRobot {
         guess: Option<&Bound<'_, PyAny>>,
         wrench: Option<&Bound<'_, PyAny>>,
         tol: Option<f64>,
-        max_iterations: Option<i64>,
+        max_iterations: Option<super::convert::Int>,
     ) -> PyResult<EquilibriumResult> {
         let kind = parse_cable(cable)?;
         let model = parse_model(model)?;
@@ -308,7 +308,7 @@ impl PyRobot {
             }
             options.tolerance = t;
         }
-        if let Some(m) = max_iterations {
+        if let Some(super::convert::Int(m)) = max_iterations {
             if m < 1 {
                 return Err(PyValueError::new_err(format!("max_iterations: must be ≥ 1, got {m}")));
             }

@@ -7,7 +7,7 @@ use pyo3::exceptions::{PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::{PyTraverseError, PyVisit};
 
-use super::convert::{optional_vector, read_only, slice, vector};
+use super::convert::{optional_vector, read_only, slice, vector, Int};
 use super::robot::{fk_options, parse_model, PyRobot};
 use super::statics::parse_method;
 use super::to_py_err;
@@ -75,7 +75,7 @@ impl PyRobot {
         start: Option<&Bound<'_, PyAny>>,
         home: Option<&Bound<'_, PyAny>>,
         tol: Option<f64>,
-        max_iterations: Option<i64>,
+        max_iterations: Option<Int>,
         max_residual: Option<f64>,
         extrapolate: bool,
     ) -> PyResult<ControlLoop> {
@@ -84,7 +84,7 @@ impl PyRobot {
         let settings = LoopSettings {
             model: parse_model(model)?,
             method: parse_method(method)?,
-            fk: fk_options(tol, max_iterations, max_residual)?,
+            fk: fk_options(tol, max_iterations.map(|v| v.0), max_residual)?,
             extrapolate,
         };
         let home = match (home.filter(|h| !h.is_none()), me.robot.home()) {

@@ -241,3 +241,26 @@ pub(crate) fn matrix<'py>(
         .map(|a| a.into_pyarray(py))
         .map_err(|e| PyValueError::new_err(e.to_string()))
 }
+
+/// An integer argument as `i64`. One beyond its range (`2**63`, `10**400`) is a `ValueError`
+/// that says so, not Python's `OverflowError`.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Int(pub i64);
+
+impl<'a, 'py> FromPyObject<'a, 'py> for Int {
+    type Error = PyErr;
+
+    fn extract(obj: pyo3::Borrowed<'a, 'py, PyAny>) -> PyResult<Self> {
+        match obj.extract::<i64>() {
+            Ok(v) => Ok(Int(v)),
+            Err(e) if e.is_instance_of::<pyo3::exceptions::PyOverflowError>(obj.py()) => {
+                let text = obj.str().map_or_else(|_| String::from("?"), |s| s.to_string());
+                Err(PyValueError::new_err(format!(
+                    "the integer {} is out of range (at most 2**63 - 1)",
+                    shorten(&text)
+                )))
+            }
+            Err(e) => Err(e),
+        }
+    }
+}

@@ -245,11 +245,15 @@ impl PyRobot {
     /// A robot from a TOML or JSON robot file (by extension); see the README for the schema.
     #[staticmethod]
     fn from_file(path: std::path::PathBuf) -> PyResult<Self> {
-        Ok(PyRobot::from_robot(Robot::from_file(path).map_err(to_py_err)?))
+        let text = std::fs::read_to_string(&path).map_err(|e| os_error(&path, &e))?;
+        Ok(PyRobot::from_robot(
+            Robot::from_file_text(&path, &text).map_err(to_py_err)?,
+        ))
     }
     /// Writes the robot file (TOML or JSON, by extension); reading it back gives an equal robot.
     fn to_file(&self, path: std::path::PathBuf) -> PyResult<()> {
-        self.robot.to_file(path).map_err(to_py_err)
+        let text = self.robot.to_file_text(&path).map_err(to_py_err)?;
+        std::fs::write(&path, text).map_err(|e| os_error(&path, &e))
     }
     /// A robot from the text of a TOML robot file.
     #[staticmethod]
@@ -525,12 +529,12 @@ impl PyRobot {
         model: &str,
         guess: Option<&Bound<'py, PyAny>>,
         tol: Option<f64>,
-        max_iterations: Option<i64>,
+        max_iterations: Option<super::convert::Int>,
         max_residual: Option<f64>,
         out: Option<&Bound<'py, PyAny>>,
     ) -> PyResult<FKResult> {
         let model = parse_model(model)?;
-        let options = fk_options(tol, max_iterations, max_residual)?;
+        let options = fk_options(tol, max_iterations.map(|v| v.0), max_residual)?;
         let (dof, n) = (self.robot.dof(), self.robot.n_cables());
         let (array, batched) = single_or_batch("lengths", lengths, n, None)?;
         let flat = slice(&array);
@@ -707,6 +711,16 @@ pub(crate) fn _preset(
     }
     .map_err(to_py_err)?;
     Ok(PyRobot::from_robot(robot))
+}
+
+/// Python's own `OSError` subclass for an I/O error on `path` (`FileNotFoundError`,
+/// `IsADirectoryError`, `PermissionError`, ...): `OSError(errno, message, filename)` picks it.
+fn os_error(path: &std::path::Path, error: &std::io::Error) -> PyErr {
+    let message = error.kind().to_string();
+    match error.raw_os_error() {
+        Some(code) => pyo3::exceptions::PyOSError::new_err((code, message, path.display().to_string())),
+        None => pyo3::exceptions::PyOSError::new_err(format!("{}: {error}", path.display())),
+    }
 }
 
 /// How deeply a robot dict may nest: the schema needs 4 levels (a table of per-cable lists of

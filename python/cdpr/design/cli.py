@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import os
 import sys
 import time
 
@@ -9,6 +10,7 @@ from .plots import plot_sweep
 from .runner import _local_cluster, _message, sweep, DISTRIBUTED_HINT
 from .spec import load_spec
 from .table import format_table, write_csv
+from ..text import printable as _printable
 
 
 def add_arguments(parser) -> None:
@@ -30,10 +32,24 @@ def run(args) -> int:
     except (OSError, ValueError, KeyError, TypeError) as exc:
         print(f"cdpr sweep: {args.spec}: {_message(exc)}", file=sys.stderr)
         return 2
+    # Everything that can be checked before the sweep is: a bad option or output fails in a second,
+    # not after the whole sweep.
+    chunk_size, workers = getattr(args, "chunk_size", None), getattr(args, "workers", None)
+    for option, value in (("--chunk-size", chunk_size), ("--workers", workers)):
+        if value is not None and value < 1:
+            print(f"cdpr sweep: {option}: must be >= 1, got {value}", file=sys.stderr)
+            return 2
+    for option in ("out", "plot"):
+        target = getattr(args, option, None)
+        folder = os.path.dirname(os.path.abspath(target)) if target else None
+        if folder is not None and not os.path.isdir(folder):
+            print(f"cdpr sweep: --{option} {_printable(target)}: the folder {_printable(folder)} does not exist",
+                  file=sys.stderr)
+            return 2
     cluster = client = None
     try:
-        if getattr(args, "workers", None):
-            cluster, client = _local_cluster(args.workers)
+        if workers is not None:
+            cluster, client = _local_cluster(workers)
         elif getattr(args, "scheduler", None):
             try:
                 from distributed import Client
@@ -49,7 +65,7 @@ def run(args) -> int:
         print(f"sweep {spec.path}: {len(spec.designs)} designs x {len(spec.metrics)} metrics, {where}",
               file=sys.stderr)
         start = time.perf_counter()
-        table = sweep(spec.designs, spec.metrics, client=client, chunk_size=getattr(args, "chunk_size", None),
+        table = sweep(spec.designs, spec.metrics, client=client, chunk_size=chunk_size,
                       progress=True if sys.stderr.isatty() else None)
         elapsed = time.perf_counter() - start
     finally:

@@ -11,6 +11,9 @@ import numpy as np
 from .. import study, trajectory as traj, workspace
 from ..robot import Robot
 
+# Samples of one design's trajectory (10 s at 100 Hz is 1001): a bound keeps a sweep finite.
+MAX_TRAJECTORY_SAMPLES = 10**6
+
 
 class Metric:
     """A function of one robot giving the floats of its ``columns``. Subclasses set ``columns``
@@ -86,6 +89,17 @@ class TrajectoryTensions(Metric):
     method: str = "exact"
     dynamic: bool = True
     columns: Tuple[str, ...] = ("tension_min", "tension_max", "tension_ratio", "tension_feasible")
+
+    def __post_init__(self):
+        if self.shape not in ("circle", "rhombus"):
+            raise ValueError(f"trajectory_tensions: shape {self.shape!r}: expected 'circle' or 'rhombus'")
+        for name in ("duration", "rate"):
+            value = getattr(self, name)
+            if not (isinstance(value, (int, float)) and math.isfinite(value) and value > 0):
+                raise ValueError(f"trajectory_tensions: {name} must be a finite number > 0, got {value!r}")
+        if self.duration * self.rate > MAX_TRAJECTORY_SAMPLES:
+            raise ValueError(f"trajectory_tensions: duration x rate = {self.duration * self.rate:g} samples, "
+                             f"at most {MAX_TRAJECTORY_SAMPLES} per design")
 
     def trajectory(self, robot):
         center = robot.home if self.center is None else np.asarray(self.center, dtype=float)

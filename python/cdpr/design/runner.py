@@ -92,6 +92,9 @@ def sweep(designs, metrics, *, client=None, chunk_size: Optional[int] = None, th
     lists), every metric column (float, NaN where it failed) and ``error`` (str, "" when none); with
     ``as_frame=True`` a pandas DataFrame of the same columns (see :func:`to_frame`).
     """
+    for name, value in (("chunk_size", chunk_size), ("threads", threads)):
+        if value is not None and (isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < 1):
+            raise ValueError(f"{name}: must be an integer >= 1, got {value!r}")
     designs = _as_designs(designs)
     metrics = _as_metrics(metrics)
     n = len(designs)
@@ -165,6 +168,8 @@ def _table(designs: Designs, metrics, values, messages) -> np.ndarray:
 def _local_cluster(n_workers: int):
     """A LocalCluster of ``n_workers`` one-thread processes; each worker's core (rayon) gets its share
     of the CPUs, so that the workers do not fight over them."""
+    if isinstance(n_workers, bool) or not isinstance(n_workers, int) or n_workers < 1:
+        raise ValueError(f"--workers: must be an integer >= 1, got {n_workers!r}")
     try:
         from distributed import Client, LocalCluster
     except ImportError as exc:

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 import os
 from dataclasses import dataclass, field
 from typing import Any, Dict, Tuple
@@ -89,14 +90,21 @@ def load_spec(path) -> Spec:
             if "values" in p:
                 axes[p["name"]] = [float(v) for v in p["values"]]
             elif {"low", "high", "count"} <= set(p):
-                axes[p["name"]] = np.linspace(float(p["low"]), float(p["high"]), int(p["count"]))
+                count = _count(path, f"parameter {p['name']!r}: count", p["count"])
+                axes[p["name"]] = np.linspace(float(p["low"]), float(p["high"]), count)
             else:
                 raise ValueError(f"{path}: parameter {p['name']!r}: a grid needs values, or low, high and count")
+        total = math.prod(len(v) for v in axes.values())
+        if total > MAX_DESIGNS:
+            raise ValueError(f"{path}: the grid has {total} designs, at most {MAX_DESIGNS}")
         designs = Designs.grid(builder, **axes)
     elif method in ("random", "latin_hypercube"):
         ranges = {p["name"]: (float(p["low"]), float(p["high"])) for p in parameters}
         make = Designs.random if method == "random" else Designs.latin_hypercube
-        designs = make(builder, int(sampling["samples"]), seed=int(sampling.get("seed", 0)), **ranges)
+        if "samples" not in sampling:
+            raise ValueError(f"{path}: [sampling] method {method!r} needs samples = N")
+        samples = _count(path, "[sampling] samples", sampling["samples"])
+        designs = make(builder, samples, seed=int(sampling.get("seed", 0)), **ranges)
     else:
         raise ValueError(f"{path}: [sampling] method {method!r}: expected grid, random or latin_hypercube")
     metrics = []
@@ -109,4 +117,24 @@ def load_spec(path) -> Spec:
             if key in m:
                 m[key] = tuple(tuple(v) if isinstance(v, list) else v for v in m[key])
         metrics.append(METRICS[kind](**m))
-    return Spec(designs, _as_metrics(metrics), path, spec.get("title", ""), dict(spec.get("plot", {})))
+    plot = dict(spec.get("plot", {}))
+    unknown = set(plot) - PLOT_KEYS
+    if unknown:
+        raise ValueError(f"{path}: [plot]: unknown keys {sorted(unknown)}; expected some of {sorted(PLOT_KEYS)}")
+    return Spec(designs, _as_metrics(metrics), path, spec.get("title", ""), plot)
+
+
+# A sweep evaluates every design: more than this is a typo (count = 1e11), not a study.
+MAX_DESIGNS = 10**6
+# The [plot] keys: the keyword arguments of plot_sweep that a spec may set.
+PLOT_KEYS = {"x", "columns", "x_scale", "x_unit"}
+
+
+def _count(path, what: str, value) -> int:
+    """A count from the spec: an integer in [1, MAX_DESIGNS]."""
+    if isinstance(value, bool) or not isinstance(value, (int, float)) or (isinstance(value, float)
+                                                                          and not value.is_integer()):
+        raise ValueError(f"{path}: {what} must be an integer, got {value!r}")
+    if not 1 <= value <= MAX_DESIGNS:
+        raise ValueError(f"{path}: {what} must be between 1 and {MAX_DESIGNS}, got {value!r}")
+    return int(value)
