@@ -111,7 +111,8 @@ def test_bad_files_name_the_file_and_field(tmp_path, text, pattern):
 
 
 def test_bad_paths_and_extensions(tmp_path):
-    with pytest.raises(ValueError, match="missing.toml"):
+    # conventions.md: a missing file is Python's own FileNotFoundError, naming the file.
+    with pytest.raises(FileNotFoundError, match="missing.toml"):
         cdpr.Robot.from_file(tmp_path / "missing.toml")
     (tmp_path / "robot.yaml").write_text("x")
     with pytest.raises(ValueError, match="robot.yaml"):

@@ -182,3 +182,90 @@ def test_fuzz_wirex_and_caspr_files(stem, kind, data, tmp_path_factory):
         lengths = call(r.cable_lengths, r.home)
         if lengths is not None:
             assert finite(lengths)
+
+
+# -- issue 16: deep and self-referencing structures, mutated buffers, huge sizes, huge angles --
+
+def nested(draw_depth, leaf, kind):
+    value = leaf
+    for _ in range(draw_depth):
+        value = {"x": value} if kind == "dict" else (value,) if kind == "tuple" else [value]
+    return value
+
+
+@FUZZ
+@given(key=st.sampled_from(["mass", "frame_anchors", "inertia", "cables", "home", "tension_limits", "extra"]),
+       depth=st.one_of(st.integers(0, 40), st.integers(40, 5000)), kind=st.sampled_from(["list", "dict", "tuple"]),
+       cycle=st.booleans())
+def test_fuzz_deep_and_self_referencing_dicts(key, depth, kind, cycle):
+    d = ROBOTS["6dof"].to_dict()
+    value = nested(depth, 1.0, kind)
+    if cycle:
+        loop = []
+        loop.append([value, loop])
+        value = loop
+    d[key] = value
+    r = call(cdpr.Robot.from_dict, d)
+    assert r is None or r.n_cables == 8
+
+
+MUTATIONS = {
+    "resize": lambda a: a.resize(3, refcheck=False),
+    "dtype32": lambda a: setattr(a, "dtype", np.float32),
+    "dtype8": lambda a: setattr(a, "dtype", np.int8),
+    "strides": lambda a: setattr(a, "strides", (0,)),
+    "shape": lambda a: setattr(a, "shape", (1, a.size)),
+    "write": lambda a: a.setflags(write=True) or a.fill(np.nan),
+}
+
+
+@FUZZ
+@given(steps=st.lists(st.tuples(st.sampled_from(["pose", "tensions", "lengths", "angles"]),
+                                st.sampled_from(sorted(MUTATIONS))), max_size=8))
+def test_fuzz_mutated_loop_buffers(steps):
+    robot = ROBOTS["6dof"]
+    q = np.array(robot.home)
+    lengths = robot.cable_lengths(q)
+    loop = robot.control_loop(start=q)
+    reference = robot.control_loop(start=q).step(lengths, q)
+    state = loop.step(lengths, q)
+    for name, mutation in steps:
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            try:
+                MUTATIONS[mutation](getattr(state, name))
+            except (ValueError, AttributeError, TypeError):
+                pass
+        state = loop.step(lengths, q)
+    for name in ("pose", "tensions", "lengths", "angles"):
+        np.testing.assert_allclose(getattr(state, name), getattr(reference, name), atol=1e-9, equal_nan=True)
+
+
+@FUZZ
+@given(name=st.sampled_from(sorted(ROBOTS)), exponent=st.floats(0, 300), sign=st.sampled_from([1.0, -1.0]),
+       which=st.integers(0, 5))
+def test_fuzz_huge_angles_in_the_guess(name, exponent, sign, which):
+    robot = ROBOTS[name]
+    angles = [i for i in range(robot.dof) if robot.dof > 2 and (i >= 3 or robot.dof == 3 and i == 2)]
+    if not angles:
+        return
+    q = np.array(robot.home)
+    lengths = robot.cable_lengths(q)
+    guess = q.copy()
+    guess[angles[which % len(angles)]] = sign * 10.0**exponent
+    fk = call(robot.forward_kinematics, lengths, guess=guess)
+    if fk is not None:
+        true = np.linalg.norm(robot.cable_lengths(fk.pose) - lengths)
+        assert abs(fk.residual - true) <= 1e-12 + 1e-9 * true
+        assert not fk.converged or true <= 1e-3
+
+
+@FUZZ
+@given(n=st.one_of(st.integers(1, 300), st.integers(257, 100_000)), m=st.integers(1, 7))
+def test_fuzz_huge_sizes(n, m):
+    a = np.ones((m, n))
+    t = call(cdpr.distribute_tensions, a, np.full(m, float(n)), np.zeros(n), np.full(n, 2.0))
+    if n > cdpr._core.MAX_CABLES or n < m:
+        assert t is None
+    elif t is not None and t.feasible:
+        assert np.allclose(a @ t.tensions, n)

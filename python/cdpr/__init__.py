@@ -11,7 +11,7 @@ import Dask, pandas or matplotlib.
 import importlib as _importlib
 
 from . import cables, io, presets, study, trajectory, workspace
-from ._core import __version__
+from ._core import MAX_CABLES, __version__
 from .cables import Cables, EquilibriumResult, UnstrainedResult
 from .errors import ConvergenceError, GeometryError, InfeasibleError
 from .statics import TensionResult, distribute_tensions
@@ -42,6 +42,7 @@ __all__ = [
     "TensionResult",
     "tracking_error",
     "TrackingResult",
+    "MAX_CABLES",
     "__version__",
 ]
 
