@@ -231,8 +231,10 @@ def test_wirex_fewer_cables_than_dof(tmp_path):
 
 def test_wirex_planar_out_of_plane(tmp_path):
     path = corrupt(tmp_path, "seed_planar.wcrfx", 'y="0.600000" z="0"', 'y="0.600000" z="0.1"')
-    with pytest.raises(ValueError, match=r"chain\[1\]/base has z = 0.1"):
-        io.read_wirex(path)
+    # conventions.md: components a planar robot cannot use are dropped with one warning naming them.
+    with pytest.warns(UserWarning, match=r"dropped: geometry/chain\[1\]/base@z = 0.1"):
+        robot = io.read_wirex(path)
+    np.testing.assert_array_equal(robot.frame_anchors, cdpr.presets.seed_planar().frame_anchors)
 
 
 def test_wirex_planar_pulleys_warn(tmp_path):
@@ -321,7 +323,8 @@ def test_caspr_malformed_xml(tmp_path):
 
 
 @pytest.mark.parametrize("old,new,match", [
-    ('type="SPATIAL_EULER_XYZ"', 'type="PLANAR_XZ"', "joint@type='PLANAR_XZ'"),
+    ('type="SPATIAL_EULER_XYZ"', 'type="S_EULER_XYZ"', "joint@type='S_EULER_XYZ'"),
+    ('type="SPATIAL_EULER_XYZ"', 'type="PLANAR_XZ"', "PLANAR_XZ needs 3"),
     ('q_initial="0 0 0.3 0 0 0"', 'q_initial="0 0 0.3"', "has 3 values"),
     ("</link_rigid>", '</link_rigid><link_rigid num="2" name="second"/>', "exactly one <link_rigid>"),
     ("<num>0</num>", "<num>1</num>", "parent/num = 1"),

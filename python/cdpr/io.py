@@ -42,7 +42,13 @@ WIREX_DEFAULT_PULLEY_RADIUS = 0.1
 
 WIREX_MOTIONS = ("1T", "2T", "3T", "1R2T", "2R3T", "3R3T")
 
-CASPR_JOINTS = {"SPATIAL_EULER_XYZ": "3R3T", "T_XYZ": "3T", "PLANAR_XY": "1R2T", "P_XY": "2T"}
+CASPR_JOINTS = {"SPATIAL_EULER_XYZ": "3R3T", "T_XYZ": "3T", "PLANAR_XY": "1R2T", "P_XY": "2T",
+                "PLANAR_XZ": "1R2T", "PLANAR_YZ": "1R2T"}
+# CASPR's planes other than x-y: the rows are cdpr's x, y, z axes in CASPR's world (conventions.md:
+# x-z: x -> x, z -> y; y-z: y -> x, z -> y; cdpr's z completes a right-handed frame). The joint
+# turns about CASPR's +y (x-z) or +x (y-z), which is cdpr's -z or +z: the angle's sign.
+CASPR_PLANES = {"PLANAR_XZ": (np.array([[1.0, 0, 0], [0, 0, 1], [0, -1, 0]]), -1.0),
+                "PLANAR_YZ": (np.array([[0.0, 1, 0], [0, 0, 1], [1, 0, 0]]), 1.0)}
 
 
 # -- the Robot shim (delete once Robot.from_dict and centre_of_mass exist) -------------------
@@ -118,11 +124,15 @@ def _check_inertia(inertia: np.ndarray, planar: bool) -> Optional[str]:
     return None
 
 
-def _planar_xy(points: Sequence[Sequence[float]], file: str, where: str) -> List[List[float]]:
-    """Keeps x and y of points that lie in z = 0; anything else is a ValueError."""
+def _planar_xy(points: Sequence[Sequence[float]], file: str, where: str,
+               dropped: Optional[List[str]] = None) -> List[List[float]]:
+    """Keeps x and y of points. A point off z = 0 is a ValueError, or, with ``dropped``, projected
+    onto z = 0 and named in ``dropped`` (for one warning)."""
     for i, point in enumerate(points):
         if point[2] != 0.0:
-            raise ValueError(f"{file}: {where.format(i + 1)} has z = {point[2]}; a planar robot lives in z = 0")
+            if dropped is None:
+                raise ValueError(f"{file}: {where.format(i + 1)} has z = {point[2]}; a planar robot lives in z = 0")
+            dropped.append(f"{where.format(i + 1)}@z = {point[2]:g}")
     return [[float(p[0]), float(p[1])] for p in points]
 
 
@@ -265,7 +275,8 @@ def wirex_description(path: PathLike, *, motion: Optional[str] = None, inertia=N
         raise ValueError(f"{file}: <robot/geometry> has no <chain>")
     n = len(chains)
     if n < DOF[motion]:
-        raise ValueError(f"{file}: {n} <geometry/chain> cables are fewer than the {DOF[motion]} dof of {motion}")
+        hint = "; a planar robot stored as 3R3T reads with motion='2T' or '1R2T'" if n < 6 and motion == "3R3T" else ""
+        raise ValueError(f"{file}: {n} <geometry/chain> cables are fewer than the {DOF[motion]} dof of {motion}{hint}")
 
     frame, platform, radii, axes, winch_types = [], [], [], [], []
     for i, chain in enumerate(chains, start=1):
@@ -362,8 +373,12 @@ def wirex_description(path: PathLike, *, motion: Optional[str] = None, inertia=N
         if f_max is None:
             notes.append(f"{where}/cable@f_max is missing: t_max = inf")
             f_max = math.inf
-        elif f_max <= 0.0:
-            raise ValueError(f"{file}: {where}/cable@f_max = {f_max} must be > 0")
+        elif f_max == 0.0:
+            # WireX writes 0 for "no limit" (conventions.md): unset, with a warning.
+            notes.append(f"{where}/cable@f_max = 0 (unset): t_max = inf")
+            f_max = math.inf
+        elif f_max < 0.0:
+            raise ValueError(f"{file}: {where}/cable@f_max = {f_max} must be > 0 (or 0 for unset)")
         t_max.append(f_max)
         drum = winch.find("drum")
         r_drum = None if drum is None else _attribute(drum, "r_drum", file, f"{where}/drum", None, required=False)
@@ -406,11 +421,15 @@ def wirex_description(path: PathLike, *, motion: Optional[str] = None, inertia=N
         _warn(f"{file}: " + "; ".join(notes))
 
     if planar:
-        frame = _planar_xy(frame, file, "geometry/chain[{}]/base")
-        platform = _planar_xy(platform, file, "geometry/chain[{}]/platform")
+        # Components a planar robot cannot use are projected away, with one warning naming them.
+        dropped: List[str] = []
+        frame = _planar_xy(frame, file, "geometry/chain[{}]/base", dropped)
+        platform = _planar_xy(platform, file, "geometry/chain[{}]/platform", dropped)
         if com[2] != 0.0:
-            raise ValueError(f"{file}: robot/platform/centerofgravity has z = {com[2]}; a planar robot lives in z = 0")
+            dropped.append(f"robot/platform/centerofgravity@z = {com[2]:g}")
         com = com[:2]
+        if dropped:
+            _warn(f"{file}: the planar motion {motion} lives in z = 0; dropped: {', '.join(dropped)}")
     return _description(robot.get("name", os.path.splitext(os.path.basename(file))[0]), motion, frame,
                         platform, frame_pulleys, mass, inertia_matrix, com, GRAVITY, [t_min_value] * n, t_max,
                         winch_radius, None)
@@ -504,7 +523,8 @@ def caspr_description(bodies_xml: PathLike, cables_xml: PathLike, *,
     Notes
     -----
     - ``joint@type``: SPATIAL_EULER_XYZ → "3R3T", T_XYZ → "3T", PLANAR_XY → "1R2T",
-      P_XY → "2T"; any other type is an error that names it.
+      P_XY → "2T"; PLANAR_XZ/PLANAR_YZ → "1R2T" with the plane's two axes as cdpr's (x, y)
+      (x–z: x → x, z → y; y–z: y → x, z → y); any other type is an error that names it.
     - ``physical``: ``mass`` is m, ``com_location`` is c (platform frame, from the joint) and
       ``inertia`` is I; with ``ref="joint"`` it is carried to the centre of mass by the
       parallel-axis rule, I_G = I_O − m(|c|²E − c cᵀ), as CASPR's ``BodyModelRigid`` does.
@@ -519,8 +539,8 @@ def caspr_description(bodies_xml: PathLike, cables_xml: PathLike, *,
       R = Rx(a)·Ry(b)·Rz(c) are re-expressed as cdpr's (φx, φy, φz) with
       R = Rz(φz)·Ry(φy)·Rx(φx) (:func:`caspr_angles_to_cdpr`).
     - CASPR's gravity is always −z (``SystemModelBodies.update_dynamics``). For the planar
-      joints (x–y plane) it is normal to the plane, so the description has ``gravity`` 0;
-      the spatial ones keep 9.81 along −z.
+      joints in the x–y plane it is normal to the plane, so the description has ``gravity`` 0;
+      in the x–z and y–z planes it is cdpr's −y (9.81); the spatial ones keep 9.81 along −z.
     - CASPR models carry no pulleys or winch drum here: no frame pulleys, no winch radius.
     """
     bodies_file, cables_file = _name(bodies_xml), _name(cables_xml)
@@ -562,6 +582,9 @@ def caspr_description(bodies_xml: PathLike, cables_xml: PathLike, *,
         inertia = inertia - mass * (float(com @ com) * np.eye(3) - np.outer(com, com))
     elif reference != "com":
         raise ValueError(f"{bodies_file}: {where}@ref={reference!r}; expected 'com' or 'joint'")
+    plane, angle_sign = CASPR_PLANES.get(joint_type, (np.eye(3), 1.0))
+    com = plane @ com
+    inertia = plane @ inertia @ plane.T
     reason = _check_inertia(inertia, planar)
     if reason is not None:
         _warn(f"{bodies_file}: {where} (about the centre of mass) is not a valid inertia: {reason}")
@@ -572,7 +595,7 @@ def caspr_description(bodies_xml: PathLike, cables_xml: PathLike, *,
     if parent_num != 0:
         raise ValueError(f"{bodies_file}: {link_where}/parent/num = {parent_num:g}; the platform must hang "
                          "from the world (0)")
-    offset = np.array(_vector_text(parent.find("location"), bodies_file, f"{link_where}/parent/location", 3))
+    offset = plane @ np.array(_vector_text(parent.find("location"), bodies_file, f"{link_where}/parent/location", 3))
 
     # cables
     cables_root = _parse(cables_xml)
@@ -622,7 +645,7 @@ def caspr_description(bodies_xml: PathLike, cables_xml: PathLike, *,
             if link_num not in (0.0, 1.0) or link_num in points:
                 raise ValueError(f"{cables_file}: {label} attaches to links {[a.findtext('link') for a in attachments]}; "
                                  "cdpr needs one attachment on link 0 (world) and one on link 1")
-            points[link_num] = np.array(location)
+            points[link_num] = plane @ np.array(location)
         frame.append(points[0.0].tolist())
         platform.append((points[1.0] + com if reference == "com" else points[1.0]).tolist())
         t_min.append(limits[0])
@@ -637,11 +660,12 @@ def caspr_description(bodies_xml: PathLike, cables_xml: PathLike, *,
     elif joint_type == "T_XYZ":
         home = (np.array(q_initial) + offset).tolist()
     else:
-        home = [q_initial[0] + offset[0], q_initial[1] + offset[1], *q_initial[2:]]
+        home = [q_initial[0] + offset[0], q_initial[1] + offset[1], *(angle_sign * q for q in q_initial[2:])]
     gravity = GRAVITY
     com_out = com.tolist()
     if planar:
-        gravity = 0.0
+        # CASPR's gravity is -z: normal to the x-y plane, cdpr's -y in the x-z and y-z planes.
+        gravity = GRAVITY if joint_type in CASPR_PLANES else 0.0
         frame = _planar_xy(frame, cables_file, set_where + "/cable[{}] link-0 attachment")
         platform = _planar_xy(platform, cables_file, set_where + "/cable[{}] link-1 attachment")
         for label, value in (("physical/com_location", com[2]), ("parent/location", offset[2])):
