@@ -6,7 +6,7 @@ use std::hint::black_box;
 use std::sync::Arc;
 
 use cdpr::control::{ControlLoop, LoopSettings};
-use cdpr::presets::{self, Design};
+use cdpr::presets::{self, Design, EXAMPLE_6DOF_BOUNDS_ACTIVE};
 use cdpr::{CableModel, Robot};
 use criterion::{criterion_group, criterion_main, Criterion};
 
@@ -59,6 +59,13 @@ fn control(c: &mut Criterion) {
         "example_6dof",
         presets::example_6dof(),
         &[0.3, -0.2, 1.6, 0.02, -0.03, 0.05],
+    );
+    // The hard case: a tilted pose where cables 0 and 5 sit at t_min (the bounds are active).
+    bench_robot(
+        c,
+        "example_6dof_bounds_active",
+        presets::example_6dof(),
+        &EXAMPLE_6DOF_BOUNDS_ACTIVE,
     );
 }
 

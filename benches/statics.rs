@@ -192,6 +192,14 @@ fn statics(c: &mut Criterion) {
         &[0.0, 0.0, 1.5, 0.0, 0.0, 0.0],
         &[CableModel::Point],
     );
+    // The hard case: a tilted pose where the least-norm tensions break t_min (two cables end there).
+    bench_exact(
+        c,
+        "example_6dof_bounds_active",
+        &presets::example_6dof(),
+        &presets::EXAMPLE_6DOF_BOUNDS_ACTIVE,
+        &[CableModel::Point],
+    );
     bench_exact(
         c,
         "spatial_conventional",

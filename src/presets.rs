@@ -157,6 +157,10 @@ pub const EXAMPLE_6DOF_HOME: [f64; 6] = [0.0, 0.0, 1.5, 0.0, 0.0, 0.0];
 /// side and the lower cable crosses in x to the opposite lower corner, which keeps the structure
 /// matrix well conditioned (≈ 13 at home). No pulleys; tensions (10, 3000) N; home (0, 0, 1.5).
 /// Name `example_6dof`.
+/// A tilted pose of [`example_6dof`] where its least-norm tensions break t_min: the exact method's
+/// bounds are active there (cables 0 and 5 end at t_min). Benchmarks time this hard case.
+pub const EXAMPLE_6DOF_BOUNDS_ACTIVE: [f64; 6] = [0.55, -0.75, 1.85, -0.25, 0.3, 0.03];
+
 pub fn example_6dof() -> Robot {
     let (half_x, half_y, height) = (6.0, 4.5, 3.5);
     let (lx, ly, lz): (f64, f64, f64) = (0.6, 0.5, 0.4);

@@ -164,3 +164,19 @@ def test_workspace_and_cli_grow_with_t_max(tmp_path, capsys):
     assert all(b >= a for a, b in zip(fractions, fractions[1:])), fractions
     # 60 kg cannot hang on cables of at most 10 N; more points as t_max grows to 1e5 N.
     assert fractions[0] == 0 < fractions[1] < fractions[2] <= fractions[-1] <= 1, fractions
+
+
+def test_the_benchmarks_hard_case_has_active_bounds():
+    """The pose that `cdpr bench` and Criterion time as the hard case really activates the bounds:
+    the least-norm tensions break t_min, and the exact answer puts cables at t_min."""
+    robot = cdpr.presets.example_6dof()
+    q = np.array(cdpr._core._EXAMPLE_6DOF_BOUNDS_ACTIVE)
+    a, w = robot.structure_matrix(q), robot.inverse_dynamics(q)
+    t_min, t_max = robot.tension_limits
+    least_norm = np.linalg.pinv(a) @ w
+    assert least_norm.min() < t_min.min()
+    res = robot.tensions(q)
+    assert res.feasible and np.count_nonzero(np.isclose(res.tensions, t_min, rtol=0, atol=1e-9)) >= 1
+    assert_agrees(True, a, w, t_min, t_max, res.tensions)
+    # The answer is not the least-norm one: the active set (polygon, d = 2) ran.
+    assert np.abs(res.tensions - least_norm).max() > 1.0

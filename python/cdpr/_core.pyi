@@ -36,6 +36,7 @@ __version__: str
 MAX_CABLES: int
 """The most cables a robot (or a structure matrix) may have; more raise ValueError."""
 _BENCH_MAX_SAMPLES: int
+_EXAMPLE_6DOF_BOUNDS_ACTIVE: list[float]
 
 class GeometryError(ValueError): ...
 class ConvergenceError(RuntimeError): ...

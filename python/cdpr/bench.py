@@ -28,6 +28,8 @@ def robots() -> List[Tuple[str, Robot, np.ndarray]]:
         ("seed_planar", planar, np.array([0.03, 0.28])),
         ("seed_spatial", spatial, np.array([0.03, -0.02, 0.31, 0.1])),
         ("example_6dof", six, np.array([0.3, -0.2, 1.6, 0.02, -0.03, 0.05])),
+        # The hard case: a tilted pose where the exact method's bounds are active (2 cables at t_min).
+        ("example_6dof_bounds_active", six, np.array(_core._EXAMPLE_6DOF_BOUNDS_ACTIVE)),
     ]
 
 

@@ -114,6 +114,10 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     m.add("MAX_CABLES", crate::model::MAX_CABLES)?;
     m.add("_BENCH_MAX_SAMPLES", bench::MAX_SAMPLES)?;
+    m.add(
+        "_EXAMPLE_6DOF_BOUNDS_ACTIVE",
+        crate::presets::EXAMPLE_6DOF_BOUNDS_ACTIVE.to_vec(),
+    )?;
     m.add("GeometryError", m.py().get_type::<GeometryError>())?;
     m.add("ConvergenceError", m.py().get_type::<ConvergenceError>())?;
     m.add("InfeasibleError", m.py().get_type::<InfeasibleError>())?;
