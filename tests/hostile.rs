@@ -85,3 +85,103 @@ proptest! {
         prop_assert!(was_feasible);
     }
 }
+
+/// FK's residual is that of the pose it returns, whatever angle the guess holds (1e150 rad is a
+/// different rotation once reduced by a floating-point 2π).
+#[test]
+fn fk_residual_is_that_of_the_wrapped_pose() {
+    use cdpr::presets::{self, Design};
+    use cdpr::{CableModel, FkOptions};
+    let mut checked = 0;
+    for robot in [presets::seed_spatial(Design::Conventional), presets::example_6dof()] {
+        let dof = robot.dof();
+        let home = robot.home().unwrap().to_vec();
+        let mut data = robot.data();
+        robot
+            .inverse_kinematics_mut(&home, CableModel::Point, &mut data)
+            .unwrap();
+        let lengths = data.lengths().to_vec();
+        for big in [1e14, 1e150, -1e300, 7.0, f64::MAX] {
+            let mut guess = home.clone();
+            guess[dof - 1] = big;
+            let mut q = vec![0.0; dof];
+            let fk = robot
+                .forward_kinematics_mut(
+                    &lengths,
+                    CableModel::Point,
+                    Some(&guess),
+                    &FkOptions::default(),
+                    &mut data,
+                    &mut q,
+                )
+                .unwrap();
+            assert!(q[dof - 1].abs() <= std::f64::consts::PI);
+            robot.inverse_kinematics_mut(&q, CableModel::Point, &mut data).unwrap();
+            let true_residual = data
+                .lengths()
+                .iter()
+                .zip(&lengths)
+                .map(|(a, b)| (a - b).powi(2))
+                .sum::<f64>()
+                .sqrt();
+            assert!(
+                (fk.residual - true_residual).abs() <= 1e-12 + 1e-9 * true_residual,
+                "{big}"
+            );
+            assert!(
+                !fk.converged || true_residual <= 1e-6,
+                "{big}: converged with {true_residual}"
+            );
+            checked += 1;
+        }
+    }
+    assert_eq!(checked, 10);
+}
+
+/// More cables than the documented maximum is an error, not an n × n allocation.
+#[test]
+fn more_than_max_cables_is_an_error() {
+    use cdpr::model::MAX_CABLES;
+    use cdpr::{Motion, Robot, RobotSpec};
+    use nalgebra::Vector3;
+    let spec = |n: usize| {
+        RobotSpec::point(
+            Motion::T3,
+            (0..n)
+                .map(|i| Vector3::new((i as f64).cos(), (i as f64).sin(), 1.0 + (i % 7) as f64))
+                .collect(),
+            vec![Vector3::zeros(); n],
+        )
+    };
+    assert_eq!(Robot::new(spec(MAX_CABLES)).unwrap().n_cables(), MAX_CABLES);
+    for n in [MAX_CABLES + 1, 60_000] {
+        let err = Robot::new(spec(n)).unwrap_err().to_string();
+        assert!(err.contains(&MAX_CABLES.to_string()), "{err}");
+    }
+}
+
+/// A residual whose squares overflow is still finite; one that is not finite is an error.
+#[test]
+fn huge_wrenches_give_a_finite_residual_or_an_overflow_error() {
+    use cdpr::tensions::TensionError;
+    let a = DMatrix::from_row_slice(1, 2, &[1.0, 1.0]);
+    let mut ws = TensionWorkspace::new(1, 2);
+    let mut t = [0.0; 2];
+    // Infeasible by 1e200 N: the residual is 1e200, not inf.
+    let report = distribute(&a, &[3e200], &[0.0; 2], &[1.0; 2], Method::Exact, None, &mut ws, &mut t).unwrap();
+    assert!(
+        !report.feasible && (report.residual / 3e200 - 1.0).abs() < 1e-12,
+        "{report:?}"
+    );
+    let err = distribute(
+        &a,
+        &[f64::MAX],
+        &[0.0; 2],
+        &[f64::MAX; 2],
+        Method::Exact,
+        None,
+        &mut ws,
+        &mut t,
+    );
+    assert!(matches!(err, Ok(_) | Err(TensionError::Overflow)), "{err:?}");
+}

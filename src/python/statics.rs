@@ -133,6 +133,13 @@ pub(crate) fn distribute_tensions<'py>(
             lower.resize(lower.len().max(n), 0.0);
             upper.resize(upper.len().max(n), 0.0);
             let row_major = slice(&a);
+            if row_major.len() != m * n {
+                // Changed in place by the conversion of a later argument.
+                return Err(crate::tensions::TensionError::DimensionMismatch(format!(
+                    "A changed during the call: it now has {} entries, expected {m} x {n}",
+                    row_major.len()
+                )));
+            }
             for c in 0..n {
                 for r in 0..m {
                     column_major[c * m + r] = row_major[r * n + c];

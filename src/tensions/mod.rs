@@ -358,7 +358,7 @@ fn solve(
     t_out: &mut [f64],
 ) -> Result<TensionReport, TensionError> {
     let report = solve_inputs(m, n, w, t_min, t_max, method, reference, ws, t_out)?;
-    if report.residual.is_nan() || t_out.iter().any(|t| !t.is_finite()) {
+    if !report.residual.is_finite() || t_out.iter().any(|t| !t.is_finite()) {
         return Err(TensionError::Overflow);
     }
     Ok(report)
@@ -454,7 +454,7 @@ fn finish(
 /// order: the same sums as row by row, read down the columns.
 fn residual_norm(a: &[f64], m: usize, n: usize, t: &[f64], w: &[f64]) -> f64 {
     const BLOCK: usize = 8;
-    let mut sum = 0.0;
+    let (mut scale, mut sum) = (0.0_f64, 0.0_f64);
     for start in (0..m).step_by(BLOCK) {
         let rows = (m - start).min(BLOCK);
         let mut r = [0.0; BLOCK];
@@ -467,9 +467,21 @@ fn residual_norm(a: &[f64], m: usize, n: usize, t: &[f64], w: &[f64]) -> f64 {
                 *ri += aij * tj;
             }
         }
-        sum += r[..rows].iter().map(|v| v * v).sum::<f64>();
+        for &v in &r[..rows] {
+            // LAPACK's dnrm2 update: ‖r‖ = scale·√sum without overflow (entries of 1e200 give a
+            // finite norm, not inf).
+            let a = v.abs();
+            if a > scale {
+                sum = 1.0 + sum * (scale / a).powi(2);
+                scale = a;
+            } else if a > 0.0 {
+                sum += (a / scale).powi(2);
+            } else if a.is_nan() {
+                return f64::NAN;
+            }
+        }
     }
-    sum.sqrt()
+    scale * sum.sqrt()
 }
 
 fn equality_tol(a: &[f64], m: usize, n: usize, t: &[f64], w: &[f64]) -> f64 {
