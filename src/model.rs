@@ -231,7 +231,8 @@ fn check_axes(argument: &'static str, axis: &[Vector3<f64>], n: usize) -> Result
 /// The most cables a robot may have. Real robots have a few dozen at most (IPAnema 3 and
 /// CoGiRo: 8; the largest built have fewer than 50); 256 leaves a wide margin while it bounds
 /// every per-robot buffer (the tension solver's n × n null basis: 0.5 MB) and the time of one
-/// exact tension solve (O(n³): milliseconds).
+/// exact tension solve (its active set changes at most O(n) times, O(n²) each: 0.5 s for 6 × 256
+/// on a busy 2-core machine, where 800 cables took 15 s).
 pub const MAX_CABLES: usize = 256;
 
 impl Robot {
