@@ -1,6 +1,6 @@
 //! Forward dynamics.
 
-use pyo3::exceptions::PyValueError;
+use super::InvalidInputError;
 use pyo3::prelude::*;
 
 use super::convert::{floats, matrix, optional_vector, shape_text, slice, vector};
@@ -29,7 +29,7 @@ impl PyRobot {
         // The work is samples × substeps integration steps: a bound keeps a call finite.
         const MAX_SUBSTEPS: i64 = 10_000;
         if !(1..=MAX_SUBSTEPS).contains(&substeps) {
-            return Err(PyValueError::new_err(format!(
+            return Err(InvalidInputError::new_err(format!(
                 "substeps: must be between 1 and {MAX_SUBSTEPS}, got {substeps}"
             )));
         }
@@ -38,7 +38,7 @@ impl PyRobot {
         let v0 = vector("velocity", velocity, dof)?;
         let time_array = floats("time", time)?;
         if time_array.ndim() != 1 {
-            return Err(PyValueError::new_err(format!(
+            return Err(InvalidInputError::new_err(format!(
                 "time: expected a 1-D array, got shape {}",
                 shape_text(time_array.shape())
             )));
@@ -46,7 +46,7 @@ impl PyRobot {
         let samples = time_array.len();
         let tensions = floats("tensions", tensions)?;
         if tensions.shape() != [samples, n] {
-            return Err(PyValueError::new_err(format!(
+            return Err(InvalidInputError::new_err(format!(
                 "tensions: expected shape ({samples}, {n}), got {}",
                 shape_text(tensions.shape())
             )));

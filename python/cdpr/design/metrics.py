@@ -9,6 +9,7 @@ from typing import Any, Callable, Mapping, Optional, Tuple
 import numpy as np
 
 from .. import study, trajectory as traj, workspace
+from ..errors import InvalidInputError
 from ..robot import Robot
 
 # Samples of one design's trajectory (10 s at 100 Hz is 1001): a bound keeps a sweep finite.
@@ -35,7 +36,7 @@ def _region(robot: Robot, bounds, resolution: float, orientation=None) -> np.nda
     ``orientation`` or the home's."""
     home = robot.home
     if home is None:
-        raise ValueError("the robot has no home pose: give the region's bounds and orientation")
+        raise InvalidInputError("the robot has no home pose: give the region's bounds and orientation")
     dims = 2 if robot.is_planar else 3
     if bounds is None:
         span = 0.15 if robot.is_planar else 0.2
@@ -92,19 +93,19 @@ class TrajectoryTensions(Metric):
 
     def __post_init__(self):
         if self.shape not in ("circle", "rhombus"):
-            raise ValueError(f"trajectory_tensions: shape {self.shape!r}: expected 'circle' or 'rhombus'")
+            raise InvalidInputError(f"trajectory_tensions: shape {self.shape!r}: expected 'circle' or 'rhombus'")
         for name in ("duration", "rate"):
             value = getattr(self, name)
             if not (isinstance(value, (int, float)) and math.isfinite(value) and value > 0):
-                raise ValueError(f"trajectory_tensions: {name} must be a finite number > 0, got {value!r}")
+                raise InvalidInputError(f"trajectory_tensions: {name} must be a finite number > 0, got {value!r}")
         if self.duration * self.rate > MAX_TRAJECTORY_SAMPLES:
-            raise ValueError(f"trajectory_tensions: duration x rate = {self.duration * self.rate:g} samples, "
+            raise InvalidInputError(f"trajectory_tensions: duration x rate = {self.duration * self.rate:g} samples, "
                              f"at most {MAX_TRAJECTORY_SAMPLES} per design")
 
     def trajectory(self, robot):
         center = robot.home if self.center is None else np.asarray(self.center, dtype=float)
         if center is None:
-            raise ValueError("the robot has no home pose: give the trajectory's center")
+            raise InvalidInputError("the robot has no home pose: give the trajectory's center")
         size = self.size
         if size is None:
             size = study.SEED_SIZES[("planar" if robot.is_planar else "spatial", self.shape)]
@@ -209,7 +210,7 @@ def _as_metrics(metrics) -> Tuple[Metric, ...]:
     columns = [c for m in out for c in m.columns]
     duplicated = sorted({c for c in columns if columns.count(c) > 1})
     if duplicated:
-        raise ValueError(f"metrics: duplicated column names {duplicated}")
+        raise InvalidInputError(f"metrics: duplicated column names {duplicated}")
     if not out:
-        raise ValueError("metrics: give at least one")
+        raise InvalidInputError("metrics: give at least one")
     return out

@@ -10,6 +10,7 @@ from typing import List, Mapping, Optional, Sequence, Tuple
 
 import numpy as np
 
+from ..errors import InvalidInputError
 from .designs import Designs, _as_designs
 from .metrics import Custom, Metric, _as_metrics
 from .table import to_frame
@@ -35,7 +36,7 @@ def evaluate_design(builder, params: Mapping[str, float], metrics: Sequence[Metr
         try:
             out = tuple(float(v) for v in m.evaluate(robot))
             if len(out) != len(m.columns):
-                raise ValueError(f"returned {len(out)} values for columns {m.columns}")
+                raise InvalidInputError(f"returned {len(out)} values for columns {m.columns}")
             values.extend(out)
         except Exception as exc:
             values.extend([math.nan] * len(m.columns))
@@ -94,7 +95,7 @@ def sweep(designs, metrics, *, client=None, chunk_size: Optional[int] = None, th
     """
     for name, value in (("chunk_size", chunk_size), ("threads", threads)):
         if value is not None and (isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < 1):
-            raise ValueError(f"{name}: must be an integer >= 1, got {value!r}")
+            raise InvalidInputError(f"{name}: must be an integer >= 1, got {value!r}")
     designs = _as_designs(designs)
     metrics = _as_metrics(metrics)
     n = len(designs)
@@ -169,7 +170,7 @@ def _local_cluster(n_workers: int):
     """A LocalCluster of ``n_workers`` one-thread processes; each worker's core (rayon) gets its share
     of the CPUs, so that the workers do not fight over them."""
     if isinstance(n_workers, bool) or not isinstance(n_workers, int) or n_workers < 1:
-        raise ValueError(f"--workers: must be an integer >= 1, got {n_workers!r}")
+        raise InvalidInputError(f"--workers: must be an integer >= 1, got {n_workers!r}")
     try:
         from distributed import Client, LocalCluster
     except ImportError as exc:
