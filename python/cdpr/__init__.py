@@ -11,7 +11,7 @@ import Dask, pandas or matplotlib.
 import importlib as _importlib
 
 from . import cables, io, presets, study, trajectory, workspace
-from ._core import __version__
+from ._core import MAX_CABLES, __version__
 from .cables import Cables, EquilibriumResult, UnstrainedResult
 from .errors import CdprError, ConvergenceError, GeometryError, InfeasibleError, InvalidInputError
 from .statics import TensionResult, distribute_tensions
@@ -45,6 +45,7 @@ __all__ = [
     "TensionResult",
     "tracking_error",
     "TrackingResult",
+    "MAX_CABLES",
     "__version__",
 ]
 

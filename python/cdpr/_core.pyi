@@ -9,6 +9,7 @@ import numpy.typing as npt
 
 __all__ = [
     "__version__",
+    "MAX_CABLES",
     "Motion",
     "MOTIONS",
     "METHODS",
@@ -36,6 +37,10 @@ __all__ = [
 ]
 
 __version__: str
+MAX_CABLES: int
+"""The most cables a robot (or a structure matrix) may have; more raise ValueError."""
+_BENCH_MAX_SAMPLES: int
+_EXAMPLE_6DOF_BOUNDS_ACTIVE: list[float]
 
 #: Names of the motion patterns, in the order of ``Motion.all()``.
 MOTIONS: Tuple[str, ...]

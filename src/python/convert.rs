@@ -6,7 +6,7 @@ use super::InvalidInputError;
 use nalgebra::Vector3;
 use numpy::ndarray::Array2;
 use numpy::npyffi::NPY_ARRAY_WRITEABLE;
-use numpy::{IntoPyArray, PyArray1, PyArray2, PyArrayDyn, PyArrayMethods, PyUntypedArrayMethods};
+use numpy::{IntoPyArray, PyArray1, PyArray2, PyArrayDescrMethods, PyArrayDyn, PyArrayMethods, PyUntypedArrayMethods};
 use pyo3::prelude::*;
 use pyo3::sync::PyOnceLock;
 use pyo3::types::IntoPyDict;
@@ -118,11 +118,26 @@ pub(crate) fn batch<'py>(argument: &str, obj: &Bound<'py, PyAny>, width: usize) 
     }
 }
 
-/// The contiguous data of an array from [`floats`].
+/// The contiguous data of an array from [`floats`]. Python code that ran since [`floats`]
+/// checked it (an `__array__` of a later argument) may have changed it in place: an array no
+/// longer C-contiguous float64 gives an empty slice, which the core rejects by its length.
 pub(crate) fn slice<'a>(array: &'a Floats<'_>) -> &'a [f64] {
-    // SAFETY: C-contiguous float64 (checked by `floats`); see `Floats` for why no Rust
-    // reference writes to it while this slice is alive.
-    unsafe { array.0.as_slice() }.expect("floats() returns C-contiguous arrays")
+    if !array.0.dtype().is_equiv_to(&numpy::dtype::<f64>(array.0.py())) {
+        return &[];
+    }
+    // SAFETY: C-contiguous float64 (`as_slice` checks the layout, the line above the dtype);
+    // see `Floats` for why no Rust reference writes to it while this slice is alive.
+    unsafe { array.0.as_slice() }.unwrap_or(&[])
+}
+
+/// At most 200 characters of `text`, with non-printable characters escaped: safe to echo in
+/// an error message or on a terminal.
+pub(crate) fn shorten(text: &str) -> String {
+    let escaped: String = text.chars().flat_map(char::escape_debug).collect();
+    match escaped.char_indices().nth(200) {
+        Some((end, _)) => format!("{}...", &escaped[..end]),
+        None => escaped,
+    }
 }
 
 /// Checks a caller's `out=` buffer: a writeable, C-contiguous float64 array of exactly `shape`.
@@ -156,11 +171,18 @@ pub(crate) fn out_buffer<'a, 'py>(
 }
 
 /// Copies `values` into a buffer checked by [`out_buffer`] (or created here).
-pub(crate) fn fill(array: &Bound<'_, PyArrayDyn<f64>>, values: &[f64]) {
+pub(crate) fn fill(array: &Bound<'_, PyArrayDyn<f64>>, values: &[f64]) -> PyResult<()> {
     // SAFETY: checked C-contiguous, writeable float64 of this size; the GIL is held and the
     // callers hold no Rust reference into it (inputs are read before results are written).
-    let target = unsafe { array.as_slice_mut() }.expect("checked C-contiguous");
-    target.copy_from_slice(values);
+    match unsafe { array.as_slice_mut() } {
+        Ok(target) if target.len() == values.len() => {
+            target.copy_from_slice(values);
+            Ok(())
+        }
+        _ => Err(InvalidInputError::new_err(
+            "out: the array changed shape or layout during the call",
+        )),
+    }
 }
 
 fn describe(obj: &Bound<'_, PyAny>) -> String {
@@ -218,4 +240,27 @@ pub(crate) fn matrix<'py>(
     Array2::from_shape_vec((rows, cols), flat)
         .map(|a| a.into_pyarray(py))
         .map_err(|e| InvalidInputError::new_err(e.to_string()))
+}
+
+/// An integer argument as `i64`. One beyond its range (`2**63`, `10**400`) is a `ValueError`
+/// that says so, not Python's `OverflowError`.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Int(pub i64);
+
+impl<'a, 'py> FromPyObject<'a, 'py> for Int {
+    type Error = PyErr;
+
+    fn extract(obj: pyo3::Borrowed<'a, 'py, PyAny>) -> PyResult<Self> {
+        match obj.extract::<i64>() {
+            Ok(v) => Ok(Int(v)),
+            Err(e) if e.is_instance_of::<pyo3::exceptions::PyOverflowError>(obj.py()) => {
+                let text = obj.str().map_or_else(|_| String::from("?"), |s| s.to_string());
+                Err(InvalidInputError::new_err(format!(
+                    "the integer {} is out of range (at most 2**63 - 1)",
+                    shorten(&text)
+                )))
+            }
+            Err(e) => Err(e),
+        }
+    }
 }

@@ -38,6 +38,12 @@ pub(crate) fn to_py_err(error: CdprError) -> PyErr {
 #[pymodule]
 fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
+    m.add("MAX_CABLES", crate::model::MAX_CABLES)?;
+    m.add("_BENCH_MAX_SAMPLES", bench::MAX_SAMPLES)?;
+    m.add(
+        "_EXAMPLE_6DOF_BOUNDS_ACTIVE",
+        crate::presets::EXAMPLE_6DOF_BOUNDS_ACTIVE.to_vec(),
+    )?;
     names::add(m)?;
     m.add_class::<robot::PyRobot>()?;
     m.add_class::<pulleys::FixedPulleys>()?;

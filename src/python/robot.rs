@@ -117,8 +117,15 @@ impl PyRobot {
     ) -> PyResult<Vec<T>> {
         let count = poses.len() / width.max(1);
         let robot = &*self.robot;
+        let size = count.checked_mul(out_width).ok_or_else(|| {
+            pyo3::exceptions::PyMemoryError::new_err(format!("{count} poses: the result is too large"))
+        })?;
+        let mut out = Vec::new();
+        out.try_reserve_exact(size).map_err(|e| {
+            pyo3::exceptions::PyMemoryError::new_err(format!("{count} poses: cannot allocate the result ({e})"))
+        })?;
+        out.resize(size, T::default());
         py.detach(|| {
-            let mut out = vec![T::default(); count * out_width];
             out.par_chunks_mut(out_width.max(1))
                 .zip(poses.par_chunks(width.max(1)))
                 .try_for_each_init(|| robot.data(), |data, (slot, q)| per_pose(robot, data, q, slot))
@@ -136,7 +143,7 @@ pub(crate) fn write_out<'py>(
 ) -> PyResult<Bound<'py, PyAny>> {
     match out {
         Some(buffer) => {
-            fill(out_buffer(buffer, &[values.len()])?, values);
+            fill(out_buffer(buffer, &[values.len()])?, values)?;
             Ok(buffer.clone())
         }
         None => Ok(PyArray1::from_slice(py, values).into_any()),
@@ -233,11 +240,15 @@ impl PyRobot {
     /// A robot from a TOML or JSON robot file (by extension); see the README for the schema.
     #[staticmethod]
     fn from_file(path: std::path::PathBuf) -> PyResult<Self> {
-        Ok(PyRobot::from_robot(Robot::from_file(path).map_err(to_py_err)?))
+        let text = std::fs::read_to_string(&path).map_err(|e| os_error(&path, &e))?;
+        Ok(PyRobot::from_robot(
+            Robot::from_file_text(&path, &text).map_err(to_py_err)?,
+        ))
     }
     /// Writes the robot file (TOML or JSON, by extension); reading it back gives an equal robot.
     fn to_file(&self, path: std::path::PathBuf) -> PyResult<()> {
-        self.robot.to_file(path).map_err(to_py_err)
+        let text = self.robot.to_file_text(&path).map_err(to_py_err)?;
+        std::fs::write(&path, text).map_err(|e| os_error(&path, &e))
     }
     /// A robot from the text of a TOML robot file.
     #[staticmethod]
@@ -513,12 +524,12 @@ impl PyRobot {
         model: &str,
         guess: Option<&Bound<'py, PyAny>>,
         tol: Option<f64>,
-        max_iterations: Option<i64>,
+        max_iterations: Option<super::convert::Int>,
         max_residual: Option<f64>,
         out: Option<&Bound<'py, PyAny>>,
     ) -> PyResult<FKResult> {
         let model = parse_model(model)?;
-        let options = fk_options(tol, max_iterations, max_residual)?;
+        let options = fk_options(tol, max_iterations.map(|v| v.0), max_residual)?;
         let (dof, n) = (self.robot.dof(), self.robot.n_cables());
         let (array, batched) = single_or_batch("lengths", lengths, n, None)?;
         let flat = slice(&array);
@@ -697,11 +708,30 @@ pub(crate) fn _preset(
     Ok(PyRobot::from_robot(robot))
 }
 
+/// Python's own `OSError` subclass for an I/O error on `path` (`FileNotFoundError`,
+/// `IsADirectoryError`, `PermissionError`, ...): `OSError(errno, message, filename)` picks it.
+fn os_error(path: &std::path::Path, error: &std::io::Error) -> PyErr {
+    let message = error.kind().to_string();
+    match error.raw_os_error() {
+        Some(code) => pyo3::exceptions::PyOSError::new_err((code, message, path.display().to_string())),
+        None => pyo3::exceptions::PyOSError::new_err(format!("{}: {error}", path.display())),
+    }
+}
+
+/// How deeply a robot dict may nest: the schema needs 4 levels (a table of per-cable lists of
+/// vectors); deeper input, or a list that holds itself, is refused before it exhausts the stack.
+const MAX_DICT_DEPTH: usize = 16;
+
 /// A Python value (dict, list, tuple, ndarray, number, str, bool, None) as JSON. Floats that
 /// JSON cannot hold become the strings "inf", "-inf" and "nan", which the schema names.
-fn to_json_value(obj: &Bound<'_, PyAny>) -> PyResult<serde_json::Value> {
+fn to_json_value(obj: &Bound<'_, PyAny>, depth: usize) -> PyResult<serde_json::Value> {
     use pyo3::types::{PyBool, PyDict, PyFloat, PyInt, PyList, PyString, PyTuple};
     use serde_json::Value;
+    if depth > MAX_DICT_DEPTH {
+        return Err(InvalidInputError::new_err(format!(
+            "robot dict: nested more than {MAX_DICT_DEPTH} levels deep (or a list that contains itself)"
+        )));
+    }
     if obj.is_none() {
         return Ok(Value::Null);
     }
@@ -709,10 +739,16 @@ fn to_json_value(obj: &Bound<'_, PyAny>) -> PyResult<serde_json::Value> {
         return Ok(Value::Bool(b.is_true()));
     }
     if let Ok(i) = obj.cast::<PyInt>() {
-        return Ok(match i.extract::<i64>() {
-            Ok(v) => Value::from(v),
-            Err(_) => Value::from(i.extract::<f64>()?),
-        });
+        return match i.extract::<i64>() {
+            Ok(v) => Ok(Value::from(v)),
+            Err(_) => match i.extract::<f64>() {
+                Ok(v) => Ok(Value::from(v)),
+                Err(_) => Err(InvalidInputError::new_err(format!(
+                    "robot dict: the integer {} is too large (beyond the range of a float)",
+                    super::convert::shorten(&i.to_string())
+                ))),
+            },
+        };
     }
     if let Ok(s) = obj.cast::<PyString>() {
         return Ok(Value::String(s.to_cow()?.into_owned()));
@@ -734,21 +770,26 @@ fn to_json_value(obj: &Bound<'_, PyAny>) -> PyResult<serde_json::Value> {
     }
     if let Ok(d) = obj.cast::<PyDict>() {
         let mut map = serde_json::Map::new();
-        for (k, v) in d.iter() {
-            let key = k
-                .cast::<PyString>()
-                .map_err(|_| InvalidInputError::new_err(format!("robot dict: keys must be strings, got {k}")))?;
-            map.insert(key.to_cow()?.into_owned(), to_json_value(&v)?);
+        // A snapshot of the items: a value's `tolist()` may change the dict while it is read.
+        for item in d.items().iter() {
+            let (k, v): (Bound<'_, PyAny>, Bound<'_, PyAny>) = item.extract()?;
+            let key = k.cast::<PyString>().map_err(|_| {
+                InvalidInputError::new_err(format!(
+                    "robot dict: keys must be strings, got {}",
+                    super::convert::shorten(&k.repr().map_or_else(|_| String::from("?"), |r| r.to_string()))
+                ))
+            })?;
+            map.insert(key.to_cow()?.into_owned(), to_json_value(&v, depth + 1)?);
         }
         return Ok(Value::Object(map));
     }
     if obj.hasattr("tolist")? && obj.hasattr("dtype")? {
-        return to_json_value(&obj.call_method0("tolist")?);
+        return to_json_value(&obj.call_method0("tolist")?, depth + 1);
     }
     if obj.cast::<PyList>().is_ok() || obj.cast::<PyTuple>().is_ok() {
         return obj
             .try_iter()?
-            .map(|item| to_json_value(&item?))
+            .map(|item| to_json_value(&item?, depth + 1))
             .collect::<PyResult<Vec<_>>>()
             .map(Value::Array);
     }
@@ -798,7 +839,7 @@ impl PyRobot {
     /// may be lists or NumPy arrays).
     #[staticmethod]
     fn from_dict(description: &Bound<'_, PyAny>) -> PyResult<Self> {
-        let text = to_json_value(description)?.to_string();
+        let text = to_json_value(description, 0)?.to_string();
         Ok(PyRobot::from_robot(Robot::from_json_str(&text).map_err(to_py_err)?))
     }
 

@@ -96,6 +96,12 @@ pub(crate) fn distribute_tensions<'py>(
             shape_text(a.shape())
         )));
     };
+    if n > crate::model::MAX_CABLES {
+        return Err(InvalidInputError::new_err(format!(
+            "A: {n} cables (columns): at most {} are supported",
+            crate::model::MAX_CABLES
+        )));
+    }
     let w_array = floats("w", w)?;
     if w_array.len() != m || w_array.ndim() > 2 || (w_array.ndim() == 2 && w_array.shape()[1] != 1) {
         return Err(InvalidInputError::new_err(format!(
@@ -121,6 +127,13 @@ pub(crate) fn distribute_tensions<'py>(
             lower.resize(lower.len().max(n), 0.0);
             upper.resize(upper.len().max(n), 0.0);
             let row_major = slice(&a);
+            if row_major.len() != m * n {
+                // Changed in place by the conversion of a later argument.
+                return Err(crate::tensions::TensionError::DimensionMismatch(format!(
+                    "A changed during the call: it now has {} entries, expected {m} x {n}",
+                    row_major.len()
+                )));
+            }
             for c in 0..n {
                 for r in 0..m {
                     column_major[c * m + r] = row_major[r * n + c];
