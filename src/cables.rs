@@ -57,6 +57,8 @@ impl CableKind {
 pub struct Cables {
     pub axial_stiffness: Vec<f64>,
     pub linear_mass: Vec<f64>,
+    /// Cable diameter (m, default 0): used by the interference checks only.
+    pub diameter: Vec<f64>,
 }
 
 impl Cables {
@@ -65,6 +67,7 @@ impl Cables {
         Cables {
             axial_stiffness: vec![axial_stiffness; n],
             linear_mass: vec![linear_mass; n],
+            diameter: vec![0.0; n],
         }
     }
 
@@ -72,6 +75,7 @@ impl Cables {
         for (argument, values) in [
             ("cables.axial_stiffness", &self.axial_stiffness),
             ("cables.linear_mass", &self.linear_mass),
+            ("cables.diameter", &self.diameter),
         ] {
             if values.len() != n {
                 return Err(CdprError::WrongLength {
@@ -89,6 +93,13 @@ impl Cables {
                     "must be > 0 (newtons; inf for an inextensible cable), got {}",
                     self.axial_stiffness[i]
                 ),
+            ));
+        }
+        if let Some(i) = self.diameter.iter().position(|d| !(d.is_finite() && *d >= 0.0)) {
+            return Err(CdprError::entry(
+                "cables.diameter",
+                i,
+                format!("must be finite and ≥ 0 (m), got {}", self.diameter[i]),
             ));
         }
         if let Some(i) = self.linear_mass.iter().position(|r| !(r.is_finite() && *r >= 0.0)) {

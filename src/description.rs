@@ -24,7 +24,9 @@
 //! - `winch_radius` (default: none), `home` (dof numbers; default: none), `name` (a string).
 //! - `cables`: a table with `axial_stiffness` (EA, newtons; `inf` for inextensible) and
 //!   `linear_mass` (ρ, kg/m; default 0), each a number or a list of one per cable. Default:
-//!   none (rigid, massless cables).
+//!   none (rigid, massless cables). `diameter` (m, default 0; interference only), too.
+//! - `platform_body`: a table, `kind = "box"` with `size` and `centre` (and `rotation`), or
+//!   `kind = "convex_hull"` with `points` (platform frame). Default: none.
 //!
 //! An unknown key is an error. Errors are [`CdprError::File`], naming the field by a dotted
 //! path with indices, e.g. `frame_pulleys.radius[3]: must be finite and > 0, got -0.01`.
@@ -76,15 +78,23 @@ pub struct RobotFile {
     pub platform_pulleys: Option<PulleyTable>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub cables: Option<CablesTable>,
+    /// The platform body: `kind = "box"` (size, centre, rotation) or `"convex_hull"` (points).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub platform_body: Option<crate::interference::files::ShapeTable>,
 }
 
 /// Cable properties: EA (N; `inf`, `null` in JSON, for inextensible) and ρ (kg/m).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct CablesTable {
-    pub axial_stiffness: PerCable<Limit>,
+    /// Default inf (inextensible).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub axial_stiffness: Option<PerCable<Limit>>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub linear_mass: Option<PerCable<f64>>,
+    /// Cable diameter (m, default 0), for the interference checks.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub diameter: Option<PerCable<f64>>,
 }
 
 /// A pulley set: `kind` with `radius` and `sense` (fixed) or `axis` (swivel).
@@ -632,14 +642,23 @@ impl RobotFile {
                     ))
                 }
             };
-            let axial_stiffness: Vec<f64> = table.axial_stiffness.expand(n).into_iter().map(|l| l.0).collect();
+            let axial_stiffness: Vec<f64> = table.axial_stiffness.as_ref().map_or_else(
+                || vec![f64::INFINITY; n],
+                |ea| ea.expand(n).into_iter().map(|l| l.0).collect(),
+            );
             per_cable("cables.axial_stiffness", axial_stiffness.len())?;
             let linear_mass = table.linear_mass.as_ref().map_or_else(|| vec![0.0; n], |m| m.expand(n));
             per_cable("cables.linear_mass", linear_mass.len())?;
+            let diameter = table.diameter.as_ref().map_or_else(|| vec![0.0; n], |d| d.expand(n));
+            per_cable("cables.diameter", diameter.len())?;
             spec.cables = Some(crate::cables::Cables {
                 axial_stiffness,
                 linear_mass,
+                diameter,
             });
+        }
+        if let Some(table) = &self.platform_body {
+            spec.platform_body = Some(table.to_kind("platform_body", dim, None)?);
         }
         Ok(spec)
     }
@@ -890,9 +909,18 @@ impl Robot {
             frame_pulleys,
             platform_pulleys,
             cables: spec.cables.as_ref().map(|c| CablesTable {
-                axial_stiffness: PerCable::Each(c.axial_stiffness.iter().map(|&v| Limit(v)).collect()),
+                axial_stiffness: Some(PerCable::Each(c.axial_stiffness.iter().map(|&v| Limit(v)).collect())),
                 linear_mass: Some(PerCable::Each(c.linear_mass.clone())),
+                diameter: c
+                    .diameter
+                    .iter()
+                    .any(|&d| d != 0.0)
+                    .then(|| PerCable::Each(c.diameter.clone())),
             }),
+            platform_body: spec
+                .platform_body
+                .as_ref()
+                .map(|b| crate::interference::files::ShapeTable::from_kind(b, dim)),
         }
     }
 

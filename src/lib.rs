@@ -11,6 +11,7 @@ pub mod data;
 pub mod description;
 pub mod dynamics;
 pub mod error;
+pub mod interference;
 pub mod kinematics;
 pub mod model;
 pub mod pose;

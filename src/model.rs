@@ -135,6 +135,8 @@ pub struct RobotSpec {
     pub home: Option<Vec<f64>>,
     /// Cable properties (EA, ρ per cable); None: rigid, massless cables.
     pub cables: Option<crate::cables::Cables>,
+    /// The platform body (platform frame, a convex polytope) for the interference checks.
+    pub platform_body: Option<crate::interference::ShapeKind>,
 }
 
 impl RobotSpec {
@@ -158,6 +160,7 @@ impl RobotSpec {
             winch_radius: None,
             home: None,
             cables: None,
+            platform_body: None,
         }
     }
 }
@@ -400,6 +403,12 @@ impl Robot {
         }
         if let Some(cables) = &spec.cables {
             cables.validate(n)?;
+        }
+        if let Some(body) = &spec.platform_body {
+            crate::interference::Body::new(body, spec.motion.is_planar()).map_err(|e| match e {
+                CdprError::InvalidArgument { reason, .. } => CdprError::invalid("platform_body", reason),
+                other => other,
+            })?;
         }
         Ok(Robot { spec })
     }

@@ -84,6 +84,7 @@ pub fn seed_planar_with(design: Design, platform_radius: f64, platform_sense: [S
         winch_radius: Some(WINCH_RADIUS),
         home: Some(PLANAR_HOME.to_vec()),
         cables: None,
+        platform_body: None,
     };
     Robot::new(spec)
 }
@@ -145,6 +146,7 @@ pub fn seed_spatial_with(
         winch_radius: Some(WINCH_RADIUS),
         home: Some(home),
         cables: None,
+        platform_body: None,
     };
     Robot::new(spec)
 }
@@ -185,6 +187,7 @@ pub fn example_6dof() -> Robot {
         winch_radius: Some(0.05),
         home: Some(EXAMPLE_6DOF_HOME.to_vec()),
         cables: None,
+        platform_body: None,
     };
     Robot::new(spec).expect("the 6-DoF example is valid")
 }

@@ -1,0 +1,449 @@
+//! Interference: cable–cable, cable–platform body, cable–obstacle and body–obstacle checks
+//! on the free spans of the inverse kinematics (conventions.md, "Interference").
+//!
+//! [`Interference`] is immutable (the robot's cable diameters and body, the obstacles, the
+//! margin); [`InterferenceData`] is its preallocated scratch. Per-pose calls allocate nothing.
+
+pub mod files;
+pub mod segment;
+pub mod shapes;
+
+use parry3d_f64::math::Pose as ParryPose;
+use parry3d_f64::query;
+use parry3d_f64::shape::Segment;
+use rayon::prelude::*;
+
+use crate::data::Data;
+use crate::error::{CdprError, Result};
+use crate::kinematics::CableModel;
+use crate::model::Robot;
+use crate::pose::Pose;
+pub use shapes::{Body, Mesh, Obstacle, ShapeKind};
+use shapes::{glam, glam_rotation};
+
+/// End points closer than this are shared: the pair is not checked (conventions.md).
+pub const SHARED_END: f64 = 1e-9;
+/// A span runs inside the platform body when over more than this length (m).
+pub const INSIDE_LENGTH: f64 = 1e-9;
+
+/// What one check computes.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Detail {
+    /// Everything: distances, the lists of contacts and the clearance.
+    Full,
+    /// Only the clearance (and `free`).
+    Clearance,
+    /// Only `free`: stops at the first interference (the clearance is then an upper bound).
+    Free,
+}
+
+/// Outcome of one pose.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Summary {
+    /// No check interferes: every clearance term is ≥ 0.
+    pub free: bool,
+    /// The smallest (distance − allowed distance) over all checks (m); inf when nothing is
+    /// checked. Cable–platform: −(length inside the body) when it is over 1e-9 m, else no term.
+    pub clearance: f64,
+}
+
+/// The immutable checker: per-cable diameters, the platform body, obstacles and the margin.
+#[derive(Clone, Debug)]
+pub struct Interference {
+    n: usize,
+    radii: Vec<f64>,
+    margin: f64,
+    body: Option<Body>,
+    obstacles: Vec<Obstacle>,
+    check_cables: bool,
+}
+
+impl std::fmt::Debug for Body {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "Body({} vertices, {} planes)", self.vertices.len(), self.planes.len())
+    }
+}
+
+/// Preallocated scratch and the detailed results of the last [`Detail::Full`] check.
+#[derive(Clone, Debug)]
+pub struct InterferenceData {
+    n: usize,
+    m: usize,
+    /// n × n row-major span–span distances (inf on the diagonal and for pairs not checked).
+    pub distances: Vec<f64>,
+    /// Interfering pairs (i < j).
+    pub cable_pairs: Vec<[usize; 2]>,
+    /// Pairs not checked because their spans share an end point (i < j).
+    pub unchecked: Vec<[usize; 2]>,
+    /// Cables through the platform body.
+    pub platform: Vec<usize>,
+    /// (cable, obstacle) pairs in contact.
+    pub obstacles: Vec<[usize; 2]>,
+    /// Obstacles that the platform body overlaps.
+    pub body_obstacles: Vec<usize>,
+}
+
+impl Interference {
+    /// A checker for `robot` (its cable diameters and platform body) with `obstacles` and
+    /// `margin` (m, ≥ 0).
+    pub fn new(robot: &Robot, obstacles: Vec<Obstacle>, margin: f64) -> Result<Interference> {
+        if !(margin.is_finite() && margin >= 0.0) {
+            return Err(CdprError::invalid("margin", format!("must be finite and ≥ 0, got {margin}")));
+        }
+        let n = robot.n_cables();
+        let radii = match &robot.spec().cables {
+            Some(c) => c.diameter.iter().map(|d| 0.5 * d).collect(),
+            None => vec![0.0; n],
+        };
+        let body = robot
+            .spec()
+            .platform_body
+            .as_ref()
+            .map(|k| Body::new(k, robot.motion().is_planar()))
+            .transpose()?;
+        Ok(Interference {
+            n,
+            radii,
+            margin,
+            body,
+            obstacles,
+            check_cables: true,
+        })
+    }
+
+    /// The same checker without the cable–cable checks (obstacles and body only), or with them.
+    pub fn with_cable_pairs(mut self, check: bool) -> Interference {
+        self.check_cables = check;
+        self
+    }
+
+    pub fn obstacles(&self) -> &[Obstacle] {
+        &self.obstacles
+    }
+    pub fn margin(&self) -> f64 {
+        self.margin
+    }
+    pub fn body(&self) -> Option<&Body> {
+        self.body.as_ref()
+    }
+
+    /// Scratch for this checker.
+    pub fn data(&self) -> InterferenceData {
+        let n = self.n;
+        let m = self.obstacles.len();
+        InterferenceData {
+            n,
+            m,
+            distances: vec![f64::INFINITY; n * n],
+            cable_pairs: Vec::with_capacity(n * n.saturating_sub(1) / 2),
+            unchecked: Vec::with_capacity(n * n.saturating_sub(1) / 2),
+            platform: Vec::with_capacity(n),
+            obstacles: Vec::with_capacity(n * m),
+            body_obstacles: Vec::with_capacity(m),
+        }
+    }
+
+    fn check_sizes(&self, robot: &Robot, scratch: &InterferenceData) -> Result<()> {
+        if robot.n_cables() != self.n {
+            return Err(CdprError::WrongLength {
+                argument: "robot",
+                expected: self.n,
+                got: robot.n_cables(),
+            });
+        }
+        if scratch.n != self.n || scratch.m != self.obstacles.len() {
+            return Err(CdprError::WrongLength {
+                argument: "scratch",
+                expected: self.n,
+                got: scratch.n,
+            });
+        }
+        Ok(())
+    }
+
+    /// Inverse kinematics at `q` (`model`), then the checks on its spans.
+    pub fn check_mut(
+        &self,
+        robot: &Robot,
+        q: &[f64],
+        model: CableModel,
+        detail: Detail,
+        data: &mut Data,
+        scratch: &mut InterferenceData,
+    ) -> Result<Summary> {
+        self.check_sizes(robot, scratch)?;
+        robot.inverse_kinematics_mut(q, model, data)?;
+        self.check_spans(data, detail, scratch)
+    }
+
+    /// The checks on the spans already in `data` (its frame and platform exit points).
+    pub fn check_spans(&self, data: &Data, detail: Detail, scratch: &mut InterferenceData) -> Result<Summary> {
+        if data.n != self.n || scratch.n != self.n || scratch.m != self.obstacles.len() {
+            return Err(CdprError::WrongLength {
+                argument: "data",
+                expected: self.n,
+                got: data.n,
+            });
+        }
+        let full = detail == Detail::Full;
+        let stop = detail == Detail::Free;
+        let a = &data.frame_exits;
+        let b = &data.platform_exits;
+        let n = self.n;
+        let mut clearance = f64::INFINITY;
+        if full {
+            scratch.distances.fill(f64::INFINITY);
+            scratch.cable_pairs.clear();
+            scratch.unchecked.clear();
+            scratch.platform.clear();
+            scratch.obstacles.clear();
+            scratch.body_obstacles.clear();
+        }
+        // Cable–cable.
+        if self.check_cables {
+            let shared = SHARED_END * SHARED_END;
+            for i in 0..n {
+                for j in i + 1..n {
+                    if (a[i] - a[j]).norm_squared() <= shared
+                        || (b[i] - b[j]).norm_squared() <= shared
+                        || (a[i] - b[j]).norm_squared() <= shared
+                        || (b[i] - a[j]).norm_squared() <= shared
+                    {
+                        if full {
+                            scratch.unchecked.push([i, j]);
+                        }
+                        continue;
+                    }
+                    let d = segment::segment_distance(&a[i], &b[i], &a[j], &b[j]);
+                    let term = d - (self.radii[i] + self.radii[j] + self.margin);
+                    clearance = clearance.min(term);
+                    if full {
+                        scratch.distances[i * n + j] = d;
+                        scratch.distances[j * n + i] = d;
+                        if term < 0.0 {
+                            scratch.cable_pairs.push([i, j]);
+                        }
+                    } else if stop && term < 0.0 {
+                        return Ok(Summary { free: false, clearance });
+                    }
+                }
+            }
+        }
+        let pose = &data.pose;
+        // Cable–platform body (Cyrus–Beck in the platform frame).
+        if let Some(body) = &self.body {
+            let rt = pose.rotation.transpose();
+            for i in 0..n {
+                let la = rt * (a[i] - pose.position);
+                let lb = rt * (b[i] - pose.position);
+                let inside = body.inside_length(&la, &lb);
+                if inside > INSIDE_LENGTH {
+                    clearance = clearance.min(-inside);
+                    if full {
+                        scratch.platform.push(i);
+                    } else if stop {
+                        return Ok(Summary { free: false, clearance });
+                    }
+                }
+            }
+        }
+        // Cable–obstacle and body–obstacle (parry).
+        if !self.obstacles.is_empty() {
+            let identity = ParryPose::IDENTITY;
+            for (k, obstacle) in self.obstacles.iter().enumerate() {
+                for i in 0..n {
+                    let segment = Segment::new(glam(&a[i]), glam(&b[i]));
+                    let d = query::distance(&identity, &segment, &obstacle.pose, &*obstacle.shape)
+                        .map_err(|_| CdprError::invalid("obstacles", "parry cannot measure this shape"))?
+                        .distance;
+                    let term = d - (self.radii[i] + self.margin);
+                    clearance = clearance.min(term);
+                    if term < 0.0 {
+                        if full {
+                            scratch.obstacles.push([i, k]);
+                        } else if stop {
+                            return Ok(Summary { free: false, clearance });
+                        }
+                    }
+                }
+                if let Some(body) = &self.body {
+                    let term = body_obstacle(body, pose, obstacle)?;
+                    clearance = clearance.min(term);
+                    if term < 0.0 {
+                        if full {
+                            scratch.body_obstacles.push(k);
+                        } else if stop {
+                            return Ok(Summary { free: false, clearance });
+                        }
+                    }
+                }
+            }
+        }
+        Ok(Summary {
+            free: !(clearance < 0.0),
+            clearance,
+        })
+    }
+
+    /// Per pose of a (N, dof) row-major batch: the summary, in parallel (rayon). A pose where
+    /// the cable geometry is undefined gives `free = false` and a NaN clearance.
+    pub fn check_batch(&self, robot: &Robot, poses: &[f64], model: CableModel, detail: Detail) -> Result<Vec<Summary>> {
+        let dof = robot.dof();
+        if dof == 0 || poses.len() % dof != 0 {
+            return Err(CdprError::invalid("poses", format!("expected rows of {dof} coordinates")));
+        }
+        if robot.n_cables() != self.n {
+            return Err(CdprError::WrongLength {
+                argument: "robot",
+                expected: self.n,
+                got: robot.n_cables(),
+            });
+        }
+        let detail = if detail == Detail::Full { Detail::Clearance } else { detail };
+        let out = poses
+            .par_chunks(dof)
+            .with_min_len(256)
+            .map_init(
+                || (robot.data(), self.data()),
+                |(data, scratch), q| match robot.inverse_kinematics_mut(q, model, data) {
+                    Ok(()) => self.check_spans(data, detail, scratch),
+                    Err(CdprError::Pulley { .. } | CdprError::ZeroLengthCable { .. } | CdprError::NonFiniteGeometry { .. }) => Ok(Summary {
+                        free: false,
+                        clearance: f64::NAN,
+                    }),
+                    Err(e) => Err(e),
+                },
+            )
+            .collect::<Result<Vec<_>>>()?;
+        Ok(out)
+    }
+}
+
+/// Body–obstacle: their distance, or, when they overlap, minus the deepest body vertex inside
+/// the obstacle (at least f64::EPSILON: overlap is interference however shallow).
+fn body_obstacle(body: &Body, pose: &Pose, obstacle: &Obstacle) -> Result<f64> {
+
+    let body_pose = ParryPose::from_parts(glam(&pose.position), glam_rotation(&pose.rotation));
+    let d = query::distance(&body_pose, &*body.shape, &obstacle.pose, &*obstacle.shape)
+        .map_err(|_| CdprError::invalid("obstacles", "parry cannot measure this shape"))?
+        .distance;
+    if d > 0.0 {
+        return Ok(d);
+    }
+    let overlap = query::intersection_test(&body_pose, &*body.shape, &obstacle.pose, &*obstacle.shape)
+        .map(|r| r.intersecting)
+        .unwrap_or(true);
+    if !overlap {
+        return Ok(0.0);
+    }
+    let mut depth = f64::EPSILON;
+    for v in &body.vertices {
+        let world = glam(&(pose.position + pose.rotation * v));
+        let projection = obstacle.shape.project_point(&obstacle.pose, world, false);
+        if projection.is_inside {
+            depth = depth.max((projection.point - world).length());
+        }
+    }
+    Ok(-depth)
+}
+
+/// First contact along a path, by conservative advancement.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PathContact {
+    /// The path parameter of the first contact: sample index plus the fraction of the step
+    /// (s ∈ [0, N − 1]); None when the whole path is free.
+    pub parameter: Option<f64>,
+    /// Clearance evaluations spent.
+    pub evaluations: usize,
+}
+
+/// Contact is declared where the clearance falls to this (m).
+pub const CONTACT_TOLERANCE: f64 = 1e-9;
+/// Bound on the clearance evaluations per path step.
+pub const MAX_STEPS_PER_INTERVAL: usize = 10_000;
+
+impl Interference {
+    /// The first contact along the path through the (N, dof) `poses`, linearly interpolated
+    /// in pose coordinates, point model. Between samples each span end moves at most
+    /// |Δp| + |b_i|·Σ|Δφ| per step, so the distance of two spans changes at most by the sum of
+    /// their bounds: the advancement never steps over a contact. Cable–platform penetration
+    /// is checked where the clearance is evaluated (it is not a distance).
+    pub fn first_contact(&self, robot: &Robot, poses: &[f64], data: &mut Data, scratch: &mut InterferenceData) -> Result<PathContact> {
+        let dof = robot.dof();
+        if dof == 0 || poses.len() % dof != 0 || poses.is_empty() {
+            return Err(CdprError::invalid("poses", format!("expected a non-empty (N, {dof}) path")));
+        }
+        self.check_sizes(robot, scratch)?;
+        let rows = poses.len() / dof;
+        let coords = robot.motion().coordinates();
+        let reach_b = robot
+            .platform_anchors()
+            .iter()
+            .map(|b| b.norm())
+            .fold(0.0, f64::max)
+            .max(self.body.as_ref().map_or(0.0, |b| b.reach));
+        let mut q = [0.0; 6];
+        let mut evaluations = 0;
+        for k in 0..rows {
+            let q0 = &poses[k * dof..(k + 1) * dof];
+            if k + 1 == rows {
+                evaluations += 1;
+                let s = self.check_mut(robot, q0, CableModel::Point, Detail::Clearance, data, scratch)?;
+                if s.clearance <= CONTACT_TOLERANCE {
+                    return Ok(PathContact {
+                        parameter: Some(k as f64),
+                        evaluations,
+                    });
+                }
+                break;
+            }
+            let q1 = &poses[(k + 1) * dof..(k + 2) * dof];
+            let (mut dp, mut dphi) = (0.0f64, 0.0f64);
+            for (c, &index) in coords.iter().enumerate() {
+                let delta = q1[c] - q0[c];
+                if index < 3 {
+                    dp += delta * delta;
+                } else {
+                    dphi += delta.abs();
+                }
+            }
+            // Largest motion of any span end (or body point) over the whole step.
+            let speed = dp.sqrt() + reach_b * dphi;
+            let mut t = 0.0f64;
+            let mut steps = 0;
+            loop {
+                for c in 0..dof {
+                    q[c] = q0[c] + t * (q1[c] - q0[c]);
+                }
+                evaluations += 1;
+                let s = self.check_mut(robot, &q[..dof], CableModel::Point, Detail::Clearance, data, scratch)?;
+                if s.clearance <= CONTACT_TOLERANCE {
+                    return Ok(PathContact {
+                        parameter: Some(k as f64 + t),
+                        evaluations,
+                    });
+                }
+                if t >= 1.0 {
+                    break;
+                }
+                // Two spans close by at most 2·speed per unit t.
+                let dt = if speed > 0.0 { s.clearance / (2.0 * speed) } else { 1.0 };
+                t = (t + dt).min(1.0);
+                steps += 1;
+                if steps > MAX_STEPS_PER_INTERVAL {
+                    return Err(CdprError::invalid(
+                        "poses",
+                        format!("continuous check: no decision within {MAX_STEPS_PER_INTERVAL} steps between samples {k} and {}", k + 1),
+                    ));
+                }
+            }
+        }
+        Ok(PathContact {
+            parameter: None,
+            evaluations,
+        })
+    }
+}
+
+#[cfg(test)]
+mod tests;

@@ -1,0 +1,459 @@
+//! Obstacles (world frame) and the platform body (platform frame), with their parry shapes.
+
+use std::sync::Arc;
+
+use nalgebra::{Matrix3, Vector3};
+use parry3d_f64::math::{Mat3, Pose, Rot3, Vector};
+use parry3d_f64::shape::{Ball, ConvexPolyhedron, Cuboid, Cylinder, SharedShape, TriMesh};
+
+use crate::error::{CdprError, Result};
+
+pub(crate) fn glam(v: &Vector3<f64>) -> Vector {
+    Vector::new(v.x, v.y, v.z)
+}
+
+pub(crate) fn glam_rotation(r: &Matrix3<f64>) -> Rot3 {
+    let m = Mat3::from_cols(
+        glam(&r.column(0).into_owned()),
+        glam(&r.column(1).into_owned()),
+        glam(&r.column(2).into_owned()),
+    );
+    Rot3::from_mat3(&m).normalize()
+}
+
+/// A triangle mesh: vertices and triangles (indices into the vertices), with parry's BVH.
+#[derive(Clone)]
+pub struct Mesh {
+    vertices: Vec<Vector3<f64>>,
+    triangles: Vec<[u32; 3]>,
+    shape: SharedShape,
+}
+
+impl std::fmt::Debug for Mesh {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "Mesh({} vertices, {} triangles)", self.vertices.len(), self.triangles.len())
+    }
+}
+
+impl PartialEq for Mesh {
+    fn eq(&self, other: &Mesh) -> bool {
+        self.vertices == other.vertices && self.triangles == other.triangles
+    }
+}
+
+impl Mesh {
+    /// A mesh from vertices and triangles; errors name the argument.
+    pub fn new(vertices: Vec<Vector3<f64>>, triangles: Vec<[u32; 3]>) -> Result<Mesh> {
+        if triangles.is_empty() {
+            return Err(CdprError::invalid("triangles", "a mesh needs at least one triangle"));
+        }
+        if let Some(i) = vertices.iter().position(|v| !v.iter().all(|c| c.is_finite())) {
+            return Err(CdprError::entry("vertices", i, "contains NaN or inf"));
+        }
+        let n = vertices.len();
+        if let Some(i) = triangles.iter().position(|t| t.iter().any(|&k| k as usize >= n)) {
+            return Err(CdprError::entry(
+                "triangles",
+                i,
+                format!("indexes a vertex out of range (the mesh has {n} vertices)"),
+            ));
+        }
+        let shape = TriMesh::new(vertices.iter().map(glam).collect(), triangles.clone())
+            .map_err(|e| CdprError::invalid("triangles", format!("not a triangle mesh: {e:?}")))?;
+        Ok(Mesh {
+            vertices,
+            triangles,
+            shape: SharedShape::new(shape),
+        })
+    }
+    pub fn vertices(&self) -> &[Vector3<f64>] {
+        &self.vertices
+    }
+    pub fn triangles(&self) -> &[[u32; 3]] {
+        &self.triangles
+    }
+
+    /// Reads a binary or ASCII STL file; equal vertices are merged.
+    pub fn from_stl(path: impl AsRef<std::path::Path>) -> Result<Mesh> {
+        let path = path.as_ref();
+        let error = |reason: String| CdprError::File {
+            file: Some(path.display().to_string()),
+            field: String::new(),
+            reason,
+        };
+        let bytes = std::fs::read(path).map_err(|e| error(format!("cannot read: {e}")))?;
+        let soup = parse_stl(&bytes).map_err(error)?;
+        let mut index = std::collections::HashMap::new();
+        let mut vertices = Vec::new();
+        let mut triangles = Vec::with_capacity(soup.len());
+        for tri in &soup {
+            let mut t = [0u32; 3];
+            for (k, p) in tri.iter().enumerate() {
+                let key = [p[0].to_bits(), p[1].to_bits(), p[2].to_bits()];
+                t[k] = *index.entry(key).or_insert_with(|| {
+                    vertices.push(Vector3::new(p[0], p[1], p[2]));
+                    (vertices.len() - 1) as u32
+                });
+            }
+            // Degenerate facets (two equal corners) carry no surface.
+            if t[0] != t[1] && t[1] != t[2] && t[0] != t[2] {
+                triangles.push(t);
+            }
+        }
+        Mesh::new(vertices, triangles).map_err(|e| error(e.to_string()))
+    }
+}
+
+/// Triangles of an STL file, binary or ASCII (an ASCII file starts with `solid` and is not
+/// exactly the size its binary header announces).
+fn parse_stl(bytes: &[u8]) -> std::result::Result<Vec<[[f64; 3]; 3]>, String> {
+    if bytes.len() >= 84 {
+        let count = u32::from_le_bytes([bytes[80], bytes[81], bytes[82], bytes[83]]) as usize;
+        if count.checked_mul(50).and_then(|b| b.checked_add(84)) == Some(bytes.len()) {
+            let mut out = Vec::with_capacity(count);
+            for k in 0..count {
+                let base = 84 + 50 * k + 12;
+                let f = |j: usize| {
+                    let o = base + 4 * j;
+                    f32::from_le_bytes([bytes[o], bytes[o + 1], bytes[o + 2], bytes[o + 3]]) as f64
+                };
+                out.push([[f(0), f(1), f(2)], [f(3), f(4), f(5)], [f(6), f(7), f(8)]]);
+            }
+            return Ok(out);
+        }
+    }
+    let text = std::str::from_utf8(bytes).map_err(|_| "neither a binary STL (its size does not match the triangle count) nor ASCII".to_string())?;
+    if !text.trim_start().starts_with("solid") {
+        return Err("not an STL file: an ASCII STL starts with 'solid', and the size does not match a binary STL".into());
+    }
+    let mut out = Vec::new();
+    let mut corners: Vec<[f64; 3]> = Vec::with_capacity(3);
+    for (line_no, line) in text.lines().enumerate() {
+        let mut words = line.split_whitespace();
+        match words.next() {
+            Some("vertex") => {
+                let mut p = [0.0; 3];
+                for c in &mut p {
+                    *c = words
+                        .next()
+                        .and_then(|w| w.parse::<f64>().ok())
+                        .ok_or_else(|| format!("line {}: a vertex needs three numbers", line_no + 1))?;
+                }
+                corners.push(p);
+            }
+            Some("endloop") => {
+                if corners.len() != 3 {
+                    return Err(format!(
+                        "line {}: a facet needs 3 vertices, got {}",
+                        line_no + 1,
+                        corners.len()
+                    ));
+                }
+                out.push([corners[0], corners[1], corners[2]]);
+                corners.clear();
+            }
+            _ => {}
+        }
+    }
+    if out.is_empty() {
+        return Err("the STL file has no facets".into());
+    }
+    Ok(out)
+}
+
+/// An obstacle's geometry, as the user gave it.
+#[derive(Clone, Debug, PartialEq)]
+pub enum ShapeKind {
+    /// Edge lengths, centre and orientation (world frame).
+    Box {
+        size: Vector3<f64>,
+        centre: Vector3<f64>,
+        rotation: Matrix3<f64>,
+    },
+    Sphere {
+        radius: f64,
+        centre: Vector3<f64>,
+    },
+    /// A solid cylinder: `centre` is the middle of its axis, `axis` a unit vector.
+    Cylinder {
+        radius: f64,
+        height: f64,
+        centre: Vector3<f64>,
+        axis: Vector3<f64>,
+    },
+    /// Its triangle surface (world frame).
+    Mesh(Arc<Mesh>),
+    /// The convex hull of points (a platform body).
+    ConvexHull { points: Vec<Vector3<f64>> },
+}
+
+fn check_rotation(r: &Matrix3<f64>) -> Result<()> {
+    if !r.iter().all(|c| c.is_finite()) {
+        return Err(CdprError::NonFinite { argument: "rotation" });
+    }
+    if (r.transpose() * r - Matrix3::identity()).abs().max() > 1e-9 || r.determinant() < 0.0 {
+        return Err(CdprError::invalid("rotation", "must be a rotation matrix (orthonormal, det +1)"));
+    }
+    Ok(())
+}
+
+fn finite_positive(argument: &'static str, v: f64) -> Result<()> {
+    if v.is_finite() && v > 0.0 {
+        Ok(())
+    } else {
+        Err(CdprError::invalid(argument, format!("must be finite and > 0, got {v}")))
+    }
+}
+
+fn finite_vector(argument: &'static str, v: &Vector3<f64>) -> Result<()> {
+    if v.iter().all(|c| c.is_finite()) {
+        Ok(())
+    } else {
+        Err(CdprError::NonFinite { argument })
+    }
+}
+
+impl ShapeKind {
+    /// Checks the values; errors name the argument.
+    pub fn validate(&self) -> Result<()> {
+        match self {
+            ShapeKind::Box { size, centre, rotation } => {
+                for (k, s) in size.iter().enumerate() {
+                    if !(s.is_finite() && *s >= 0.0) {
+                        return Err(CdprError::entry("size", k, format!("must be finite and ≥ 0, got {s}")));
+                    }
+                }
+                finite_vector("centre", centre)?;
+                check_rotation(rotation)
+            }
+            ShapeKind::Sphere { radius, centre } => {
+                finite_positive("radius", *radius)?;
+                finite_vector("centre", centre)
+            }
+            ShapeKind::Cylinder {
+                radius,
+                height,
+                centre,
+                axis,
+            } => {
+                finite_positive("radius", *radius)?;
+                finite_positive("height", *height)?;
+                finite_vector("centre", centre)?;
+                finite_vector("axis", axis)?;
+                if axis.norm() < 1e-12 {
+                    return Err(CdprError::invalid("axis", "must not be zero"));
+                }
+                Ok(())
+            }
+            ShapeKind::Mesh(_) => Ok(()),
+            ShapeKind::ConvexHull { points } => {
+                if let Some(i) = points.iter().position(|v| !v.iter().all(|c| c.is_finite())) {
+                    return Err(CdprError::entry("points", i, "contains NaN or inf"));
+                }
+                Ok(())
+            }
+        }
+    }
+
+    /// The parry shape and its pose.
+    pub(crate) fn parry(&self) -> Result<(SharedShape, Pose)> {
+        self.validate()?;
+        Ok(match self {
+            ShapeKind::Box { size, centre, rotation } => (
+                SharedShape::new(Cuboid::new(glam(&(size * 0.5)))),
+                Pose::from_parts(glam(centre), glam_rotation(rotation)),
+            ),
+            ShapeKind::Sphere { radius, centre } => {
+                (SharedShape::new(Ball::new(*radius)), Pose::from_translation(glam(centre)))
+            }
+            ShapeKind::Cylinder {
+                radius,
+                height,
+                centre,
+                axis,
+            } => {
+                let k = glam(&axis.normalize());
+                // parry's cylinder runs along its local y axis.
+                let rotation = Rot3::from_rotation_arc(Vector::Y, k);
+                (
+                    SharedShape::new(Cylinder::new(0.5 * height, *radius)),
+                    Pose::from_parts(glam(centre), rotation),
+                )
+            }
+            ShapeKind::Mesh(mesh) => (mesh.shape.clone(), Pose::IDENTITY),
+            ShapeKind::ConvexHull { points } => {
+                let hull = hull(points)?;
+                (SharedShape::new(hull), Pose::IDENTITY)
+            }
+        })
+    }
+
+    /// The kind's name in files: "box", "sphere", "cylinder", "mesh", "convex_hull".
+    pub fn name(&self) -> &'static str {
+        match self {
+            ShapeKind::Box { .. } => "box",
+            ShapeKind::Sphere { .. } => "sphere",
+            ShapeKind::Cylinder { .. } => "cylinder",
+            ShapeKind::Mesh(_) => "mesh",
+            ShapeKind::ConvexHull { .. } => "convex_hull",
+        }
+    }
+}
+
+fn hull(points: &[Vector3<f64>]) -> Result<ConvexPolyhedron> {
+    let pts: Vec<Vector> = points.iter().map(glam).collect();
+    ConvexPolyhedron::from_convex_hull(&pts).ok_or_else(|| {
+        CdprError::invalid(
+            "points",
+            "the convex hull is degenerate (need at least 4 points not in one plane)",
+        )
+    })
+}
+
+/// An obstacle in the world frame, with its parry shape built once.
+#[derive(Clone)]
+pub struct Obstacle {
+    kind: ShapeKind,
+    pub(crate) shape: SharedShape,
+    pub(crate) pose: Pose,
+}
+
+impl std::fmt::Debug for Obstacle {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "Obstacle({:?})", self.kind)
+    }
+}
+
+impl PartialEq for Obstacle {
+    fn eq(&self, other: &Obstacle) -> bool {
+        self.kind == other.kind
+    }
+}
+
+impl Obstacle {
+    pub fn new(kind: ShapeKind) -> Result<Obstacle> {
+        if matches!(kind, ShapeKind::ConvexHull { .. }) {
+            return Err(CdprError::invalid(
+                "obstacles",
+                "a ConvexHull is a platform body; an obstacle is a Box, Sphere, Cylinder or Mesh",
+            ));
+        }
+        let (shape, pose) = kind.parry()?;
+        Ok(Obstacle { kind, shape, pose })
+    }
+    pub fn kind(&self) -> &ShapeKind {
+        &self.kind
+    }
+}
+
+/// The platform body: a convex polytope in the platform frame, as half-spaces n·x ≤ h (for
+/// the Cyrus–Beck clip) and as a parry polyhedron (for the obstacles).
+#[derive(Clone)]
+pub struct Body {
+    pub(crate) planes: Vec<(Vector3<f64>, f64)>,
+    pub(crate) vertices: Vec<Vector3<f64>>,
+    pub(crate) shape: SharedShape,
+    /// Largest distance of a vertex from the platform origin.
+    pub(crate) reach: f64,
+}
+
+/// Half-height of the prism that stands for a planar robot's body (its polygon, extruded).
+const PLANAR_HALF_HEIGHT: f64 = 1e-3;
+
+impl Body {
+    /// The body of `kind` (a box or a convex hull, platform frame). A planar robot's body is
+    /// the polygon in its plane, extruded ±1 mm for the obstacle queries.
+    pub fn new(kind: &ShapeKind, planar: bool) -> Result<Body> {
+        kind.validate()?;
+        let mut points: Vec<Vector3<f64>> = match kind {
+            ShapeKind::Box { size, centre, rotation } => {
+                let half = size * 0.5;
+                let mut corners = Vec::with_capacity(8);
+                for sx in [-1.0, 1.0] {
+                    for sy in [-1.0, 1.0] {
+                        for sz in [-1.0, 1.0] {
+                            let local = Vector3::new(sx * half.x, sy * half.y, sz * half.z);
+                            corners.push(centre + rotation * local);
+                        }
+                    }
+                }
+                corners
+            }
+            ShapeKind::ConvexHull { points } => points.clone(),
+            _ => {
+                return Err(CdprError::invalid(
+                    "platform_body",
+                    "must be a ConvexHull or a Box (a convex polytope)",
+                ))
+            }
+        };
+        if planar {
+            let flat: Vec<Vector3<f64>> = points.iter().map(|p| Vector3::new(p.x, p.y, 0.0)).collect();
+            points = flat
+                .iter()
+                .flat_map(|p| {
+                    [
+                        Vector3::new(p.x, p.y, -PLANAR_HALF_HEIGHT),
+                        Vector3::new(p.x, p.y, PLANAR_HALF_HEIGHT),
+                    ]
+                })
+                .collect();
+        }
+        let poly = hull(&points).map_err(|_| {
+            CdprError::invalid(
+                "platform_body",
+                "the body is degenerate (its points span no volume, or no area for a planar robot)",
+            )
+        })?;
+        let vertices: Vec<Vector3<f64>> = poly.points().iter().map(|p| Vector3::new(p.x, p.y, p.z)).collect();
+        let mut planes: Vec<(Vector3<f64>, f64)> = Vec::new();
+        for face in poly.faces() {
+            let n = face.normal;
+            let normal = Vector3::new(n.x, n.y, n.z);
+            if planar && normal.z.abs() > 0.5 {
+                // The prism's caps: a planar robot's spans lie in z = 0, between them.
+                continue;
+            }
+            let vertex = vertices[poly.vertices_adj_to_face()[face.first_vertex_or_edge as usize] as usize];
+            let h = normal.dot(&vertex);
+            if !planes.iter().any(|(m, g)| (m - normal).norm() < 1e-12 && (g - h).abs() < 1e-12) {
+                planes.push((normal, h));
+            }
+        }
+        let reach = vertices.iter().map(|v| v.norm()).fold(0.0, f64::max);
+        Ok(Body {
+            planes,
+            vertices,
+            shape: SharedShape::new(poly),
+            reach,
+        })
+    }
+
+    /// Length of the segment [a, b] (platform frame) inside the body: the Cyrus–Beck clip
+    /// against every face plane. A span in a face plane is on the surface, not inside.
+    #[inline]
+    pub fn inside_length(&self, a: &Vector3<f64>, b: &Vector3<f64>) -> f64 {
+        let d = b - a;
+        let (mut enter, mut leave) = (0.0f64, 1.0f64);
+        for (n, h) in &self.planes {
+            let num = h - n.dot(a);
+            let den = n.dot(&d);
+            if den == 0.0 {
+                if num <= 0.0 {
+                    return 0.0;
+                }
+            } else {
+                let t = num / den;
+                if den < 0.0 {
+                    enter = enter.max(t);
+                } else {
+                    leave = leave.min(t);
+                }
+            }
+            if enter >= leave {
+                return 0.0;
+            }
+        }
+        (leave - enter) * d.norm()
+    }
+}

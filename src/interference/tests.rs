@@ -1,0 +1,283 @@
+use super::*;
+use crate::model::{Motion, RobotSpec};
+use nalgebra::{Matrix3, Vector3};
+
+fn v(x: f64, y: f64, z: f64) -> Vector3<f64> {
+    Vector3::new(x, y, z)
+}
+
+/// A 3T robot whose two cables cross near the origin when the platform sits there.
+fn crossing_robot(body: Option<ShapeKind>) -> Robot {
+    let mut spec = RobotSpec::point(
+        Motion::T3,
+        vec![v(-1., 0., 1.), v(1., 0., 1.), v(0., -1., 1.), v(0., 1., 1.)],
+        vec![v(0.1, 0., 0.), v(-0.1, 0., 0.), v(0., 0.1, 0.), v(0., -0.1, 0.)],
+    );
+    spec.platform_body = body;
+    let mut cables = crate::cables::Cables::uniform(4, f64::INFINITY, 0.0);
+    cables.diameter = vec![1e-3; 4];
+    spec.cables = Some(cables);
+    Robot::new(spec).unwrap()
+}
+
+/// Two cables that pass over each other as the platform moves along z: 0 runs along x at
+/// y = 1, 1 along y at x = 0, both near z = 0; the vertical gap where they cross is
+/// about 0.128·z. Cables 2 and 3 stay far away.
+fn passing_robot() -> Robot {
+    let mut spec = RobotSpec::point(
+        Motion::T3,
+        vec![v(-5., 1., 0.), v(0., 5., 0.), v(-3., -3., 3.), v(3., -3., 3.)],
+        vec![v(0.2, 1., 0.), v(0., 0.2, 0.), v(-0.2, -0.2, 0.), v(0.2, -0.2, 0.)],
+    );
+    let mut cables = crate::cables::Cables::uniform(4, f64::INFINITY, 0.0);
+    cables.diameter = vec![0.005; 4];
+    spec.cables = Some(cables);
+    Robot::new(spec).unwrap()
+}
+
+#[test]
+fn crossing_cables_interfere_and_their_distance_is_exact() {
+    let robot = crossing_robot(None);
+    let checker = Interference::new(&robot, vec![], 0.0).unwrap();
+    let mut data = robot.data();
+    let mut scratch = checker.data();
+    let s = checker
+        .check_mut(&robot, &[0., 0., 0.], CableModel::Point, Detail::Full, &mut data, &mut scratch)
+        .unwrap();
+    // Cables 0 and 1 run in the plane y = 0 from (∓1, 0, 1) to (±0.1, 0, 0): they cross.
+    assert!(!s.free);
+    assert!(scratch.cable_pairs.contains(&[0, 1]));
+    assert!(scratch.cable_pairs.contains(&[2, 3]));
+    assert!(scratch.distances[1] < 1e-12);
+    // Cables 0 and 2: segment (-1,0,1)-(0.1,0,0) and (0,-1,1)-(0,0.1,0), by symmetry closest
+    // on the plane x = y; compare with the closed form of a brute force.
+    let d02 = scratch.distances[2];
+    let brute = (0..=2000)
+        .flat_map(|i| (0..=2000).step_by(10).map(move |j| (i, j)))
+        .map(|(i, j)| {
+            let s = i as f64 / 2000.0;
+            let t = j as f64 / 2000.0;
+            let p = v(-1., 0., 1.) + (v(0.1, 0., 0.) - v(-1., 0., 1.)) * s;
+            let q = v(0., -1., 1.) + (v(0., 0.1, 0.) - v(0., -1., 1.)) * t;
+            (p - q).norm()
+        })
+        .fold(f64::INFINITY, f64::min);
+    assert!(d02 <= brute + 1e-12 && brute - d02 < 1e-3, "{d02} vs {brute}");
+    // Raised out of the crossing, the platform is free.
+    let s = checker
+        .check_mut(&robot, &[0., 0., 0.5], CableModel::Point, Detail::Full, &mut data, &mut scratch)
+        .unwrap();
+    assert!(s.free, "{s:?}");
+    assert!(scratch.cable_pairs.is_empty());
+    assert!(s.clearance > 0.0);
+}
+
+#[test]
+fn shared_end_points_are_not_checked() {
+    let spec = RobotSpec::point(
+        Motion::T3,
+        vec![v(-1., 0., 1.), v(-1., 0., 1.), v(1., 0., 1.)],
+        vec![v(0., 0., 0.), v(0.1, 0., 0.), v(0., 0., 0.)],
+    );
+    let robot = Robot::new(spec).unwrap();
+    let checker = Interference::new(&robot, vec![], 0.0).unwrap();
+    let (mut data, mut scratch) = (robot.data(), checker.data());
+    let s = checker
+        .check_mut(&robot, &[0., 0., 0.], CableModel::Point, Detail::Full, &mut data, &mut scratch)
+        .unwrap();
+    assert_eq!(scratch.unchecked, vec![[0, 1], [0, 2]]);
+    assert!(scratch.distances[1].is_infinite());
+    assert!(s.free, "{s:?}: cables 1 and 2 are apart");
+}
+
+#[test]
+fn a_span_through_the_body_interferes_and_one_leaving_it_does_not() {
+    let body = ShapeKind::Box {
+        size: v(0.2, 0.2, 0.1),
+        centre: v(0., 0., 0.),
+        rotation: Matrix3::identity(),
+    };
+    // Anchors on the body's faces: cable 0 leaves the +x face outwards (towards x = -1?
+    // no: its frame anchor is at x = -1, so it runs back through the body).
+    let mut spec = RobotSpec::point(
+        Motion::T3,
+        vec![v(-1., 0., 1.), v(1., 0., 1.), v(0., -1., 1.), v(0., 1., 1.)],
+        vec![v(0.1, 0., 0.), v(0.1, 0., 0.05), v(0., -0.1, 0.05), v(0., 0.1, 0.05)],
+    );
+    spec.platform_body = Some(body);
+    let robot = Robot::new(spec).unwrap();
+    let checker = Interference::new(&robot, vec![], 0.0).unwrap().with_cable_pairs(false);
+    let (mut data, mut scratch) = (robot.data(), checker.data());
+    let s = checker
+        .check_mut(&robot, &[0., 0., 0.], CableModel::Point, Detail::Full, &mut data, &mut scratch)
+        .unwrap();
+    assert_eq!(scratch.platform, vec![0]);
+    // Cable 0 from (0.1, 0, 0) towards (-1, 0, 1): inside for x from 0.1 down to where z hits
+    // 0.05: t = 0.05 (z = t), x = 0.1 - 1.1 t; length = t·|d| = 0.05·sqrt(1.1² + 1).
+    let expected = 0.05 * (1.1f64.powi(2) + 1.0).sqrt();
+    assert!((s.clearance + expected).abs() < 1e-12, "{} vs {}", s.clearance, -expected);
+    assert!(!s.free);
+}
+
+#[test]
+fn obstacles_and_the_body_against_them() {
+    let robot = crossing_robot(Some(ShapeKind::Box {
+        size: v(0.2, 0.2, 0.1),
+        centre: v(0., 0., -0.05),
+        rotation: Matrix3::identity(),
+    }));
+    let sphere = Obstacle::new(ShapeKind::Sphere {
+        radius: 0.1,
+        centre: v(0., 0., 2.0),
+    })
+    .unwrap();
+    let floor = Obstacle::new(ShapeKind::Box {
+        size: v(4., 4., 0.1),
+        centre: v(0., 0., -0.05),
+        rotation: Matrix3::identity(),
+    })
+    .unwrap();
+    let checker = Interference::new(&robot, vec![sphere, floor], 0.0)
+        .unwrap()
+        .with_cable_pairs(false);
+    let (mut data, mut scratch) = (robot.data(), checker.data());
+    // At z = 0.5 the body's bottom is at 0.4 above the floor's top (0); the sphere is far.
+    let s = checker
+        .check_mut(&robot, &[0., 0., 0.5], CableModel::Point, Detail::Full, &mut data, &mut scratch)
+        .unwrap();
+    assert!(s.free);
+    assert!((s.clearance - 0.4).abs() < 1e-9, "{}", s.clearance);
+    // At z = -0.02 the body sinks 0.02 into the floor.
+    let s = checker
+        .check_mut(&robot, &[0., 0., -0.02], CableModel::Point, Detail::Full, &mut data, &mut scratch)
+        .unwrap();
+    assert!(!s.free);
+    assert_eq!(scratch.body_obstacles, vec![1]);
+    assert!((s.clearance + 0.02).abs() < 1e-9, "{}", s.clearance);
+    // A sphere on cable 0's span (from (-1,0,1) to (0.1,0,0.5)).
+    let mid = (v(-1., 0., 1.) + v(0.1, 0., 0.5)) * 0.5;
+    let ball = Obstacle::new(ShapeKind::Sphere {
+        radius: 0.05,
+        centre: mid + v(0., 0.08, 0.),
+    })
+    .unwrap();
+    let checker = Interference::new(&robot, vec![ball], 0.0).unwrap().with_cable_pairs(false);
+    let mut scratch = checker.data();
+    let s = checker
+        .check_mut(&robot, &[0., 0., 0.5], CableModel::Point, Detail::Full, &mut data, &mut scratch)
+        .unwrap();
+    assert!(s.free && (s.clearance - 0.0295).abs() < 1e-9, "{s:?}");
+    let checker = Interference::new(&robot, checker.obstacles().to_vec(), 0.04).unwrap().with_cable_pairs(false);
+    let s = checker
+        .check_mut(&robot, &[0., 0., 0.5], CableModel::Point, Detail::Full, &mut data, &mut scratch)
+        .unwrap();
+    assert!(!s.free && (s.clearance + 0.0105).abs() < 1e-9, "{s:?}");
+    assert_eq!(scratch.obstacles, vec![[0, 0]]);
+}
+
+#[test]
+fn stl_ascii_and_binary_read_the_same_mesh() {
+    let dir = std::env::temp_dir().join(format!("cdpr_stl_{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let tris = [[[0., 0., 0.], [1., 0., 0.], [0., 1., 0.]], [[0., 0., 0.], [0., 1., 0.], [0., 0., 1.]]];
+    let mut ascii = String::from("solid t\n");
+    let mut binary = vec![0u8; 80];
+    binary.extend_from_slice(&(tris.len() as u32).to_le_bytes());
+    for t in &tris {
+        ascii.push_str("facet normal 0 0 0\nouter loop\n");
+        binary.extend_from_slice(&[0u8; 12]);
+        for p in t {
+            ascii.push_str(&format!("vertex {} {} {}\n", p[0], p[1], p[2]));
+            for c in p {
+                binary.extend_from_slice(&(*c as f32).to_le_bytes());
+            }
+        }
+        ascii.push_str("endloop\nendfacet\n");
+        binary.extend_from_slice(&[0u8; 2]);
+    }
+    ascii.push_str("endsolid t\n");
+    std::fs::write(dir.join("a.stl"), ascii).unwrap();
+    std::fs::write(dir.join("b.stl"), binary).unwrap();
+    let a = Mesh::from_stl(dir.join("a.stl")).unwrap();
+    let b = Mesh::from_stl(dir.join("b.stl")).unwrap();
+    assert_eq!(a, b);
+    assert_eq!(a.vertices().len(), 4);
+    assert_eq!(a.triangles().len(), 2);
+    std::fs::write(dir.join("c.stl"), "hello").unwrap();
+    let err = Mesh::from_stl(dir.join("c.stl")).unwrap_err().to_string();
+    assert!(err.contains("c.stl"), "{err}");
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
+fn obstacle_files_name_the_field() {
+    let ok = "[[obstacles]]\nkind = \"sphere\"\nradius = 0.1\ncentre = [0, 0, 1]\n\n[[obstacles]]\nkind = \"cylinder\"\nradius = 0.1\nheight = 2\n";
+    let obstacles = files::obstacles_from_toml_str(ok, None).unwrap();
+    assert_eq!(obstacles.len(), 2);
+    let bad = "[[obstacles]]\nkind = \"sphere\"\nradius = -1\n";
+    let err = files::obstacles_from_toml_str(bad, None).unwrap_err().to_string();
+    assert!(err.contains("obstacles[0].radius"), "{err}");
+    let bad = "[[obstacles]]\nkind = \"cylinder\"\nradius = 1\n";
+    let err = files::obstacles_from_toml_str(bad, None).unwrap_err().to_string();
+    assert!(err.contains("obstacles[0].height") && err.contains("missing"), "{err}");
+    let bad = "[[obstacles]]\nkind = \"mesh\"\nfile = \"nowhere.stl\"\n";
+    let err = files::obstacles_from_toml_str(bad, None).unwrap_err().to_string();
+    assert!(err.contains("obstacles[0].file"), "{err}");
+    let bad = "[[obstacles]]\nkind = \"cone\"\n";
+    let err = files::obstacles_from_toml_str(bad, None).unwrap_err().to_string();
+    assert!(err.contains("obstacles[0].kind"), "{err}");
+}
+
+#[test]
+fn continuous_check_finds_a_contact_between_samples() {
+    // Cables 0 and 1 cross at z = 0 only; the samples at z = ±0.1 are free, the path between
+    // them is not.
+    let robot = passing_robot();
+    let checker = Interference::new(&robot, vec![], 0.0).unwrap();
+    let (mut data, mut scratch) = (robot.data(), checker.data());
+    let path = [0.0, 0.0, 0.1, 0.0, 0.0, -0.1];
+    let sampled = checker.check_batch(&robot, &path, CableModel::Point, Detail::Free).unwrap();
+    assert!(sampled.iter().all(|s| s.free), "{sampled:?}");
+    let contact = checker.first_contact(&robot, &path, &mut data, &mut scratch).unwrap();
+    let s = contact.parameter.expect("a contact");
+    assert!(s > 0.0 && s < 0.5, "{s}");
+    let mut at = |t: f64| {
+        let q = [0.0, 0.0, 0.1 - 0.2 * t];
+        let mut scratch = checker.data();
+        checker
+            .check_mut(&robot, &q, CableModel::Point, Detail::Full, &mut data, &mut scratch)
+            .unwrap()
+            .clearance
+    };
+    // The contact is the first one: free just before it, interfering just after.
+    assert!(at(s - 1e-6) > 0.0 && at(s).abs() < 1e-8 && at(s + 1e-3) < 0.0);
+    for k in 0..1000 {
+        assert!(at(s * k as f64 / 1000.0) > 0.0);
+    }
+    let free_path = [0.0, 0.0, 0.1, 0.0, 0.0, 0.5];
+    let contact = checker.first_contact(&robot, &free_path, &mut data, &mut scratch).unwrap();
+    assert_eq!(contact.parameter, None);
+}
+
+#[test]
+fn robot_files_round_trip_the_body_and_diameter() {
+    let mut spec = crossing_robot(None).spec().clone();
+    spec.platform_body = Some(ShapeKind::ConvexHull {
+        points: vec![v(0.1, 0., 0.), v(-0.1, 0.3, 0.), v(0., -0.1, 0.), v(0., 0.1, 0.05), v(0.01, 0.02, -0.07)],
+    });
+    let mut cables = crate::cables::Cables::uniform(4, f64::INFINITY, 0.0);
+    cables.diameter = vec![0.001, 0.002, 0.003, 0.1 / 3.0];
+    spec.cables = Some(cables);
+    let robot = Robot::new(spec).unwrap();
+    assert_eq!(Robot::from_toml_str(&robot.to_toml_string()).unwrap(), robot);
+    assert_eq!(Robot::from_json_str(&robot.to_json_string()).unwrap(), robot);
+    let mut spec = robot.spec().clone();
+    spec.platform_body = Some(ShapeKind::Box {
+        size: v(0.1, 0.2, 0.3),
+        centre: v(0.0, 0.01, 1.0 / 7.0),
+        rotation: Pose::from_full(&[0., 0., 0., 0.1, 0.2, 0.3]).rotation,
+    });
+    let robot = Robot::new(spec).unwrap();
+    assert_eq!(Robot::from_toml_str(&robot.to_toml_string()).unwrap(), robot);
+    assert_eq!(Robot::from_json_str(&robot.to_json_string()).unwrap(), robot);
+}
