@@ -49,27 +49,23 @@ fn crossing_cables_interfere_and_their_distance_is_exact() {
     assert!(scratch.cable_pairs.contains(&[0, 1]));
     assert!(scratch.cable_pairs.contains(&[2, 3]));
     assert!(scratch.distances[1] < 1e-12);
-    // Cables 0 and 2: segment (-1,0,1)-(0.1,0,0) and (0,-1,1)-(0,0.1,0), by symmetry closest
-    // on the plane x = y; compare with the closed form of a brute force.
-    let d02 = scratch.distances[2];
-    let brute = (0..=2000)
-        .flat_map(|i| (0..=2000).step_by(10).map(move |j| (i, j)))
-        .map(|(i, j)| {
-            let s = i as f64 / 2000.0;
-            let t = j as f64 / 2000.0;
-            let p = v(-1., 0., 1.) + (v(0.1, 0., 0.) - v(-1., 0., 1.)) * s;
-            let q = v(0., -1., 1.) + (v(0., 0.1, 0.) - v(0., -1., 1.)) * t;
-            (p - q).norm()
-        })
-        .fold(f64::INFINITY, f64::min);
-    assert!(d02 <= brute + 1e-12 && brute - d02 < 1e-3, "{d02} vs {brute}");
-    // Raised out of the crossing, the platform is free.
+    // All four spans pass through (0, 0, 1/11) (x = 0 at s = 1/1.1 on each).
+    assert!(scratch.distances[2] < 1e-12 && scratch.distances[3 * 4 + 1] < 1e-12);
+    assert_eq!(scratch.cable_pairs.len(), 6);
+    // The passing robot at z = 0.1: cables 0 and 1 about 0.0128 apart, every pair free.
+    let robot = passing_robot();
+    let checker = Interference::new(&robot, vec![], 0.0).unwrap();
+    let (mut data, mut scratch) = (robot.data(), checker.data());
     let s = checker
-        .check_mut(&robot, &[0., 0., 0.5], CableModel::Point, Detail::Full, &mut data, &mut scratch)
+        .check_mut(&robot, &[0., 0., 0.1], CableModel::Point, Detail::Full, &mut data, &mut scratch)
         .unwrap();
     assert!(s.free, "{s:?}");
     assert!(scratch.cable_pairs.is_empty());
-    assert!(s.clearance > 0.0);
+    let d01 = scratch.distances[1];
+    // At most the vertical gap where they cross, 0.1·(5/5.2 − 5/6) = 0.0128205.
+    let gap = 0.1 * (5.0 / 5.2 - 5.0 / 6.0);
+    assert!(d01 > 0.99 * gap && d01 <= gap, "{d01}");
+    assert!((s.clearance - (d01 - 0.005)).abs() < 1e-15);
 }
 
 #[test]
