@@ -429,6 +429,26 @@ impl Body {
         })
     }
 
+    /// The hull's vertices and its faces (vertex indices, in order round each face).
+    pub fn faces(&self) -> (Vec<Vector3<f64>>, Vec<Vec<usize>>) {
+        let poly = self
+            .shape
+            .as_convex_polyhedron()
+            .expect("a body is a convex polyhedron");
+        let adj = poly.vertices_adj_to_face();
+        let faces = poly
+            .faces()
+            .iter()
+            .map(|f| {
+                let start = f.first_vertex_or_edge as usize;
+                (start..start + f.num_vertices_or_edges as usize)
+                    .map(|k| adj[k] as usize)
+                    .collect()
+            })
+            .collect();
+        (self.vertices.clone(), faces)
+    }
+
     /// Length of the segment [a, b] (platform frame) inside the body: the Cyrus–Beck clip
     /// against every face plane. A span in a face plane is on the surface, not inside.
     #[inline]

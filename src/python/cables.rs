@@ -11,7 +11,7 @@ use super::robot::{parse_model, PyRobot};
 use super::statics::parse_method;
 use super::to_py_err;
 /// What `__reduce__` returns: the class and its arguments.
-type Reduced<'py> = (Bound<'py, PyAny>, (Py<PyAny>, Py<PyAny>));
+type Reduced<'py> = (Bound<'py, PyAny>, (Py<PyAny>, Py<PyAny>, Py<PyAny>));
 
 use crate::cables::{CableKind, CableWorkspace, Cables, EquilibriumOptions};
 
@@ -43,8 +43,10 @@ fn scalar_or_list(argument: &str, obj: &Bound<'_, PyAny>) -> PyResult<(Vec<f64>,
 pub struct PyCables {
     axial_stiffness: Vec<f64>,
     linear_mass: Vec<f64>,
+    diameter: Vec<f64>,
     scalar_ea: bool,
     scalar_rho: bool,
+    scalar_diameter: bool,
 }
 
 impl PyCables {
@@ -65,6 +67,7 @@ impl PyCables {
         Ok(Cables {
             axial_stiffness: spread("axial_stiffness", &self.axial_stiffness, self.scalar_ea)?,
             linear_mass: spread("linear_mass", &self.linear_mass, self.scalar_rho)?,
+            diameter: spread("diameter", &self.diameter, self.scalar_diameter)?,
         })
     }
 
@@ -72,8 +75,10 @@ impl PyCables {
         PyCables {
             axial_stiffness: cables.axial_stiffness.clone(),
             linear_mass: cables.linear_mass.clone(),
+            diameter: cables.diameter.clone(),
             scalar_ea: false,
             scalar_rho: false,
+            scalar_diameter: false,
         }
     }
 }
@@ -81,9 +86,26 @@ impl PyCables {
 #[pymethods]
 impl PyCables {
     #[new]
-    #[pyo3(signature = (axial_stiffness, linear_mass=None))]
-    fn new(axial_stiffness: &Bound<'_, PyAny>, linear_mass: Option<&Bound<'_, PyAny>>) -> PyResult<Self> {
-        let (ea, scalar_ea) = scalar_or_list("axial_stiffness", axial_stiffness)?;
+    #[pyo3(signature = (axial_stiffness=None, linear_mass=None, diameter=None))]
+    fn new(
+        axial_stiffness: Option<&Bound<'_, PyAny>>,
+        linear_mass: Option<&Bound<'_, PyAny>>,
+        diameter: Option<&Bound<'_, PyAny>>,
+    ) -> PyResult<Self> {
+        let (ea, scalar_ea) = match axial_stiffness.filter(|m| !m.is_none()) {
+            Some(m) => scalar_or_list("axial_stiffness", m)?,
+            None => (vec![f64::INFINITY], true),
+        };
+        let (d, scalar_diameter) = match diameter.filter(|m| !m.is_none()) {
+            Some(m) => scalar_or_list("diameter", m)?,
+            None => (vec![0.0], true),
+        };
+        if let Some(i) = d.iter().position(|v| !(v.is_finite() && *v >= 0.0)) {
+            return Err(PyValueError::new_err(format!(
+                "diameter: must be finite and ≥ 0 (m), got {} at entry {i}",
+                d[i]
+            )));
+        }
         let (rho, scalar_rho) = match linear_mass.filter(|m| !m.is_none()) {
             Some(m) => scalar_or_list("linear_mass", m)?,
             None => (vec![0.0], true),
@@ -103,8 +125,10 @@ impl PyCables {
         Ok(PyCables {
             axial_stiffness: ea,
             linear_mass: rho,
+            diameter: d,
             scalar_ea,
             scalar_rho,
+            scalar_diameter,
         })
     }
     /// EA in newtons: a float (given as one) or an (n,) array.
@@ -117,6 +141,11 @@ impl PyCables {
     fn linear_mass(&self, py: Python<'_>) -> PyResult<Py<PyAny>> {
         values(py, &self.linear_mass, self.scalar_rho)
     }
+    /// Cable diameter in m (interference only): a float (given as one) or an (n,) array.
+    #[getter]
+    fn diameter(&self, py: Python<'_>) -> PyResult<Py<PyAny>> {
+        values(py, &self.diameter, self.scalar_diameter)
+    }
     fn __eq__(&self, other: &Bound<'_, PyAny>) -> bool {
         match other.cast::<PyCables>() {
             Ok(o) => {
@@ -125,6 +154,8 @@ impl PyCables {
                     && self.linear_mass == o.linear_mass
                     && self.scalar_ea == o.scalar_ea
                     && self.scalar_rho == o.scalar_rho
+                    && self.diameter == o.diameter
+                    && self.scalar_diameter == o.scalar_diameter
             }
             Err(_) => false,
         }
@@ -137,15 +168,23 @@ impl PyCables {
                 format!("{v:?}")
             }
         };
+        let diameter = if self.scalar_diameter && self.diameter[0] == 0.0 {
+            String::new()
+        } else {
+            format!(", diameter={}", show(&self.diameter, self.scalar_diameter))
+        };
         format!(
-            "Cables(axial_stiffness={}, linear_mass={})",
+            "Cables(axial_stiffness={}, linear_mass={}{diameter})",
             show(&self.axial_stiffness, self.scalar_ea),
             show(&self.linear_mass, self.scalar_rho)
         )
     }
     fn __reduce__<'py>(slf: &Bound<'py, Self>, py: Python<'py>) -> PyResult<Reduced<'py>> {
         let s = slf.get();
-        Ok((slf.get_type().into_any(), (s.axial_stiffness(py)?, s.linear_mass(py)?)))
+        Ok((
+            slf.get_type().into_any(),
+            (s.axial_stiffness(py)?, s.linear_mass(py)?, s.diameter(py)?),
+        ))
     }
 }
 

@@ -6,6 +6,7 @@ mod cables;
 mod control;
 mod convert;
 mod dynamics;
+mod interference;
 mod pulleys;
 mod results;
 mod robot;
@@ -132,5 +133,13 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(robot::_preset, m)?)?;
     m.add_function(wrap_pyfunction!(study::sample_path, m)?)?;
     m.add_function(wrap_pyfunction!(study::path_distance, m)?)?;
+    m.add_class::<interference::PyBox>()?;
+    m.add_class::<interference::PySphere>()?;
+    m.add_class::<interference::PyCylinder>()?;
+    m.add_class::<interference::PyMesh>()?;
+    m.add_class::<interference::PyConvexHull>()?;
+    m.add_class::<interference::InterferenceResult>()?;
+    m.add_class::<interference::PathInterference>()?;
+    m.add_function(wrap_pyfunction!(interference::read_obstacles, m)?)?;
     Ok(())
 }

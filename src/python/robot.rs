@@ -159,7 +159,7 @@ impl PyRobot {
     #[pyo3(signature = (
         motion, frame_anchors, platform_anchors, *, frame_pulleys=None, platform_pulleys=None,
         mass=1.0, inertia=None, centre_of_mass=None, gravity=9.81, tension_limits=None, winch_radius=None,
-        home=None, name=None, cables=None
+        home=None, name=None, cables=None, platform_body=None
     ))]
     #[allow(clippy::too_many_arguments)]
     fn new(
@@ -177,6 +177,7 @@ impl PyRobot {
         home: Option<&Bound<'_, PyAny>>,
         name: Option<String>,
         cables: Option<&Bound<'_, PyAny>>,
+        platform_body: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<Self> {
         let motion = parse_motion(motion)?;
         let planar = motion.is_planar();
@@ -230,6 +231,7 @@ impl PyRobot {
             t_max,
             winch_radius,
             cables: super::cables::robot_cables(cables, n)?,
+            platform_body: super::interference::platform_body_arg(platform_body, planar)?,
         };
         Ok(PyRobot::from_robot(Robot::new(spec).map_err(to_py_err)?))
     }

@@ -1,0 +1,757 @@
+//! Interference bindings: the shapes (`cdpr.Box`, `Sphere`, `Cylinder`, `Mesh`, `ConvexHull`),
+//! obstacle files, and `Robot.interference`, `interference_free`, `clearance`.
+
+use std::sync::Arc;
+
+use nalgebra::{Matrix3, Vector3};
+use numpy::ndarray::Array2;
+use numpy::{IntoPyArray, PyArray1, PyArray2, PyUntypedArrayMethods};
+use pyo3::exceptions::PyValueError;
+use pyo3::prelude::*;
+
+use super::convert::{floats, points, read_only, shape_text, single_or_batch, slice, vector};
+use super::robot::{parse_model, PyRobot};
+use super::to_py_err;
+use crate::interference::{files, Detail, Interference, Mesh, Obstacle, ShapeKind};
+use crate::pose::Pose;
+
+fn v3(argument: &str, obj: &Bound<'_, PyAny>, dims: &[usize]) -> PyResult<(Vector3<f64>, usize)> {
+    let a = floats(argument, obj)?;
+    match a.shape() {
+        [d] if dims.contains(d) => {
+            let s = slice(&a);
+            Ok((Vector3::new(s[0], s[1], if *d == 3 { s[2] } else { 0.0 }), *d))
+        }
+        shape => Err(PyValueError::new_err(format!(
+            "{argument}: expected {} numbers, got shape {}",
+            dims.iter().map(|d| d.to_string()).collect::<Vec<_>>().join(" or "),
+            shape_text(shape)
+        ))),
+    }
+}
+
+fn rotation(obj: Option<&Bound<'_, PyAny>>) -> PyResult<Matrix3<f64>> {
+    let Some(obj) = obj.filter(|o| !o.is_none()) else {
+        return Ok(Matrix3::identity());
+    };
+    let a = floats("rotation", obj)?;
+    let s = slice(&a);
+    match a.shape() {
+        [3] => Ok(Pose::from_full(&[0.0, 0.0, 0.0, s[0], s[1], s[2]]).rotation),
+        [3, 3] => Ok(Matrix3::from_row_slice(s)),
+        shape => Err(PyValueError::new_err(format!(
+            "rotation: expected three angles (φx, φy, φz) or a 3×3 matrix, got shape {}",
+            shape_text(shape)
+        ))),
+    }
+}
+
+fn vec_array<'py>(py: Python<'py>, v: &Vector3<f64>, dim: usize) -> Bound<'py, PyArray1<f64>> {
+    read_only(PyArray1::from_slice(py, &v.as_slice()[..dim]))
+}
+
+fn err(e: crate::CdprError) -> PyErr {
+    to_py_err(e)
+}
+
+/// A box: `size` (edge lengths; 2 numbers for a planar robot's body), `centre`, `rotation`
+/// (three angles φx, φy, φz or a 3×3 matrix). An obstacle (world frame) or a platform body.
+#[pyclass(module = "cdpr", name = "Box", frozen)]
+pub struct PyBox {
+    kind: ShapeKind,
+    dim: usize,
+    obstacle: Option<Obstacle>,
+}
+
+#[pymethods]
+impl PyBox {
+    #[new]
+    #[pyo3(signature = (size, *, centre=None, rotation=None))]
+    fn new(
+        size: &Bound<'_, PyAny>,
+        centre: Option<&Bound<'_, PyAny>>,
+        rotation: Option<&Bound<'_, PyAny>>,
+    ) -> PyResult<Self> {
+        let (size, dim) = v3("size", size, &[2, 3])?;
+        let centre = match centre.filter(|c| !c.is_none()) {
+            Some(c) => v3("centre", c, &[dim])?.0,
+            None => Vector3::zeros(),
+        };
+        let kind = ShapeKind::Box {
+            size,
+            centre,
+            rotation: self::rotation(rotation)?,
+        };
+        kind.validate().map_err(err)?;
+        let obstacle = if dim == 3 && size.iter().all(|s| *s > 0.0) {
+            Some(Obstacle::new(kind.clone()).map_err(err)?)
+        } else {
+            None
+        };
+        Ok(PyBox { kind, dim, obstacle })
+    }
+    #[getter]
+    fn size<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        match &self.kind {
+            ShapeKind::Box { size, .. } => vec_array(py, size, self.dim),
+            _ => unreachable!(),
+        }
+    }
+    #[getter]
+    fn centre<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        match &self.kind {
+            ShapeKind::Box { centre, .. } => vec_array(py, centre, self.dim),
+            _ => unreachable!(),
+        }
+    }
+    /// 3×3 rotation matrix.
+    #[getter]
+    fn rotation<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
+        match &self.kind {
+            ShapeKind::Box { rotation, .. } => {
+                read_only(Array2::from_shape_fn((3, 3), |(r, c)| rotation[(r, c)]).into_pyarray(py))
+            }
+            _ => unreachable!(),
+        }
+    }
+    fn __eq__(&self, other: &Bound<'_, PyAny>) -> bool {
+        other.cast::<PyBox>().is_ok_and(|o| o.get().kind == self.kind)
+    }
+    fn __repr__(&self) -> String {
+        match &self.kind {
+            ShapeKind::Box { size, centre, .. } => format!(
+                "Box(size={:?}, centre={:?})",
+                &size.as_slice()[..self.dim],
+                &centre.as_slice()[..self.dim]
+            ),
+            _ => unreachable!(),
+        }
+    }
+}
+
+/// A solid sphere (world frame).
+#[pyclass(module = "cdpr", name = "Sphere", frozen)]
+pub struct PySphere {
+    obstacle: Obstacle,
+}
+
+#[pymethods]
+impl PySphere {
+    #[new]
+    #[pyo3(signature = (radius, *, centre=None))]
+    fn new(radius: f64, centre: Option<&Bound<'_, PyAny>>) -> PyResult<Self> {
+        let centre = match centre.filter(|c| !c.is_none()) {
+            Some(c) => v3("centre", c, &[3])?.0,
+            None => Vector3::zeros(),
+        };
+        let obstacle = Obstacle::new(ShapeKind::Sphere { radius, centre }).map_err(err)?;
+        Ok(PySphere { obstacle })
+    }
+    #[getter]
+    fn radius(&self) -> f64 {
+        match self.obstacle.kind() {
+            ShapeKind::Sphere { radius, .. } => *radius,
+            _ => unreachable!(),
+        }
+    }
+    #[getter]
+    fn centre<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        match self.obstacle.kind() {
+            ShapeKind::Sphere { centre, .. } => vec_array(py, centre, 3),
+            _ => unreachable!(),
+        }
+    }
+    fn __eq__(&self, other: &Bound<'_, PyAny>) -> bool {
+        other.cast::<PySphere>().is_ok_and(|o| o.get().obstacle == self.obstacle)
+    }
+    fn __repr__(&self) -> String {
+        format!("Sphere(radius={})", self.radius())
+    }
+}
+
+/// A solid cylinder (world frame): `centre` is the middle of its axis, `axis` its direction.
+#[pyclass(module = "cdpr", name = "Cylinder", frozen)]
+pub struct PyCylinder {
+    obstacle: Obstacle,
+}
+
+#[pymethods]
+impl PyCylinder {
+    #[new]
+    #[pyo3(signature = (radius, height, *, centre=None, axis=None))]
+    fn new(
+        radius: f64,
+        height: f64,
+        centre: Option<&Bound<'_, PyAny>>,
+        axis: Option<&Bound<'_, PyAny>>,
+    ) -> PyResult<Self> {
+        let centre = match centre.filter(|c| !c.is_none()) {
+            Some(c) => v3("centre", c, &[3])?.0,
+            None => Vector3::zeros(),
+        };
+        let axis = match axis.filter(|c| !c.is_none()) {
+            Some(c) => v3("axis", c, &[3])?.0,
+            None => Vector3::z(),
+        };
+        let obstacle = Obstacle::new(ShapeKind::Cylinder {
+            radius,
+            height,
+            centre,
+            axis,
+        })
+        .map_err(err)?;
+        Ok(PyCylinder { obstacle })
+    }
+    #[getter]
+    fn radius(&self) -> f64 {
+        match self.obstacle.kind() {
+            ShapeKind::Cylinder { radius, .. } => *radius,
+            _ => unreachable!(),
+        }
+    }
+    #[getter]
+    fn height(&self) -> f64 {
+        match self.obstacle.kind() {
+            ShapeKind::Cylinder { height, .. } => *height,
+            _ => unreachable!(),
+        }
+    }
+    #[getter]
+    fn centre<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        match self.obstacle.kind() {
+            ShapeKind::Cylinder { centre, .. } => vec_array(py, centre, 3),
+            _ => unreachable!(),
+        }
+    }
+    #[getter]
+    fn axis<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        match self.obstacle.kind() {
+            ShapeKind::Cylinder { axis, .. } => vec_array(py, axis, 3),
+            _ => unreachable!(),
+        }
+    }
+    fn __eq__(&self, other: &Bound<'_, PyAny>) -> bool {
+        other.cast::<PyCylinder>().is_ok_and(|o| o.get().obstacle == self.obstacle)
+    }
+    fn __repr__(&self) -> String {
+        format!("Cylinder(radius={}, height={})", self.radius(), self.height())
+    }
+}
+
+/// A triangle mesh obstacle (world frame): (V, 3) vertices and (T, 3) triangles (vertex
+/// indices). Its surface is checked (parry's BVH).
+#[pyclass(module = "cdpr", name = "Mesh", frozen)]
+pub struct PyMesh {
+    obstacle: Obstacle,
+}
+
+impl PyMesh {
+    fn mesh(&self) -> &Mesh {
+        match self.obstacle.kind() {
+            ShapeKind::Mesh(m) => m,
+            _ => unreachable!(),
+        }
+    }
+    fn from_mesh(mesh: Mesh) -> PyResult<PyMesh> {
+        Ok(PyMesh {
+            obstacle: Obstacle::new(ShapeKind::Mesh(Arc::new(mesh))).map_err(err)?,
+        })
+    }
+}
+
+#[pymethods]
+impl PyMesh {
+    #[new]
+    fn new(vertices: &Bound<'_, PyAny>, triangles: &Bound<'_, PyAny>) -> PyResult<Self> {
+        let vertices = points("vertices", vertices, false)?;
+        let t: numpy::PyReadonlyArray2<'_, i64> = triangles
+            .extract()
+            .map_err(|_| PyValueError::new_err("triangles: expected a (T, 3) integer array"))?;
+        let shape = t.shape().to_vec();
+        if shape[1] != 3 {
+            return Err(PyValueError::new_err(format!(
+                "triangles: expected shape (T, 3), got {}",
+                shape_text(&shape)
+            )));
+        }
+        let flat = t.as_slice().map_err(|e| PyValueError::new_err(e.to_string()))?;
+        let mut triangles = Vec::with_capacity(shape[0]);
+        for (i, row) in flat.chunks(3).enumerate() {
+            if row.iter().any(|&k| k < 0 || k > u32::MAX as i64) {
+                return Err(PyValueError::new_err(format!("triangles[{i}]: negative or too large index")));
+            }
+            triangles.push([row[0] as u32, row[1] as u32, row[2] as u32]);
+        }
+        PyMesh::from_mesh(Mesh::new(vertices, triangles).map_err(err)?)
+    }
+    /// A mesh from a binary or ASCII STL file (equal vertices merged).
+    #[staticmethod]
+    fn from_stl(path: std::path::PathBuf) -> PyResult<Self> {
+        if !path.exists() {
+            return Err(pyo3::exceptions::PyFileNotFoundError::new_err(format!(
+                "no such file: {}",
+                path.display()
+            )));
+        }
+        if path.is_dir() {
+            return Err(pyo3::exceptions::PyIsADirectoryError::new_err(format!(
+                "is a directory: {}",
+                path.display()
+            )));
+        }
+        PyMesh::from_mesh(Mesh::from_stl(path).map_err(err)?)
+    }
+    #[getter]
+    fn vertices<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
+        super::convert::points_array(py, self.mesh().vertices(), 3)
+    }
+    #[getter]
+    fn triangles<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<i64>> {
+        let t = self.mesh().triangles();
+        read_only(Array2::from_shape_fn((t.len(), 3), |(i, k)| t[i][k] as i64).into_pyarray(py))
+    }
+    fn __eq__(&self, other: &Bound<'_, PyAny>) -> bool {
+        other.cast::<PyMesh>().is_ok_and(|o| o.get().obstacle == self.obstacle)
+    }
+    fn __repr__(&self) -> String {
+        format!(
+            "Mesh({} vertices, {} triangles)",
+            self.mesh().vertices().len(),
+            self.mesh().triangles().len()
+        )
+    }
+}
+
+/// The convex hull of points (platform frame): a platform body. (k, 2) points for a planar
+/// robot, (k, 3) for a spatial one.
+#[pyclass(module = "cdpr", name = "ConvexHull", frozen)]
+pub struct PyConvexHull {
+    kind: ShapeKind,
+    dim: usize,
+}
+
+#[pymethods]
+impl PyConvexHull {
+    #[new]
+    fn new(points: &Bound<'_, PyAny>) -> PyResult<Self> {
+        let a = floats("points", points)?;
+        let dim = match a.shape() {
+            [_, d @ (2 | 3)] => *d,
+            shape => {
+                return Err(PyValueError::new_err(format!(
+                    "points: expected shape (k, 2) or (k, 3), got {}",
+                    shape_text(shape)
+                )))
+            }
+        };
+        let pts = super::convert::points("points", points, dim == 2)?;
+        let kind = ShapeKind::ConvexHull { points: pts };
+        kind.validate().map_err(err)?;
+        Ok(PyConvexHull { kind, dim })
+    }
+    #[getter]
+    fn points<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
+        match &self.kind {
+            ShapeKind::ConvexHull { points } => super::convert::points_array(py, points, self.dim),
+            _ => unreachable!(),
+        }
+    }
+    fn __eq__(&self, other: &Bound<'_, PyAny>) -> bool {
+        other.cast::<PyConvexHull>().is_ok_and(|o| o.get().kind == self.kind)
+    }
+    fn __repr__(&self) -> String {
+        match &self.kind {
+            ShapeKind::ConvexHull { points } => format!("ConvexHull({} points)", points.len()),
+            _ => unreachable!(),
+        }
+    }
+}
+
+/// The Python object of an obstacle.
+fn obstacle_object(py: Python<'_>, obstacle: &Obstacle) -> PyResult<Py<PyAny>> {
+    Ok(match obstacle.kind() {
+        ShapeKind::Box { .. } => Py::new(
+            py,
+            PyBox {
+                kind: obstacle.kind().clone(),
+                dim: 3,
+                obstacle: Some(obstacle.clone()),
+            },
+        )?
+        .into_any(),
+        ShapeKind::Sphere { .. } => Py::new(
+            py,
+            PySphere {
+                obstacle: obstacle.clone(),
+            },
+        )?
+        .into_any(),
+        ShapeKind::Cylinder { .. } => Py::new(
+            py,
+            PyCylinder {
+                obstacle: obstacle.clone(),
+            },
+        )?
+        .into_any(),
+        ShapeKind::Mesh(_) => Py::new(
+            py,
+            PyMesh {
+                obstacle: obstacle.clone(),
+            },
+        )?
+        .into_any(),
+        ShapeKind::ConvexHull { .. } => unreachable!("a convex hull is never an obstacle"),
+    })
+}
+
+/// The `obstacles=` argument: a sequence of shapes, or the path of an obstacle file.
+pub(crate) fn obstacles_arg(obj: Option<&Bound<'_, PyAny>>) -> PyResult<Vec<Obstacle>> {
+    let Some(obj) = obj.filter(|o| !o.is_none()) else {
+        return Ok(Vec::new());
+    };
+    if let Ok(path) = obj.extract::<std::path::PathBuf>() {
+        return read_obstacle_file(&path);
+    }
+    let mut out = Vec::new();
+    for (k, item) in obj
+        .try_iter()
+        .map_err(|_| PyValueError::new_err("obstacles: expected a sequence of shapes or an obstacle file"))?
+        .enumerate()
+    {
+        let item = item?;
+        let obstacle = if let Ok(b) = item.cast::<PyBox>() {
+            b.get().obstacle.clone().ok_or_else(|| {
+                PyValueError::new_err(format!("obstacles[{k}]: an obstacle box needs 3 positive edge lengths"))
+            })?
+        } else if let Ok(s) = item.cast::<PySphere>() {
+            s.get().obstacle.clone()
+        } else if let Ok(c) = item.cast::<PyCylinder>() {
+            c.get().obstacle.clone()
+        } else if let Ok(m) = item.cast::<PyMesh>() {
+            m.get().obstacle.clone()
+        } else {
+            return Err(PyValueError::new_err(format!(
+                "obstacles[{k}]: expected a cdpr.Box, Sphere, Cylinder or Mesh"
+            )));
+        };
+        out.push(obstacle);
+    }
+    Ok(out)
+}
+
+fn read_obstacle_file(path: &std::path::Path) -> PyResult<Vec<Obstacle>> {
+    if !path.exists() {
+        return Err(pyo3::exceptions::PyFileNotFoundError::new_err(format!(
+            "no such file: {}",
+            path.display()
+        )));
+    }
+    if path.is_dir() {
+        return Err(pyo3::exceptions::PyIsADirectoryError::new_err(format!(
+            "is a directory: {}",
+            path.display()
+        )));
+    }
+    files::obstacles_from_file(path).map_err(err)
+}
+
+/// Obstacles from an obstacle file (TOML `[[obstacles]]` tables): a list of shapes.
+#[pyfunction]
+pub fn read_obstacles(py: Python<'_>, path: std::path::PathBuf) -> PyResult<Vec<Py<PyAny>>> {
+    read_obstacle_file(&path)?
+        .iter()
+        .map(|o| obstacle_object(py, o))
+        .collect()
+}
+
+/// The `platform_body=` argument of `Robot(...)`.
+pub(crate) fn platform_body_arg(obj: Option<&Bound<'_, PyAny>>, planar: bool) -> PyResult<Option<ShapeKind>> {
+    let Some(obj) = obj.filter(|o| !o.is_none()) else {
+        return Ok(None);
+    };
+    let want = if planar { 2 } else { 3 };
+    let (kind, dim) = if let Ok(b) = obj.cast::<PyBox>() {
+        (b.get().kind.clone(), b.get().dim)
+    } else if let Ok(h) = obj.cast::<PyConvexHull>() {
+        (h.get().kind.clone(), h.get().dim)
+    } else {
+        return Err(PyValueError::new_err(
+            "platform_body: expected a cdpr.ConvexHull or a cdpr.Box",
+        ));
+    };
+    if dim != want {
+        return Err(PyValueError::new_err(format!(
+            "platform_body: a {} robot's body has {want}-D coordinates, got {dim}-D",
+            if planar { "planar" } else { "spatial" }
+        )));
+    }
+    Ok(Some(kind))
+}
+
+/// One pose's interference: `free`, `clearance` (m; < 0 interferes), `distances` (n, n) span
+/// distances (inf on the diagonal and for pairs not checked), `cable_pairs` (k, 2) interfering
+/// pairs i < j, `unchecked` (k, 2) pairs not checked (their spans share an end point),
+/// `platform` (k,) cables through the platform body, `obstacles` (k, 2) (cable, obstacle)
+/// contacts, `platform_obstacles` (k,) obstacles the platform body overlaps.
+#[pyclass(module = "cdpr", frozen, get_all)]
+pub struct InterferenceResult {
+    pub free: bool,
+    pub clearance: f64,
+    pub distances: Py<PyAny>,
+    pub cable_pairs: Py<PyAny>,
+    pub unchecked: Py<PyAny>,
+    pub platform: Py<PyAny>,
+    pub obstacles: Py<PyAny>,
+    pub platform_obstacles: Py<PyAny>,
+}
+
+#[pymethods]
+impl InterferenceResult {
+    fn __repr__(&self, py: Python<'_>) -> String {
+        let count = |o: &Py<PyAny>| o.bind(py).len().unwrap_or(0);
+        format!(
+            "InterferenceResult(free={}, clearance={:.6}, {} cable pairs, {} through the platform, {} obstacle contacts)",
+            if self.free { "True" } else { "False" },
+            self.clearance,
+            count(&self.cable_pairs),
+            count(&self.platform),
+            count(&self.obstacles),
+        )
+    }
+}
+
+/// The first contact along a path: `free` (no contact anywhere), `parameter` (sample index
+/// plus fraction, or None), `time` (at that parameter, from the times given; else None),
+/// `evaluations` (clearance evaluations spent).
+#[pyclass(module = "cdpr", frozen, get_all)]
+pub struct PathInterference {
+    pub free: bool,
+    pub parameter: Option<f64>,
+    pub time: Option<f64>,
+    pub evaluations: usize,
+}
+
+#[pymethods]
+impl PathInterference {
+    fn __repr__(&self) -> String {
+        match self.parameter {
+            None => format!("PathInterference(free=True, evaluations={})", self.evaluations),
+            Some(s) => format!(
+                "PathInterference(free=False, parameter={s:.9}, time={:?}, evaluations={})",
+                self.time, self.evaluations
+            ),
+        }
+    }
+}
+
+fn pairs<'py>(py: Python<'py>, rows: &[[usize; 2]]) -> Py<PyAny> {
+    Array2::from_shape_fn((rows.len(), 2), |(i, k)| rows[i][k] as i64)
+        .into_pyarray(py)
+        .into_any()
+        .unbind()
+}
+
+fn indices<'py>(py: Python<'py>, v: &[usize]) -> Py<PyAny> {
+    PyArray1::from_iter(py, v.iter().map(|&i| i as i64)).into_any().unbind()
+}
+
+impl PyRobot {
+    fn checker(&self, obstacles: Option<&Bound<'_, PyAny>>, margin: f64) -> PyResult<Interference> {
+        Interference::new(&self.robot, obstacles_arg(obstacles)?, margin).map_err(err)
+    }
+
+    /// (N, dof) poses and the sample times of a path or a `cdpr.trajectory.Trajectory`.
+    fn path_arg<'py>(
+        &self,
+        poses: &Bound<'py, PyAny>,
+        times: Option<&Bound<'py, PyAny>>,
+    ) -> PyResult<(Vec<f64>, Option<Vec<f64>>)> {
+        let (poses, times) = match (poses.getattr("poses"), poses.getattr("time")) {
+            (Ok(p), Ok(t)) => (p, Some(t)),
+            _ => (poses.clone(), times.filter(|t| !t.is_none()).cloned()),
+        };
+        let motion = self.robot.motion();
+        let array = super::convert::batch("poses", &poses, motion.dof())?;
+        let flat = slice(&array).to_vec();
+        let rows = flat.len() / motion.dof();
+        let times = match times {
+            Some(t) => {
+                let t = vector("times", &t, rows)?;
+                let t = slice(&t).to_vec();
+                if t.windows(2).any(|w| !(w[1] >= w[0])) || t.iter().any(|x| !x.is_finite()) {
+                    return Err(PyValueError::new_err("times: must be finite and non-decreasing"));
+                }
+                Some(t)
+            }
+            None => None,
+        };
+        Ok((flat, times))
+    }
+}
+
+#[pymethods]
+impl PyRobot {
+    /// Interference at one pose (conventions.md, "Interference"): cable–cable, cable–platform
+    /// body, cable–obstacle and body–obstacle. `obstacles`: shapes or an obstacle file.
+    #[pyo3(signature = (q, *, model="point", obstacles=None, margin=0.0))]
+    fn interference(
+        &self,
+        py: Python<'_>,
+        q: &Bound<'_, PyAny>,
+        model: &str,
+        obstacles: Option<&Bound<'_, PyAny>>,
+        margin: f64,
+    ) -> PyResult<InterferenceResult> {
+        let model = parse_model(model)?;
+        let q = vector("q", q, self.robot.dof())?;
+        let checker = self.checker(obstacles, margin)?;
+        let mut scratch = checker.data();
+        let summary = self
+            .with_data(|robot, data| checker.check_mut(robot, slice(&q), model, Detail::Full, data, &mut scratch))
+            .map_err(err)?;
+        let n = self.robot.n_cables();
+        Ok(InterferenceResult {
+            free: summary.free,
+            clearance: summary.clearance,
+            distances: Array2::from_shape_vec((n, n), scratch.distances.clone())
+                .map_err(|e| PyValueError::new_err(e.to_string()))?
+                .into_pyarray(py)
+                .into_any()
+                .unbind(),
+            cable_pairs: pairs(py, &scratch.cable_pairs),
+            unchecked: pairs(py, &scratch.unchecked),
+            platform: indices(py, &scratch.platform),
+            obstacles: pairs(py, &scratch.obstacles),
+            platform_obstacles: indices(py, &scratch.body_obstacles),
+        })
+    }
+
+    /// Whether each pose is interference-free: (N, dof) → (N,) bool in parallel (GIL
+    /// released); one pose → bool. A pose without cable geometry is not free. With
+    /// `continuous=True` the poses (or a `Trajectory`) are a path, checked between the samples
+    /// too by conservative advancement (point model): returns a `PathInterference` with the
+    /// first contact.
+    #[pyo3(signature = (poses, *, model="point", obstacles=None, margin=0.0, continuous=false, times=None))]
+    #[allow(clippy::too_many_arguments)]
+    fn interference_free<'py>(
+        &self,
+        py: Python<'py>,
+        poses: &Bound<'py, PyAny>,
+        model: &str,
+        obstacles: Option<&Bound<'py, PyAny>>,
+        margin: f64,
+        continuous: bool,
+        times: Option<&Bound<'py, PyAny>>,
+    ) -> PyResult<Bound<'py, PyAny>> {
+        let model = parse_model(model)?;
+        let checker = self.checker(obstacles, margin)?;
+        if continuous {
+            if model != crate::CableModel::Point && self.robot.has_pulleys() {
+                return Err(PyValueError::new_err(
+                    "continuous: the continuous check bounds the motion of the point model's spans; use model='point'",
+                ));
+            }
+            let (flat, times) = self.path_arg(poses, times)?;
+            let robot = &*self.robot;
+            let contact = py
+                .detach(|| {
+                    let mut data = robot.data();
+                    let mut scratch = checker.data();
+                    checker.first_contact(robot, &flat, &mut data, &mut scratch)
+                })
+                .map_err(err)?;
+            let time = match (contact.parameter, &times) {
+                (Some(s), Some(t)) => {
+                    let k = (s.floor() as usize).min(t.len() - 1);
+                    let f = s - k as f64;
+                    Some(if k + 1 < t.len() { t[k] + f * (t[k + 1] - t[k]) } else { t[k] })
+                }
+                _ => None,
+            };
+            return Ok(Bound::new(
+                py,
+                PathInterference {
+                    free: contact.parameter.is_none(),
+                    parameter: contact.parameter,
+                    time,
+                    evaluations: contact.evaluations,
+                },
+            )?
+            .into_any());
+        }
+        if times.is_some_and(|t| !t.is_none()) {
+            return Err(PyValueError::new_err("times: only with continuous=True"));
+        }
+        let motion = self.robot.motion();
+        let (array, batched) = single_or_batch("poses", poses, motion.dof(), Some(motion.name()))?;
+        let flat = slice(&array);
+        let robot = &*self.robot;
+        let out = py
+            .detach(|| checker.check_batch(robot, flat, model, Detail::Free))
+            .map_err(err)?;
+        if batched {
+            Ok(PyArray1::from_iter(py, out.iter().map(|s| s.free)).into_any())
+        } else {
+            Ok(pyo3::types::PyBool::new(py, out[0].free).to_owned().into_any())
+        }
+    }
+
+    /// The clearance (m; < 0 interferes) of each pose: (N, dof) → (N,) in parallel, one pose →
+    /// float. NaN where the cable geometry is undefined.
+    #[pyo3(signature = (poses, *, model="point", obstacles=None, margin=0.0))]
+    fn clearance<'py>(
+        &self,
+        py: Python<'py>,
+        poses: &Bound<'py, PyAny>,
+        model: &str,
+        obstacles: Option<&Bound<'py, PyAny>>,
+        margin: f64,
+    ) -> PyResult<Bound<'py, PyAny>> {
+        let model = parse_model(model)?;
+        let checker = self.checker(obstacles, margin)?;
+        let motion = self.robot.motion();
+        let (array, batched) = single_or_batch("poses", poses, motion.dof(), Some(motion.name()))?;
+        let flat = slice(&array);
+        let robot = &*self.robot;
+        let out = py
+            .detach(|| checker.check_batch(robot, flat, model, Detail::Clearance))
+            .map_err(err)?;
+        if batched {
+            Ok(PyArray1::from_iter(py, out.iter().map(|s| s.clearance)).into_any())
+        } else {
+            Ok(pyo3::types::PyFloat::new(py, out[0].clearance).into_any())
+        }
+    }
+
+    /// The platform body (a `Box` or `ConvexHull`, platform frame), or None.
+    #[getter]
+    fn platform_body(&self, py: Python<'_>) -> PyResult<Option<Py<PyAny>>> {
+        let dim = self.robot.motion().position_dim();
+        Ok(match &self.robot.spec().platform_body {
+            None => None,
+            Some(kind @ ShapeKind::Box { .. }) => Some(
+                Py::new(
+                    py,
+                    PyBox {
+                        kind: kind.clone(),
+                        dim,
+                        obstacle: None,
+                    },
+                )?
+                .into_any(),
+            ),
+            Some(kind) => Some(Py::new(py, PyConvexHull { kind: kind.clone(), dim })?.into_any()),
+        })
+    }
+
+    /// Vertices (k, 3) and faces of the platform body's convex hull, in the platform frame
+    /// (for drawings): a list of vertex-index lists, one per face, or None without a body.
+    fn _platform_body_mesh<'py>(&self, py: Python<'py>) -> PyResult<Option<(Bound<'py, PyArray2<f64>>, Vec<Vec<usize>>)>> {
+        let Some(kind) = &self.robot.spec().platform_body else {
+            return Ok(None);
+        };
+        let body = crate::interference::Body::new(kind, self.robot.motion().is_planar()).map_err(err)?;
+        let (vertices, faces) = body.faces();
+        Ok(Some((super::convert::points_array(py, &vertices, 3), faces)))
+    }
+}
