@@ -4,10 +4,11 @@ A Rust core (nalgebra) for the point-to-point model and for the real geometry ov
 pulleys and reflective platform pulleys. See the README for the conventions.
 """
 
-from . import cables, io, presets, study, trajectory, workspace
+from . import cables, interference, io, presets, study, trajectory, workspace
 from ._core import __version__
 from .cables import Cables, EquilibriumResult, UnstrainedResult
 from .errors import ConvergenceError, GeometryError, InfeasibleError
+from .interference import Box, ConvexHull, Cylinder, InterferenceResult, Mesh, PathInterference, Sphere, read_obstacles
 from .statics import TensionResult, distribute_tensions
 from .robot import ControlLoop, FixedPulleys, FKResult, IKResult, LoopState, Robot, SimulationResult, SwivelPulleys
 from .study import TrackingResult, tracking_error
@@ -37,4 +38,13 @@ __all__ = [
     "tracking_error",
     "TrackingResult",
     "__version__",
+    "Box",
+    "Sphere",
+    "Cylinder",
+    "Mesh",
+    "ConvexHull",
+    "InterferenceResult",
+    "PathInterference",
+    "read_obstacles",
+    "interference",
 ]

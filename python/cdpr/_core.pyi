@@ -230,7 +230,15 @@ class Cables:
     def axial_stiffness(self) -> Union[float, _F64]: ...
     @property
     def linear_mass(self) -> Union[float, _F64]: ...
-    def __new__(cls, axial_stiffness: _ArrayLike, linear_mass: Optional[_ArrayLike] = None) -> Cables: ...
+    @property
+    def diameter(self) -> Union[float, _F64]:
+        """Cable diameter in m (default 0): used by the interference checks only."""
+    def __new__(
+        cls,
+        axial_stiffness: Optional[_ArrayLike] = None,
+        linear_mass: Optional[_ArrayLike] = None,
+        diameter: Optional[_ArrayLike] = None,
+    ) -> Cables: ...
 
 @final
 class UnstrainedResult:
@@ -318,6 +326,7 @@ class Robot:
         home: Optional[_ArrayLike] = None,
         name: Optional[str] = None,
         cables: Optional[Cables] = None,
+        platform_body: Optional[Union[Box, ConvexHull]] = None,
     ) -> Robot: ...
     def __copy__(self) -> Robot: ...
     def __deepcopy__(self, _memo: dict[int, Any]) -> Robot: ...
@@ -476,6 +485,32 @@ class Robot:
         ``InfeasibleError`` when no tensions exist (``check=False`` returns the result with
         ``feasible=False`` instead). ``out``: a float64 (n,) array for the tensions.
         """
+    @property
+    def platform_body(self) -> Optional[Union[Box, ConvexHull]]:
+        """The platform body (platform frame), or None."""
+    def _platform_body_mesh(self) -> Optional[Tuple[_F64, list[list[int]]]]: ...
+    def interference(
+        self, q: _ArrayLike, *, model: str = "point", obstacles: _Obstacles = None, margin: float = 0.0
+    ) -> InterferenceResult:
+        """Interference at one pose: cable–cable, cable–platform body, cable–obstacle and
+        platform body–obstacle (conventions.md, "Interference")."""
+    def interference_free(
+        self,
+        poses: Any,
+        *,
+        model: str = "point",
+        obstacles: _Obstacles = None,
+        margin: float = 0.0,
+        continuous: bool = False,
+        times: Optional[_ArrayLike] = None,
+    ) -> Any:
+        """(N, dof) → (N,) bool in parallel; one pose → bool. ``continuous=True``: the poses
+        (or a Trajectory) are a path, checked between samples by conservative advancement;
+        returns a PathInterference."""
+    def clearance(
+        self, poses: _ArrayLike, *, model: str = "point", obstacles: _Obstacles = None, margin: float = 0.0
+    ) -> Any:
+        """Clearance (m; < 0 interferes): (N, dof) → (N,) in parallel; one pose → float."""
     def wrench_feasible(
         self, poses: _ArrayLike, *, model: str = "point", wrench: Optional[_ArrayLike] = None
     ) -> Any:
@@ -530,6 +565,105 @@ class Robot:
         tol: float,
         max_iterations: int,
     ) -> dict[str, np.ndarray]: ...
+
+@final
+class Box:
+    """A box: ``size`` (edge lengths; 2 for a planar body), ``centre``, ``rotation`` (angles
+    φx, φy, φz or a 3×3 matrix). An obstacle (world frame) or a platform body."""
+
+    def __new__(cls, size: _ArrayLike, *, centre: Optional[_ArrayLike] = None, rotation: Optional[_ArrayLike] = None) -> Box: ...
+    @property
+    def size(self) -> _F64: ...
+    @property
+    def centre(self) -> _F64: ...
+    @property
+    def rotation(self) -> _F64: ...
+
+@final
+class Sphere:
+    """A solid sphere obstacle (world frame)."""
+
+    def __new__(cls, radius: float, *, centre: Optional[_ArrayLike] = None) -> Sphere: ...
+    @property
+    def radius(self) -> float: ...
+    @property
+    def centre(self) -> _F64: ...
+
+@final
+class Cylinder:
+    """A solid cylinder obstacle: ``centre`` is the middle of its axis."""
+
+    def __new__(
+        cls, radius: float, height: float, *, centre: Optional[_ArrayLike] = None, axis: Optional[_ArrayLike] = None
+    ) -> Cylinder: ...
+    @property
+    def radius(self) -> float: ...
+    @property
+    def height(self) -> float: ...
+    @property
+    def centre(self) -> _F64: ...
+    @property
+    def axis(self) -> _F64: ...
+
+@final
+class Mesh:
+    """A triangle-mesh obstacle (world frame); its surface is checked."""
+
+    def __new__(cls, vertices: _ArrayLike, triangles: npt.ArrayLike) -> Mesh: ...
+    @staticmethod
+    def from_stl(path: Union[str, os.PathLike[str]]) -> Mesh:
+        """A mesh from a binary or ASCII STL file."""
+    @property
+    def vertices(self) -> _F64: ...
+    @property
+    def triangles(self) -> npt.NDArray[np.int64]: ...
+
+@final
+class ConvexHull:
+    """The convex hull of points (platform frame): a platform body."""
+
+    def __new__(cls, points: _ArrayLike) -> ConvexHull: ...
+    @property
+    def points(self) -> _F64: ...
+
+_Obstacles = Optional[Union[str, os.PathLike[str], Sequence[Union[Box, Sphere, Cylinder, Mesh]]]]
+
+@final
+class InterferenceResult:
+    """One pose's interference checks."""
+
+    @property
+    def free(self) -> bool: ...
+    @property
+    def clearance(self) -> float: ...
+    @property
+    def distances(self) -> _F64: ...
+    @property
+    def cable_pairs(self) -> npt.NDArray[np.int64]: ...
+    @property
+    def unchecked(self) -> npt.NDArray[np.int64]: ...
+    @property
+    def platform(self) -> npt.NDArray[np.int64]: ...
+    @property
+    def obstacles(self) -> npt.NDArray[np.int64]: ...
+    @property
+    def platform_obstacles(self) -> npt.NDArray[np.int64]: ...
+
+@final
+class PathInterference:
+    """The first contact along a path (continuous check)."""
+
+    @property
+    def free(self) -> bool: ...
+    @property
+    def parameter(self) -> Optional[float]: ...
+    @property
+    def time(self) -> Optional[float]: ...
+    @property
+    def evaluations(self) -> int: ...
+
+def read_obstacles(path: Union[str, os.PathLike[str]]) -> list[Union[Box, Sphere, Cylinder, Mesh]]:
+    """Obstacles from an obstacle file (TOML ``[[obstacles]]`` tables)."""
 
 def distribute_tensions(
     a: _ArrayLike,

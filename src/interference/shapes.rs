@@ -399,6 +399,19 @@ impl Body {
                 })
                 .collect();
         }
+        // parry returns a flat "hull" for coplanar points: ask for a volume first.
+        let mean = points.iter().fold(Vector3::zeros(), |acc, p| acc + p) / points.len().max(1) as f64;
+        let spread = points
+            .iter()
+            .fold(nalgebra::Matrix3::zeros(), |acc, p| acc + (p - mean) * (p - mean).transpose());
+        let eig = spread.symmetric_eigenvalues();
+        let (lo, hi) = (eig.min(), eig.max());
+        if points.len() < 4 || !(lo > 1e-18 * hi.max(f64::MIN_POSITIVE)) || hi <= 0.0 {
+            return Err(CdprError::invalid(
+                "platform_body",
+                "the body is degenerate (its points span no volume, or no area for a planar robot)",
+            ));
+        }
         let poly = hull(&points).map_err(|_| {
             CdprError::invalid(
                 "platform_body",
