@@ -126,3 +126,88 @@ fn garbage_poses_return_errors_not_panics() {
         }
     }
 }
+
+/// A grid of 2·k² triangles over [-0.5, 0.5]² at height z, bumped so the BVH has depth.
+fn grid_mesh(k: usize, z: f64) -> cdpr::interference::Mesh {
+    let mut vertices = Vec::new();
+    for i in 0..=k {
+        for j in 0..=k {
+            let (x, y) = (i as f64 / k as f64 - 0.5, j as f64 / k as f64 - 0.5);
+            vertices.push(nalgebra::Vector3::new(x, y, z + 0.01 * (7.0 * x).sin() * (5.0 * y).cos()));
+        }
+    }
+    let mut triangles = Vec::new();
+    let at = |i: usize, j: usize| (i * (k + 1) + j) as u32;
+    for i in 0..k {
+        for j in 0..k {
+            triangles.push([at(i, j), at(i + 1, j), at(i + 1, j + 1)]);
+            triangles.push([at(i, j), at(i + 1, j + 1), at(i, j + 1)]);
+        }
+    }
+    cdpr::interference::Mesh::new(vertices, triangles).unwrap()
+}
+
+#[test]
+fn interference_checks_do_not_allocate() {
+    use cdpr::interference::{Detail, Interference, Obstacle, ShapeKind};
+    use nalgebra::{Matrix3, Vector3};
+    let seed = presets::seed_spatial(Design::Conventional);
+    let mut spec = seed.spec().clone();
+    spec.platform_body = Some(ShapeKind::Box {
+        size: Vector3::new(0.09, 0.045, 0.06),
+        centre: Vector3::zeros(),
+        rotation: Matrix3::identity(),
+    });
+    let robot = Robot::new(spec).unwrap();
+    let obstacles = vec![
+        Obstacle::new(ShapeKind::Box {
+            size: Vector3::new(2.0, 2.0, 0.1),
+            centre: Vector3::new(0.0, 0.0, 0.0),
+            rotation: Matrix3::identity(),
+        })
+        .unwrap(),
+        Obstacle::new(ShapeKind::Sphere {
+            radius: 0.05,
+            centre: Vector3::new(0.0, 0.0, 0.8),
+        })
+        .unwrap(),
+        Obstacle::new(ShapeKind::Cylinder {
+            radius: 0.02,
+            height: 1.0,
+            centre: Vector3::new(-0.1, 0.0, 0.5),
+            axis: Vector3::new(0.0, 0.0, 1.0),
+        })
+        .unwrap(),
+        Obstacle::new(ShapeKind::Mesh(std::sync::Arc::new(grid_mesh(40, 0.2)))).unwrap(),
+    ];
+    let checker = Interference::new(&robot, obstacles, 0.002).unwrap();
+    let mut data = robot.data();
+    let mut scratch = checker.data();
+    // Free poses and interfering ones (the body in the floor and the mesh, cables through both).
+    let poses = [[0.0, 0.0, 0.3, 0.0], [0.05, -0.02, 0.21, 0.4], [0.0, 0.0, 0.02, 0.0], [0.0, 0.0, 0.75, 0.0]];
+    let mut outcomes = std::collections::HashSet::new();
+    for q in &poses {
+        for model in [CableModel::Point, CableModel::Pulley] {
+            for detail in [Detail::Full, Detail::Clearance, Detail::Free] {
+                checker.check_mut(&robot, q, model, detail, &mut data, &mut scratch).unwrap();
+                let mut free = true;
+                let count = allocations_in(|| {
+                    free = checker
+                        .check_mut(&robot, q, model, detail, &mut data, &mut scratch)
+                        .unwrap()
+                        .free;
+                });
+                assert_eq!(count, 0, "{q:?} {model:?} {detail:?}: {count} allocations");
+                outcomes.insert(free);
+            }
+        }
+    }
+    assert_eq!(outcomes.len(), 2, "both free and interfering poses");
+    let path = [0.0, 0.0, 0.3, 0.0, 0.05, 0.0, 0.25, 0.2, 0.0, 0.0, 0.02, 0.0];
+    checker.first_contact(&robot, &path, &mut data, &mut scratch).unwrap();
+    let count = allocations_in(|| {
+        let contact = checker.first_contact(&robot, &path, &mut data, &mut scratch).unwrap();
+        assert!(contact.parameter.is_some());
+    });
+    assert_eq!(count, 0, "first_contact: {count} allocations");
+}
