@@ -291,10 +291,59 @@ def _auto_resolution(robot: Robot) -> float:
     return round(step, -digits)
 
 
+def _cmd_workspace_usable(args: argparse.Namespace) -> int:
+    """``cdpr workspace --interference``: each criterion's volume and the usable workspace's."""
+    from .interference import read_obstacles
+    from .workspace import grid, plot_usable
+
+    if not (math.isfinite(args.margin) and args.margin >= 0):
+        raise UsageError("--margin: must be a finite number of metres >= 0")
+    obstacles = read_obstacles(args.obstacles) if args.obstacles else []
+    robots = _robots(args)
+    steps = [args.resolution or _auto_resolution(r) for _, r in robots]
+    if any(not (math.isfinite(s) and s > 0) for s in steps):
+        raise UsageError("--resolution: must be a positive number of metres")
+    rows, results = [], []
+    for (spec, robot), step in zip(robots, steps):
+        result = grid(robot, resolution=step, model=args.model, criteria=("wrench", "interference"),
+                      obstacles=obstacles, margin=args.margin)
+        results.append(result)
+        unit = "m^2" if robot.is_planar else "m^3"
+        rows.append({"robot": _label(robot, spec), "motion": robot.motion, "model": args.model, "resolution": step,
+                     "margin": args.margin, "obstacles": len(obstacles), "grid_points": int(result.feasible.size),
+                     "unit": unit, "volumes": result.volumes(),
+                     "points": {name: int(mask.sum()) for name, mask in result.criteria.items()}
+                     | {"usable": int(result.feasible.sum())}})
+    if args.json:
+        _print_json({"workspaces": rows})
+    else:
+        for row in rows:
+            v = row["volumes"]
+            print(f"{row['robot']} ({row['model']} model, grid step {row['resolution']:g} m, margin "
+                  f"{row['margin']:g} m, {row['obstacles']} obstacles): wrench-feasible {v['wrench']:.4g} {row['unit']}, "
+                  f"interference-free {v['interference']:.4g} {row['unit']}, usable {v['usable']:.4g} {row['unit']} "
+                  f"({row['points']['usable']} of {row['grid_points']} grid points)")
+    if args.plot:
+        for k, ((spec, robot), result) in enumerate(zip(robots, results)):
+            target = args.plot if len(robots) == 1 else _indexed(args.plot, k)
+            _save(plot_usable(robot, result, obstacles=obstacles or None), target)
+    empty = [row["robot"] for row in rows if row["points"]["usable"] == 0]
+    if empty:
+        raise No(f"no usable grid point for {', '.join(empty)}")
+    return 0
+
+
+def _indexed(path: str, k: int) -> str:
+    stem, dot, ext = path.rpartition(".")
+    return f"{stem}_{k}.{ext}" if dot else f"{path}_{k}"
+
+
 def cmd_workspace(args: argparse.Namespace) -> int:
     from .workspace import grid
 
     _check_plot(args.plot)
+    if args.interference or args.obstacles:
+        return _cmd_workspace_usable(args)
     robots = _robots(args)
     steps = [args.resolution or _auto_resolution(r) for _, r in robots]
     if any(not (math.isfinite(s) and s > 0) for s in steps):
@@ -537,6 +586,12 @@ def cmd_bench(args: argparse.Namespace) -> int:
     for k, result in enumerate(loop_bench.two_loops(rate=args.rate)):
         print(f"  loop {k}: {result['steps']} steps, {result['missed']} deadlines missed, "
               f"step p50 {result['p50_us']:.2f} µs, p99 {result['p99_us']:.2f} µs")
+    from .interference import batch_bench
+
+    row = batch_bench()
+    print(f"\nCable-cable interference batch ({row['robot']}, {row['cables']} cables, GIL released, all cores): "
+          f"{row['rust_poses_per_s']:.3g} poses/s; vectorised NumPy on the same spans {row['numpy_poses_per_s']:.3g} "
+          f"poses/s; {row['ratio']:.0f}x (answers agree: {row['agree']})")
     return 0
 
 
@@ -620,6 +675,11 @@ def build_parser() -> argparse.ArgumentParser:
     _plot(p, "one figure (a row of panels per robot)")
     _json(p)
     p.set_defaults(run=cmd_workspace)
+
+    p.add_argument("--interference", action="store_true",
+                   help="also interference-free (cable-cable, platform body, obstacles): the usable workspace")
+    p.add_argument("--obstacles", metavar="FILE", help="an obstacle file (TOML [[obstacles]]); implies --interference")
+    p.add_argument("--margin", type=float, default=0.0, help="clearance margin in m for --interference (default 0)")
 
     p = sub.add_parser("errormap", help="static positioning error of a point-model controller over the workspace")
     _robot_argument(p, many=True)

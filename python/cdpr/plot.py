@@ -101,10 +101,12 @@ def _hull(points: np.ndarray) -> np.ndarray:
     return np.array(lower[:-1] + upper[:-1])
 
 
-def robot(robot: Robot, pose: Optional[Any] = None, *, model: str = "pulley", title: Optional[str] = None) -> "Figure":
+def robot(robot: Robot, pose: Optional[Any] = None, *, model: str = "pulley", title: Optional[str] = None,
+          obstacles: Any = None, margin: float = 0.0) -> "Figure":
     """The robot at ``pose`` (default its home): the frame, its anchors and pulleys, the cables
     (from where they leave the frame to where they act on the platform, ``model`` geometry),
-    the platform and its pulleys. 2-D for planar robots, 3-D for spatial ones."""
+    the platform and its pulleys. 2-D for planar robots, 3-D for spatial ones. The platform body,
+    the ``obstacles`` and the cables that interfere at ``pose`` (red; ``margin``) are drawn too."""
     plt = _pyplot()
     if pose is None:
         if robot.home is None:
@@ -152,6 +154,7 @@ def robot(robot: Robot, pose: Optional[Any] = None, *, model: str = "pulley", ti
                 ax.plot(b[0] + r * np.cos(t), b[1] + r * np.sin(t), color="tab:red", lw=1,
                         label="platform pulleys" if k == 0 else None)
         ax.plot(*(position * scale), "k+", ms=10, label="platform origin")
+        _interference_layer(ax, robot, pose, model, obstacles, margin, scale, rot)
         ax.set_aspect("equal")
         margin = 0.08 * float(np.max(hi - lo))
         ax.set_xlim(min(lo[0], platform[:, 0].min()) - margin, max(hi[0], platform[:, 0].max()) + margin)
@@ -221,6 +224,7 @@ def robot(robot: Robot, pose: Optional[Any] = None, *, model: str = "pulley", ti
             c = platform[k] - radius[k] * h
             circle = c[:, None] + radius[k] * (np.outer(h, np.cos(t)) + np.outer(kk, np.sin(t)))
             ax.plot(*circle, color="tab:red", lw=0.9, label="platform pulleys" if k == 0 else None)
+    _interference_layer(ax, robot, pose, model, obstacles, margin, scale, rot)
     ax.set_box_aspect(tuple(np.maximum(hi - lo, 1e-9)), zoom=0.85)
     ax.set_xlabel(f"x [{unit}]")
     ax.set_ylabel(f"y [{unit}]")
@@ -228,6 +232,14 @@ def robot(robot: Robot, pose: Optional[Any] = None, *, model: str = "pulley", ti
     ax.legend(loc="upper left", fontsize=8)
     ax.set_title(heading, fontsize=10)
     return fig
+
+
+def _interference_layer(ax: Any, robot: Robot, pose: np.ndarray, model: str, obstacles: Any, margin: float,
+                        scale: float, rot: np.ndarray) -> None:
+    """The platform body, the obstacles and the interfering cables (cdpr.interference)."""
+    from .interference import draw_layer
+
+    draw_layer(ax, robot, pose, model=model, obstacles=obstacles, margin=margin, scale=scale, rotation=rot)
 
 
 def _workspace_planar(fig: Any, robot: Robot, result: "WorkspaceGrid", title: str) -> None:

@@ -4,7 +4,7 @@ workspace, design) and the one that draws them (plot) import them from here, not
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Optional, Tuple
+from typing import Dict, Optional, Tuple
 
 import numpy as np
 
@@ -113,6 +113,17 @@ class WorkspaceGrid:
     solver_failed: int = 0
     """Grid points where the pulley model's iterative solver did not converge: counted as not
     feasible, but their feasibility is unknown (not "infeasible")."""
+    criteria: Optional[Dict[str, np.ndarray]] = None
+    """With ``grid(..., criteria=...)``: each criterion's mask ("wrench", "interference");
+    ``feasible`` is their intersection, the usable workspace."""
+
+    def volumes(self) -> Dict[str, float]:
+        """Volume (m³; m² planar) of each criterion's region and of the usable one ("usable"):
+        points times the cell volume."""
+        cell = float(np.prod([a[1] - a[0] if len(a) > 1 else 1.0 for a in self.axes]))
+        out = {name: float(mask.sum()) * cell for name, mask in (self.criteria or {}).items()}
+        out["usable"] = float(self.feasible.sum()) * cell
+        return out
 
     @property
     def fraction(self) -> float:

@@ -24,7 +24,8 @@ def default_bounds(robot: Robot) -> Tuple[Tuple[float, float], ...]:
 
 def grid(robot: Robot, *, bounds: Optional[Sequence[Tuple[float, float]]] = None, resolution: float = 0.005,
          model: str = "point", wrench=None, orientation=None,
-         progress: Optional[Callable[[int, int], None]] = None) -> WorkspaceGrid:
+         progress: Optional[Callable[[int, int], None]] = None,
+         criteria: Sequence[str] = ("wrench",), obstacles=None, margin: float = 0.0) -> WorkspaceGrid:
     """Wrench-feasible workspace of ``robot`` on a regular grid of positions.
 
     ``bounds`` is ((x0, x1), (y0, y1)[, (z0, z1)]), by default the frame's box (seed Fig. 10
@@ -33,7 +34,13 @@ def grid(robot: Robot, *, bounds: Optional[Sequence[Tuple[float, float]]] = None
     ``progress(done, total)`` after each. Points without a cable geometry, and points where the
     pulley solver did not converge, are not feasible; the result counts each (``undefined``,
     ``solver_failed``).
+
+    ``criteria``: any of ``"wrench"`` (wrench-feasible) and ``"interference"`` (interference-free
+    with ``obstacles`` and ``margin``, ``model`` geometry). ``feasible`` is then the usable
+    workspace, the points that meet every criterion; ``result.criteria`` holds each criterion's
+    mask and ``result.volumes()`` their volumes and the intersection's.
     """
+    criteria = _check_criteria(criteria)
     if not (np.isfinite(resolution) and resolution > 0):
         raise ValueError(f"resolution: must be finite and > 0, got {resolution}")
     dims = 2 if robot.is_planar else 3
@@ -58,8 +65,55 @@ def grid(robot: Robot, *, bounds: Optional[Sequence[Tuple[float, float]]] = None
             progress(k + 1, len(chunks))
         codes = np.concatenate(parts)
     feasible = (codes == 0).reshape(mesh[0].shape)
-    return WorkspaceGrid(axes, feasible, model, orientation, undefined=int(np.count_nonzero(codes == 2)),
-                         solver_failed=int(np.count_nonzero(codes == 3)))
+    result = WorkspaceGrid(axes, feasible, model, orientation, undefined=int(np.count_nonzero(codes == 2)),
+                           solver_failed=int(np.count_nonzero(codes == 3)))
+    if criteria == ("wrench",):
+        return result
+    return _with_criteria(robot, result, poses, criteria, model, obstacles, margin)
+
+
+CRITERIA = ("wrench", "interference")
+
+
+def _check_criteria(criteria) -> tuple:
+    if isinstance(criteria, str):
+        criteria = (criteria,)
+    criteria = tuple(criteria)
+    bad = [c for c in criteria if c not in CRITERIA]
+    if bad or not criteria or len(set(criteria)) != len(criteria):
+        raise ValueError(f"criteria: expected distinct names from {CRITERIA}, got {criteria}")
+    return criteria
+
+
+def _with_criteria(robot: Robot, result: WorkspaceGrid, poses: np.ndarray, criteria: tuple, model: str,
+                   obstacles, margin: float) -> WorkspaceGrid:
+    import dataclasses
+
+    shape = result.feasible.shape
+    masks = {}
+    if "wrench" in criteria:
+        masks["wrench"] = result.feasible
+    if "interference" in criteria:
+        masks["interference"] = robot.interference_free(poses, model=model, obstacles=obstacles,
+                                                        margin=margin).reshape(shape)
+    usable = np.logical_and.reduce(list(masks.values()))
+    return dataclasses.replace(result, feasible=usable, criteria=masks)
+
+
+def plot_usable(robot: Robot, result: WorkspaceGrid, filename: Optional[str] = None, *, title: str = "",
+                obstacles=None):
+    """A slice per criterion of a ``grid(..., criteria=...)`` result and the usable workspace
+    (their intersection) highlighted: a horizontal slice at the home height and a vertical x–z
+    slice through y = 0 (planar robots: the plane). Written to ``filename`` if given."""
+    from .interference import plot_usable as _plot
+
+    fig = _plot(robot, result, title=title, obstacles=obstacles)
+    if filename is None:
+        return fig
+    from . import plot
+
+    plot.save(fig, filename)
+    return None
 
 
 def plot_workspace(robot: Robot, result: WorkspaceGrid, filename: Optional[str] = None, *, title: str = ""):

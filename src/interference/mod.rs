@@ -252,10 +252,17 @@ impl Interference {
             let identity = ParryPose::IDENTITY;
             for (k, obstacle) in self.obstacles.iter().enumerate() {
                 for i in 0..n {
-                    let segment = Segment::new(glam(&a[i]), glam(&b[i]));
-                    let d = query::distance(&identity, &segment, &obstacle.pose, &*obstacle.shape)
-                        .map_err(|_| CdprError::invalid("obstacles", "parry cannot measure this shape"))?
-                        .distance;
+                    let d = if let Some(mesh) = obstacle.shape.as_trimesh() {
+                        // Only distances that could lower the clearance (or interfere) matter.
+                        let allowed = self.radii[i] + self.margin;
+                        let bound = allowed + clearance.max(0.0);
+                        mesh_distance(mesh, &a[i], &b[i], bound)
+                    } else {
+                        let segment = Segment::new(glam(&a[i]), glam(&b[i]));
+                        query::distance(&identity, &segment, &obstacle.pose, &*obstacle.shape)
+                            .map_err(|_| CdprError::invalid("obstacles", "parry cannot measure this shape"))?
+                            .distance
+                    };
                     let term = d - (self.radii[i] + self.margin);
                     clearance = clearance.min(term);
                     if term < 0.0 {
@@ -317,6 +324,27 @@ impl Interference {
             .collect::<Result<Vec<_>>>()?;
         Ok(out)
     }
+}
+
+/// Distance from segment [p, q] to a triangle mesh, or inf when it is at least `bound`:
+/// parry's BVH, searched best first with an exact segment–box distance as each node's cost.
+/// Hand-written rather than parry's `distance(Segment, TriMesh)`: parry bounds a node by the
+/// distance between boxes, the node's and the segment's; a span is long and diagonal, its box
+/// covers most of a room-sized mesh, and the search then visits nearly every triangle (7 ms
+/// for 10⁴ triangles, against a 5 µs budget).
+fn mesh_distance(mesh: &parry3d_f64::shape::TriMesh, p: &nalgebra::Vector3<f64>, q: &nalgebra::Vector3<f64>, bound: f64) -> f64 {
+    let nv = |v: parry3d_f64::math::Vector| nalgebra::Vector3::new(v.x, v.y, v.z);
+    let d = q - p;
+    let max_cost = if bound.is_finite() { bound * bound } else { f64::MAX };
+    let best = mesh.bvh().find_best(
+        max_cost,
+        |node, _| segment::segment_aabb_distance_squared(p, &d, &nv(node.mins()), &nv(node.maxs())),
+        |leaf, _| {
+            let t = mesh.triangle(leaf);
+            Some(segment::segment_triangle_distance_squared(p, q, &nv(t.a), &nv(t.b), &nv(t.c)))
+        },
+    );
+    best.map_or(f64::INFINITY, |(_, d2)| d2.sqrt())
 }
 
 /// Body–obstacle: their distance, or, when they overlap, minus the deepest body vertex inside

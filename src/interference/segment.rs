@@ -77,6 +77,104 @@ pub fn point_segment_distance(x: &Vector3<f64>, p: &Vector3<f64>, q: &Vector3<f6
     (p + d * s - x).norm()
 }
 
+/// Squared distance between segment [p, q] and triangle (a, b, c): 0 where the segment crosses
+/// the triangle; else the least of the segment against the three edges and of an end point
+/// against the face (where its projection falls inside), which is where the minimum lies.
+#[inline]
+pub fn segment_triangle_distance_squared(
+    p: &Vector3<f64>,
+    q: &Vector3<f64>,
+    a: &Vector3<f64>,
+    b: &Vector3<f64>,
+    c: &Vector3<f64>,
+) -> f64 {
+    let n = (b - a).cross(&(c - a));
+    let nn = n.dot(&n);
+    let mut best = segment_distance_squared(p, q, a, b)
+        .min(segment_distance_squared(p, q, b, c))
+        .min(segment_distance_squared(p, q, c, a));
+    if nn <= DEGENERATE {
+        return best;
+    }
+    let inside = |x: &Vector3<f64>| {
+        (b - a).cross(&(x - a)).dot(&n) >= 0.0 && (c - b).cross(&(x - b)).dot(&n) >= 0.0 && (a - c).cross(&(x - c)).dot(&n) >= 0.0
+    };
+    let hp = n.dot(&(p - a));
+    let hq = n.dot(&(q - a));
+    if (hp <= 0.0 && hq >= 0.0) || (hp >= 0.0 && hq <= 0.0) {
+        if hp != hq {
+            let x = p + (q - p) * (hp / (hp - hq));
+            if inside(&x) {
+                return 0.0;
+            }
+        }
+    }
+    for (x, h) in [(p, hp), (q, hq)] {
+        if inside(&(x - n * (h / nn))) {
+            best = best.min(h * h / nn);
+        }
+    }
+    best
+}
+
+/// Squared distance between the segment p + t·d (t ∈ [0, 1]) and the box [lo, hi]. Exact:
+/// the squared distance is convex and piecewise quadratic in t, with pieces split where the
+/// point crosses a slab face; each piece's minimum is closed form.
+#[inline]
+pub fn segment_aabb_distance_squared(p: &Vector3<f64>, d: &Vector3<f64>, lo: &Vector3<f64>, hi: &Vector3<f64>) -> f64 {
+    let mut ts = [0.0f64; 8];
+    ts[1] = 1.0;
+    let mut k = 2;
+    for axis in 0..3 {
+        if d[axis] != 0.0 {
+            for bound in [lo[axis], hi[axis]] {
+                let t = (bound - p[axis]) / d[axis];
+                if t > 0.0 && t < 1.0 {
+                    ts[k] = t;
+                    k += 1;
+                }
+            }
+        }
+    }
+    let ts = &mut ts[..k];
+    for i in 1..ts.len() {
+        let mut j = i;
+        while j > 0 && ts[j - 1] > ts[j] {
+            ts.swap(j - 1, j);
+            j -= 1;
+        }
+    }
+    let mut best = f64::INFINITY;
+    for w in ts.windows(2) {
+        let (t0, t1) = (w[0], w[1]);
+        let tm = 0.5 * (t0 + t1);
+        let (mut qa, mut qb, mut qc) = (0.0, 0.0, 0.0);
+        for axis in 0..3 {
+            let x = p[axis] + d[axis] * tm;
+            // The excess e(t) = α + β·t on this piece.
+            let (alpha, beta) = if x < lo[axis] {
+                (lo[axis] - p[axis], -d[axis])
+            } else if x > hi[axis] {
+                (p[axis] - hi[axis], d[axis])
+            } else {
+                continue;
+            };
+            qa += beta * beta;
+            qb += 2.0 * alpha * beta;
+            qc += alpha * alpha;
+        }
+        let t = if qa > 0.0 {
+            (-qb / (2.0 * qa)).clamp(t0, t1)
+        } else if qb > 0.0 {
+            t0
+        } else {
+            t1
+        };
+        best = best.min((qa * t * t + qb * t + qc).max(0.0));
+    }
+    best
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -124,6 +222,35 @@ mod tests {
     }
 
     proptest! {
+        #[test]
+        fn triangle_and_box_distances_match_sampling(c in prop::collection::vec(-1.0f64..1.0, 15)) {
+            let p = v(c[0], c[1], c[2]);
+            let q = v(c[3], c[4], c[5]);
+            let (a, b, t) = (v(c[6], c[7], c[8]), v(c[9], c[10], c[11]), v(c[12], c[13], c[14]));
+            let tri = segment_triangle_distance_squared(&p, &q, &a, &b, &t).sqrt();
+            // Sampled over the triangle (barycentric grid) and the segment: an upper bound.
+            let mut sampled = f64::INFINITY;
+            for i in 0..=60 {
+                for j in 0..=(60 - i) {
+                    let x = a + (b - a) * (i as f64 / 60.0) + (t - a) * (j as f64 / 60.0);
+                    sampled = sampled.min(point_segment_distance(&x, &p, &q));
+                }
+            }
+            prop_assert!(tri <= sampled + 1e-12, "{tri} above sampled {sampled}");
+            let edge = (b - a).norm().max((t - a).norm()).max((t - b).norm());
+            prop_assert!(sampled - tri <= edge / 60.0 + 1e-12, "{tri} far below sampled {sampled}");
+            let lo = v(c[6].min(c[9]), c[7].min(c[10]), c[8].min(c[11]));
+            let hi = v(c[6].max(c[9]), c[7].max(c[10]), c[8].max(c[11]));
+            let boxed = segment_aabb_distance_squared(&p, &(q - p), &lo, &hi).sqrt();
+            let mut sampled = f64::INFINITY;
+            for i in 0..=2000 {
+                let x = p + (q - p) * (i as f64 / 2000.0);
+                let e = v((lo.x - x.x).max(x.x - hi.x).max(0.0), (lo.y - x.y).max(x.y - hi.y).max(0.0), (lo.z - x.z).max(x.z - hi.z).max(0.0));
+                sampled = sampled.min(e.norm());
+            }
+            prop_assert!(boxed <= sampled + 1e-12 && sampled - boxed <= (q - p).norm() / 2000.0 + 1e-12, "{boxed} vs {sampled}");
+        }
+
         #[test]
         fn matches_brute_force(c in prop::collection::vec(-1.0f64..1.0, 12)) {
             let p1 = v(c[0], c[1], c[2]);

@@ -29,6 +29,7 @@ from .bench import benchmark, metric_costs
 from .cli import add_arguments, main, run
 from .designs import TARGETS, Designs, PathBuilder, RobotList, grid, latin_hypercube, random_samples
 from .metrics import METRICS, ConditionNumber, Custom, ErrorMap, FeasibleWorkspace, Metric, TrajectoryTensions
+from .metrics import InterferenceFreeWorkspace
 from .plots import UNITS, plot_sweep
 from .runner import DISTRIBUTED_HINT, evaluate_chunk, evaluate_design, sweep
 from .spec import PRESETS, Spec, load_spec
@@ -37,5 +38,5 @@ from .table import format_table, tables_equal, to_frame, write_csv
 __all__ = [
     "Designs", "PathBuilder", "RobotList", "Metric", "FeasibleWorkspace", "TrajectoryTensions", "ErrorMap",
     "ConditionNumber", "Custom", "sweep", "to_frame", "write_csv", "plot_sweep", "load_spec", "Spec",
-    "add_arguments", "run", "benchmark", "metric_costs",
+    "add_arguments", "run", "benchmark", "metric_costs", "InterferenceFreeWorkspace",
 ]

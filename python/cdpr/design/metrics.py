@@ -71,6 +71,30 @@ class FeasibleWorkspace(Metric):
 
 
 @dataclass(frozen=True)
+class InterferenceFreeWorkspace(Metric):
+    """The usable workspace: the grid points (as :class:`FeasibleWorkspace`) that are
+    wrench-feasible and interference-free (cable–cable, the platform body, ``obstacles``: shapes
+    or an obstacle file; ``margin`` m). Columns: the usable fraction and volume, and the
+    interference-free fraction."""
+
+    resolution: float = 0.01
+    bounds: Optional[Tuple[Tuple[float, float], ...]] = None
+    model: str = "point"
+    obstacles: Any = None
+    margin: float = 0.0
+    columns: Tuple[str, ...] = ("usable_fraction", "usable_volume", "interference_free_fraction")
+
+    def evaluate(self, robot):
+        g = workspace.grid(robot, bounds=self.bounds, resolution=self.resolution, model=self.model,
+                           criteria=("wrench", "interference"), obstacles=self.obstacles, margin=self.margin)
+        cell = self.resolution ** len(g.axes)
+        return g.fraction, float(g.feasible.sum()) * cell, float(g.criteria["interference"].mean())
+
+    def poses(self, robot):
+        return _grid_size(self.bounds or workspace.default_bounds(robot), self.resolution)
+
+
+@dataclass(frozen=True)
 class TrajectoryTensions(Metric):
     """Cable tensions along a trajectory (a seed circle or rhombus about ``center``, default the
     home; ``size`` default the seed's: 100 mm planar circle, 150 mm spatial), by inverse dynamics
@@ -183,7 +207,8 @@ class Custom(Metric):
 
 #: Built-in metrics by the name used in spec files.
 METRICS = {"feasible_workspace": FeasibleWorkspace, "trajectory_tensions": TrajectoryTensions,
-           "error_map": ErrorMap, "condition_number": ConditionNumber}
+           "error_map": ErrorMap, "condition_number": ConditionNumber,
+           "interference_free_workspace": InterferenceFreeWorkspace}
 
 
 def _as_metrics(metrics) -> Tuple[Metric, ...]:
