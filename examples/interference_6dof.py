@@ -46,34 +46,43 @@ def table(centre, size=(2.0, 1.2), height=0.8, top=0.05, leg=0.08):
 
 def main():
     base = cdpr.presets.example_6dof()
-    # The platform body is its 0.6 × 0.5 × 0.4 m box; 10 mm cables.
-    robot = cdpr.Robot.from_toml(base.to_toml())
+    # example_6dof's lower cables cross in x to the opposite lower corner: at every pose with
+    # y-symmetry two of them meet, so its interference-free set at zero orientation is empty.
+    crossed = cdpr.Robot(base.motion, base.frame_anchors, base.platform_anchors,
+                         cables=cdpr.Cables(diameter=0.01))
+    print("crossed lower cables at home:", crossed.interference(base.home).cable_pairs.tolist())
+    # Here the lower cables go to the lower corner on their own side. The platform body is the
+    # 0.6 × 0.5 × 0.4 m box; 10 mm cables.
+    anchors = np.array(base.platform_anchors)
+    anchors[1::2, 0] *= -1
     robot = cdpr.Robot(
-        robot.motion, robot.frame_anchors, robot.platform_anchors, mass=robot.mass, inertia=robot.inertia,
-        tension_limits=robot.tension_limits, home=robot.home, name="example_6dof with body",
-        winch_radius=robot.winch_radius, cables=cdpr.Cables(diameter=0.01),
+        base.motion, base.frame_anchors, anchors, mass=base.mass, inertia=base.inertia,
+        tension_limits=base.tension_limits, home=base.home, name="example_6dof, uncrossed, with body",
+        winch_radius=base.winch_radius, cables=cdpr.Cables(diameter=0.01),
         platform_body=cdpr.Box([0.6, 0.5, 0.4]),
     )
     vertices, triangles = table((2.5, 1.5))
     write_stl(HERE / "table.stl", vertices, triangles)
     (HERE / "room.toml").write_text(
         "# The room of examples/interference_6dof.py: a floor, a column and a table (table.stl).\n"
-        "[[obstacles]]\nkind = \"box\"\nsize = [14.0, 11.0, 0.2]\ncentre = [0.0, 0.0, -0.1]\n\n"
+        "[[obstacles]]\nkind = \"box\"\nsize = [14.0, 11.0, 0.2]\ncentre = [0.0, 0.0, -0.15]\n\n"
         "[[obstacles]]\nkind = \"cylinder\"\nradius = 0.3\nheight = 3.5\ncentre = [-3.0, -1.5, 1.75]\n"
         "axis = [0.0, 0.0, 1.0]\n\n"
         "[[obstacles]]\nkind = \"mesh\"\nfile = \"table.stl\"\n"
     )
     room = cdpr.read_obstacles(HERE / "room.toml")
     result = cdpr.workspace.grid(robot, bounds=((-6, 6), (-4.5, 4.5), (0.0, 3.5)), resolution=0.1,
+                                 orientation=[0.0, 0.0, 0.0],
                                  criteria=("wrench", "interference"), obstacles=room, margin=0.02)
     volumes = result.volumes()
     for name, volume in volumes.items():
         print(f"{name:>13}: {volume:8.2f} m³")
     cdpr.workspace.plot_usable(robot, result, DOCS / "interference_workspace.png", obstacles=room,
-                               title="example_6dof in a room (floor, column, table): usable = wrench ∩ interference")
+                               title="6-DoF robot (level platform) in a room with a floor, a column and a table: "
+                                     "usable = wrench-feasible ∩ interference-free (margin 20 mm)")
     from cdpr import plot
 
-    pose = np.array([2.5, 1.5, 1.1, 0.0, 0.0, 0.0])
+    pose = np.array([2.3, 1.2, 1.2, 0.0, 0.0, 0.0])
     res = robot.interference(pose, obstacles=room, margin=0.02)
     print(res)
     fig = plot.robot(robot, pose, model="point", obstacles=room, margin=0.02,

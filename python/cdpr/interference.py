@@ -165,14 +165,14 @@ def draw_layer(ax, robot, pose, *, model="pulley", obstacles=None, margin=0.0, s
             from mpl_toolkits.mplot3d.art3d import Poly3DCollection
 
             ax.add_collection3d(Poly3DCollection([pts[f] for f in faces], facecolor="tab:green", alpha=0.25,
-                                                 edgecolor="darkgreen", lw=0.5, label="platform body"))
+                                                 edgecolor="darkgreen", lw=0.5, label="platform body"), autolim=False)
     if obstacles and not planar:
         from mpl_toolkits.mplot3d.art3d import Poly3DCollection
 
         for k, obstacle in enumerate(obstacles):
             polys = [p * scale for p in obstacle_polygons(obstacle)]
             ax.add_collection3d(Poly3DCollection(polys, facecolor="0.55", alpha=0.35, edgecolor="0.35", lw=0.2,
-                                                 label="obstacles" if k == 0 else None))
+                                                 label="obstacles" if k == 0 else None), autolim=False)
     elif obstacles:
         for k, obstacle in enumerate(obstacles):
             for p in obstacle_polygons(obstacle):
