@@ -41,13 +41,24 @@ fn bench(c: &mut Criterion) {
     group.bench_function("cable_cable_8", |b| {
         b.iter(|| {
             cables_only
-                .check_mut(&robot, black_box(&q), CableModel::Point, Detail::Clearance, &mut data, &mut scratch)
+                .check_mut(
+                    &robot,
+                    black_box(&q),
+                    CableModel::Point,
+                    Detail::Clearance,
+                    &mut data,
+                    &mut scratch,
+                )
                 .unwrap()
         })
     });
     robot.inverse_kinematics_mut(&q, CableModel::Point, &mut data).unwrap();
     group.bench_function("cable_cable_8_spans_only", |b| {
-        b.iter(|| cables_only.check_spans(black_box(&data), Detail::Clearance, &mut scratch).unwrap())
+        b.iter(|| {
+            cables_only
+                .check_spans(black_box(&data), Detail::Clearance, &mut scratch)
+                .unwrap()
+        })
     });
     // The mesh just under the platform: close to the lower spans (the hard case).
     let z = q[2] - 0.2;
@@ -58,7 +69,14 @@ fn bench(c: &mut Criterion) {
     group.bench_function("cable_cable_8_mesh_10k", |b| {
         b.iter(|| {
             with_mesh
-                .check_mut(&robot, black_box(&q), CableModel::Point, Detail::Clearance, &mut data, &mut scratch)
+                .check_mut(
+                    &robot,
+                    black_box(&q),
+                    CableModel::Point,
+                    Detail::Clearance,
+                    &mut data,
+                    &mut scratch,
+                )
                 .unwrap()
         })
     });

@@ -133,7 +133,11 @@ fn grid_mesh(k: usize, z: f64) -> cdpr::interference::Mesh {
     for i in 0..=k {
         for j in 0..=k {
             let (x, y) = (i as f64 / k as f64 - 0.5, j as f64 / k as f64 - 0.5);
-            vertices.push(nalgebra::Vector3::new(x, y, z + 0.01 * (7.0 * x).sin() * (5.0 * y).cos()));
+            vertices.push(nalgebra::Vector3::new(
+                x,
+                y,
+                z + 0.01 * (7.0 * x).sin() * (5.0 * y).cos(),
+            ));
         }
     }
     let mut triangles = Vec::new();
@@ -184,12 +188,19 @@ fn interference_checks_do_not_allocate() {
     let mut data = robot.data();
     let mut scratch = checker.data();
     // Free poses and interfering ones (the body in the floor and the mesh, cables through both).
-    let poses = [[0.0, 0.0, 0.3, 0.0], [0.05, -0.02, 0.21, 0.4], [0.0, 0.0, 0.02, 0.0], [0.0, 0.0, 0.75, 0.0]];
+    let poses = [
+        [0.0, 0.0, 0.3, 0.0],
+        [0.05, -0.02, 0.21, 0.4],
+        [0.0, 0.0, 0.02, 0.0],
+        [0.0, 0.0, 0.75, 0.0],
+    ];
     let mut outcomes = std::collections::HashSet::new();
     for q in &poses {
         for model in [CableModel::Point, CableModel::Pulley] {
             for detail in [Detail::Full, Detail::Clearance, Detail::Free] {
-                checker.check_mut(&robot, q, model, detail, &mut data, &mut scratch).unwrap();
+                checker
+                    .check_mut(&robot, q, model, detail, &mut data, &mut scratch)
+                    .unwrap();
                 let mut free = true;
                 let count = allocations_in(|| {
                     free = checker

@@ -288,7 +288,10 @@ pub fn obstacles_from_toml_str(text: &str, folder: Option<&Path>) -> Result<Vec<
         let path = e.path().to_string();
         let message = e.inner().message().trim().to_string();
         let field = if path == "." { String::new() } else { path };
-        match message.strip_prefix("missing field `").and_then(|r| r.split('`').next()) {
+        match message
+            .strip_prefix("missing field `")
+            .and_then(|r| r.split('`').next())
+        {
             Some(key) if field.is_empty() => field_error(key.to_string(), "missing key"),
             Some(key) => field_error(format!("{field}.{key}"), "missing key"),
             None => field_error(field, message),
@@ -322,8 +325,7 @@ pub fn obstacles_from_file(path: impl AsRef<Path>) -> Result<Vec<Obstacle>> {
         },
         other => other,
     };
-    let text = std::fs::read_to_string(path).map_err(|e| {
-        with_file(field_error(String::new(), format!("cannot read: {e}")))
-    })?;
+    let text = std::fs::read_to_string(path)
+        .map_err(|e| with_file(field_error(String::new(), format!("cannot read: {e}"))))?;
     obstacles_from_toml_str(&text, path.parent()).map_err(with_file)
 }

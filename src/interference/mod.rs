@@ -18,8 +18,8 @@ use crate::error::{CdprError, Result};
 use crate::kinematics::CableModel;
 use crate::model::Robot;
 use crate::pose::Pose;
-pub use shapes::{Body, Mesh, Obstacle, ShapeKind};
 use shapes::{glam, glam_rotation};
+pub use shapes::{Body, Mesh, Obstacle, ShapeKind};
 
 /// End points closer than this are shared: the pair is not checked (conventions.md).
 pub const SHARED_END: f64 = 1e-9;
@@ -60,7 +60,12 @@ pub struct Interference {
 
 impl std::fmt::Debug for Body {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        write!(f, "Body({} vertices, {} planes)", self.vertices.len(), self.planes.len())
+        write!(
+            f,
+            "Body({} vertices, {} planes)",
+            self.vertices.len(),
+            self.planes.len()
+        )
     }
 }
 
@@ -88,7 +93,10 @@ impl Interference {
     /// `margin` (m, ≥ 0).
     pub fn new(robot: &Robot, obstacles: Vec<Obstacle>, margin: f64) -> Result<Interference> {
         if !(margin.is_finite() && margin >= 0.0) {
-            return Err(CdprError::invalid("margin", format!("must be finite and ≥ 0, got {margin}")));
+            return Err(CdprError::invalid(
+                "margin",
+                format!("must be finite and ≥ 0, got {margin}"),
+            ));
         }
         let n = robot.n_cables();
         let radii = match &robot.spec().cables {
@@ -297,7 +305,10 @@ impl Interference {
     pub fn check_batch(&self, robot: &Robot, poses: &[f64], model: CableModel, detail: Detail) -> Result<Vec<Summary>> {
         let dof = robot.dof();
         if dof == 0 || poses.len() % dof != 0 {
-            return Err(CdprError::invalid("poses", format!("expected rows of {dof} coordinates")));
+            return Err(CdprError::invalid(
+                "poses",
+                format!("expected rows of {dof} coordinates"),
+            ));
         }
         if robot.n_cables() != self.n {
             return Err(CdprError::WrongLength {
@@ -306,7 +317,11 @@ impl Interference {
                 got: robot.n_cables(),
             });
         }
-        let detail = if detail == Detail::Full { Detail::Clearance } else { detail };
+        let detail = if detail == Detail::Full {
+            Detail::Clearance
+        } else {
+            detail
+        };
         let out = poses
             .par_chunks(dof)
             .with_min_len(256)
@@ -314,7 +329,11 @@ impl Interference {
                 || (robot.data(), self.data()),
                 |(data, scratch), q| match robot.inverse_kinematics_mut(q, model, data) {
                     Ok(()) => self.check_spans(data, detail, scratch),
-                    Err(CdprError::Pulley { .. } | CdprError::ZeroLengthCable { .. } | CdprError::NonFiniteGeometry { .. }) => Ok(Summary {
+                    Err(
+                        CdprError::Pulley { .. }
+                        | CdprError::ZeroLengthCable { .. }
+                        | CdprError::NonFiniteGeometry { .. },
+                    ) => Ok(Summary {
                         free: false,
                         clearance: f64::NAN,
                     }),
@@ -332,7 +351,12 @@ impl Interference {
 /// distance between boxes, the node's and the segment's; a span is long and diagonal, its box
 /// covers most of a room-sized mesh, and the search then visits nearly every triangle (7 ms
 /// for 10⁴ triangles, against a 5 µs budget).
-fn mesh_distance(mesh: &parry3d_f64::shape::TriMesh, p: &nalgebra::Vector3<f64>, q: &nalgebra::Vector3<f64>, bound: f64) -> f64 {
+fn mesh_distance(
+    mesh: &parry3d_f64::shape::TriMesh,
+    p: &nalgebra::Vector3<f64>,
+    q: &nalgebra::Vector3<f64>,
+    bound: f64,
+) -> f64 {
     let nv = |v: parry3d_f64::math::Vector| nalgebra::Vector3::new(v.x, v.y, v.z);
     let d = q - p;
     let max_cost = if bound.is_finite() { bound * bound } else { f64::MAX };
@@ -341,7 +365,13 @@ fn mesh_distance(mesh: &parry3d_f64::shape::TriMesh, p: &nalgebra::Vector3<f64>,
         |node, _| segment::segment_aabb_distance_squared(p, &d, &nv(node.mins()), &nv(node.maxs())),
         |leaf, _| {
             let t = mesh.triangle(leaf);
-            Some(segment::segment_triangle_distance_squared(p, q, &nv(t.a), &nv(t.b), &nv(t.c)))
+            Some(segment::segment_triangle_distance_squared(
+                p,
+                q,
+                &nv(t.a),
+                &nv(t.b),
+                &nv(t.c),
+            ))
         },
     );
     best.map_or(f64::INFINITY, |(_, d2)| d2.sqrt())
@@ -350,7 +380,6 @@ fn mesh_distance(mesh: &parry3d_f64::shape::TriMesh, p: &nalgebra::Vector3<f64>,
 /// Body–obstacle: their distance, or, when they overlap, minus the deepest body vertex inside
 /// the obstacle (at least f64::EPSILON: overlap is interference however shallow).
 fn body_obstacle(body: &Body, pose: &Pose, obstacle: &Obstacle) -> Result<f64> {
-
     let body_pose = ParryPose::from_parts(glam(&pose.position), glam_rotation(&pose.rotation));
     let d = query::distance(&body_pose, &*body.shape, &obstacle.pose, &*obstacle.shape)
         .map_err(|_| CdprError::invalid("obstacles", "parry cannot measure this shape"))?
@@ -396,10 +425,19 @@ impl Interference {
     /// |Δp| + |b_i|·Σ|Δφ| per step, so the distance of two spans changes at most by the sum of
     /// their bounds: the advancement never steps over a contact. Cable–platform penetration
     /// is checked where the clearance is evaluated (it is not a distance).
-    pub fn first_contact(&self, robot: &Robot, poses: &[f64], data: &mut Data, scratch: &mut InterferenceData) -> Result<PathContact> {
+    pub fn first_contact(
+        &self,
+        robot: &Robot,
+        poses: &[f64],
+        data: &mut Data,
+        scratch: &mut InterferenceData,
+    ) -> Result<PathContact> {
         let dof = robot.dof();
         if dof == 0 || poses.len() % dof != 0 || poses.is_empty() {
-            return Err(CdprError::invalid("poses", format!("expected a non-empty (N, {dof}) path")));
+            return Err(CdprError::invalid(
+                "poses",
+                format!("expected a non-empty (N, {dof}) path"),
+            ));
         }
         self.check_sizes(robot, scratch)?;
         let rows = poses.len() / dof;

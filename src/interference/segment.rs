@@ -97,7 +97,9 @@ pub fn segment_triangle_distance_squared(
         return best;
     }
     let inside = |x: &Vector3<f64>| {
-        (b - a).cross(&(x - a)).dot(&n) >= 0.0 && (c - b).cross(&(x - b)).dot(&n) >= 0.0 && (a - c).cross(&(x - c)).dot(&n) >= 0.0
+        (b - a).cross(&(x - a)).dot(&n) >= 0.0
+            && (c - b).cross(&(x - b)).dot(&n) >= 0.0
+            && (a - c).cross(&(x - c)).dot(&n) >= 0.0
     };
     let hp = n.dot(&(p - a));
     let hq = n.dot(&(q - a));

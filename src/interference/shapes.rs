@@ -31,7 +31,12 @@ pub struct Mesh {
 
 impl std::fmt::Debug for Mesh {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        write!(f, "Mesh({} vertices, {} triangles)", self.vertices.len(), self.triangles.len())
+        write!(
+            f,
+            "Mesh({} vertices, {} triangles)",
+            self.vertices.len(),
+            self.triangles.len()
+        )
     }
 }
 
@@ -122,9 +127,12 @@ fn parse_stl(bytes: &[u8]) -> std::result::Result<Vec<[[f64; 3]; 3]>, String> {
             return Ok(out);
         }
     }
-    let text = std::str::from_utf8(bytes).map_err(|_| "neither a binary STL (its size does not match the triangle count) nor ASCII".to_string())?;
+    let text = std::str::from_utf8(bytes)
+        .map_err(|_| "neither a binary STL (its size does not match the triangle count) nor ASCII".to_string())?;
     if !text.trim_start().starts_with("solid") {
-        return Err("not an STL file: an ASCII STL starts with 'solid', and the size does not match a binary STL".into());
+        return Err(
+            "not an STL file: an ASCII STL starts with 'solid', and the size does not match a binary STL".into(),
+        );
     }
     let mut out = Vec::new();
     let mut corners: Vec<[f64; 3]> = Vec::with_capacity(3);
@@ -184,7 +192,9 @@ pub enum ShapeKind {
     /// Its triangle surface (world frame).
     Mesh(Arc<Mesh>),
     /// The convex hull of points (a platform body).
-    ConvexHull { points: Vec<Vector3<f64>> },
+    ConvexHull {
+        points: Vec<Vector3<f64>>,
+    },
 }
 
 fn check_rotation(r: &Matrix3<f64>) -> Result<()> {
@@ -192,7 +202,10 @@ fn check_rotation(r: &Matrix3<f64>) -> Result<()> {
         return Err(CdprError::NonFinite { argument: "rotation" });
     }
     if (r.transpose() * r - Matrix3::identity()).abs().max() > 1e-9 || r.determinant() < 0.0 {
-        return Err(CdprError::invalid("rotation", "must be a rotation matrix (orthonormal, det +1)"));
+        return Err(CdprError::invalid(
+            "rotation",
+            "must be a rotation matrix (orthonormal, det +1)",
+        ));
     }
     Ok(())
 }
@@ -263,9 +276,10 @@ impl ShapeKind {
                 SharedShape::new(Cuboid::new(glam(&(size * 0.5)))),
                 Pose::from_parts(glam(centre), glam_rotation(rotation)),
             ),
-            ShapeKind::Sphere { radius, centre } => {
-                (SharedShape::new(Ball::new(*radius)), Pose::from_translation(glam(centre)))
-            }
+            ShapeKind::Sphere { radius, centre } => (
+                SharedShape::new(Ball::new(*radius)),
+                Pose::from_translation(glam(centre)),
+            ),
             ShapeKind::Cylinder {
                 radius,
                 height,
@@ -401,9 +415,9 @@ impl Body {
         }
         // parry returns a flat "hull" for coplanar points: ask for a volume first.
         let mean = points.iter().fold(Vector3::zeros(), |acc, p| acc + p) / points.len().max(1) as f64;
-        let spread = points
-            .iter()
-            .fold(nalgebra::Matrix3::zeros(), |acc, p| acc + (p - mean) * (p - mean).transpose());
+        let spread = points.iter().fold(nalgebra::Matrix3::zeros(), |acc, p| {
+            acc + (p - mean) * (p - mean).transpose()
+        });
         let eig = spread.symmetric_eigenvalues();
         let (lo, hi) = (eig.min(), eig.max());
         if points.len() < 4 || !(lo > 1e-18 * hi.max(f64::MIN_POSITIVE)) || hi <= 0.0 {
@@ -429,7 +443,10 @@ impl Body {
             }
             let vertex = vertices[poly.vertices_adj_to_face()[face.first_vertex_or_edge as usize] as usize];
             let h = normal.dot(&vertex);
-            if !planes.iter().any(|(m, g)| (m - normal).norm() < 1e-12 && (g - h).abs() < 1e-12) {
+            if !planes
+                .iter()
+                .any(|(m, g)| (m - normal).norm() < 1e-12 && (g - h).abs() < 1e-12)
+            {
                 planes.push((normal, h));
             }
         }

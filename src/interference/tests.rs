@@ -42,7 +42,14 @@ fn crossing_cables_interfere_and_their_distance_is_exact() {
     let mut data = robot.data();
     let mut scratch = checker.data();
     let s = checker
-        .check_mut(&robot, &[0., 0., 0.], CableModel::Point, Detail::Full, &mut data, &mut scratch)
+        .check_mut(
+            &robot,
+            &[0., 0., 0.],
+            CableModel::Point,
+            Detail::Full,
+            &mut data,
+            &mut scratch,
+        )
         .unwrap();
     // Cables 0 and 1 run in the plane y = 0 from (∓1, 0, 1) to (±0.1, 0, 0): they cross.
     assert!(!s.free);
@@ -57,7 +64,14 @@ fn crossing_cables_interfere_and_their_distance_is_exact() {
     let checker = Interference::new(&robot, vec![], 0.0).unwrap();
     let (mut data, mut scratch) = (robot.data(), checker.data());
     let s = checker
-        .check_mut(&robot, &[0., 0., 0.1], CableModel::Point, Detail::Full, &mut data, &mut scratch)
+        .check_mut(
+            &robot,
+            &[0., 0., 0.1],
+            CableModel::Point,
+            Detail::Full,
+            &mut data,
+            &mut scratch,
+        )
         .unwrap();
     assert!(s.free, "{s:?}");
     assert!(scratch.cable_pairs.is_empty());
@@ -79,7 +93,14 @@ fn shared_end_points_are_not_checked() {
     let checker = Interference::new(&robot, vec![], 0.0).unwrap();
     let (mut data, mut scratch) = (robot.data(), checker.data());
     let s = checker
-        .check_mut(&robot, &[0., 0., 0.], CableModel::Point, Detail::Full, &mut data, &mut scratch)
+        .check_mut(
+            &robot,
+            &[0., 0., 0.],
+            CableModel::Point,
+            Detail::Full,
+            &mut data,
+            &mut scratch,
+        )
         .unwrap();
     assert_eq!(scratch.unchecked, vec![[0, 1], [0, 2]]);
     assert!(scratch.distances[1].is_infinite());
@@ -105,13 +126,25 @@ fn a_span_through_the_body_interferes_and_one_leaving_it_does_not() {
     let checker = Interference::new(&robot, vec![], 0.0).unwrap().with_cable_pairs(false);
     let (mut data, mut scratch) = (robot.data(), checker.data());
     let s = checker
-        .check_mut(&robot, &[0., 0., 0.], CableModel::Point, Detail::Full, &mut data, &mut scratch)
+        .check_mut(
+            &robot,
+            &[0., 0., 0.],
+            CableModel::Point,
+            Detail::Full,
+            &mut data,
+            &mut scratch,
+        )
         .unwrap();
     assert_eq!(scratch.platform, vec![0]);
     // Cable 0 from (0.1, 0, 0) towards (-1, 0, 1): inside for x from 0.1 down to where z hits
     // 0.05: t = 0.05 (z = t), x = 0.1 - 1.1 t; length = t·|d| = 0.05·sqrt(1.1² + 1).
     let expected = 0.05 * (1.1f64.powi(2) + 1.0).sqrt();
-    assert!((s.clearance + expected).abs() < 1e-12, "{} vs {}", s.clearance, -expected);
+    assert!(
+        (s.clearance + expected).abs() < 1e-12,
+        "{} vs {}",
+        s.clearance,
+        -expected
+    );
     assert!(!s.free);
 }
 
@@ -139,13 +172,27 @@ fn obstacles_and_the_body_against_them() {
     let (mut data, mut scratch) = (robot.data(), checker.data());
     // At z = 0.5 the body's bottom is at 0.4 above the floor's top (0); the sphere is far.
     let s = checker
-        .check_mut(&robot, &[0., 0., 0.5], CableModel::Point, Detail::Full, &mut data, &mut scratch)
+        .check_mut(
+            &robot,
+            &[0., 0., 0.5],
+            CableModel::Point,
+            Detail::Full,
+            &mut data,
+            &mut scratch,
+        )
         .unwrap();
     assert!(s.free);
     assert!((s.clearance - 0.4).abs() < 1e-9, "{}", s.clearance);
     // At z = -0.02 the body sinks 0.02 into the floor.
     let s = checker
-        .check_mut(&robot, &[0., 0., -0.02], CableModel::Point, Detail::Full, &mut data, &mut scratch)
+        .check_mut(
+            &robot,
+            &[0., 0., -0.02],
+            CableModel::Point,
+            Detail::Full,
+            &mut data,
+            &mut scratch,
+        )
         .unwrap();
     assert!(!s.free);
     assert_eq!(scratch.body_obstacles, vec![1]);
@@ -157,15 +204,33 @@ fn obstacles_and_the_body_against_them() {
         centre: mid + v(0., 0.08, 0.),
     })
     .unwrap();
-    let checker = Interference::new(&robot, vec![ball], 0.0).unwrap().with_cable_pairs(false);
+    let checker = Interference::new(&robot, vec![ball], 0.0)
+        .unwrap()
+        .with_cable_pairs(false);
     let mut scratch = checker.data();
     let s = checker
-        .check_mut(&robot, &[0., 0., 0.5], CableModel::Point, Detail::Full, &mut data, &mut scratch)
+        .check_mut(
+            &robot,
+            &[0., 0., 0.5],
+            CableModel::Point,
+            Detail::Full,
+            &mut data,
+            &mut scratch,
+        )
         .unwrap();
     assert!(s.free && (s.clearance - 0.0295).abs() < 1e-9, "{s:?}");
-    let checker = Interference::new(&robot, checker.obstacles().to_vec(), 0.04).unwrap().with_cable_pairs(false);
+    let checker = Interference::new(&robot, checker.obstacles().to_vec(), 0.04)
+        .unwrap()
+        .with_cable_pairs(false);
     let s = checker
-        .check_mut(&robot, &[0., 0., 0.5], CableModel::Point, Detail::Full, &mut data, &mut scratch)
+        .check_mut(
+            &robot,
+            &[0., 0., 0.5],
+            CableModel::Point,
+            Detail::Full,
+            &mut data,
+            &mut scratch,
+        )
         .unwrap();
     assert!(!s.free && (s.clearance + 0.0105).abs() < 1e-9, "{s:?}");
     assert_eq!(scratch.obstacles, vec![[0, 0]]);
@@ -175,7 +240,10 @@ fn obstacles_and_the_body_against_them() {
 fn stl_ascii_and_binary_read_the_same_mesh() {
     let dir = std::env::temp_dir().join(format!("cdpr_stl_{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
-    let tris = [[[0., 0., 0.], [1., 0., 0.], [0., 1., 0.]], [[0., 0., 0.], [0., 1., 0.], [0., 0., 1.]]];
+    let tris = [
+        [[0., 0., 0.], [1., 0., 0.], [0., 1., 0.]],
+        [[0., 0., 0.], [0., 1., 0.], [0., 0., 1.]],
+    ];
     let mut ascii = String::from("solid t\n");
     let mut binary = vec![0u8; 80];
     binary.extend_from_slice(&(tris.len() as u32).to_le_bytes());
@@ -232,7 +300,9 @@ fn continuous_check_finds_a_contact_between_samples() {
     let checker = Interference::new(&robot, vec![], 0.0).unwrap();
     let (mut data, mut scratch) = (robot.data(), checker.data());
     let path = [0.0, 0.0, 0.1, 0.0, 0.0, -0.1];
-    let sampled = checker.check_batch(&robot, &path, CableModel::Point, Detail::Free).unwrap();
+    let sampled = checker
+        .check_batch(&robot, &path, CableModel::Point, Detail::Free)
+        .unwrap();
     assert!(sampled.iter().all(|s| s.free), "{sampled:?}");
     let contact = checker.first_contact(&robot, &path, &mut data, &mut scratch).unwrap();
     let s = contact.parameter.expect("a contact");
@@ -251,7 +321,9 @@ fn continuous_check_finds_a_contact_between_samples() {
         assert!(at(s * k as f64 / 1000.0) > 0.0);
     }
     let free_path = [0.0, 0.0, 0.1, 0.0, 0.0, 0.5];
-    let contact = checker.first_contact(&robot, &free_path, &mut data, &mut scratch).unwrap();
+    let contact = checker
+        .first_contact(&robot, &free_path, &mut data, &mut scratch)
+        .unwrap();
     assert_eq!(contact.parameter, None);
 }
 
@@ -259,7 +331,13 @@ fn continuous_check_finds_a_contact_between_samples() {
 fn robot_files_round_trip_the_body_and_diameter() {
     let mut spec = crossing_robot(None).spec().clone();
     spec.platform_body = Some(ShapeKind::ConvexHull {
-        points: vec![v(0.1, 0., 0.), v(-0.1, 0.3, 0.), v(0., -0.1, 0.), v(0., 0.1, 0.05), v(0.01, 0.02, -0.07)],
+        points: vec![
+            v(0.1, 0., 0.),
+            v(-0.1, 0.3, 0.),
+            v(0., -0.1, 0.),
+            v(0., 0.1, 0.05),
+            v(0.01, 0.02, -0.07),
+        ],
     });
     let mut cables = crate::cables::Cables::uniform(4, f64::INFINITY, 0.0);
     cables.diameter = vec![0.001, 0.002, 0.003, 0.1 / 3.0];

@@ -162,7 +162,9 @@ impl PySphere {
         }
     }
     fn __eq__(&self, other: &Bound<'_, PyAny>) -> bool {
-        other.cast::<PySphere>().is_ok_and(|o| o.get().obstacle == self.obstacle)
+        other
+            .cast::<PySphere>()
+            .is_ok_and(|o| o.get().obstacle == self.obstacle)
     }
     fn __repr__(&self) -> String {
         format!("Sphere(radius={})", self.radius())
@@ -231,7 +233,9 @@ impl PyCylinder {
         }
     }
     fn __eq__(&self, other: &Bound<'_, PyAny>) -> bool {
-        other.cast::<PyCylinder>().is_ok_and(|o| o.get().obstacle == self.obstacle)
+        other
+            .cast::<PyCylinder>()
+            .is_ok_and(|o| o.get().obstacle == self.obstacle)
     }
     fn __repr__(&self) -> String {
         format!("Cylinder(radius={}, height={})", self.radius(), self.height())
@@ -278,7 +282,9 @@ impl PyMesh {
         let mut triangles = Vec::with_capacity(shape[0]);
         for (i, row) in flat.chunks(3).enumerate() {
             if row.iter().any(|&k| k < 0 || k > u32::MAX as i64) {
-                return Err(PyValueError::new_err(format!("triangles[{i}]: negative or too large index")));
+                return Err(PyValueError::new_err(format!(
+                    "triangles[{i}]: negative or too large index"
+                )));
             }
             triangles.push([row[0] as u32, row[1] as u32, row[2] as u32]);
         }
@@ -664,7 +670,11 @@ impl PyRobot {
                 (Some(s), Some(t)) => {
                     let k = (s.floor() as usize).min(t.len() - 1);
                     let f = s - k as f64;
-                    Some(if k + 1 < t.len() { t[k] + f * (t[k + 1] - t[k]) } else { t[k] })
+                    Some(if k + 1 < t.len() {
+                        t[k] + f * (t[k + 1] - t[k])
+                    } else {
+                        t[k]
+                    })
                 }
                 _ => None,
             };
@@ -740,13 +750,25 @@ impl PyRobot {
                 )?
                 .into_any(),
             ),
-            Some(kind) => Some(Py::new(py, PyConvexHull { kind: kind.clone(), dim })?.into_any()),
+            Some(kind) => Some(
+                Py::new(
+                    py,
+                    PyConvexHull {
+                        kind: kind.clone(),
+                        dim,
+                    },
+                )?
+                .into_any(),
+            ),
         })
     }
 
     /// Vertices (k, 3) and faces of the platform body's convex hull, in the platform frame
     /// (for drawings): a list of vertex-index lists, one per face, or None without a body.
-    fn _platform_body_mesh<'py>(&self, py: Python<'py>) -> PyResult<Option<(Bound<'py, PyArray2<f64>>, Vec<Vec<usize>>)>> {
+    fn _platform_body_mesh<'py>(
+        &self,
+        py: Python<'py>,
+    ) -> PyResult<Option<(Bound<'py, PyArray2<f64>>, Vec<Vec<usize>>)>> {
         let Some(kind) = &self.robot.spec().platform_body else {
             return Ok(None);
         };
