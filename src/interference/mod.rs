@@ -295,7 +295,7 @@ impl Interference {
             }
         }
         Ok(Summary {
-            free: !(clearance < 0.0),
+            free: clearance >= 0.0,
             clearance,
         })
     }
@@ -304,7 +304,7 @@ impl Interference {
     /// the cable geometry is undefined gives `free = false` and a NaN clearance.
     pub fn check_batch(&self, robot: &Robot, poses: &[f64], model: CableModel, detail: Detail) -> Result<Vec<Summary>> {
         let dof = robot.dof();
-        if dof == 0 || poses.len() % dof != 0 {
+        if dof == 0 || !poses.len().is_multiple_of(dof) {
             return Err(CdprError::invalid(
                 "poses",
                 format!("expected rows of {dof} coordinates"),
@@ -433,7 +433,7 @@ impl Interference {
         scratch: &mut InterferenceData,
     ) -> Result<PathContact> {
         let dof = robot.dof();
-        if dof == 0 || poses.len() % dof != 0 || poses.is_empty() {
+        if dof == 0 || !poses.len().is_multiple_of(dof) || poses.is_empty() {
             return Err(CdprError::invalid(
                 "poses",
                 format!("expected a non-empty (N, {dof}) path"),

@@ -103,12 +103,10 @@ pub fn segment_triangle_distance_squared(
     };
     let hp = n.dot(&(p - a));
     let hq = n.dot(&(q - a));
-    if (hp <= 0.0 && hq >= 0.0) || (hp >= 0.0 && hq <= 0.0) {
-        if hp != hq {
-            let x = p + (q - p) * (hp / (hp - hq));
-            if inside(&x) {
-                return 0.0;
-            }
+    if ((hp <= 0.0 && hq >= 0.0) || (hp >= 0.0 && hq <= 0.0)) && hp != hq {
+        let x = p + (q - p) * (hp / (hp - hq));
+        if inside(&x) {
+            return 0.0;
         }
     }
     for (x, h) in [(p, hp), (q, hq)] {

@@ -420,7 +420,8 @@ impl Body {
         });
         let eig = spread.symmetric_eigenvalues();
         let (lo, hi) = (eig.min(), eig.max());
-        if points.len() < 4 || !(lo > 1e-18 * hi.max(f64::MIN_POSITIVE)) || hi <= 0.0 {
+        let has_volume = lo > 1e-18 * hi.max(f64::MIN_POSITIVE);
+        if points.len() < 4 || !has_volume || hi <= 0.0 {
             return Err(CdprError::invalid(
                 "platform_body",
                 "the body is degenerate (its points span no volume, or no area for a planar robot)",
