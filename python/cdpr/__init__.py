@@ -13,14 +13,15 @@ import importlib as _importlib
 from . import cables, interference, io, presets, study, trajectory, workspace
 from ._core import __version__
 from .cables import Cables, EquilibriumResult, UnstrainedResult
-from .errors import ConvergenceError, GeometryError, InfeasibleError
+from .errors import CdprError, ConvergenceError, GeometryError, InfeasibleError, InvalidInputError
 from .interference import Box, ConvexHull, Cylinder, InterferenceResult, Mesh, PathInterference, Sphere, read_obstacles
 from .statics import TensionResult, distribute_tensions
-from .robot import ControlLoop, FixedPulleys, FKResult, IKResult, LoopState, Robot, SimulationResult, SwivelPulleys
+from .robot import ControlLoop, FixedPulleys, FKResult, IKResult, LoopState, Motion, Robot, SimulationResult, SwivelPulleys
 from .study import TrackingResult, tracking_error
 
 __all__ = [
     "Robot",
+    "Motion",
     "Cables",
     "UnstrainedResult",
     "EquilibriumResult",
@@ -32,6 +33,8 @@ __all__ = [
     "SimulationResult",
     "ControlLoop",
     "LoopState",
+    "CdprError",
+    "InvalidInputError",
     "GeometryError",
     "ConvergenceError",
     "InfeasibleError",

@@ -24,8 +24,7 @@ import numpy as np
 from .errors import ConvergenceError, GeometryError, InfeasibleError
 from .robot import Robot
 
-PRESETS = ("seed_planar", "seed_spatial", "example_6dof")
-DESIGNS = ("conventional", "reflective")
+from ._core import DESIGNS, METHODS, PRESETS
 PLOT_EXTENSIONS = (".png", ".pdf", ".svg", ".jpg", ".jpeg", ".eps", ".ps", ".tif", ".tiff", ".webp")
 PROG = "cdpr"
 
@@ -203,6 +202,7 @@ def cmd_ik_cables(args: argparse.Namespace, robot, pose) -> int:
 
 
 def cmd_ik(args: argparse.Namespace) -> int:
+    """``cdpr ik``: cable lengths (and unstrained lengths) at poses."""
     robot = load_robot(args.robot, args.design)
     pose = _pose(robot, args.pose)
     if args.cable != "rigid":
@@ -230,6 +230,7 @@ def cmd_ik(args: argparse.Namespace) -> int:
 
 
 def cmd_fk(args: argparse.Namespace) -> int:
+    """``cdpr fk``: the pose from cable lengths."""
     robot = load_robot(args.robot, args.design)
     lengths = np.asarray(args.lengths, dtype=float)
     if lengths.shape != (robot.n_cables,):
@@ -251,6 +252,7 @@ def cmd_fk(args: argparse.Namespace) -> int:
 
 
 def cmd_tensions(args: argparse.Namespace) -> int:
+    """``cdpr tensions``: feasible cable tensions at a pose."""
     robot = load_robot(args.robot, args.design)
     pose = _pose(robot, args.pose)
     wrench = None if args.wrench is None else np.asarray(args.wrench, dtype=float)
@@ -339,6 +341,7 @@ def _indexed(path: str, k: int) -> str:
 
 
 def cmd_workspace(args: argparse.Namespace) -> int:
+    """``cdpr workspace``: the wrench-feasible workspace on a grid."""
     from .workspace import grid
 
     _check_plot(args.plot)
@@ -379,6 +382,7 @@ def cmd_workspace(args: argparse.Namespace) -> int:
 
 
 def cmd_errormap(args: argparse.Namespace) -> int:
+    """``cdpr errormap``: the static positioning error over a grid."""
     from . import presets
     from .study import error_map
 
@@ -459,6 +463,7 @@ def cmd_study_cables(args: argparse.Namespace) -> int:
 
 
 def cmd_study(args: argparse.Namespace) -> int:
+    """``cdpr study``: the seed's tracking-error study (or, with ``--cables``, the seed-residual study)."""
     from .study import beyond_experiments, format_table, run_study, seed_experiments
 
     if args.cables:
@@ -492,6 +497,7 @@ def cmd_study(args: argparse.Namespace) -> int:
 
 
 def cmd_convert(args: argparse.Namespace) -> int:
+    """``cdpr convert``: a robot file (or a WireX/CASPR file) written as TOML or JSON."""
     from . import io
 
     out_ext = os.path.splitext(args.output)[1].lower()
@@ -518,6 +524,7 @@ def cmd_convert(args: argparse.Namespace) -> int:
 
 
 def cmd_show(args: argparse.Namespace) -> int:
+    """``cdpr show``: a robot's description (and optionally its figure)."""
     robot = load_robot(args.robot, args.design)
     pose = robot.home if args.pose is None else _pose(robot, args.pose)
     if args.plot:
@@ -553,6 +560,7 @@ def cmd_show(args: argparse.Namespace) -> int:
 
 
 def cmd_demo(args: argparse.Namespace) -> int:
+    """``cdpr demo``: kinematics of the seed presets at their home poses."""
     from . import presets
 
     np.set_printoptions(precision=6, suppress=True)
@@ -570,6 +578,7 @@ def cmd_demo(args: argparse.Namespace) -> int:
 
 
 def cmd_bench(args: argparse.Namespace) -> int:
+    """``cdpr bench``: control-loop timings."""
     from . import bench as loop_bench
 
     bar = _Progress(1, "bench")
@@ -628,7 +637,7 @@ def _plot(p: argparse.ArgumentParser, what: str) -> None:
 
 
 def build_parser() -> argparse.ArgumentParser:
-    from .statics import METHODS
+    """The argument parser of the command line."""
 
     parser = _Parser(prog=PROG, description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     from . import __version__
@@ -643,7 +652,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--cable", default="rigid", choices=("rigid", "elastic", "sagging"),
                    help="cable mechanics: elastic or sagging give the unstrained lengths L0 that hold the pose "
                         "(needs the robot's [cables] table; sagging uses the point model)")
-    p.add_argument("--method", default="exact", choices=("exact", "closed_form", "improved_closed_form", "centroid"),
+    p.add_argument("--method", default="exact", choices=METHODS,
                    help="tension method for --cable (exact)")
     _json(p)
     p.set_defaults(run=cmd_ik)

@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from .errors import InvalidInputError
 from ._core import Box, ConvexHull, Cylinder, InterferenceResult, Mesh, PathInterference, Sphere, read_obstacles
 
 __all__ = [
@@ -126,7 +127,7 @@ def obstacle_polygons(obstacle):
     elif isinstance(obstacle, Mesh):
         v, f = obstacle.vertices, obstacle.triangles.tolist()
     else:
-        raise ValueError(f"obstacles: expected a cdpr.Box, Sphere, Cylinder or Mesh, got {obstacle!r}")
+        raise InvalidInputError(f"obstacles: expected a cdpr.Box, Sphere, Cylinder or Mesh, got {obstacle!r}")
     return [v[list(face)] for face in f]
 
 
@@ -188,7 +189,7 @@ def plot_usable(robot, result, *, title: str = "", obstacles=None):
 
     plt = _pyplot()
     if result.criteria is None:
-        raise ValueError("result: expected a grid(..., criteria=...) result")
+        raise InvalidInputError("result: expected a grid(..., criteria=...) result")
     names = list(result.criteria) + ["usable"]
     masks = dict(result.criteria, usable=result.feasible)
     volumes = result.volumes()

@@ -14,7 +14,7 @@ from typing import List, Optional, Tuple
 import numpy as np
 
 from . import presets, trajectory as traj
-from .errors import ConvergenceError, GeometryError
+from .errors import ConvergenceError, GeometryError, InvalidInputError
 from .results import ErrorMap, Experiment, StudyRow, TrackingResult  # noqa: F401 (cdpr.study.X as before)
 from .robot import Robot
 from .seed import SEED_MEASURED, SEED_SIZES  # noqa: F401 (cdpr.study.SEED_* as before)
@@ -26,15 +26,16 @@ def tracking_error(robot: Robot, trajectory: traj.Trajectory, *, controller_mode
     """Tracking error of ``robot`` (its real pulley geometry) driven by a ``controller_model``
     controller along ``trajectory``, calibrated at ``home`` (default: the trajectory's centre).
     ``cable="elastic"`` or ``"sagging"``: the real robot's cables stretch (and sag) by its
-    ``robot.cables``; see ``cdpr.cables.tracking_error``.
+    ``robot.cables``: the platform settles at the equilibrium of the commanded unstrained lengths
+    (``tension_aware=True``: the controller commands the real model's unstrained lengths).
     """
     if cable != "rigid":
-        from .cables import tracking_error as cable_tracking_error
+        from .cables import _tracking_error as cable_tracking_error
 
         return cable_tracking_error(robot, trajectory, cable=cable, controller_model=controller_model,
                                     tension_aware=tension_aware, home=home)
     if trajectory.motion != robot.motion:
-        raise ValueError(f"trajectory: made for motion {trajectory.motion}, but the robot is {robot.motion}")
+        raise InvalidInputError(f"trajectory: made for motion {trajectory.motion}, but the robot is {robot.motion}")
     home = trajectory.center if home is None else home
     path = (trajectory.shape, trajectory.size, traj._centre3(trajectory.center, trajectory.motion), trajectory.plane)
     out = robot._track(trajectory.poses, home, controller_model, path, float(tol),
@@ -87,6 +88,7 @@ def beyond_experiments(tilt_deg: float = 1.0) -> List[Experiment]:
 
 
 def run_experiment(experiment: Experiment, *, duration: float = 10.0, rate: float = 100.0) -> StudyRow:
+    """Runs one experiment: the seed's trajectory size, centred at ``experiment.center`` or the robot's home."""
     robot = experiment.make_robot()
     center = experiment.center if experiment.center is not None else robot.home
     size = SEED_SIZES[(experiment.robot, experiment.shape)]
@@ -96,6 +98,7 @@ def run_experiment(experiment: Experiment, *, duration: float = 10.0, rate: floa
 
 
 def run_study(*, beyond: bool = True, duration: float = 10.0, rate: float = 100.0, progress=None) -> List[StudyRow]:
+    """Runs the seed's experiments (and, with ``beyond``, the ones beyond the seed); ``progress(done, total)`` after each."""
     experiments = seed_experiments() + (beyond_experiments() if beyond else [])
     rows = []
     for k, experiment in enumerate(experiments):
@@ -156,7 +159,7 @@ def error_map(robot: Robot, *, bounds=None, resolution: float = 0.01, controller
     """
     home = robot.home if home is None else np.asarray(home, dtype=float)
     if home is None or home.shape != (robot.dof,):
-        raise ValueError(f"home: expected shape ({robot.dof},) for motion {robot.motion}, got "
+        raise InvalidInputError(f"home: expected shape ({robot.dof},) for motion {robot.motion}, got "
                          f"{None if home is None else home.shape}")
     dims = 2 if robot.is_planar else 3
     if bounds is None:

@@ -6,12 +6,12 @@ use std::sync::Arc;
 use nalgebra::{Matrix3, Vector3};
 use numpy::ndarray::Array2;
 use numpy::{IntoPyArray, PyArray1, PyArray2, PyUntypedArrayMethods};
-use pyo3::exceptions::PyValueError;
+
 use pyo3::prelude::*;
 
 use super::convert::{floats, points, read_only, shape_text, single_or_batch, slice, vector};
 use super::robot::{parse_model, PyRobot};
-use super::to_py_err;
+use super::{to_py_err, InvalidInputError};
 use crate::interference::{files, Detail, Interference, Mesh, Obstacle, ShapeKind};
 use crate::pose::Pose;
 
@@ -22,7 +22,7 @@ fn v3(argument: &str, obj: &Bound<'_, PyAny>, dims: &[usize]) -> PyResult<(Vecto
             let s = slice(&a);
             Ok((Vector3::new(s[0], s[1], if *d == 3 { s[2] } else { 0.0 }), *d))
         }
-        shape => Err(PyValueError::new_err(format!(
+        shape => Err(InvalidInputError::new_err(format!(
             "{argument}: expected {} numbers, got shape {}",
             dims.iter().map(|d| d.to_string()).collect::<Vec<_>>().join(" or "),
             shape_text(shape)
@@ -39,7 +39,7 @@ fn rotation(obj: Option<&Bound<'_, PyAny>>) -> PyResult<Matrix3<f64>> {
     match a.shape() {
         [3] => Ok(Pose::from_full(&[0.0, 0.0, 0.0, s[0], s[1], s[2]]).rotation),
         [3, 3] => Ok(Matrix3::from_row_slice(s)),
-        shape => Err(PyValueError::new_err(format!(
+        shape => Err(InvalidInputError::new_err(format!(
             "rotation: expected three angles (φx, φy, φz) or a 3×3 matrix, got shape {}",
             shape_text(shape)
         ))),
@@ -270,19 +270,19 @@ impl PyMesh {
         let vertices = points("vertices", vertices, false)?;
         let t: numpy::PyReadonlyArray2<'_, i64> = triangles
             .extract()
-            .map_err(|_| PyValueError::new_err("triangles: expected a (T, 3) integer array"))?;
+            .map_err(|_| InvalidInputError::new_err("triangles: expected a (T, 3) integer array"))?;
         let shape = t.shape().to_vec();
         if shape[1] != 3 {
-            return Err(PyValueError::new_err(format!(
+            return Err(InvalidInputError::new_err(format!(
                 "triangles: expected shape (T, 3), got {}",
                 shape_text(&shape)
             )));
         }
-        let flat = t.as_slice().map_err(|e| PyValueError::new_err(e.to_string()))?;
+        let flat = t.as_slice().map_err(|e| InvalidInputError::new_err(e.to_string()))?;
         let mut triangles = Vec::with_capacity(shape[0]);
         for (i, row) in flat.chunks(3).enumerate() {
             if row.iter().any(|&k| k < 0 || k > u32::MAX as i64) {
-                return Err(PyValueError::new_err(format!(
+                return Err(InvalidInputError::new_err(format!(
                     "triangles[{i}]: negative or too large index"
                 )));
             }
@@ -344,7 +344,7 @@ impl PyConvexHull {
         let dim = match a.shape() {
             [_, d @ (2 | 3)] => *d,
             shape => {
-                return Err(PyValueError::new_err(format!(
+                return Err(InvalidInputError::new_err(format!(
                     "points: expected shape (k, 2) or (k, 3), got {}",
                     shape_text(shape)
                 )))
@@ -421,13 +421,13 @@ pub(crate) fn obstacles_arg(obj: Option<&Bound<'_, PyAny>>) -> PyResult<Vec<Obst
     let mut out = Vec::new();
     for (k, item) in obj
         .try_iter()
-        .map_err(|_| PyValueError::new_err("obstacles: expected a sequence of shapes or an obstacle file"))?
+        .map_err(|_| InvalidInputError::new_err("obstacles: expected a sequence of shapes or an obstacle file"))?
         .enumerate()
     {
         let item = item?;
         let obstacle = if let Ok(b) = item.cast::<PyBox>() {
             b.get().obstacle.clone().ok_or_else(|| {
-                PyValueError::new_err(format!("obstacles[{k}]: an obstacle box needs 3 positive edge lengths"))
+                InvalidInputError::new_err(format!("obstacles[{k}]: an obstacle box needs 3 positive edge lengths"))
             })?
         } else if let Ok(s) = item.cast::<PySphere>() {
             s.get().obstacle.clone()
@@ -436,7 +436,7 @@ pub(crate) fn obstacles_arg(obj: Option<&Bound<'_, PyAny>>) -> PyResult<Vec<Obst
         } else if let Ok(m) = item.cast::<PyMesh>() {
             m.get().obstacle.clone()
         } else {
-            return Err(PyValueError::new_err(format!(
+            return Err(InvalidInputError::new_err(format!(
                 "obstacles[{k}]: expected a cdpr.Box, Sphere, Cylinder or Mesh"
             )));
         };
@@ -481,12 +481,12 @@ pub(crate) fn platform_body_arg(obj: Option<&Bound<'_, PyAny>>, planar: bool) ->
     } else if let Ok(h) = obj.cast::<PyConvexHull>() {
         (h.get().kind.clone(), h.get().dim)
     } else {
-        return Err(PyValueError::new_err(
+        return Err(InvalidInputError::new_err(
             "platform_body: expected a cdpr.ConvexHull or a cdpr.Box",
         ));
     };
     if dim != want {
-        return Err(PyValueError::new_err(format!(
+        return Err(InvalidInputError::new_err(format!(
             "platform_body: a {} robot's body has {want}-D coordinates, got {dim}-D",
             if planar { "planar" } else { "spatial" }
         )));
@@ -585,7 +585,7 @@ impl PyRobot {
                 let t = vector("times", &t, rows)?;
                 let t = slice(&t).to_vec();
                 if t.windows(2).any(|w| !(w[1] >= w[0])) || t.iter().any(|x| !x.is_finite()) {
-                    return Err(PyValueError::new_err("times: must be finite and non-decreasing"));
+                    return Err(InvalidInputError::new_err("times: must be finite and non-decreasing"));
                 }
                 Some(t)
             }
@@ -620,7 +620,7 @@ impl PyRobot {
             free: summary.free,
             clearance: summary.clearance,
             distances: Array2::from_shape_vec((n, n), scratch.distances.clone())
-                .map_err(|e| PyValueError::new_err(e.to_string()))?
+                .map_err(|e| InvalidInputError::new_err(e.to_string()))?
                 .into_pyarray(py)
                 .into_any()
                 .unbind(),
@@ -653,7 +653,7 @@ impl PyRobot {
         let checker = self.checker(obstacles, margin)?;
         if continuous {
             if model != crate::CableModel::Point && self.robot.has_pulleys() {
-                return Err(PyValueError::new_err(
+                return Err(InvalidInputError::new_err(
                     "continuous: the continuous check bounds the motion of the point model's spans; use model='point'",
                 ));
             }
@@ -690,7 +690,7 @@ impl PyRobot {
             .into_any());
         }
         if times.is_some_and(|t| !t.is_none()) {
-            return Err(PyValueError::new_err("times: only with continuous=True"));
+            return Err(InvalidInputError::new_err("times: only with continuous=True"));
         }
         let motion = self.robot.motion();
         let (array, batched) = single_or_batch("poses", poses, motion.dof(), Some(motion.name()))?;
