@@ -550,6 +550,9 @@ impl PathInterference {
     }
 }
 
+/// Vertices (k, 3) and faces (vertex indices) of a body.
+type BodyMesh<'py> = (Bound<'py, PyArray2<f64>>, Vec<Vec<usize>>);
+
 fn pairs<'py>(py: Python<'py>, rows: &[[usize; 2]]) -> Py<PyAny> {
     Array2::from_shape_fn((rows.len(), 2), |(i, k)| rows[i][k] as i64)
         .into_pyarray(py)
@@ -584,7 +587,7 @@ impl PyRobot {
             Some(t) => {
                 let t = vector("times", &t, rows)?;
                 let t = slice(&t).to_vec();
-                if t.windows(2).any(|w| !(w[1] >= w[0])) || t.iter().any(|x| !x.is_finite()) {
+                if t.windows(2).any(|w| w[1] < w[0]) || t.iter().any(|x| !x.is_finite()) {
                     return Err(InvalidInputError::new_err("times: must be finite and non-decreasing"));
                 }
                 Some(t)
@@ -765,10 +768,7 @@ impl PyRobot {
 
     /// Vertices (k, 3) and faces of the platform body's convex hull, in the platform frame
     /// (for drawings): a list of vertex-index lists, one per face, or None without a body.
-    fn _platform_body_mesh<'py>(
-        &self,
-        py: Python<'py>,
-    ) -> PyResult<Option<(Bound<'py, PyArray2<f64>>, Vec<Vec<usize>>)>> {
+    fn _platform_body_mesh<'py>(&self, py: Python<'py>) -> PyResult<Option<BodyMesh<'py>>> {
         let Some(kind) = &self.robot.spec().platform_body else {
             return Ok(None);
         };
