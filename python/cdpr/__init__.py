@@ -10,10 +10,11 @@ import Dask, pandas or matplotlib.
 
 import importlib as _importlib
 
-from . import cables, io, presets, study, trajectory, workspace
+from . import cables, interference, io, presets, study, trajectory, workspace
 from ._core import MAX_CABLES, __version__
 from .cables import Cables, EquilibriumResult, UnstrainedResult
 from .errors import CdprError, ConvergenceError, GeometryError, InfeasibleError, InvalidInputError
+from .interference import Box, ConvexHull, Cylinder, InterferenceResult, Mesh, PathInterference, Sphere, read_obstacles
 from .statics import TensionResult, distribute_tensions
 from .robot import ControlLoop, FixedPulleys, FKResult, IKResult, LoopState, Motion, Robot, SimulationResult, SwivelPulleys
 from .study import TrackingResult, tracking_error
@@ -47,11 +48,20 @@ __all__ = [
     "TrackingResult",
     "MAX_CABLES",
     "__version__",
+    "Box",
+    "Sphere",
+    "Cylinder",
+    "Mesh",
+    "ConvexHull",
+    "InterferenceResult",
+    "PathInterference",
+    "read_obstacles",
+    "interference",
 ]
 
 #: Submodules imported on first attribute access (module-level ``__getattr__``, PEP 562).
-_SUBMODULES = frozenset({"bench", "cables", "design", "errors", "examples", "html", "io", "plot", "presets",
-                         "results", "robot", "seed", "statics", "study", "trajectory", "workspace"})
+_SUBMODULES = frozenset({"bench", "cables", "design", "errors", "examples", "html", "interference", "io", "plot",
+                         "presets", "results", "robot", "seed", "statics", "study", "trajectory", "workspace"})
 
 
 def __getattr__(name: str):

@@ -159,7 +159,7 @@ impl PyRobot {
     #[pyo3(signature = (
         motion, frame_anchors, platform_anchors, *, frame_pulleys=None, platform_pulleys=None,
         mass=1.0, inertia=None, centre_of_mass=None, gravity=9.81, tension_limits=None, winch_radius=None,
-        home=None, name=None, cables=None
+        home=None, name=None, cables=None, platform_body=None
     ))]
     #[allow(clippy::too_many_arguments)]
     fn new(
@@ -177,6 +177,7 @@ impl PyRobot {
         home: Option<&Bound<'_, PyAny>>,
         name: Option<String>,
         cables: Option<&Bound<'_, PyAny>>,
+        platform_body: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<Self> {
         // The arguments become a robot file's content, and the file schema makes the robot: one
         // way to build it. Here only Python objects are converted (with Python's messages).
@@ -230,9 +231,11 @@ impl PyRobot {
             frame_pulleys: pulleys::pulley_table("frame_pulleys", frame_pulleys)?,
             platform_pulleys: pulleys::pulley_table("platform_pulleys", platform_pulleys)?,
             cables: None,
+            platform_body: None,
         };
         let mut spec = file.to_spec().map_err(to_py_err)?;
         spec.cables = super::cables::robot_cables(cables, n)?;
+        spec.platform_body = super::interference::platform_body_arg(platform_body, planar)?;
         Ok(PyRobot::from_robot(Robot::new(spec).map_err(to_py_err)?))
     }
 
