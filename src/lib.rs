@@ -6,6 +6,7 @@
 //! never allocate.
 
 pub mod cables;
+pub mod calibration;
 pub mod control;
 pub mod data;
 pub mod description;
