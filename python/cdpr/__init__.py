@@ -4,9 +4,10 @@ A Rust core (nalgebra) for the point-to-point model and for the real geometry ov
 pulleys and reflective platform pulleys. See the README for the conventions.
 """
 
-from . import cables, io, presets, study, trajectory, workspace
+from . import cables, calibration, io, presets, study, trajectory, workspace
 from ._core import __version__
 from .cables import Cables, EquilibriumResult, UnstrainedResult
+from .calibration import Calibration, calibrate
 from .errors import ConvergenceError, GeometryError, InfeasibleError
 from .statics import TensionResult, distribute_tensions
 from .robot import ControlLoop, FixedPulleys, FKResult, IKResult, LoopState, Robot, SimulationResult, SwivelPulleys
@@ -18,6 +19,9 @@ __all__ = [
     "UnstrainedResult",
     "EquilibriumResult",
     "cables",
+    "calibration",
+    "calibrate",
+    "Calibration",
     "FixedPulleys",
     "SwivelPulleys",
     "IKResult",

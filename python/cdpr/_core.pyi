@@ -584,3 +584,28 @@ def _time_rust(
     method: str = "exact",
     samples: int = 20000,
 ) -> Any: ...
+def _calibrate(
+    robot: Robot,
+    lengths: _F64,
+    poses: Optional[_F64],
+    reference: Optional[_F64],
+    free: Sequence[str],
+    fixed: Sequence[str],
+    model: str,
+    loss: str,
+    loss_scale: float,
+    guess: Sequence[Tuple[str, float]],
+    max_iterations: int,
+    tol: float,
+) -> dict[str, Any]:
+    """Self-calibration in the core (GIL released); ``cdpr.calibrate`` wraps the result."""
+
+def _calibration_information(
+    robot: Robot,
+    poses: _F64,
+    reference: Optional[_F64],
+    free: Sequence[str],
+    fixed: Sequence[str],
+    model: str,
+) -> Tuple[_F64, list[str]]:
+    """Per candidate pose the projected Jacobian (K, n, p) and the parameter names."""

@@ -291,11 +291,12 @@ pub struct Calibrator {
     samples: usize,
     readings: Vec<f64>,
     reference: Option<Pose>,
-    reference_q: Option<Vec<f64>>,
     /// Free parameters in order (cable, slot).
     free: Vec<(usize, usize)>,
     /// Per cable: global free index of each slot, or NONE.
     slot_index: Vec<[usize; SLOTS]>,
+    /// Per cable: its free (slot, global index) pairs and their count.
+    compact: Vec<(usize, [(usize, usize); SLOTS])>,
     /// Per sample: which of its dof coordinates are unknown.
     pose_free: Vec<[bool; 6]>,
     pose_dim: Vec<usize>,
@@ -593,8 +594,21 @@ impl Calibrator {
             samples,
             readings: lengths.to_vec(),
             reference: reference_pose,
-            reference_q: reference.map(<[f64]>::to_vec),
             free,
+            compact: slot_index
+                .iter()
+                .map(|slots| {
+                    let mut pairs = [(0, 0); SLOTS];
+                    let mut count = 0;
+                    for (slot, &global) in slots.iter().enumerate() {
+                        if global != NONE {
+                            pairs[count] = (slot, global);
+                            count += 1;
+                        }
+                    }
+                    (count, pairs)
+                })
+                .collect(),
             slot_index,
             pose_free,
             pose_dim,
@@ -740,30 +754,29 @@ impl Calibrator {
         let mut damping = DAMPING_START;
         let mut factor_up = 2.0;
         let mut iterations = 0;
-        let mut stop = Stop::MaxIterations;
+        let stop;
         let mut fresh = true;
         loop {
             if self.current.cost <= rounding {
                 stop = Stop::ExactFit;
                 break;
             }
-            if fresh {
-                let gradient_ok = self.build(0.0).is_ok();
-                if gradient_ok && self.scaled_gradient() <= tol {
-                    stop = Stop::Gradient;
-                    break;
-                }
-                fresh = false;
-            }
-            if iterations == self.options.max_iterations {
-                stop = Stop::MaxIterations;
-                break;
-            }
             if damping > DAMPING_MAX {
                 stop = Stop::NoProgress;
                 break;
             }
-            if self.build(damping).is_err() || self.solve_step().is_err() {
+            // The gradient and the column norms do not depend on the damping.
+            let built = self.build(damping).is_ok();
+            if fresh && built && self.scaled_gradient() <= tol {
+                stop = Stop::Gradient;
+                break;
+            }
+            fresh = false;
+            if iterations == self.options.max_iterations {
+                stop = Stop::MaxIterations;
+                break;
+            }
+            if !built || self.solve_step().is_err() {
                 damping *= factor_up;
                 factor_up *= 2.0;
                 iterations += 1;
@@ -879,18 +892,11 @@ impl Calibrator {
                 let w = evaluation.weights[index];
                 let r = evaluation.residuals[index];
                 let row = &evaluation.d_theta[index * SLOTS..index * SLOTS + SLOTS];
-                let slots = &self.slot_index[i];
-                for a in 0..SLOTS {
-                    let ga = slots[a];
-                    if ga == NONE {
-                        continue;
-                    }
+                let (count, pairs) = &self.compact[i];
+                for &(a, ga) in &pairs[..*count] {
                     self.gradient[ga] += w * row[a] * r;
-                    for b in 0..SLOTS {
-                        let gb = slots[b];
-                        if gb != NONE {
-                            self.reduced[(ga, gb)] += w * row[a] * row[b];
-                        }
+                    for &(b, gb) in &pairs[..*count] {
+                        self.reduced[(ga, gb)] += w * row[a] * row[b];
                     }
                 }
             }
@@ -971,12 +977,8 @@ impl Calibrator {
                 let index_i = k * n + i;
                 let swi = self.current.weights[index_i].sqrt();
                 let row_i = &self.current.d_theta[index_i * SLOTS..index_i * SLOTS + SLOTS];
-                let slots_i = &self.slot_index[i];
-                for a in 0..SLOTS {
-                    let ga = slots_i[a];
-                    if ga == NONE {
-                        continue;
-                    }
+                let (count_i, pairs_i) = &self.compact[i];
+                for &(a, ga) in &pairs_i[..*count_i] {
                     self.reduced_gradient[ga] -= row_i[a] * swi * self.hat[i];
                 }
                 for j in 0..n {
@@ -987,18 +989,11 @@ impl Calibrator {
                     let index_j = k * n + j;
                     let swj = self.current.weights[index_j].sqrt();
                     let row_j = &self.current.d_theta[index_j * SLOTS..index_j * SLOTS + SLOTS];
-                    let slots_j = &self.slot_index[j];
-                    for a in 0..SLOTS {
-                        let ga = slots_i[a];
-                        if ga == NONE {
-                            continue;
-                        }
+                    let (count_j, pairs_j) = &self.compact[j];
+                    for &(a, ga) in &pairs_i[..*count_i] {
                         let left = pij * row_i[a] * swi;
-                        for b in 0..SLOTS {
-                            let gb = slots_j[b];
-                            if gb != NONE {
-                                self.reduced[(ga, gb)] -= left * row_j[b] * swj;
-                            }
+                        for &(b, gb) in &pairs_j[..*count_j] {
+                            self.reduced[(ga, gb)] -= left * row_j[b] * swj;
                         }
                     }
                 }

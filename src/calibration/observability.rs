@@ -30,7 +30,6 @@ struct Family {
 
 pub(super) fn check(calibrator: &mut Calibrator) -> Result<()> {
     let p = calibrator.free.len();
-    let n = calibrator.n;
     let samples = calibrator.samples;
     if samples < p + 4 {
         calibrator.warnings.push(format!(

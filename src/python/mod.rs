@@ -3,6 +3,7 @@
 
 mod bench;
 mod cables;
+mod calibration;
 mod control;
 mod convert;
 mod dynamics;
@@ -132,5 +133,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(robot::_preset, m)?)?;
     m.add_function(wrap_pyfunction!(study::sample_path, m)?)?;
     m.add_function(wrap_pyfunction!(study::path_distance, m)?)?;
+    m.add_function(wrap_pyfunction!(calibration::_calibrate, m)?)?;
+    m.add_function(wrap_pyfunction!(calibration::_calibration_information, m)?)?;
     Ok(())
 }
