@@ -50,8 +50,11 @@ class Problem:
         self.dof = robot.dof
         self.readings = np.asarray(readings, float)
         self.k = self.readings.shape[0]
-        self.frame = np.asarray(robot.frame_anchors, float)
-        self.platform = np.asarray(robot.platform_anchors, float)
+        self.frame = np.zeros((self.n, 3))
+        self.platform = np.zeros((self.n, 3))
+        pd = POSITION_DIM[self.motion]
+        self.frame[:, :pd] = np.asarray(robot.frame_anchors, float)[:, :pd]
+        self.platform[:, :pd] = np.asarray(robot.platform_anchors, float)[:, :pd]
         self.names = list(names)
         self.parsed = [_parse(name) for name in self.names]
         self.poses = np.full((self.k, self.dof), np.nan) if poses is None else np.array(poses, float)

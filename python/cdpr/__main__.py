@@ -672,6 +672,12 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser("sweep", help="design sweeps from a spec file, locally or on a Dask cluster")
     design.add_arguments(p)
     p.set_defaults(run=design.run)
+
+    from . import calibration_cli
+
+    p = sub.add_parser("calibrate", help="self-calibration: the robot's geometry from its cable readings")
+    calibration_cli.add_arguments(p)
+    p.set_defaults(run=calibration_cli.run)
     return parser
 
 

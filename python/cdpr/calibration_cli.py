@@ -1,0 +1,181 @@
+"""``cdpr calibrate ROBOT SAMPLES.csv``: self-calibration from the command line.
+
+SAMPLES.csv has one row per sample and one column per cable (a header row of cable names or
+indices is skipped); POSES.csv one row per sample and one column per pose coordinate, NaN or
+empty for unknown. The report prints each parameter's nominal value, estimate, change and
+standard deviation, and the residual RMS per cable.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import sys
+from typing import Any, List, Optional
+
+import numpy as np
+
+from .calibration import GROUPS, LOSSES, Calibration, calibrate
+
+
+def _read_csv(path: str, columns: int, what: str) -> np.ndarray:
+    """Rows of floats; a first row that is not numbers is a header; empty cells are NaN."""
+    if not os.path.exists(path):
+        raise FileNotFoundError(f"{what}: '{path}' does not exist")
+    if os.path.isdir(path):
+        raise IsADirectoryError(f"{what}: '{path}' is a directory")
+    rows: List[List[float]] = []
+    with open(path, encoding="utf-8") as handle:
+        for number, line in enumerate(handle, start=1):
+            text = line.strip()
+            if not text or text.startswith("#"):
+                continue
+            cells = [c.strip() for c in text.split(",")]
+            try:
+                values = [float(c) if c else float("nan") for c in cells]
+            except ValueError:
+                if not rows:
+                    continue  # a header (cable names or indices) before the first sample
+                raise ValueError(f"{path}: line {number}: expected numbers, got {text!r}") from None
+            if len(values) != columns:
+                raise ValueError(f"{path}: line {number}: expected {columns} columns, got {len(values)}")
+            rows.append(values)
+    if not rows:
+        raise ValueError(f"{path}: no samples")
+    return np.array(rows, dtype=float)
+
+
+def _list(text: Optional[str]) -> List[str]:
+    if not text:
+        return []
+    # Split on commas that are not inside brackets (names have none, but be safe).
+    return [item.strip() for item in text.split(",") if item.strip()]
+
+
+def add_arguments(p: argparse.ArgumentParser) -> None:
+    """The `calibrate` subcommand's arguments."""
+    p.add_argument("robot", metavar="ROBOT", help="nominal robot file (.toml, .json) or preset")
+    p.add_argument("samples", metavar="SAMPLES.csv", help="readings: one row a sample, one column a cable (m)")
+    p.add_argument("--design", choices=("conventional", "reflective"), help="design of a seed preset")
+    p.add_argument("--poses", metavar="POSES.csv", help="known poses: one row a sample, NaN or empty for unknown")
+    p.add_argument("--free", default="frame_anchors,offsets",
+                   help=f"comma-separated groups to estimate, of {', '.join(GROUPS)} (frame_anchors,offsets)")
+    p.add_argument("--fix", default="", help="comma-separated coordinates held at nominal, e.g. "
+                   "frame_anchors[0].x,frame_anchors[0].y")
+    p.add_argument("--reference", metavar="POSE", help="comma-separated pose where every reading is zero")
+    p.add_argument("--model", default="point", choices=("point", "pulley"), help="cable model (point)")
+    p.add_argument("--loss", default="linear", choices=LOSSES, help="loss (linear)")
+    p.add_argument("--loss-scale", type=float, help="robust loss scale, m (1e-3)")
+    p.add_argument("--max-iterations", type=int, default=200, help="iteration bound (200)")
+    p.add_argument("--out", metavar="FILE", help="write the calibrated robot to FILE (.toml or .json)")
+    p.add_argument("--json", action="store_true", help="print one JSON object")
+    p.add_argument("--plot", metavar="FILE", help="draw the residuals and the anchors to FILE (needs cdpr[plot])")
+
+
+def _report(cal: Calibration) -> dict[str, Any]:
+    return {
+        "parameters": [
+            {"name": name, "nominal": float(nominal), "estimate": float(value),
+             "change": float(value - nominal), "std": float(std) if np.isfinite(std) else None}
+            for name, nominal, value, std in zip(cal.parameters, cal.nominal, cal.values, cal.std)
+        ],
+        "rms_per_cable": [float(v) for v in cal.rms_per_cable],
+        "offsets": [float(v) for v in cal.offsets],
+        "gains": [float(v) for v in cal.gains],
+        "cost": cal.cost,
+        "objective": cal.objective,
+        "rms": cal.rms,
+        "sigma": cal.sigma if np.isfinite(cal.sigma) else None,
+        "converged": cal.converged,
+        "iterations": cal.iterations,
+        "message": cal.message,
+        "outliers": [int(k) for k in cal.outliers],
+        "warnings": list(cal.warnings),
+    }
+
+
+def plot(cal: Calibration, filename: str) -> None:
+    """Residuals per sample and per cable, and the nominal against the calibrated anchors."""
+    import matplotlib.pyplot as plt
+
+    from . import plot as cdpr_plot
+
+    residuals = cal.residuals * 1e3
+    k, n = residuals.shape
+    fig, axes = plt.subplots(1, 3, figsize=(15, 4.6))
+    ax = axes[0]
+    for i in range(n):
+        ax.plot(np.arange(k), residuals[:, i], ".", label=f"cable {i}")
+    ax.axhline(0.0, color="0.5", lw=0.8)
+    ax.set_xlabel("sample")
+    ax.set_ylabel("residual [mm]")
+    ax.set_title("residuals per sample")
+    ax.legend(fontsize=7, ncol=2)
+    ax = axes[1]
+    ax.boxplot([residuals[:, i] for i in range(n)])
+    ax.set_xticks(range(1, n + 1), [f"cable {i}" for i in range(n)], rotation=45, fontsize=8)
+    ax.set_ylabel("residual [mm]")
+    ax.set_title(f"residuals per cable (rms {cal.rms * 1e3:.3f} mm)")
+    ax = axes[2]
+    nominal = np.asarray(cal.nominal_robot.frame_anchors)
+    estimate = np.asarray(cal.robot.frame_anchors)
+    change = (estimate - nominal) * 1e3
+    ax.quiver(nominal[:, 0], nominal[:, 1], change[:, 0], change[:, 1], angles="xy", color="C3", width=0.006)
+    ax.plot(nominal[:, 0], nominal[:, 1], "o", color="0.4", label="nominal")
+    for i, (x, y) in enumerate(nominal[:, :2]):
+        ax.annotate(f"{i}", (x, y), textcoords="offset points", xytext=(5, 5), fontsize=8)
+    largest = float(np.abs(change).max()) if change.size else 0.0
+    ax.set_title(f"frame anchors: nominal and change (arrows, mm; largest {largest:.2f} mm)", fontsize=10)
+    ax.set_xlabel("x [m]")
+    ax.set_ylabel("y [m]")
+    ax.set_aspect("equal", adjustable="datalim")
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    cdpr_plot.save(fig, filename)
+    plt.close(fig)
+
+
+def run(args: argparse.Namespace) -> int:
+    """Runs `cdpr calibrate`."""
+    from .__main__ import UsageError, _check_plot, load_robot
+
+    robot = load_robot(args.robot, args.design)
+    _check_plot(args.plot)
+    if args.out is not None and os.path.splitext(args.out)[1].lower() not in (".toml", ".json"):
+        raise UsageError(f"--out: '{args.out}': use a .toml or .json file")
+    readings = _read_csv(args.samples, robot.n_cables, "SAMPLES.csv")
+    poses = None
+    if args.poses:
+        poses = _read_csv(args.poses, robot.dof, "POSES.csv")
+        if poses.shape[0] != readings.shape[0]:
+            raise ValueError(f"{args.poses}: {poses.shape[0]} rows, but {args.samples} has {readings.shape[0]}")
+    reference = None
+    if args.reference:
+        try:
+            reference = np.array([float(v) for v in args.reference.split(",")])
+        except ValueError:
+            raise UsageError(f"--reference: expected {robot.dof} comma-separated numbers") from None
+    cal = calibrate(
+        robot,
+        readings,
+        poses=poses,
+        reference=reference,
+        free=_list(args.free),
+        fixed=_list(args.fix),
+        model=args.model,
+        loss=args.loss,
+        loss_scale=args.loss_scale,
+        max_iterations=args.max_iterations,
+    )
+    if args.out:
+        cal.robot.to_file(args.out)
+        print(f"calibrated robot written to {args.out}", file=sys.stderr)
+    if args.plot:
+        plot(cal, args.plot)
+        print(f"plot written to {args.plot}", file=sys.stderr)
+    if args.json:
+        print(json.dumps(_report(cal), indent=2, allow_nan=False))
+    else:
+        print(cal.summary())
+    return 0 if cal.converged else 1

@@ -1,0 +1,342 @@
+"""Self-calibration (cdpr.calibrate) on simulated robots: the truth comes back to the noise
+level, the standard deviations are honest (chi-square per dof near 1), the cost matches an
+independent SciPy fit of the same problem, and every unobservable case is named."""
+
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import cdpr
+from cdpr.calibration import plan_poses
+
+sys.path.insert(0, str(Path(__file__).parent))
+from calibration_reference import Problem  # noqa: E402
+
+EXAMPLE = Path(__file__).parent.parent / "examples" / "example_6dof.toml"
+
+
+def with_anchors(robot: cdpr.Robot, frame=None, platform=None) -> cdpr.Robot:
+    d = robot.to_dict()
+    if frame is not None:
+        d["frame_anchors"] = np.asarray(frame).tolist()
+    if platform is not None:
+        d["platform_anchors"] = np.asarray(platform).tolist()
+    return cdpr.Robot.from_dict(d)
+
+
+def ring_robot(motion: str, n: int, rng) -> cdpr.Robot:
+    angles = np.linspace(0, 2 * np.pi, n, endpoint=False) + rng.uniform(-0.2, 0.2, n)
+    platform_angles = angles + rng.uniform(0.3, 0.9, n)
+    if motion in ("2T", "1R2T"):
+        frame = np.column_stack([np.cos(angles), np.sin(angles)])
+        platform = 0.1 * np.column_stack([np.cos(platform_angles), np.sin(platform_angles)])
+    else:
+        z = np.where(np.arange(n) % 2 == 0, 1.0, -1.0) * rng.uniform(0.6, 1.0, n)
+        frame = np.column_stack([np.cos(angles), np.sin(angles), z])
+        platform = np.column_stack(
+            [0.1 * np.cos(platform_angles), 0.1 * np.sin(platform_angles), 0.05 * np.sign(z)]
+        )
+    return cdpr.Robot(motion, frame, platform)
+
+
+def gauge(motion: str):
+    """The 3-2-1 rule on anchors 0, 1, 2 (x y z of 0, y z of 1, z of 2; planar: x y of 0, y of 1)."""
+    if motion in ("2T", "1R2T"):
+        return [(0, 0), (0, 1), (1, 1)]
+    return [(0, 0), (0, 1), (0, 2), (1, 1), (1, 2), (2, 2)]
+
+
+def names(coords):
+    return [f"frame_anchors[{i}].{'xyz'[a]}" for i, a in coords]
+
+
+def random_poses(motion: str, k: int, rng, size=0.25):
+    dof = {"2T": 2, "1R2T": 3, "3T": 3, "1R3T": 4, "3R3T": 6}[motion]
+    q = rng.uniform(-size, size, (k, dof))
+    if motion == "1R2T":
+        q[:, 2] *= 1.5
+    elif motion == "1R3T":
+        q[:, 3] *= 1.5
+    elif motion == "3R3T":
+        q[:, 3:] *= 1.5
+    return q
+
+
+def anchor(name: str):
+    """(cable, axis) of 'frame_anchors[12].y'."""
+    cable = int(name[name.index("[") + 1 : name.index("]")])
+    return cable, "xyz".index(name[-1])
+
+
+def perturb(robot, rng, size, keep):
+    frame = np.array(robot.frame_anchors, float)
+    delta = rng.uniform(-size, size, frame.shape)
+    for i, a in keep:
+        delta[i, a] = 0.0
+    return with_anchors(robot, frame=frame + delta)
+
+
+MOTIONS = [("2T", 4), ("1R2T", 5), ("3T", 6), ("1R3T", 8), ("3R3T", 8), ("3R3T", 12)]
+
+
+@pytest.mark.parametrize("motion, n", MOTIONS)
+def test_truth_comes_back_to_the_noise_level(motion, n):
+    rng = np.random.default_rng(n + len(motion))
+    nominal = ring_robot(motion, n, rng)
+    keep = gauge(motion)
+    truth = perturb(nominal, rng, 0.01, keep)
+    poses = random_poses(motion, 80, rng)
+    offsets = rng.uniform(-0.004, 0.004, n)
+    noise = 1e-4
+    readings = truth.cable_lengths(poses) + offsets + rng.normal(0, noise, (80, n))
+    cal = cdpr.calibrate(nominal, readings, fixed=names(keep))
+    assert cal.converged, cal.message
+    frame = np.asarray(cal.robot.frame_anchors)
+    true = np.asarray(truth.frame_anchors)
+    nominal_error = np.abs(np.asarray(nominal.frame_anchors) - true).max()
+    error = np.abs(frame - true).max()
+    # Within 5 standard deviations, and far better than the nominal drawing.
+    index = [anchor(p) for p in cal.parameters[:-n]]
+    z = (cal.values[:-n] - np.array([true[i, a] for i, a in index])) / cal.std[:-n]
+    assert np.abs(z).max() < 5, z
+    # Not vacuous: the data pin the anchors better than the drawing does.
+    assert error < nominal_error and np.median(cal.std[:-n]) < 0.5 * nominal_error
+    assert cal.sigma == pytest.approx(noise, rel=0.3)  # rms is lower: the fit uses up p of m
+    np.testing.assert_allclose(cal.offsets, offsets, atol=5 * cal.std[-n:].max())
+    assert cal.poses.shape == poses.shape
+    np.testing.assert_allclose(cal.poses, poses, atol=0.01)
+
+
+def test_z_scores_have_chi_square_per_dof_near_one():
+    rng = np.random.default_rng(4)
+    nominal = ring_robot("1R2T", 5, rng)
+    keep = gauge("1R2T")
+    truth = perturb(nominal, rng, 0.01, keep)
+    true = np.asarray(truth.frame_anchors)
+    chi2 = []
+    dof = 0
+    for trial in range(60):
+        poses = random_poses("1R2T", 60, rng)
+        readings = truth.cable_lengths(poses) + rng.normal(0, 2e-4, (60, 5))
+        cal = cdpr.calibrate(nominal, readings, fixed=names(keep))
+        assert cal.converged
+        truth_values = np.array(
+            [true[anchor(p)] if p.startswith("frame_anchors") else 0.0 for p in cal.parameters]
+        )  # the true offsets are 0
+        error = cal.values - truth_values
+        chi2.append(float(error @ np.linalg.solve(cal.covariance, error)))
+        dof += len(error)
+        # Each estimate alone: its z-score.
+    chi2_per_dof = float(np.sum(chi2)) / dof
+    # 60 trials × 10 parameters: chi-square per dof has a standard error of sqrt(2/600) = 0.058.
+    assert 0.8 < chi2_per_dof < 1.2, chi2_per_dof
+
+
+@pytest.mark.parametrize("motion, n", [("1R2T", 5), ("3T", 6)])
+def test_cost_equals_a_scipy_fit_or_is_lower(motion, n):
+    rng = np.random.default_rng(9)
+    nominal = ring_robot(motion, n, rng)
+    keep = gauge(motion)
+    truth = perturb(nominal, rng, 0.01, keep)
+    poses = random_poses(motion, 25, rng)
+    readings = truth.cable_lengths(poses) + rng.uniform(-0.003, 0.003, n) + rng.normal(0, 2e-4, (25, n))
+    cal = cdpr.calibrate(nominal, readings, fixed=names(keep))
+    problem = Problem(nominal, readings, cal.parameters)
+    start = np.array([nominal.forward_kinematics(m).pose for m in readings])
+    fit = problem.solve(problem.start(cal.nominal, start), tol=1e-10)
+    scipy_cost = 2 * fit.cost
+    assert cal.cost <= scipy_cost * (1 + 1e-9), (cal.cost, scipy_cost)
+    # SciPy stops earlier (its tests are on the cost and the step of each of its iterations).
+    assert cal.cost == pytest.approx(scipy_cost, rel=1e-2)
+    # The same residuals, computed independently at our estimate.
+    ours = problem.residuals(problem.start(cal.values, cal.poses))
+    np.testing.assert_allclose(ours, cal.residuals.ravel(), atol=1e-12)
+
+
+def test_std_is_from_sigma_squared_and_the_full_jacobian():
+    rng = np.random.default_rng(2)
+    nominal = ring_robot("2T", 4, rng)
+    keep = gauge("2T")
+    truth = perturb(nominal, rng, 0.01, keep)
+    poses = random_poses("2T", 20, rng)
+    readings = truth.cable_lengths(poses) + rng.normal(0, 1e-4, (20, 4))
+    cal = cdpr.calibrate(nominal, readings, fixed=names(keep))
+    problem = Problem(nominal, readings, cal.parameters)
+    x = problem.start(cal.values, cal.poses)
+    h = 1e-7
+    jac = np.column_stack(
+        [(problem.residuals(x + h * e) - problem.residuals(x - h * e)) / (2 * h) for e in np.eye(x.size)]
+    )
+    m, p = jac.shape
+    sigma2 = cal.cost / (m - p)
+    covariance = sigma2 * np.linalg.inv(jac.T @ jac)
+    k = len(cal.parameters)
+    np.testing.assert_allclose(cal.covariance, covariance[:k, :k], rtol=1e-5, atol=1e-16)
+    np.testing.assert_allclose(cal.std, np.sqrt(np.diag(covariance[:k, :k])), rtol=1e-5)
+    assert cal.n_unknowns == p and cal.n_residuals == m
+    assert cal.sigma == pytest.approx(np.sqrt(sigma2))
+
+
+def hangprinter(rng):
+    """Four lines to one effector point (3T); A_x = 0, D_x = D_y = 0 (D above the origin)."""
+    frame = np.array([[0.0, -1.6, -0.1], [1.4, 0.8, -0.12], [-1.45, 0.75, -0.09], [0.0, 0.0, 2.3]])
+    nominal = cdpr.Robot("3T", frame, np.zeros((4, 3)))
+    true = frame + rng.uniform(-0.02, 0.02, frame.shape)
+    true[0, 0] = 0.0
+    true[3, :2] = 0.0
+    return nominal, cdpr.Robot("3T", true, np.zeros((4, 3)))
+
+
+def test_hangprinter_style_case_reproduces_the_truth_and_scipy():
+    rng = np.random.default_rng(17)
+    nominal, truth = hangprinter(rng)
+    origin = np.zeros(3)
+    poses = np.column_stack([rng.uniform(-0.5, 0.5, (40, 2)), rng.uniform(0.0, 0.8, 40)])
+    zero = truth.cable_lengths(origin)
+    readings = truth.cable_lengths(poses) - zero + rng.normal(0, 1e-4, (40, 4))
+    fixed = ["frame_anchors[0].x", "frame_anchors[3].x", "frame_anchors[3].y"]
+    cal = cdpr.calibrate(nominal, readings, reference=origin, free="frame_anchors", fixed=fixed)
+    assert cal.converged
+    error = np.abs(np.asarray(cal.robot.frame_anchors) - np.asarray(truth.frame_anchors))
+    assert error.max() < 0.003
+    assert error.max() < 0.2 * np.abs(np.asarray(nominal.frame_anchors) - np.asarray(truth.frame_anchors)).max()
+    np.testing.assert_allclose(cal.offsets, -cal.robot.cable_lengths(origin))
+    problem = Problem(nominal, readings, cal.parameters, reference=origin)
+    start = np.array([nominal.forward_kinematics(m + nominal.cable_lengths(origin)).pose for m in readings])
+    fit = problem.solve(problem.start(cal.nominal, start), tol=1e-10)
+    assert cal.cost <= 2 * fit.cost * (1 + 1e-9)
+    assert cal.cost == pytest.approx(2 * fit.cost, rel=1e-2)
+    # Without A_x fixed, the rotation about z is unobservable, and the error says how to fix it.
+    with pytest.raises(ValueError, match="rotation about z of the whole robot is unobservable: fix a coordinate"):
+        cdpr.calibrate(nominal, readings, reference=origin, free="frame_anchors", fixed=fixed[1:])
+    with pytest.raises(ValueError, match="'offsets' cannot be free"):
+        cdpr.calibrate(nominal, readings, reference=origin, fixed=fixed)
+
+
+def test_every_unobservable_case_is_named():
+    rng = np.random.default_rng(5)
+    robot = cdpr.Robot.from_file(EXAMPLE)
+    poses = np.column_stack(
+        [rng.uniform(-3, 3, 30), rng.uniform(-2, 2, 30), rng.uniform(0.8, 2.5, 30), rng.uniform(-0.1, 0.1, (30, 3))]
+    )
+    readings = robot.cable_lengths(poses)
+    with pytest.raises(ValueError) as error:
+        cdpr.calibrate(robot, readings)
+    for words in ("rotation about z of the whole robot", "translation along x of the whole robot", "give a known pose"):
+        assert words in str(error.value)
+    # A rigid change of the platform frame.
+    gauge6 = ["frame_anchors[0].x", "frame_anchors[0].y", "frame_anchors[0].z", "frame_anchors[2].y",
+              "frame_anchors[2].z", "frame_anchors[4].z"]
+    with pytest.raises(ValueError, match="a rotation about z of the platform frame"):
+        cdpr.calibrate(robot, readings, free=("frame_anchors", "platform_anchors", "offsets"), fixed=gauge6)
+    # Known poses pin both.
+    cal = cdpr.calibrate(robot, readings, poses=poses, free=("frame_anchors", "platform_anchors", "offsets"))
+    assert cal.converged and cal.cost < 1e-20
+    # An anchor sliding along a cable that never changes direction (poses along cable 0's line).
+    planar = ring_robot("2T", 4, rng)
+    a0 = np.asarray(planar.frame_anchors)[0]
+    b0 = np.asarray(planar.platform_anchors)[0]
+    line = np.outer(np.linspace(-0.2, 0.2, 25), (a0 - b0) / np.linalg.norm(a0 - b0))
+    with pytest.raises(ValueError, match="frame anchor 0 sliding along cable 0 against its offset"):
+        cdpr.calibrate(planar, planar.cable_lengths(line), poses=line)
+
+
+def test_near_degenerate_data_warn_and_report_std():
+    rng = np.random.default_rng(8)
+    nominal = ring_robot("1R2T", 5, rng)
+    poses = random_poses("1R2T", 8, rng, size=0.02)  # 8 samples in a 4 cm box
+    readings = nominal.cable_lengths(poses) + rng.normal(0, 1e-4, (8, 5))
+    with pytest.warns(RuntimeWarning, match="fewer than parameters \\+ 4"):
+        cal = cdpr.calibrate(nominal, readings, fixed=names(gauge("1R2T")))
+    assert np.all(np.isfinite(cal.std))
+    assert "warning:" in cal.summary()
+
+
+def test_robust_loss_flags_and_discounts_outliers():
+    rng = np.random.default_rng(12)
+    nominal = ring_robot("1R2T", 5, rng)
+    keep = gauge("1R2T")
+    truth = perturb(nominal, rng, 0.01, keep)
+    poses = random_poses("1R2T", 60, rng)
+    readings = truth.cable_lengths(poses) + rng.normal(0, 1e-4, (60, 5))
+    readings[[7, 31], 2] += 0.02  # two bad readings
+    linear = cdpr.calibrate(nominal, readings, fixed=names(keep))
+    robust = cdpr.calibrate(nominal, readings, fixed=names(keep), loss="soft_l1", loss_scale=3e-4)
+    true = np.asarray(truth.frame_anchors)
+    assert np.abs(np.asarray(robust.robot.frame_anchors) - true).max() < 0.5 * np.abs(
+        np.asarray(linear.robot.frame_anchors) - true
+    ).max()
+    assert set(robust.outliers) >= {7, 31}
+    assert robust.weights[7, 2] < 0.1 and robust.weights[0, 0] > 0.9
+    # The robust objective matches SciPy's soft_l1 with the same scale.
+    problem = Problem(nominal, readings, robust.parameters)
+    start = np.array([nominal.forward_kinematics(m).pose for m in readings])
+    fit = problem.solve(problem.start(robust.nominal, start), loss="soft_l1", f_scale=3e-4, tol=1e-10)
+    assert robust.objective <= 2 * fit.cost * (1 + 1e-7)
+
+
+def test_pulley_radii_and_the_calibrated_robot_file(tmp_path):
+    rng = np.random.default_rng(3)
+    nominal = cdpr.presets.seed_spatial("conventional")
+    d = nominal.to_dict()
+    d["frame_anchors"] = (np.asarray(d["frame_anchors"]) + rng.uniform(-0.003, 0.003, (8, 3))).tolist()
+    d["frame_pulleys"]["radius"] = (0.03 + rng.uniform(-0.002, 0.002, 8)).tolist()
+    truth = cdpr.Robot.from_dict(d)
+    poses = np.column_stack([rng.uniform(-0.1, 0.1, (50, 2)), rng.uniform(0.15, 0.4, 50), rng.uniform(-0.4, 0.4, 50)])
+    readings = truth.cable_lengths(poses, "pulley") + rng.normal(0, 2e-5, (50, 8))
+    cal = cdpr.calibrate(nominal, readings, poses=poses, model="pulley", free=("frame_anchors", "offsets", "pulley_radii"))
+    assert cal.converged
+    radii = np.asarray(cal.robot.frame_pulleys.radius)
+    assert np.abs(radii - np.asarray(d["frame_pulleys"]["radius"])).max() < 5e-4
+    assert cal.parameters[-1] == "pulley_radii[7]"
+    path = tmp_path / "calibrated.toml"
+    cal.robot.to_file(path)
+    again = cdpr.Robot.from_file(path)
+    np.testing.assert_array_equal(again.frame_anchors, cal.robot.frame_anchors)
+    assert again.mass == nominal.mass
+
+
+def test_bad_inputs_are_clear_errors():
+    robot = cdpr.Robot.from_file(EXAMPLE)
+    readings = np.full((10, 8), 5.0)
+    with pytest.raises(ValueError, match="lengths: expected shape"):
+        cdpr.calibrate(robot, readings[:, :7])
+    with pytest.raises(ValueError, match="poses: expected shape"):
+        cdpr.calibrate(robot, readings, poses=np.zeros((10, 5)))
+    with pytest.raises(ValueError, match="unknown group 'anchors'"):
+        cdpr.calibrate(robot, readings, free="anchors")
+    with pytest.raises(ValueError, match="not a parameter name"):
+        cdpr.calibrate(robot, readings, fixed="frame_anchor[0].x")
+    with pytest.raises(ValueError, match="cables 0 to 7"):
+        cdpr.calibrate(robot, readings, fixed="frame_anchors[8].x")
+    with pytest.raises(ValueError, match="loss"):
+        cdpr.calibrate(robot, readings, loss="cauchy")
+    with pytest.raises(ValueError, match="model='pulley'"):
+        cdpr.calibrate(robot, readings, free="pulley_radii")
+    bad = readings.copy()
+    bad[3, 2] = np.nan
+    with pytest.raises(ValueError, match="sample 3, cable 2"):
+        cdpr.calibrate(robot, bad)
+
+
+def test_plan_poses_beats_random_poses():
+    rng = np.random.default_rng(6)
+    robot = ring_robot("1R2T", 5, rng)
+    fixed = names(gauge("1R2T"))
+    region = (np.array([-0.3, -0.3, -0.5]), np.array([0.3, 0.3, 0.5]))
+    planned = plan_poses(robot, 12, region=region, fixed=fixed, candidates=400)
+    assert planned.shape == (12, 3)
+    assert np.all(planned >= region[0]) and np.all(planned <= region[1])
+
+    def logdet(poses):
+        blocks, _ = cdpr._core._calibration_information(
+            robot, np.ascontiguousarray(poses), None, ["frame_anchors", "offsets"], fixed, "point"
+        )
+        return np.linalg.slogdet(np.einsum("kip,kiq->pq", blocks, blocks))[1]
+
+    random_logdets = [logdet(region[0] + (region[1] - region[0]) * rng.random((12, 3))) for _ in range(20)]
+    assert logdet(planned) > max(random_logdets)
