@@ -1,10 +1,10 @@
 //! Error type of the core. Per-pose errors carry only numbers and static text, so
 //! building one never allocates.
 
-use crate::kinematics::pulley::PulleyError;
 use crate::tensions::TensionError;
 use crate::trajectory::TrajectoryError;
 
+/// Every error of the core; [`CdprError::kind`] says which kind of failure it is.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum CdprError {
     /// Invalid robot description or argument, found by validation (may allocate).
@@ -51,7 +51,37 @@ pub enum CdprError {
     Trajectory(#[from] TrajectoryError),
 }
 
+/// What kind of failure an error is. The one partition of [`CdprError`]: the bindings raise a
+/// Python exception by it, and the workspace test ([`crate::workspace::Feasibility`]) reads an
+/// outcome from it.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum ErrorKind {
+    /// Invalid input: a robot description, a file, an argument (Python: `InvalidInputError`, a
+    /// `ValueError`).
+    InvalidInput,
+    /// The cable geometry is undefined at the pose: a cable through its anchor or inside its
+    /// pulley, or a pose so far away that it overflows (Python: `GeometryError`).
+    Geometry,
+    /// An iterative solver did not converge (Python: `ConvergenceError`).
+    Convergence,
+}
+
 impl CdprError {
+    /// Which kind of failure this is (see [`ErrorKind`]).
+    pub fn kind(&self) -> ErrorKind {
+        match self {
+            CdprError::Pulley {
+                source: PulleyError::NotConverged { .. },
+                ..
+            }
+            | CdprError::FkNoStart => ErrorKind::Convergence,
+            CdprError::ZeroLengthCable { .. } | CdprError::Pulley { .. } | CdprError::NonFiniteGeometry { .. } => {
+                ErrorKind::Geometry
+            }
+            _ => ErrorKind::InvalidInput,
+        }
+    }
+
     pub(crate) fn invalid(argument: &'static str, reason: impl Into<String>) -> Self {
         CdprError::InvalidArgument {
             argument,
@@ -82,6 +112,24 @@ fn file_message(file: Option<&str>, field: &str, reason: &str) -> String {
     message
 }
 
+/// Why the real geometry of one cable over its pulleys is undefined or was not found.
+#[derive(Clone, Copy, Debug, PartialEq, thiserror::Error)]
+pub enum PulleyError {
+    /// The platform point / the other pulley lies inside or on the pulley circle (no tangent).
+    #[error("no tangent: distance {distance} m is not larger than the effective radius {radius} m")]
+    InsidePulley { distance: f64, radius: f64 },
+    /// The platform point lies on the frame swivel axis, a planar point is not in the x-y plane, …
+    #[error("degenerate pulley geometry: {0}")]
+    Degenerate(&'static str),
+    /// The iterative solve for non-parallel swivel axes did not converge.
+    #[error("swivel pulley solve did not converge after {iterations} iterations (residual {residual:e} m)")]
+    NotConverged { iterations: usize, residual: f64 },
+    /// Non-finite or non-positive radius, non-unit axis, unsupported combination, …
+    #[error("invalid pulley input: {0}")]
+    InvalidInput(&'static str),
+}
+
+/// The core's result type.
 pub type Result<T> = std::result::Result<T, CdprError>;
 
 /// Checks a slice's length.
@@ -132,5 +180,37 @@ pub(crate) fn check_result(argument: &'static str, values: &[f64]) -> Result<()>
             argument,
             "the result is not finite (the inputs are too large: it overflows)",
         ))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn pulley_non_convergence_is_a_convergence_error() {
+        let not_converged = CdprError::Pulley {
+            cable: 2,
+            source: PulleyError::NotConverged {
+                iterations: 50,
+                residual: 1e-3,
+            },
+        };
+        assert_eq!(not_converged.kind(), ErrorKind::Convergence);
+        let inside = CdprError::Pulley {
+            cable: 0,
+            source: PulleyError::InsidePulley {
+                distance: 0.01,
+                radius: 0.03,
+            },
+        };
+        assert_eq!(inside.kind(), ErrorKind::Geometry);
+        assert_eq!(CdprError::NonFiniteGeometry { cable: 1 }.kind(), ErrorKind::Geometry);
+        assert_eq!(CdprError::ZeroLengthCable { cable: 1 }.kind(), ErrorKind::Geometry);
+        assert_eq!(CdprError::FkNoStart.kind(), ErrorKind::Convergence);
+        assert_eq!(
+            CdprError::NonFinite { argument: "pose" }.kind(),
+            ErrorKind::InvalidInput
+        );
     }
 }

@@ -5,7 +5,7 @@
 use nalgebra::{Matrix3, Vector3};
 
 use crate::error::{CdprError, Result};
-use crate::kinematics::pulley::Sense;
+use crate::model::Sense;
 use crate::model::{FramePulleys, Motion, PlatformPulleys, Robot, RobotSpec};
 
 /// Without (`Conventional`) or with (`Reflective`) platform pulleys.
@@ -16,14 +16,15 @@ pub enum Design {
 }
 
 impl Design {
+    /// Both designs.
+    pub const ALL: [Design; 2] = [Design::Conventional, Design::Reflective];
+
+    /// The design named "conventional" or "reflective".
     pub fn from_name(name: &str) -> Option<Design> {
-        match name {
-            "conventional" => Some(Design::Conventional),
-            "reflective" => Some(Design::Reflective),
-            _ => None,
-        }
+        Design::ALL.into_iter().find(|d| d.name() == name)
     }
 
+    /// Its name: "conventional" or "reflective".
     pub fn name(self) -> &'static str {
         match self {
             Design::Conventional => "conventional",
@@ -32,10 +33,18 @@ impl Design {
     }
 }
 
+/// Names of the presets (`cdpr.presets.<name>` in Python).
+pub const PRESETS: [&str; 3] = ["seed_planar", "seed_spatial", "example_6dof"];
+
+/// The seed's pulley radius (m), frame and platform.
 pub const PULLEY_RADIUS: f64 = 0.030;
+/// The seed's winch radius (m).
 pub const WINCH_RADIUS: f64 = 0.030;
+/// The seed's tension limits (t_min, t_max) in N.
 pub const TENSION_LIMITS: (f64, f64) = (0.05, 13.0);
+/// The seed's planar home (x, y).
 pub const PLANAR_HOME: [f64; 2] = [0.0, 0.30];
+/// The seed's spatial home (x, y, z, φz).
 pub const SPATIAL_HOME: [f64; 4] = [0.0, 0.0, 0.30, 0.0];
 /// The seed's spatial home with all six coordinates (`seed_spatial_with(.., Motion::R3T3)`).
 pub const SPATIAL_HOME_6: [f64; 6] = [0.0, 0.0, 0.30, 0.0, 0.0, 0.0];
@@ -78,7 +87,7 @@ pub fn seed_planar_with(design: Design, platform_radius: f64, platform_sense: [S
         mass,
         inertia: Matrix3::from_diagonal(&Vector3::new(0.0, 0.0, mass * (width * width + height * height) / 12.0)),
         centre_of_mass: Vector3::zeros(),
-        gravity: 9.81,
+        gravity: RobotSpec::GRAVITY,
         t_min: vec![TENSION_LIMITS.0; 2],
         t_max: vec![TENSION_LIMITS.1; 2],
         winch_radius: Some(WINCH_RADIUS),
@@ -139,7 +148,7 @@ pub fn seed_spatial_with(
         mass,
         inertia: box_inertia(mass, 0.090, 0.045, 0.060),
         centre_of_mass: Vector3::zeros(),
-        gravity: 9.81,
+        gravity: RobotSpec::GRAVITY,
         t_min: vec![TENSION_LIMITS.0; 8],
         t_max: vec![TENSION_LIMITS.1; 8],
         winch_radius: Some(WINCH_RADIUS),
@@ -149,6 +158,7 @@ pub fn seed_spatial_with(
     Robot::new(spec)
 }
 
+/// The 6-DoF example's home (x, y, z, φx, φy, φz).
 pub const EXAMPLE_6DOF_HOME: [f64; 6] = [0.0, 0.0, 1.5, 0.0, 0.0, 0.0];
 
 /// A 6-DoF, 8-cable robot of hall size (this project's own layout, not any lab's file): a
@@ -179,7 +189,7 @@ pub fn example_6dof() -> Robot {
         mass,
         inertia: box_inertia(mass, lx, ly, lz),
         centre_of_mass: Vector3::zeros(),
-        gravity: 9.81,
+        gravity: RobotSpec::GRAVITY,
         t_min: vec![10.0; 8],
         t_max: vec![3000.0; 8],
         winch_radius: Some(0.05),

@@ -152,3 +152,60 @@ def test_wheel_installs_into_a_clean_venv_without_rust(tmp_path):
     out = subprocess.run([cli, "show", "seed_planar", "--plot", "r.png"], capture_output=True, text=True, env=env,
                          cwd=tmp_path)
     assert out.returncode == 2 and "pip install 'cdpr[plot]'" in out.stderr
+
+
+def test_every_submodule_is_reachable_without_heavy_imports():
+    """``import cdpr`` reaches every submodule as an attribute (lazily) without importing Dask,
+    pandas or matplotlib; using one of them imports what it needs."""
+    code = (
+        "import sys, cdpr\n"
+        "heavy = ('dask', 'distributed', 'pandas', 'matplotlib')\n"
+        "names = sorted(cdpr._SUBMODULES)\n"
+        "mods = [getattr(cdpr, n) for n in names]\n"
+        "assert all(m.__name__ == 'cdpr.' + n for m, n in zip(mods, names)), mods\n"
+        "assert callable(cdpr.design.sweep) and callable(cdpr.plot.robot) and callable(cdpr.io.read_wirex)\n"
+        "loaded = sorted(m for m in sys.modules if m.split('.')[0] in heavy)\n"
+        "print(len(names), loaded)\n"
+    )
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
+    assert out.returncode == 0, out.stderr
+    count, loaded = out.stdout.split(" ", 1)
+    assert int(count) >= 14
+    assert loaded.strip() == "[]"
+    with pytest.raises(AttributeError, match="no attribute 'nonexistent'"):
+        getattr(cdpr, "nonexistent")
+
+
+def test_the_core_tables_are_the_only_ones():
+    """Motions, methods, workspace outcomes, presets and defaults come from the core; the
+    keyword defaults of ``Robot`` are the core's (a signature can only show literals)."""
+    import inspect
+
+    motions = cdpr.Motion.all()
+    assert tuple(m.name for m in motions) == _core.MOTIONS == cdpr.robot.MOTIONS
+    assert {m.name: m.dof for m in motions} == cdpr.io.DOF
+    assert [m.name for m in motions if m.is_planar] == list(cdpr.robot.PLANAR_MOTIONS)
+    assert cdpr.Motion("1R3T").coordinates == (0, 1, 2, 5) and cdpr.Motion("3R3T").dof == 6
+    with pytest.raises(cdpr.InvalidInputError, match="motion: expected one of '2T'"):
+        cdpr.Motion("2R")
+    assert cdpr.statics.METHODS == _core.METHODS
+    assert sorted(_core.FEASIBILITY.values()) == [0, 1, 2, 3]
+    assert cdpr.presets.PRESETS == _core.PRESETS and all(callable(getattr(cdpr.presets, n)) for n in _core.PRESETS)
+    defaults = inspect.signature(cdpr.Robot).parameters
+    assert defaults["gravity"].default == _core.GRAVITY == cdpr.io.GRAVITY
+    robot = cdpr.Robot("2T", [[-1.0, 1.0], [1.0, 1.0]], [[0.0, 0.0], [0.0, 0.0]])
+    assert robot.gravity == _core.GRAVITY and robot.mass == defaults["mass"].default
+    assert not robot.inertia.any()  # a point mass, as from a robot file without inertia
+
+
+def test_every_error_raised_on_purpose_is_a_cdpr_error():
+    robot = cdpr.Robot("2T", [[-1.0, 1.0], [1.0, 1.0]], [[0.0, 0.0], [0.0, 0.0]])
+    for error in (cdpr.GeometryError, cdpr.InfeasibleError, cdpr.InvalidInputError):
+        assert issubclass(error, cdpr.CdprError) and issubclass(error, ValueError)
+    assert issubclass(cdpr.ConvergenceError, cdpr.CdprError) and issubclass(cdpr.ConvergenceError, RuntimeError)
+    with pytest.raises(cdpr.InvalidInputError):
+        robot.cable_lengths([0.0, 0.0, 0.0])
+    with pytest.raises(cdpr.GeometryError):
+        robot.cable_lengths([1.0, 1.0])
+    with pytest.raises(cdpr.InvalidInputError):
+        cdpr.trajectory.circle([0.0, 0.3], -1.0)

@@ -2,47 +2,14 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass
 from typing import Callable, Optional, Sequence, Tuple
 
 import numpy as np
 
+from ._core import FEASIBILITY
+from .errors import InvalidInputError
+from .results import WorkspaceGrid  # noqa: F401 (cdpr.workspace.WorkspaceGrid as before)
 from .robot import Robot
-
-
-@dataclass(frozen=True)
-class WorkspaceGrid:
-    """Feasibility of every grid point; ``feasible[i, j(, k)]`` is at (axes[0][i], axes[1][j](, axes[2][k]))."""
-
-    axes: Tuple[np.ndarray, ...]
-    feasible: np.ndarray
-    model: str
-    orientation: np.ndarray
-    """The orientation coordinates held fixed over the grid."""
-    undefined: int = 0
-    """Grid points where the cable geometry is undefined (a cable through its anchor or
-    inside its pulley): not feasible."""
-    solver_failed: int = 0
-    """Grid points where the pulley model's iterative solver did not converge: counted as not
-    feasible, but their feasibility is unknown (not "infeasible")."""
-
-    @property
-    def fraction(self) -> float:
-        """Fraction of the grid's points that are feasible."""
-        return float(self.feasible.mean())
-
-    @property
-    def points(self) -> np.ndarray:
-        """Feasible positions (M, 2 or 3)."""
-        mesh = np.meshgrid(*self.axes, indexing="ij")
-        return np.stack([m[self.feasible] for m in mesh], axis=1)
-
-    def extent(self) -> Tuple[Tuple[float, float], ...]:
-        """(min, max) of the feasible positions along each axis."""
-        pts = self.points
-        if len(pts) == 0:
-            return tuple((np.nan, np.nan) for _ in self.axes)
-        return tuple((float(pts[:, k].min()), float(pts[:, k].max())) for k in range(pts.shape[1]))
 
 
 def default_bounds(robot: Robot) -> Tuple[Tuple[float, float], ...]:
@@ -70,16 +37,16 @@ def grid(robot: Robot, *, bounds: Optional[Sequence[Tuple[float, float]]] = None
     ``solver_failed``).
     """
     if not (np.isfinite(resolution) and resolution > 0):
-        raise ValueError(f"resolution: must be finite and > 0, got {resolution}")
+        raise InvalidInputError(f"resolution: must be finite and > 0, got {resolution}")
     dims = 2 if robot.is_planar else 3
     bounds = default_bounds(robot) if bounds is None else tuple(tuple(map(float, b)) for b in bounds)
     if len(bounds) != dims or any(len(b) != 2 or not b[0] < b[1] for b in bounds):
-        raise ValueError(f"bounds: expected {dims} pairs (low, high) with low < high, got {bounds}")
+        raise InvalidInputError(f"bounds: expected {dims} pairs (low, high) with low < high, got {bounds}")
     axes = tuple(np.arange(b[0], b[1] + 0.5 * resolution, resolution) for b in bounds)
     n_rot = robot.dof - dims
     orientation = np.zeros(n_rot) if orientation is None else np.asarray(orientation, dtype=float)
     if orientation.shape != (n_rot,):
-        raise ValueError(f"orientation: expected shape ({n_rot},) for motion {robot.motion}, got {orientation.shape}")
+        raise InvalidInputError(f"orientation: expected shape ({n_rot},) for motion {robot.motion}, got {orientation.shape}")
     mesh = np.meshgrid(*axes, indexing="ij")
     positions = np.stack([m.ravel() for m in mesh], axis=1)
     poses = np.hstack([positions, np.tile(orientation, (len(positions), 1))])
@@ -92,9 +59,10 @@ def grid(robot: Robot, *, bounds: Optional[Sequence[Tuple[float, float]]] = None
             parts.append(robot._wrench_feasibility(poses[chunk], model=model, wrench=wrench))
             progress(k + 1, len(chunks))
         codes = np.concatenate(parts)
-    feasible = (codes == 0).reshape(mesh[0].shape)
-    return WorkspaceGrid(axes, feasible, model, orientation, undefined=int(np.count_nonzero(codes == 2)),
-                         solver_failed=int(np.count_nonzero(codes == 3)))
+    feasible = (codes == FEASIBILITY["feasible"]).reshape(mesh[0].shape)
+    return WorkspaceGrid(axes, feasible, model, orientation,
+                         undefined=int(np.count_nonzero(codes == FEASIBILITY["no_geometry"])),
+                         solver_failed=int(np.count_nonzero(codes == FEASIBILITY["solver_failed"])))
 
 
 def plot_workspace(robot: Robot, result: WorkspaceGrid, filename: Optional[str] = None, *, title: str = ""):
