@@ -126,3 +126,59 @@ fn garbage_poses_return_errors_not_panics() {
         }
     }
 }
+
+/// A calibration's Levenberg–Marquardt iterations allocate nothing once the problem is set up.
+#[test]
+fn calibration_iterations_do_not_allocate() {
+    use cdpr::calibration::{CalibrationOptions, Calibrator, Free};
+    for (robot, model, centre, amplitude) in [
+        (
+            presets::example_6dof(),
+            CableModel::Point,
+            [0.0, 0.0, 1.6, 0.0, 0.0, 0.0],
+            [2.5, 2.0, 0.6, 0.1, 0.1, 0.1],
+        ),
+        (
+            presets::seed_spatial_with(Design::Reflective, 0.03, nalgebra::Vector3::z(), Motion::R3T3).unwrap(),
+            CableModel::Pulley,
+            [0.0, 0.0, 0.3, 0.0, 0.0, 0.0],
+            [0.08, 0.08, 0.08, 0.05, 0.05, 0.3],
+        ),
+    ] {
+        let mut data = robot.data();
+        let mut readings = Vec::new();
+        let mut known = Vec::new();
+        for k in 0..30 {
+            let t = k as f64;
+            let mut q = centre;
+            for (j, value) in q.iter_mut().enumerate() {
+                *value += amplitude[j] * (1.7 * t + 0.9 * j as f64 * t.sqrt()).sin();
+            }
+            robot.inverse_kinematics_mut(&q, model, &mut data).unwrap();
+            // Offsets plus a scatter, so that the start is no exact fit and the solver iterates.
+            readings.extend(
+                data.lengths()
+                    .iter()
+                    .enumerate()
+                    .map(|(i, l)| l + 0.001 + 1e-4 * ((7 * k + i) as f64).sin()),
+            );
+            // Half the poses known, so the gauge is pinned; the rest unknown.
+            known.extend(q.iter().map(|v| if k % 2 == 0 { *v } else { f64::NAN }));
+        }
+        let options = CalibrationOptions {
+            model,
+            free: Free {
+                frame_anchors: true,
+                offsets: true,
+                ..Free::default()
+            },
+            ..CalibrationOptions::default()
+        };
+        let mut calibrator = Calibrator::new(&robot, &readings, Some(&known), None, options).unwrap();
+        let mut report = None;
+        let count = allocations_in(|| report = Some(calibrator.solve()));
+        let report = report.unwrap();
+        assert!(report.iterations >= 1 && report.converged, "{report:?}");
+        assert_eq!(count, 0, "{:?}: {count} allocations in solve", robot.motion());
+    }
+}

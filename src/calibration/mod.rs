@@ -353,7 +353,10 @@ impl Calibrator {
     ) -> Result<Calibrator> {
         let dof = robot.dof();
         if poses.is_empty() || !poses.len().is_multiple_of(dof) {
-            return Err(CdprError::invalid("poses", format!("expected shape (K, {dof}) with K ≥ 1")));
+            return Err(CdprError::invalid(
+                "poses",
+                format!("expected shape (K, {dof}) with K ≥ 1"),
+            ));
         }
         let mut data = robot.data();
         let mut lengths = Vec::with_capacity(poses.len() / dof * robot.n_cables());
@@ -413,9 +416,10 @@ impl Calibrator {
             ));
         }
         let reference_pose = match reference {
-            Some(q) => Some(Pose::from_coordinates(motion, q).map_err(|_| {
-                CdprError::invalid("reference", format!("expected a finite pose of length {dof}"))
-            })?),
+            Some(q) => Some(
+                Pose::from_coordinates(motion, q)
+                    .map_err(|_| CdprError::invalid("reference", format!("expected a finite pose of length {dof}")))?,
+            ),
             None => None,
         };
         // Which slots exist and are free.
@@ -515,10 +519,7 @@ impl Calibrator {
         for (name, value) in &options.guess {
             let (cable, slot) = parse_parameter(name, n, pd)?;
             if slot_index[cable][slot] == NONE {
-                return Err(CdprError::invalid(
-                    "guess",
-                    format!("'{name}' is not a free parameter"),
-                ));
+                return Err(CdprError::invalid("guess", format!("'{name}' is not a free parameter")));
             }
             if !value.is_finite() {
                 return Err(CdprError::invalid("guess", format!("'{name}' is not finite")));

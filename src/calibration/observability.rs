@@ -326,7 +326,9 @@ fn families(calibrator: &Calibrator) -> Vec<Family> {
             }
         }
         frame.generators.push(v);
-        frame.names.push(format!("rotation about {} of the whole robot", AXES[axis]));
+        frame
+            .names
+            .push(format!("rotation about {} of the whole robot", AXES[axis]));
         frame.action.push(known.to_string());
     }
     for axis in 0..pd {
@@ -335,7 +337,9 @@ fn families(calibrator: &Calibrator) -> Vec<Family> {
             v[i * SLOTS + axis] = 1.0;
         }
         frame.generators.push(v);
-        frame.names.push(format!("translation along {} of the whole robot", AXES[axis]));
+        frame
+            .names
+            .push(format!("translation along {} of the whole robot", AXES[axis]));
         frame.action.push(known.to_string());
     }
     families.push(frame);
@@ -366,7 +370,9 @@ fn families(calibrator: &Calibrator) -> Vec<Family> {
             }
         }
         platform.generators.push(v);
-        platform.names.push(format!("a rotation about {} of the platform frame", AXES[axis]));
+        platform
+            .names
+            .push(format!("a rotation about {} of the platform frame", AXES[axis]));
         platform.action.push(known_platform.to_string());
     }
     for axis in 0..pd {
@@ -375,7 +381,9 @@ fn families(calibrator: &Calibrator) -> Vec<Family> {
             v[i * SLOTS + 3 + axis] = 1.0;
         }
         platform.generators.push(v);
-        platform.names.push(format!("a shift along {} of the platform frame", AXES[axis]));
+        platform
+            .names
+            .push(format!("a shift along {} of the platform frame", AXES[axis]));
         platform.action.push(known_platform.to_string());
     }
     families.push(platform);
@@ -475,7 +483,8 @@ fn families(calibrator: &Calibrator) -> Vec<Family> {
             v[i * SLOTS + GAIN] = 1.0;
             v[i * SLOTS + OFFSET] = if reference { 0.0 } else { mean };
             gain.generators.push(v);
-            gain.names.push(format!("gains[{i}] (cable {i}'s reading never changes)"));
+            gain.names
+                .push(format!("gains[{i}] (cable {i}'s reading never changes)"));
             gain.action.push(format!(
                 "fix gains[{i}] or add samples in which cable {i}'s length changes"
             ));

@@ -8,7 +8,10 @@ use crate::{Motion, RobotSpec};
 struct Lcg(u64);
 impl Lcg {
     fn uniform(&mut self, lo: f64, hi: f64) -> f64 {
-        self.0 = self.0.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+        self.0 = self
+            .0
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
         lo + (hi - lo) * (((self.0 >> 11) as f64) / ((1u64 << 53) as f64))
     }
 }
@@ -21,7 +24,11 @@ fn random_robot(motion: Motion, n: usize, rng: &mut Lcg) -> Robot {
         let platform_angle = angle + rng.uniform(0.3, 0.9);
         if motion.is_planar() {
             frame.push(Vector3::new(angle.cos(), angle.sin(), 0.0));
-            platform.push(Vector3::new(0.1 * platform_angle.cos(), 0.1 * platform_angle.sin(), 0.0));
+            platform.push(Vector3::new(
+                0.1 * platform_angle.cos(),
+                0.1 * platform_angle.sin(),
+                0.0,
+            ));
         } else {
             let z = if i % 2 == 0 { 1.0 } else { -1.0 } * rng.uniform(0.6, 1.0);
             frame.push(Vector3::new(angle.cos(), angle.sin(), z));
@@ -39,7 +46,13 @@ fn random_pose(motion: Motion, rng: &mut Lcg, size: f64) -> Vec<f64> {
     motion
         .coordinates()
         .iter()
-        .map(|&c| if c < 3 { rng.uniform(-size, size) } else { rng.uniform(-1.5 * size, 1.5 * size) })
+        .map(|&c| {
+            if c < 3 {
+                rng.uniform(-size, size)
+            } else {
+                rng.uniform(-1.5 * size, 1.5 * size)
+            }
+        })
         .collect()
 }
 
@@ -54,7 +67,10 @@ fn pulley_robots() -> Vec<(Robot, Vec<f64>)> {
     vec![
         (presets::seed_planar(Design::Conventional), vec![0.03, 0.28]),
         (presets::seed_planar(Design::Reflective), vec![-0.02, 0.33]),
-        (presets::seed_spatial(Design::Conventional), vec![0.02, -0.03, 0.28, 0.1]),
+        (
+            presets::seed_spatial(Design::Conventional),
+            vec![0.02, -0.03, 0.28, 0.1],
+        ),
         (presets::seed_spatial(Design::Reflective), vec![0.02, -0.03, 0.28, 0.1]),
         (tilted, vec![0.02, -0.01, 0.3, 0.05, -0.04, 0.1]),
     ]
@@ -101,7 +117,11 @@ fn jacobians_match_finite_differences() {
                 plus.frame[a] += h;
                 minus.frame[a] -= h;
                 let fd = (length(&plus, q) - length(&minus, q)) / (2.0 * h);
-                assert!((fd - jac.d_frame[a]).abs() < 1e-7, "{motion:?} {model:?} da[{i}][{a}]: {fd} vs {}", jac.d_frame[a]);
+                assert!(
+                    (fd - jac.d_frame[a]).abs() < 1e-7,
+                    "{motion:?} {model:?} da[{i}][{a}]: {fd} vs {}",
+                    jac.d_frame[a]
+                );
                 let mut plus = base;
                 let mut minus = base;
                 plus.platform[a] += h;
@@ -119,7 +139,11 @@ fn jacobians_match_finite_differences() {
                 plus.radius += h;
                 minus.radius -= h;
                 let fd = (length(&plus, q) - length(&minus, q)) / (2.0 * h);
-                assert!((fd - jac.d_radius).abs() < 1e-7, "{motion:?} dr[{i}]: {fd} vs {}", jac.d_radius);
+                assert!(
+                    (fd - jac.d_radius).abs() < 1e-7,
+                    "{motion:?} dr[{i}]: {fd} vs {}",
+                    jac.d_radius
+                );
                 assert!(jac.d_radius.abs() > 1e-3, "a vacuous radius derivative");
                 radius_checked += 1;
             } else {
@@ -174,10 +198,7 @@ fn gauge(motion: Motion) -> (Vec<String>, Vec<(usize, usize)>) {
     } else {
         vec![(0, 0), (0, 1), (0, 2), (1, 1), (1, 2), (2, 2)]
     };
-    let names = coords
-        .iter()
-        .map(|&(i, a)| parameter_name(i, a))
-        .collect();
+    let names = coords.iter().map(|&(i, a)| parameter_name(i, a)).collect();
     (names, coords)
 }
 
@@ -387,7 +408,10 @@ fn every_unobservable_case_is_named() {
     let err = Calibrator::new(&point, &lengths, None, None, options)
         .unwrap_err()
         .to_string();
-    assert!(err.contains("a common scale of the whole robot against the gains is unobservable"), "{err}");
+    assert!(
+        err.contains("a common scale of the whole robot against the gains is unobservable"),
+        "{err}"
+    );
     assert!(!err.contains("rotation"), "{err}");
 }
 
@@ -487,13 +511,20 @@ fn schur_step_equals_the_dense_damped_step() {
         }
         let step = normal.cholesky().unwrap().solve(&(-(jac.transpose() * &r)));
         for j in 0..p {
-            assert!((step[j] - c.step_theta[j]).abs() < 1e-9 * (1.0 + step[j].abs()), "{motion:?} θ{j}: {} vs {}", step[j], c.step_theta[j]);
+            assert!(
+                (step[j] - c.step_theta[j]).abs() < 1e-9 * (1.0 + step[j].abs()),
+                "{motion:?} θ{j}: {} vs {}",
+                step[j],
+                c.step_theta[j]
+            );
         }
         for (col, &(k, j)) in columns.iter().enumerate() {
             let slot = c.pose_free[k][..j].iter().filter(|&&f| f).count();
             let ours = c.step_pose[k][slot];
-            assert!((step[p + col] - ours).abs() < 1e-9 * (1.0 + ours.abs()), "{motion:?} q{k},{j}");
+            assert!(
+                (step[p + col] - ours).abs() < 1e-9 * (1.0 + ours.abs()),
+                "{motion:?} q{k},{j}"
+            );
         }
     }
 }
-

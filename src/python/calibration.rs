@@ -22,9 +22,8 @@ fn options(
     max_iterations: usize,
     tol: f64,
 ) -> PyResult<CalibrationOptions> {
-    let loss = Loss::from_name(loss).ok_or_else(|| {
-        PyValueError::new_err(format!("loss: expected 'linear', 'huber' or 'soft_l1', got '{loss}'"))
-    })?;
+    let loss = Loss::from_name(loss)
+        .ok_or_else(|| PyValueError::new_err(format!("loss: expected 'linear', 'huber' or 'soft_l1', got '{loss}'")))?;
     Ok(CalibrationOptions {
         model: parse_model(model)?,
         free: Free::from_names(&free).map_err(to_py_err)?,
@@ -76,8 +75,7 @@ pub(crate) fn _calibrate<'py>(
     };
     let (calibrator, report, calibrated) = py
         .detach(|| {
-            let mut calibrator =
-                Calibrator::new(&core, &lengths, poses.as_deref(), reference.as_deref(), options)?;
+            let mut calibrator = Calibrator::new(&core, &lengths, poses.as_deref(), reference.as_deref(), options)?;
             let report = calibrator.solve();
             let calibrated = calibrator.calibrated_robot()?;
             Ok((calibrator, report, calibrated))
@@ -143,7 +141,7 @@ pub(crate) fn _calibration_information<'py>(
         .map_err(to_py_err)?;
     let p = names.len();
     let k = blocks.len() / (n * p).max(1);
-    let array = numpy::ndarray::Array3::from_shape_vec((k, n, p), blocks)
-        .map_err(|e| PyValueError::new_err(e.to_string()))?;
+    let array =
+        numpy::ndarray::Array3::from_shape_vec((k, n, p), blocks).map_err(|e| PyValueError::new_err(e.to_string()))?;
     Ok((array.into_pyarray(py).into_any(), names))
 }
