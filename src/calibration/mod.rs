@@ -324,6 +324,8 @@ pub struct Calibrator {
 /// Minimum damping and its bound.
 const DAMPING_START: f64 = 1e-6;
 const DAMPING_MAX: f64 = 1e16;
+/// Largest damping at which the cost test may stop the iteration.
+const COST_TEST_DAMPING: f64 = 1e-3;
 /// Relative floor of the damping's diagonal.
 const DIAGONAL_FLOOR: f64 = 1e-12;
 
@@ -808,12 +810,15 @@ impl Calibrator {
             let objective = self.current.objective;
             let ratio = if predicted > 0.0 { actual / predicted } else { -1.0 };
             if ratio > 1e-4 && actual > 0.0 {
+                let nearly_gauss_newton = damping <= COST_TEST_DAMPING;
                 std::mem::swap(&mut self.current, &mut self.trial);
                 fresh = true;
                 damping *= (1.0 / 3.0f64).max(1.0 - (2.0 * ratio - 1.0).powi(3));
                 damping = damping.max(1e-15);
                 factor_up = 2.0;
-                if actual <= tol * objective && predicted <= tol * objective {
+                // A heavily damped step is short whatever the slope: only a (nearly)
+                // Gauss–Newton step's small decrease means a minimum.
+                if nearly_gauss_newton && actual <= tol * objective && predicted <= tol * objective {
                     stop = Stop::Cost;
                     break;
                 }
