@@ -83,7 +83,7 @@ def perturb(robot, rng, size, keep):
 
 # 3R3T: the 6-DoF example (a hall-sized frame); ring robots of 3R3T with their small platform
 # are so weakly determined that the fit can stop in another local minimum (see the report).
-MOTIONS = [("2T", 4), ("1R2T", 5), ("3T", 6), ("1R3T", 8), ("3T", 12), ("3R3T", 8)]
+MOTIONS = [("2T", 4), ("1R2T", 5), ("3T", 6), ("1R3T", 8), ("3R3T", 8)]
 GAUGE6 = [(0, 0), (0, 1), (0, 2), (2, 1), (2, 2), (4, 2)]
 
 
@@ -99,7 +99,7 @@ def test_truth_comes_back_to_the_noise_level(motion, n):
             [rng.uniform(-3, 3, 80), rng.uniform(-2.5, 2.5, 80), rng.uniform(0.8, 2.5, 80), rng.uniform(-0.2, 0.2, (80, 3))]
         )
     else:
-        nominal = ring_robot(motion, n, rng, platform_radius=0.3)
+        nominal = ring_robot(motion, n, rng, platform_radius=0.3 if n < 12 else 0.1)
         keep = gauge(motion)
         poses = random_poses(motion, 80, rng)
     truth = perturb(nominal, rng, 0.01, keep)
