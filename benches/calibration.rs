@@ -52,8 +52,8 @@ fn problem(k: usize) -> (Robot, Vec<f64>, CalibrationOptions) {
             0.3 * (rng.uniform() - 0.5),
         ];
         truth.inverse_kinematics_mut(&q, CableModel::Point, &mut data).unwrap();
-        for i in 0..8 {
-            readings.push(data.lengths()[i] + offsets[i] + 2e-4 * rng.normal());
+        for (length, offset) in data.lengths().iter().zip(&offsets) {
+            readings.push(length + offset + 2e-4 * rng.normal());
         }
     }
     let options = CalibrationOptions {

@@ -11,6 +11,9 @@
 //! densely. Robust losses enter as IRLS weights. Every buffer is allocated in
 //! [`Calibrator::new`]; [`Calibrator::solve`] allocates nothing.
 
+// Index loops mirror the equations (several arrays per index); NaN-aware `!(x > 0)` tests.
+#![allow(clippy::needless_range_loop, clippy::neg_cmp_op_on_partial_ord)]
+
 pub mod geometry;
 mod linalg;
 mod observability;
