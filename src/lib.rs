@@ -7,6 +7,7 @@
 
 pub mod cable_properties;
 pub mod cables;
+pub mod calibration;
 pub mod control;
 pub mod data;
 pub mod description;

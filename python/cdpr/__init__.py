@@ -10,9 +10,10 @@ import Dask, pandas or matplotlib.
 
 import importlib as _importlib
 
-from . import cables, interference, io, presets, study, trajectory, workspace
+from . import cables, calibration, interference, io, presets, study, trajectory, workspace
 from ._core import MAX_CABLES, __version__
 from .cables import Cables, EquilibriumResult, UnstrainedResult
+from .calibration import Calibration, calibrate
 from .errors import CdprError, ConvergenceError, GeometryError, InfeasibleError, InvalidInputError
 from .interference import Box, ConvexHull, Cylinder, InterferenceResult, Mesh, PathInterference, Sphere, read_obstacles
 from .statics import TensionResult, distribute_tensions
@@ -26,6 +27,9 @@ __all__ = [
     "UnstrainedResult",
     "EquilibriumResult",
     "cables",
+    "calibration",
+    "calibrate",
+    "Calibration",
     "FixedPulleys",
     "SwivelPulleys",
     "IKResult",

@@ -3,6 +3,7 @@
 
 mod bench;
 mod cables;
+mod calibration;
 mod control;
 mod convert;
 mod dynamics;
@@ -71,5 +72,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<interference::InterferenceResult>()?;
     m.add_class::<interference::PathInterference>()?;
     m.add_function(wrap_pyfunction!(interference::read_obstacles, m)?)?;
+    m.add_function(wrap_pyfunction!(calibration::_calibrate, m)?)?;
+    m.add_function(wrap_pyfunction!(calibration::_calibration_information, m)?)?;
     Ok(())
 }
