@@ -331,10 +331,10 @@ fn cables_in_robot_files_round_trip_and_are_checked() {
     let scalar = format!("{base}\n[cables]\naxial_stiffness = 1e5\nlinear_mass = 0.01\n");
     let read = Robot::from_toml_str(&scalar).unwrap();
     assert_eq!(read.cables().unwrap(), &Cables::uniform(8, 1e5, 0.01));
-    let unknown = format!("{base}\n[cables]\naxial_stiffness = 1e5\ndiameter = 0.002\n");
+    let unknown = format!("{base}\n[cables]\naxial_stiffness = 1e5\ncolour = 0.002\n");
     let message = Robot::from_toml_str(&unknown).unwrap_err().to_string();
     assert!(
-        message.contains("cables.diameter") && message.contains("unknown"),
+        message.contains("cables.colour") && message.contains("unknown"),
         "{message}"
     );
     let negative = format!("{base}\n[cables]\naxial_stiffness = [1e5, 1e5, -1, 1e5, 1e5, 1e5, 1e5, 1e5]\n");

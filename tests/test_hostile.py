@@ -96,7 +96,10 @@ def test_huge_integers_are_value_errors():
         for bad in (2**63, 10**400):
             expect(ValueError, r.forward_kinematics, l, max_iterations=bad)
             expect(ValueError, r.control_loop, max_iterations=bad)
+            expect(ValueError, r.simulate, r.home, np.zeros(6), [0.0, 0.1], np.full((2, 8), 100.0),
+                   substeps=bad)
         assert r.forward_kinematics(l, max_iterations=2**62).converged
+        assert r.simulate(r.home, np.zeros(6), [0.0, 0.1], np.full((2, 8), 100.0), substeps=2).poses.shape == (2, 6)
     ''')
 
 

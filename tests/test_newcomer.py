@@ -294,14 +294,16 @@ def test_convert_of_a_caspr_bodies_file_asks_for_its_cables(capsys, tmp_path):
 
 def test_the_package_ships_the_examples(tmp_path):
     names = cdpr.examples.names()
-    sources = {p.name: p for p in EXAMPLES.iterdir()}
-    sources.update({p.name: p for p in (ROOT / "tests" / "data").iterdir()})
+    packaged = pathlib.Path(cdpr.examples.path("planar_1r2t.toml")).resolve().parent
     assert {"planar_1r2t.toml", "seed_planar.wcrfx", "seed_spatial_bodies.xml", "seed_spatial_cables.xml",
-            "seed_planar_pulley_radius_sweep.toml"} <= set(names)
-    assert set(p.name for p in EXAMPLES.iterdir()) <= set(names)
-    for name in names:
-        # One source: each packaged file is the repository's file (copy it there when it changes).
-        assert pathlib.Path(cdpr.examples.path(name)).read_bytes() == sources[name].read_bytes(), name
+            "seed_planar_pulley_radius_sweep.toml", "room.toml", "table.stl"} <= set(names)
+    # One source: every robot, spec or room file of examples/ (and the seed's field files in
+    # tests/data) is a link to the packaged file, so the two cannot drift apart.
+    repo_files = [p for p in EXAMPLES.iterdir() if p.suffix in (".toml", ".json", ".wcrfx", ".xml", ".stl")]
+    repo_files += [ROOT / "tests" / "data" / n for n in names if (ROOT / "tests" / "data" / n).exists()]
+    assert len(repo_files) >= len(names)
+    for p in repo_files:
+        assert p.is_symlink() and p.resolve() == packaged / p.name, p
     robot = cdpr.Robot.from_file(cdpr.examples.path("planar_1r2t.toml"))
     assert robot.motion == "1R2T"
     folder = cdpr.examples.copy(str(tmp_path / "mine"))

@@ -10,6 +10,8 @@ import numpy.typing as npt
 __all__ = [
     "__version__",
     "MAX_CABLES",
+    "_BENCH_MAX_SAMPLES",
+    "_EXAMPLE_6DOF_BOUNDS_ACTIVE",
     "Motion",
     "MOTIONS",
     "METHODS",
@@ -42,6 +44,8 @@ __all__ = [
     "InterferenceResult",
     "PathInterference",
     "read_obstacles",
+    "_calibrate",
+    "_calibration_information",
 ]
 
 __version__: str

@@ -12,7 +12,8 @@ use super::to_py_err;
 impl PyRobot {
     /// Integrates the platform's motion under cable `tensions` (N, n) given at `time` (N,);
     /// see `cdpr/_core.pyi`.
-    #[pyo3(signature = (pose, velocity, time, tensions, *, model="point", wrench=None, substeps=4))]
+    #[pyo3(signature = (pose, velocity, time, tensions, *, model="point", wrench=None, substeps=super::convert::Int(4)))]
+    #[pyo3(text_signature = "($self, pose, velocity, time, tensions, *, model=\"point\", wrench=None, substeps=4)")]
     #[allow(clippy::too_many_arguments)]
     fn simulate<'py>(
         &self,
@@ -23,9 +24,10 @@ impl PyRobot {
         tensions: &Bound<'py, PyAny>,
         model: &str,
         wrench: Option<&Bound<'py, PyAny>>,
-        substeps: i64,
+        substeps: super::convert::Int,
     ) -> PyResult<SimulationResult> {
         let model = parse_model(model)?;
+        let substeps = substeps.0;
         // The work is samples × substeps integration steps: a bound keeps a call finite.
         const MAX_SUBSTEPS: i64 = 10_000;
         if !(1..=MAX_SUBSTEPS).contains(&substeps) {

@@ -110,7 +110,7 @@ impl PyRobot {
         controller_model: &str,
         path: Option<(String, f64, [f64; 3], String)>,
         tol: f64,
-        max_iterations: i64,
+        max_iterations: super::convert::Int,
     ) -> PyResult<Bound<'py, PyDict>> {
         let controller = parse_model(controller_model)?;
         let dof = self.robot.dof();
@@ -121,7 +121,7 @@ impl PyRobot {
             Some((shape, size, centre, plane)) => Some(make_path(shape, *size, *centre, plane)?),
             None => None,
         };
-        let mut options = super::robot::fk_options(Some(tol), Some(max_iterations), None)?;
+        let mut options = super::robot::fk_options(Some(tol), Some(max_iterations.0), None)?;
         options.max_residual = f64::INFINITY;
         let samples = flat.len() / dof;
         let robot = &*self.robot;

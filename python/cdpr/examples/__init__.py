@@ -1,10 +1,11 @@
 """Example files that ship with the package: the robot files of every preset, two robots of
 the project's own (a planar 1R2T and a suspended 3T robot), the design-sweep specs, and the
-seed's robots as WireX (.wcrfx) and CASPR (bodies and cables .xml) files.
+seed's robots as WireX (.wcrfx) and CASPR (bodies and cables .xml) files, and the room of the
+interference example (``room.toml`` with the table ``table.stl``).
 
 ``cdpr.examples.path(name)`` is the file's path; ``cdpr.examples.copy(folder)`` writes them all
 into a folder of your own; ``python -m cdpr.examples [FOLDER]`` lists them (or copies them).
-The same files are in the repository's ``examples/`` and ``tests/data/`` folders.
+The repository's ``examples/`` and ``tests/data/`` folders link to these files (one copy).
 """
 
 from __future__ import annotations
@@ -16,7 +17,7 @@ from typing import List
 from ..errors import InvalidInputError
 
 _HERE = os.path.dirname(os.path.abspath(__file__))
-_EXTENSIONS = (".toml", ".json", ".wcrfx", ".xml")
+_EXTENSIONS = (".toml", ".json", ".wcrfx", ".xml", ".stl")
 
 __all__ = ["names", "path", "copy"]
 
