@@ -63,10 +63,32 @@ fn own_designs_load_and_hold_their_weight_at_home() {
     }
 }
 
+/// Obstacle files (cdpr.interference), not robot files.
+const OBSTACLE_FILES: [&str; 1] = ["room.toml"];
+
+/// The interference example's room: a floor (box), a column (cylinder) and a table read from
+/// the STL file beside it.
+#[test]
+fn the_room_loads_its_obstacles_and_the_table_mesh() {
+    use cdpr::interference::{files::obstacles_from_file, ShapeKind};
+    let room = obstacles_from_file(examples().join(OBSTACLE_FILES[0])).unwrap_or_else(|e| panic!("{e}"));
+    let kinds: Vec<&str> = room
+        .iter()
+        .map(|o| match o.kind() {
+            ShapeKind::Box { .. } => "box",
+            ShapeKind::Cylinder { .. } => "cylinder",
+            ShapeKind::Mesh(_) => "mesh",
+            _ => "other",
+        })
+        .collect();
+    assert_eq!(kinds, ["box", "cylinder", "mesh"]);
+}
+
 #[test]
 fn every_example_file_is_checked() {
     let mut checked: Vec<String> = presets().iter().map(|(f, _)| f.to_string()).collect();
     checked.extend(OWN_DESIGNS.iter().map(|(f, _)| f.to_string()));
+    checked.extend(OBSTACLE_FILES.iter().map(|f| f.to_string()));
     for entry in std::fs::read_dir(examples()).unwrap() {
         let name = entry.unwrap().file_name().into_string().unwrap();
         // Sweep specs are not robot files; tests/test_design.py runs them.
