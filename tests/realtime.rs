@@ -220,6 +220,7 @@ fn cable_mechanics_and_the_cable_loop_do_not_allocate() {
         }
     }
     assert_eq!(steps, 27);
+}
 
 /// A grid of 2·k² triangles over [-0.5, 0.5]² at height z, bumped so the BVH has depth.
 fn grid_mesh(k: usize, z: f64) -> cdpr::interference::Mesh {
@@ -315,6 +316,7 @@ fn interference_checks_do_not_allocate() {
         assert!(contact.parameter.is_some());
     });
     assert_eq!(count, 0, "first_contact: {count} allocations");
+}
 
 /// A calibration's Levenberg–Marquardt iterations allocate nothing once the problem is set up.
 #[test]
