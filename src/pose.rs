@@ -28,11 +28,18 @@ pub fn angular_velocity_map(angles: &Vector3<f64>) -> Matrix3<f64> {
 }
 
 /// Wraps an angle to (−π, π]. Angles already in that interval come back unchanged (bit for
-/// bit); others are reduced by a multiple of 2π. Non-finite input gives NaN or itself.
+/// bit); others up to 1e3 rad are reduced by a multiple of 2π; larger ones go to the angle of
+/// the same (sin, cos) (reducing by the inexact floating-point 2π would change the rotation:
+/// −1e300 rad would become another angle). Non-finite input gives NaN or itself.
 pub fn wrap_angle(angle: f64) -> f64 {
     use std::f64::consts::{PI, TAU};
     if angle > -PI && angle <= PI {
         return angle;
+    }
+    if angle.abs() > 1e3 {
+        // sin and cos reduce their argument exactly.
+        let a = angle.sin().atan2(angle.cos());
+        return if a == -PI { PI } else { a };
     }
     let reduced = angle.rem_euclid(TAU);
     if reduced > PI {
@@ -134,6 +141,15 @@ mod tests {
             let turns = (a - w) / TAU;
             assert!((turns - turns.round()).abs() < 1e-12, "{a} -> {w}");
             assert!((w.sin() - a.sin()).abs() < 1e-12 && (w.cos() - a.cos()).abs() < 1e-12);
+        }
+        // Huge angles keep their rotation (rem_euclid by TAU would not: k·(2π − TAU) rad off).
+        for a in [1e4, -1e14, 1e150, -1e300, f64::MAX, -f64::MAX] {
+            let w = wrap_angle(a);
+            assert!(w > -PI && w <= PI, "{a} -> {w}");
+            assert!(
+                (w.sin() - a.sin()).abs() < 1e-15 && (w.cos() - a.cos()).abs() < 1e-15,
+                "{a} -> {w}"
+            );
         }
         assert!(wrap_angle(f64::NAN).is_nan());
         assert!(wrap_angle(f64::INFINITY).is_nan());
