@@ -113,6 +113,9 @@ impl Robot {
         };
         let step_limit = 0.2 * l0.iter().fold(f64::INFINITY, |m, &l| m.min(l));
 
+        // Iterate on wrapped angles: a huge angle (1e300 rad) is a different rotation once
+        // reduced (2π is not exact in floating point), and a Newton step cannot move it.
+        wrap_pose_angles(motion, &mut q[..dof]);
         let mut r = [0.0; 6];
         let mut pose = Pose::from_coordinates(motion, &q[..dof])?;
         let mut start = self.balance(&pose, &q[..dof], l0, kind, model, external, ws, &mut r);
@@ -232,7 +235,14 @@ impl Robot {
                 break;
             }
         }
-        wrap_pose_angles(motion, &mut q[..dof]);
+        let mut wrapped = q;
+        wrap_pose_angles(motion, &mut wrapped[..dof]);
+        if wrapped != q {
+            // The balance and state of the wrapped pose, the one returned.
+            q = wrapped;
+            let pose = Pose::from_coordinates(motion, &q[..dof])?;
+            (norm, ok) = self.balance(&pose, &q[..dof], l0, kind, model, external, ws, &mut r)?;
+        }
         let converged = ok && norm <= tolerance(ws);
         if !converged && guess.is_some() {
             // The guess led Newton into a stall (e.g. cables gone slack): once more from the
