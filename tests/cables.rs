@@ -417,3 +417,65 @@ fn elastic_equilibrium_needs_finite_stiffness_and_reports_bad_input() {
         report.residual <= 1e-10 * (1.0 + 30.0 * 9.81 + ws.tensions.iter().sum::<f64>())
     );
 }
+
+/// Fuzz seed 2871059052881971639 (cable target): a guess with a huge angle (−1e300 rad) whose
+/// unstrained lengths hold it. `converged` used to be checked before the angles were wrapped,
+/// and rem_euclid by the inexact 2π turned −1e300 into another rotation (0.72 rad): reported
+/// 4e-10 N, 1045 N at the returned pose. Now the reported residual is the returned pose's.
+#[test]
+fn equilibrium_from_a_huge_angle_reports_the_returned_pose() {
+    let q = [
+        -0.04008330581779168,
+        0.01341870038762509,
+        1.536865698900914,
+        0.020728832456798768,
+        -1e300,
+        -0.0412071452829543,
+    ];
+    let mut converged = 0;
+    for (robot, model) in [
+        (presets::example_6dof(), CableModel::Point),
+        (presets::example_6dof(), CableModel::Pulley),
+    ] {
+        let robot = with_cables(&robot, 1.0e5, 0.0);
+        let mut ws = CableWorkspace::new(&robot);
+        let report = robot
+            .unstrained_lengths_mut(&q, CableKind::Elastic, model, Method::Exact, None, &mut ws)
+            .unwrap();
+        assert!(report.feasible, "{model:?}: {report:?}");
+        let l0 = ws.unstrained.clone();
+        let mut pose = vec![0.0; 6];
+        let eq = robot
+            .equilibrium_mut(
+                &l0,
+                CableKind::Elastic,
+                model,
+                Some(&q),
+                None,
+                &EquilibriumOptions::default(),
+                &mut ws,
+                &mut pose,
+            )
+            .unwrap();
+        assert!(eq.converged, "{model:?}: {eq:?}");
+        converged += 1;
+        assert!(pose[3..].iter().all(|a| a.abs() <= std::f64::consts::PI), "{pose:?}");
+        // The same rotation as the guess (the one whose cables hold it), and the position.
+        let (r_guess, r_out) = (
+            cdpr::pose::rotation_matrix(&nalgebra::Vector3::new(q[3], q[4], q[5])),
+            cdpr::pose::rotation_matrix(&nalgebra::Vector3::new(pose[3], pose[4], pose[5])),
+        );
+        assert!((r_guess - r_out).norm() < 1e-9, "{model:?}: {pose:?}");
+        assert!((0..3).all(|k| (pose[k] - q[k]).abs() < 1e-9), "{model:?}: {pose:?}");
+        // The residual re-evaluated at the returned pose is the one reported.
+        let (mut w, mut g) = (vec![0.0; 6], vec![0.0; 6]);
+        assert!(robot
+            .cable_state_mut(&pose, &l0, CableKind::Elastic, model, &mut ws)
+            .unwrap());
+        robot.cable_wrench_of(&ws, &mut w).unwrap();
+        robot.static_wrench(&pose, None, &mut g).unwrap();
+        let r = w.iter().zip(&g).map(|(a, b)| (a - b).powi(2)).sum::<f64>().sqrt();
+        assert!((r - eq.residual).abs() <= 1e-9 * (1.0 + r), "{model:?}: {r} vs {eq:?}");
+    }
+    assert_eq!(converged, 2);
+}
