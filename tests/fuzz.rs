@@ -592,6 +592,22 @@ fn cables_case(seed: u64) -> Result<(), TestCaseError> {
             ensure(eq.residual.is_finite() && finite(&pose), || {
                 format!("cables: converged with residual {} at {pose:?}", eq.residual)
             })?;
+            // `converged` is checked on the returned pose: the cables' wrench there balances
+            // gravity as reported (both models).
+            let mut w = vec![0.0; robot.dof()];
+            let mut g = vec![0.0; robot.dof()];
+            if robot.cable_state_mut(&pose, &l0, kind, model, &mut ws).unwrap_or(false)
+                && robot.cable_wrench_of(&ws, &mut w).is_ok()
+                && robot.static_wrench(&pose, None, &mut g).is_ok()
+            {
+                let r = w.iter().zip(&g).map(|(a, b)| (a - b).powi(2)).sum::<f64>().sqrt();
+                ensure((r - eq.residual).abs() <= 1e-9 * (1.0 + r), || {
+                    format!(
+                        "cables ({model:?}): residual {r} at the returned pose, reported {}",
+                        eq.residual
+                    )
+                })?;
+            }
         }
     }
     let mut k = vec![0.0; robot.dof() * robot.dof()];
