@@ -31,8 +31,12 @@ def all_robots():
     return robots
 
 
-@pytest.mark.parametrize("path", sorted(EXAMPLES.glob("*.toml")) + sorted(EXAMPLES.glob("*.json")),
-                         ids=lambda p: p.name)
+#: Obstacle files of the interference example, not robot files (tests/examples.rs reads them).
+OBSTACLE_FILES = {"room.toml"}
+
+
+@pytest.mark.parametrize("path", [p for p in sorted(EXAMPLES.glob("*.toml")) + sorted(EXAMPLES.glob("*.json"))
+                                  if p.name not in OBSTACLE_FILES], ids=lambda p: p.name)
 def test_every_example_loads(path):
     if "sweep" in path.name:
         pytest.skip("a sweep spec, not a robot file")

@@ -42,14 +42,22 @@ def test_calibrate_against_scipy(benchmark, k):
     nominal, readings = problem(k)
     cal = benchmark(cdpr.calibrate, nominal, readings, fixed=FIXED)
     assert cal.converged
-    ours = benchmark.stats.stats.median
+    if benchmark.disabled:
+        # The normal run checks the cost against SciPy on the small problem only (SciPy takes
+        # minutes on K = 1000); speed is asserted only with --benchmark-enable.
+        if k > 40:
+            return
+        ours = None
+    else:
+        ours = benchmark.stats.stats.median
     reference = Problem(nominal, readings, cal.parameters)
     start = np.array([nominal.forward_kinematics(m).pose for m in readings])
     began = time.perf_counter()
     fit = reference.solve(reference.start(cal.nominal, start))
     scipy_time = time.perf_counter() - began
-    benchmark.extra_info.update(
-        {"scipy_seconds": scipy_time, "speed_up": scipy_time / ours, "cost": cal.cost, "scipy_cost": 2 * fit.cost}
-    )
     assert cal.cost <= 2 * fit.cost * (1 + 1e-9)
-    assert scipy_time / ours >= 50, (scipy_time, ours)
+    if ours is not None:
+        benchmark.extra_info.update(
+            {"scipy_seconds": scipy_time, "speed_up": scipy_time / ours, "cost": cal.cost, "scipy_cost": 2 * fit.cost}
+        )
+        assert scipy_time / ours >= 50, (scipy_time, ours)
