@@ -7,9 +7,9 @@
 use nalgebra::Vector3;
 
 use crate::error::{CdprError, Result};
-use crate::kinematics::pulley::{self, FramePulley, PlatformPulley};
+use crate::kinematics::pulley::{self, FramePulley};
 use crate::kinematics::CableModel;
-use crate::model::{FramePulleys, PlatformPulleys, Robot};
+use crate::model::{FramePulleys, Robot};
 use crate::pose::{angular_velocity_map, Pose};
 
 /// Cables shorter than this are treated as passing through their anchor (as the core's IK).
@@ -67,21 +67,7 @@ pub fn cable_jacobian(
             },
             None => unreachable_point(),
         };
-        let platform = robot.platform_pulleys().map(|p| match p {
-            PlatformPulleys::Fixed {
-                radius,
-                sense,
-                end_angle,
-            } => PlatformPulley::Fixed {
-                radius: radius[i],
-                sense: sense[i],
-                end_angle: end_angle[i] + pose.angles.z,
-            },
-            PlatformPulleys::Swivel { radius, axis } => PlatformPulley::Swivel {
-                radius: radius[i],
-                axis: pose.rotation * axis[i],
-            },
-        });
+        let platform = robot.platform_pulley(pose, i);
         let cable = pulley::solve_cable(&frame, &e, platform.as_ref())
             .map_err(|source| CdprError::Pulley { cable: i, source })?;
         let u = cable.direction;

@@ -88,6 +88,26 @@ impl Robot {
         pose.position + pose.rotation * self.platform_anchors()[i]
     }
 
+    /// Platform pulley i at `pose` (axis and end angle turned into the world), if there is one.
+    #[inline]
+    pub(crate) fn platform_pulley(&self, pose: &Pose, i: usize) -> Option<PlatformPulley> {
+        self.platform_pulleys().map(|p| match p {
+            PlatformPulleys::Fixed {
+                radius,
+                sense,
+                end_angle,
+            } => PlatformPulley::Fixed {
+                radius: radius[i],
+                sense: sense[i],
+                end_angle: end_angle[i] + pose.angles.z,
+            },
+            PlatformPulleys::Swivel { radius, axis } => PlatformPulley::Swivel {
+                radius: radius[i],
+                axis: pose.rotation * axis[i],
+            },
+        })
+    }
+
     fn point_ik(&self, pose: &Pose, data: &mut Data) -> Result<()> {
         for i in 0..self.n_cables() {
             let a = self.frame_anchors()[i];
@@ -125,21 +145,7 @@ impl Robot {
                     axis: axis[i],
                 },
             };
-            let platform_pulley = self.platform_pulleys().map(|p| match p {
-                PlatformPulleys::Fixed {
-                    radius,
-                    sense,
-                    end_angle,
-                } => PlatformPulley::Fixed {
-                    radius: radius[i],
-                    sense: sense[i],
-                    end_angle: end_angle[i] + pose.angles.z,
-                },
-                PlatformPulleys::Swivel { radius, axis } => PlatformPulley::Swivel {
-                    radius: radius[i],
-                    axis: pose.rotation * axis[i],
-                },
-            });
+            let platform_pulley = self.platform_pulley(pose, i);
             let e = self.platform_point(pose, i);
             let cable = pulley::solve_cable(&frame_pulley, &e, platform_pulley.as_ref())
                 .map_err(|source| CdprError::Pulley { cable: i, source })?;
