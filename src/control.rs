@@ -266,20 +266,12 @@ impl ControlLoop {
             &mut self.output.tensions,
         )?;
         self.output.lengths.copy_from_slice(&self.data.lengths);
-        match robot.winch_radius() {
-            Some(r) => {
-                for ((alpha, l), l_home) in self
-                    .output
-                    .angles
-                    .iter_mut()
-                    .zip(&self.data.lengths)
-                    .zip(&self.home_lengths)
-                {
-                    *alpha = -(l - l_home) / r;
-                }
-            }
-            None => self.output.angles.fill(f64::NAN),
-        }
+        actuator_angles(
+            robot.winch_radius(),
+            &self.data.lengths,
+            &self.home_lengths,
+            &mut self.output.angles,
+        );
         Ok(&self.output)
     }
 
@@ -349,20 +341,24 @@ impl ControlLoop {
         };
         self.output.tensions.copy_from_slice(&cables.ws.tensions);
         self.output.lengths.copy_from_slice(&cables.ws.unstrained);
-        match robot.winch_radius() {
-            Some(r) => {
-                for ((alpha, l), l_home) in self
-                    .output
-                    .angles
-                    .iter_mut()
-                    .zip(&cables.ws.unstrained)
-                    .zip(&self.home_lengths)
-                {
-                    *alpha = -(l - l_home) / r;
-                }
-            }
-            None => self.output.angles.fill(f64::NAN),
-        }
+        actuator_angles(
+            robot.winch_radius(),
+            &cables.ws.unstrained,
+            &self.home_lengths,
+            &mut self.output.angles,
+        );
         Ok(&self.output)
+    }
+}
+
+/// Actuator angles of eq. 1, α = −(l − l_home)/r_w, into `angles`; NaN without a winch radius.
+fn actuator_angles(winch_radius: Option<f64>, lengths: &[f64], home_lengths: &[f64], angles: &mut [f64]) {
+    match winch_radius {
+        Some(r) => {
+            for ((alpha, l), l_home) in angles.iter_mut().zip(lengths).zip(home_lengths) {
+                *alpha = -(l - l_home) / r;
+            }
+        }
+        None => angles.fill(f64::NAN),
     }
 }
