@@ -128,3 +128,50 @@ impl Robot {
         Ok(())
     }
 }
+
+impl Robot {
+    /// The controller's calibration at `home`: `offset = l_real(home) − l_ctrl(home)` (n), so
+    /// that the commanded and the real lengths agree there (the error map's calibration).
+    pub fn calibration_offset_mut(
+        &self,
+        home: &[f64],
+        controller: CableModel,
+        data: &mut Data,
+        offset: &mut [f64],
+    ) -> Result<()> {
+        crate::error::check_length("offset", offset, self.n_cables())?;
+        self.inverse_kinematics_mut(home, CableModel::Pulley, data)?;
+        offset.copy_from_slice(&data.lengths);
+        self.inverse_kinematics_mut(home, controller, data)?;
+        for (o, l) in offset.iter_mut().zip(&data.lengths) {
+            *o -= l;
+        }
+        Ok(())
+    }
+
+    /// Static positioning error at one desired pose `q_d` (a point of the error map): the
+    /// controller commands `l_ctrl(q_d) + offset` ([`Robot::calibration_offset_mut`]); the real
+    /// robot (pulley model) reaches `q_a` by FK started at `q_d` (`target`: n scratch for the
+    /// lengths). Returns |position(q_a) − position(q_d)| and FK's report.
+    #[allow(clippy::too_many_arguments)]
+    pub fn static_error_mut(
+        &self,
+        q_d: &[f64],
+        offset: &[f64],
+        controller: CableModel,
+        options: &FkOptions,
+        data: &mut Data,
+        target: &mut [f64],
+        q_a: &mut [f64],
+    ) -> Result<(f64, crate::kinematics::forward::FkReport)> {
+        let n = self.n_cables();
+        crate::error::check_length("offset", offset, n)?;
+        crate::error::check_length("target", target, n)?;
+        self.inverse_kinematics_mut(q_d, controller, data)?;
+        for i in 0..n {
+            target[i] = offset[i] + data.lengths[i];
+        }
+        let report = self.forward_kinematics_mut(target, CableModel::Pulley, Some(q_d), options, data, q_a)?;
+        Ok(((position(self, q_a) - position(self, q_d)).norm(), report))
+    }
+}

@@ -373,3 +373,69 @@ fn calibration_iterations_do_not_allocate() {
         assert_eq!(count, 0, "{:?}: {count} allocations in solve", robot.motion());
     }
 }
+
+#[test]
+fn the_static_error_of_the_error_map_does_not_allocate() {
+    for design in [Design::Conventional, Design::Reflective] {
+        for (robot, q_d) in [
+            (presets::seed_planar(design), vec![0.05, 0.3]),
+            (presets::seed_spatial(design), vec![0.05, -0.02, 0.3, 0.1]),
+        ] {
+            let (n, dof) = (robot.n_cables(), robot.dof());
+            let home = robot.home().unwrap().to_vec();
+            let mut data = robot.data();
+            let (mut offset, mut target, mut q_a) = (vec![0.0; n], vec![0.0; n], vec![0.0; dof]);
+            let options = FkOptions {
+                max_residual: f64::INFINITY,
+                ..FkOptions::default()
+            };
+            let mut results = Vec::with_capacity(2);
+            let count = allocations_in(|| {
+                for controller in [CableModel::Point, CableModel::Pulley] {
+                    robot
+                        .calibration_offset_mut(&home, controller, &mut data, &mut offset)
+                        .unwrap();
+                    let (error, report) = robot
+                        .static_error_mut(&q_d, &offset, controller, &options, &mut data, &mut target, &mut q_a)
+                        .unwrap();
+                    results.push((controller, error, report.converged));
+                }
+                // Error paths: a NaN pose, wrong lengths.
+                assert!(robot
+                    .static_error_mut(
+                        &[f64::NAN; 6][..dof],
+                        &offset,
+                        CableModel::Point,
+                        &options,
+                        &mut data,
+                        &mut target,
+                        &mut q_a
+                    )
+                    .is_err());
+                assert!(robot
+                    .static_error_mut(
+                        &q_d,
+                        &offset[..n - 1],
+                        CableModel::Point,
+                        &options,
+                        &mut data,
+                        &mut target,
+                        &mut q_a
+                    )
+                    .is_err());
+            });
+            assert_eq!(count, 0, "{:?} {design:?}: {count} allocations", robot.motion());
+            for (controller, error, converged) in results {
+                assert!(converged, "{controller:?}");
+                // A controller with the real model commands the real lengths: no error.
+                if controller == CableModel::Pulley {
+                    assert!(error < 1e-9, "{design:?} {error}");
+                }
+                // A point controller ignores the conventional design's pulleys: it errs (seed §4).
+                if controller == CableModel::Point && design == Design::Conventional {
+                    assert!(error > 1e-6, "{design:?}: the conventional design errs, got {error}");
+                }
+            }
+        }
+    }
+}

@@ -34,8 +34,10 @@ __all__ = [
     "distribute_tensions",
     "_time_rust",
     "_preset",
-    "sample_path",
-    "path_distance",
+    "Trajectory",
+    "TrackingResult",
+    "ErrorMap",
+    "WorkspaceGrid",
     "Box",
     "Sphere",
     "Cylinder",
@@ -177,6 +179,11 @@ class FKResult:
     @property
     def residual(self) -> Any:
         """‖l(pose) − lengths‖₂ in metres."""
+    @property
+    def errors(self) -> dict[int, str]:
+        """A batch solved with ``check=False``: pose index → the error of each pose without a
+        cable geometry or an FK start (its ``pose`` and ``residual`` are NaN, ``converged``
+        False). Empty otherwise."""
 
 @final
 class TensionResult:
@@ -491,6 +498,7 @@ class Robot:
         *,
         max_residual: Optional[float] = None,
         out: Optional[_F64] = None,
+        check: bool = True,
     ) -> FKResult:
         """Pose from cable lengths by damped Newton (Levenberg–Marquardt).
 
@@ -503,6 +511,12 @@ class Robot:
         the core's ``FkOptions``. ``converged`` is True only when the solver met its stopping
         test *and* ``residual`` ≤ ``max_residual``; pass ``max_residual=inf`` to accept any
         least-squares fit. ``out``: a float64 (dof,) array for the pose (single solve).
+
+        A pose without a cable geometry along the way (GeometryError) or without an FK start
+        (ConvergenceError) raises for a single solve, and for a batch with ``check=True`` (the
+        first such pose). A batch with ``check=False`` returns every pose's outcome instead:
+        such poses are NaN with ``converged`` False, and ``errors`` maps their indices to the
+        messages; the other poses are solved as one by one. Bad input always raises.
 
         3R3T: a pose near the Euler-angle singularity, |cos φy| < 1e-3, raises a
         ``RuntimeWarning`` (once per call site): φx and φz turn about nearly the same axis
@@ -618,13 +632,17 @@ class Robot:
         are ``unstrained_lengths(target)`` and the angles count from the L0 that hold home."""
     def _track(
         self,
-        desired: _ArrayLike,
+        trajectory: Trajectory,
         home: _ArrayLike,
         controller_model: str,
-        path: Optional[Tuple[str, float, Sequence[float], str]],
         tol: float,
         max_iterations: int,
-    ) -> dict[str, np.ndarray]: ...
+    ) -> Tuple[TrackingResult, npt.NDArray[np.bool_]]:
+        """The tracking study along ``trajectory`` and FK's convergence per sample."""
+    def _error_map(
+        self, axes: Tuple[_F64, ...], rotation: _ArrayLike, home: _ArrayLike, controller_model: str
+    ) -> ErrorMap:
+        """The static error map on the grid ``axes`` (``cdpr.study.error_map``)."""
     def _track_cables(
         self,
         desired: _ArrayLike,
@@ -764,10 +782,6 @@ def distribute_tensions(
     report violating tensions as feasible.
     """
 
-def sample_path(
-    shape: str, size: float, centre: Sequence[float], plane: str, duration: float, rate: float
-) -> Tuple[_F64, _F64, _F64, _F64]: ...
-def path_distance(shape: str, size: float, centre: Sequence[float], plane: str, points: _ArrayLike) -> _F64: ...
 def _preset(
     name: str,
     design: str = "conventional",
@@ -812,3 +826,167 @@ def _calibration_information(
     model: str,
 ) -> Tuple[_F64, list[str]]:
     """Per candidate pose the projected Jacobian (K, n, p) and the parameter names."""
+
+@final
+class Trajectory:
+    """Sampled poses of a reference path; pose arrays are (N, dof) in the motion's coordinates
+    (``cdpr.trajectory.circle`` and ``rhombus`` make them)."""
+
+    def __new__(
+        cls,
+        time: Any,
+        poses: Any,
+        velocities: Any,
+        accelerations: Any,
+        shape: str,
+        size: float,
+        center: Any,
+        plane: str,
+        motion: str,
+    ) -> Trajectory: ...
+    @staticmethod
+    def _sample(
+        shape: str, size: float, center: _ArrayLike, plane: str, duration: float, rate: float, motion: str
+    ) -> Trajectory:
+        """The sampled trajectory (the arguments checked by ``cdpr.trajectory``)."""
+    @property
+    def time(self) -> _F64: ...
+    @property
+    def poses(self) -> _F64: ...
+    @property
+    def velocities(self) -> _F64: ...
+    @property
+    def accelerations(self) -> _F64: ...
+    @property
+    def shape(self) -> str:
+        """"circle" or "rhombus"."""
+    @property
+    def size(self) -> float:
+        """Diameter (circle) or side (rhombus), metres."""
+    @property
+    def center(self) -> _F64: ...
+    @property
+    def plane(self) -> str: ...
+    @property
+    def motion(self) -> str: ...
+    @property
+    def positions(self) -> _F64:
+        """Positions (N, 2) planar or (N, 3) spatial."""
+    def path_distance(self, positions: _ArrayLike) -> _F64:
+        """Distance of each position (N, 2 or 3) to the reference path."""
+    def reference_path(self, samples: int = 400) -> _F64:
+        """Points along the closed reference path (for plots), (samples, 2 or 3)."""
+
+@final
+class TrackingResult:
+    """Tracking errors of one run along a trajectory (``cdpr.tracking_error``)."""
+
+    def __new__(cls, time: Any, desired: Any, actual: Any, error: Any, path_error: Any, residual: Any) -> TrackingResult: ...
+    @property
+    def time(self) -> _F64: ...
+    @property
+    def desired(self) -> _F64:
+        """Desired poses q_d (N, dof)."""
+    @property
+    def actual(self) -> _F64:
+        """Poses q_a the real robot reaches (N, dof)."""
+    @property
+    def error(self) -> _F64:
+        """|p_a − p_d| per sample, metres."""
+    @property
+    def path_error(self) -> _F64:
+        """Distance from p_a to the reference path per sample, metres."""
+    @property
+    def residual(self) -> _F64:
+        """FK length residual per sample (non-zero when n > dof and the commands are inconsistent)."""
+    @property
+    def max(self) -> float:
+        """Largest error, metres."""
+    @property
+    def mean(self) -> float:
+        """Mean error, metres."""
+    @property
+    def path_max(self) -> float:
+        """Largest path error, metres."""
+    @property
+    def path_mean(self) -> float:
+        """Mean path error, metres."""
+
+@final
+class ErrorMap:
+    """Static positioning error over a grid of positions (orientation fixed)."""
+
+    def __new__(
+        cls, axes: Tuple[_F64, ...], error: Any, home: Any, z: Optional[float] = None, failed: int = 0
+    ) -> ErrorMap: ...
+    @property
+    def axes(self) -> Tuple[_F64, ...]: ...
+    @property
+    def error(self) -> _F64:
+        """|p_a − p_d| at each grid point, metres (NaN where the geometry or FK fails)."""
+    @property
+    def home(self) -> _F64: ...
+    @property
+    def z(self) -> Optional[float]:
+        """The height of the horizontal slice of a spatial robot's 2-D map (None for planar maps)."""
+    @property
+    def failed(self) -> int:
+        """Grid points where the cable geometry is undefined or FK did not converge (NaN in ``error``)."""
+    @property
+    def max(self) -> float:
+        """Largest error over the points where it is defined, metres."""
+    @property
+    def mean(self) -> float:
+        """Mean error over the points where it is defined, metres."""
+
+@final
+class WorkspaceGrid:
+    """Feasibility of every grid point; ``feasible[i, j(, k)]`` is at (axes[0][i], axes[1][j](, axes[2][k]))."""
+
+    def __new__(
+        cls,
+        axes: Tuple[_F64, ...],
+        feasible: Any,
+        model: str,
+        orientation: Any,
+        undefined: int = 0,
+        solver_failed: int = 0,
+        criteria: Optional[dict[str, npt.NDArray[np.bool_]]] = None,
+    ) -> WorkspaceGrid: ...
+    @staticmethod
+    def _from_codes(axes: Tuple[_F64, ...], codes: npt.NDArray[np.int8], model: str, orientation: Any) -> WorkspaceGrid:
+        """The grid from ``Robot._wrench_feasibility``'s codes of its points."""
+    def _with_criteria(self, criteria: dict[str, npt.NDArray[np.bool_]]) -> WorkspaceGrid:
+        """The grid with each criterion's mask and ``feasible`` their intersection."""
+    @property
+    def axes(self) -> Tuple[_F64, ...]: ...
+    @property
+    def feasible(self) -> npt.NDArray[np.bool_]: ...
+    @property
+    def model(self) -> str: ...
+    @property
+    def orientation(self) -> _F64:
+        """The orientation coordinates held fixed over the grid."""
+    @property
+    def undefined(self) -> int:
+        """Grid points where the cable geometry is undefined (a cable through its anchor or
+        inside its pulley): not feasible."""
+    @property
+    def solver_failed(self) -> int:
+        """Grid points where the pulley model's iterative solver did not converge: counted as not
+        feasible, but their feasibility is unknown (not "infeasible")."""
+    @property
+    def criteria(self) -> Optional[dict[str, npt.NDArray[np.bool_]]]:
+        """With ``grid(..., criteria=...)``: each criterion's mask ("wrench", "interference");
+        ``feasible`` is their intersection, the usable workspace."""
+    def volumes(self) -> dict[str, float]:
+        """Volume (m³; m² planar) of each criterion's region and of the usable one ("usable"):
+        points times the cell volume."""
+    @property
+    def fraction(self) -> float:
+        """Fraction of the grid's points that are feasible."""
+    @property
+    def points(self) -> _F64:
+        """Feasible positions (M, 2 or 3)."""
+    def extent(self) -> Tuple[Tuple[float, float], ...]:
+        """(min, max) of the feasible positions along each axis."""

@@ -37,17 +37,14 @@ def tracking_error(robot: Robot, trajectory: traj.Trajectory, *, controller_mode
     if trajectory.motion != robot.motion:
         raise InvalidInputError(f"trajectory: made for motion {trajectory.motion}, but the robot is {robot.motion}")
     home = trajectory.center if home is None else home
-    path = (trajectory.shape, trajectory.size, traj._centre3(trajectory.center, trajectory.motion), trajectory.plane)
-    out = robot._track(trajectory.poses, home, controller_model, path, float(tol),
-                            int(max_iterations))
-    if not out["converged"].all():
-        k = int(np.flatnonzero(~out["converged"])[0])
+    result, converged = robot._track(trajectory, home, controller_model, float(tol), int(max_iterations))
+    if not converged.all():
+        k = int(np.flatnonzero(~converged)[0])
         raise ConvergenceError(
             f"forward kinematics did not converge at sample {k} (t = {trajectory.time[k]:.3f} s, "
-            f"residual {out['residual'][k]:.3e} m)"
+            f"residual {result.residual[k]:.3e} m)"
         )
-    return TrackingResult(trajectory.time, trajectory.poses, out["actual"], out["error"], out["path_error"],
-                          out["residual"])
+    return result
 
 
 # -- the study -------------------------------------------------------------------------------
@@ -189,38 +186,11 @@ def error_map(robot: Robot, *, bounds=None, resolution: float = 0.01, controller
     if not robot.is_planar and len(bounds) == 2:
         bounds.append((float(home[2]), float(home[2])))
     frame = _grid.frame_box(robot.frame_anchors, dims - 1)
-    axes = list(_grid.axes(_grid.clip(bounds, frame), resolution))
-    mesh = np.meshgrid(*axes, indexing="ij")
-    positions = np.stack([m.ravel() for m in mesh], axis=1)
+    axes = _grid.axes(_grid.clip(bounds, frame), resolution)
     rotation = home[dims:] if orientation is None else np.asarray(orientation, dtype=float)
-    desired = np.hstack([positions, np.tile(rotation, (len(positions), 1))])
-    offset = robot.cable_lengths(home, model="pulley") - robot.cable_lengths(home, model=controller_model)
-
-    def errors(q_d):
-        commanded = offset + robot.cable_lengths(q_d, model=controller_model)
-        # The real robot settles at the least-squares fit whatever its residual (the study's model).
-        fk = robot.forward_kinematics(commanded, model="pulley", guess=q_d, max_residual=np.inf)
-        e = np.linalg.norm(np.atleast_2d(fk.pose)[:, :dims] - np.atleast_2d(q_d)[:, :dims], axis=1)
-        e[~np.atleast_1d(fk.converged)] = np.nan
-        return e
-
-    try:
-        error = errors(desired)
-    except (GeometryError, ConvergenceError):
-        # One pose without a geometry aborts the batch: redo it pose by pose, NaN where it fails.
-        error = np.full(len(desired), np.nan)
-        for k, q_d in enumerate(desired):
-            try:
-                error[k] = errors(q_d)[0]
-            except (GeometryError, ConvergenceError):
-                pass
-    failed = int(np.count_nonzero(np.isnan(error)))
-    shape = tuple(len(a) for a in axes)
-    error = error.reshape(shape)
-    z = None
-    if not robot.is_planar and shape[2] == 1:
-        error, z, axes = error[:, :, 0], float(axes[2][0]), axes[:2]
-    return ErrorMap(tuple(axes), error, home, z, failed)
+    # Every point in the core, in parallel: NaN (counted in ``failed``) where it has no geometry
+    # or FK fails, so no point aborts the map.
+    return robot._error_map(axes, rotation, home, controller_model)
 
 
 def compare_designs(robot: str = "planar", *, resolution: float = 0.01) -> List[Tuple[str, ErrorMap]]:

@@ -7,7 +7,6 @@ The whole path shares one time law, so a rhombus's velocity turns sharply at its
 
 from __future__ import annotations
 
-from dataclasses import dataclass
 from typing import Optional
 
 import numpy as np
@@ -22,44 +21,9 @@ _PLANAR = tuple(name for name, m in _MOTIONS.items() if m.is_planar)
 _MOTION_BY_DOF = {2: "2T", 4: "1R3T", 6: "3R3T"}
 
 
-@dataclass(frozen=True)
-class Trajectory:
-    """Sampled poses of a reference path; pose arrays are (N, dof) in the motion's coordinates."""
-
-    time: np.ndarray
-    poses: np.ndarray
-    velocities: np.ndarray
-    accelerations: np.ndarray
-    shape: str
-    size: float
-    """Diameter (circle) or side (rhombus), metres."""
-    center: np.ndarray
-    plane: str
-    motion: str
-
-    @property
-    def positions(self) -> np.ndarray:
-        """Positions (N, 2) planar or (N, 3) spatial."""
-        return self.poses[:, : _position_dim(self.motion)]
-
-    def path_distance(self, positions) -> np.ndarray:
-        """Distance of each position (N, 2 or 3) to the reference path."""
-        points = np.atleast_2d(np.asarray(positions, dtype=float))
-        if points.shape[1] == 2:
-            points = np.c_[points, np.zeros(len(points))]
-        return _core.path_distance(self.shape, self.size, _centre3(self.center, self.motion), self.plane,
-                                   np.ascontiguousarray(points))
-
-    def reference_path(self, samples: int = 400) -> np.ndarray:
-        """Points along the closed reference path (for plots), (samples, 2 or 3)."""
-        _, pos, _, _ = _core.sample_path(self.shape, self.size, _centre3(self.center, self.motion), self.plane,
-                                         1.0, float(samples - 1))
-        # The time law only re-spaces the samples; the curve is the same.
-        return pos[:, : _position_dim(self.motion)]
-
-
-def _position_dim(motion: str) -> int:
-    return 2 if motion in _PLANAR else 3
+#: Sampled poses of a reference path (the core's: pose arrays (N, dof) in the motion's coordinates,
+#: ``positions``, ``path_distance(positions)``, ``reference_path(samples)``).
+Trajectory = _core.Trajectory
 
 
 def _centre3(center: np.ndarray, motion: str):
@@ -94,16 +58,7 @@ def _make(shape: str, center, size: float, plane: str, duration: float, rate: fl
         raise InvalidInputError(f"plane: a planar robot moves in 'xy', got {plane!r}")
     if not np.all(np.isfinite(center)):
         raise InvalidInputError("center: contains NaN or inf")
-    time, pos, vel, acc = _core.sample_path(shape, float(size), _centre3(center, motion), plane,
-                                            float(duration), float(rate))
-    dims = _position_dim(motion)
-    poses = np.tile(center, (len(time), 1))
-    poses[:, :dims] = pos[:, :dims]
-    velocities = np.zeros_like(poses)
-    velocities[:, :dims] = vel[:, :dims]
-    accelerations = np.zeros_like(poses)
-    accelerations[:, :dims] = acc[:, :dims]
-    return Trajectory(time, poses, velocities, accelerations, shape, float(size), center, plane, motion)
+    return Trajectory._sample(shape, float(size), center, plane, float(duration), float(rate), motion)
 
 
 def circle(center, diameter: float, *, plane: str = "xy", duration: float = 10.0, rate: float = 100.0,

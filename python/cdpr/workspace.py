@@ -6,7 +6,6 @@ from typing import Callable, Optional, Sequence, Tuple
 
 import numpy as np
 
-from ._core import FEASIBILITY
 from .errors import InvalidInputError
 from .results import WorkspaceGrid  # noqa: F401 (cdpr.workspace.WorkspaceGrid as before)
 from .robot import Robot
@@ -66,10 +65,8 @@ def grid(robot: Robot, *, bounds: Optional[Sequence[Tuple[float, float]]] = None
             parts.append(robot._wrench_feasibility(poses[chunk], model=model, wrench=wrench))
             progress(k + 1, len(chunks))
         codes = np.concatenate(parts)
-    feasible = (codes == FEASIBILITY["feasible"]).reshape(mesh[0].shape)
-    result = WorkspaceGrid(axes, feasible, model, orientation,
-                           undefined=int(np.count_nonzero(codes == FEASIBILITY["no_geometry"])),
-                           solver_failed=int(np.count_nonzero(codes == FEASIBILITY["solver_failed"])))
+    # The core reads its outcome codes: feasible where "feasible", and the two failure counts.
+    result = WorkspaceGrid._from_codes(axes, codes, model, orientation)
     if criteria == ("wrench",):
         return result
     return _with_criteria(robot, result, poses, criteria, model, obstacles, margin)
@@ -90,8 +87,6 @@ def _check_criteria(criteria) -> tuple:
 
 def _with_criteria(robot: Robot, result: WorkspaceGrid, poses: np.ndarray, criteria: tuple, model: str,
                    obstacles, margin: float) -> WorkspaceGrid:
-    import dataclasses
-
     shape = result.feasible.shape
     masks = {}
     if "wrench" in criteria:
@@ -99,8 +94,8 @@ def _with_criteria(robot: Robot, result: WorkspaceGrid, poses: np.ndarray, crite
     if "interference" in criteria:
         masks["interference"] = robot.interference_free(poses, model=model, obstacles=obstacles,
                                                         margin=margin).reshape(shape)
-    usable = np.logical_and.reduce(list(masks.values()))
-    return dataclasses.replace(result, feasible=usable, criteria=masks)
+    # ``feasible`` becomes the masks' intersection, the usable workspace.
+    return result._with_criteria(masks)
 
 
 def plot_usable(robot: Robot, result: WorkspaceGrid, filename: Optional[str] = None, *, title: str = "",

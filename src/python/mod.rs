@@ -14,6 +14,7 @@ mod results;
 mod robot;
 mod statics;
 mod study;
+mod study_results;
 
 use pyo3::prelude::*;
 
@@ -62,8 +63,10 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(statics::distribute_tensions, m)?)?;
     m.add_function(wrap_pyfunction!(bench::_time_rust, m)?)?;
     m.add_function(wrap_pyfunction!(robot::_preset, m)?)?;
-    m.add_function(wrap_pyfunction!(study::sample_path, m)?)?;
-    m.add_function(wrap_pyfunction!(study::path_distance, m)?)?;
+    m.add_class::<study_results::Trajectory>()?;
+    m.add_class::<study_results::TrackingResult>()?;
+    m.add_class::<study_results::ErrorMap>()?;
+    m.add_class::<study_results::WorkspaceGrid>()?;
     m.add_class::<interference::PyBox>()?;
     m.add_class::<interference::PySphere>()?;
     m.add_class::<interference::PyCylinder>()?;

@@ -37,6 +37,9 @@ pub struct FKResult {
     pub iterations: Py<PyAny>,
     /// ‖l(pose) − lengths‖₂ in metres.
     pub residual: Py<PyAny>,
+    /// A batch with `check=False`: pose index → the error of each pose without a geometry or an
+    /// FK start (its pose and residual are NaN, `converged` False). Empty otherwise.
+    pub errors: Py<pyo3::types::PyDict>,
 }
 
 #[pymethods]

@@ -518,7 +518,7 @@ impl PyRobot {
     }
 
     /// Pose from cable lengths by damped Newton (Levenberg–Marquardt); see `cdpr/_core.pyi`.
-    #[pyo3(signature = (lengths, model="point", guess=None, tol=None, max_iterations=None, *, max_residual=None, out=None))]
+    #[pyo3(signature = (lengths, model="point", guess=None, tol=None, max_iterations=None, *, max_residual=None, out=None, check=true))]
     #[allow(clippy::too_many_arguments)]
     fn forward_kinematics<'py>(
         &self,
@@ -530,6 +530,7 @@ impl PyRobot {
         max_iterations: Option<super::convert::Int>,
         max_residual: Option<f64>,
         out: Option<&Bound<'py, PyAny>>,
+        check: bool,
     ) -> PyResult<FKResult> {
         let model = parse_model(model)?;
         let options = fk_options(tol, max_iterations.map(|v| v.0), max_residual)?;
@@ -551,6 +552,7 @@ impl PyRobot {
                 converged: report.converged.into_pyobject(py)?.to_owned().into_any().unbind(),
                 iterations: report.iterations.into_pyobject(py)?.into_any().unbind(),
                 residual: report.residual.into_pyobject(py)?.into_any().unbind(),
+                errors: pyo3::types::PyDict::new(py).unbind(),
             });
         }
         if out.is_some() {
@@ -572,30 +574,49 @@ impl PyRobot {
         };
         let guess_flat = guess.as_ref().map(slice);
         let robot = &*self.robot;
-        let results: Vec<([f64; 6], crate::FkReport)> = py
-            .detach(|| {
-                (0..count)
-                    .into_par_iter()
-                    .map_init(
-                        || robot.data(),
-                        |data, k| {
-                            let mut q = [0.0; 6];
-                            let guess = guess_flat.map(|g| &g[k * dof..(k + 1) * dof]);
-                            robot
-                                .forward_kinematics_mut(
-                                    &flat[k * n..(k + 1) * n],
-                                    model,
-                                    guess,
-                                    &options,
-                                    data,
-                                    &mut q[..dof],
-                                )
-                                .map(|report| (q, report))
-                        },
-                    )
-                    .collect::<crate::Result<Vec<_>>>()
-            })
-            .map_err(to_py_err)?;
+        // Per pose: the pose and FK's report, or the error of a pose without a geometry or a
+        // start (bad input, the same for every pose, raises whatever `check` says).
+        let results: Vec<std::result::Result<([f64; 6], crate::FkReport), crate::CdprError>> = py.detach(|| {
+            (0..count)
+                .into_par_iter()
+                .map_init(
+                    || robot.data(),
+                    |data, k| {
+                        let mut q = [0.0; 6];
+                        let guess = guess_flat.map(|g| &g[k * dof..(k + 1) * dof]);
+                        robot
+                            .forward_kinematics_mut(
+                                &flat[k * n..(k + 1) * n],
+                                model,
+                                guess,
+                                &options,
+                                data,
+                                &mut q[..dof],
+                            )
+                            .map(|report| (q, report))
+                    },
+                )
+                .collect()
+        });
+        let errors = pyo3::types::PyDict::new(py);
+        for (k, result) in results.iter().enumerate() {
+            if let Err(e) = result {
+                if check || e.kind() == crate::error::ErrorKind::InvalidInput {
+                    return Err(to_py_err(e.clone()));
+                }
+                errors.set_item(k, e.to_string())?;
+            }
+        }
+        let failed = (
+            [f64::NAN; 6],
+            crate::FkReport {
+                converged: false,
+                iterations: 0,
+                residual: f64::NAN,
+            },
+        );
+        let results: Vec<&([f64; 6], crate::FkReport)> =
+            results.iter().map(|r| r.as_ref().unwrap_or(&failed)).collect();
         warn_if_singular(py, self.robot.motion(), results.iter().map(|r| &r.0[..dof]))?;
         let poses = Array2::from_shape_fn((count, dof), |(k, j)| results[k].0[j]);
         let converged: Array1<bool> = results.iter().map(|r| r.1.converged).collect();
@@ -606,6 +627,7 @@ impl PyRobot {
             converged: converged.into_pyarray(py).into_any().unbind(),
             iterations: iterations.into_pyarray(py).into_any().unbind(),
             residual: residual.into_pyarray(py).into_any().unbind(),
+            errors: errors.unbind(),
         })
     }
 }

@@ -2,13 +2,12 @@
 
 use super::InvalidInputError;
 use nalgebra::Vector3;
-use numpy::ndarray::Array2;
-use numpy::{IntoPyArray, PyArray1, PyArray2};
+use numpy::PyArray1;
 use pyo3::prelude::*;
-use pyo3::types::PyDict;
 
 use super::convert::{batch, matrix, slice, vector};
 use super::robot::{parse_model, PyRobot};
+use super::study_results::{TrackingResult, Trajectory};
 use super::to_py_err;
 use crate::study::Tracking;
 use crate::trajectory::{self, Path, Plane, Shape};
@@ -38,28 +37,13 @@ pub(crate) fn try_filled<T: Clone>(value: T, n: usize) -> PyResult<Vec<T>> {
     Ok(v)
 }
 
-fn points_to_array<'py>(py: Python<'py>, points: &[Vector3<f64>]) -> Bound<'py, PyArray2<f64>> {
-    Array2::from_shape_fn((points.len(), 3), |(i, k)| points[i][k]).into_pyarray(py)
-}
-
-/// Samples a path under the Bézier time law: (time, positions, velocities, accelerations).
-#[pyfunction]
+/// Samples of `path` under the Bézier time law: (time, positions, velocities, accelerations).
 #[allow(clippy::type_complexity)]
-pub(crate) fn sample_path<'py>(
-    py: Python<'py>,
-    shape: &str,
-    size: f64,
-    centre: [f64; 3],
-    plane: &str,
+pub(crate) fn sampled(
+    path: &Path,
     duration: f64,
     rate: f64,
-) -> PyResult<(
-    Bound<'py, PyArray1<f64>>,
-    Bound<'py, PyArray2<f64>>,
-    Bound<'py, PyArray2<f64>>,
-    Bound<'py, PyArray2<f64>>,
-)> {
-    let path = make_path(shape, size, centre, plane)?;
+) -> PyResult<(Vec<f64>, Vec<Vector3<f64>>, Vec<Vector3<f64>>, Vec<Vector3<f64>>)> {
     let n = trajectory::sample_count(duration, rate).map_err(|e| to_py_err(e.into()))?;
     let mut time = try_filled(0.0, n)?;
     let (mut pos, mut vel, mut acc) = (
@@ -67,60 +51,35 @@ pub(crate) fn sample_path<'py>(
         try_filled(Vector3::zeros(), n)?,
         try_filled(Vector3::zeros(), n)?,
     );
-    trajectory::sample(&path, duration, rate, &mut time, &mut pos, &mut vel, &mut acc)
+    trajectory::sample(path, duration, rate, &mut time, &mut pos, &mut vel, &mut acc)
         .map_err(|e| to_py_err(e.into()))?;
-    Ok((
-        PyArray1::from_vec(py, time),
-        points_to_array(py, &pos),
-        points_to_array(py, &vel),
-        points_to_array(py, &acc),
-    ))
-}
-
-/// Distance of each point (N, 3) to the path.
-#[pyfunction]
-pub(crate) fn path_distance<'py>(
-    py: Python<'py>,
-    shape: &str,
-    size: f64,
-    centre: [f64; 3],
-    plane: &str,
-    points: &Bound<'py, PyAny>,
-) -> PyResult<Bound<'py, PyArray1<f64>>> {
-    let path = make_path(shape, size, centre, plane)?;
-    let points = batch("points", points, 3)?;
-    let out: Vec<f64> = slice(&points)
-        .chunks_exact(3)
-        .map(|p| path.distance(&Vector3::new(p[0], p[1], p[2])))
-        .collect();
-    Ok(PyArray1::from_vec(py, out))
+    Ok((time, pos, vel, acc))
 }
 
 #[pymethods]
 impl PyRobot {
-    /// Tracking-error study on desired poses (N, dof). `path` = (shape, size, centre, plane).
-    /// FK is the least-squares fit of the real robot, so any residual is accepted (and reported).
-    #[pyo3(signature = (desired, home, controller_model, path, tol, max_iterations))]
-    #[allow(clippy::too_many_arguments)]
+    /// Tracking-error study along `trajectory` (its poses are the desired ones, its path the
+    /// reference): the result and the per-sample convergence of FK (`cdpr.tracking_error`
+    /// raises when a sample did not converge). FK is the least-squares fit of the real robot,
+    /// so any residual is accepted (and reported).
+    #[pyo3(signature = (trajectory, home, controller_model, tol, max_iterations))]
     fn _track<'py>(
         &self,
         py: Python<'py>,
-        desired: &Bound<'py, PyAny>,
+        trajectory: &Bound<'py, Trajectory>,
         home: &Bound<'py, PyAny>,
         controller_model: &str,
-        path: Option<(String, f64, [f64; 3], String)>,
         tol: f64,
         max_iterations: super::convert::Int,
-    ) -> PyResult<Bound<'py, PyDict>> {
+    ) -> PyResult<(TrackingResult, Bound<'py, PyArray1<bool>>)> {
+        let trajectory = trajectory.get();
+        let path = Some(trajectory.path(py)?);
+        let desired = trajectory.poses.bind(py);
         let controller = parse_model(controller_model)?;
         let dof = self.robot.dof();
         let home = vector("home", home, dof)?;
         let desired = batch("desired", desired, dof)?;
         let (home, flat) = (slice(&home), slice(&desired));
-        let path = match &path {
-            Some((shape, size, centre, plane)) => Some(make_path(shape, *size, *centre, plane)?),
-            None => None,
-        };
         let mut options = super::robot::fk_options(Some(tol), Some(max_iterations.0), None)?;
         options.max_residual = f64::INFINITY;
         let samples = flat.len() / dof;
@@ -134,12 +93,14 @@ impl PyRobot {
                     .map(|_| out)
             })
             .map_err(to_py_err)?;
-        let result = PyDict::new(py);
-        result.set_item("actual", matrix(py, samples, dof, tracking.actual)?)?;
-        result.set_item("error", PyArray1::from_vec(py, tracking.error))?;
-        result.set_item("path_error", PyArray1::from_vec(py, tracking.path_error))?;
-        result.set_item("converged", PyArray1::from_vec(py, tracking.converged))?;
-        result.set_item("residual", PyArray1::from_vec(py, tracking.residual))?;
-        Ok(result)
+        let result = TrackingResult {
+            time: trajectory.time.clone_ref(py),
+            desired: trajectory.poses.clone_ref(py),
+            actual: matrix(py, samples, dof, tracking.actual)?.into_any().unbind(),
+            error: PyArray1::from_vec(py, tracking.error).into_any().unbind(),
+            path_error: PyArray1::from_vec(py, tracking.path_error).into_any().unbind(),
+            residual: PyArray1::from_vec(py, tracking.residual).into_any().unbind(),
+        };
+        Ok((result, PyArray1::from_vec(py, tracking.converged)))
     }
 }
