@@ -74,6 +74,11 @@ def test_results_are_the_cores_objects():
     assert cdpr.TrackingResult is study.TrackingResult is cdpr.results.TrackingResult is _core.TrackingResult
     assert study.ErrorMap is cdpr.results.ErrorMap is _core.ErrorMap
     assert workspace.WorkspaceGrid is cdpr.results.WorkspaceGrid is _core.WorkspaceGrid
+    # With real cables too (the equilibrium's tracking loop).
+    elastic = cdpr.cables.with_cables(presets.seed_planar("reflective"), 1e4, 0.0)
+    result = cdpr.tracking_error(elastic, planar_trajectory(), cable="elastic")
+    assert type(result) is _core.TrackingResult and result.max > 0
+    np.testing.assert_array_equal(result.desired, planar_trajectory().poses)
     # Frozen: attributes cannot be rebound.
     with pytest.raises(AttributeError):
         made["tracking"].error = None

@@ -645,13 +645,13 @@ class Robot:
         """The static error map on the grid ``axes`` (``cdpr.study.error_map``)."""
     def _track_cables(
         self,
-        desired: _ArrayLike,
+        trajectory: Trajectory,
         home: _ArrayLike,
         controller_model: str,
         cable: str,
         tension_aware: bool,
-        path: Optional[Tuple[str, float, Sequence[float], str]],
-    ) -> dict[str, np.ndarray]: ...
+    ) -> Tuple[TrackingResult, npt.NDArray[np.bool_]]:
+        """The tracking study with real cables along ``trajectory`` and the equilibrium's convergence per sample."""
 
 @final
 class Box:

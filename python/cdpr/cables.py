@@ -59,15 +59,13 @@ def _tracking_error(robot: Robot, trajectory: traj.Trajectory, *, cable: str = "
     if robot.cables is None:
         raise ValueError("cable: the robot has rigid cables; give it cables=cdpr.Cables(axial_stiffness=EA, ...)")
     home = np.asarray(trajectory.center if home is None else home, dtype=float)
-    path = (trajectory.shape, trajectory.size, traj._centre3(trajectory.center, trajectory.motion), trajectory.plane)
-    out = robot._track_cables(trajectory.poses, home, controller_model, cable, bool(tension_aware), path)
-    if not out["converged"].all():
-        k = int(np.flatnonzero(~out["converged"])[0])
+    result, converged = robot._track_cables(trajectory, home, controller_model, cable, bool(tension_aware))
+    if not converged.all():
+        k = int(np.flatnonzero(~converged)[0])
         raise ConvergenceError(
             f"equilibrium did not converge at sample {k} (t = {trajectory.time[k]:.3f} s, "
-            f"residual {out['residual'][k]:.3e} N)")
-    return TrackingResult(trajectory.time, trajectory.poses, out["actual"], out["error"], out["path_error"],
-                          out["residual"])
+            f"residual {result.residual[k]:.3e} N)")
+    return result
 
 
 def _experiment(robot_name: str, shape: str, duration: float, rate: float):

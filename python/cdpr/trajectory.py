@@ -26,12 +26,6 @@ _MOTION_BY_DOF = {2: "2T", 4: "1R3T", 6: "3R3T"}
 Trajectory = _core.Trajectory
 
 
-def _centre3(center: np.ndarray, motion: str):
-    if motion in _PLANAR:
-        return [float(center[0]), float(center[1]), 0.0]
-    return [float(center[0]), float(center[1]), float(center[2])]
-
-
 def _motion_of(center: np.ndarray, motion: Optional[str]) -> str:
     if motion is not None:
         if motion not in _MOTIONS:

@@ -496,30 +496,28 @@ impl PyRobot {
 
 #[pymethods]
 impl PyRobot {
-    /// Tracking with elastic or sagging cables on desired poses (N, dof); see
-    /// `cdpr.cables.tracking_error`. `path` = (shape, size, centre, plane).
-    #[pyo3(signature = (desired, home, controller_model, cable, tension_aware, path))]
-    #[allow(clippy::too_many_arguments)]
+    /// Tracking with elastic or sagging cables along `trajectory` (its poses the desired ones,
+    /// its path the reference); see `cdpr.cables.tracking_error`. The result and the
+    /// per-sample convergence of the equilibrium.
+    #[pyo3(signature = (trajectory, home, controller_model, cable, tension_aware))]
     fn _track_cables<'py>(
         &self,
         py: Python<'py>,
-        desired: &Bound<'py, PyAny>,
+        trajectory: &Bound<'py, super::study_results::Trajectory>,
         home: &Bound<'py, PyAny>,
         controller_model: &str,
         cable: &str,
         tension_aware: bool,
-        path: Option<(String, f64, [f64; 3], String)>,
-    ) -> PyResult<Bound<'py, pyo3::types::PyDict>> {
+    ) -> PyResult<(super::study_results::TrackingResult, Bound<'py, PyArray1<bool>>)> {
+        let trajectory = trajectory.get();
+        let path = Some(trajectory.path(py)?);
+        let desired = trajectory.poses.bind(py);
         let controller = parse_model(controller_model)?;
         let kind = parse_cable(cable)?;
         let dof = self.robot.dof();
         let home = vector("home", home, dof)?;
         let desired = super::convert::batch("desired", desired, dof)?;
         let (home, flat) = (slice(&home), slice(&desired));
-        let path = match &path {
-            Some((shape, size, centre, plane)) => Some(super::study::make_path(shape, *size, *centre, plane)?),
-            None => None,
-        };
         let samples = flat.len() / dof;
         let tracking = py
             .detach(|| {
@@ -541,14 +539,7 @@ impl PyRobot {
                 })
             })
             .map_err(to_py_err)?;
-        let result = pyo3::types::PyDict::new(py);
-        result.set_item("actual", super::convert::matrix(py, samples, dof, tracking.actual)?)?;
-        result.set_item("error", PyArray1::from_vec(py, tracking.error))?;
-        result.set_item("path_error", PyArray1::from_vec(py, tracking.path_error))?;
-        result.set_item("converged", PyArray1::from_vec(py, tracking.converged))?;
-        result.set_item("residual", PyArray1::from_vec(py, tracking.residual))?;
-        result.set_item("iterations", PyArray1::from_vec(py, tracking.iterations))?;
-        Ok(result)
+        trajectory.tracking_result(py, tracking)
     }
 }
 

@@ -5,7 +5,7 @@ use nalgebra::Vector3;
 use numpy::PyArray1;
 use pyo3::prelude::*;
 
-use super::convert::{batch, matrix, slice, vector};
+use super::convert::{batch, slice, vector};
 use super::robot::{parse_model, PyRobot};
 use super::study_results::{TrackingResult, Trajectory};
 use super::to_py_err;
@@ -93,14 +93,6 @@ impl PyRobot {
                     .map(|_| out)
             })
             .map_err(to_py_err)?;
-        let result = TrackingResult {
-            time: trajectory.time.clone_ref(py),
-            desired: trajectory.poses.clone_ref(py),
-            actual: matrix(py, samples, dof, tracking.actual)?.into_any().unbind(),
-            error: PyArray1::from_vec(py, tracking.error).into_any().unbind(),
-            path_error: PyArray1::from_vec(py, tracking.path_error).into_any().unbind(),
-            residual: PyArray1::from_vec(py, tracking.residual).into_any().unbind(),
-        };
-        Ok((result, PyArray1::from_vec(py, tracking.converged)))
+        trajectory.tracking_result(py, tracking)
     }
 }

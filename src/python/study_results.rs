@@ -9,7 +9,7 @@ use pyo3::prelude::*;
 use pyo3::types::{IntoPyDict, PyDict, PySlice, PyTuple};
 use rayon::prelude::*;
 
-use super::convert::{floats, shape_text, slice, vector};
+use super::convert::{floats, matrix, shape_text, slice, vector};
 use super::names::parse_motion;
 use super::robot::{fk_options, parse_model, PyRobot};
 use super::study::{make_path, sampled};
@@ -50,6 +50,25 @@ impl Trajectory {
         let planar = parse_motion(&self.motion)?.is_planar();
         let center = floats("center", self.center.bind(py))?;
         make_path(&self.shape, self.size, centre3(slice(&center), planar)?, &self.plane)
+    }
+
+    /// The result of a tracking study along this trajectory, and its per-sample convergence.
+    pub(crate) fn tracking_result<'py>(
+        &self,
+        py: Python<'py>,
+        tracking: crate::study::Tracking,
+    ) -> PyResult<(TrackingResult, Bound<'py, PyArray1<bool>>)> {
+        let samples = tracking.error.len();
+        let dof = tracking.actual.len() / samples.max(1);
+        let result = TrackingResult {
+            time: self.time.clone_ref(py),
+            desired: self.poses.clone_ref(py),
+            actual: matrix(py, samples, dof, tracking.actual)?.into_any().unbind(),
+            error: PyArray1::from_vec(py, tracking.error).into_any().unbind(),
+            path_error: PyArray1::from_vec(py, tracking.path_error).into_any().unbind(),
+            residual: PyArray1::from_vec(py, tracking.residual).into_any().unbind(),
+        };
+        Ok((result, PyArray1::from_vec(py, tracking.converged)))
     }
 
     fn dims(&self) -> PyResult<usize> {
