@@ -111,7 +111,7 @@ def test_tracking_error_elastic_and_tension_aware():
 def _python_tracking(robot, trajectory, cable, tension_aware=False):
     """The per-sample loop that cdpr.cables.tracking_error ran in Python before the core did it."""
     real = "point" if cable == "sagging" else "pulley"
-    home = trajectory.center
+    home = trajectory.centre
     base = robot.unstrained_lengths(home, cable=cable, model=real)
     l_home = robot.cable_lengths(home, "point")
     actual = []

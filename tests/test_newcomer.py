@@ -279,7 +279,7 @@ def test_scalar_radius_errors_name_the_field_as_written(tmp_path):
 
 def test_no_home_says_what_to_pass():
     robot = cdpr.Robot("2T", [[-1, 1], [1, 1]], [[0, 0], [0, 0]])
-    with pytest.raises(ValueError, match="center: got None .*pass the trajectory's centre pose"):
+    with pytest.raises(ValueError, match="centre: got None .*pass the trajectory's centre pose"):
         cdpr.trajectory.circle(robot.home, 0.1)
     with pytest.raises(ValueError, match="home: the robot has no home .* pass home="):
         cdpr.study.error_map(robot)

@@ -37,14 +37,14 @@ def bezier_time_law(tau):
     return s, ds, d2s
 
 
-def reference(shape, center, size, plane, duration, rate):
+def reference(shape, centre, size, plane, duration, rate):
     """Positions, velocities, accelerations (N, 3) and the path parameter u ∈ [0, 4] (rhombus)."""
     n = int(round(duration * rate)) + 1
     t = np.linspace(0.0, duration, n)
     s, ds, d2s = bezier_time_law(t / duration)
     sd, sdd = ds / duration, d2s / duration**2
     c = np.zeros(3)
-    c[: min(3, len(center))] = center[:3] if len(center) > 2 else center[:2]
+    c[: min(3, len(centre))] = centre[:3] if len(centre) > 2 else centre[:2]
     e1, e2 = np.zeros(3), np.zeros(3)
     i, j = AXES[plane]
     e1[i], e2[j] = 1.0, 1.0
@@ -69,16 +69,16 @@ def reference(shape, center, size, plane, duration, rate):
     return t, pos, vel, acc, u
 
 
-def center_of(robot_kind):
+def centre_of(robot_kind):
     return (0.0, 0.30) if robot_kind == "planar" else (0.0, 0.0, 0.30, 0.0)
 
 
 SEED_RUNS = [("planar", "circle"), ("planar", "rhombus"), ("spatial", "circle"), ("spatial", "rhombus")]
 
 
-def seed_trajectory(kind, shape, center=None, **kwargs):
+def seed_trajectory(kind, shape, centre=None, **kwargs):
     make = traj.circle if shape == "circle" else traj.rhombus
-    return make(center or center_of(kind), study.SEED_SIZES[(kind, shape)], **kwargs)
+    return make(centre or centre_of(kind), study.SEED_SIZES[(kind, shape)], **kwargs)
 
 
 def robot_of(kind, design="conventional", **kwargs):
@@ -108,22 +108,22 @@ def test_bezier_time_law_is_the_smoothstep():
 
 
 @pytest.mark.parametrize("shape", ["circle", "rhombus"])
-@pytest.mark.parametrize("center, plane", [
+@pytest.mark.parametrize("centre, plane", [
     ((0.0, 0.3), "xy"),
     ((0.01, -0.02, 0.3, 0.2), "xy"),
     ((0.01, -0.02, 0.3, 0.2), "xz"),
     ((0.01, -0.02, 0.3, 0.2), "yz"),
     ((0.01, -0.02, 0.3, 0.05, -0.04, 0.2), "xz"),
 ])
-def test_trajectory_matches_the_hand_reference(shape, center, plane):
+def test_trajectory_matches_the_hand_reference(shape, centre, plane):
     size = 0.15 if shape == "circle" else 0.075
     make = traj.circle if shape == "circle" else traj.rhombus
-    tr = make(center, size, plane=plane, duration=4.0, rate=50.0)
-    t, pos, vel, acc, u = reference(shape, np.array(center), size, plane, 4.0, 50.0)
-    dims = 2 if len(center) == 2 else 3
+    tr = make(centre, size, plane=plane, duration=4.0, rate=50.0)
+    t, pos, vel, acc, u = reference(shape, np.array(centre), size, plane, 4.0, 50.0)
+    dims = 2 if len(centre) == 2 else 3
     np.testing.assert_allclose(tr.time, t, rtol=0, atol=1e-12)
     np.testing.assert_allclose(tr.positions, pos[:, :dims], rtol=0, atol=1e-12)
-    np.testing.assert_allclose(tr.poses[:, dims:], np.tile(center[dims:], (len(t), 1)), rtol=0, atol=0)
+    np.testing.assert_allclose(tr.poses[:, dims:], np.tile(centre[dims:], (len(t), 1)), rtol=0, atol=0)
     np.testing.assert_array_equal(tr.velocities[:, dims:], 0.0)
     np.testing.assert_array_equal(tr.accelerations[:, dims:], 0.0)
     # Velocities and accelerations; on the rhombus not at its corners (the path turns there).
@@ -131,7 +131,7 @@ def test_trajectory_matches_the_hand_reference(shape, center, plane):
     np.testing.assert_allclose(tr.velocities[keep, :dims], vel[keep, :dims], rtol=0, atol=1e-12)
     np.testing.assert_allclose(tr.accelerations[keep, :dims], acc[keep, :dims], rtol=0, atol=1e-12)
     assert tr.shape == shape and tr.plane == plane and tr.size == size
-    assert tr.motion == {2: "2T", 4: "1R3T", 6: "3R3T"}[len(center)]
+    assert tr.motion == {2: "2T", 4: "1R3T", 6: "3R3T"}[len(centre)]
 
 
 @pytest.mark.parametrize("make, size", [(traj.circle, 0.1), (traj.rhombus, 0.05)])
@@ -145,15 +145,15 @@ def test_start_point(make, size):
 @pytest.mark.parametrize("make", [traj.circle, traj.rhombus])
 @pytest.mark.parametrize("plane", ["xy", "xz", "yz"])
 def test_runs_counter_clockwise(make, plane):
-    center = (0.01, 0.02, 0.3, 0.0)
-    tr = make(center, 0.1, plane=plane)
+    centre = (0.01, 0.02, 0.3, 0.0)
+    tr = make(centre, 0.1, plane=plane)
     i, j = AXES[plane]
-    rel = tr.positions - np.array(center[:3])
+    rel = tr.positions - np.array(centre[:3])
     angle = np.unwrap(np.arctan2(rel[:, j], rel[:, i]))
     assert np.all(np.diff(angle) >= -1e-12)  # first axis towards the second
     np.testing.assert_allclose(angle[-1] - angle[0], 2 * math.pi, atol=1e-9)
     k = 3 - i - j
-    np.testing.assert_allclose(tr.positions[:, k], center[k], atol=0)  # stays in the plane
+    np.testing.assert_allclose(tr.positions[:, k], centre[k], atol=0)  # stays in the plane
 
 
 @pytest.mark.parametrize("make", [traj.circle, traj.rhombus])
@@ -187,10 +187,10 @@ def test_velocities_and_accelerations_are_finite_differences_of_the_poses(make):
 
 def test_rhombus_vertices():
     side = 0.05
-    center = np.array([0.01, 0.3])
-    tr = traj.rhombus(center, side, duration=10.0, rate=100.0)
+    centre = np.array([0.01, 0.3])
+    tr = traj.rhombus(centre, side, duration=10.0, rate=100.0)
     a = side / SQRT2
-    rel = tr.positions - center
+    rel = tr.positions - centre
     # Every sample lies on |x| + |y| = s/√2 (a square turned 45°), ...
     np.testing.assert_allclose(np.abs(rel).sum(axis=1), a, atol=1e-12)
     # ... the middle sample (s = ½) is the top vertex, and the path reaches all four.
@@ -211,26 +211,26 @@ def test_spatial_circle_in_the_xz_plane():
 
 
 @pytest.mark.parametrize("kwargs, pattern", [
-    (dict(center=(0.0, 0.3), size=0.1, plane="xz"), "plane"),
-    (dict(center=(0.0, 0.0, 0.3, 0.0), size=0.1, plane="zx"), "plane"),
-    (dict(center=(0.0, 0.0, 0.3), size=0.1), "center"),
-    (dict(center=(0.0, 0.0, 0.3, 0.0, 0.0), size=0.1), "center"),
-    (dict(center=(0.0, math.nan), size=0.1), "center"),
-    (dict(center=(0.0, 0.3), size=-0.1), "size"),
-    (dict(center=(0.0, 0.3), size=0.0), "size"),
-    (dict(center=(0.0, 0.3), size=math.inf), "size"),
-    (dict(center=(0.0, 0.3), size=0.1, rate=0.0), "rate"),
-    (dict(center=(0.0, 0.3), size=0.1, duration=-1.0), "duration"),
-    (dict(center=(0.0, 0.3), size=0.1, duration=0.015), "duration"),
-    (dict(center=(0.0, 0.3), size=0.1, motion="1R3T"), "center"),
-    (dict(center=(0.0, 0.3), size=0.1, motion="4T"), "motion"),
+    (dict(centre=(0.0, 0.3), size=0.1, plane="xz"), "plane"),
+    (dict(centre=(0.0, 0.0, 0.3, 0.0), size=0.1, plane="zx"), "plane"),
+    (dict(centre=(0.0, 0.0, 0.3), size=0.1), "centre"),
+    (dict(centre=(0.0, 0.0, 0.3, 0.0, 0.0), size=0.1), "centre"),
+    (dict(centre=(0.0, math.nan), size=0.1), "centre"),
+    (dict(centre=(0.0, 0.3), size=-0.1), "size"),
+    (dict(centre=(0.0, 0.3), size=0.0), "size"),
+    (dict(centre=(0.0, 0.3), size=math.inf), "size"),
+    (dict(centre=(0.0, 0.3), size=0.1, rate=0.0), "rate"),
+    (dict(centre=(0.0, 0.3), size=0.1, duration=-1.0), "duration"),
+    (dict(centre=(0.0, 0.3), size=0.1, duration=0.015), "duration"),
+    (dict(centre=(0.0, 0.3), size=0.1, motion="1R3T"), "centre"),
+    (dict(centre=(0.0, 0.3), size=0.1, motion="4T"), "motion"),
 ])
 @pytest.mark.parametrize("make", [traj.circle, traj.rhombus])
 def test_bad_trajectory_inputs(make, kwargs, pattern):
     kwargs = dict(kwargs)
-    center, size = kwargs.pop("center"), kwargs.pop("size")
+    centre, size = kwargs.pop("centre"), kwargs.pop("size")
     with pytest.raises(ValueError, match=pattern):
-        make(center, size, **kwargs)
+        make(centre, size, **kwargs)
 
 
 def test_three_vector_centre_with_motion():
@@ -247,7 +247,7 @@ def test_three_vector_centre_with_motion():
 def path_distance_reference(tr, points):
     """Distance of 3-D points to the circle or rhombus of ``tr`` (by hand)."""
     c = np.zeros(3)
-    c[: 2 if tr.motion in ("2T", "1R2T") else 3] = tr.center[: 2 if tr.motion in ("2T", "1R2T") else 3]
+    c[: 2 if tr.motion in ("2T", "1R2T") else 3] = tr.centre[: 2 if tr.motion in ("2T", "1R2T") else 3]
     p = np.zeros((len(points), 3))
     p[:, : points.shape[1]] = points
     i, j = AXES[tr.plane]
@@ -269,7 +269,7 @@ def path_distance_reference(tr, points):
 
 def tracking_reference(robot, tr, controller="point", every=25):
     """q_a from the per-pose API: l_real(q_a) = l_real(home) + l_ctrl(q_d) − l_ctrl(home)."""
-    home = tr.center
+    home = tr.centre
     base = robot.cable_lengths(home, model="pulley")
     ctrl_home = robot.cable_lengths(home, model=controller)
     rows = range(0, len(tr.time), every)
@@ -350,8 +350,8 @@ def test_tilted_spatial_reflective_error_grows_with_tilt():
     robot = presets.seed_spatial("reflective", motion="3R3T")
     maxima = []
     for tilt_deg in (0.0, 0.5, 1.0, 2.0):
-        center = (0.0, 0.0, 0.30, math.radians(tilt_deg), 0.0, 0.0)
-        maxima.append(cdpr.tracking_error(robot, traj.circle(center, 0.15, duration=2.0, rate=20.0)).max)
+        centre = (0.0, 0.0, 0.30, math.radians(tilt_deg), 0.0, 0.0)
+        maxima.append(cdpr.tracking_error(robot, traj.circle(centre, 0.15, duration=2.0, rate=20.0)).max)
     assert maxima[0] < 1e-9
     assert all(b > a for a, b in zip(maxima, maxima[1:])), maxima
 

@@ -9,6 +9,7 @@ from typing import Dict, Optional, Tuple
 import numpy as np
 
 from . import presets
+from ._deprecation import renamed_field
 from .robot import Robot
 from .seed import SEED_MEASURED
 
@@ -52,6 +53,7 @@ class TrackingResult:
         return float(self.path_error.mean())
 
 
+@renamed_field("center", "centre")
 @dataclass(frozen=True)
 class Experiment:
     """One run of the study: a robot, a design, a trajectory shape and a controller model."""
@@ -64,7 +66,8 @@ class Experiment:
     variant: str = ""
     """What differs from the preset (empty for the seed's own runs)."""
     build: Optional[object] = field(default=None, compare=False, repr=False)
-    center: Optional[Tuple[float, ...]] = None
+    centre: Optional[Tuple[float, ...]] = None
+    """The trajectory's centre pose (None: the robot's home)."""
 
     def make_robot(self) -> Robot:
         """The robot of the run: ``build()`` if given, else the seed preset of ``robot`` and ``design``."""

@@ -36,8 +36,8 @@ def tracking_error(robot: Robot, trajectory: traj.Trajectory, *, controller_mode
                                     tension_aware=tension_aware, home=home)
     if trajectory.motion != robot.motion:
         raise InvalidInputError(f"trajectory: made for motion {trajectory.motion}, but the robot is {robot.motion}")
-    home = trajectory.center if home is None else home
-    path = (trajectory.shape, trajectory.size, traj._centre3(trajectory.center, trajectory.motion), trajectory.plane)
+    home = trajectory.centre if home is None else home
+    path = (trajectory.shape, trajectory.size, traj._centre3(trajectory.centre, trajectory.motion), trajectory.plane)
     out = robot._track(trajectory.poses, home, controller_model, path, float(tol),
                             int(max_iterations))
     if not out["converged"].all():
@@ -81,19 +81,19 @@ def beyond_experiments(tilt_deg: float = 1.0) -> List[Experiment]:
     for robot in ("planar", "spatial"):
         for shape in ("circle", "rhombus"):
             rows.append(Experiment(robot, "conventional", shape, controller="pulley", variant="pulley-aware controller"))
-        for variant, build, center in variants[robot]:
+        for variant, build, centre in variants[robot]:
             for shape in ("circle", "rhombus"):
-                rows.append(Experiment(robot, "reflective", shape, variant=variant, build=build, center=center))
+                rows.append(Experiment(robot, "reflective", shape, variant=variant, build=build, centre=centre))
     return rows
 
 
 def run_experiment(experiment: Experiment, *, duration: float = 10.0, rate: float = 100.0) -> StudyRow:
-    """Runs one experiment: the seed's trajectory size, centred at ``experiment.center`` or the robot's home."""
+    """Runs one experiment: the seed's trajectory size, centred at ``experiment.centre`` or the robot's home."""
     robot = experiment.make_robot()
-    center = experiment.center if experiment.center is not None else robot.home
+    centre = experiment.centre if experiment.centre is not None else robot.home
     size = SEED_SIZES[(experiment.robot, experiment.shape)]
     make = traj.circle if experiment.shape == "circle" else traj.rhombus
-    trajectory = make(center, size, duration=duration, rate=rate, motion=robot.motion)
+    trajectory = make(centre, size, duration=duration, rate=rate, motion=robot.motion)
     return StudyRow(experiment, tracking_error(robot, trajectory, controller_model=experiment.controller))
 
 

@@ -13,6 +13,7 @@ from typing import Optional
 import numpy as np
 
 from . import _core
+from ._deprecation import renamed_field, renamed_keyword
 from .errors import InvalidInputError
 
 #: The motion patterns (the core's), by name.
@@ -22,6 +23,7 @@ _PLANAR = tuple(name for name, m in _MOTIONS.items() if m.is_planar)
 _MOTION_BY_DOF = {2: "2T", 4: "1R3T", 6: "3R3T"}
 
 
+@renamed_field("center", "centre")
 @dataclass(frozen=True)
 class Trajectory:
     """Sampled poses of a reference path; pose arrays are (N, dof) in the motion's coordinates."""
@@ -33,7 +35,7 @@ class Trajectory:
     shape: str
     size: float
     """Diameter (circle) or side (rhombus), metres."""
-    center: np.ndarray
+    centre: np.ndarray
     plane: str
     motion: str
 
@@ -47,12 +49,12 @@ class Trajectory:
         points = np.atleast_2d(np.asarray(positions, dtype=float))
         if points.shape[1] == 2:
             points = np.c_[points, np.zeros(len(points))]
-        return _core.path_distance(self.shape, self.size, _centre3(self.center, self.motion), self.plane,
+        return _core.path_distance(self.shape, self.size, _centre3(self.centre, self.motion), self.plane,
                                    np.ascontiguousarray(points))
 
     def reference_path(self, samples: int = 400) -> np.ndarray:
         """Points along the closed reference path (for plots), (samples, 2 or 3)."""
-        _, pos, _, _ = _core.sample_path(self.shape, self.size, _centre3(self.center, self.motion), self.plane,
+        _, pos, _, _ = _core.sample_path(self.shape, self.size, _centre3(self.centre, self.motion), self.plane,
                                          1.0, float(samples - 1))
         # The time law only re-spaces the samples; the curve is the same.
         return pos[:, : _position_dim(self.motion)]
@@ -62,65 +64,67 @@ def _position_dim(motion: str) -> int:
     return 2 if motion in _PLANAR else 3
 
 
-def _centre3(center: np.ndarray, motion: str):
+def _centre3(centre: np.ndarray, motion: str):
     if motion in _PLANAR:
-        return [float(center[0]), float(center[1]), 0.0]
-    return [float(center[0]), float(center[1]), float(center[2])]
+        return [float(centre[0]), float(centre[1]), 0.0]
+    return [float(centre[0]), float(centre[1]), float(centre[2])]
 
 
-def _motion_of(center: np.ndarray, motion: Optional[str]) -> str:
+def _motion_of(centre: np.ndarray, motion: Optional[str]) -> str:
     if motion is not None:
         if motion not in _MOTIONS:
             raise InvalidInputError(f"motion: expected one of {', '.join(map(repr, _MOTIONS))}, got {motion!r}")
         dof = _MOTIONS[motion].dof
-        if center.shape != (dof,):
-            raise InvalidInputError(f"center: expected shape ({dof},) for motion {motion}, got {center.shape}")
+        if centre.shape != (dof,):
+            raise InvalidInputError(f"centre: expected shape ({dof},) for motion {motion}, got {centre.shape}")
         return motion
-    if center.ndim != 1 or len(center) not in _MOTION_BY_DOF:
-        if center.ndim == 1 and len(center) == 3:
-            raise InvalidInputError("center: a 3-vector is (x, y, φ) for '1R2T' or (x, y, z) for '3T': pass motion=")
-        raise InvalidInputError(f"center: expected a pose of length 2, 3, 4 or 6, got shape {center.shape}")
-    return _MOTION_BY_DOF[len(center)]
+    if centre.ndim != 1 or len(centre) not in _MOTION_BY_DOF:
+        if centre.ndim == 1 and len(centre) == 3:
+            raise InvalidInputError("centre: a 3-vector is (x, y, φ) for '1R2T' or (x, y, z) for '3T': pass motion=")
+        raise InvalidInputError(f"centre: expected a pose of length 2, 3, 4 or 6, got shape {centre.shape}")
+    return _MOTION_BY_DOF[len(centre)]
 
 
-def _make(shape: str, center, size: float, plane: str, duration: float, rate: float,
+def _make(shape: str, centre, size: float, plane: str, duration: float, rate: float,
           motion: Optional[str]) -> Trajectory:
-    if center is None:
-        raise InvalidInputError("center: got None (a robot without a home?): pass the trajectory's centre pose, "
+    if centre is None:
+        raise InvalidInputError("centre: got None (a robot without a home?): pass the trajectory's centre pose, "
                                 "e.g. (x, y) for a 2T robot or (x, y, z, phiz) for a 1R3T one")
-    center = np.asarray(center, dtype=float)
-    motion = _motion_of(center, motion)
+    centre = np.asarray(centre, dtype=float)
+    motion = _motion_of(centre, motion)
     if motion in _PLANAR and plane != "xy":
         raise InvalidInputError(f"plane: a planar robot moves in 'xy', got {plane!r}")
-    if not np.all(np.isfinite(center)):
-        raise InvalidInputError("center: contains NaN or inf")
-    time, pos, vel, acc = _core.sample_path(shape, float(size), _centre3(center, motion), plane,
+    if not np.all(np.isfinite(centre)):
+        raise InvalidInputError("centre: contains NaN or inf")
+    time, pos, vel, acc = _core.sample_path(shape, float(size), _centre3(centre, motion), plane,
                                             float(duration), float(rate))
     dims = _position_dim(motion)
-    poses = np.tile(center, (len(time), 1))
+    poses = np.tile(centre, (len(time), 1))
     poses[:, :dims] = pos[:, :dims]
     velocities = np.zeros_like(poses)
     velocities[:, :dims] = vel[:, :dims]
     accelerations = np.zeros_like(poses)
     accelerations[:, :dims] = acc[:, :dims]
-    return Trajectory(time, poses, velocities, accelerations, shape, float(size), center, plane, motion)
+    return Trajectory(time, poses, velocities, accelerations, shape, float(size), centre, plane, motion)
 
 
-def circle(center, diameter: float, *, plane: str = "xy", duration: float = 10.0, rate: float = 100.0,
+@renamed_keyword("center", "centre")
+def circle(centre, diameter: float, *, plane: str = "xy", duration: float = 10.0, rate: float = 100.0,
            motion: Optional[str] = None) -> Trajectory:
-    """A circle of ``diameter`` about the pose ``center``, in ``plane`` ("xy", "xz" or "yz").
+    """A circle of ``diameter`` about the pose ``centre``, in ``plane`` ("xy", "xz" or "yz").
 
     It starts −90° from the plane's first axis and runs counter-clockwise (first axis towards
     the second); the orientation stays at the centre's. ``motion`` is needed only when
-    ``center`` has 3 entries (1R2T or 3T).
+    ``centre`` has 3 entries (1R2T or 3T).
     """
-    return _make("circle", center, diameter, plane, duration, rate, motion)
+    return _make("circle", centre, diameter, plane, duration, rate, motion)
 
 
-def rhombus(center, side: float, *, plane: str = "xy", duration: float = 10.0, rate: float = 100.0,
+@renamed_keyword("center", "centre")
+def rhombus(centre, side: float, *, plane: str = "xy", duration: float = 10.0, rate: float = 100.0,
             motion: Optional[str] = None) -> Trajectory:
     """A square of ``side`` turned 45° (vertices at centre ± side/√2 along the plane's axes).
 
     It starts at the bottom vertex and runs counter-clockwise at constant speed along s.
     """
-    return _make("rhombus", center, side, plane, duration, rate, motion)
+    return _make("rhombus", centre, side, plane, duration, rate, motion)

@@ -9,6 +9,7 @@ from typing import Any, Callable, Mapping, Optional, Tuple
 import numpy as np
 
 from .. import study, trajectory as traj, workspace
+from .._deprecation import renamed_field
 from ..errors import InvalidInputError
 from ..robot import Robot
 from ..seed import SEED_SIZES
@@ -102,16 +103,17 @@ class InterferenceFreeWorkspace(Metric):
         return _grid_size(self.bounds or workspace.default_bounds(robot), self.resolution)
 
 
+@renamed_field("center", "centre")
 @dataclass(frozen=True)
 class TrajectoryTensions(Metric):
-    """Cable tensions along a trajectory (a seed circle or rhombus about ``center``, default the
+    """Cable tensions along a trajectory (a seed circle or rhombus about ``centre``, default the
     home; ``size`` default the seed's: 100 mm planar circle, 150 mm spatial), by inverse dynamics
     (``dynamic=True``) or statics. Columns: the min and max tension over the feasible samples,
     their ratio max/min, and the fraction of samples with feasible tensions. NaN where none is."""
 
     shape: str = "circle"
     size: Optional[float] = None
-    center: Optional[Tuple[float, ...]] = None
+    centre: Optional[Tuple[float, ...]] = None
     duration: float = 10.0
     rate: float = 100.0
     model: str = "point"
@@ -132,14 +134,14 @@ class TrajectoryTensions(Metric):
 
     def trajectory(self, robot):
         """The trajectory the tensions are computed along."""
-        center = robot.home if self.center is None else np.asarray(self.center, dtype=float)
-        if center is None:
-            raise InvalidInputError("the robot has no home pose: give the trajectory's center")
+        centre = robot.home if self.centre is None else np.asarray(self.centre, dtype=float)
+        if centre is None:
+            raise InvalidInputError("trajectory_tensions: the robot has no home pose: give the trajectory's centre")
         size = self.size
         if size is None:
             size = SEED_SIZES[("planar" if robot.is_planar else "spatial", self.shape)]
         make = traj.circle if self.shape == "circle" else traj.rhombus
-        return make(center, size, duration=self.duration, rate=self.rate, motion=robot.motion)
+        return make(centre, size, duration=self.duration, rate=self.rate, motion=robot.motion)
 
     def evaluate(self, robot):
         """The values of ``columns`` for ``robot`` (see the class)."""
