@@ -258,7 +258,7 @@ def test_numpy_scipy_reference_step_agrees(name, robot, q):
 
 def test_bench_table_runs():
     rows = cdpr_bench.measure(samples=50, numpy_samples=3)
-    table = cdpr_bench.format_table(rows)
+    table = cdpr_bench.format_bench(rows)
     assert len(rows) == len(cdpr_bench.robots()) * len(cdpr_bench.CALLS)
     assert "loop_step" in table and "example_6dof" in table and "example_6dof_bounds_active" in table
     assert all(np.all(row.rust >= 0) and np.all(row.python > 0) for row in rows)

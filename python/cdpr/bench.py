@@ -16,6 +16,7 @@ from typing import Callable, Dict, List, Optional, Sequence, Tuple
 import numpy as np
 
 from . import _core, presets
+from ._deprecation import renamed_function
 from .errors import InvalidInputError
 from .robot import Robot
 
@@ -240,7 +241,7 @@ def _us(values: Optional[np.ndarray], q: float) -> float:
     return float("nan") if values is None else float(np.percentile(values, q)) / 1e3
 
 
-def format_table(rows: Sequence[Row]) -> str:
+def format_bench(rows: Sequence[Row]) -> str:
     """One line per (robot, call): p50 and p99 in µs of Rust, Python and NumPy/SciPy, and the ratios."""
     header = (f"{'robot':<13} {'call':<20} {'Rust p50':>9} {'p99':>7} {'Python p50':>11} {'p99':>7} "
               f"{'Py−Rust':>8} {'Py/Rust':>8} {'NumPy p50':>10} {'NumPy/Py':>9}")
@@ -252,3 +253,7 @@ def format_table(rows: Sequence[Row]) -> str:
         lines.append(f"{row.robot:<13} {row.call:<20} {rust50:9.3f} {rust99:7.3f} {py50:11.3f} {py99:7.3f} "
                      f"{py50 - rust50:8.3f} {py50 / rust50:7.2f}× {reference}")
     return "\n".join(lines)
+
+
+#: The old name of :func:`format_bench` (``cdpr.study.format_table`` is the study's table).
+format_table = renamed_function(format_bench, "format_table")
