@@ -228,7 +228,7 @@ impl<'de> Deserialize<'de> for Limit {
         impl<'de> Visitor<'de> for LimitVisitor {
             type Value = Limit;
             fn expecting(&self, f: &mut fmt::Formatter) -> fmt::Result {
-                f.write_str("a number, inf, \"inf\" or null (no limit)")
+                f.write_str("a number, inf, 'inf' or null (no limit)")
             }
             fn visit_f64<E: de::Error>(self, v: f64) -> std::result::Result<Limit, E> {
                 Ok(Limit(v))
@@ -515,7 +515,7 @@ impl<T: Clone> PerCable<T> {
 
 fn senses(field: &str, senses: &PerCable<String>, n: usize) -> Result<Vec<Sense>> {
     let parse = |field: String, s: &str| {
-        Sense::from_name(s).ok_or_else(|| file_error(field, format!("expected \"cw\" or \"ccw\", got \"{s}\"")))
+        Sense::from_name(s).ok_or_else(|| file_error(field, format!("expected 'cw' or 'ccw', got '{s}'")))
     };
     match senses {
         PerCable::All(s) => Ok(vec![parse(field.to_string(), s)?; n]),
@@ -549,7 +549,7 @@ fn check_pulley_keys(prefix: &str, table: &PulleyTable, platform: bool) -> Resul
         return Err(unknown("end_angle", "only fixed platform pulleys have an end_angle"));
     }
     if fixed && table.sense.is_none() {
-        return Err(missing("sense", "fixed pulleys need a sense, \"cw\" or \"ccw\""));
+        return Err(missing("sense", "fixed pulleys need a sense, 'cw' or 'ccw'"));
     }
     if !fixed && table.axis.is_none() {
         return Err(missing("axis", "swivel pulleys need an axis"));
@@ -599,7 +599,7 @@ fn inertia(value: &Inertia, motion: Motion) -> Result<Matrix3<f64>> {
         Inertia::Scalar(_) => Err(file_error(
             "inertia",
             format!(
-                "expected a 3×3 matrix (a number, I_zz, is for planar motions only; motion is \"{}\")",
+                "expected a 3×3 matrix (a number, I_zz, is for planar motions only; motion is '{}')",
                 motion.name()
             ),
         )),
@@ -632,10 +632,10 @@ impl RobotFile {
             ));
         }
         let motion = Motion::from_name(&self.motion).ok_or_else(|| {
-            let names: Vec<String> = Motion::ALL.iter().map(|m| format!("\"{}\"", m.name())).collect();
+            let names: Vec<String> = Motion::ALL.iter().map(|m| format!("'{}'", m.name())).collect();
             file_error(
                 "motion",
-                format!("expected one of {}, got \"{}\"", names.join(", "), self.motion),
+                format!("expected one of {}, got '{}'", names.join(", "), self.motion),
             )
         })?;
         let dim = motion.position_dim();
@@ -730,11 +730,25 @@ fn data_error(path: &serde_path_to_error::Path, message: &str) -> CdprError {
         return file_error(if at_key { parent.clone() } else { join(&key) }, "unknown key");
     }
     let reason = if message.starts_with("invalid type") || message.starts_with("invalid value") {
-        format!("wrong type: {message}")
+        format!("wrong type: {}", single_quoted(message))
     } else {
         message.to_string()
     };
     file_error(parent, reason)
+}
+
+/// serde's message with the string value it names in single quotes, as every other message
+/// quotes (serde writes `string "x"`).
+fn single_quoted(message: &str) -> String {
+    for prefix in ["invalid type: string \"", "invalid value: string \""] {
+        if let Some(rest) = message.strip_prefix(prefix) {
+            if let Some(end) = rest.rfind("\", expected") {
+                let head = &prefix[..prefix.len() - 1];
+                return format!("{head}'{}'{}", &rest[..end], &rest[end + 1..]);
+            }
+        }
+    }
+    message.to_string()
 }
 
 /// 1-based line and column of a byte offset.

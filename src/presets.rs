@@ -120,7 +120,7 @@ pub fn seed_spatial_with(
         other => {
             return Err(CdprError::invalid(
                 "motion",
-                format!("seed_spatial is \"1R3T\" or \"3R3T\", got \"{}\"", other.name()),
+                format!("seed_spatial is '1R3T' or '3R3T', got '{}'", other.name()),
             ))
         }
     };

@@ -513,7 +513,7 @@ sense = ["cw", "up"]
     assert_error(
         planar_sense,
         "frame_pulleys.sense[1]",
-        "expected \"cw\" or \"ccw\", got \"up\"",
+        "expected 'cw' or 'ccw', got 'up'",
     );
     assert_error(
         &planar_sense
@@ -536,6 +536,17 @@ sense = ["cw", "up"]
 #[test]
 fn wrong_types() {
     assert_error(&with("mass = \"heavy\""), "mass", "wrong type");
+    // Values are quoted as in every other message (Python's 'x'), not as serde writes them.
+    assert_error(
+        &with("mass = \"heavy\""),
+        "mass",
+        "wrong type: invalid type: string 'heavy', expected f64",
+    );
+    assert_error(
+        &with("tension_limits = [0, \"lots\"]"),
+        "tension_limits[1]",
+        "invalid value: string 'lots', expected a number, inf, 'inf' or null (no limit)",
+    );
     assert_error(
         &with(&format!("{SWIVEL}radius = \"big\"")),
         "frame_pulleys.radius",

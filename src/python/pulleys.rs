@@ -104,14 +104,17 @@ impl FixedPulleys {
             },
         })
     }
+    /// Pulley radius r (m): a float for all cables or one per cable.
     #[getter]
     fn radius(&self, py: Python<'_>) -> PyResult<Py<PyAny>> {
         to_object(&self.radius, py)
     }
+    /// "cw" or "ccw" (seen from +z), for all cables or one per cable.
     #[getter]
     fn sense(&self, py: Python<'_>) -> PyResult<Py<PyAny>> {
         to_object(&self.sense, py)
     }
+    /// Platform pulleys: the platform-frame angle (rad) where the cable ends on the pulley.
     #[getter]
     fn end_angle(&self, py: Python<'_>) -> PyResult<Py<PyAny>> {
         to_object(&self.end_angle, py)
@@ -159,10 +162,12 @@ impl SwivelPulleys {
             },
         })
     }
+    /// Pulley radius r (m): a float for all cables or one per cable.
     #[getter]
     fn radius(&self, py: Python<'_>) -> PyResult<Py<PyAny>> {
         to_object(&self.radius, py)
     }
+    /// Swivel axis (3,) for all cables or (n, 3); platform pulleys: in the platform frame.
     #[getter]
     fn axis(&self, py: Python<'_>) -> PyResult<Py<PyAny>> {
         to_object(&self.axis, py)
@@ -200,15 +205,8 @@ pub(crate) fn pulley_table(argument: &str, obj: Option<&Bound<'_, PyAny>>) -> Py
     };
     let platform = argument == "platform_pulleys";
     if let Ok(p) = obj.cast::<FixedPulleys>() {
+        // The senses are checked by the file schema, with the file path's messages.
         let p = p.get();
-        let field = format!("{argument}.sense");
-        let given: &[String] = match &p.sense {
-            PerCable::All(s) => std::slice::from_ref(s),
-            PerCable::Each(list) => list,
-        };
-        for s in given {
-            parse_sense(&field, s)?;
-        }
         return Ok(Some(PulleyTable {
             kind: PulleyKind::Fixed,
             radius: p.radius.clone(),
