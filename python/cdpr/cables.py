@@ -15,7 +15,7 @@ import numpy as np
 
 from . import presets, trajectory as traj
 from ._core import Cables, EquilibriumResult, UnstrainedResult
-from .errors import ConvergenceError
+from .errors import ConvergenceError, InvalidInputError
 from .results import TrackingResult
 from .robot import Robot
 from .seed import SEED_MEASURED, SEED_PULLEY_MAX_MM, SEED_SIZES
@@ -53,13 +53,13 @@ def _tracking_error(robot: Robot, trajectory: traj.Trajectory, *, cable: str = "
     without an equilibrium raises ``ConvergenceError`` naming it.
     """
     if trajectory.motion != robot.motion:
-        raise ValueError(f"trajectory: made for motion {trajectory.motion}, but the robot is {robot.motion}")
+        raise InvalidInputError(f"trajectory: made for motion {trajectory.motion}, but the robot is {robot.motion}")
     if cable not in ("elastic", "sagging"):
-        raise ValueError(f"cable: expected 'elastic' or 'sagging', got {cable!r}")
+        raise InvalidInputError(f"cable: expected 'elastic' or 'sagging', got {cable!r}")
     if robot.cables is None:
-        raise ValueError("cable: the robot has rigid cables; give it cables=cdpr.Cables(axial_stiffness=EA, ...)")
-    home = np.asarray(trajectory.center if home is None else home, dtype=float)
-    path = (trajectory.shape, trajectory.size, traj._centre3(trajectory.center, trajectory.motion), trajectory.plane)
+        raise InvalidInputError("cable: the robot has rigid cables; give it cables=cdpr.Cables(axial_stiffness=EA, ...)")
+    home = np.asarray(trajectory.centre if home is None else home, dtype=float)
+    path = (trajectory.shape, trajectory.size, traj._centre3(trajectory.centre, trajectory.motion), trajectory.plane)
     out = robot._track_cables(trajectory.poses, home, controller_model, cable, bool(tension_aware), path)
     if not out["converged"].all():
         k = int(np.flatnonzero(~out["converged"])[0])
@@ -135,7 +135,7 @@ def fit_axial_stiffness(robot_name: str, shape: str, target_mm: float, *, measur
     max path error (``"path"``) equals ``target_mm``: bisection in log EA (the error falls
     monotonically with EA). Raises ``FitError`` when a sample has no equilibrium."""
     if measure not in MEASURES:
-        raise ValueError(f"measure: expected 'error' or 'path', got {measure!r}")
+        raise InvalidInputError(f"measure: expected 'error' or 'path', got {measure!r}")
     robot, trajectory = _experiment(robot_name, shape, duration, rate)
     target = target_mm * 1e-3
     lo, hi = math.log(bounds[0]), math.log(bounds[1])

@@ -1,24 +1,23 @@
 //! Cable mechanics in Python: `cdpr.Cables`, and the robot's `unstrained_lengths`,
 //! `equilibrium`, `cable_wrench`, `stiffness_matrix` and `natural_frequencies`.
 
-use numpy::ndarray::Array2;
-use numpy::{IntoPyArray, PyArray1};
-use pyo3::exceptions::PyValueError;
+use numpy::PyArray1;
 use pyo3::prelude::*;
 
-use super::convert::{floats, optional_vector, points_array, shape_text, slice, vector};
+use super::convert::{floats, matrix, optional_vector, points_array, shape_text, slice, vector, Floats};
 use super::robot::{parse_model, PyRobot};
 use super::statics::parse_method;
-use super::to_py_err;
+use super::{to_py_err, InvalidInputError};
 /// What `__reduce__` returns: the class and its arguments.
 type Reduced<'py> = (Bound<'py, PyAny>, (Py<PyAny>, Py<PyAny>, Py<PyAny>));
 
 use crate::cables::{CableKind, CableWorkspace, Cables, EquilibriumOptions};
 use crate::model::Robot;
+use crate::CableModel;
 
 fn parse_cable(cable: &str) -> PyResult<CableKind> {
     CableKind::from_name(cable).ok_or_else(|| {
-        PyValueError::new_err(format!(
+        InvalidInputError::new_err(format!(
             "cable: expected 'rigid', 'elastic' or 'sagging', got '{cable}'"
         ))
     })
@@ -30,7 +29,7 @@ fn scalar_or_list(argument: &str, obj: &Bound<'_, PyAny>) -> PyResult<(Vec<f64>,
     match array.shape() {
         [] => Ok((slice(&array).to_vec(), true)),
         [_] => Ok((slice(&array).to_vec(), false)),
-        shape => Err(PyValueError::new_err(format!(
+        shape => Err(InvalidInputError::new_err(format!(
             "{argument}: expected a number or a 1-D array (one per cable), got shape {}",
             shape_text(shape)
         ))),
@@ -59,7 +58,7 @@ impl PyCables {
             } else if values.len() == n {
                 Ok(values.to_vec())
             } else {
-                Err(PyValueError::new_err(format!(
+                Err(InvalidInputError::new_err(format!(
                     "cables.{argument}: expected one value per cable ({n}), got {}",
                     values.len()
                 )))
@@ -102,7 +101,7 @@ impl PyCables {
             None => (vec![0.0], true),
         };
         if let Some(i) = d.iter().position(|v| !(v.is_finite() && *v >= 0.0)) {
-            return Err(PyValueError::new_err(format!(
+            return Err(InvalidInputError::new_err(format!(
                 "diameter: must be finite and ≥ 0 (m), got {} at entry {i}",
                 d[i]
             )));
@@ -112,13 +111,13 @@ impl PyCables {
             None => (vec![0.0], true),
         };
         if let Some(i) = ea.iter().position(|v| v.is_nan() || *v <= 0.0) {
-            return Err(PyValueError::new_err(format!(
+            return Err(InvalidInputError::new_err(format!(
                 "axial_stiffness: must be > 0 (newtons; inf for an inextensible cable), got {} at entry {i}",
                 ea[i]
             )));
         }
         if let Some(i) = rho.iter().position(|v| !(v.is_finite() && *v >= 0.0)) {
-            return Err(PyValueError::new_err(format!(
+            return Err(InvalidInputError::new_err(format!(
                 "linear_mass: must be finite and ≥ 0 (kg/m), got {} at entry {i}",
                 rho[i]
             )));
@@ -196,7 +195,7 @@ pub(crate) fn robot_cables(obj: Option<&Bound<'_, PyAny>>, n: usize) -> PyResult
         Some(o) => {
             let cables = o
                 .cast::<PyCables>()
-                .map_err(|_| PyValueError::new_err("cables: expected a cdpr.Cables or None"))?;
+                .map_err(|_| InvalidInputError::new_err("cables: expected a cdpr.Cables or None"))?;
             Ok(Some(cables.get().resolve(n)?))
         }
     }
@@ -264,13 +263,6 @@ impl EquilibriumResult {
     }
 }
 
-fn square<'py>(py: Python<'py>, dof: usize, flat: Vec<f64>) -> PyResult<Bound<'py, PyAny>> {
-    Ok(Array2::from_shape_vec((dof, dof), flat)
-        .map_err(|e| PyValueError::new_err(e.to_string()))?
-        .into_pyarray(py)
-        .into_any())
-}
-
 impl PyRobot {
     /// Runs `f` with the cached cable workspace (as `with_data`: a poisoned lock is recovered,
     /// a busy one gives a workspace of its own). The sagging warm start is reset first, so a
@@ -285,6 +277,47 @@ impl PyRobot {
                 f(robot, ws)
             },
         )
+    }
+}
+
+/// A cable call at a pose with the cable tensions: writes `len` numbers.
+type AtTensions =
+    fn(&Robot, &[f64], &[f64], CableKind, CableModel, &mut CableWorkspace, &mut [f64]) -> crate::Result<()>;
+
+impl PyRobot {
+    /// The arguments of a cable call at a pose with one value per cable (`name`): the cable
+    /// kind, the model, the pose (dof,) and the values (n,).
+    fn cable_arguments<'py>(
+        &self,
+        cable: &str,
+        model: &str,
+        pose: &Bound<'py, PyAny>,
+        name: &str,
+        values: &Bound<'py, PyAny>,
+    ) -> PyResult<(CableKind, CableModel, Floats<'py>, Floats<'py>)> {
+        let kind = parse_cable(cable)?;
+        let model = parse_model(model)?;
+        let q = vector("pose", pose, self.robot.dof())?;
+        let values = vector(name, values, self.robot.n_cables())?;
+        Ok((kind, model, q, values))
+    }
+
+    /// `call` at `pose` with `tensions`, into a new vector of `len` numbers.
+    fn at_tensions(
+        &self,
+        pose: &Bound<'_, PyAny>,
+        tensions: &Bound<'_, PyAny>,
+        cable: &str,
+        model: &str,
+        len: usize,
+        call: AtTensions,
+    ) -> PyResult<Vec<f64>> {
+        let (kind, model, q, t) = self.cable_arguments(cable, model, pose, "tensions", tensions)?;
+        self.with_cable_workspace(|robot, ws| {
+            let mut out = vec![0.0; len];
+            call(robot, slice(&q), slice(&t), kind, model, ws, &mut out).map_err(to_py_err)?;
+            Ok(out)
+        })
     }
 }
 
@@ -362,13 +395,17 @@ impl PyRobot {
         let mut options = EquilibriumOptions::default();
         if let Some(t) = tol {
             if !(t.is_finite() && t > 0.0) {
-                return Err(PyValueError::new_err(format!("tol: must be finite and > 0, got {t}")));
+                return Err(InvalidInputError::new_err(format!(
+                    "tol: must be finite and > 0, got {t}"
+                )));
             }
             options.tolerance = t;
         }
         if let Some(super::convert::Int(m)) = max_iterations {
             if m < 1 {
-                return Err(PyValueError::new_err(format!("max_iterations: must be ≥ 1, got {m}")));
+                return Err(InvalidInputError::new_err(format!(
+                    "max_iterations: must be ≥ 1, got {m}"
+                )));
             }
             options.max_iterations = m as usize;
         }
@@ -410,11 +447,8 @@ impl PyRobot {
         cable: &str,
         model: &str,
     ) -> PyResult<Bound<'py, PyArray1<f64>>> {
-        let kind = parse_cable(cable)?;
-        let model = parse_model(model)?;
-        let robot = &*self.robot;
-        let q = vector("pose", pose, robot.dof())?;
-        let l0 = vector("unstrained_lengths", unstrained_lengths, robot.n_cables())?;
+        let (kind, model, q, l0) =
+            self.cable_arguments(cable, model, pose, "unstrained_lengths", unstrained_lengths)?;
         self.with_cable_workspace(|robot, ws| {
             let ok = robot
                 .cable_state_mut(slice(&q), slice(&l0), kind, model, ws)
@@ -440,19 +474,9 @@ impl PyRobot {
         cable: &str,
         model: &str,
     ) -> PyResult<Bound<'py, PyAny>> {
-        let kind = parse_cable(cable)?;
-        let model = parse_model(model)?;
-        let robot = &*self.robot;
-        let dof = robot.dof();
-        let q = vector("pose", pose, dof)?;
-        let t = vector("tensions", tensions, robot.n_cables())?;
-        self.with_cable_workspace(|robot, ws| {
-            let mut out = vec![0.0; dof * dof];
-            robot
-                .stiffness_matrix_mut(slice(&q), slice(&t), kind, model, ws, &mut out)
-                .map_err(to_py_err)?;
-            square(py, dof, out)
-        })
+        let dof = self.robot.dof();
+        let out = self.at_tensions(pose, tensions, cable, model, dof * dof, Robot::stiffness_matrix_mut)?;
+        Ok(matrix(py, dof, dof, out)?.into_any())
     }
 
     /// Natural frequencies in Hz (dof,), ascending: K v = ω² M v; see `cdpr/_core.pyi`.
@@ -465,19 +489,15 @@ impl PyRobot {
         cable: &str,
         model: &str,
     ) -> PyResult<Bound<'py, PyArray1<f64>>> {
-        let kind = parse_cable(cable)?;
-        let model = parse_model(model)?;
-        let robot = &*self.robot;
-        let dof = robot.dof();
-        let q = vector("pose", pose, dof)?;
-        let t = vector("tensions", tensions, robot.n_cables())?;
-        self.with_cable_workspace(|robot, ws| {
-            let mut out = vec![0.0; dof];
-            robot
-                .natural_frequencies_mut(slice(&q), slice(&t), kind, model, ws, &mut out)
-                .map_err(to_py_err)?;
-            Ok(PyArray1::from_vec(py, out))
-        })
+        let out = self.at_tensions(
+            pose,
+            tensions,
+            cable,
+            model,
+            self.robot.dof(),
+            Robot::natural_frequencies_mut,
+        )?;
+        Ok(PyArray1::from_vec(py, out))
     }
 
     /// The 6 × 6 mass matrix in δx = [δp; δθ] at `pose` (world frame), reduced to the motion's
@@ -490,7 +510,7 @@ impl PyRobot {
         let m = robot.mass_matrix6(&p);
         let idx = robot.motion().coordinates();
         let flat = idx.iter().flat_map(|&r| idx.iter().map(move |&c| m[(r, c)])).collect();
-        square(py, dof, flat)
+        Ok(matrix(py, dof, dof, flat)?.into_any())
     }
 }
 
@@ -508,18 +528,12 @@ impl PyRobot {
         controller_model: &str,
         cable: &str,
         tension_aware: bool,
-        path: Option<(String, f64, [f64; 3], String)>,
+        path: super::study::PathArgument,
     ) -> PyResult<Bound<'py, pyo3::types::PyDict>> {
-        let controller = parse_model(controller_model)?;
+        let input = super::study::TrackingInput::parse(&self.robot, desired, home, controller_model, &path)?;
         let kind = parse_cable(cable)?;
-        let dof = self.robot.dof();
-        let home = vector("home", home, dof)?;
-        let desired = super::convert::batch("desired", desired, dof)?;
-        let (home, flat) = (slice(&home), slice(&desired));
-        let path = match &path {
-            Some((shape, size, centre, plane)) => Some(super::study::make_path(shape, *size, *centre, plane)?),
-            None => None,
-        };
+        let (controller, path, dof) = (input.controller, input.path, self.robot.dof());
+        let (home, flat) = (slice(&input.home), slice(&input.desired));
         let samples = flat.len() / dof;
         let tracking = py
             .detach(|| {
@@ -541,14 +555,7 @@ impl PyRobot {
                 })
             })
             .map_err(to_py_err)?;
-        let result = pyo3::types::PyDict::new(py);
-        result.set_item("actual", super::convert::matrix(py, samples, dof, tracking.actual)?)?;
-        result.set_item("error", PyArray1::from_vec(py, tracking.error))?;
-        result.set_item("path_error", PyArray1::from_vec(py, tracking.path_error))?;
-        result.set_item("converged", PyArray1::from_vec(py, tracking.converged))?;
-        result.set_item("residual", PyArray1::from_vec(py, tracking.residual))?;
-        result.set_item("iterations", PyArray1::from_vec(py, tracking.iterations))?;
-        Ok(result)
+        super::study::tracking_dict(py, dof, tracking, true)
     }
 }
 

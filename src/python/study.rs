@@ -7,11 +7,12 @@ use numpy::{IntoPyArray, PyArray1, PyArray2};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
-use super::convert::{batch, matrix, slice, vector};
+use super::convert::{batch, matrix, slice, vector, Floats};
 use super::robot::{parse_model, PyRobot};
 use super::to_py_err;
 use crate::study::Tracking;
 use crate::trajectory::{self, Path, Plane, Shape};
+use crate::{CableModel, Robot};
 
 /// A path from its Python description: (shape, size, centre, plane).
 pub(crate) fn make_path(shape: &str, size: f64, centre: [f64; 3], plane: &str) -> PyResult<Path> {
@@ -96,6 +97,64 @@ pub(crate) fn path_distance<'py>(
     Ok(PyArray1::from_vec(py, out))
 }
 
+/// The Python description of a path: (shape, size, centre, plane).
+pub(crate) type PathArgument = Option<(String, f64, [f64; 3], String)>;
+
+/// The inputs of a tracking call: the controller's cable model, home (dof,), the desired poses
+/// (N, dof) and the reference path.
+pub(crate) struct TrackingInput<'py> {
+    pub controller: CableModel,
+    pub home: Floats<'py>,
+    pub desired: Floats<'py>,
+    pub path: Option<Path>,
+}
+
+impl<'py> TrackingInput<'py> {
+    pub(crate) fn parse(
+        robot: &Robot,
+        desired: &Bound<'py, PyAny>,
+        home: &Bound<'py, PyAny>,
+        controller_model: &str,
+        path: &PathArgument,
+    ) -> PyResult<Self> {
+        let controller = parse_model(controller_model)?;
+        let dof = robot.dof();
+        let home = vector("home", home, dof)?;
+        let desired = batch("desired", desired, dof)?;
+        let path = match path {
+            Some((shape, size, centre, plane)) => Some(make_path(shape, *size, *centre, plane)?),
+            None => None,
+        };
+        Ok(TrackingInput {
+            controller,
+            home,
+            desired,
+            path,
+        })
+    }
+}
+
+/// A tracking result as a dict of arrays: `actual` (N, dof), `error`, `path_error`,
+/// `converged`, `residual` (N) and, with `iterations`, the iterations (N).
+pub(crate) fn tracking_dict<'py>(
+    py: Python<'py>,
+    dof: usize,
+    tracking: Tracking,
+    iterations: bool,
+) -> PyResult<Bound<'py, PyDict>> {
+    let samples = tracking.error.len();
+    let result = PyDict::new(py);
+    result.set_item("actual", matrix(py, samples, dof, tracking.actual)?)?;
+    result.set_item("error", PyArray1::from_vec(py, tracking.error))?;
+    result.set_item("path_error", PyArray1::from_vec(py, tracking.path_error))?;
+    result.set_item("converged", PyArray1::from_vec(py, tracking.converged))?;
+    result.set_item("residual", PyArray1::from_vec(py, tracking.residual))?;
+    if iterations {
+        result.set_item("iterations", PyArray1::from_vec(py, tracking.iterations))?;
+    }
+    Ok(result)
+}
+
 #[pymethods]
 impl PyRobot {
     /// Tracking-error study on desired poses (N, dof). `path` = (shape, size, centre, plane).
@@ -108,19 +167,13 @@ impl PyRobot {
         desired: &Bound<'py, PyAny>,
         home: &Bound<'py, PyAny>,
         controller_model: &str,
-        path: Option<(String, f64, [f64; 3], String)>,
+        path: PathArgument,
         tol: f64,
         max_iterations: super::convert::Int,
     ) -> PyResult<Bound<'py, PyDict>> {
-        let controller = parse_model(controller_model)?;
-        let dof = self.robot.dof();
-        let home = vector("home", home, dof)?;
-        let desired = batch("desired", desired, dof)?;
-        let (home, flat) = (slice(&home), slice(&desired));
-        let path = match &path {
-            Some((shape, size, centre, plane)) => Some(make_path(shape, *size, *centre, plane)?),
-            None => None,
-        };
+        let input = TrackingInput::parse(&self.robot, desired, home, controller_model, &path)?;
+        let (controller, path, dof) = (input.controller, input.path, self.robot.dof());
+        let (home, flat) = (slice(&input.home), slice(&input.desired));
         let mut options = super::robot::fk_options(Some(tol), Some(max_iterations.0), None)?;
         options.max_residual = f64::INFINITY;
         let samples = flat.len() / dof;
@@ -134,12 +187,6 @@ impl PyRobot {
                     .map(|_| out)
             })
             .map_err(to_py_err)?;
-        let result = PyDict::new(py);
-        result.set_item("actual", matrix(py, samples, dof, tracking.actual)?)?;
-        result.set_item("error", PyArray1::from_vec(py, tracking.error))?;
-        result.set_item("path_error", PyArray1::from_vec(py, tracking.path_error))?;
-        result.set_item("converged", PyArray1::from_vec(py, tracking.converged))?;
-        result.set_item("residual", PyArray1::from_vec(py, tracking.residual))?;
-        Ok(result)
+        tracking_dict(py, dof, tracking, false)
     }
 }
