@@ -196,14 +196,17 @@ impl ControlLoop {
         self.core.reset(slice(&pose)).map_err(to_py_err)
     }
 
+    /// The robot the loop controls.
     #[getter]
     fn robot(&self, py: Python<'_>) -> Py<PyRobot> {
         self.robot.clone_ref(py)
     }
+    /// The cable model of the loop's kinematics ("point" or "pulley").
     #[getter]
     fn model(&self) -> &'static str {
         self.core.settings().model.name()
     }
+    /// The tension distribution method.
     #[getter]
     fn method(&self) -> &'static str {
         self.core.settings().method.name()
@@ -243,6 +246,7 @@ impl LoopState {
     fn residual(&self, py: Python<'_>) -> PyResult<f64> {
         self.with(py, |l| l.core.output().fk.residual)
     }
+    /// FK iterations of the step.
     #[getter]
     fn iterations(&self, py: Python<'_>) -> PyResult<usize> {
         self.with(py, |l| l.core.output().fk.iterations)

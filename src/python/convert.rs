@@ -118,6 +118,28 @@ pub(crate) fn batch<'py>(argument: &str, obj: &Bound<'py, PyAny>, width: usize) 
     }
 }
 
+/// An optional (rows, width) array that goes with a batch of `rows` (`like`: what the message
+/// says of that batch, e.g. " like the poses", or "").
+pub(crate) fn optional_rows<'py>(
+    argument: &str,
+    obj: Option<&Bound<'py, PyAny>>,
+    rows: usize,
+    width: usize,
+    like: &str,
+) -> PyResult<Option<Floats<'py>>> {
+    let Some(obj) = obj.filter(|o| !o.is_none()) else {
+        return Ok(None);
+    };
+    let array = floats(argument, obj)?;
+    if array.shape() != [rows, width] {
+        return Err(InvalidInputError::new_err(format!(
+            "{argument}: expected shape ({rows}, {width}){like}, got {}",
+            shape_text(array.shape())
+        )));
+    }
+    Ok(Some(array))
+}
+
 /// The contiguous data of an array from [`floats`]. Python code that ran since [`floats`]
 /// checked it (an `__array__` of a later argument) may have changed it in place: an array no
 /// longer C-contiguous float64 gives an empty slice, which the core rejects by its length.

@@ -10,8 +10,8 @@ use pyo3::types::PyTuple;
 use rayon::prelude::*;
 
 use super::convert::{
-    fill, floats, matrix, optional_vector, out_buffer, points, points_array, read_only, read_only_vector, shape_text,
-    single_or_batch, slice, vector,
+    fill, floats, matrix, optional_rows, optional_vector, out_buffer, points, points_array, read_only,
+    read_only_vector, shape_text, single_or_batch, slice, vector,
 };
 use super::names::{parse_design, parse_motion};
 use super::pulleys::{self, frame_pulleys_object, platform_pulleys_object};
@@ -20,6 +20,20 @@ use super::{to_py_err, InvalidInputError};
 use crate::description::{Inertia, Limit, PerCable, RobotFile, TensionLimits, FORMAT};
 use crate::{CableModel, Data, FkOptions, Motion, Robot};
 
+/// A cable-driven parallel robot: the validated, immutable robot model of the Rust core.
+///
+/// Construct it from keywords, `Robot(motion, frame_anchors, platform_anchors, *,
+/// frame_pulleys=None, platform_pulleys=None, mass=1.0, inertia=None, ...)` (the arguments
+/// become a robot file's content, checked by the file schema), or from a robot file:
+/// `Robot.from_file(path)` (TOML or JSON), `Robot.from_toml(text)`, `Robot.from_json(text)`,
+/// `Robot.from_dict(d)`; presets are in `cdpr.presets`.
+///
+/// Design (Pinocchio's Model/Data): the robot is the model and never changes (copies are the
+/// robot itself; it compares equal by description and pickles through its JSON file). Each
+/// robot keeps a preallocated workspace (`Data`) that single-pose calls reuse, so they do not
+/// allocate; batch calls ((N, dof) arrays) release the GIL and run in parallel with one
+/// workspace per thread. Every attribute is read back from the core. See `cdpr/_core.pyi`
+/// for the parameters.
 #[pyclass(module = "cdpr", name = "Robot", frozen)]
 pub struct PyRobot {
     pub(crate) robot: Arc<Robot>,
@@ -286,42 +300,52 @@ impl PyRobot {
     }
 
     // -- description -------------------------------------------------------------------
+    /// The motion pattern's name ("2T", "1R2T", "3T", "1R3T" or "3R3T").
     #[getter]
     fn motion(&self) -> &'static str {
         self.robot.motion().name()
     }
+    /// The number of pose coordinates.
     #[getter]
     fn dof(&self) -> usize {
         self.robot.dof()
     }
+    /// The number of cables n.
     #[getter]
     fn n_cables(&self) -> usize {
         self.robot.n_cables()
     }
+    /// Whether the robot moves in the x–y plane (2T, 1R2T).
     #[getter]
     fn is_planar(&self) -> bool {
         self.robot.motion().is_planar()
     }
+    /// Whether the robot has frame or platform pulleys (the geometry of `model="pulley"`).
     #[getter]
     fn has_pulleys(&self) -> bool {
         self.robot.has_pulleys()
     }
+    /// Frame anchors a_i (n, 2) planar or (n, 3) spatial, world frame.
     #[getter]
     fn frame_anchors<'py>(&self, py: Python<'py>) -> Bound<'py, numpy::PyArray2<f64>> {
         points_array(py, self.robot.frame_anchors(), self.width())
     }
+    /// Platform anchors b_i (n, 2) planar or (n, 3) spatial, platform frame.
     #[getter]
     fn platform_anchors<'py>(&self, py: Python<'py>) -> Bound<'py, numpy::PyArray2<f64>> {
         points_array(py, self.robot.platform_anchors(), self.width())
     }
+    /// The frame pulleys (`FixedPulleys`, `SwivelPulleys`) or None.
     #[getter]
     fn frame_pulleys(&self, py: Python<'_>) -> PyResult<Py<PyAny>> {
         frame_pulleys_object(py, self.robot.frame_pulleys())
     }
+    /// The platform pulleys (`FixedPulleys`, `SwivelPulleys`) or None.
     #[getter]
     fn platform_pulleys(&self, py: Python<'_>) -> PyResult<Py<PyAny>> {
         platform_pulleys_object(py, self.robot.platform_pulleys())
     }
+    /// The platform mass, kg.
     #[getter]
     fn mass(&self) -> f64 {
         self.robot.mass()
@@ -332,6 +356,7 @@ impl PyRobot {
         let i = self.robot.inertia();
         read_only(Array2::from_shape_fn((3, 3), |(r, c)| i[(r, c)]).into_pyarray(py))
     }
+    /// The gravitational acceleration, m/s² (along −y planar, −z spatial).
     #[getter]
     fn gravity(&self) -> f64 {
         self.robot.gravity()
@@ -347,6 +372,7 @@ impl PyRobot {
             ],
         )
     }
+    /// The winch drum radius r_w (m), or None.
     #[getter]
     fn winch_radius(&self) -> Option<f64> {
         self.robot.winch_radius()
@@ -362,6 +388,7 @@ impl PyRobot {
         let c = self.robot.centre_of_mass();
         read_only_vector(py, &c.as_slice()[..self.width()])
     }
+    /// The robot's label, or None.
     #[getter]
     fn name(&self) -> Option<&str> {
         self.robot.name()
@@ -557,19 +584,7 @@ impl PyRobot {
             return Err(InvalidInputError::new_err("out: only for a single set of lengths"));
         }
         let count = flat.len() / n.max(1);
-        let guess = match guess.filter(|g| !g.is_none()) {
-            Some(g) => {
-                let g = floats("guess", g)?;
-                if g.shape() != [count, dof] {
-                    return Err(InvalidInputError::new_err(format!(
-                        "guess: expected shape ({count}, {dof}), got {}",
-                        shape_text(g.shape())
-                    )));
-                }
-                Some(g)
-            }
-            None => None,
-        };
+        let guess = optional_rows("guess", guess, count, dof, "")?;
         let guess_flat = guess.as_ref().map(slice);
         let robot = &*self.robot;
         let results: Vec<([f64; 6], crate::FkReport)> = py

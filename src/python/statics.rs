@@ -7,7 +7,7 @@ use numpy::{PyArray1, PyArrayMethods};
 use pyo3::prelude::*;
 use pyo3::types::PyFloat;
 
-use super::convert::{floats, matrix, optional_vector, shape_text, slice, vector, Floats};
+use super::convert::{floats, matrix, optional_rows, optional_vector, shape_text, slice, vector, Floats};
 use super::results::TensionResult;
 use super::robot::{parse_model, write_out, PyRobot};
 use super::{to_py_err, InfeasibleError};
@@ -341,27 +341,12 @@ impl PyRobot {
     ) -> PyResult<TensionResult> {
         let (dof, n) = (self.robot.dof(), self.robot.n_cables());
         let count = poses.len() / dof;
-        let mut rates = Vec::new();
-        for (name, value) in [("velocity", velocity), ("acceleration", acceleration)] {
-            let array = match value.filter(|v| !v.is_none()) {
-                Some(v) => {
-                    let a = floats(name, v)?;
-                    if a.shape() != [count, dof] {
-                        return Err(InvalidInputError::new_err(format!(
-                            "{name}: expected shape ({count}, {dof}) like the poses, got {}",
-                            shape_text(a.shape())
-                        )));
-                    }
-                    Some(a)
-                }
-                None => None,
-            };
-            rates.push(array);
-        }
+        let velocity = optional_rows("velocity", velocity, count, dof, " like the poses")?;
+        let acceleration = optional_rows("acceleration", acceleration, count, dof, " like the poses")?;
         let external = optional_vector("wrench", wrench, dof)?;
         let (v, a, e) = (
-            rates[0].as_ref().map(slice),
-            rates[1].as_ref().map(slice),
+            velocity.as_ref().map(slice),
+            acceleration.as_ref().map(slice),
             external.as_ref().map(slice),
         );
         let robot = &*self.robot;
