@@ -17,8 +17,6 @@ from typing import TYPE_CHECKING, Any, List, Optional
 
 import numpy as np
 
-from .errors import InvalidInputError
-
 from .robot import Robot
 
 if TYPE_CHECKING:  # pragma: no cover
@@ -55,17 +53,6 @@ def _plotly() -> Any:
     return go
 
 
-def _pose(robot: Robot, pose: Optional[Any]) -> np.ndarray:
-    if pose is None:
-        if robot.home is None:
-            raise InvalidInputError("pose: the robot has no home; give a pose")
-        pose = robot.home
-    pose = np.asarray(pose, dtype=float)
-    if pose.shape != (robot.dof,):
-        raise InvalidInputError(f"pose: expected {robot.dof} numbers for motion {robot.motion}, got shape {pose.shape}")
-    return pose
-
-
 def _polyline(points: List[np.ndarray]) -> List[Optional[float]]:
     """Coordinates of several polylines in one trace, separated by None (plotly's gaps)."""
     out: List[Optional[float]] = []
@@ -78,7 +65,7 @@ def _polyline(points: List[np.ndarray]) -> List[Optional[float]]:
 def _robot_traces(go: Any, robot: Robot, pose: np.ndarray, model: str, scale: float) -> List[Any]:
     """The robot's traces: frame anchors, frame pulleys, one trace per cable, the platform and
     its pulleys, in display units."""
-    from .plot import _axes, _per_cable, _rotation
+    from .plot import _axes, _box, _per_cable, _rotation, _swivel_circles
 
     ik = robot.inverse_kinematics(pose, model=model)
     n, d = robot.n_cables, 2 if robot.is_planar else 3
@@ -116,16 +103,8 @@ def _robot_traces(go: Any, robot: Robot, pose: np.ndarray, model: str, scale: fl
         if robot.is_planar:
             circles = [np.c_[a[0] + r * np.cos(t), a[1] + r * np.sin(t)].T for a, r in zip(frame, radius)]
         else:
-            axes = _axes(fp.axis, n)
-            for k in range(n):
-                kk = axes[k] / np.linalg.norm(axes[k])
-                v = platform_exits[k] - frame[k]
-                u = v - np.dot(v, kk) * kk
-                if np.linalg.norm(u) < 1e-12:
-                    continue
-                u /= np.linalg.norm(u)
-                c = frame[k] + radius[k] * u
-                circles.append(c[:, None] + radius[k] * (np.outer(u, np.cos(t)) + np.outer(kk, np.sin(t))))
+            circles = [c for c in _swivel_circles(frame, platform_exits, _axes(fp.axis, n), radius, 1.0, t)
+                       if c is not None]
         if circles:
             traces.append(line(np.array([_polyline([c[i] for c in circles]) for i in range(d)]),
                                "frame pulleys", _FRAME_PULLEY, width=2))
@@ -139,11 +118,9 @@ def _robot_traces(go: Any, robot: Robot, pose: np.ndarray, model: str, scale: fl
             traces.append(go.Scatter(x=hull[:, 0], y=hull[:, 1], mode="lines", fill="toself", name="platform",
                                      line=dict(color=_PLATFORM), opacity=0.6))
     else:
-        b_lo, b_hi = robot.platform_anchors.min(axis=0), robot.platform_anchors.max(axis=0)
-        box = np.array([[x, y, z] for x in (b_lo[0], b_hi[0]) for y in (b_lo[1], b_hi[1]) for z in (b_lo[2], b_hi[2])])
+        box, pairs = _box(robot.platform_anchors.min(axis=0), robot.platform_anchors.max(axis=0))
         world = (pose[:3] + box @ rot.T) * scale
-        edges = [np.c_[world[i], world[j]].T for i in range(8) for j in range(i + 1, 8)
-                 if np.count_nonzero(box[i] != box[j]) == 1]
+        edges = [np.c_[world[i], world[j]].T for i, j in pairs]
         traces.append(line(np.array([_polyline([e[:, i] for e in edges]) for i in range(3)]), "platform",
                            _PLATFORM, width=4))
     traces.append(markers(platform, "platform anchors", _PLATFORM, "circle", 3 if spatial else 6))
@@ -152,17 +129,8 @@ def _robot_traces(go: Any, robot: Robot, pose: np.ndarray, model: str, scale: fl
         if robot.is_planar:
             rings = [np.c_[b[0] + r * np.cos(t), b[1] + r * np.sin(t)].T for b, r in zip(platform, radius)]
         else:
-            axes = _axes(pp.axis, n) @ rot.T
-            rings = []
-            for k in range(n):
-                kk = axes[k] / np.linalg.norm(axes[k])
-                v = frame[k] - platform[k]
-                h = v - np.dot(v, kk) * kk
-                if np.linalg.norm(h) < 1e-12:
-                    continue
-                h /= np.linalg.norm(h)
-                c = platform[k] - radius[k] * h
-                rings.append(c[:, None] + radius[k] * (np.outer(h, np.cos(t)) + np.outer(kk, np.sin(t))))
+            rings = [c for c in _swivel_circles(platform, frame, _axes(pp.axis, n) @ rot.T, radius, -1.0, t)
+                     if c is not None]
         if rings:
             traces.append(line(np.array([_polyline([c[i] for c in rings]) for i in range(d)]),
                                "platform pulleys", _PLATFORM_PULLEY, width=2))
@@ -190,7 +158,7 @@ def robot(robot: Robot, pose: Optional[Any] = None, filename: Optional[str] = No
     anchors (labelled "cable 0", ...), the pulleys, one trace per cable ("cable k", from where it
     leaves the frame to where it acts on the platform, ``model`` geometry) and the platform.
     Written to ``filename`` (one self-contained .html file) if given; the figure is returned."""
-    from .plot import _model_text, _num, _robot_unit
+    from .plot import _model_text, _num, _pose, _robot_unit
 
     go = _plotly()
     pose = _pose(robot, pose)

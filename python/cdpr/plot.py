@@ -142,13 +142,8 @@ def _hull(points: np.ndarray) -> np.ndarray:
     return np.array(lower[:-1] + upper[:-1])
 
 
-def robot(robot: Robot, pose: Optional[Any] = None, *, model: str = "pulley", title: Optional[str] = None,
-          obstacles: Any = None, margin: float = 0.0) -> "Figure":
-    """The robot at ``pose`` (default its home): the frame, its anchors and pulleys, the cables
-    (from where they leave the frame to where they act on the platform, ``model`` geometry),
-    the platform and its pulleys. 2-D for planar robots, 3-D for spatial ones. The platform body,
-    the ``obstacles`` and the cables that interfere at ``pose`` (red; ``margin``) are drawn too."""
-    plt = _pyplot()
+def _pose(robot: Robot, pose: Optional[Any]) -> np.ndarray:
+    """The pose to draw: ``pose`` (checked) or the robot's home."""
     if pose is None:
         if robot.home is None:
             raise InvalidInputError("pose: the robot has no home; give a pose")
@@ -156,6 +151,44 @@ def robot(robot: Robot, pose: Optional[Any] = None, *, model: str = "pulley", ti
     pose = np.asarray(pose, dtype=float)
     if pose.shape != (robot.dof,):
         raise InvalidInputError(f"pose: expected {robot.dof} numbers for motion {robot.motion}, got shape {pose.shape}")
+    return pose
+
+
+def _box(lo: np.ndarray, hi: np.ndarray) -> Tuple[np.ndarray, List[Tuple[int, int]]]:
+    """The 8 corners (8, 3) of the box [lo, hi] and its edges, as pairs of corner indices."""
+    corners = np.array([[x, y, z] for x in (lo[0], hi[0]) for y in (lo[1], hi[1]) for z in (lo[2], hi[2])])
+    edges = [(i, j) for i in range(8) for j in range(i + 1, 8) if np.count_nonzero(corners[i] != corners[j]) == 1]
+    return corners, edges
+
+
+def _swivel_circles(anchors: np.ndarray, towards: np.ndarray, axes: np.ndarray, radius: np.ndarray, side: float,
+                    t: np.ndarray) -> List[Optional[np.ndarray]]:
+    """Swivel pulleys as circles (3, len(t)), one per cable: pulley k turns about ``axes[k]`` so
+    that its plane holds the cable from ``anchors[k]`` towards ``towards[k]``; its centre is
+    ``anchors[k] + side·r·û`` (û: the cable's direction normal to the axis; ``side`` +1 on the
+    frame, −1 on the platform). None where the cable runs along the axis."""
+    circles: List[Optional[np.ndarray]] = []
+    for k in range(len(anchors)):
+        kk = axes[k] / np.linalg.norm(axes[k])
+        v = towards[k] - anchors[k]
+        u = v - np.dot(v, kk) * kk
+        if np.linalg.norm(u) < 1e-12:
+            circles.append(None)
+            continue
+        u /= np.linalg.norm(u)
+        c = anchors[k] + side * radius[k] * u
+        circles.append(c[:, None] + radius[k] * (np.outer(u, np.cos(t)) + np.outer(kk, np.sin(t))))
+    return circles
+
+
+def robot(robot: Robot, pose: Optional[Any] = None, *, model: str = "pulley", title: Optional[str] = None,
+          obstacles: Any = None, margin: float = 0.0) -> "Figure":
+    """The robot at ``pose`` (default its home): the frame, its anchors and pulleys, the cables
+    (from where they leave the frame to where they act on the platform, ``model`` geometry),
+    the platform and its pulleys. 2-D for planar robots, 3-D for spatial ones. The platform body,
+    the ``obstacles`` and the cables that interfere at ``pose`` (red; ``margin``) are drawn too."""
+    plt = _pyplot()
+    pose = _pose(robot, pose)
     ik = robot.inverse_kinematics(pose, model=model)
     scale, unit = _robot_unit(robot)
     n, d = robot.n_cables, 2 if robot.is_planar else 3
@@ -216,58 +249,32 @@ def robot(robot: Robot, pose: Optional[Any] = None, *, model: str = "pulley", ti
     fig = plt.figure(figsize=(9, 7.5), layout="constrained")
     ax = fig.add_subplot(projection="3d")
     lo, hi = _frame_box(robot, scale)
-    corners = np.array([[x, y, z] for x in (lo[0], hi[0]) for y in (lo[1], hi[1]) for z in (lo[2], hi[2])])
-    first = True
-    for i in range(8):
-        for j in range(i + 1, 8):
-            if np.count_nonzero(corners[i] != corners[j]) == 1:
-                ax.plot(*np.c_[corners[i], corners[j]], color="0.7", ls="--", lw=0.8,
-                        label="frame (anchors' box)" if first else None)
-                first = False
+    corners, edges = _box(lo, hi)
+    for e, (i, j) in enumerate(edges):
+        ax.plot(*np.c_[corners[i], corners[j]], color="0.7", ls="--", lw=0.8,
+                label="frame (anchors' box)" if e == 0 else None)
     ax.scatter(*frame.T, c="k", marker="s", s=18, label="frame anchors", depthshade=False)
     for k, (a, e) in enumerate(zip(frame_exits, platform_exits)):
         ax.plot(*np.c_[a, e], color="tab:blue", lw=1.2, label="cables" if k == 0 else None)
     for k, a in enumerate(frame):
         ax.text(*a, f" cable {k}", fontsize=6)
-    targets = platform_exits
     if fp is not None:
-        radius = _per_cable(fp.radius, n) * scale
-        axes = _axes(fp.axis, n)
-        for k in range(n):
-            kk = axes[k] / np.linalg.norm(axes[k])
-            v = targets[k] - frame[k]
-            u = v - np.dot(v, kk) * kk
-            if np.linalg.norm(u) < 1e-12:
-                continue
-            u /= np.linalg.norm(u)
-            c = frame[k] + radius[k] * u
-            circle = c[:, None] + radius[k] * (np.outer(u, np.cos(t)) + np.outer(kk, np.sin(t)))
-            ax.plot(*circle, color="0.3", lw=0.9, label="frame pulleys" if k == 0 else None)
+        circles = _swivel_circles(frame, platform_exits, _axes(fp.axis, n), _per_cable(fp.radius, n) * scale, 1.0, t)
+        for k, circle in enumerate(circles):
+            if circle is not None:
+                ax.plot(*circle, color="0.3", lw=0.9, label="frame pulleys" if k == 0 else None)
     # The platform: the box of its anchors in the platform frame.
-    b_lo, b_hi = robot.platform_anchors.min(axis=0), robot.platform_anchors.max(axis=0)
-    box = np.array([[x, y, z] for x in (b_lo[0], b_hi[0]) for y in (b_lo[1], b_hi[1]) for z in (b_lo[2], b_hi[2])])
+    box, edges = _box(robot.platform_anchors.min(axis=0), robot.platform_anchors.max(axis=0))
     world_box = (position + box @ rot.T) * scale
-    first = True
-    for i in range(8):
-        for j in range(i + 1, 8):
-            if np.count_nonzero(box[i] != box[j]) == 1:
-                ax.plot(*np.c_[world_box[i], world_box[j]], color="tab:orange", lw=1.6,
-                        label="platform" if first else None)
-                first = False
+    for e, (i, j) in enumerate(edges):
+        ax.plot(*np.c_[world_box[i], world_box[j]], color="tab:orange", lw=1.6, label="platform" if e == 0 else None)
     ax.scatter(*platform.T, c="tab:orange", s=12, label="platform anchors", depthshade=False)
     if pp is not None:
-        radius = _per_cable(pp.radius, n) * scale
-        axes = _axes(pp.axis, n) @ rot.T
-        for k in range(n):
-            kk = axes[k] / np.linalg.norm(axes[k])
-            v = frame[k] - platform[k]
-            h = v - np.dot(v, kk) * kk
-            if np.linalg.norm(h) < 1e-12:
-                continue
-            h /= np.linalg.norm(h)
-            c = platform[k] - radius[k] * h
-            circle = c[:, None] + radius[k] * (np.outer(h, np.cos(t)) + np.outer(kk, np.sin(t)))
-            ax.plot(*circle, color="tab:red", lw=0.9, label="platform pulleys" if k == 0 else None)
+        circles = _swivel_circles(platform, frame, _axes(pp.axis, n) @ rot.T, _per_cable(pp.radius, n) * scale,
+                                  -1.0, t)
+        for k, circle in enumerate(circles):
+            if circle is not None:
+                ax.plot(*circle, color="tab:red", lw=0.9, label="platform pulleys" if k == 0 else None)
     _interference_layer(ax, robot, pose, model, obstacles, margin, scale, rot)
     ax.set_box_aspect(tuple(np.maximum(hi - lo, 1e-9)), zoom=0.85)
     _few_ticks(ax)
