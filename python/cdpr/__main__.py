@@ -147,6 +147,18 @@ def _print_json(obj: Dict[str, Any]) -> None:
     print(json.dumps(_jsonable(obj), allow_nan=False))
 
 
+def _answer(args: argparse.Namespace, out: Dict[str, Any], lines: List[str], no: Optional[str] = None) -> int:
+    """Prints a command's answer: ``out`` as one JSON object with --json, else ``lines``. ``no``:
+    why the answer is no (exit 1), or None (exit 0)."""
+    if args.json:
+        _print_json(out)
+    else:
+        print("\n".join(lines))
+    if no is not None:
+        raise No(no)
+    return 0
+
+
 class _Progress:
     """A tqdm bar on stderr when stderr is a terminal; silent otherwise. It counts items
     (``unit``: poses, experiments, ...), never fractions."""
@@ -268,16 +280,12 @@ def cmd_ik_cables(args: argparse.Namespace, robot, pose) -> int:
     out = {"robot": _label(robot, args.robot), "motion": robot.motion, "model": model, "cable": args.cable,
            "method": args.method, "pose": pose, "unstrained_lengths": result.lengths, "tensions": result.tensions,
            "forces": result.forces, "feasible": bool(result.feasible), "iterations": int(result.iterations)}
-    if args.json:
-        _print_json(out)
-    else:
-        print(f"{out['robot']} ({robot.motion}, {model} model, {args.cable} cables) at pose {_fmt(pose)}")
-        print(f"  unstrained lengths L0 [m]  {_fmt(result.lengths)}")
-        print(f"  tensions [N]               {_fmt(result.tensions)}")
-        print(f"  feasible={bool(result.feasible)}")
-    if not result.feasible:
-        raise No("no tensions within the limits hold this pose")
-    return 0
+    return _answer(args, out, [
+        f"{out['robot']} ({robot.motion}, {model} model, {args.cable} cables) at pose {_fmt(pose)}",
+        f"  unstrained lengths L0 [m]  {_fmt(result.lengths)}",
+        f"  tensions [N]               {_fmt(result.tensions)}",
+        f"  feasible={bool(result.feasible)}",
+    ], None if result.feasible else "no tensions within the limits hold this pose")
 
 
 def _no_geometry(args: argparse.Namespace, robot: Robot, pose: np.ndarray, model: str, exc: Exception,
@@ -309,16 +317,13 @@ def cmd_ik(args: argparse.Namespace) -> int:
     out = {"robot": _label(robot, args.robot), "motion": robot.motion, "model": args.model, "pose": pose,
            "defined": True, "lengths": ik.lengths, "free_lengths": ik.free_lengths, "directions": ik.directions,
            "frame_exits": ik.frame_exits, "platform_exits": ik.platform_exits, "angles": angles}
-    if args.json:
-        _print_json(out)
-    else:
-        print(f"{out['robot']} ({robot.motion}, {args.model} model) at pose {_fmt(pose)}")
-        print(f"  lengths [m]        {_fmt(ik.lengths)}")
-        if args.model == "pulley" and robot.has_pulleys:
-            print(f"  free lengths [m]   {_fmt(ik.free_lengths)}")
-        if angles is not None:
-            print(f"  winch angles [rad] {_fmt(angles)}  (from home)")
-    return 0
+    lines = [f"{out['robot']} ({robot.motion}, {args.model} model) at pose {_fmt(pose)}",
+             f"  lengths [m]        {_fmt(ik.lengths)}"]
+    if args.model == "pulley" and robot.has_pulleys:
+        lines.append(f"  free lengths [m]   {_fmt(ik.free_lengths)}")
+    if angles is not None:
+        lines.append(f"  winch angles [rad] {_fmt(angles)}  (from home)")
+    return _answer(args, out, lines)
 
 
 def cmd_fk(args: argparse.Namespace) -> int:
@@ -338,15 +343,11 @@ def cmd_fk(args: argparse.Namespace) -> int:
     out = {"robot": _label(robot, args.robot), "motion": robot.motion, "model": args.model, "lengths": lengths,
            "pose": fk.pose, "converged": bool(fk.converged), "iterations": int(fk.iterations),
            "residual": float(fk.residual), "max_residual": args.max_residual}
-    if args.json:
-        _print_json(out)
-    else:
-        print(f"{out['robot']} ({robot.motion}, {args.model} model)")
-        print(f"  pose ({_coordinates(robot)})  {_fmt(fk.pose)}")
-        print(f"  converged={bool(fk.converged)}  iterations={int(fk.iterations)}  residual{_small(fk.residual, 'm')}")
-    if not fk.converged:
-        raise No(f"forward kinematics did not converge (residual {float(fk.residual):.3e} m)")
-    return 0
+    return _answer(args, out, [
+        f"{out['robot']} ({robot.motion}, {args.model} model)",
+        f"  pose ({_coordinates(robot)})  {_fmt(fk.pose)}",
+        f"  converged={bool(fk.converged)}  iterations={int(fk.iterations)}  residual{_small(fk.residual, 'm')}",
+    ], None if fk.converged else f"forward kinematics did not converge (residual {float(fk.residual):.3e} m)")
 
 
 def cmd_tensions(args: argparse.Namespace) -> int:
@@ -365,15 +366,11 @@ def cmd_tensions(args: argparse.Namespace) -> int:
            "method": result.method, "defined": True, "feasible": bool(result.feasible), "tensions": result.tensions,
            "residual": float(result.residual), "iterations": int(result.iterations),
            "t_min": t_min, "t_max": t_max}
-    if args.json:
-        _print_json(out)
-    else:
-        print(f"{out['robot']} ({robot.motion}, {args.model} model, method {result.method}) at pose {_fmt(pose)}")
-        print(f"  tensions [N]  {_fmt(result.tensions, 4)}")
-        print(f"  feasible={bool(result.feasible)}  residual |A t - w|{_small(result.residual)}")
-    if not result.feasible:
-        raise No("no tensions within the limits hold this pose")
-    return 0
+    return _answer(args, out, [
+        f"{out['robot']} ({robot.motion}, {args.model} model, method {result.method}) at pose {_fmt(pose)}",
+        f"  tensions [N]  {_fmt(result.tensions, 4)}",
+        f"  feasible={bool(result.feasible)}  residual |A t - w|{_small(result.residual)}",
+    ], None if result.feasible else "no tensions within the limits hold this pose")
 
 
 def _robots(args: argparse.Namespace) -> List[Tuple[str, Robot]]:
@@ -743,7 +740,7 @@ def cmd_bench(args: argparse.Namespace) -> int:
         bar.close()
     print(f"Per-call time in µs (p50, p99 of {args.samples} calls timed one by one; point model; FK warm "
           "from 1 mm away; 'NumPy' = the same loop step in NumPy/SciPy/quadprog)")
-    print(loop_bench.format_table(rows))
+    print(loop_bench.format_bench(rows))
     if any(row.numpy is None for row in rows if row.call == "loop_step"):
         print("(NumPy/SciPy reference skipped: pip install 'cdpr[bench]' for scipy and quadprog)")
     print(f"\nTwo loops at once, one thread each, {args.rate:.0f} Hz for 1 s on the 6-DoF robot:")
