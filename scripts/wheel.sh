@@ -6,18 +6,9 @@
 set -euo pipefail
 cd "$(dirname "${BASH_SOURCE[0]}")/.."
 
-if ! command -v cargo >/dev/null 2>&1 && [ -f "$HOME/.cargo/env" ]; then
-    # shellcheck disable=SC1091
-    source "$HOME/.cargo/env"
-fi
-if ! command -v cargo >/dev/null 2>&1; then
-    echo "error: cargo not found. Building the wheel needs Rust >= 1.89 (install it with rustup)." >&2
-    exit 1
-fi
-PYTHON=${PYTHON:-python3}
-if [ ! -x .venv/bin/python ]; then
-    "$PYTHON" -m venv .venv
-fi
+NEEDS_RUST="Building the wheel"
+# shellcheck source=scripts/toolchain.sh
+source scripts/toolchain.sh
 .venv/bin/python -m pip install --quiet --disable-pip-version-check "maturin>=1.7,<2" ziglang auditwheel
 rm -rf dist
 PATH="$PWD/.venv/bin:$PATH" .venv/bin/maturin build --release --zig --compatibility manylinux2014 \
