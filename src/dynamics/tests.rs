@@ -198,41 +198,55 @@ fn e_dot_matches_finite_differences() {
 // ---------------------------------------------------------------------------------------------
 // Forward dynamics and simulation
 
+/// 20 random states of `robot`: forward dynamics with random tensions t and an external wrench
+/// gives an acceleration whose required wrench is A·t (relative tolerance `tol`). `more` gets
+/// each state (q, v) with the robot's data for further checks.
+fn assert_forward_dynamics_inverts_required(
+    robot: &Robot,
+    rng: &mut Rng,
+    tol: f64,
+    mut more: impl FnMut(&mut Rng, &mut Data, &[f64], &[f64]),
+) {
+    let motion = robot.motion();
+    let (dof, n) = (robot.dof(), robot.n_cables());
+    let mut data = robot.data();
+    for _ in 0..20 {
+        let q: Vec<f64> = motion
+            .coordinates()
+            .iter()
+            .map(|&i| {
+                if i < 3 {
+                    rng.uniform(-0.2, 0.2)
+                } else {
+                    rng.uniform(-1.0, 1.0)
+                }
+            })
+            .collect();
+        let v = rng.vector(dof, -2.0, 2.0);
+        let t = rng.vector(n, 0.0, 20.0);
+        let external = rng.vector(dof, -1.0, 1.0);
+        let mut acc = vec![f64::NAN; dof];
+        robot
+            .forward_dynamics_mut(&q, &v, &t, CableModel::Point, Some(&external), &mut data, &mut acc)
+            .unwrap();
+        let w = required(robot, &q, &v, &acc, Some(&external));
+        for (row, w_row) in w.iter().enumerate() {
+            let cables: f64 = (0..n).map(|j| data.structure[(row, j)] * t[j]).sum();
+            assert!(
+                (w_row - cables).abs() < tol * (1.0 + cables.abs()),
+                "{motion:?} row {row}: {w_row} vs {cables}"
+            );
+        }
+        more(rng, &mut data, &q, &v);
+    }
+}
+
 #[test]
 fn forward_dynamics_inverts_the_required_wrench() {
     let mut rng = Rng(11);
     for motion in Motion::ALL {
         let robot = box_robot(motion, general_inertia());
-        let (dof, n) = (robot.dof(), robot.n_cables());
-        let mut data = robot.data();
-        for _ in 0..20 {
-            let q: Vec<f64> = motion
-                .coordinates()
-                .iter()
-                .map(|&i| {
-                    if i < 3 {
-                        rng.uniform(-0.2, 0.2)
-                    } else {
-                        rng.uniform(-1.0, 1.0)
-                    }
-                })
-                .collect();
-            let v = rng.vector(dof, -2.0, 2.0);
-            let t = rng.vector(n, 0.0, 20.0);
-            let external = rng.vector(dof, -1.0, 1.0);
-            let mut acc = vec![f64::NAN; dof];
-            robot
-                .forward_dynamics_mut(&q, &v, &t, CableModel::Point, Some(&external), &mut data, &mut acc)
-                .unwrap();
-            let w = required(&robot, &q, &v, &acc, Some(&external));
-            for (row, w_row) in w.iter().enumerate() {
-                let cables: f64 = (0..n).map(|j| data.structure[(row, j)] * t[j]).sum();
-                assert!(
-                    (w_row - cables).abs() < 1e-12 * (1.0 + cables.abs()),
-                    "{motion:?} row {row}"
-                );
-            }
-        }
+        assert_forward_dynamics_inverts_required(&robot, &mut rng, 1e-12, |_, _, _, _| {});
     }
 }
 
@@ -754,41 +768,14 @@ fn forward_dynamics_inverts_the_required_wrench_with_an_offset_centre_of_mass() 
     for motion in Motion::ALL {
         let robot = with_centre_of_mass(&box_robot(motion, general_inertia()), offset(motion), 9.81);
         let (dof, n) = (robot.dof(), robot.n_cables());
-        let mut data = robot.data();
-        for _ in 0..20 {
-            let q: Vec<f64> = motion
-                .coordinates()
-                .iter()
-                .map(|&i| {
-                    if i < 3 {
-                        rng.uniform(-0.2, 0.2)
-                    } else {
-                        rng.uniform(-1.0, 1.0)
-                    }
-                })
-                .collect();
-            let v = rng.vector(dof, -2.0, 2.0);
-            let t = rng.vector(n, 0.0, 20.0);
-            let external = rng.vector(dof, -1.0, 1.0);
-            let mut acc = vec![f64::NAN; dof];
-            robot
-                .forward_dynamics_mut(&q, &v, &t, CableModel::Point, Some(&external), &mut data, &mut acc)
-                .unwrap();
-            let w = required(&robot, &q, &v, &acc, Some(&external));
-            for (row, w_row) in w.iter().enumerate() {
-                let cables: f64 = (0..n).map(|j| data.structure[(row, j)] * t[j]).sum();
-                assert!(
-                    (w_row - cables).abs() < 1e-11 * (1.0 + cables.abs()),
-                    "{motion:?} row {row}: {w_row} vs {cables}"
-                );
-            }
+        assert_forward_dynamics_inverts_required(&robot, &mut rng, 1e-11, |rng, data, q, v| {
             // And the other way: the acceleration that a required wrench asks for comes back.
             let wanted = rng.vector(dof, -3.0, 3.0);
-            let w = required(&robot, &q, &v, &wanted, None);
+            let w = required(&robot, q, v, &wanted, None);
             let mut acc = vec![f64::NAN; dof];
             // Cables off, the required wrench as the external one.
             robot
-                .forward_dynamics_mut(&q, &v, &vec![0.0; n], CableModel::Point, Some(&w), &mut data, &mut acc)
+                .forward_dynamics_mut(q, v, &vec![0.0; n], CableModel::Point, Some(&w), data, &mut acc)
                 .unwrap();
             for (got, want) in acc.iter().zip(&wanted) {
                 assert!(
@@ -796,7 +783,7 @@ fn forward_dynamics_inverts_the_required_wrench_with_an_offset_centre_of_mass() 
                     "{motion:?}: {acc:?} vs {wanted:?}"
                 );
             }
-        }
+        });
     }
 }
 

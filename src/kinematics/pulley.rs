@@ -877,31 +877,52 @@ mod tests {
         name: &'static str,
     }
 
+    /// The four cases of one cable: no platform pulley, the reflective pulley `same`, the same
+    /// with a 25 mm frame pulley (radii 25/30 mm) and the crossed winding `crossed`.
+    #[allow(clippy::too_many_arguments)]
+    fn push_variants(
+        cases: &mut Vec<Case>,
+        frame: FramePulley,
+        e: Vector3<f64>,
+        p: Vector3<f64>,
+        same: PlatformPulley,
+        crossed: PlatformPulley,
+        names: [&'static str; 4],
+    ) {
+        let variants = [
+            (frame, None),
+            (frame, Some(same)),
+            (with_frame_radius(&frame, 0.025), Some(same)),
+            (frame, Some(crossed)),
+        ];
+        for ((frame, platform), name) in variants.into_iter().zip(names) {
+            cases.push(Case {
+                frame,
+                platform,
+                e,
+                p,
+                name,
+            });
+        }
+    }
+
     fn planar_cases(p: Vector3<f64>, phi: f64) -> Vec<Case> {
         let rot = rotation(&Vector3::z(), phi);
         let mut cases = Vec::new();
         for (frame, b, sense) in planar_cables() {
-            let e = p + rot * b;
-            let mut push = |frame: FramePulley, platform: Option<PlatformPulley>, name| {
-                cases.push(Case {
-                    frame,
-                    platform,
-                    e,
-                    p,
-                    name,
-                })
-            };
-            push(frame, None, "planar, no platform pulley");
-            push(frame, Some(planar_platform(R, sense, phi)), "planar reflective");
-            push(
-                with_frame_radius(&frame, 0.025),
-                Some(planar_platform(R, sense, phi)),
-                "planar, radii 25/30 mm",
-            );
-            push(
+            push_variants(
+                &mut cases,
                 frame,
-                Some(planar_platform(R, flip(sense), phi)),
-                "planar, crossed winding",
+                p + rot * b,
+                p,
+                planar_platform(R, sense, phi),
+                planar_platform(R, flip(sense), phi),
+                [
+                    "planar, no platform pulley",
+                    "planar reflective",
+                    "planar, radii 25/30 mm",
+                    "planar, crossed winding",
+                ],
             );
         }
         cases
@@ -910,25 +931,21 @@ mod tests {
     fn spatial_cases(p: Vector3<f64>, rot: &Rotation3<f64>) -> Vec<Case> {
         let mut cases = Vec::new();
         for (frame, b) in spatial_cables() {
-            let e = p + rot * b;
             let up = rot * Vector3::z();
-            let mut push = |frame: FramePulley, platform: Option<PlatformPulley>, name| {
-                cases.push(Case {
-                    frame,
-                    platform,
-                    e,
-                    p,
-                    name,
-                })
-            };
-            push(frame, None, "swivel, no platform pulley");
-            push(frame, Some(swivel_platform(R, up)), "swivel reflective");
-            push(
-                with_frame_radius(&frame, 0.025),
-                Some(swivel_platform(R, up)),
-                "swivel, radii 25/30 mm",
+            push_variants(
+                &mut cases,
+                frame,
+                p + rot * b,
+                p,
+                swivel_platform(R, up),
+                swivel_platform(R, -up),
+                [
+                    "swivel, no platform pulley",
+                    "swivel reflective",
+                    "swivel, radii 25/30 mm",
+                    "swivel, crossed winding",
+                ],
             );
-            push(frame, Some(swivel_platform(R, -up)), "swivel, crossed winding");
         }
         cases
     }

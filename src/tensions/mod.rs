@@ -107,7 +107,7 @@ pub enum TensionError {
     #[error("the centroid method needs redundancy n - m = 2, got {redundancy}")]
     MethodNeedsRedundancy2 { redundancy: usize },
     /// An infinite upper bound is only supported by the exact method.
-    #[error("t_max is infinite: the {method} method needs finite upper bounds (use method \"exact\")")]
+    #[error("t_max is infinite: the {method} method needs finite upper bounds (use method 'exact')")]
     InfiniteUpperBound { method: &'static str },
     /// Finite inputs so large that the computation overflows (e.g. a wrench of 1e300 N).
     #[error("the tensions are not finite: the wrench or the bounds are too large (it overflows)")]
@@ -199,11 +199,7 @@ pub fn distribute(
     ws: &mut TensionWorkspace,
     t_out: &mut [f64],
 ) -> Result<TensionReport, TensionError> {
-    let (m, n) = a.shape();
-    check_shapes(m, n, w, t_min, t_max, reference, ws, t_out)?;
-    // A `DMatrix` is one contiguous column-major slice.
-    ws.a[..m * n].copy_from_slice(a.as_slice());
-    solve(m, n, w, t_min, t_max, method, reference, ws, t_out)
+    distribute_matrix(a, w, t_min, t_max, method, reference, ws, t_out)
 }
 
 /// [`distribute`] for any dynamically sized nalgebra matrix or view (any strides).

@@ -550,11 +550,17 @@ fn zero_rows_and_one_row_problems() {
     let mut case = random_case(&mut rng, 4, 4);
     case.t_min = vec![-100.0; 4];
     case.t_max = vec![100.0; 4];
+    assert_unique_solution(&case, 1e-9);
+}
+
+/// A square case (n = m) with a solution within the bounds: the methods that solve A·t = w give
+/// its unique solution (LU), within `tol`.
+fn assert_unique_solution(case: &Case, tol: f64) {
     let lu = case.a.clone().lu().solve(&DVector::from_column_slice(&case.w)).unwrap();
     for method in [Method::Exact, Method::ClosedForm, Method::ImprovedClosedForm] {
-        let (report, t) = run(&case, method).unwrap();
-        assert!(report.feasible);
-        assert!(max_abs_diff(&t, lu.as_slice()) <= 1e-9);
+        let (report, t) = run(case, method).unwrap();
+        assert!(report.feasible, "{method:?}");
+        assert!(max_abs_diff(&t, lu.as_slice()) <= tol, "{method:?}: {t:?} vs {lu:?}");
     }
 }
 
@@ -892,18 +898,13 @@ fn seed_planar_robot_has_a_unique_solution() {
         d[r] / d[0].hypot(d[1])
     });
     let case = Case {
-        a: a.clone(),
+        a,
         w: vec![0.0, 0.112 * 9.81],
         t_min: vec![0.05; 2],
         t_max: vec![13.0; 2],
         reference: None,
     };
-    let lu = a.lu().solve(&DVector::from_column_slice(&case.w)).unwrap();
-    for method in [Method::Exact, Method::ClosedForm, Method::ImprovedClosedForm] {
-        let (report, t) = run(&case, method).unwrap();
-        assert!(report.feasible);
-        assert!(max_abs_diff(&t, lu.as_slice()) <= 1e-12);
-    }
+    assert_unique_solution(&case, 1e-12);
 }
 
 // ---------------------------------------------------------------------------------------------
