@@ -3,10 +3,13 @@
 
 #[path = "common/alloc.rs"]
 mod alloc;
+#[path = "common/cables.rs"]
+mod cables;
 
 use std::sync::Arc;
 
 use alloc::allocations_in;
+use cables::{cable_loop, with_cables, CABLE_MODELS};
 use cdpr::control::{ControlLoop, LoopSettings};
 use cdpr::presets::{self, Design};
 use cdpr::tensions::Method;
@@ -202,12 +205,6 @@ fn a_step_allocates_nothing() {
     }
 }
 
-fn with_cables(robot: &Robot, ea: f64, rho: f64) -> Robot {
-    let mut spec = robot.spec().clone();
-    spec.cables = Some(cdpr::Cables::uniform(robot.n_cables(), ea, rho));
-    Robot::new(spec).unwrap()
-}
-
 /// With elastic or sagging cables the loop's FK is the equilibrium of the measured unstrained
 /// lengths and its commands are `unstrained_lengths(target)`: measuring the unstrained lengths
 /// that hold a pose gives that pose back, and commanding it gives those lengths.
@@ -233,11 +230,7 @@ fn the_cable_loop_is_the_equilibrium_and_the_unstrained_lengths() {
     ];
     for (robot, home, q) in cases {
         let robot = Arc::new(robot);
-        for (kind, model) in [
-            (CableKind::Elastic, CableModel::Point),
-            (CableKind::Elastic, CableModel::Pulley),
-            (CableKind::Sagging, CableModel::Point),
-        ] {
+        for (kind, model) in CABLE_MODELS {
             let mut ws = CableWorkspace::new(&robot);
             robot
                 .unstrained_lengths_mut(&q, kind, model, Method::Exact, None, &mut ws)
@@ -247,14 +240,7 @@ fn the_cable_loop_is_the_equilibrium_and_the_unstrained_lengths() {
                 .unstrained_lengths_mut(&home, kind, model, Method::Exact, None, &mut ws)
                 .unwrap();
             let l0_home = ws.unstrained.clone();
-            let settings = LoopSettings {
-                model,
-                ..LoopSettings::default()
-            };
-            let mut lp = ControlLoop::new(Arc::clone(&robot), settings, &home, &home)
-                .unwrap()
-                .with_cables(kind, &home, EquilibriumOptions::default())
-                .unwrap();
+            let (mut lp, settings) = cable_loop(&robot, model, kind, &home);
             assert_eq!(lp.cable_kind(), kind);
             let out = lp.step(&l0, &q, None, None, None).unwrap().clone();
             let name = format!("{} {kind:?} {model:?}", robot.name().unwrap_or(""));

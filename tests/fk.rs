@@ -7,8 +7,8 @@ mod common;
 use std::f64::consts::{PI, TAU};
 
 use cdpr::presets::{self, Design};
-use cdpr::{CableModel, CdprError, FkOptions, FkReport, Motion, Robot, RobotSpec};
-use common::{random_pose, random_robot, Lcg};
+use cdpr::{CableModel, CdprError, FkOptions, Motion, Robot, RobotSpec};
+use common::{fk, random_pose, random_robot, Lcg};
 use nalgebra::{DMatrix, Vector3};
 use proptest::prelude::*;
 
@@ -16,21 +16,6 @@ fn lengths(robot: &Robot, q: &[f64], model: CableModel) -> Vec<f64> {
     let mut data = robot.data();
     robot.inverse_kinematics_mut(q, model, &mut data).unwrap();
     data.lengths().to_vec()
-}
-
-fn fk(
-    robot: &Robot,
-    target: &[f64],
-    model: CableModel,
-    guess: Option<&[f64]>,
-    options: &FkOptions,
-) -> (Vec<f64>, FkReport) {
-    let mut data = robot.data();
-    let mut out = vec![0.0; robot.dof()];
-    let report = robot
-        .forward_kinematics_mut(target, model, guess, options, &mut data, &mut out)
-        .unwrap();
-    (out, report)
 }
 
 /// ‖l(q) − target‖₂ by a fresh inverse kinematics.

@@ -3,7 +3,7 @@
 mod common;
 
 use cdpr::{CableModel, FkOptions, Motion, Robot, RobotSpec};
-use common::{random_pose, random_robot, Lcg};
+use common::{fk, random_pose, random_robot, Lcg};
 use nalgebra::Vector3;
 
 #[test]
@@ -129,18 +129,7 @@ fn forward_kinematics_inverts_inverse_kinematics() {
             let target = lengths(&robot, &q);
             // Guess off by up to 5 cm and 3° per coordinate.
             let guess: Vec<f64> = q.iter().map(|v| v + rng.uniform(-0.05, 0.05)).collect();
-            let mut data = robot.data();
-            let mut out = vec![0.0; motion.dof()];
-            let report = robot
-                .forward_kinematics_mut(
-                    &target,
-                    CableModel::Point,
-                    Some(&guess),
-                    &FkOptions::default(),
-                    &mut data,
-                    &mut out,
-                )
-                .unwrap();
+            let (out, report) = fk(&robot, &target, CableModel::Point, Some(&guess), &FkOptions::default());
             assert!(report.converged, "{motion:?} trial {trial}: {report:?}");
             assert!(report.residual < 1e-11, "{report:?}");
             // A square system (n = dof) may have another assembly mode near the guess; there the
@@ -160,18 +149,7 @@ fn forward_kinematics_without_guess_finds_the_pose() {
         let robot = random_robot(motion, motion.dof() + 2 + usize::from(!motion.is_planar()), &mut rng);
         let q = random_pose(motion, &mut rng);
         let target = lengths(&robot, &q);
-        let mut data = robot.data();
-        let mut out = vec![0.0; motion.dof()];
-        let report = robot
-            .forward_kinematics_mut(
-                &target,
-                CableModel::Point,
-                None,
-                &FkOptions::default(),
-                &mut data,
-                &mut out,
-            )
-            .unwrap();
+        let (_, report) = fk(&robot, &target, CableModel::Point, None, &FkOptions::default());
         assert!(report.converged && report.residual < 1e-11, "{motion:?}: {report:?}");
     }
 }
@@ -182,18 +160,13 @@ fn unreachable_lengths_do_not_converge_silently() {
     let frame = vec![Vector3::new(-0.5, 0.0, 0.0), Vector3::new(0.5, 0.0, 0.0)];
     let platform = vec![Vector3::zeros(); 2];
     let robot = Robot::new(RobotSpec::point(Motion::T2, frame, platform)).unwrap();
-    let mut data = robot.data();
-    let mut out = [0.0; 2];
-    let report = robot
-        .forward_kinematics_mut(
-            &[0.1, 0.1],
-            CableModel::Point,
-            Some(&[0.0, 0.1]),
-            &FkOptions::default(),
-            &mut data,
-            &mut out,
-        )
-        .unwrap();
+    let (_, report) = fk(
+        &robot,
+        &[0.1, 0.1],
+        CableModel::Point,
+        Some(&[0.0, 0.1]),
+        &FkOptions::default(),
+    );
     assert!(!report.converged);
     assert!(report.residual > 0.5);
 }

@@ -3,9 +3,12 @@
 
 #[path = "common/alloc.rs"]
 mod alloc;
+#[path = "common/cables.rs"]
+mod cables;
 mod common;
 
 use alloc::allocations_in;
+use cables::{cable_loop, with_cables, CABLE_MODELS};
 use cdpr::presets::{self, Design};
 use cdpr::tensions::Method;
 use cdpr::{CableModel, FkOptions, Motion, Robot};
@@ -127,18 +130,11 @@ fn garbage_poses_return_errors_not_panics() {
     }
 }
 
-fn with_cables(robot: &Robot, ea: f64, rho: f64) -> Robot {
-    let mut spec = robot.spec().clone();
-    spec.cables = Some(cdpr::Cables::uniform(robot.n_cables(), ea, rho));
-    Robot::new(spec).unwrap()
-}
-
 /// The cable-mechanics calls and the control loop with elastic and sagging cables allocate
 /// nothing per pose or step, for both models.
 #[test]
 fn cable_mechanics_and_the_cable_loop_do_not_allocate() {
-    use cdpr::control::{ControlLoop, LoopSettings};
-    use cdpr::{CableKind, CableWorkspace, EquilibriumOptions};
+    use cdpr::{CableWorkspace, EquilibriumOptions};
     use std::sync::Arc;
     let cases = [
         (
@@ -162,11 +158,7 @@ fn cable_mechanics_and_the_cable_loop_do_not_allocate() {
             .enumerate()
             .map(|(k, v)| v + 0.004 * (k as f64 + 1.0))
             .collect();
-        for (kind, model) in [
-            (CableKind::Elastic, CableModel::Point),
-            (CableKind::Elastic, CableModel::Pulley),
-            (CableKind::Sagging, CableModel::Point),
-        ] {
+        for (kind, model) in CABLE_MODELS {
             let mut ws = CableWorkspace::new(&robot);
             robot
                 .unstrained_lengths_mut(&target, kind, model, Method::Exact, None, &mut ws)
@@ -177,14 +169,7 @@ fn cable_mechanics_and_the_cable_loop_do_not_allocate() {
                 vec![0.0; robot.dof()],
                 vec![0.0; robot.dof().pow(2)],
             );
-            let settings = LoopSettings {
-                model,
-                ..LoopSettings::default()
-            };
-            let mut lp = ControlLoop::new(Arc::clone(&robot), settings, &home, &home)
-                .unwrap()
-                .with_cables(kind, &home, EquilibriumOptions::default())
-                .unwrap();
+            let (mut lp, _) = cable_loop(&robot, model, kind, &home);
             let count = allocations_in(|| {
                 robot
                     .unstrained_lengths_mut(&target, kind, model, Method::Exact, None, &mut ws)

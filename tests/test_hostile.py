@@ -351,6 +351,16 @@ def _spec(tmp_path, body):
     return path
 
 
+#: A valid grid of two designs (the mass), to which a case adds what is wrong.
+MASS_GRID = '''
+        [robot]
+        preset = "example_6dof"
+        [[parameters]]
+        name = "m"
+        target = "mass"
+        values = [1.0, 2.0]
+'''
+
 SPECS = {
     "grid count 1e11": '''
         [robot]
@@ -378,25 +388,13 @@ SPECS = {
         [[metrics]]
         kind = "mass"
     ''',
-    "plot key": '''
-        [robot]
-        preset = "example_6dof"
-        [[parameters]]
-        name = "m"
-        target = "mass"
-        values = [1.0, 2.0]
+    "plot key": MASS_GRID + '''
         [[metrics]]
         kind = "mass"
         [plot]
         bogus = 1
     ''',
-    "trajectory shape": '''
-        [robot]
-        preset = "example_6dof"
-        [[parameters]]
-        name = "m"
-        target = "mass"
-        values = [1.0, 2.0]
+    "trajectory shape": MASS_GRID + '''
         [[metrics]]
         kind = "trajectory_tensions"
         shape = "circel"

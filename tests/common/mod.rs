@@ -1,7 +1,7 @@
 //! Shared test fixtures: simple random robots of every motion pattern.
 #![allow(dead_code)]
 
-use cdpr::{Motion, Robot, RobotSpec};
+use cdpr::{CableModel, FkOptions, FkReport, Motion, Robot, RobotSpec};
 use nalgebra::Vector3;
 
 /// Small deterministic generator (tests only).
@@ -17,6 +17,22 @@ impl Lcg {
     pub fn uniform(&mut self, lo: f64, hi: f64) -> f64 {
         lo + (hi - lo) * self.next_f64()
     }
+}
+
+/// FK of `target` lengths with a fresh `Data`: the pose and the report (panics on an error).
+pub fn fk(
+    robot: &Robot,
+    target: &[f64],
+    model: CableModel,
+    guess: Option<&[f64]>,
+    options: &FkOptions,
+) -> (Vec<f64>, FkReport) {
+    let mut data = robot.data();
+    let mut out = vec![0.0; robot.dof()];
+    let report = robot
+        .forward_kinematics_mut(target, model, guess, options, &mut data, &mut out)
+        .unwrap();
+    (out, report)
 }
 
 /// A robot of `motion` with `n` cables: frame anchors on a box/circle around the origin,
