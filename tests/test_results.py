@@ -34,7 +34,7 @@ def results():
 
 
 FIELDS = {
-    _core.Trajectory: ("time", "poses", "velocities", "accelerations", "shape", "size", "center", "plane",
+    _core.Trajectory: ("time", "poses", "velocities", "accelerations", "shape", "size", "centre", "plane",
                        "motion", "positions"),
     _core.TrackingResult: ("time", "desired", "actual", "error", "path_error", "residual", "max", "mean",
                            "path_max", "path_mean"),
@@ -149,7 +149,7 @@ def test_derived_values_match_numpy():
     tr = made["trajectory"]
     np.testing.assert_array_equal(tr.positions, tr.poses[:, :2])
     assert np.max(tr.path_distance(tr.positions)) < 1e-12
-    assert abs(tr.path_distance([tr.center[0], tr.center[1]])[0] - 0.05) < 1e-12  # the radius
+    assert abs(tr.path_distance([tr.centre[0], tr.centre[1]])[0] - 0.05) < 1e-12  # the radius
 
 
 def test_an_empty_workspace_has_nan_extent():

@@ -840,13 +840,13 @@ class Trajectory:
         accelerations: Any,
         shape: str,
         size: float,
-        center: Any,
+        centre: Any,
         plane: str,
         motion: str,
     ) -> Trajectory: ...
     @staticmethod
     def _sample(
-        shape: str, size: float, center: _ArrayLike, plane: str, duration: float, rate: float, motion: str
+        shape: str, size: float, centre: _ArrayLike, plane: str, duration: float, rate: float, motion: str
     ) -> Trajectory:
         """The sampled trajectory (the arguments checked by ``cdpr.trajectory``)."""
     @property
@@ -864,7 +864,11 @@ class Trajectory:
     def size(self) -> float:
         """Diameter (circle) or side (rhombus), metres."""
     @property
-    def center(self) -> _F64: ...
+    def centre(self) -> _F64:
+        """The centre pose (dof,)."""
+    @property
+    def center(self) -> _F64:
+        """Deprecated alias of ``centre`` (warns)."""
     @property
     def plane(self) -> str: ...
     @property

@@ -10,12 +10,14 @@ from typing import Optional, Tuple
 
 from . import presets
 from ._core import ErrorMap, TrackingResult, WorkspaceGrid
+from ._deprecation import renamed_field
 from .robot import Robot
 from .seed import SEED_MEASURED
 
 __all__ = ["TrackingResult", "Experiment", "StudyRow", "ErrorMap", "WorkspaceGrid"]
 
 
+@renamed_field("center", "centre")
 @dataclass(frozen=True)
 class Experiment:
     """One run of the study: a robot, a design, a trajectory shape and a controller model."""
@@ -28,7 +30,8 @@ class Experiment:
     variant: str = ""
     """What differs from the preset (empty for the seed's own runs)."""
     build: Optional[object] = field(default=None, compare=False, repr=False)
-    center: Optional[Tuple[float, ...]] = None
+    centre: Optional[Tuple[float, ...]] = None
+    """The trajectory's centre pose (None: the robot's home)."""
 
     def make_robot(self) -> Robot:
         """The robot of the run: ``build()`` if given, else the seed preset of ``robot`` and ``design``."""

@@ -5,12 +5,13 @@ use nalgebra::Vector3;
 use numpy::PyArray1;
 use pyo3::prelude::*;
 
-use super::convert::{batch, slice, vector};
+use super::convert::{batch, slice, vector, Floats};
 use super::robot::{parse_model, PyRobot};
 use super::study_results::{TrackingResult, Trajectory};
 use super::to_py_err;
 use crate::study::Tracking;
 use crate::trajectory::{self, Path, Plane, Shape};
+use crate::{CableModel, Robot};
 
 /// A path from its Python description: (shape, size, centre, plane).
 pub(crate) fn make_path(shape: &str, size: f64, centre: [f64; 3], plane: &str) -> PyResult<Path> {
@@ -56,6 +57,37 @@ pub(crate) fn sampled(
     Ok((time, pos, vel, acc))
 }
 
+/// The inputs of a tracking call along a trajectory: the controller's cable model, home (dof,),
+/// the desired poses (N, dof, the trajectory's) and the reference path.
+pub(crate) struct TrackingInput<'py> {
+    pub controller: CableModel,
+    pub home: Floats<'py>,
+    pub desired: Floats<'py>,
+    pub path: Option<Path>,
+}
+
+impl<'py> TrackingInput<'py> {
+    pub(crate) fn parse(
+        py: Python<'py>,
+        robot: &Robot,
+        trajectory: &Trajectory,
+        home: &Bound<'py, PyAny>,
+        controller_model: &str,
+    ) -> PyResult<Self> {
+        let controller = parse_model(controller_model)?;
+        let dof = robot.dof();
+        let home = vector("home", home, dof)?;
+        let desired = batch("desired", trajectory.poses.bind(py), dof)?;
+        let path = Some(trajectory.path(py)?);
+        Ok(TrackingInput {
+            controller,
+            home,
+            desired,
+            path,
+        })
+    }
+}
+
 #[pymethods]
 impl PyRobot {
     /// Tracking-error study along `trajectory` (its poses are the desired ones, its path the
@@ -73,13 +105,9 @@ impl PyRobot {
         max_iterations: super::convert::Int,
     ) -> PyResult<(TrackingResult, Bound<'py, PyArray1<bool>>)> {
         let trajectory = trajectory.get();
-        let path = Some(trajectory.path(py)?);
-        let desired = trajectory.poses.bind(py);
-        let controller = parse_model(controller_model)?;
-        let dof = self.robot.dof();
-        let home = vector("home", home, dof)?;
-        let desired = batch("desired", desired, dof)?;
-        let (home, flat) = (slice(&home), slice(&desired));
+        let input = TrackingInput::parse(py, &self.robot, trajectory, home, controller_model)?;
+        let (controller, path, dof) = (input.controller, input.path, self.robot.dof());
+        let (home, flat) = (slice(&input.home), slice(&input.desired));
         let mut options = super::robot::fk_options(Some(tol), Some(max_iterations.0), None)?;
         options.max_residual = f64::INFINITY;
         let samples = flat.len() / dof;

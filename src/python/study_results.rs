@@ -18,15 +18,15 @@ use crate::error::ErrorKind;
 use crate::workspace::Feasibility;
 
 /// (x, y, z) of a pose's centre: planar motions have z = 0.
-fn centre3(center: &[f64], planar: bool) -> PyResult<[f64; 3]> {
+fn centre3(centre: &[f64], planar: bool) -> PyResult<[f64; 3]> {
     let need = if planar { 2 } else { 3 };
-    if center.len() < need {
+    if centre.len() < need {
         return Err(InvalidInputError::new_err(format!(
-            "center: expected at least {need} coordinates, got {}",
-            center.len()
+            "centre: expected at least {need} coordinates, got {}",
+            centre.len()
         )));
     }
-    Ok([center[0], center[1], if planar { 0.0 } else { center[2] }])
+    Ok([centre[0], centre[1], if planar { 0.0 } else { centre[2] }])
 }
 
 /// Sampled poses of a reference path; pose arrays are (N, dof) in the motion's coordinates.
@@ -40,7 +40,8 @@ pub struct Trajectory {
     pub shape: String,
     /// Diameter (circle) or side (rhombus), metres.
     pub size: f64,
-    pub center: Py<PyAny>,
+    /// The centre pose (dof,).
+    pub centre: Py<PyAny>,
     pub plane: String,
     pub motion: String,
 }
@@ -48,8 +49,8 @@ pub struct Trajectory {
 impl Trajectory {
     pub(crate) fn path(&self, py: Python<'_>) -> PyResult<crate::trajectory::Path> {
         let planar = parse_motion(&self.motion)?.is_planar();
-        let center = floats("center", self.center.bind(py))?;
-        make_path(&self.shape, self.size, centre3(slice(&center), planar)?, &self.plane)
+        let centre = floats("centre", self.centre.bind(py))?;
+        make_path(&self.shape, self.size, centre3(slice(&centre), planar)?, &self.plane)
     }
 
     /// The result of a tracking study along this trajectory, and its per-sample convergence.
@@ -88,7 +89,7 @@ impl Trajectory {
         accelerations: Py<PyAny>,
         shape: String,
         size: f64,
-        center: Py<PyAny>,
+        centre: Py<PyAny>,
         plane: String,
         motion: String,
     ) -> PyResult<Self> {
@@ -99,7 +100,7 @@ impl Trajectory {
             accelerations,
             shape,
             size,
-            center,
+            centre,
             plane,
             motion,
         };
@@ -107,7 +108,7 @@ impl Trajectory {
         Ok(out)
     }
 
-    /// The trajectory of `shape` ("circle", "rhombus") and `size` about the pose `center` (dof,)
+    /// The trajectory of `shape` ("circle", "rhombus") and `size` about the pose `centre` (dof,)
     /// in `plane`, sampled at `rate` Hz for `duration` s (`cdpr.trajectory.circle`/`rhombus`
     /// check the arguments); the orientation stays at the centre's.
     #[staticmethod]
@@ -116,7 +117,7 @@ impl Trajectory {
         py: Python<'_>,
         shape: &str,
         size: f64,
-        center: &Bound<'_, PyAny>,
+        centre: &Bound<'_, PyAny>,
         plane: &str,
         duration: f64,
         rate: f64,
@@ -124,7 +125,7 @@ impl Trajectory {
     ) -> PyResult<Self> {
         let kind = parse_motion(motion)?;
         let (dof, dims) = (kind.dof(), kind.position_dim());
-        let centre = vector("center", center, dof)?;
+        let centre = vector("centre", centre, dof)?;
         let centre = slice(&centre).to_vec();
         let path = make_path(shape, size, centre3(&centre, kind.is_planar())?, plane)?;
         let (time, pos, vel, acc) = sampled(&path, duration, rate)?;
@@ -144,10 +145,18 @@ impl Trajectory {
             accelerations: rows(&acc, &zeros),
             shape: shape.to_string(),
             size,
-            center: PyArray1::from_vec(py, centre).into_any().unbind(),
+            centre: PyArray1::from_vec(py, centre).into_any().unbind(),
             plane: plane.to_string(),
             motion: kind.name().to_string(),
         })
+    }
+
+    /// Deprecated alias of `centre` (warns).
+    #[getter]
+    fn center<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        let warning = py.get_type::<pyo3::exceptions::PyDeprecationWarning>();
+        PyErr::warn(py, &warning, c"Trajectory.center is deprecated: use .centre", 1)?;
+        Ok(self.centre.bind(py).clone())
     }
 
     /// Positions (N, 2) planar or (N, 3) spatial.
@@ -217,7 +226,7 @@ impl Trajectory {
             me.accelerations.clone_ref(py),
             me.shape.clone(),
             me.size,
-            me.center.clone_ref(py),
+            me.centre.clone_ref(py),
             me.plane.clone(),
             me.motion.clone(),
         )
