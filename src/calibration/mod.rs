@@ -17,6 +17,7 @@
 pub mod geometry;
 mod linalg;
 mod observability;
+mod restart;
 
 use nalgebra::{DMatrix, Vector3};
 
@@ -320,6 +321,9 @@ pub struct Calibrator {
     projector: Vec<f64>,
     hat: Vec<f64>,
     covariance: DMatrix<f64>,
+    /// Per-sample objectives and a scratch copy for their median (pose restarts).
+    sample_cost: Vec<f64>,
+    sample_order: Vec<f64>,
     warnings: Vec<String>,
     report: Option<CalibrationReport>,
 }
@@ -634,11 +638,17 @@ impl Calibrator {
             projector: vec![0.0; n * n],
             hat: vec![0.0; n],
             covariance: DMatrix::zeros(p, p),
+            sample_cost: vec![0.0; samples],
+            sample_order: vec![0.0; samples],
             warnings: Vec::new(),
             report: None,
         };
         calibrator.evaluate_current()?;
         if design.is_none() {
+            // Samples that FK left in the wrong basin start again from other poses.
+            if calibrator.repose() > 0 {
+                calibrator.evaluate_current()?;
+            }
             calibrator.check_observability()?;
         }
         Ok(calibrator)
@@ -749,8 +759,38 @@ impl Calibrator {
         evaluate(robot, options, *n, *dof, readings, reference.as_ref(), current, true)
     }
 
-    /// Runs Levenberg–Marquardt from the current point. Allocates nothing.
+    /// Runs Levenberg–Marquardt from the current point; when it stops, samples whose pose
+    /// sits in a wrong basin are re-solved (see `restart`) and the iteration resumes from the
+    /// lower objective. Allocates nothing.
     pub fn solve(&mut self) -> CalibrationReport {
+        let mut iterations = 0;
+        let mut restarts = 0;
+        let stop = loop {
+            let stop = self.iterate(&mut iterations);
+            if stop == Stop::MaxIterations || stop == Stop::ExactFit || restarts == restart::MAX_RESTARTS {
+                break stop;
+            }
+            if self.repose() == 0 || self.evaluate_current().is_err() {
+                break stop;
+            }
+            restarts += 1;
+        };
+        // Covariance at the final point from the undamped Schur complement.
+        self.finish_covariance();
+        let report = CalibrationReport {
+            converged: stop.converged(),
+            stop,
+            iterations,
+            cost: self.current.cost,
+            objective: self.current.objective,
+        };
+        self.report = Some(report);
+        report
+    }
+
+    /// One Levenberg–Marquardt run from the current point, counting into `iterations` (bounded
+    /// by `max_iterations` over every run).
+    fn iterate(&mut self, iterations: &mut usize) -> Stop {
         let tol = self.options.tol;
         let rounding = {
             let scale = self.readings.iter().fold(1.0f64, |m, v| m.max(v.abs()));
@@ -759,7 +799,6 @@ impl Calibrator {
         };
         let mut damping = DAMPING_START;
         let mut factor_up = 2.0;
-        let mut iterations = 0;
         let stop;
         let mut fresh = true;
         loop {
@@ -778,17 +817,17 @@ impl Calibrator {
                 break;
             }
             fresh = false;
-            if iterations == self.options.max_iterations {
+            if *iterations == self.options.max_iterations {
                 stop = Stop::MaxIterations;
                 break;
             }
             if !built || self.solve_step().is_err() {
                 damping *= factor_up;
                 factor_up *= 2.0;
-                iterations += 1;
+                *iterations += 1;
                 continue;
             }
-            iterations += 1;
+            *iterations += 1;
             let (step_norm, x_norm) = self.step_norms();
             let predicted = self.predicted_decrease();
             self.apply_step();
@@ -834,17 +873,7 @@ impl Calibrator {
                 break;
             }
         }
-        // Covariance at the final point from the undamped Schur complement.
-        self.finish_covariance();
-        let report = CalibrationReport {
-            converged: stop.converged(),
-            stop,
-            iterations,
-            cost: self.current.cost,
-            objective: self.current.objective,
-        };
-        self.report = Some(report);
-        report
+        stop
     }
 
     /// max_j |g_j| / (‖J_j‖·‖r‖) over every unknown (the cosine between r and column j).

@@ -13,8 +13,16 @@ use nalgebra::{DMatrix, DVector, SymmetricEigen};
 use super::{parameter_name, Calibrator, GAIN, NONE, OFFSET, RADIUS, SLOTS};
 use crate::error::{CdprError, Result};
 
-/// Eigenvalue ratio (scaled reduced information) below which a direction is unobservable.
+/// Eigenvalue ratio (reduced information, scaled to a unit diagonal) below which a direction
+/// is unobservable: a singular value ratio of 1e-6.
 pub(crate) const NULL_RATIO: f64 = 1e-12;
+/// Largest eigenvalue ratio that counts as rounding (a singular value ratio of 1e-4).
+const NULL_CAP: f64 = 1e-8;
+/// Safety factor on the rounding level of the Schur complement (see `check`).
+const ROUNDING: f64 = 100.0;
+/// Smallest share of a parameter's information that the column scaling keeps after the
+/// poses took theirs.
+const ABSORBED: f64 = 1e-12;
 /// Condition number (ratio of the scaled singular values) above which the data count as
 /// near-degenerate.
 pub(crate) const WARN_CONDITION: f64 = 1e5;
@@ -53,7 +61,12 @@ pub(super) fn check(calibrator: &mut Calibrator) -> Result<()> {
         return Ok(());
     }
     let names: Vec<String> = calibrator.free.iter().map(|&(c, s)| parameter_name(c, s)).collect();
+    // Column scaling by the reduced information's own diagonal (what is left of each
+    // parameter's information once the poses have taken theirs), so that the test does not
+    // depend on units or on how much the poses absorb. A parameter whose information the
+    // poses absorb entirely keeps a floor, so its direction shows up as a null eigenvalue.
     let mut scale = DVector::zeros(p);
+    let mut absorbed = 1.0f64;
     for j in 0..p {
         let d = calibrator.theta_diag[j];
         if !(d > 0.0) {
@@ -66,15 +79,23 @@ pub(super) fn check(calibrator: &mut Calibrator) -> Result<()> {
                 ),
             ));
         }
-        scale[j] = d.sqrt();
+        let reduced = information[(j, j)].max(ABSORBED * d);
+        absorbed = absorbed.max(d / reduced);
+        scale[j] = reduced.sqrt();
     }
     let scaled = DMatrix::from_fn(p, p, |i, j| information[(i, j)] / (scale[i] * scale[j]));
     let eigen = SymmetricEigen::new(scaled.clone());
     let largest = eigen.eigenvalues.max();
     let smallest = eigen.eigenvalues.min();
-    let null_indices: Vec<usize> = (0..p)
-        .filter(|&j| eigen.eigenvalues[j] < NULL_RATIO * largest)
-        .collect();
+    // The Schur complement JθᵀJθ − W V⁻¹ Wᵀ is exact to about ε·JθᵀJθ per entry: relative to
+    // the scaled matrix, ε times the largest ratio of a parameter's information before and
+    // after the poses took theirs. Below that, an eigenvalue is rounding.
+    // Capped, so that one parameter that the poses absorb entirely does not hide the others.
+    let threshold = largest
+        * NULL_RATIO
+            .max(ROUNDING * f64::EPSILON * p as f64 * absorbed)
+            .min(NULL_CAP);
+    let null_indices: Vec<usize> = (0..p).filter(|&j| eigen.eigenvalues[j] < threshold).collect();
     if null_indices.is_empty() {
         let condition = (largest / smallest.max(f64::MIN_POSITIVE)).sqrt();
         if condition > WARN_CONDITION {
@@ -104,7 +125,7 @@ pub(super) fn check(calibrator: &mut Calibrator) -> Result<()> {
     }
     let mut messages = Vec::new();
     let mut named: Vec<DVector<f64>> = Vec::new();
-    for (message, direction) in name_family(calibrator, &all, &scaled, &scale, largest, &names) {
+    for (message, direction) in name_family(calibrator, &all, &scaled, &scale, threshold, &names) {
         if named.len() < null_dim && add_independent(&mut named, &direction) {
             messages.push(message);
         }
@@ -170,7 +191,7 @@ fn name_family(
     family: &Family,
     scaled: &DMatrix<f64>,
     scale: &DVector<f64>,
-    largest: f64,
+    threshold: f64,
     names: &[String],
 ) -> Vec<(String, DVector<f64>)> {
     let p = calibrator.free.len();
@@ -237,7 +258,7 @@ fn name_family(
     let mut null_coefficients: Vec<DVector<f64>> = Vec::new();
     let mut null_directions: Vec<DVector<f64>> = Vec::new();
     for j in 0..eigen.eigenvalues.len() {
-        if eigen.eigenvalues[j] < NULL_RATIO * largest {
+        if eigen.eigenvalues[j] < threshold {
             let w = eigen.eigenvectors.column(j).into_owned();
             null_coefficients.push(&coefficients * &w);
             null_directions.push(&basis * &w);
@@ -306,6 +327,7 @@ fn families(calibrator: &Calibrator) -> Vec<Family> {
         Some(pose) => pose.position,
         None => values.frame.iter().sum::<nalgebra::Vector3<f64>>() / n as f64,
     };
+    let translational_motion = !motion.coordinates().iter().any(|&c| c >= 3);
     let mut families = Vec::new();
 
     // A rigid motion of the frame with every pose.
@@ -320,7 +342,14 @@ fn families(calibrator: &Calibrator) -> Vec<Family> {
         let mut omega = nalgebra::Vector3::zeros();
         omega[axis] = 1.0;
         for i in 0..n {
-            let d = omega.cross(&(values.frame[i] - centre));
+            // A platform that never turns sees each frame anchor only through a_i − b_i: the
+            // whole robot then turns about the platform anchors' offsets too.
+            let arm = if translational_motion {
+                values.frame[i] - values.platform[i] - centre
+            } else {
+                values.frame[i] - centre
+            };
+            let d = omega.cross(&arm);
             for a in 0..pd {
                 v[i * SLOTS + a] = d[a];
             }
@@ -448,6 +477,34 @@ fn families(calibrator: &Calibrator) -> Vec<Family> {
         }
     }
     families.push(sliding);
+
+    // A platform that never turns sees frame anchor i and platform anchor i only through
+    // their difference: both moved together change no length.
+    if translational && calibrator.options.free.frame_anchors && calibrator.options.free.platform_anchors {
+        let mut together = Family {
+            generators: Vec::new(),
+            names: Vec::new(),
+            action: Vec::new(),
+        };
+        for i in 0..n {
+            for axis in 0..pd {
+                let mut v = DVector::zeros(total);
+                v[i * SLOTS + axis] = 1.0;
+                v[i * SLOTS + 3 + axis] = 1.0;
+                together.generators.push(v);
+                together.names.push(format!(
+                    "frame anchor {i} and platform anchor {i} moved together along {} (a platform that \
+                     never turns sees only their difference)",
+                    AXES[axis]
+                ));
+                together.action.push(format!(
+                    "fix platform_anchors[{i}].{} or leave 'platform_anchors' out of free",
+                    AXES[axis]
+                ));
+            }
+        }
+        families.push(together);
+    }
 
     // A common scale against the gains.
     if calibrator.options.free.gains {

@@ -528,3 +528,85 @@ fn schur_step_equals_the_dense_damped_step() {
         }
     }
 }
+
+/// The robot, the poses' positions, the offsets and the readings scaled by `s` (a change of
+/// length unit).
+fn scaled_problem(robot: &Robot, poses: &[Vec<f64>], offsets: &[f64], s: f64) -> (Robot, Vec<Vec<f64>>, Vec<f64>) {
+    let mut spec = robot.spec().clone();
+    spec.frame_anchors.iter_mut().for_each(|a| *a *= s);
+    spec.platform_anchors.iter_mut().for_each(|b| *b *= s);
+    let scaled = Robot::new(spec).unwrap();
+    let coordinates = robot.motion().coordinates();
+    let poses = poses
+        .iter()
+        .map(|q| {
+            q.iter()
+                .zip(coordinates)
+                .map(|(v, &c)| if c < 3 { v * s } else { *v })
+                .collect()
+        })
+        .collect();
+    (scaled, poses, offsets.iter().map(|o| o * s).collect())
+}
+
+#[test]
+fn observability_and_estimates_do_not_depend_on_the_length_unit() {
+    let mut rng = Lcg(31);
+    for motion in Motion::ALL {
+        for n in [motion.dof() + 2, 12] {
+            let nominal = random_robot(motion, n, &mut rng);
+            let (fixed, keep) = gauge(motion);
+            let truth = perturbed(&nominal, &mut rng, 0.01, &keep);
+            let poses: Vec<Vec<f64>> = (0..30).map(|_| random_pose(motion, &mut rng, 0.25)).collect();
+            let offsets: Vec<f64> = (0..n).map(|_| rng.uniform(-0.005, 0.005)).collect();
+            let noise: Vec<f64> = (0..30 * n).map(|_| rng.uniform(-1e-4, 1e-4)).collect();
+            let mut reference: Option<Vec<f64>> = None;
+            let mut message: Option<Vec<String>> = None;
+            for s in [1e-3, 1.0, 1e3] {
+                let (nominal_s, poses_s, offsets_s) = scaled_problem(&nominal, &poses, &offsets, s);
+                let (truth_s, _, _) = scaled_problem(&truth, &poses, &offsets, s);
+                let mut lengths = simulate(&truth_s, CableModel::Point, &poses_s, &offsets_s, &vec![1.0; n]);
+                lengths.iter_mut().zip(&noise).for_each(|(l, e)| *l += e * s);
+                // Without a gauge: the same directions are named at every scale.
+                let err = Calibrator::new(&nominal_s, &lengths, None, None, CalibrationOptions::default())
+                    .unwrap_err()
+                    .to_string();
+                for words in [
+                    "rotation about z of the whole robot is unobservable",
+                    "translation along x of the whole robot is unobservable",
+                    "translation along y of the whole robot is unobservable",
+                ] {
+                    assert!(err.contains(words), "{motion:?} n={n} s={s}: {err}");
+                }
+                // Every null direction is named by its family, none as an unexplained mix.
+                assert!(!err.contains("combination"), "{motion:?} n={n} s={s}: {err}");
+                // The same directions at every scale (the example coordinates may differ).
+                let named: Vec<String> = err
+                    .split("; ")
+                    .map(|part| part.split(" is unobservable").next().unwrap().to_string())
+                    .collect();
+                match &message {
+                    None => message = Some(named),
+                    Some(m) => assert_eq!(&named, m, "{motion:?} n={n} s={s}"),
+                }
+                let options = CalibrationOptions {
+                    fixed: fixed.clone(),
+                    ..CalibrationOptions::default()
+                };
+                let mut calibrator = Calibrator::new(&nominal_s, &lengths, None, None, options)
+                    .unwrap_or_else(|e| panic!("{motion:?} n={n} s={s}: {e}"));
+                let report = calibrator.solve();
+                assert!(report.converged, "{motion:?} n={n} s={s}: {report:?}");
+                let values: Vec<f64> = calibrator.values().iter().map(|v| v / s).collect();
+                match &reference {
+                    None => reference = Some(values),
+                    Some(r) => {
+                        for (a, b) in values.iter().zip(r) {
+                            assert!((a - b).abs() < 1e-7, "{motion:?} n={n} s={s}: {a} vs {b}");
+                        }
+                    }
+                }
+            }
+        }
+    }
+}
