@@ -102,7 +102,7 @@ class Problem:
     def start(self, values, poses):
         return np.concatenate([np.asarray(values, float), np.asarray(poses, float)[self.unknown]])
 
-    def solve(self, x0, loss="linear", f_scale=1.0, tol=1e-8, max_nfev=None):
+    def solve(self, x0, loss="linear", f_scale=1.0, tol=1e-8, max_nfev=None, x_scale=1.0):
         return least_squares(
             self.residuals,
             x0,
@@ -114,4 +114,5 @@ class Problem:
             xtol=tol,
             gtol=tol,
             max_nfev=max_nfev,
+            x_scale=x_scale,
         )

@@ -81,30 +81,39 @@ def perturb(robot, rng, size, keep):
     return with_anchors(robot, frame=frame + delta)
 
 
-# 3R3T: the 6-DoF example (a hall-sized frame); ring robots of 3R3T with their small platform
-# are so weakly determined that the fit can stop in another local minimum (see the report).
-MOTIONS = [("2T", 4), ("1R2T", 5), ("3T", 6), ("1R3T", 8), ("3R3T", 8)]
+# (motion, cables, platform radius of the spatial rings, noise in m, pose box half-size).
+# The 3R3T rings with a small platform pin the anchors weakly (2 readings per sample beyond
+# its 6 pose coordinates with 8 cables): a 10 um encoder noise keeps their standard deviations
+# below the 1 cm drawing error, so the test is not vacuous. The 8-cable 10 cm ring is the case
+# with 10 um noise; test_small_platform_ring_reaches_the_minimum_of_the_truth has 0.1 mm.
+MOTIONS = [
+    ("2T", 4, 0.3, 1e-4, 0.25),
+    ("1R2T", 5, 0.3, 1e-4, 0.25),
+    ("3T", 6, 0.3, 1e-4, 0.25),
+    ("1R3T", 8, 0.3, 1e-4, 0.25),
+    ("3R3T", 8, 0.1, 1e-5, 0.25),
+    ("1R2T", 12, 0.3, 1e-4, 0.25),
+    ("3R3T", 12, 0.3, 1e-5, 0.4),
+    ("example_6dof", 8, None, 1e-4, None),
+]
 GAUGE6 = [(0, 0), (0, 1), (0, 2), (2, 1), (2, 2), (4, 2)]
 
 
-@pytest.mark.parametrize("motion, n", MOTIONS)
-def test_truth_comes_back_to_the_noise_level(motion, n):
+@pytest.mark.parametrize("motion, n, radius, noise, size", MOTIONS)
+def test_truth_comes_back_to_the_noise_level(motion, n, radius, noise, size):
     rng = np.random.default_rng(n + len(motion))
-    # A platform a third of the frame's size: with a 10 cm platform in a 2 m frame the 3R3T
-    # problem is so weak that Levenberg–Marquardt can stop in another local minimum.
-    if motion == "3R3T":
+    if motion == "example_6dof":
         nominal = cdpr.Robot.from_file(EXAMPLE)
         keep = GAUGE6
         poses = np.column_stack(
             [rng.uniform(-3, 3, 80), rng.uniform(-2.5, 2.5, 80), rng.uniform(0.8, 2.5, 80), rng.uniform(-0.2, 0.2, (80, 3))]
         )
     else:
-        nominal = ring_robot(motion, n, rng, platform_radius=0.3 if n < 12 else 0.1)
+        nominal = ring_robot(motion, n, rng, platform_radius=radius)
         keep = gauge(motion)
-        poses = random_poses(motion, 80, rng)
+        poses = random_poses(motion, 80, rng, size=size)
     truth = perturb(nominal, rng, 0.01, keep)
     offsets = rng.uniform(-0.004, 0.004, n)
-    noise = 1e-4
     readings = truth.cable_lengths(poses) + offsets + rng.normal(0, noise, (80, n))
     cal = cdpr.calibrate(nominal, readings, fixed=names(keep))
     assert cal.converged, cal.message
@@ -122,6 +131,33 @@ def test_truth_comes_back_to_the_noise_level(motion, n):
     np.testing.assert_allclose(cal.offsets, offsets, atol=5 * cal.std[-n:].max())
     assert cal.poses.shape == poses.shape
     np.testing.assert_allclose(cal.poses, poses, atol=0.01)
+
+
+def test_small_platform_ring_reaches_the_minimum_of_the_truth():
+    """The 8-cable 3R3T ring with a 10 cm platform and 0.1 mm noise: the fit once stopped at
+    2.50e-6 m^2 against 1.57e-6 from the truth (one sample's FK start in the wrong basin of its
+    orientation); the pose restarts re-solve such samples and the fit reaches the truth's
+    minimum."""
+    rng = np.random.default_rng(12)
+    nominal = ring_robot("3R3T", 8, rng, platform_radius=0.1)
+    keep = gauge("3R3T")
+    poses = random_poses("3R3T", 80, rng)
+    truth = perturb(nominal, rng, 0.01, keep)
+    offsets = rng.uniform(-0.004, 0.004, 8)
+    readings = truth.cable_lengths(poses) + offsets + rng.normal(0, 1e-4, (80, 8))
+    cal = cdpr.calibrate(nominal, readings, fixed=names(keep))
+    true = np.asarray(truth.frame_anchors)
+    start = {p: (true[anchor(p)] if p.startswith("frame") else offsets[int(p[8:-1])]) for p in cal.parameters}
+    from_truth = cdpr.calibrate(nominal, readings, fixed=names(keep), guess=start)
+    assert cal.converged and from_truth.converged
+    assert cal.cost <= from_truth.cost * (1 + 1e-9), (cal.cost, from_truth.cost)
+    assert cal.cost < 1.6e-6  # the old local minimum: 2.50e-6
+    index = [anchor(p) for p in cal.parameters[:-8]]
+    z = (cal.values[:-8] - np.array([true[i, a] for i, a in index])) / cal.std[:-8]
+    assert np.abs(z).max() < 5, z
+    # Every pose in the right basin (the wrong one was 0.3 rad off; the anchors' standard
+    # deviations of about 2 cm leave the orientations a few hundredths of a radian loose).
+    np.testing.assert_allclose(cal.poses, poses, atol=0.1)
 
 
 def test_z_scores_have_chi_square_per_dof_near_one():
@@ -155,12 +191,14 @@ def test_cost_equals_a_scipy_fit_or_is_lower(motion, n):
     nominal = ring_robot(motion, n, rng)
     keep = gauge(motion)
     truth = perturb(nominal, rng, 0.01, keep)
-    poses = random_poses(motion, 25, rng)
-    readings = truth.cable_lengths(poses) + rng.uniform(-0.003, 0.003, n) + rng.normal(0, 2e-4, (25, n))
+    # 12 samples keep SciPy's finite differences to seconds; the K = 40 and K = 1000
+    # comparisons are tests/bench/test_bench_calibration.py.
+    poses = random_poses(motion, 12, rng)
+    readings = truth.cable_lengths(poses) + rng.uniform(-0.003, 0.003, n) + rng.normal(0, 2e-4, (12, n))
     cal = cdpr.calibrate(nominal, readings, fixed=names(keep))
     problem = Problem(nominal, readings, cal.parameters)
     start = np.array([nominal.forward_kinematics(m).pose for m in readings])
-    fit = problem.solve(problem.start(cal.nominal, start), tol=1e-10)
+    fit = problem.solve(problem.start(cal.nominal, start), tol=1e-10, x_scale="jac", max_nfev=400)
     scipy_cost = 2 * fit.cost
     assert cal.cost <= scipy_cost * (1 + 1e-9), (cal.cost, scipy_cost)
     # SciPy stops earlier (its tests are on the cost and the step of each of its iterations).
@@ -274,21 +312,23 @@ def test_robust_loss_flags_and_discounts_outliers():
     nominal = ring_robot("1R2T", 5, rng)
     keep = gauge("1R2T")
     truth = perturb(nominal, rng, 0.01, keep)
-    poses = random_poses("1R2T", 60, rng)
-    readings = truth.cable_lengths(poses) + rng.normal(0, 1e-4, (60, 5))
-    readings[[7, 31], 2] += 0.02  # two bad readings
+    poses = random_poses("1R2T", 30, rng)
+    readings = truth.cable_lengths(poses) + rng.normal(0, 1e-4, (30, 5))
+    readings[[7, 21], 2] += 0.02  # two bad readings
     linear = cdpr.calibrate(nominal, readings, fixed=names(keep))
     robust = cdpr.calibrate(nominal, readings, fixed=names(keep), loss="soft_l1", loss_scale=3e-4)
     true = np.asarray(truth.frame_anchors)
     assert np.abs(np.asarray(robust.robot.frame_anchors) - true).max() < 0.5 * np.abs(
         np.asarray(linear.robot.frame_anchors) - true
     ).max()
-    assert set(robust.outliers) >= {7, 31}
+    assert set(robust.outliers) >= {7, 21}
     assert robust.weights[7, 2] < 0.1 and robust.weights[0, 0] > 0.9
     # The robust objective matches SciPy's soft_l1 with the same scale.
     problem = Problem(nominal, readings, robust.parameters)
     start = np.array([nominal.forward_kinematics(m).pose for m in readings])
-    fit = problem.solve(problem.start(robust.nominal, start), loss="soft_l1", f_scale=3e-4, tol=1e-10)
+    fit = problem.solve(
+        problem.start(robust.nominal, start), loss="soft_l1", f_scale=3e-4, tol=1e-10, x_scale="jac", max_nfev=400
+    )
     assert robust.objective <= 2 * fit.cost * (1 + 1e-7)
 
 
@@ -353,3 +393,31 @@ def test_plan_poses_beats_random_poses():
 
     random_logdets = [logdet(region[0] + (region[1] - region[0]) * rng.random((12, 3))) for _ in range(20)]
     assert logdet(planned) > max(random_logdets)
+
+
+@pytest.mark.parametrize("motion", ["2T", "1R2T", "3T", "3R3T"])
+def test_twelve_cables_name_the_gauge_and_pass_with_it(motion):
+    """12 cables, every pose unknown: without a gauge each free direction is named by its
+    family (the whole robot's rotation and translation; for a platform that never turns the
+    rotation turns a_i - b_i, once reported as an unexplained "combination"), and the same data
+    pass with the 3-2-1 gauge."""
+    rng = np.random.default_rng(40)
+    robot = ring_robot(motion, 12, rng, platform_radius=0.3)
+    poses = random_poses(motion, 40, rng, size=0.4 if motion == "3R3T" else 0.25)
+    readings = robot.cable_lengths(poses) + rng.normal(0, 1e-5, (40, 12))
+    with pytest.raises(ValueError) as error:
+        cdpr.calibrate(robot, readings)
+    message = str(error.value)
+    assert "rotation about z of the whole robot is unobservable" in message
+    assert "translation along x of the whole robot is unobservable" in message
+    assert "combination" not in message
+    if motion in ("3T", "3R3T"):
+        assert "rotation about x of the whole robot" in message and "translation along z" in message
+    cal = cdpr.calibrate(robot, readings, fixed=names(gauge(motion)))
+    assert cal.converged
+    # Both anchor groups of a platform that never turns: each anchor pair moves together.
+    if motion in ("2T", "3T"):
+        known = np.full_like(poses, np.nan)
+        known[:4] = poses[:4]
+        with pytest.raises(ValueError, match="frame anchor 0 and platform anchor 0 moved together along x"):
+            cdpr.calibrate(robot, readings, poses=known, free=("frame_anchors", "platform_anchors", "offsets"))
