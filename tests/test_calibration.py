@@ -421,3 +421,35 @@ def test_twelve_cables_name_the_gauge_and_pass_with_it(motion):
         known[:4] = poses[:4]
         with pytest.raises(ValueError, match="frame anchor 0 and platform anchor 0 moved together along x"):
             cdpr.calibrate(robot, readings, poses=known, free=("frame_anchors", "platform_anchors", "offsets"))
+
+
+def test_cli_calibrate_writes_the_robot_the_report_and_the_plot(tmp_path, capsys):
+    pytest.importorskip("matplotlib")
+    import json
+
+    import matplotlib
+
+    matplotlib.use("Agg")
+    from cdpr.__main__ import main
+    from cdpr.calibration_cli import anchor_exaggeration
+
+    folder = Path(__file__).parent.parent / "examples"
+    fix = ",".join(f"frame_anchors[{i}].{'xyz'[a]}" for i, a in GAUGE6)
+    out, png = tmp_path / "calibrated.toml", tmp_path / "residuals.png"
+    code = main(["calibrate", str(folder / "example_6dof.toml"), str(folder / "calibration" / "samples.csv"),
+                 "--fix", fix, "--out", str(out), "--plot", str(png), "--json"])
+    assert code == 0
+    report = json.loads(capsys.readouterr().out)
+    assert report["converged"] and len(report["rms_per_cable"]) == 8
+    assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n" and png.stat().st_size > 10_000
+    calibrated = cdpr.Robot.from_file(out)
+    truth = cdpr.Robot.from_file(folder / "calibration" / "as_built_truth.toml")
+    nominal = cdpr.Robot.from_file(folder / "example_6dof.toml")
+    error = np.abs(np.asarray(calibrated.frame_anchors) - np.asarray(truth.frame_anchors)).max()
+    assert error < np.abs(np.asarray(nominal.frame_anchors) - np.asarray(truth.frame_anchors)).max()
+    # The anchor panel's stated exaggeration draws the largest change as a tenth of the frame.
+    change = np.asarray(calibrated.frame_anchors) - np.asarray(nominal.frame_anchors)
+    factor = anchor_exaggeration(np.asarray(nominal.frame_anchors), change)
+    extent = np.ptp(np.asarray(nominal.frame_anchors)[:, :2], axis=0).max()
+    assert factor * np.linalg.norm(change, axis=1).max() == pytest.approx(0.1 * extent)
+    assert anchor_exaggeration(np.asarray(nominal.frame_anchors), np.zeros_like(change)) == 1.0

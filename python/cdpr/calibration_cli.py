@@ -95,6 +95,16 @@ def _report(cal: Calibration) -> dict[str, Any]:
     }
 
 
+def anchor_exaggeration(nominal: np.ndarray, change: np.ndarray) -> float:
+    """The factor by which the anchor panel draws the changes: the largest one appears as a
+    tenth of the frame's extent (1 when nothing changed)."""
+    largest = float(np.linalg.norm(change, axis=1).max()) if change.size else 0.0
+    extent = float(np.ptp(nominal[:, :2], axis=0).max()) if nominal.size else 0.0
+    if not (largest > 0.0 and extent > 0.0):
+        return 1.0
+    return 0.1 * extent / largest
+
+
 def plot(cal: Calibration, filename: str) -> None:
     """Residuals per sample and per cable, and the nominal against the calibrated anchors."""
     import matplotlib.pyplot as plt
@@ -103,7 +113,8 @@ def plot(cal: Calibration, filename: str) -> None:
 
     residuals = cal.residuals * 1e3
     k, n = residuals.shape
-    fig, axes = plt.subplots(1, 3, figsize=(15, 4.6))
+    fig, grid = plt.subplots(2, 2, figsize=(13, 9))
+    axes = grid.ravel()
     ax = axes[0]
     for i in range(n):
         ax.plot(np.arange(k), residuals[:, i], ".", label=f"cable {i}")
@@ -117,19 +128,32 @@ def plot(cal: Calibration, filename: str) -> None:
     ax.set_xticks(range(1, n + 1), [f"cable {i}" for i in range(n)], rotation=45, fontsize=8)
     ax.set_ylabel("residual [mm]")
     ax.set_title(f"residuals per cable (rms {cal.rms * 1e3:.3f} mm)")
+    nominal = np.asarray(cal.nominal_robot.frame_anchors, dtype=float)
+    estimate = np.asarray(cal.robot.frame_anchors, dtype=float)
+    change = estimate - nominal
+    exaggeration = anchor_exaggeration(nominal, change)
     ax = axes[2]
-    nominal = np.asarray(cal.nominal_robot.frame_anchors)
-    estimate = np.asarray(cal.robot.frame_anchors)
-    change = (estimate - nominal) * 1e3
-    ax.quiver(nominal[:, 0], nominal[:, 1], change[:, 0], change[:, 1], angles="xy", color="C3", width=0.006)
     ax.plot(nominal[:, 0], nominal[:, 1], "o", color="0.4", label="nominal")
-    for i, (x, y) in enumerate(nominal[:, :2]):
-        ax.annotate(f"{i}", (x, y), textcoords="offset points", xytext=(5, 5), fontsize=8)
-    largest = float(np.abs(change).max()) if change.size else 0.0
-    ax.set_title(f"frame anchors: nominal and change (arrows, mm; largest {largest:.2f} mm)", fontsize=10)
+    shown = nominal + exaggeration * change
+    ax.plot(shown[:, 0], shown[:, 1], "x", color="C3", label=f"calibrated (change x{exaggeration:.3g})")
+    for i in range(nominal.shape[0]):
+        ax.annotate("", xy=shown[i, :2], xytext=nominal[i, :2], arrowprops={"arrowstyle": "->", "color": "C3"})
+        ax.annotate(f"{i}", nominal[i, :2], textcoords="offset points", xytext=(5, 5), fontsize=8)
+    ax.set_title(f"frame anchors, top view: changes drawn {exaggeration:.3g} times their size")
     ax.set_xlabel("x [m]")
     ax.set_ylabel("y [m]")
     ax.set_aspect("equal", adjustable="datalim")
+    ax.legend(fontsize=8)
+    ax = axes[3]
+    dims = change.shape[1]
+    width = 0.8 / dims
+    index = np.arange(nominal.shape[0])
+    for a in range(dims):
+        ax.bar(index + (a - (dims - 1) / 2) * width, change[:, a] * 1e3, width, label="xyz"[a])
+    ax.axhline(0.0, color="0.5", lw=0.8)
+    ax.set_xticks(index, [f"anchor {i}" for i in index], rotation=45, fontsize=8)
+    ax.set_ylabel("calibrated - nominal [mm]")
+    ax.set_title(f"frame anchor changes (largest {np.abs(change).max() * 1e3 if change.size else 0.0:.2f} mm)")
     ax.legend(fontsize=8)
     fig.tight_layout()
     cdpr_plot.save(fig, filename)
