@@ -5,6 +5,7 @@ independent SciPy fit of the same problem, and every unobservable case is named.
 from __future__ import annotations
 
 import sys
+import warnings
 from pathlib import Path
 
 import numpy as np
@@ -453,3 +454,43 @@ def test_cli_calibrate_writes_the_robot_the_report_and_the_plot(tmp_path, capsys
     extent = np.ptp(np.asarray(nominal.frame_anchors)[:, :2], axis=0).max()
     assert factor * np.linalg.norm(change, axis=1).max() == pytest.approx(0.1 * extent)
     assert anchor_exaggeration(np.asarray(nominal.frame_anchors), np.zeros_like(change)) == 1.0
+
+
+@pytest.mark.parametrize("motion, n", [("1R2T", 5), ("3R3T", 8)])
+def test_large_unknown_offsets_need_no_guess(motion, n):
+    """Encoders zeroed anywhere (offsets of -1 m): the default start also tries the offsets that
+    make the mean reading the lengths at the frame's centre, and keeps the start whose FK fits
+    the readings better. The zero-offset start alone (what guess= with zero offsets forces)
+    stops far from the truth."""
+    rng = np.random.default_rng(3)
+    nominal = ring_robot(motion, n, rng, platform_radius=0.3)
+    keep = gauge(motion)
+    poses = random_poses(motion, 60, rng)
+    truth = perturb(nominal, rng, 0.01, keep)
+    offsets = -1.0 + rng.uniform(-0.004, 0.004, n)
+    readings = truth.cable_lengths(poses) + offsets + rng.normal(0, 1e-5, (60, n))
+    cal = cdpr.calibrate(nominal, readings, fixed=names(keep))
+    true = np.asarray(truth.frame_anchors)
+    assert cal.converged and cal.sigma == pytest.approx(1e-5, rel=0.3)
+    assert np.abs(np.asarray(cal.robot.frame_anchors) - true).max() < 0.01
+    np.testing.assert_allclose(cal.offsets, offsets, atol=0.01)
+    zero = {f"offsets[{i}]": 0.0 for i in range(n)}
+    try:
+        stuck = cdpr.calibrate(nominal, readings, fixed=names(keep), guess=zero)
+    except ValueError:
+        return  # no starting pose at all: also not a silent wrong answer
+    assert stuck.cost > 100 * cal.cost
+
+
+def test_a_start_far_from_the_readings_warns_and_names_guess_and_reference():
+    rng = np.random.default_rng(3)
+    nominal = ring_robot("3T", 6, rng, platform_radius=0.3)
+    poses = random_poses("3T", 60, rng)
+    readings = nominal.cable_lengths(poses) - 0.3 + rng.normal(0, 1e-5, (60, 6))
+    with pytest.warns(RuntimeWarning, match=r"misses the readings by .* mm per sample .*guess=.*reference="):
+        cal = cdpr.calibrate(nominal, readings, fixed=names(gauge("3T")))
+    assert any("guess=" in w for w in cal.warnings)
+    # A start that fits raises no such warning.
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        cdpr.calibrate(nominal, readings + 0.3, fixed=names(gauge("3T")))

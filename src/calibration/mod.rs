@@ -536,52 +536,89 @@ impl Calibrator {
             start.set(cable, slot, *value);
         }
         // FK from the starting robot for the unknown poses.
-        let start_robot = build_robot(robot, &start)?;
-        let mut data = start_robot.data();
-        let reference_lengths_start = match reference {
-            Some(q) => {
-                start_robot.inverse_kinematics_mut(q, options.model, &mut data)?;
-                Some(data.lengths().to_vec())
-            }
-            None => None,
-        };
         let fk_options = FkOptions {
             max_residual: f64::INFINITY,
             ..FkOptions::default()
         };
-        let mut target = vec![0.0; n];
-        let mut q = vec![0.0; dof];
-        for k in 0..samples {
-            if pose_dim[k] == 0 {
-                continue;
-            }
-            if let Some(start) = design {
-                pose_values[k * dof..(k + 1) * dof].copy_from_slice(&start[k * dof..(k + 1) * dof]);
-                continue;
-            }
-            for i in 0..n {
-                let reading = start.gains[i] * lengths[k * n + i];
-                target[i] = match &reference_lengths_start {
-                    Some(l_ref) => reading + l_ref[i],
-                    None => reading - start.offsets[i],
-                };
-            }
-            start_robot
-                .forward_kinematics_mut(&target, options.model, None, &fk_options, &mut data, &mut q)
-                .map_err(|e| {
-                    CdprError::invalid(
-                        "lengths",
-                        format!(
-                            "sample {k}: no starting pose from the nominal robot ({e}); give its pose, \
-                             offsets in guess, or a reference"
-                        ),
-                    )
-                })?;
-            for j in 0..dof {
-                if pose_free[k][j] {
-                    pose_values[k * dof + j] = q[j];
+        let guessed_offsets = options
+            .guess
+            .iter()
+            .any(|(name, _)| matches!(parse_parameter(name, n, pd), Ok((_, OFFSET))));
+        let known_count = pose_dim.iter().filter(|&&d| d == 0).count();
+        // Unknown offsets, every pose unknown and no guess: the readings may be far from
+        // lengths (encoders zeroed anywhere). A second start takes the offsets that make the
+        // mean reading the lengths at the frame's centre; the start whose FK fits better wins.
+        let try_centre =
+            design.is_none() && free_groups.offsets && reference.is_none() && known_count == 0 && !guessed_offsets;
+        let mut candidates = vec![start.clone()];
+        if try_centre {
+            let mut centre = vec![0.0; dof];
+            match robot.home() {
+                Some(home) => centre.copy_from_slice(home),
+                None => {
+                    let mean = robot.frame_anchors().iter().sum::<Vector3<f64>>() / n as f64;
+                    for (slot, &index) in motion.coordinates().iter().enumerate() {
+                        if index < 3 {
+                            centre[slot] = mean[index];
+                        }
+                    }
                 }
             }
+            let mut data = robot.data();
+            if robot.inverse_kinematics_mut(&centre, options.model, &mut data).is_ok() {
+                let mut alternative = start.clone();
+                for i in 0..n {
+                    let mean: f64 =
+                        (0..samples).map(|k| start.gains[i] * lengths[k * n + i]).sum::<f64>() / samples as f64;
+                    alternative.offsets[i] = mean - data.lengths()[i];
+                }
+                candidates.push(alternative);
+            }
+        }
+        let mut best: Option<(f64, Values, Vec<f64>, f64)> = None;
+        let mut first_error = None;
+        for (index, candidate) in candidates.into_iter().enumerate() {
+            let mut poses_try = pose_values.clone();
+            match fk_starts(
+                robot,
+                &candidate,
+                lengths,
+                reference,
+                design,
+                &pose_free,
+                &pose_dim,
+                options.model,
+                &fk_options,
+                &mut poses_try,
+            ) {
+                Ok((total, median)) => {
+                    if best.as_ref().is_none_or(|b| total < b.0) {
+                        best = Some((total, candidate, poses_try, median));
+                    }
+                }
+                Err(e) => {
+                    if index == 0 {
+                        first_error = Some(e);
+                    }
+                }
+            }
+        }
+        let Some((_, start, pose_values, median_residual)) = best else {
+            return Err(first_error.unwrap_or_else(|| CdprError::invalid("lengths", "no starting poses")));
+        };
+        let mut start_warnings = Vec::new();
+        let extent = robot
+            .frame_anchors()
+            .iter()
+            .flat_map(|a| robot.frame_anchors().iter().map(move |b| (a - b).norm()))
+            .fold(0.0f64, f64::max);
+        if design.is_none() && median_residual > START_WARNING * extent {
+            start_warnings.push(format!(
+                "the start (FK of the nominal robot) misses the readings by {:.1} mm per sample (median): \
+                 the offsets or the geometry are far from the nominal ones, and the fit may stop far from the \
+                 truth; give the offsets in guess=, or zero the encoders at a known pose and pass reference=",
+                median_residual * 1e3
+            ));
         }
         let p = free.len();
         let evaluation = Evaluation {
@@ -640,7 +677,7 @@ impl Calibrator {
             covariance: DMatrix::zeros(p, p),
             sample_cost: vec![0.0; samples],
             sample_order: vec![0.0; samples],
-            warnings: Vec::new(),
+            warnings: start_warnings,
             report: None,
         };
         calibrator.evaluate_current()?;
@@ -1330,6 +1367,83 @@ fn evaluate(
     evaluation.cost = cost;
     evaluation.objective = objective;
     Ok(())
+}
+
+/// Median share of the frame's size by which the start may miss the readings before a warning.
+const START_WARNING: f64 = 0.01;
+
+/// FK of the robot with `values` for every unknown pose (written to `poses`); returns the sum
+/// over samples of the squared FK residuals and the median residual norm.
+#[allow(clippy::too_many_arguments)]
+fn fk_starts(
+    robot: &Robot,
+    values: &Values,
+    lengths: &[f64],
+    reference: Option<&[f64]>,
+    design: Option<&[f64]>,
+    pose_free: &[[bool; 6]],
+    pose_dim: &[usize],
+    model: CableModel,
+    fk_options: &FkOptions,
+    poses: &mut [f64],
+) -> Result<(f64, f64)> {
+    let n = robot.n_cables();
+    let dof = robot.dof();
+    let samples = lengths.len() / n;
+    let start_robot = build_robot(robot, values)?;
+    let mut data = start_robot.data();
+    let reference_lengths = match reference {
+        Some(q) => {
+            start_robot.inverse_kinematics_mut(q, model, &mut data)?;
+            Some(data.lengths().to_vec())
+        }
+        None => None,
+    };
+    let mut target = vec![0.0; n];
+    let mut q = vec![0.0; dof];
+    let mut total = 0.0;
+    let mut residuals = Vec::with_capacity(samples);
+    for k in 0..samples {
+        if pose_dim[k] == 0 {
+            continue;
+        }
+        if let Some(start) = design {
+            poses[k * dof..(k + 1) * dof].copy_from_slice(&start[k * dof..(k + 1) * dof]);
+            continue;
+        }
+        for i in 0..n {
+            let reading = values.gains[i] * lengths[k * n + i];
+            target[i] = match &reference_lengths {
+                Some(l_ref) => reading + l_ref[i],
+                None => reading - values.offsets[i],
+            };
+        }
+        let report = start_robot
+            .forward_kinematics_mut(&target, model, None, fk_options, &mut data, &mut q)
+            .map_err(|e| {
+                CdprError::invalid(
+                    "lengths",
+                    format!(
+                        "sample {k}: no starting pose from the nominal robot ({e}); give its pose, \
+                         offsets in guess, or a reference"
+                    ),
+                )
+            })?;
+        total += report.residual * report.residual;
+        residuals.push(report.residual);
+        for j in 0..dof {
+            if pose_free[k][j] {
+                poses[k * dof + j] = q[j];
+            }
+        }
+    }
+    let median = if residuals.is_empty() {
+        0.0
+    } else {
+        let middle = residuals.len() / 2;
+        *residuals.select_nth_unstable_by(middle, f64::total_cmp).1
+    };
+    Ok((total, median))
 }
 
 /// Parses `frame_anchors[3].y`, `platform_anchors[0].z`, `offsets[2]`, `gains[1]`,
