@@ -175,9 +175,13 @@ def calibrate(
             gauge is pinned.
         model: ``"point"`` or ``"pulley"``.
         loss: ``"linear"``, ``"huber"`` or ``"soft_l1"``; ``loss_scale`` in m (default 1 mm).
-        guess: start values by parameter name (free parameters only). Offsets start at 0
-            (the readings are lengths), or at the mean reading minus length over the samples
-            whose pose is fully known.
+        guess: start values by parameter name (free parameters only). Offsets start at the
+            mean reading minus length over the samples whose pose is fully known; with every
+            pose unknown, at 0 (the readings are lengths) or at the mean reading minus the
+            lengths at the frame's centre (or home), whichever start FK fits better. A start
+            that misses the readings by more than 1 % of the frame warns: give the offsets
+            here or use ``reference``. Samples whose pose lands in a wrong basin are re-solved
+            from other starts (see the guide's calibration chapter).
         max_iterations: bound on the Levenberg–Marquardt iterations.
         tol: relative stopping tolerance.
 
