@@ -1,5 +1,6 @@
 //! The fused control-loop step on three robots: the seed's planar and spatial presets and a
-//! hall-sized 6-DoF 8-cable robot. FK starts 1 mm away from the measured pose each step.
+//! hall-sized 6-DoF 8-cable robot. FK starts 1 mm away from the measured pose each step (the
+//! hard case); `loop_step_tracking` runs the loop continuously along a circle at 1 kHz.
 //! Run: `cargo bench --bench control`.
 
 use std::hint::black_box;
@@ -75,7 +76,89 @@ fn bench_cables(c: &mut Criterion, name: &str, robot: Robot, target: &[f64], kin
     group.finish();
 }
 
+/// A closed circle of radius 0.2 m about `centre` in N = 2000 samples (at 1 kHz, 0.63 m/s).
+fn circle(centre: &[f64]) -> Vec<Vec<f64>> {
+    const SAMPLES: usize = 2000;
+    (0..SAMPLES)
+        .map(|k| {
+            let phase = 2.0 * std::f64::consts::PI * k as f64 / SAMPLES as f64;
+            let mut q = centre.to_vec();
+            q[0] += 0.2 * phase.cos();
+            q[1] += 0.2 * phase.sin();
+            q
+        })
+        .collect()
+}
+
+/// The loop running continuously along [`circle`]: each step measures the lengths that hold the
+/// platform at the sample's pose (rigid: its IK; elastic, sagging: its unstrained lengths) and
+/// starts FK from the extrapolated last two estimates. Prints the mean FK iterations per step.
+fn bench_tracking(c: &mut Criterion, name: &str, robot: Robot, centre: &[f64], kinds: &[CableKind]) {
+    let mut spec = robot.spec().clone();
+    spec.cables = Some(Cables::uniform(robot.n_cables(), 1e5, 0.0025));
+    let robot = Arc::new(Robot::new(spec).unwrap());
+    let poses = circle(centre);
+    let mut group = c.benchmark_group(format!("loop_step_tracking/{name}"));
+    let home = robot.home().unwrap().to_vec();
+    for &kind in kinds {
+        let mut ws = CableWorkspace::new(&robot);
+        let mut data = robot.data();
+        let measured: Vec<Vec<f64>> = poses
+            .iter()
+            .map(|q| {
+                if kind == CableKind::Rigid {
+                    robot.inverse_kinematics_mut(q, CableModel::Point, &mut data).unwrap();
+                    data.lengths().to_vec()
+                } else {
+                    robot
+                        .unstrained_lengths_mut(q, kind, CableModel::Point, Method::Exact, None, &mut ws)
+                        .unwrap();
+                    ws.unstrained.clone()
+                }
+            })
+            .collect();
+        let mut lp = ControlLoop::new(Arc::clone(&robot), LoopSettings::default(), &poses[0], &home)
+            .unwrap()
+            .with_cables(kind, &home, EquilibriumOptions::default())
+            .unwrap();
+        // Two laps: the first settles the warm start, the second counts.
+        let mut iterations = 0;
+        for lap in 0..2 {
+            for (m, q) in measured.iter().zip(&poses) {
+                let out = lp.step(m, q, None, None, None).unwrap();
+                assert!(out.fk.converged);
+                if lap == 1 {
+                    iterations += out.fk.iterations;
+                }
+            }
+        }
+        eprintln!(
+            "loop_step_tracking/{name}/{}: {:.3} FK iterations per step",
+            kind.name(),
+            iterations as f64 / poses.len() as f64
+        );
+        let mut k = 0;
+        group.bench_function(kind.name(), |b| {
+            b.iter(|| {
+                let out = lp
+                    .step(black_box(&measured[k]), black_box(&poses[k]), None, None, None)
+                    .unwrap();
+                k = (k + 1) % poses.len();
+                out.fk.iterations
+            })
+        });
+    }
+    group.finish();
+}
+
 fn control(c: &mut Criterion) {
+    bench_tracking(
+        c,
+        "example_6dof",
+        presets::example_6dof(),
+        &[0.3, -0.2, 1.6, 0.02, -0.03, 0.05],
+        &[CableKind::Rigid, CableKind::Elastic, CableKind::Sagging],
+    );
     bench_cables(
         c,
         "example_6dof",

@@ -78,10 +78,6 @@ struct LoopCables {
     kind: CableKind,
     ws: CableWorkspace,
     options: EquilibriumOptions,
-    /// −F_g at the target, then the external wrench that makes the static balance ask for the
-    /// required (dynamic) wrench.
-    gravity: Vec<f64>,
-    external: Vec<f64>,
 }
 
 impl ControlLoop {
@@ -134,7 +130,8 @@ impl ControlLoop {
     /// winches have paid out, and its commands are the unstrained lengths that hold the target
     /// with the tensions of `settings.method` for the required wrench. Angles are measured from
     /// the unstrained lengths that hold `home`. `fk.converged` is the equilibrium's, and
-    /// `fk.residual` its wrench balance in newtons. Sagging cables need `model` point.
+    /// `fk.residual` its wrench balance in newtons. Sagging cables need `model` point. Each
+    /// equilibrium stops at the tolerance (no polishing step: `options.polish` is ignored).
     pub fn with_cables(mut self, kind: CableKind, home: &[f64], options: EquilibriumOptions) -> Result<ControlLoop> {
         if kind == CableKind::Rigid {
             self.cables = None;
@@ -156,9 +153,10 @@ impl ControlLoop {
         self.cables = Some(LoopCables {
             kind,
             ws,
-            options,
-            gravity: vec![0.0; dof],
-            external: vec![0.0; dof],
+            options: EquilibriumOptions {
+                polish: false,
+                ..options
+            },
         });
         Ok(self)
     }
@@ -319,18 +317,13 @@ impl ControlLoop {
             self.estimate.copy_from_slice(&self.output.pose);
             self.has_previous = true;
         }
-        // The static balance asks for −F_g − F_ext: choose F_ext so that it asks for the
-        // required wrench w, F_ext = −F_g − w.
-        robot.static_wrench(target, None, &mut cables.gravity)?;
-        for k in 0..dof {
-            cables.external[k] = cables.gravity[k] - self.wrench[k];
-        }
-        let report = robot.unstrained_lengths_mut(
+        // The unstrained lengths whose tensions exert the required wrench at the target.
+        let report = robot.unstrained_lengths_for_wrench_mut(
             target,
+            &self.wrench,
             cables.kind,
             self.settings.model,
             self.settings.method,
-            Some(&cables.external),
             &mut cables.ws,
         )?;
         self.output.tension_report = TensionReport {

@@ -254,24 +254,20 @@ fn pulley_equilibrium_converges_along_the_seed_trajectories() {
                     summary.push(format!(
                         "{name}: failed {failed}, iterations max {max_it} mean {mean_it:.2}"
                     ));
-                    let smooth = base.dof() == 2 || ea <= 1e3;
-                    checks.push((name, failed, max_it, mean_it, smooth));
+                    checks.push((name, failed, max_it, mean_it));
                 }
             }
         }
     }
     println!("{}", summary.join("\n"));
-    for (name, failed, max_it, mean_it, smooth) in checks {
+    for (name, failed, max_it, mean_it) in checks {
         assert_eq!(failed, 0, "{name}: {failed} samples did not converge");
         // From the extrapolated previous poses, Newton converges quadratically: the tolerance,
-        // then one polishing step.
+        // then one polishing step. Where the extrapolation overshoots (a corner of the rhombus,
+        // the first sample) and leaves cables slack, the solver restarts from the rigid FK of
+        // L0 after one short step (measured max 5; 17 to 31 before the restart).
         assert!(mean_it <= 3.5, "{name}: {mean_it} iterations per sample");
-        if smooth {
-            assert!(max_it <= 6, "{name}: {max_it} iterations");
-        } else {
-            // Stiff spatial cables: a few samples (where the extrapolation is poor) need more.
-            assert!(max_it <= 40, "{name}: {max_it} iterations");
-        }
+        assert!(max_it <= 5, "{name}: {max_it} iterations");
     }
 }
 

@@ -21,7 +21,6 @@ impl Robot {
     fn balance(
         &self,
         pose: &Pose,
-        q: &[f64],
         l0: &[f64],
         kind: CableKind,
         model: CableModel,
@@ -30,9 +29,8 @@ impl Robot {
         r: &mut [f64; 6],
     ) -> Result<(f64, bool)> {
         let ok = self.state_at(pose, l0, kind, model, ws)?;
-        let dof = self.dof();
         let mut w = [0.0; 6];
-        self.static_wrench(q, external, &mut w[..dof])?;
+        self.static_wrench_at(pose, external, &mut w);
         let w6 = self.cable_wrench6(ws);
         let mut norm = 0.0;
         for (row, &k) in self.motion().coordinates().iter().enumerate() {
@@ -118,11 +116,11 @@ impl Robot {
         wrap_pose_angles(motion, &mut q[..dof]);
         let mut r = [0.0; 6];
         let mut pose = Pose::from_coordinates(motion, &q[..dof])?;
-        let mut start = self.balance(&pose, &q[..dof], l0, kind, model, external, ws, &mut r);
+        let mut start = self.balance(&pose, l0, kind, model, external, ws, &mut r);
         // A guess where fewer than dof cables are taut gives no Newton step: start from the
         // rigid FK of L0 instead.
         let slack_start = match &start {
-            Ok(_) => ws.gradients.iter().filter(|g| g.abs().max() > 0.0).count() < dof,
+            Ok(_) => ws.taut < dof,
             Err(_) => true,
         };
         if guess.is_some() && slack_start {
@@ -133,16 +131,17 @@ impl Robot {
             self.forward_kinematics_mut(l0, rigid_model, None, &fk, &mut ws.data, &mut q[..dof])?;
             ws.reset_warm_start();
             pose = Pose::from_coordinates(motion, &q[..dof])?;
-            start = self.balance(&pose, &q[..dof], l0, kind, model, external, ws, &mut r);
+            start = self.balance(&pose, l0, kind, model, external, ws, &mut r);
         }
         let (mut norm, mut ok) = start?;
         let mut iterations = 0;
         // Newton converges quadratically with the exact Jacobian: once within the tolerance,
         // one more step polishes the pose (1e-3 of the tolerance, or the rounding floor).
         let mut polished = false;
+        let mut restarted = false;
         while iterations < options.max_iterations && !(ok && norm <= 1e-3 * tolerance(ws)) {
             if ok && norm <= tolerance(ws) {
-                if polished {
+                if polished || !options.polish {
                     break;
                 }
                 polished = true;
@@ -150,48 +149,11 @@ impl Robot {
             iterations += 1;
             // Jacobian of r in q: −(K_cables − K_g)·T, T = ∂x/∂q.
             let k6 = self.cable_stiffness6(ws) - self.gravity_stiffness6(&pose);
-            let mut t6 = Matrix6::identity();
-            if motion == Motion::R3T3 {
-                t6.fixed_view_mut::<3, 3>(3, 3)
-                    .copy_from(&angular_velocity_map(&pose.angles));
-            }
-            let kt = k6 * t6;
-            let idx = motion.coordinates();
-            let mut a = Matrix6::identity();
-            let mut rhs = Vector6::zeros();
-            for (row, &ki) in idx.iter().enumerate() {
-                for (col, &kj) in idx.iter().enumerate() {
-                    a[(row, col)] = kt[(ki, kj)];
-                }
-                rhs[row] = r[row];
-            }
-            let step = match a.lu().solve(&rhs) {
-                Some(s) if s.iter().all(|v| v.is_finite()) => s,
-                _ => {
-                    let scale = (0..dof).fold(0.0f64, |m, i| m.max(a[(i, i)].abs())).max(1e-300);
-                    let mut reg = a;
-                    for i in 0..dof {
-                        reg[(i, i)] += 1e-8 * scale;
-                    }
-                    match reg.lu().solve(&rhs) {
-                        Some(s) => s,
-                        None => break,
-                    }
-                }
+            let Some(exact) = newton_step(motion, &pose, &k6, &r, step_limit) else {
+                break;
             };
-            // δq with r + J·δq = 0, J = −K·T: δq = (K·T)⁻¹·r. Keep steps modest.
-            let mut alpha = 1.0f64;
-            let (mut position, mut angle) = (0.0f64, 0.0f64);
-            for (row, &k) in idx.iter().enumerate() {
-                if k < 3 {
-                    position += step[row] * step[row];
-                } else {
-                    angle = angle.max(step[row].abs());
-                }
-            }
-            alpha = alpha
-                .min(step_limit / position.sqrt().max(1e-300))
-                .min(0.5 / angle.max(1e-300));
+            let (step, mut alpha) = exact;
+            let met = ok && norm <= tolerance(ws);
             let mut accepted = false;
             let mut trial_q = [0.0; 6];
             for _ in 0..EQUILIBRIUM_HALVINGS {
@@ -200,16 +162,7 @@ impl Robot {
                 }
                 let trial_pose = Pose::from_coordinates(motion, &trial_q[..dof])?;
                 let mut trial_r = [0.0; 6];
-                match self.balance(
-                    &trial_pose,
-                    &trial_q[..dof],
-                    l0,
-                    kind,
-                    model,
-                    external,
-                    ws,
-                    &mut trial_r,
-                ) {
+                match self.balance(&trial_pose, l0, kind, model, external, ws, &mut trial_r) {
                     Ok((trial_norm, trial_ok)) if trial_ok && (trial_norm < norm || !ok) => {
                         q = trial_q;
                         pose = trial_pose;
@@ -227,9 +180,32 @@ impl Robot {
                 }
                 alpha *= 0.5;
             }
+            // A step from the guess that the cap or the line search cuts short means the guess
+            // lies outside the smooth region around the solution: some cables are slack and the
+            // few taut ones resist some motion weakly (the extrapolation past a corner of a
+            // path, a cold first sample). Short steps creep there, so restart once from the
+            // rigid FK of L0, which leaves every cable near taut; keep it if it converges.
+            if guess.is_some() && !restarted && !met && (!accepted || alpha < 1.0 / 16.0) {
+                restarted = true;
+                let mut cold = [0.0; 6];
+                let again = self.equilibrium_mut(l0, kind, model, None, external, options, ws, &mut cold[..dof])?;
+                if again.converged {
+                    q_out.copy_from_slice(&cold[..dof]);
+                    return Ok(EquilibriumReport {
+                        iterations: iterations + again.iterations,
+                        ..again
+                    });
+                }
+                // Go on from the guess's iterate.
+                (norm, ok) = self.balance(&pose, l0, kind, model, external, ws, &mut r)?;
+                if !accepted {
+                    break;
+                }
+                continue;
+            }
             if !accepted {
                 // Restore the state of the current pose (the trials overwrote it).
-                let (n0, o0) = self.balance(&pose, &q[..dof], l0, kind, model, external, ws, &mut r)?;
+                let (n0, o0) = self.balance(&pose, l0, kind, model, external, ws, &mut r)?;
                 norm = n0;
                 ok = o0;
                 break;
@@ -241,10 +217,10 @@ impl Robot {
             // The balance and state of the wrapped pose, the one returned.
             q = wrapped;
             let pose = Pose::from_coordinates(motion, &q[..dof])?;
-            (norm, ok) = self.balance(&pose, &q[..dof], l0, kind, model, external, ws, &mut r)?;
+            (norm, ok) = self.balance(&pose, l0, kind, model, external, ws, &mut r)?;
         }
         let converged = ok && norm <= tolerance(ws);
-        if !converged && guess.is_some() {
+        if !converged && guess.is_some() && !restarted {
             // The guess led Newton into a stall (e.g. cables gone slack): once more from the
             // rigid FK of L0; keep whichever ends with the smaller residual.
             let mut cold = [0.0; 6];
@@ -257,7 +233,7 @@ impl Robot {
                 });
             }
             let pose = Pose::from_coordinates(motion, &q[..dof])?;
-            self.balance(&pose, &q[..dof], l0, kind, model, external, ws, &mut r)?;
+            self.balance(&pose, l0, kind, model, external, ws, &mut r)?;
         }
         q_out.copy_from_slice(&q[..dof]);
         Ok(EquilibriumReport {
@@ -266,4 +242,55 @@ impl Robot {
             residual: norm,
         })
     }
+}
+
+/// The damped Newton step δq = (K·T)⁻¹·r for stiffness `k6` (6 × 6, δW = −K·δx) and the
+/// balance `r` (motion rows), T = ∂x/∂q; and its length α ≤ 1 under the caps (positions by
+/// `step_limit`, angles by 0.5 rad). None when K·T is singular even regularised.
+fn newton_step(
+    motion: Motion,
+    pose: &Pose,
+    k6: &Matrix6<f64>,
+    r: &[f64; 6],
+    step_limit: f64,
+) -> Option<(Vector6<f64>, f64)> {
+    let dof = motion.dof();
+    let mut t6 = Matrix6::identity();
+    if motion == Motion::R3T3 {
+        t6.fixed_view_mut::<3, 3>(3, 3)
+            .copy_from(&angular_velocity_map(&pose.angles));
+    }
+    let kt = k6 * t6;
+    let idx = motion.coordinates();
+    let mut a = Matrix6::identity();
+    let mut rhs = Vector6::zeros();
+    for (row, &ki) in idx.iter().enumerate() {
+        for (col, &kj) in idx.iter().enumerate() {
+            a[(row, col)] = kt[(ki, kj)];
+        }
+        rhs[row] = r[row];
+    }
+    let step = match a.lu().solve(&rhs) {
+        Some(s) if s.iter().all(|v| v.is_finite()) => s,
+        _ => {
+            let scale = (0..dof).fold(0.0f64, |m, i| m.max(a[(i, i)].abs())).max(1e-300);
+            let mut reg = a;
+            for i in 0..dof {
+                reg[(i, i)] += 1e-8 * scale;
+            }
+            reg.lu().solve(&rhs)?
+        }
+    };
+    let (mut position, mut angle) = (0.0f64, 0.0f64);
+    for (row, &k) in idx.iter().enumerate() {
+        if k < 3 {
+            position += step[row] * step[row];
+        } else {
+            angle = angle.max(step[row].abs());
+        }
+    }
+    let alpha = 1.0f64
+        .min(step_limit / position.sqrt().max(1e-300))
+        .min(0.5 / angle.max(1e-300));
+    Some((step, alpha))
 }

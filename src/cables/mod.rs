@@ -79,6 +79,9 @@ pub struct EquilibriumOptions {
     /// r the wrench balance in the motion's rows (N and N·m); the second term is the rounding
     /// floor of very stiff cables. Default 1e-10.
     pub tolerance: f64,
+    /// Once the residual meets the tolerance, take one more Newton step (it stops earlier at
+    /// 1e-3 of the tolerance). Default true; the control loop stops at the tolerance.
+    pub polish: bool,
 }
 
 impl Default for EquilibriumOptions {
@@ -86,6 +89,7 @@ impl Default for EquilibriumOptions {
         EquilibriumOptions {
             max_iterations: 100,
             tolerance: 1e-10,
+            polish: true,
         }
     }
 }
@@ -120,6 +124,10 @@ pub struct CableWorkspace {
     gradients: Vec<Matrix3<f64>>,
     /// Pulley model: the swivel pulleys' part of each cable's stiffness (6 × 6).
     swivel: Vec<Matrix6<f64>>,
+    /// `swivel` holds the state's swivel stiffness (elastic cables, pulley model).
+    swivel_used: bool,
+    /// Cables of the state with a nonzero force gradient (taut).
+    taut: usize,
     warm: Vec<bool>,
     beta: Vec<f64>,
     structure: DMatrix<f64>,
@@ -139,6 +147,8 @@ impl CableWorkspace {
             arms: vec![Vector3::zeros(); n],
             gradients: vec![Matrix3::zeros(); n],
             swivel: vec![Matrix6::zeros(); n],
+            swivel_used: false,
+            taut: 0,
             warm: vec![false; n],
             beta: vec![0.0; n],
             structure: DMatrix::zeros(robot.dof(), n),

@@ -142,7 +142,9 @@ impl Robot {
             model
         };
         self.inverse_kinematics_pose(pose, model, &mut ws.data)?;
+        ws.swivel_used = kind == CableKind::Elastic && model == CableModel::Pulley;
         let mut all = true;
+        ws.taut = 0;
         for i in 0..self.n_cables() {
             let exit = ws.data.platform_exits[i];
             ws.arms[i] = exit - pose.position;
@@ -156,19 +158,21 @@ impl Robot {
                     ws.forces[i] = u * t;
                     let uu = u * u.transpose();
                     let taut = l >= l0[i] * (1.0 - TAUT_RTOL);
+                    ws.taut += usize::from(taut);
                     ws.gradients[i] = if taut {
                         -uu * (ea / l0[i]) - (Matrix3::identity() - uu) * (t / free)
                     } else {
                         Matrix3::zeros()
                     };
-                    ws.swivel[i] = if taut && model == CableModel::Pulley {
-                        self.swivel_stiffness(pose, &ws.data, i, t)
-                    } else {
-                        Matrix6::zeros()
-                    };
+                    if ws.swivel_used {
+                        ws.swivel[i] = if taut {
+                            self.swivel_stiffness(pose, &ws.data, i, t)
+                        } else {
+                            Matrix6::zeros()
+                        };
+                    }
                 }
                 CableKind::Sagging => {
-                    ws.swivel[i] = Matrix6::zeros();
                     let a = self.frame_anchors()[i];
                     let (h, up, x, z) = self.cable_plane(&exit, &a, i)?;
                     let (c, w) = (self.compliance(i), self.weight_per_length(i));
@@ -190,10 +194,22 @@ impl Robot {
                     } else {
                         Matrix3::zeros()
                     };
+                    ws.taut += usize::from(ws.gradients[i] != Matrix3::zeros());
                 }
             }
         }
         Ok(all)
+    }
+
+    /// w = −F_g − F_ext (motion rows) at `pose`, F_g = [m·g; (R·c) × m·g]: what
+    /// [`Robot::static_wrench`] gives, from the pose's rotation (no trigonometry).
+    pub(super) fn static_wrench_at(&self, pose: &Pose, external: Option<&[f64]>, out: &mut [f64; 6]) {
+        let force = -self.gravity_vector() * self.mass();
+        let torque = (pose.rotation * self.centre_of_mass()).cross(&force);
+        for (row, &k) in self.motion().coordinates().iter().enumerate() {
+            let w = if k < 3 { force[k] } else { torque[k - 3] };
+            out[row] = w - external.map_or(0.0, |e| e[row]);
+        }
     }
 
     /// Σ [f_i; r_i × f_i] of the state in `ws` (all six rows).

@@ -7,7 +7,7 @@
     clippy::neg_cmp_op_on_partial_ord
 )]
 
-use nalgebra::{DMatrix, Matrix3, Matrix6};
+use nalgebra::{DMatrix, Matrix3, Matrix6, Vector3};
 
 use super::catenary::solve_catenary_ik;
 use super::{skew, CableKind, CableWorkspace};
@@ -21,14 +21,12 @@ impl Robot {
     pub(super) fn cable_stiffness6(&self, ws: &CableWorkspace) -> Matrix6<f64> {
         let mut k = Matrix6::zeros();
         for i in 0..self.n_cables() {
-            let (g, r, f) = (ws.gradients[i], skew(&ws.arms[i]), skew(&ws.forces[i]));
-            // δf = G·(δp − [r]×δθ); δ(r × f) = [f]×[r]×δθ + [r]×δf.
-            let blocks = [g, -g * r, r * g, -r * g * r + f * r];
-            for (b, (row, col)) in blocks.iter().zip([(0, 0), (0, 3), (3, 0), (3, 3)]) {
-                let mut view = k.fixed_view_mut::<3, 3>(row, col);
-                view -= b;
+            add_cable_stiffness(&mut k, &ws.gradients[i], &ws.arms[i], &ws.forces[i]);
+        }
+        if ws.swivel_used {
+            for s in &ws.swivel {
+                k += s;
             }
-            k += ws.swivel[i];
         }
         k
     }
@@ -196,4 +194,20 @@ impl Robot {
         }
         Ok(())
     }
+}
+
+/// Adds one cable's stiffness to `k`, from its force gradient `g` = ∂f/∂e, arm `arm` and force
+/// `force`: δf = G·(δp − [r]×δθ) and δ(r × f) = [f]×[r]×δθ + [r]×δf give
+/// K = −[G, −G[r]×; [r]×G, −[r]×G[r]× + [f]×[r]×].
+fn add_cable_stiffness(k: &mut Matrix6<f64>, g: &Matrix3<f64>, arm: &Vector3<f64>, force: &Vector3<f64>) {
+    let (r, f) = (skew(arm), skew(force));
+    let rg = r * g;
+    let mut view = k.fixed_view_mut::<3, 3>(0, 0);
+    view -= g;
+    let mut view = k.fixed_view_mut::<3, 3>(0, 3);
+    view += g * r;
+    let mut view = k.fixed_view_mut::<3, 3>(3, 0);
+    view -= rg;
+    let mut view = k.fixed_view_mut::<3, 3>(3, 3);
+    view += rg * r - f * r;
 }

@@ -8,7 +8,7 @@
 
 use super::catenary::solve_catenary_ik;
 use super::{CableKind, CableWorkspace, UnstrainedReport, FIXED_POINT_ITERATIONS, FIXED_POINT_TOL};
-use crate::error::{CdprError, Result};
+use crate::error::{check_vector, CdprError, Result};
 use crate::kinematics::CableModel;
 use crate::model::Robot;
 use crate::pose::Pose;
@@ -30,17 +30,47 @@ impl Robot {
         ws: &mut CableWorkspace,
     ) -> Result<UnstrainedReport> {
         self.check_cable_kind(kind, model, false)?;
-        let (n, dof) = (self.n_cables(), self.dof());
+        let dof = self.dof();
         let pose = Pose::from_coordinates(self.motion(), q)?;
         let mut wrench = [0.0; 6];
-        let wrench = &mut wrench[..dof];
-        self.static_wrench(q, external, wrench)?;
+        self.static_wrench(q, external, &mut wrench[..dof])?;
+        self.unstrained_lengths_at(&pose, &wrench[..dof], kind, model, method, ws)
+    }
+
+    /// [`Robot::unstrained_lengths_mut`] for a given wrench `wrench` (dof, motion rows) that the
+    /// cables exert on the platform at pose `q`, e.g. the required wrench of a moving platform
+    /// (`required_wrench_mut`): A·t = `wrench` instead of the static −F_g − F_ext.
+    pub fn unstrained_lengths_for_wrench_mut(
+        &self,
+        q: &[f64],
+        wrench: &[f64],
+        kind: CableKind,
+        model: CableModel,
+        method: Method,
+        ws: &mut CableWorkspace,
+    ) -> Result<UnstrainedReport> {
+        self.check_cable_kind(kind, model, false)?;
+        let pose = Pose::from_coordinates(self.motion(), q)?;
+        check_vector("wrench", wrench, self.dof())?;
+        self.unstrained_lengths_at(&pose, wrench, kind, model, method, ws)
+    }
+
+    fn unstrained_lengths_at(
+        &self,
+        pose: &Pose,
+        wrench: &[f64],
+        kind: CableKind,
+        model: CableModel,
+        method: Method,
+        ws: &mut CableWorkspace,
+    ) -> Result<UnstrainedReport> {
+        let n = self.n_cables();
         let model = if kind == CableKind::Sagging {
             CableModel::Point
         } else {
             model
         };
-        self.inverse_kinematics_pose(&pose, model, &mut ws.data)?;
+        self.inverse_kinematics_pose(pose, model, &mut ws.data)?;
         self.fill_structure_matrix(&mut ws.data)?;
         for i in 0..n {
             ws.arms[i] = ws.data.platform_exits[i] - pose.position;
