@@ -90,7 +90,79 @@ fn bench(c: &mut Criterion, name: &str, robot: &Robot, q: &[f64]) {
     group.finish();
 }
 
+/// Sagging equilibrium along a circle of 1001 samples (radius 75 mm) on the seed's spatial
+/// robot (EA = 1 kN, 0.01 kg/m), each sample from the previous poses extrapolated, with the
+/// unstrained lengths that hold it: the joint Newton against the nested form, per trajectory.
+fn bench_sagging_track(c: &mut Criterion) {
+    let base = presets::seed_spatial(Design::Reflective);
+    let robot = with_cables(&base, 1e3, 0.01);
+    let home = robot.home().unwrap().to_vec();
+    let dof = robot.dof();
+    let samples = 1001;
+    let poses: Vec<Vec<f64>> = (0..samples)
+        .map(|k| {
+            let phase = 2.0 * std::f64::consts::PI * k as f64 / (samples - 1) as f64;
+            let mut q = home.clone();
+            q[0] += 0.075 * phase.cos();
+            q[1] += 0.075 * phase.sin();
+            q
+        })
+        .collect();
+    let mut ws = CableWorkspace::new(&robot);
+    let l0: Vec<Vec<f64>> = poses
+        .iter()
+        .map(|q| {
+            robot
+                .unstrained_lengths_mut(q, CableKind::Sagging, CableModel::Point, Method::Exact, None, &mut ws)
+                .unwrap();
+            ws.unstrained.clone()
+        })
+        .collect();
+    let options = EquilibriumOptions::default();
+    let mut group = c.benchmark_group("seed_spatial/sagging_track");
+    for joint in [false, true] {
+        let mut actual = vec![vec![0.0; dof]; samples];
+        group.bench_function(if joint { "joint" } else { "nested" }, |b| {
+            b.iter(|| {
+                ws.reset_warm_start();
+                let mut iterations = 0;
+                for k in 0..samples {
+                    let mut guess = [0.0; 6];
+                    for j in 0..dof {
+                        guess[j] = match k {
+                            0 => poses[0][j],
+                            1 => actual[0][j],
+                            _ => 2.0 * actual[k - 1][j] - actual[k - 2][j],
+                        };
+                    }
+                    let out = &mut actual[k];
+                    let report = if joint {
+                        robot.equilibrium_joint_mut(&l0[k], Some(&guess[..dof]), None, &options, &mut ws, out)
+                    } else {
+                        robot.equilibrium_nested_mut(
+                            &l0[k],
+                            CableKind::Sagging,
+                            CableModel::Point,
+                            Some(&guess[..dof]),
+                            None,
+                            &options,
+                            &mut ws,
+                            out,
+                        )
+                    }
+                    .unwrap();
+                    assert!(report.converged);
+                    iterations += report.iterations;
+                }
+                iterations
+            })
+        });
+    }
+    group.finish();
+}
+
 fn cables(c: &mut Criterion) {
+    bench_sagging_track(c);
     let hall = with_cables(&presets::example_6dof(), 1e5, 0.0025);
     bench(c, "example_6dof", &hall, &[0.5, -0.3, 1.8, 0.02, -0.01, 0.05]);
     let seed = with_cables(&presets::seed_spatial(Design::Reflective), 300.0, 1e-4);

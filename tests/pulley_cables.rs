@@ -4,6 +4,7 @@
 
 use cdpr::presets::{self, Design};
 use cdpr::study::Tracking;
+use cdpr::tensions::Method;
 use cdpr::trajectory::{self, Path, Plane, Shape};
 use cdpr::{CableKind, CableModel, CableWorkspace, Cables, EquilibriumOptions, Motion, Robot};
 use nalgebra::{Matrix3, Rotation3, Vector3, Vector6};
@@ -271,47 +272,98 @@ fn pulley_equilibrium_converges_along_the_seed_trajectories() {
     }
 }
 
-/// Sagging cables solve every catenary inside each pose evaluation (the nested form). With the
-/// catenaries' exact flexibility in the Jacobian, the outer Newton is Newton on the pose alone
-/// (the catenary unknowns eliminated), and it stays quadratic: along the seed's circle it needs
-/// at most 5 iterations per sample. It takes about one more per sample than the elastic
-/// equilibrium of the same robot (measured 3.25 against 2.09), which this test bounds.
+/// Sagging equilibrium, joint (one Newton on the pose and every catenary's (fx, fz)) against
+/// nested (each catenary solved inside every pose evaluation), along the seed's spatial circle
+/// with the unstrained lengths that hold each sample, warm-started from the previous poses
+/// extrapolated: both converge to the same poses (the desired ones), the joint form in fewer
+/// pose iterations (measured mean 2.50, max 3, against 3.25, max 4). Wall time:
+/// `cargo bench --bench cables -- sagging_track`.
 #[test]
-fn nested_sagging_equilibrium_converges_as_fast_as_elastic() {
+fn joint_sagging_equilibrium_converges_faster_than_nested() {
     let base = presets::seed_spatial(Design::Reflective);
-    let (poses, path) = seed_trajectory(&base, true);
-    let samples = poses.len() / base.dof();
-    let mut means = Vec::new();
-    for (kind, rho) in [(CableKind::Elastic, 0.0), (CableKind::Sagging, 0.01)] {
-        let mut spec = base.spec().clone();
-        spec.cables = Some(Cables::uniform(8, 1e3, rho));
-        let robot = Robot::new(spec).unwrap();
+    let (poses, _) = seed_trajectory(&base, true);
+    let dof = base.dof();
+    let samples = poses.len() / dof;
+    let mut spec = base.spec().clone();
+    spec.cables = Some(Cables::uniform(8, 1e3, 0.01));
+    let robot = Robot::new(spec).unwrap();
+    let mut ws = CableWorkspace::new(&robot);
+    let l0: Vec<Vec<f64>> = poses
+        .chunks(dof)
+        .map(|q| {
+            let report = robot
+                .unstrained_lengths_mut(q, CableKind::Sagging, CableModel::Point, Method::Exact, None, &mut ws)
+                .unwrap();
+            assert!(report.feasible);
+            ws.unstrained.clone()
+        })
+        .collect();
+    let mut results = Vec::new();
+    for joint in [false, true] {
         let mut ws = CableWorkspace::new(&robot);
-        let mut out = Tracking::with_capacity(samples, robot.dof());
-        robot
-            .track_cables_mut(
-                &poses,
-                robot.home().unwrap(),
-                CableModel::Point,
-                kind,
-                false,
-                Some(&path),
-                &EquilibriumOptions::default(),
-                &mut ws,
-                &mut out,
-            )
+        let mut actual = vec![0.0; poses.len()];
+        let mut iterations = Vec::new();
+        for k in 0..samples {
+            let guess: Vec<f64> = match k {
+                0 => poses[..dof].to_vec(),
+                1 => actual[..dof].to_vec(),
+                _ => (0..dof)
+                    .map(|j| 2.0 * actual[(k - 1) * dof + j] - actual[(k - 2) * dof + j])
+                    .collect(),
+            };
+            let out = &mut actual[k * dof..(k + 1) * dof];
+            let options = EquilibriumOptions::default();
+            let report = if joint {
+                robot.equilibrium_joint_mut(&l0[k], Some(&guess), None, &options, &mut ws, out)
+            } else {
+                robot.equilibrium_nested_mut(
+                    &l0[k],
+                    CableKind::Sagging,
+                    CableModel::Point,
+                    Some(&guess),
+                    None,
+                    &options,
+                    &mut ws,
+                    out,
+                )
+            }
             .unwrap();
-        assert!(out.converged.iter().all(|c| *c), "{kind:?}");
-        let mean = out.iterations.iter().sum::<usize>() as f64 / samples as f64;
-        let max = *out.iterations.iter().max().unwrap();
-        println!("{kind:?}: iterations mean {mean:.2} max {max}");
-        assert!(max <= 6, "{kind:?}: {max}");
-        means.push(mean);
+            assert!(report.converged, "joint {joint}, sample {k}: {report:?}");
+            // Every catenary holds the returned pose: re-solved from cold, the wrench balances.
+            let mut check = CableWorkspace::new(&robot);
+            assert!(robot
+                .cable_state_mut(out, &l0[k], CableKind::Sagging, CableModel::Point, &mut check)
+                .unwrap());
+            for i in 0..8 {
+                assert!((check.tensions[i] - ws.tensions[i]).abs() <= 1e-8 * (1.0 + ws.tensions[i]));
+            }
+            let error = (0..dof)
+                .map(|j| (out[j] - poses[k * dof + j]).abs())
+                .fold(0.0, f64::max);
+            assert!(
+                error <= 1e-8,
+                "joint {joint}, sample {k}: {error} from the desired pose"
+            );
+            iterations.push(report.iterations);
+        }
+        let mean = iterations.iter().sum::<usize>() as f64 / samples as f64;
+        let max = *iterations.iter().max().unwrap();
+        println!("joint {joint}: pose iterations mean {mean:.2} max {max}");
+        results.push((mean, max, actual));
     }
+    let (nested, joint) = (&results[0], &results[1]);
     assert!(
-        means[1] <= means[0] + 1.5,
-        "sagging {} vs elastic {}",
-        means[1],
-        means[0]
+        joint.0 <= 2.6 && joint.1 <= 3,
+        "joint: mean {} max {}",
+        joint.0,
+        joint.1
     );
+    assert!(joint.0 < nested.0 - 0.5, "joint {} vs nested {}", joint.0, nested.0);
+    let gap = joint
+        .2
+        .iter()
+        .zip(&nested.2)
+        .map(|(a, b)| (a - b).abs())
+        .fold(0.0, f64::max);
+    assert!(gap <= 1e-9, "joint and nested poses differ by {gap}");
 }

@@ -10,7 +10,7 @@
 use nalgebra::{Matrix2, Vector2};
 
 /// Closure tolerance of one catenary, metres per (1 + L0).
-const CLOSURE_TOL: f64 = 1e-11;
+pub(super) const CLOSURE_TOL: f64 = 1e-11;
 const CATENARY_ITERATIONS: usize = 80;
 const HALVINGS: usize = 40;
 

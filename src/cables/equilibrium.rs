@@ -43,9 +43,31 @@ impl Robot {
     /// The pose where cables of unstrained lengths `l0` hold the platform (static equilibrium,
     /// with the external wrench `external`): damped Newton on the pose with the analytic
     /// stiffness as Jacobian, from `guess` or from the rigid FK of `l0`. Writes the pose to
-    /// `q_out`; the tensions and forces stay in `ws`. Sagging cables: each step solves every
-    /// catenary for its (fx, fz) (nested Newton, warm-started).
+    /// `q_out`; the tensions and forces stay in `ws`. Sagging cables: one Newton on the pose
+    /// and every catenary's (fx, fz) ([`Robot::equilibrium_joint_mut`]), which falls back on
+    /// the nested form if it does not converge.
     pub fn equilibrium_mut(
+        &self,
+        l0: &[f64],
+        kind: CableKind,
+        model: CableModel,
+        guess: Option<&[f64]>,
+        external: Option<&[f64]>,
+        options: &EquilibriumOptions,
+        ws: &mut CableWorkspace,
+        q_out: &mut [f64],
+    ) -> Result<EquilibriumReport> {
+        if kind == CableKind::Sagging {
+            self.check_cable_kind(kind, model, true)?;
+            return self.equilibrium_joint_mut(l0, guess, external, options, ws, q_out);
+        }
+        self.equilibrium_nested_mut(l0, kind, model, guess, external, options, ws, q_out)
+    }
+
+    /// [`Robot::equilibrium_mut`] in the nested form: sagging cables solve every catenary for
+    /// its (fx, fz) inside each pose evaluation (warm-started), so the pose Newton sees the
+    /// catenary unknowns eliminated. The reference of the joint solve, and its fallback.
+    pub fn equilibrium_nested_mut(
         &self,
         l0: &[f64],
         kind: CableKind,
@@ -188,7 +210,8 @@ impl Robot {
             if guess.is_some() && !restarted && !met && (!accepted || alpha < 1.0 / 16.0) {
                 restarted = true;
                 let mut cold = [0.0; 6];
-                let again = self.equilibrium_mut(l0, kind, model, None, external, options, ws, &mut cold[..dof])?;
+                let again =
+                    self.equilibrium_nested_mut(l0, kind, model, None, external, options, ws, &mut cold[..dof])?;
                 if again.converged {
                     q_out.copy_from_slice(&cold[..dof]);
                     return Ok(EquilibriumReport {
@@ -224,7 +247,7 @@ impl Robot {
             // The guess led Newton into a stall (e.g. cables gone slack): once more from the
             // rigid FK of L0; keep whichever ends with the smaller residual.
             let mut cold = [0.0; 6];
-            let again = self.equilibrium_mut(l0, kind, model, None, external, options, ws, &mut cold[..dof])?;
+            let again = self.equilibrium_nested_mut(l0, kind, model, None, external, options, ws, &mut cold[..dof])?;
             if again.converged || again.residual < norm {
                 q_out.copy_from_slice(&cold[..dof]);
                 return Ok(EquilibriumReport {
@@ -247,7 +270,7 @@ impl Robot {
 /// The damped Newton step δq = (K·T)⁻¹·r for stiffness `k6` (6 × 6, δW = −K·δx) and the
 /// balance `r` (motion rows), T = ∂x/∂q; and its length α ≤ 1 under the caps (positions by
 /// `step_limit`, angles by 0.5 rad). None when K·T is singular even regularised.
-fn newton_step(
+pub(super) fn newton_step(
     motion: Motion,
     pose: &Pose,
     k6: &Matrix6<f64>,

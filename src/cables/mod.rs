@@ -14,13 +14,14 @@
 
 mod catenary;
 mod equilibrium;
+mod joint;
 mod state;
 mod stiffness;
 mod swivel;
 mod track;
 mod unstrained;
 
-use nalgebra::{DMatrix, Matrix3, Matrix6, Vector3};
+use nalgebra::{DMatrix, Matrix2, Matrix3, Matrix6, Vector2, Vector3};
 
 use crate::data::Data;
 use crate::model::Robot;
@@ -129,6 +130,10 @@ pub struct CableWorkspace {
     /// Cables of the state with a nonzero force gradient (taut).
     taut: usize,
     warm: Vec<bool>,
+    /// Joint sagging equilibrium: each catenary's span error S_i, F_i⁻¹ and horizontal h_i.
+    span: Vec<Vector2<f64>>,
+    span_stiffness: Vec<Matrix2<f64>>,
+    horizontal: Vec<Vector3<f64>>,
     beta: Vec<f64>,
     structure: DMatrix<f64>,
     tension_ws: TensionWorkspace,
@@ -150,6 +155,9 @@ impl CableWorkspace {
             swivel_used: false,
             taut: 0,
             warm: vec![false; n],
+            span: vec![Vector2::zeros(); n],
+            span_stiffness: vec![Matrix2::zeros(); n],
+            horizontal: vec![Vector3::zeros(); n],
             beta: vec![0.0; n],
             structure: DMatrix::zeros(robot.dof(), n),
             tension_ws: TensionWorkspace::new(robot.dof(), n),
