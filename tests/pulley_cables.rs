@@ -276,7 +276,7 @@ fn pulley_equilibrium_converges_along_the_seed_trajectories() {
 /// nested (each catenary solved inside every pose evaluation), along the seed's spatial circle
 /// with the unstrained lengths that hold each sample, warm-started from the previous poses
 /// extrapolated: both converge to the same poses (the desired ones), the joint form in fewer
-/// pose iterations (measured mean 2.50, max 3, against 3.25, max 4). Wall time:
+/// pose iterations (measured mean 2.69, max 3, against 3.25, max 4). Wall time:
 /// `cargo bench --bench cables -- sagging_track`.
 #[test]
 fn joint_sagging_equilibrium_converges_faster_than_nested() {

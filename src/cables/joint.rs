@@ -61,6 +61,8 @@ impl Robot {
             let s = Vector2::new(cx - x, cz - z);
             closed &= s.norm() <= CLOSURE_TOL * (1.0 + l0[i]);
             merit += (scale[i] * s.norm()).powi(2);
+            // The span error as a force (F⁻¹·S, after the flexibility below), for the test.
+            ws.span_force[i] = 0.0;
             ws.span[i] = s;
             ws.horizontal[i] = h;
             ws.fx[i] = fx[i];
@@ -70,6 +72,7 @@ impl Robot {
             ws.tensions[i] = f.norm();
             let k = flex.try_inverse().unwrap_or_else(Matrix2::zeros);
             ws.span_stiffness[i] = k;
+            ws.span_force[i] = (k * s).norm() * (1.0 + ws.arms[i].norm());
             let basis = Matrix3x2::from_columns(&[h, up]);
             let p = Matrix3::identity() - up * up.transpose() - h * h.transpose();
             ws.gradients[i] = -basis * k * basis.transpose() - p * (fx[i] / x);
@@ -180,7 +183,7 @@ impl Robot {
         let mut polished = false;
         let mut failed = false;
         while iterations < options.max_iterations {
-            if closed && norm <= tolerance(ws) {
+            if closed && norm + ws.span_force.iter().sum::<f64>() <= tolerance(ws) {
                 if polished || !options.polish || norm <= 1e-3 * tolerance(ws) {
                     break;
                 }
@@ -296,7 +299,7 @@ impl Robot {
         let converged = match state {
             Ok((norm2, _, closed2)) => {
                 norm = norm2;
-                closed2 && norm2 <= tolerance(ws)
+                closed2 && norm2 + ws.span_force.iter().sum::<f64>() <= tolerance(ws)
             }
             Err(_) => false,
         };
