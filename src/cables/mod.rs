@@ -14,13 +14,14 @@
 
 mod catenary;
 mod equilibrium;
+mod joint;
 mod state;
 mod stiffness;
 mod swivel;
 mod track;
 mod unstrained;
 
-use nalgebra::{DMatrix, Matrix3, Matrix6, Vector3};
+use nalgebra::{DMatrix, Matrix2, Matrix3, Matrix6, Vector2, Vector3};
 
 use crate::data::Data;
 use crate::model::Robot;
@@ -79,6 +80,9 @@ pub struct EquilibriumOptions {
     /// r the wrench balance in the motion's rows (N and N·m); the second term is the rounding
     /// floor of very stiff cables. Default 1e-10.
     pub tolerance: f64,
+    /// Once the residual meets the tolerance, take one more Newton step (it stops earlier at
+    /// 1e-3 of the tolerance). Default true; the control loop stops at the tolerance.
+    pub polish: bool,
 }
 
 impl Default for EquilibriumOptions {
@@ -86,6 +90,7 @@ impl Default for EquilibriumOptions {
         EquilibriumOptions {
             max_iterations: 100,
             tolerance: 1e-10,
+            polish: true,
         }
     }
 }
@@ -120,7 +125,16 @@ pub struct CableWorkspace {
     gradients: Vec<Matrix3<f64>>,
     /// Pulley model: the swivel pulleys' part of each cable's stiffness (6 × 6).
     swivel: Vec<Matrix6<f64>>,
+    /// `swivel` holds the state's swivel stiffness (elastic cables, pulley model).
+    swivel_used: bool,
+    /// Cables of the state with a nonzero force gradient (taut).
+    taut: usize,
     warm: Vec<bool>,
+    /// Joint sagging equilibrium: each catenary's span error S_i, F_i⁻¹ and horizontal h_i.
+    span: Vec<Vector2<f64>>,
+    span_stiffness: Vec<Matrix2<f64>>,
+    horizontal: Vec<Vector3<f64>>,
+    span_force: Vec<f64>,
     beta: Vec<f64>,
     structure: DMatrix<f64>,
     tension_ws: TensionWorkspace,
@@ -139,7 +153,13 @@ impl CableWorkspace {
             arms: vec![Vector3::zeros(); n],
             gradients: vec![Matrix3::zeros(); n],
             swivel: vec![Matrix6::zeros(); n],
+            swivel_used: false,
+            taut: 0,
             warm: vec![false; n],
+            span: vec![Vector2::zeros(); n],
+            span_stiffness: vec![Matrix2::zeros(); n],
+            horizontal: vec![Vector3::zeros(); n],
+            span_force: vec![0.0; n],
             beta: vec![0.0; n],
             structure: DMatrix::zeros(robot.dof(), n),
             tension_ws: TensionWorkspace::new(robot.dof(), n),
