@@ -18,11 +18,15 @@ use crate::error::{CdprError, Result};
 use crate::kinematics::CableModel;
 use crate::model::Robot;
 use crate::pose::Pose;
+use segment::Span;
 use shapes::{glam, glam_rotation};
 pub use shapes::{Body, Mesh, Obstacle, ShapeKind};
 
 /// End points closer than this are shared: the pair is not checked (conventions.md).
 pub const SHARED_END: f64 = 1e-9;
+/// Pairs closer than this (squared, m²) get the exact shared-end test: a pair that shares an end
+/// point is at most [`SHARED_END`] apart, and no rounding of a squared distance reaches 1e-12.
+const SHARED_GATE: f64 = 1e-12;
 /// A span runs inside the platform body when over more than this length (m).
 pub const INSIDE_LENGTH: f64 = 1e-9;
 
@@ -56,6 +60,19 @@ pub struct Interference {
     body: Option<Body>,
     obstacles: Vec<Obstacle>,
     check_cables: bool,
+    /// Every cable has the same radius: one allowed distance for every pair.
+    uniform_radii: bool,
+}
+
+/// Whether two spans share an end point (closer than [`SHARED_END`]).
+#[inline]
+fn shares_end(u: &Span, v: &Span) -> bool {
+    let shared = SHARED_END * SHARED_END;
+    let (ue, ve) = (u.end(), v.end());
+    (u.p - v.p).norm_squared() <= shared
+        || (ue - ve).norm_squared() <= shared
+        || (u.p - ve).norm_squared() <= shared
+        || (ue - v.p).norm_squared() <= shared
 }
 
 impl std::fmt::Debug for Body {
@@ -74,6 +91,8 @@ impl std::fmt::Debug for Body {
 pub struct InterferenceData {
     n: usize,
     m: usize,
+    /// The spans of the pose being checked.
+    spans: Vec<Span>,
     /// n × n row-major span–span distances (inf on the diagonal and for pairs not checked).
     pub distances: Vec<f64>,
     /// Interfering pairs (i < j).
@@ -109,8 +128,10 @@ impl Interference {
             .as_ref()
             .map(|k| Body::new(k, robot.motion().is_planar()))
             .transpose()?;
+        let uniform_radii = radii.iter().all(|r| *r == radii[0]);
         Ok(Interference {
             n,
+            uniform_radii,
             radii,
             margin,
             body,
@@ -142,6 +163,7 @@ impl Interference {
         InterferenceData {
             n,
             m,
+            spans: vec![Span::default(); n],
             distances: vec![f64::INFINITY; n * n],
             cable_pairs: Vec::with_capacity(n * n.saturating_sub(1) / 2),
             unchecked: Vec::with_capacity(n * n.saturating_sub(1) / 2),
@@ -209,32 +231,53 @@ impl Interference {
         }
         // Cable–cable.
         if self.check_cables {
-            let shared = SHARED_END * SHARED_END;
+            for (span, (p, q)) in scratch.spans.iter_mut().zip(a.iter().zip(b)) {
+                *span = Span::new(p, q);
+            }
+            let spans = &scratch.spans;
+            // With one allowed distance for every pair (equal diameters), compare squared
+            // distances and take one sqrt, of the smallest; else a sqrt a pair.
+            let mut least = f64::INFINITY;
             for i in 0..n {
+                let u = &spans[i];
                 for j in i + 1..n {
-                    if (a[i] - a[j]).norm_squared() <= shared
-                        || (b[i] - b[j]).norm_squared() <= shared
-                        || (a[i] - b[j]).norm_squared() <= shared
-                        || (b[i] - a[j]).norm_squared() <= shared
-                    {
+                    let d2 = u.distance_squared(&spans[j]);
+                    // Spans that share an end point are at most SHARED_END apart; the gate is
+                    // far above any rounding of d2, the exact test decides.
+                    if d2 <= SHARED_GATE && shares_end(u, &spans[j]) {
                         if full {
                             scratch.unchecked.push([i, j]);
                         }
                         continue;
                     }
-                    let d = segment::segment_distance(&a[i], &b[i], &a[j], &b[j]);
-                    let term = d - (self.radii[i] + self.radii[j] + self.margin);
-                    clearance = clearance.min(term);
+                    let allowed = self.radii[i] + self.radii[j] + self.margin;
                     if full {
+                        let d = d2.sqrt();
                         scratch.distances[i * n + j] = d;
                         scratch.distances[j * n + i] = d;
-                        if term < 0.0 {
+                        clearance = clearance.min(d - allowed);
+                        if d < allowed {
                             scratch.cable_pairs.push([i, j]);
                         }
-                    } else if stop && term < 0.0 {
-                        return Ok(Summary { free: false, clearance });
+                    } else if self.uniform_radii {
+                        least = least.min(d2);
+                        if stop && d2 < allowed * allowed {
+                            return Ok(Summary {
+                                free: false,
+                                clearance: least.sqrt() - allowed,
+                            });
+                        }
+                    } else {
+                        let term = d2.sqrt() - allowed;
+                        clearance = clearance.min(term);
+                        if stop && term < 0.0 {
+                            return Ok(Summary { free: false, clearance });
+                        }
                     }
                 }
+            }
+            if least < f64::INFINITY {
+                clearance = clearance.min(least.sqrt() - (2.0 * self.radii[0] + self.margin));
             }
         }
         let pose = &data.pose;
@@ -264,7 +307,7 @@ impl Interference {
                         // Only distances that could lower the clearance (or interfere) matter.
                         let allowed = self.radii[i] + self.margin;
                         let bound = allowed + clearance.max(0.0);
-                        mesh_distance(mesh, &a[i], &b[i], bound)
+                        mesh_distance(mesh, &Span::new(&a[i], &b[i]), bound)
                     } else {
                         let segment = Segment::new(glam(&a[i]), glam(&b[i]));
                         query::distance(&identity, &segment, &obstacle.pose, &*obstacle.shape)
@@ -345,29 +388,35 @@ impl Interference {
     }
 }
 
-/// Distance from segment [p, q] to a triangle mesh, or inf when it is at least `bound`:
-/// parry's BVH, searched best first with an exact segment–box distance as each node's cost.
+/// Distance from `span` to a triangle mesh, or inf when it is at least `bound`: parry's BVH,
+/// searched best first with an exact segment–box distance as each node's cost, after a cheap
+/// reject (the segment misses the box grown by the best distance so far: a slab test).
 /// Hand-written rather than parry's `distance(Segment, TriMesh)`: parry bounds a node by the
 /// distance between boxes, the node's and the segment's; a span is long and diagonal, its box
 /// covers most of a room-sized mesh, and the search then visits nearly every triangle (7 ms
 /// for 10⁴ triangles, against a 5 µs budget).
-fn mesh_distance(
-    mesh: &parry3d_f64::shape::TriMesh,
-    p: &nalgebra::Vector3<f64>,
-    q: &nalgebra::Vector3<f64>,
-    bound: f64,
-) -> f64 {
+fn mesh_distance(mesh: &parry3d_f64::shape::TriMesh, span: &Span, bound: f64) -> f64 {
     let nv = |v: parry3d_f64::math::Vector| nalgebra::Vector3::new(v.x, v.y, v.z);
-    let d = q - p;
     let max_cost = if bound.is_finite() { bound * bound } else { f64::MAX };
+    let inv = span.d.map(|x| 1.0 / x);
     let best = mesh.bvh().find_best(
         max_cost,
-        |node, _| segment::segment_aabb_distance_squared(p, &d, &nv(node.mins()), &nv(node.maxs())),
+        |node, best| {
+            let (lo, hi) = (nv(node.mins()), nv(node.maxs()));
+            if segment::segment_hits_box(span, &inv, &lo, &hi) {
+                return 0.0;
+            }
+            // A cheap lower bound prunes; the nodes it keeps get their exact cost, which
+            // orders the search well.
+            if best < f64::MAX && segment::segment_box_lower_bound(span, &inv, &lo, &hi, best.sqrt()) >= best {
+                return f64::MAX;
+            }
+            segment::segment_aabb_distance_squared(&span.p, &span.d, &lo, &hi)
+        },
         |leaf, _| {
             let t = mesh.triangle(leaf);
             Some(segment::segment_triangle_distance_squared(
-                p,
-                q,
+                span,
                 &nv(t.a),
                 &nv(t.b),
                 &nv(t.c),

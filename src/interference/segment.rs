@@ -1,61 +1,89 @@
 //! Closed-form segment–segment distance.
 //!
 //! Hand-written rather than parry's `distance(Segment, Segment)`: the budget for a whole pose of
-//! an 8-cable robot is 0.5 µs, 28 pairs, under 20 ns a pair. parry's query goes through its
-//! dynamic dispatcher (`&dyn Shape`, a `Pose` product) and a conversion of every point to glam;
-//! this is the textbook clamped solution (Ericson, *Real-Time Collision Detection*, §5.1.9) on
-//! nalgebra vectors, branch-light and bounded.
+//! an 8-cable robot is 0.5 µs, 28 pairs, under 15 ns a pair. parry's query goes through its
+//! dynamic dispatcher (`&dyn Shape`, a `Pose` product) and a conversion of every point to glam.
+//! This is the clamped solution of Ericson (*Real-Time Collision Detection*, §5.1.9) on a
+//! [`Span`] whose direction, squared length and its inverse are computed once per pose, written
+//! without branches: one division a pair, clamps that compile to min/max, no sqrt.
 
 use nalgebra::Vector3;
 
 /// Squared lengths below this treat a segment as a point.
 const DEGENERATE: f64 = 1e-30;
 
+/// A segment p + s·d, s ∈ [0, 1], with d·d and its inverse (0 for a degenerate segment).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Span {
+    pub p: Vector3<f64>,
+    pub d: Vector3<f64>,
+    pub dd: f64,
+    pub inv_dd: f64,
+}
+
+impl Span {
+    /// The segment [p, q].
+    #[inline]
+    pub fn new(p: &Vector3<f64>, q: &Vector3<f64>) -> Span {
+        let d = q - p;
+        let dd = d.dot(&d);
+        Span {
+            p: *p,
+            d,
+            dd,
+            inv_dd: if dd > DEGENERATE { 1.0 / dd } else { 0.0 },
+        }
+    }
+
+    /// The end point p + d.
+    #[inline]
+    pub fn end(&self) -> Vector3<f64> {
+        self.p + self.d
+    }
+
+    /// Squared distance to `other`.
+    #[inline]
+    pub fn distance_squared(&self, other: &Span) -> f64 {
+        let r = self.p - other.p;
+        let f = other.d.dot(&r);
+        if self.dd <= DEGENERATE || other.dd <= DEGENERATE {
+            return self.degenerate_distance_squared(other, &r, f);
+        }
+        let c = self.d.dot(&r);
+        let b = self.d.dot(&other.d);
+        let denom = self.dd * other.dd - b * b;
+        // Lines not parallel: their closest s, clamped; parallel (denom 0): any s, take 0.
+        let s = if denom > 0.0 {
+            clamp01((b * f - c * other.dd) / denom)
+        } else {
+            0.0
+        };
+        // The best t for that s, clamped; then the best s for that t (the same s unless t was
+        // clamped: Ericson's two cases t0 < 0 and t0 > 1 without a branch).
+        let t = clamp01((b * s + f) * other.inv_dd);
+        let s = clamp01((b * t - c) * self.inv_dd);
+        (r + self.d * s - other.d * t).norm_squared()
+    }
+
+    #[cold]
+    fn degenerate_distance_squared(&self, other: &Span, r: &Vector3<f64>, f: f64) -> f64 {
+        match (self.dd <= DEGENERATE, other.dd <= DEGENERATE) {
+            (true, true) => r.norm_squared(),
+            (true, false) => (r - other.d * clamp01(f * other.inv_dd)).norm_squared(),
+            _ => (r + self.d * clamp01(-self.d.dot(r) * self.inv_dd)).norm_squared(),
+        }
+    }
+}
+
+#[inline(always)]
+fn clamp01(x: f64) -> f64 {
+    x.max(0.0).min(1.0)
+}
+
 /// Squared distance between segments [p1, q1] and [p2, q2].
 #[inline]
 pub fn segment_distance_squared(p1: &Vector3<f64>, q1: &Vector3<f64>, p2: &Vector3<f64>, q2: &Vector3<f64>) -> f64 {
-    let d1 = q1 - p1;
-    let d2 = q2 - p2;
-    let r = p1 - p2;
-    let a = d1.dot(&d1);
-    let e = d2.dot(&d2);
-    let f = d2.dot(&r);
-    let (s, t);
-    if a <= DEGENERATE && e <= DEGENERATE {
-        return r.dot(&r);
-    }
-    if a <= DEGENERATE {
-        s = 0.0;
-        t = (f / e).clamp(0.0, 1.0);
-    } else {
-        let c = d1.dot(&r);
-        if e <= DEGENERATE {
-            t = 0.0;
-            s = (-c / a).clamp(0.0, 1.0);
-        } else {
-            let b = d1.dot(&d2);
-            let denom = a * e - b * b;
-            // Parallel segments (denom 0): any s works; take 0 and let t's clamp fix it.
-            let s0 = if denom > 0.0 {
-                ((b * f - c * e) / denom).clamp(0.0, 1.0)
-            } else {
-                0.0
-            };
-            let t0 = (b * s0 + f) / e;
-            if t0 < 0.0 {
-                t = 0.0;
-                s = (-c / a).clamp(0.0, 1.0);
-            } else if t0 > 1.0 {
-                t = 1.0;
-                s = ((b - c) / a).clamp(0.0, 1.0);
-            } else {
-                t = t0;
-                s = s0;
-            }
-        }
-    }
-    let gap = r + d1 * s - d2 * t;
-    gap.dot(&gap)
+    Span::new(p1, q1).distance_squared(&Span::new(p2, q2))
 }
 
 /// Distance between segments [p1, q1] and [p2, q2].
@@ -77,22 +105,18 @@ pub fn point_segment_distance(x: &Vector3<f64>, p: &Vector3<f64>, q: &Vector3<f6
     (p + d * s - x).norm()
 }
 
-/// Squared distance between segment [p, q] and triangle (a, b, c): 0 where the segment crosses
-/// the triangle; else the least of the segment against the three edges and of an end point
-/// against the face (where its projection falls inside), which is where the minimum lies.
+/// Squared distance between the segment `span` and triangle (a, b, c): 0 where the segment
+/// crosses the triangle; else the least of the segment against the three edges and of an end
+/// point against the face (where its projection falls inside), which is where the minimum lies.
 #[inline]
-pub fn segment_triangle_distance_squared(
-    p: &Vector3<f64>,
-    q: &Vector3<f64>,
-    a: &Vector3<f64>,
-    b: &Vector3<f64>,
-    c: &Vector3<f64>,
-) -> f64 {
+pub fn segment_triangle_distance_squared(span: &Span, a: &Vector3<f64>, b: &Vector3<f64>, c: &Vector3<f64>) -> f64 {
+    let (p, q) = (&span.p, &span.end());
     let n = (b - a).cross(&(c - a));
     let nn = n.dot(&n);
-    let mut best = segment_distance_squared(p, q, a, b)
-        .min(segment_distance_squared(p, q, b, c))
-        .min(segment_distance_squared(p, q, c, a));
+    let mut best = span
+        .distance_squared(&Span::new(a, b))
+        .min(span.distance_squared(&Span::new(b, c)))
+        .min(span.distance_squared(&Span::new(c, a)));
     if nn <= DEGENERATE {
         return best;
     }
@@ -115,6 +139,64 @@ pub fn segment_triangle_distance_squared(
         }
     }
     best
+}
+
+/// Whether the segment `span` meets the box [lo, hi] (a slab test; `inv` holds 1/d per axis,
+/// inf where d is 0). A box grown by m is met by every segment closer than m to the box.
+#[inline]
+pub fn segment_hits_box(span: &Span, inv: &Vector3<f64>, lo: &Vector3<f64>, hi: &Vector3<f64>) -> bool {
+    let (mut enter, mut leave) = (0.0f64, 1.0f64);
+    for k in 0..3 {
+        if span.d[k] == 0.0 {
+            if span.p[k] < lo[k] || span.p[k] > hi[k] {
+                return false;
+            }
+            continue;
+        }
+        let t0 = (lo[k] - span.p[k]) * inv[k];
+        let t1 = (hi[k] - span.p[k]) * inv[k];
+        enter = enter.max(t0.min(t1));
+        leave = leave.min(t0.max(t1));
+    }
+    enter <= leave
+}
+
+/// A lower bound of the squared distance between the segment `span` and the box [lo, hi], or
+/// f64::MAX when the segment stays `grow` or more away from it: the part of the segment inside
+/// the box grown by `grow` (a slab clip), and the distance of its bounding box to the box.
+/// Cheaper than [`segment_aabb_distance_squared`] and exact enough to prune a BVH search.
+#[inline]
+pub fn segment_box_lower_bound(
+    span: &Span,
+    inv: &Vector3<f64>,
+    lo: &Vector3<f64>,
+    hi: &Vector3<f64>,
+    grow: f64,
+) -> f64 {
+    let (mut enter, mut leave) = (0.0f64, 1.0f64);
+    for k in 0..3 {
+        let (l, h) = (lo[k] - grow, hi[k] + grow);
+        if span.d[k] == 0.0 {
+            if span.p[k] < l || span.p[k] > h {
+                return f64::MAX;
+            }
+            continue;
+        }
+        let t0 = (l - span.p[k]) * inv[k];
+        let t1 = (h - span.p[k]) * inv[k];
+        enter = enter.max(t0.min(t1));
+        leave = leave.min(t0.max(t1));
+    }
+    if enter > leave {
+        return f64::MAX;
+    }
+    let (x0, x1) = (span.p + span.d * enter, span.p + span.d * leave);
+    let mut d2 = 0.0;
+    for k in 0..3 {
+        let gap = (lo[k] - x0[k].max(x1[k])).max(x0[k].min(x1[k]) - hi[k]).max(0.0);
+        d2 += gap * gap;
+    }
+    d2
 }
 
 /// Squared distance between the segment p + t·d (t ∈ [0, 1]) and the box [lo, hi]. Exact:
@@ -227,7 +309,7 @@ mod tests {
             let p = v(c[0], c[1], c[2]);
             let q = v(c[3], c[4], c[5]);
             let (a, b, t) = (v(c[6], c[7], c[8]), v(c[9], c[10], c[11]), v(c[12], c[13], c[14]));
-            let tri = segment_triangle_distance_squared(&p, &q, &a, &b, &t).sqrt();
+            let tri = segment_triangle_distance_squared(&Span::new(&p, &q), &a, &b, &t).sqrt();
             // Sampled over the triangle (barycentric grid) and the segment: an upper bound.
             let mut sampled = f64::INFINITY;
             for i in 0..=60 {
