@@ -331,6 +331,19 @@ mod tests {
                 sampled = sampled.min(e.norm());
             }
             prop_assert!(boxed <= sampled + 1e-12 && sampled - boxed <= (q - p).norm() / 2000.0 + 1e-12, "{boxed} vs {sampled}");
+            // The pruning tests: a lower bound (MAX only when the segment stays `grow` away),
+            // and a hit exactly when the distance is 0.
+            let span = Span::new(&p, &q);
+            let inv = span.d.map(|x| 1.0 / x);
+            for grow in [0.0, 0.05, 0.3, 2.0] {
+                let bound = segment_box_lower_bound(&span, &inv, &lo, &hi, grow);
+                if bound == f64::MAX {
+                    prop_assert!(boxed >= grow - 1e-12, "pruned at {boxed} < {grow}");
+                } else {
+                    prop_assert!(bound <= boxed * boxed + 1e-12, "{bound} above {boxed}²");
+                }
+            }
+            prop_assert_eq!(segment_hits_box(&span, &inv, &lo, &hi), boxed <= 1e-12);
         }
 
         #[test]

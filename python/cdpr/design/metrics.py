@@ -95,8 +95,8 @@ class InterferenceFreeWorkspace(Metric):
     def evaluate(self, robot):
         g = workspace.grid(robot, bounds=self.bounds, resolution=self.resolution, model=self.model,
                            criteria=("wrench", "interference"), obstacles=self.obstacles, margin=self.margin)
-        cell = self.resolution ** len(g.axes)
-        return g.fraction, float(g.feasible.sum()) * cell, float(g.criteria["interference"].mean())
+        # The grid's own cell: its steps are at most `resolution`, equal steps across the bounds.
+        return g.fraction, g.volumes()["usable"], float(g.criteria["interference"].mean())
 
     def poses(self, robot):
         return _grid_size(self.bounds or workspace.default_bounds(robot), self.resolution)
