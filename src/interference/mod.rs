@@ -238,13 +238,12 @@ impl Interference {
             // With one allowed distance for every pair (equal diameters), compare squared
             // distances and take one sqrt, of the smallest; else a sqrt a pair.
             let mut least = f64::INFINITY;
-            for i in 0..n {
-                let u = &spans[i];
-                for j in i + 1..n {
-                    let d2 = u.distance_squared(&spans[j]);
+            for (i, u) in spans.iter().enumerate() {
+                for (j, v) in spans.iter().enumerate().skip(i + 1) {
+                    let d2 = u.distance_squared(v);
                     // Spans that share an end point are at most SHARED_END apart; the gate is
                     // far above any rounding of d2, the exact test decides.
-                    if d2 <= SHARED_GATE && shares_end(u, &spans[j]) {
+                    if d2 <= SHARED_GATE && shares_end(u, v) {
                         if full {
                             scratch.unchecked.push([i, j]);
                         }

@@ -77,7 +77,7 @@ impl Span {
 
 #[inline(always)]
 fn clamp01(x: f64) -> f64 {
-    x.max(0.0).min(1.0)
+    x.clamp(0.0, 1.0)
 }
 
 /// Squared distance between segments [p1, q1] and [p2, q2].
@@ -161,10 +161,11 @@ pub fn segment_hits_box(span: &Span, inv: &Vector3<f64>, lo: &Vector3<f64>, hi: 
     enter <= leave
 }
 
-/// A lower bound of the squared distance between the segment `span` and the box [lo, hi], or
-/// f64::MAX when the segment stays `grow` or more away from it: the part of the segment inside
-/// the box grown by `grow` (a slab clip), and the distance of its bounding box to the box.
-/// Cheaper than [`segment_aabb_distance_squared`] and exact enough to prune a BVH search.
+/// A prune test for a BVH search: a value `≤ d²` whenever the distance `d` between the segment
+/// `span` and the box [lo, hi] is below `grow` (so a value `≥ grow²` proves `d ≥ grow`), and
+/// f64::MAX when no point of the segment is in the box grown by `grow`. It clips the segment to
+/// the grown box (every point closer than `grow` lies in that part) and measures the box to
+/// the clipped part's bounding box. Cheaper than [`segment_aabb_distance_squared`].
 #[inline]
 pub fn segment_box_lower_bound(
     span: &Span,
@@ -331,15 +332,16 @@ mod tests {
                 sampled = sampled.min(e.norm());
             }
             prop_assert!(boxed <= sampled + 1e-12 && sampled - boxed <= (q - p).norm() / 2000.0 + 1e-12, "{boxed} vs {sampled}");
-            // The pruning tests: a lower bound (MAX only when the segment stays `grow` away),
-            // and a hit exactly when the distance is 0.
+            // The pruning tests: a lower bound below `grow`, a prune only at `grow` or more
+            // away, and a hit exactly when the distance is 0.
             let span = Span::new(&p, &q);
             let inv = span.d.map(|x| 1.0 / x);
             for grow in [0.0, 0.05, 0.3, 2.0] {
                 let bound = segment_box_lower_bound(&span, &inv, &lo, &hi, grow);
-                if bound == f64::MAX {
+                if bound == f64::MAX || bound >= grow * grow {
                     prop_assert!(boxed >= grow - 1e-12, "pruned at {boxed} < {grow}");
-                } else {
+                }
+                if boxed < grow {
                     prop_assert!(bound <= boxed * boxed + 1e-12, "{bound} above {boxed}²");
                 }
             }

@@ -6,6 +6,13 @@ fn v(x: f64, y: f64, z: f64) -> Vector3<f64> {
     Vector3::new(x, y, z)
 }
 
+/// The full check of the point model at `q`.
+fn full(checker: &Interference, robot: &Robot, q: &[f64], data: &mut Data, scratch: &mut InterferenceData) -> Summary {
+    checker
+        .check_mut(robot, q, CableModel::Point, Detail::Full, data, scratch)
+        .unwrap()
+}
+
 /// A 3T robot whose two cables cross near the origin when the platform sits there.
 fn crossing_robot(body: Option<ShapeKind>) -> Robot {
     let mut spec = RobotSpec::point(
@@ -41,16 +48,7 @@ fn crossing_cables_interfere_and_their_distance_is_exact() {
     let checker = Interference::new(&robot, vec![], 0.0).unwrap();
     let mut data = robot.data();
     let mut scratch = checker.data();
-    let s = checker
-        .check_mut(
-            &robot,
-            &[0., 0., 0.],
-            CableModel::Point,
-            Detail::Full,
-            &mut data,
-            &mut scratch,
-        )
-        .unwrap();
+    let s = full(&checker, &robot, &[0., 0., 0.], &mut data, &mut scratch);
     // Cables 0 and 1 run in the plane y = 0 from (∓1, 0, 1) to (±0.1, 0, 0): they cross.
     assert!(!s.free);
     assert!(scratch.cable_pairs.contains(&[0, 1]));
@@ -63,16 +61,7 @@ fn crossing_cables_interfere_and_their_distance_is_exact() {
     let robot = passing_robot();
     let checker = Interference::new(&robot, vec![], 0.0).unwrap();
     let (mut data, mut scratch) = (robot.data(), checker.data());
-    let s = checker
-        .check_mut(
-            &robot,
-            &[0., 0., 0.1],
-            CableModel::Point,
-            Detail::Full,
-            &mut data,
-            &mut scratch,
-        )
-        .unwrap();
+    let s = full(&checker, &robot, &[0., 0., 0.1], &mut data, &mut scratch);
     assert!(s.free, "{s:?}");
     assert!(scratch.cable_pairs.is_empty());
     let d01 = scratch.distances[1];
@@ -92,16 +81,7 @@ fn shared_end_points_are_not_checked() {
     let robot = Robot::new(spec).unwrap();
     let checker = Interference::new(&robot, vec![], 0.0).unwrap();
     let (mut data, mut scratch) = (robot.data(), checker.data());
-    let s = checker
-        .check_mut(
-            &robot,
-            &[0., 0., 0.],
-            CableModel::Point,
-            Detail::Full,
-            &mut data,
-            &mut scratch,
-        )
-        .unwrap();
+    let s = full(&checker, &robot, &[0., 0., 0.], &mut data, &mut scratch);
     assert_eq!(scratch.unchecked, vec![[0, 1], [0, 2]]);
     assert!(scratch.distances[1].is_infinite());
     assert!(s.free, "{s:?}: cables 1 and 2 are apart");
@@ -125,16 +105,7 @@ fn a_span_through_the_body_interferes_and_one_leaving_it_does_not() {
     let robot = Robot::new(spec).unwrap();
     let checker = Interference::new(&robot, vec![], 0.0).unwrap().with_cable_pairs(false);
     let (mut data, mut scratch) = (robot.data(), checker.data());
-    let s = checker
-        .check_mut(
-            &robot,
-            &[0., 0., 0.],
-            CableModel::Point,
-            Detail::Full,
-            &mut data,
-            &mut scratch,
-        )
-        .unwrap();
+    let s = full(&checker, &robot, &[0., 0., 0.], &mut data, &mut scratch);
     assert_eq!(scratch.platform, vec![0]);
     // Cable 0 from (0.1, 0, 0) towards (-1, 0, 1): inside for x from 0.1 down to where z hits
     // 0.05: t = 0.05 (z = t), x = 0.1 - 1.1 t; length = t·|d| = 0.05·sqrt(1.1² + 1).
@@ -171,29 +142,11 @@ fn obstacles_and_the_body_against_them() {
         .with_cable_pairs(false);
     let (mut data, mut scratch) = (robot.data(), checker.data());
     // At z = 0.5 the body's bottom is at 0.4 above the floor's top (0); the sphere is far.
-    let s = checker
-        .check_mut(
-            &robot,
-            &[0., 0., 0.5],
-            CableModel::Point,
-            Detail::Full,
-            &mut data,
-            &mut scratch,
-        )
-        .unwrap();
+    let s = full(&checker, &robot, &[0., 0., 0.5], &mut data, &mut scratch);
     assert!(s.free);
     assert!((s.clearance - 0.4).abs() < 1e-9, "{}", s.clearance);
     // At z = -0.02 the body sinks 0.02 into the floor.
-    let s = checker
-        .check_mut(
-            &robot,
-            &[0., 0., -0.02],
-            CableModel::Point,
-            Detail::Full,
-            &mut data,
-            &mut scratch,
-        )
-        .unwrap();
+    let s = full(&checker, &robot, &[0., 0., -0.02], &mut data, &mut scratch);
     assert!(!s.free);
     assert_eq!(scratch.body_obstacles, vec![1]);
     assert!((s.clearance + 0.02).abs() < 1e-9, "{}", s.clearance);
@@ -208,30 +161,12 @@ fn obstacles_and_the_body_against_them() {
         .unwrap()
         .with_cable_pairs(false);
     let mut scratch = checker.data();
-    let s = checker
-        .check_mut(
-            &robot,
-            &[0., 0., 0.5],
-            CableModel::Point,
-            Detail::Full,
-            &mut data,
-            &mut scratch,
-        )
-        .unwrap();
+    let s = full(&checker, &robot, &[0., 0., 0.5], &mut data, &mut scratch);
     assert!(s.free && (s.clearance - 0.0295).abs() < 1e-9, "{s:?}");
     let checker = Interference::new(&robot, checker.obstacles().to_vec(), 0.04)
         .unwrap()
         .with_cable_pairs(false);
-    let s = checker
-        .check_mut(
-            &robot,
-            &[0., 0., 0.5],
-            CableModel::Point,
-            Detail::Full,
-            &mut data,
-            &mut scratch,
-        )
-        .unwrap();
+    let s = full(&checker, &robot, &[0., 0., 0.5], &mut data, &mut scratch);
     assert!(!s.free && (s.clearance + 0.0105).abs() < 1e-9, "{s:?}");
     assert_eq!(scratch.obstacles, vec![[0, 0]]);
 }

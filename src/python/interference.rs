@@ -30,6 +30,19 @@ fn v3(argument: &str, obj: &Bound<'_, PyAny>, dims: &[usize]) -> PyResult<(Vecto
     }
 }
 
+/// An optional vector argument of `dim` numbers, `default` when absent or None.
+fn optional_v3(
+    argument: &str,
+    obj: Option<&Bound<'_, PyAny>>,
+    dim: usize,
+    default: Vector3<f64>,
+) -> PyResult<Vector3<f64>> {
+    match obj.filter(|o| !o.is_none()) {
+        Some(o) => Ok(v3(argument, o, &[dim])?.0),
+        None => Ok(default),
+    }
+}
+
 fn rotation(obj: Option<&Bound<'_, PyAny>>) -> PyResult<Matrix3<f64>> {
     let Some(obj) = obj.filter(|o| !o.is_none()) else {
         return Ok(Matrix3::identity());
@@ -73,10 +86,7 @@ impl PyBox {
         rotation: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<Self> {
         let (size, dim) = v3("size", size, &[2, 3])?;
-        let centre = match centre.filter(|c| !c.is_none()) {
-            Some(c) => v3("centre", c, &[dim])?.0,
-            None => Vector3::zeros(),
-        };
+        let centre = optional_v3("centre", centre, dim, Vector3::zeros())?;
         let kind = ShapeKind::Box {
             size,
             centre,
@@ -140,10 +150,7 @@ impl PySphere {
     #[new]
     #[pyo3(signature = (radius, *, centre=None))]
     fn new(radius: f64, centre: Option<&Bound<'_, PyAny>>) -> PyResult<Self> {
-        let centre = match centre.filter(|c| !c.is_none()) {
-            Some(c) => v3("centre", c, &[3])?.0,
-            None => Vector3::zeros(),
-        };
+        let centre = optional_v3("centre", centre, 3, Vector3::zeros())?;
         let obstacle = Obstacle::new(ShapeKind::Sphere { radius, centre }).map_err(err)?;
         Ok(PySphere { obstacle })
     }
@@ -187,14 +194,8 @@ impl PyCylinder {
         centre: Option<&Bound<'_, PyAny>>,
         axis: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<Self> {
-        let centre = match centre.filter(|c| !c.is_none()) {
-            Some(c) => v3("centre", c, &[3])?.0,
-            None => Vector3::zeros(),
-        };
-        let axis = match axis.filter(|c| !c.is_none()) {
-            Some(c) => v3("axis", c, &[3])?.0,
-            None => Vector3::z(),
-        };
+        let centre = optional_v3("centre", centre, 3, Vector3::zeros())?;
+        let axis = optional_v3("axis", axis, 3, Vector3::z())?;
         let obstacle = Obstacle::new(ShapeKind::Cylinder {
             radius,
             height,
@@ -243,7 +244,8 @@ impl PyCylinder {
 }
 
 /// A triangle mesh obstacle (world frame): (V, 3) vertices and (T, 3) triangles (vertex
-/// indices). Its surface is checked (parry's BVH).
+/// indices). Its surface is checked (parry's BVH): a span inside a closed mesh that crosses no
+/// triangle is not detected.
 #[pyclass(module = "cdpr", name = "Mesh", frozen)]
 pub struct PyMesh {
     obstacle: Obstacle,
