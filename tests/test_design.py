@@ -167,3 +167,16 @@ def test_cluster_sweeps_robot_lists(client):
     robots = [presets.seed_planar(), presets.seed_spatial("reflective")]
     metrics = [D.ErrorMap(resolution=0.05)]
     assert D.tables_equal(D.sweep(robots, metrics), D.sweep(robots, metrics, client=client))
+
+
+def test_feasible_volume_uses_the_grids_own_cell():
+    # The grid spreads equal steps over the bounds, at most `resolution` each: the volume is the
+    # feasible count times the product of the actual steps, not resolution**dim.
+    robot = cdpr.presets.seed_planar()
+    fraction, volume = D.FeasibleWorkspace(resolution=0.03).evaluate(robot)
+    g = cdpr.workspace.grid(robot, resolution=0.03)
+    steps = [float(np.diff(axis)[0]) for axis in g.axes]
+    assert any(abs(s - 0.03) > 1e-4 for s in steps)  # a case where the two differ
+    assert volume == pytest.approx(float(g.feasible.sum()) * np.prod(steps), rel=1e-12)
+    assert fraction == pytest.approx(float(g.feasible.mean()), rel=1e-12)
+    assert 0 < fraction < 1

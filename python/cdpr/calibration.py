@@ -16,6 +16,7 @@ import numpy as np
 import numpy.typing as npt
 
 from . import _core
+from .errors import InvalidInputError
 from ._core import Robot
 
 GROUPS = ("frame_anchors", "platform_anchors", "offsets", "gains", "pulley_radii")
@@ -95,7 +96,7 @@ class Calibration:
         """A table of every parameter's nominal value, estimate, change and standard
         deviation, and the residual RMS per cable (lengths in ``unit``: "mm" or "m")."""
         if unit not in ("mm", "m"):
-            raise ValueError(f"unit: expected 'mm' or 'm', got {unit!r}")
+            raise InvalidInputError(f"unit: expected 'mm' or 'm', got {unit!r}")
         factor = 1e3 if unit == "mm" else 1.0
         width = max([len("parameter")] + [len(p) for p in self.parameters])
         lines = [
@@ -131,9 +132,9 @@ def _float_array(name: str, value: Any, ndim: int) -> npt.NDArray[np.float64]:
     try:
         array = np.ascontiguousarray(np.asarray(value, dtype=np.float64))
     except (TypeError, ValueError) as error:
-        raise ValueError(f"{name}: expected an array of numbers ({error})") from None
+        raise InvalidInputError(f"{name}: expected an array of numbers ({error})") from None
     if array.ndim != ndim:
-        raise ValueError(f"{name}: expected a {ndim}-D array, got shape {array.shape}")
+        raise InvalidInputError(f"{name}: expected a {ndim}-D array, got shape {array.shape}")
     return array
 
 
@@ -141,7 +142,7 @@ def _groups(name: str, value: Union[str, Iterable[str]]) -> Tuple[str, ...]:
     items = (value,) if isinstance(value, str) else tuple(value)
     for item in items:
         if not isinstance(item, str):
-            raise ValueError(f"{name}: expected names (str), got {item!r}")
+            raise InvalidInputError(f"{name}: expected names (str), got {item!r}")
     return items
 
 
@@ -197,24 +198,24 @@ def calibrate(
     n, dof = robot.n_cables, robot.dof
     readings = _float_array("lengths", lengths, 2)
     if readings.shape[1] != n or readings.shape[0] < 1:
-        raise ValueError(f"lengths: expected shape (K, {n}) with K >= 1, got {readings.shape}")
+        raise InvalidInputError(f"lengths: expected shape (K, {n}) with K >= 1, got {readings.shape}")
     pose_array = None
     if poses is not None:
         pose_array = _float_array("poses", poses, 2)
         if pose_array.shape != (readings.shape[0], dof):
-            raise ValueError(f"poses: expected shape ({readings.shape[0]}, {dof}), got {pose_array.shape}")
+            raise InvalidInputError(f"poses: expected shape ({readings.shape[0]}, {dof}), got {pose_array.shape}")
     reference_array = None
     if reference is not None:
         reference_array = _float_array("reference", reference, 1)
         if reference_array.shape != (dof,) or not np.all(np.isfinite(reference_array)):
-            raise ValueError(f"reference: expected a finite pose of length {dof}")
+            raise InvalidInputError(f"reference: expected a finite pose of length {dof}")
     if loss not in LOSSES:
-        raise ValueError(f"loss: expected one of {', '.join(map(repr, LOSSES))}, got {loss!r}")
+        raise InvalidInputError(f"loss: expected one of {', '.join(map(repr, LOSSES))}, got {loss!r}")
     scale = DEFAULT_LOSS_SCALE if loss_scale is None else float(loss_scale)
     if not (np.isfinite(scale) and scale > 0):
-        raise ValueError(f"loss_scale: must be finite and > 0 (metres), got {loss_scale!r}")
+        raise InvalidInputError(f"loss_scale: must be finite and > 0 (metres), got {loss_scale!r}")
     if isinstance(max_iterations, bool) or not isinstance(max_iterations, (int, np.integer)) or max_iterations < 0:
-        raise ValueError(f"max_iterations: expected an integer >= 0, got {max_iterations!r}")
+        raise InvalidInputError(f"max_iterations: expected an integer >= 0, got {max_iterations!r}")
     guesses = [(str(k), float(v)) for k, v in (guess or {}).items()]
     result = _core._calibrate(
         robot,
@@ -280,19 +281,19 @@ def plan_poses(
     pin (an unfixed gauge) do not stop the choice. Returns (k, dof) poses.
     """
     if isinstance(k, bool) or not isinstance(k, (int, np.integer)) or k < 1:
-        raise ValueError(f"k: expected an integer >= 1, got {k!r}")
+        raise InvalidInputError(f"k: expected an integer >= 1, got {k!r}")
     dof = robot.dof
     if isinstance(region, tuple) and len(region) == 2:
         low = _float_array("region[0]", region[0], 1)
         high = _float_array("region[1]", region[1], 1)
         if low.shape != (dof,) or high.shape != (dof,) or np.any(high < low):
-            raise ValueError(f"region: expected (low, high) poses of length {dof} with low <= high")
+            raise InvalidInputError(f"region: expected (low, high) poses of length {dof} with low <= high")
         rng = np.random.default_rng(seed)
         pool = low + (high - low) * rng.random((int(candidates), dof))
     else:
         pool = _float_array("region", region, 2)
         if pool.shape[1] != dof:
-            raise ValueError(f"region: expected candidate poses of shape (N, {dof}), got {pool.shape}")
+            raise InvalidInputError(f"region: expected candidate poses of shape (N, {dof}), got {pool.shape}")
     valid = []
     for q in pool:
         try:
@@ -301,7 +302,7 @@ def plan_poses(
             continue
         valid.append(q)
     if len(valid) < k:
-        raise ValueError(f"region: only {len(valid)} candidate poses have a defined cable geometry, need {k}")
+        raise InvalidInputError(f"region: only {len(valid)} candidate poses have a defined cable geometry, need {k}")
     pool = np.ascontiguousarray(np.array(valid))
     reference_array = None if reference is None else _float_array("reference", reference, 1)
     blocks, _names = _core._calibration_information(

@@ -16,6 +16,7 @@ from typing import Any, List, Optional
 
 import numpy as np
 
+from .errors import InvalidInputError
 from .calibration import GROUPS, LOSSES, Calibration, calibrate
 
 
@@ -37,12 +38,12 @@ def _read_csv(path: str, columns: int, what: str) -> np.ndarray:
             except ValueError:
                 if not rows:
                     continue  # a header (cable names or indices) before the first sample
-                raise ValueError(f"{path}: line {number}: expected numbers, got {text!r}") from None
+                raise InvalidInputError(f"{path}: line {number}: expected numbers, got {text!r}") from None
             if len(values) != columns:
-                raise ValueError(f"{path}: line {number}: expected {columns} columns, got {len(values)}")
+                raise InvalidInputError(f"{path}: line {number}: expected {columns} columns, got {len(values)}")
             rows.append(values)
     if not rows:
-        raise ValueError(f"{path}: no samples")
+        raise InvalidInputError(f"{path}: no samples")
     return np.array(rows, dtype=float)
 
 
@@ -173,7 +174,7 @@ def run(args: argparse.Namespace) -> int:
     if args.poses:
         poses = _read_csv(args.poses, robot.dof, "POSES.csv")
         if poses.shape[0] != readings.shape[0]:
-            raise ValueError(f"{args.poses}: {poses.shape[0]} rows, but {args.samples} has {readings.shape[0]}")
+            raise InvalidInputError(f"{args.poses}: {poses.shape[0]} rows, but {args.samples} has {readings.shape[0]}")
     reference = None
     if args.reference:
         try:

@@ -60,7 +60,7 @@ def _grid_size(bounds, resolution) -> int:
 @dataclass(frozen=True)
 class FeasibleWorkspace(Metric):
     """The wrench-feasible fraction of a pose grid (:func:`cdpr.workspace.grid`: by default the
-    frame's box, floor to top anchor) and its volume: the feasible points times the cell volume,
+    frame's box, floor to top anchor) and its volume: the feasible points times the grid's cell volume,
     m² for planar robots, m³ for spatial ones."""
 
     resolution: float = 0.01
@@ -71,8 +71,8 @@ class FeasibleWorkspace(Metric):
     def evaluate(self, robot):
         """The values of ``columns`` for ``robot`` (see the class)."""
         g = workspace.grid(robot, bounds=self.bounds, resolution=self.resolution, model=self.model)
-        cell = self.resolution ** len(g.axes)
-        return g.fraction, float(g.feasible.sum()) * cell
+        # The grid's own cell: its steps are at most `resolution`, equal steps across the bounds.
+        return g.fraction, g.volumes()["usable"]
 
     def poses(self, robot):
         """How many poses one evaluation computes."""
