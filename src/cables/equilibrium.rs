@@ -18,7 +18,7 @@ use crate::pose::{angular_velocity_map, wrap_pose_angles, Pose};
 
 impl Robot {
     /// Wrench balance r = W_cables − w (motion rows) at `pose`; returns (‖r‖, catenaries ok).
-    fn balance(
+    pub(super) fn balance(
         &self,
         pose: &Pose,
         l0: &[f64],

@@ -296,13 +296,27 @@ impl Robot {
         } else {
             Ok((norm, 0.0, closed))
         };
-        let converged = match state {
+        let mut converged = match state {
             Ok((norm2, _, closed2)) => {
                 norm = norm2;
                 closed2 && norm2 + ws.span_force.iter().sum::<f64>() <= tolerance(ws)
             }
             Err(_) => false,
         };
+        if converged {
+            // The promise is the balance of the solved catenaries at the returned pose (the
+            // joint (fx, fz) close their spans only to a tolerance): evaluate it, warm from them.
+            for i in 0..n {
+                ws.warm[i] = true;
+            }
+            converged = match self.balance(&pose, l0, CableKind::Sagging, CableModel::Point, external, ws, &mut r) {
+                Ok((exact, ok)) => {
+                    norm = exact;
+                    ok && exact <= tolerance(ws)
+                }
+                Err(_) => false,
+            };
+        }
         if !converged {
             // The nested form, with its restarts, from the same guess.
             ws.reset_warm_start();
