@@ -256,3 +256,39 @@ def test_error_map_matches_the_pose_by_pose_reference(kind):
     assert np.isfinite(m.error).any()
     if kind == "planar":
         assert m.failed > 0  # the region reaches into a frame pulley
+
+
+def test_batch_cable_lengths_report_each_poses_outcome():
+    # Poses across the left frame pulley of the planar preset: inside the pulley the pulley
+    # model has no cable geometry.
+    robot, desired, _, _ = geometry_failures()
+    single = []
+    for q in desired:
+        try:
+            single.append(robot.cable_lengths(q, model="pulley"))
+        except cdpr.GeometryError as e:
+            single.append(e)
+    failed = [isinstance(s, Exception) for s in single]
+    assert any(failed) and not all(failed)  # both outcomes occur
+    batch = robot.cable_lengths(desired, model="pulley", check=False)
+    for k, s in enumerate(single):
+        if failed[k]:
+            assert np.all(np.isnan(batch[k]))
+        else:
+            np.testing.assert_array_equal(batch[k], s)
+    with pytest.raises(cdpr.GeometryError):
+        robot.cable_lengths(desired, model="pulley")
+    bad = desired.copy()
+    bad[0, 0] = np.nan
+    with pytest.raises(cdpr.InvalidInputError):
+        robot.cable_lengths(bad, model="pulley", check=False)
+
+
+def test_plan_poses_skips_candidates_without_a_geometry():
+    robot, desired, _, _ = geometry_failures()
+    defined = np.isfinite(robot.cable_lengths(desired, model="pulley", check=False)).all(axis=1)
+    chosen = cdpr.calibration.plan_poses(robot, 4, region=desired, model="pulley", free=("frame_anchors",),
+                                         fixed=("frame_anchors[0].x", "frame_anchors[0].y", "frame_anchors[1].y"))
+    assert len(chosen) == 4
+    for q in chosen:
+        assert any(np.array_equal(q, d) for d in desired[defined])

@@ -478,9 +478,13 @@ class Robot:
     @property
     def home(self) -> Optional[_F64]:
         """The calibration pose, if any."""
-    def cable_lengths(self, pose: _ArrayLike, model: str = "point", *, out: Optional[_F64] = None) -> _F64:
+    def cable_lengths(
+        self, pose: _ArrayLike, model: str = "point", *, out: Optional[_F64] = None, check: bool = True
+    ) -> _F64:
         """Cable lengths: (n,) for a pose, (N, n) for a batch (computed in parallel).
-        ``out``: a float64 (n,) array to write into (single pose); it is returned."""
+        ``out``: a float64 (n,) array to write into (single pose); it is returned.
+        ``check=False`` (a batch): a pose without a cable geometry gives a NaN row instead of
+        raising ``GeometryError``; bad input always raises."""
     def inverse_kinematics(self, pose: _ArrayLike, model: str = "point") -> IKResult:
         """Lengths, directions and (pulley model) wraps, swivels and exit points of one pose."""
     def actuator_angles(self, pose: _ArrayLike, home: Optional[_ArrayLike] = None, model: str = "point") -> _F64:

@@ -294,16 +294,10 @@ def plan_poses(
         pool = _float_array("region", region, 2)
         if pool.shape[1] != dof:
             raise InvalidInputError(f"region: expected candidate poses of shape (N, {dof}), got {pool.shape}")
-    valid = []
-    for q in pool:
-        try:
-            robot.cable_lengths(q, model)
-        except ValueError:
-            continue
-        valid.append(q)
-    if len(valid) < k:
-        raise InvalidInputError(f"region: only {len(valid)} candidate poses have a defined cable geometry, need {k}")
-    pool = np.ascontiguousarray(np.array(valid))
+    defined = np.isfinite(robot.cable_lengths(np.ascontiguousarray(pool), model, check=False)).all(axis=1)
+    if defined.sum() < k:
+        raise InvalidInputError(f"region: only {defined.sum()} candidate poses have a defined cable geometry, need {k}")
+    pool = np.ascontiguousarray(pool[defined])
     reference_array = None if reference is None else _float_array("reference", reference, 1)
     blocks, _names = _core._calibration_information(
         robot, pool, reference_array, list(_groups("free", free)), list(_groups("fixed", fixed)), model

@@ -417,14 +417,16 @@ impl PyRobot {
 
     // -- kinematics --------------------------------------------------------------------
     /// Cable lengths: (n,) for a pose, (N, n) for a batch (in parallel). `out=`: an (n,)
-    /// float64 buffer for a single pose.
-    #[pyo3(signature = (pose, model="point", *, out=None))]
+    /// float64 buffer for a single pose. A batch with `check=False` gives a NaN row for each
+    /// pose without a cable geometry instead of raising (bad input still raises).
+    #[pyo3(signature = (pose, model="point", *, out=None, check=true))]
     fn cable_lengths<'py>(
         &self,
         py: Python<'py>,
         pose: &Bound<'py, PyAny>,
         model: &str,
         out: Option<&Bound<'py, PyAny>>,
+        check: bool,
     ) -> PyResult<Bound<'py, PyAny>> {
         let model = parse_model(model)?;
         let (array, batched) = self.poses("pose", pose)?;
@@ -435,8 +437,11 @@ impl PyRobot {
             }
             let (dof, n) = (self.robot.dof(), self.robot.n_cables());
             let lengths = self.batch(py, q, dof, n, |robot, data, q, slot: &mut [f64]| {
-                robot.inverse_kinematics_mut(q, model, data)?;
-                slot.copy_from_slice(&data.lengths);
+                match robot.inverse_kinematics_mut(q, model, data) {
+                    Ok(()) => slot.copy_from_slice(&data.lengths),
+                    Err(e) if check || e.kind() == crate::error::ErrorKind::InvalidInput => return Err(e),
+                    Err(_) => slot.fill(f64::NAN),
+                }
                 Ok(())
             })?;
             return Ok(matrix(py, q.len() / dof, n, lengths)?.into_any());
