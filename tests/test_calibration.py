@@ -95,9 +95,15 @@ MOTIONS = [
     ("3R3T", 8, 0.1, 1e-5, 0.25),
     ("1R2T", 12, 0.3, 1e-4, 0.25),
     ("3R3T", 12, 0.3, 1e-5, 0.4),
+    ("3T", 12, 0.3, 1e-4, 0.25),
     ("example_6dof", 8, None, 1e-4, None),
 ]
 GAUGE6 = [(0, 0), (0, 1), (0, 2), (2, 1), (2, 2), (4, 2)]
+# A platform that never turns sees the frame only through a_i - b_i, so the gauge must pin the
+# rigid motion of those differences. On the 12-cable 3T ring of seed 14, (a_1 - b_1 - a_0 + b_0).x
+# is 0.2 mm: frame_anchors[1].y hardly pins the rotation about z. Anchors 0, 6, 3 (0, 180 and
+# 90 degrees round the ring) do; see test_3t_gauge_that_misses_the_rotation_is_named_as_such.
+GAUGES = {("3T", 12): [(0, 0), (0, 1), (0, 2), (6, 1), (6, 2), (3, 2)]}
 
 
 @pytest.mark.parametrize("motion, n, radius, noise, size", MOTIONS)
@@ -111,7 +117,7 @@ def test_truth_comes_back_to_the_noise_level(motion, n, radius, noise, size):
         )
     else:
         nominal = ring_robot(motion, n, rng, platform_radius=radius)
-        keep = gauge(motion)
+        keep = GAUGES.get((motion, n), gauge(motion))
         poses = random_poses(motion, 80, rng, size=size)
     truth = perturb(nominal, rng, 0.01, keep)
     offsets = rng.uniform(-0.004, 0.004, n)
@@ -295,6 +301,64 @@ def test_every_unobservable_case_is_named():
     line = np.outer(np.linspace(-0.2, 0.2, 25), (a0 - b0) / np.linalg.norm(a0 - b0))
     with pytest.raises(ValueError, match="frame anchor 0 sliding along cable 0 against its offset"):
         cdpr.calibrate(planar, planar.cable_lengths(line), poses=line)
+
+
+def _virtual_frame_gauge_singular_values(robot, keep):
+    """Singular values of the fixed coordinates' rows of the rigid motion of a_i - b_i
+    (omega x w_i + t): the gauge pins it when the smallest is not ~0."""
+    w = np.asarray(robot.frame_anchors) - np.asarray(robot.platform_anchors)
+    rows = [np.concatenate([np.cross(w[i], np.eye(3)[a]), np.eye(3)[a]]) for i, a in keep]
+    return np.linalg.svd(np.array(rows), compute_uv=False)
+
+
+def test_3t_gauge_that_misses_the_rotation_is_named_as_such():
+    """The 12-cable 3T ring of seed 14 with the 3-2-1 gauge on anchors 0, 1, 2: the rotation
+    about z of a_i - b_i (with every pose) is pinned only by a 0.2 mm lever, so it is null at the
+    start. It was once named "frame anchor 0 sliding along cable 0", an anchor whose three
+    coordinates are all fixed. Reference: the SVD of the finite-difference Jacobian of every
+    residual in anchors, offsets and poses."""
+    rng = np.random.default_rng(14)
+    nominal = ring_robot("3T", 12, rng, platform_radius=0.3)
+    poses = random_poses("3T", 80, rng)
+    keep = gauge("3T")
+    truth = perturb(nominal, rng, 0.01, keep)
+    offsets = rng.uniform(-0.004, 0.004, 12)
+    readings = truth.cable_lengths(poses) + offsets + rng.normal(0, 1e-4, (80, 12))
+    frame = np.asarray(nominal.frame_anchors, float)
+    platform = np.asarray(nominal.platform_anchors, float)
+    start = np.array([nominal.forward_kinematics(m).pose for m in readings])
+
+    def smallest(keep):
+        free = [(i, a) for i in range(12) for a in range(3) if (i, a) not in keep]
+
+        def residuals(x):
+            a = frame.copy()
+            a[tuple(np.array(free).T)] = x[: len(free)]
+            p = x[len(free) + 12 :].reshape(-1, 3)
+            return (np.linalg.norm(a[None] - p[:, None] - platform[None], axis=2) + x[len(free) : len(free) + 12]
+                    - readings).ravel()
+
+        x = np.concatenate([frame[tuple(np.array(free).T)], np.zeros(12), start.ravel()])
+        h = 1e-6
+        jac = np.column_stack([(residuals(x + h * e) - residuals(x - h * e)) / (2 * h) for e in np.eye(len(x))])
+        _, s, vt = np.linalg.svd(jac, full_matrices=False)
+        return s[-2:] / s[0], vt[-1], free
+
+    ratio, v, free = smallest(keep)
+    assert ratio[0] > 1e-4 and ratio[1] < 1e-6, ratio  # one null direction, well separated
+    # It is the rigid motion of a_i - b_i about z (anchor x, y and pose x, y only), not a slide:
+    # the offsets hardly move.
+    dz = np.array([v[j] for j, (i, a) in enumerate(free) if a == 2] + list(v[len(free) + 12 :].reshape(-1, 3)[:, 2]))
+    assert np.abs(dz).max() < 1e-4 and np.abs(v[len(free) : len(free) + 12]).max() < 1e-4
+    assert _virtual_frame_gauge_singular_values(nominal, keep)[-1] < 1e-4
+    with pytest.raises(ValueError) as error:
+        cdpr.calibrate(nominal, readings, fixed=names(keep))
+    message = str(error.value)
+    assert "rotation about z of the whole robot is unobservable" in message and "sliding" not in message
+    # The gauge of the recovery test pins it, by both measures.
+    good = GAUGES[("3T", 12)]
+    assert smallest(good)[0][1] > 1e-4
+    assert _virtual_frame_gauge_singular_values(nominal, good)[-1] > 0.1
 
 
 def test_near_degenerate_data_warn_and_report_std():

@@ -23,6 +23,9 @@ const ROUNDING: f64 = 100.0;
 /// Smallest share of a parameter's information that the column scaling keeps after the
 /// poses took theirs.
 const ABSORBED: f64 = 1e-12;
+/// Smallest share of a null direction (its norm in the scaled free coordinates) that a
+/// generator must move itself to give the direction its name.
+const NAME_SHARE: f64 = 1e-3;
 /// Condition number (ratio of the scaled singular values) above which the data count as
 /// near-degenerate.
 pub(crate) const WARN_CONDITION: f64 = 1e5;
@@ -264,7 +267,14 @@ fn name_family(
             null_directions.push(&basis * &w);
         }
     }
-    // Name them: Gaussian elimination with the generators in priority order as pivots.
+    // Name them: Gaussian elimination with the generators in priority order as pivots. A
+    // generator names a direction only when its own share of what moves (its free part) is
+    // visible: one whose free part is tiny can still enter with a small coefficient to correct
+    // the held coordinates of a nearly admissible direction (a gauge that barely pins a
+    // rotation), and must not give it its name.
+    let share_of = |c: &DVector<f64>, d: &DVector<f64>, j: usize| {
+        c[j].abs() * free_part.column(j).norm() / d.norm().max(f64::MIN_POSITIVE)
+    };
     let mut out = Vec::new();
     let mut rows: Vec<(DVector<f64>, DVector<f64>)> = null_coefficients.into_iter().zip(null_directions).collect();
     for pivot in 0..g {
@@ -274,9 +284,9 @@ fn name_family(
         let (best, value) = rows
             .iter()
             .enumerate()
-            .map(|(r, (c, _))| (r, c[pivot].abs() / c.norm().max(f64::MIN_POSITIVE)))
+            .map(|(r, (c, d))| (r, share_of(c, d, pivot)))
             .fold((0, 0.0), |acc, x| if x.1 > acc.1 { x } else { acc });
-        if value < 1e-6 {
+        if value < NAME_SHARE {
             continue;
         }
         let (coefficient, direction) = rows.remove(best);
