@@ -17,6 +17,37 @@ use crate::model::{Motion, Robot};
 use crate::pose::{angular_velocity_map, wrap_pose_angles, Pose};
 
 impl Robot {
+    /// The inputs every equilibrium solve checks: `l0` (n, each > 0), `external` (dof),
+    /// `q_out` (dof) and a finite, positive tolerance.
+    pub(super) fn check_equilibrium_inputs(
+        &self,
+        l0: &[f64],
+        external: Option<&[f64]>,
+        options: &EquilibriumOptions,
+        q_out: &[f64],
+    ) -> Result<()> {
+        let (n, dof) = (self.n_cables(), self.dof());
+        check_vector("unstrained_lengths", l0, n)?;
+        if let Some(i) = l0.iter().position(|l| !(*l > 0.0)) {
+            return Err(CdprError::entry(
+                "unstrained_lengths",
+                i,
+                format!("must be > 0, got {}", l0[i]),
+            ));
+        }
+        check_length("q_out", q_out, dof)?;
+        if let Some(e) = external {
+            check_vector("wrench", e, dof)?;
+        }
+        if !(options.tolerance.is_finite() && options.tolerance > 0.0) {
+            return Err(CdprError::invalid(
+                "tol",
+                format!("must be finite and > 0, got {}", options.tolerance),
+            ));
+        }
+        Ok(())
+    }
+
     /// Wrench balance r = W_cables − w (motion rows) at `pose`; returns (‖r‖, catenaries ok).
     pub(super) fn balance(
         &self,
@@ -79,24 +110,7 @@ impl Robot {
         q_out: &mut [f64],
     ) -> Result<EquilibriumReport> {
         let (n, dof, motion) = (self.n_cables(), self.dof(), self.motion());
-        check_vector("unstrained_lengths", l0, n)?;
-        if let Some(i) = l0.iter().position(|l| !(*l > 0.0)) {
-            return Err(CdprError::entry(
-                "unstrained_lengths",
-                i,
-                format!("must be > 0, got {}", l0[i]),
-            ));
-        }
-        check_length("q_out", q_out, dof)?;
-        if let Some(e) = external {
-            check_vector("wrench", e, dof)?;
-        }
-        if !(options.tolerance.is_finite() && options.tolerance > 0.0) {
-            return Err(CdprError::invalid(
-                "tol",
-                format!("must be finite and > 0, got {}", options.tolerance),
-            ));
-        }
+        self.check_equilibrium_inputs(l0, external, options, q_out)?;
         self.check_cable_kind(kind, model, true)?;
         let rigid_model = if kind == CableKind::Sagging {
             CableModel::Point

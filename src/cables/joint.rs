@@ -22,7 +22,7 @@ use nalgebra::{Matrix2, Matrix3, Matrix3x2, Vector2, Vector3, Vector6};
 use super::catenary::{catenary, CLOSURE_TOL};
 use super::equilibrium::newton_step;
 use super::{CableKind, CableWorkspace, EquilibriumOptions, EquilibriumReport, EQUILIBRIUM_HALVINGS};
-use crate::error::{check_length, check_vector, CdprError, Result};
+use crate::error::{check_vector, CdprError, Result};
 use crate::kinematics::forward::FkOptions;
 use crate::kinematics::CableModel;
 use crate::model::{Motion, Robot};
@@ -103,24 +103,7 @@ impl Robot {
         q_out: &mut [f64],
     ) -> Result<EquilibriumReport> {
         let (n, dof, motion) = (self.n_cables(), self.dof(), self.motion());
-        check_vector("unstrained_lengths", l0, n)?;
-        if let Some(i) = l0.iter().position(|l| !(*l > 0.0)) {
-            return Err(CdprError::entry(
-                "unstrained_lengths",
-                i,
-                format!("must be > 0, got {}", l0[i]),
-            ));
-        }
-        check_length("q_out", q_out, dof)?;
-        if let Some(e) = external {
-            check_vector("wrench", e, dof)?;
-        }
-        if !(options.tolerance.is_finite() && options.tolerance > 0.0) {
-            return Err(CdprError::invalid(
-                "tol",
-                format!("must be finite and > 0, got {}", options.tolerance),
-            ));
-        }
+        self.check_equilibrium_inputs(l0, external, options, q_out)?;
         if n > 64 {
             return Err(CdprError::invalid("unstrained_lengths", "at most 64 cables"));
         }
