@@ -220,33 +220,21 @@ impl ControlLoop {
             return self.step_cables(measured, target, external);
         }
         // FK, warm from the last estimate (or its extrapolation).
-        for k in 0..dof {
-            self.guess[k] = if self.settings.extrapolate && self.has_previous {
-                2.0 * self.estimate[k] - self.previous[k]
-            } else {
-                self.estimate[k]
-            };
-        }
-        let fk = match robot.forward_kinematics_mut(
+        warm_guess(
+            self.settings.extrapolate && self.has_previous,
+            &self.estimate,
+            &self.previous,
+            &mut self.guess[..dof],
+        );
+        let fk = robot.forward_kinematics_mut(
             measured,
             self.settings.model,
             Some(&self.guess),
             &self.settings.fk,
             &mut self.data,
             &mut self.output.pose,
-        ) {
-            Ok(report) => report,
-            // The warm start itself has no cable geometry: a miss, not a failure of the loop.
-            Err(CdprError::Pulley { .. } | CdprError::ZeroLengthCable { .. } | CdprError::NonFiniteGeometry { .. }) => {
-                self.output.pose.copy_from_slice(&self.guess);
-                FkReport {
-                    converged: false,
-                    iterations: 0,
-                    residual: f64::INFINITY,
-                }
-            }
-            Err(e) => return Err(e),
-        };
+        );
+        let fk = settle_fk(fk, &self.guess, &mut self.output.pose)?;
         self.output.fk = fk;
         if fk.converged {
             self.previous.copy_from_slice(&self.estimate);
@@ -279,38 +267,29 @@ impl ControlLoop {
         let dof = robot.dof();
         let cables = self.cables.as_mut().expect("checked by the caller");
         check_vector("measured", measured, robot.n_cables())?;
-        for k in 0..dof {
-            self.guess[k] = if self.settings.extrapolate && self.has_previous {
-                2.0 * self.estimate[k] - self.previous[k]
-            } else {
-                self.estimate[k]
-            };
-        }
-        let fk = match robot.equilibrium_mut(
-            measured,
-            cables.kind,
-            self.settings.model,
-            Some(&self.guess),
-            external,
-            &cables.options,
-            &mut cables.ws,
-            &mut self.output.pose,
-        ) {
-            Ok(report) => FkReport {
+        warm_guess(
+            self.settings.extrapolate && self.has_previous,
+            &self.estimate,
+            &self.previous,
+            &mut self.guess[..dof],
+        );
+        let fk = robot
+            .equilibrium_mut(
+                measured,
+                cables.kind,
+                self.settings.model,
+                Some(&self.guess),
+                external,
+                &cables.options,
+                &mut cables.ws,
+                &mut self.output.pose,
+            )
+            .map(|report| FkReport {
                 converged: report.converged,
                 iterations: report.iterations,
                 residual: report.residual,
-            },
-            Err(CdprError::Pulley { .. } | CdprError::ZeroLengthCable { .. } | CdprError::NonFiniteGeometry { .. }) => {
-                self.output.pose.copy_from_slice(&self.guess);
-                FkReport {
-                    converged: false,
-                    iterations: 0,
-                    residual: f64::INFINITY,
-                }
-            }
-            Err(e) => return Err(e),
-        };
+            });
+        let fk = settle_fk(fk, &self.guess, &mut self.output.pose)?;
         self.output.fk = fk;
         if fk.converged {
             self.previous.copy_from_slice(&self.estimate);
@@ -353,5 +332,33 @@ fn actuator_angles(winch_radius: Option<f64>, lengths: &[f64], home_lengths: &[f
             }
         }
         None => angles.fill(f64::NAN),
+    }
+}
+
+/// FK's warm start: the last estimate, or its linear extrapolation from the one before.
+fn warm_guess(extrapolate: bool, estimate: &[f64], previous: &[f64], guess: &mut [f64]) {
+    for (k, g) in guess.iter_mut().enumerate() {
+        *g = if extrapolate {
+            2.0 * estimate[k] - previous[k]
+        } else {
+            estimate[k]
+        };
+    }
+}
+
+/// A step's FK outcome: a warm start without a cable geometry is a miss (the pose stays at the
+/// guess, not converged), not a failure of the loop; other errors pass through.
+fn settle_fk(fk: Result<FkReport>, guess: &[f64], pose: &mut [f64]) -> Result<FkReport> {
+    match fk {
+        Ok(report) => Ok(report),
+        Err(CdprError::Pulley { .. } | CdprError::ZeroLengthCable { .. } | CdprError::NonFiniteGeometry { .. }) => {
+            pose.copy_from_slice(guess);
+            Ok(FkReport {
+                converged: false,
+                iterations: 0,
+                residual: f64::INFINITY,
+            })
+        }
+        Err(e) => Err(e),
     }
 }
