@@ -17,6 +17,29 @@ use crate::model::{Motion, Robot};
 use crate::pose::{angular_velocity_map, wrap_pose_angles, Pose};
 
 impl Robot {
+    /// The wrench tolerance of an equilibrium, in N, as a function of the tensions:
+    /// tol·(1 + m·g + |external| + Σt), never below the rounding floor (a pose known to ε·L
+    /// moves a cable's force by ε·L·EA/L0 ≈ ε·EA).
+    pub(super) fn balance_tolerance(
+        &self,
+        external: Option<&[f64]>,
+        options: &EquilibriumOptions,
+    ) -> impl Fn(&[f64]) -> f64 {
+        let external_norm = external.map_or(0.0, |e| e.iter().map(|v| v * v).sum::<f64>().sqrt());
+        let base_scale = 1.0 + self.mass() * self.gravity().abs() + external_norm;
+        let floor = 64.0
+            * f64::EPSILON
+            * (0..self.n_cables())
+                .map(|i| self.axial_stiffness(i))
+                .filter(|ea| ea.is_finite())
+                .sum::<f64>();
+        let tol = options.tolerance;
+        move |tensions: &[f64]| {
+            let sum = tensions.iter().sum::<f64>();
+            (tol * (base_scale + sum)).max(floor + 64.0 * f64::EPSILON * sum)
+        }
+    }
+
     /// The inputs every equilibrium solve checks: `l0` (n, each > 0), `external` (dof),
     /// `q_out` (dof) and a finite, positive tolerance.
     pub(super) fn check_equilibrium_inputs(
@@ -109,7 +132,7 @@ impl Robot {
         ws: &mut CableWorkspace,
         q_out: &mut [f64],
     ) -> Result<EquilibriumReport> {
-        let (n, dof, motion) = (self.n_cables(), self.dof(), self.motion());
+        let (dof, motion) = (self.dof(), self.motion());
         self.check_equilibrium_inputs(l0, external, options, q_out)?;
         self.check_cable_kind(kind, model, true)?;
         let rigid_model = if kind == CableKind::Sagging {
@@ -132,19 +155,8 @@ impl Robot {
                 ws.reset_warm_start();
             }
         }
-        let external_norm = external.map_or(0.0, |e| e.iter().map(|v| v * v).sum::<f64>().sqrt());
-        let base_scale = 1.0 + self.mass() * self.gravity().abs() + external_norm;
-        // Rounding floor: a pose known to ε·L moves a cable's force by ε·L·EA/L0 ≈ ε·EA.
-        let floor = 64.0
-            * f64::EPSILON
-            * (0..n)
-                .map(|i| self.axial_stiffness(i))
-                .filter(|ea| ea.is_finite())
-                .sum::<f64>();
-        let tolerance = |ws: &CableWorkspace| {
-            let sum = ws.tensions.iter().sum::<f64>();
-            (options.tolerance * (base_scale + sum)).max(floor + 64.0 * f64::EPSILON * sum)
-        };
+        let tolerance = self.balance_tolerance(external, options);
+        let tolerance = |ws: &CableWorkspace| tolerance(&ws.tensions);
         let step_limit = 0.2 * l0.iter().fold(f64::INFINITY, |m, &l| m.min(l));
 
         // Iterate on wrapped angles: a huge angle (1e300 rad) is a different rotation once

@@ -149,18 +149,8 @@ impl Robot {
         let mut r = [0.0; 6];
         let (mut norm, _, mut closed) =
             self.joint_state(&pose, l0, &fx[..n], &fz[..n], external, &scale[..n], ws, &mut r)?;
-        let external_norm = external.map_or(0.0, |e| e.iter().map(|v| v * v).sum::<f64>().sqrt());
-        let base_scale = 1.0 + self.mass() * self.gravity().abs() + external_norm;
-        let floor = 64.0
-            * f64::EPSILON
-            * (0..n)
-                .map(|i| self.axial_stiffness(i))
-                .filter(|ea| ea.is_finite())
-                .sum::<f64>();
-        let tolerance = |ws: &CableWorkspace| {
-            let sum = ws.tensions.iter().sum::<f64>();
-            (options.tolerance * (base_scale + sum)).max(floor + 64.0 * f64::EPSILON * sum)
-        };
+        let tolerance = self.balance_tolerance(external, options);
+        let tolerance = |ws: &CableWorkspace| tolerance(&ws.tensions);
         let step_limit = 0.2 * l0.iter().fold(f64::INFINITY, |m, &l| m.min(l));
         let mut iterations = 0;
         let mut polished = false;
