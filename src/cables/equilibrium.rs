@@ -40,6 +40,33 @@ impl Robot {
         }
     }
 
+    /// An equilibrium's start pose into `q` (dof): `guess`, or the rigid FK of `l0` with
+    /// `model` (then the catenaries' warm start is dropped).
+    pub(super) fn equilibrium_start(
+        &self,
+        l0: &[f64],
+        model: CableModel,
+        guess: Option<&[f64]>,
+        ws: &mut CableWorkspace,
+        q: &mut [f64],
+    ) -> Result<()> {
+        match guess {
+            Some(g) => {
+                check_vector("guess", g, q.len())?;
+                q.copy_from_slice(g);
+            }
+            None => {
+                let fk = FkOptions {
+                    max_residual: f64::INFINITY,
+                    ..FkOptions::default()
+                };
+                self.forward_kinematics_mut(l0, model, None, &fk, &mut ws.data, q)?;
+                ws.reset_warm_start();
+            }
+        }
+        Ok(())
+    }
+
     /// The inputs every equilibrium solve checks: `l0` (n, each > 0), `external` (dof),
     /// `q_out` (dof) and a finite, positive tolerance.
     pub(super) fn check_equilibrium_inputs(
@@ -141,20 +168,7 @@ impl Robot {
             model
         };
         let mut q = [0.0; 6];
-        match guess {
-            Some(g) => {
-                check_vector("guess", g, dof)?;
-                q[..dof].copy_from_slice(g);
-            }
-            None => {
-                let fk = FkOptions {
-                    max_residual: f64::INFINITY,
-                    ..FkOptions::default()
-                };
-                self.forward_kinematics_mut(l0, rigid_model, None, &fk, &mut ws.data, &mut q[..dof])?;
-                ws.reset_warm_start();
-            }
-        }
+        self.equilibrium_start(l0, rigid_model, guess, ws, &mut q[..dof])?;
         let tolerance = self.balance_tolerance(external, options);
         let tolerance = |ws: &CableWorkspace| tolerance(&ws.tensions);
         let step_limit = 0.2 * l0.iter().fold(f64::INFINITY, |m, &l| m.min(l));

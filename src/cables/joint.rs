@@ -22,8 +22,7 @@ use nalgebra::{Matrix2, Matrix3, Matrix3x2, Vector2, Vector3, Vector6};
 use super::catenary::{catenary, CLOSURE_TOL};
 use super::equilibrium::newton_step;
 use super::{CableKind, CableWorkspace, EquilibriumOptions, EquilibriumReport, EQUILIBRIUM_HALVINGS};
-use crate::error::{check_vector, CdprError, Result};
-use crate::kinematics::forward::FkOptions;
+use crate::error::{CdprError, Result};
 use crate::kinematics::CableModel;
 use crate::model::{Motion, Robot};
 use crate::pose::{angular_velocity_map, wrap_pose_angles, Pose};
@@ -109,20 +108,7 @@ impl Robot {
         }
         self.check_cable_kind(CableKind::Sagging, CableModel::Point, true)?;
         let mut q = [0.0; 6];
-        match guess {
-            Some(g) => {
-                check_vector("guess", g, dof)?;
-                q[..dof].copy_from_slice(g);
-            }
-            None => {
-                let fk = FkOptions {
-                    max_residual: f64::INFINITY,
-                    ..FkOptions::default()
-                };
-                self.forward_kinematics_mut(l0, CableModel::Point, None, &fk, &mut ws.data, &mut q[..dof])?;
-                ws.reset_warm_start();
-            }
-        }
+        self.equilibrium_start(l0, CableModel::Point, guess, ws, &mut q[..dof])?;
         wrap_pose_angles(motion, &mut q[..dof]);
         let mut pose = Pose::from_coordinates(motion, &q[..dof])?;
         // Forces: warm from the previous solve, else the catenaries solved at the start pose.
