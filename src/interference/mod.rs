@@ -5,6 +5,7 @@
 //! margin); [`InterferenceData`] is its preallocated scratch. Per-pose calls allocate nothing.
 
 pub mod files;
+mod mesh;
 pub mod segment;
 pub mod shapes;
 
@@ -306,7 +307,7 @@ impl Interference {
                         // Only distances that could lower the clearance (or interfere) matter.
                         let allowed = self.radii[i] + self.margin;
                         let bound = allowed + clearance.max(0.0);
-                        mesh_distance(mesh, &Span::new(&a[i], &b[i]), bound)
+                        mesh::mesh_distance(mesh, &Span::new(&a[i], &b[i]), bound)
                     } else {
                         let segment = Segment::new(glam(&a[i]), glam(&b[i]));
                         query::distance(&identity, &segment, &obstacle.pose, &*obstacle.shape)
@@ -385,44 +386,6 @@ impl Interference {
             .collect::<Result<Vec<_>>>()?;
         Ok(out)
     }
-}
-
-/// Distance from `span` to a triangle mesh, or inf when it is at least `bound`: parry's BVH,
-/// searched best first with an exact segment–box distance as each node's cost, after a cheap
-/// reject (the segment misses the box grown by the best distance so far: a slab test).
-/// Hand-written rather than parry's `distance(Segment, TriMesh)`: parry bounds a node by the
-/// distance between boxes, the node's and the segment's; a span is long and diagonal, its box
-/// covers most of a room-sized mesh, and the search then visits nearly every triangle (7 ms
-/// for 10⁴ triangles, against a 5 µs budget).
-fn mesh_distance(mesh: &parry3d_f64::shape::TriMesh, span: &Span, bound: f64) -> f64 {
-    let nv = |v: parry3d_f64::math::Vector| nalgebra::Vector3::new(v.x, v.y, v.z);
-    let max_cost = if bound.is_finite() { bound * bound } else { f64::MAX };
-    let inv = span.d.map(|x| 1.0 / x);
-    let best = mesh.bvh().find_best(
-        max_cost,
-        |node, best| {
-            let (lo, hi) = (nv(node.mins()), nv(node.maxs()));
-            if segment::segment_hits_box(span, &inv, &lo, &hi) {
-                return 0.0;
-            }
-            // A cheap lower bound prunes; the nodes it keeps get their exact cost, which
-            // orders the search well.
-            if best < f64::MAX && segment::segment_box_lower_bound(span, &inv, &lo, &hi, best.sqrt()) >= best {
-                return f64::MAX;
-            }
-            segment::segment_aabb_distance_squared(&span.p, &span.d, &lo, &hi)
-        },
-        |leaf, _| {
-            let t = mesh.triangle(leaf);
-            Some(segment::segment_triangle_distance_squared(
-                span,
-                &nv(t.a),
-                &nv(t.b),
-                &nv(t.c),
-            ))
-        },
-    );
-    best.map_or(f64::INFINITY, |(_, d2)| d2.sqrt())
 }
 
 /// Body–obstacle: their distance, or, when they overlap, minus the deepest body vertex inside
