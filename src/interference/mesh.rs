@@ -1,41 +1,615 @@
-//! Distance from a cable span to a triangle mesh obstacle.
+//! Distance from cable spans to a triangle mesh obstacle.
+//!
+//! Hand-written rather than parry's `distance(Segment, TriMesh)`: parry bounds a node by the
+//! distance between boxes, the node's and the segment's; a span is long and diagonal, its box
+//! covers most of a room-sized mesh, and the search then visits nearly every triangle (7 ms for
+//! 10⁴ triangles, against a 5 µs budget for a whole pose of 8 cables). parry's own BVH, searched
+//! with an exact segment–box cost, spent 12.6 µs on that pose: one triangle per leaf (depth
+//! ~14) and a costly node test. [`MeshTree`] is built once per mesh: four boxes per node, up to
+//! [`LEAF`] triangles per leaf with their unit normals, and a branch-free lower bound per box.
 
-use super::segment::{self, Span};
+#![allow(clippy::needless_range_loop)]
 
-/// Distance from `span` to a triangle mesh, or inf when it is at least `bound`: parry's BVH,
-/// searched best first with an exact segment–box distance as each node's cost, after a cheap
-/// reject (the segment misses the box grown by the best distance so far: a slab test).
-/// Hand-written rather than parry's `distance(Segment, TriMesh)`: parry bounds a node by the
-/// distance between boxes, the node's and the segment's; a span is long and diagonal, its box
-/// covers most of a room-sized mesh, and the search then visits nearly every triangle (7 ms
-/// for 10⁴ triangles, against a 5 µs budget).
-pub(crate) fn mesh_distance(mesh: &parry3d_f64::shape::TriMesh, span: &Span, bound: f64) -> f64 {
-    let nv = |v: parry3d_f64::math::Vector| nalgebra::Vector3::new(v.x, v.y, v.z);
-    let max_cost = if bound.is_finite() { bound * bound } else { f64::MAX };
-    let inv = span.d.map(|x| 1.0 / x);
-    let best = mesh.bvh().find_best(
-        max_cost,
-        |node, best| {
-            let (lo, hi) = (nv(node.mins()), nv(node.maxs()));
-            if segment::segment_hits_box(span, &inv, &lo, &hi) {
-                return 0.0;
+use nalgebra::Vector3;
+
+use super::segment::{segment_triangle_distance_squared, Span};
+
+/// Triangles per leaf, at most.
+const LEAF: usize = 4;
+/// Children per node, at most.
+const WIDE: usize = 4;
+/// Depth bound of the tree: median splits halve the triangles twice per level, so 2^32
+/// triangles need at most 16 levels.
+const MAX_DEPTH: usize = 24;
+/// Entries of the search stack: each level pushes at most WIDE − 1 siblings.
+const STACK: usize = MAX_DEPTH * (WIDE - 1) + WIDE;
+
+/// A child box: centre and half size (grown by a few ulps so rounding never shrinks it).
+#[derive(Clone, Copy, Debug)]
+struct Child {
+    centre: [f64; 3],
+    half: [f64; 3],
+    /// Internal child: the node index. Leaf: the first triangle.
+    first: u32,
+    /// 0 for an internal child, else the number of triangles of the leaf.
+    count: u32,
+}
+
+#[derive(Clone, Debug)]
+struct Node {
+    children: [Child; WIDE],
+    len: usize,
+}
+
+/// A triangle with its unit normal (zero for a degenerate triangle).
+#[derive(Clone, Copy, Debug)]
+struct Triangle {
+    a: Vector3<f64>,
+    b: Vector3<f64>,
+    c: Vector3<f64>,
+    normal: Vector3<f64>,
+}
+
+/// A mesh's search tree, built once (the obstacle is immutable).
+#[derive(Clone, Debug)]
+pub struct MeshTree {
+    nodes: Vec<Node>,
+    triangles: Vec<Triangle>,
+    /// The root's box, as a child (for ordering the spans).
+    root: Child,
+}
+
+fn bounds(tris: &[Triangle]) -> ([f64; 3], [f64; 3]) {
+    let (mut lo, mut hi) = ([f64::INFINITY; 3], [f64::NEG_INFINITY; 3]);
+    for t in tris {
+        for v in [&t.a, &t.b, &t.c] {
+            for k in 0..3 {
+                lo[k] = lo[k].min(v[k]);
+                hi[k] = hi[k].max(v[k]);
             }
-            // A cheap lower bound prunes; the nodes it keeps get their exact cost, which
-            // orders the search well.
-            if best < f64::MAX && segment::segment_box_lower_bound(span, &inv, &lo, &hi, best.sqrt()) >= best {
-                return f64::MAX;
+        }
+    }
+    (lo, hi)
+}
+
+fn child(tris: &[Triangle], first: u32, count: u32) -> Child {
+    let (lo, hi) = bounds(tris);
+    let mut centre = [0.0; 3];
+    let mut half = [0.0; 3];
+    for k in 0..3 {
+        centre[k] = 0.5 * (lo[k] + hi[k]);
+        // Grown by 8 ulps of the largest coordinate: the box holds its triangles after rounding.
+        half[k] = 0.5 * (hi[k] - lo[k]) + 8.0 * f64::EPSILON * lo[k].abs().max(hi[k].abs());
+    }
+    Child {
+        centre,
+        half,
+        first,
+        count,
+    }
+}
+
+fn centroid(t: &Triangle, k: usize) -> f64 {
+    t.a[k] + t.b[k] + t.c[k]
+}
+
+/// Splits `tris` at the median of the centroids along the axis of their largest spread.
+fn split(tris: &mut [Triangle]) -> usize {
+    let (mut lo, mut hi) = ([f64::INFINITY; 3], [f64::NEG_INFINITY; 3]);
+    for t in tris.iter() {
+        for k in 0..3 {
+            lo[k] = lo[k].min(centroid(t, k));
+            hi[k] = hi[k].max(centroid(t, k));
+        }
+    }
+    let axis = (0..3)
+        .max_by(|&i, &j| (hi[i] - lo[i]).total_cmp(&(hi[j] - lo[j])))
+        .unwrap_or(0);
+    let mid = tris.len() / 2;
+    tris.select_nth_unstable_by(mid, |x, y| centroid(x, axis).total_cmp(&centroid(y, axis)));
+    mid
+}
+
+impl MeshTree {
+    /// The tree of the triangles (indices into `vertices`, already checked in range).
+    pub fn new(vertices: &[Vector3<f64>], triangles: &[[u32; 3]]) -> MeshTree {
+        let mut tris: Vec<Triangle> = triangles
+            .iter()
+            .map(|t| {
+                let (a, b, c) = (
+                    vertices[t[0] as usize],
+                    vertices[t[1] as usize],
+                    vertices[t[2] as usize],
+                );
+                let n = (b - a).cross(&(c - a));
+                let norm = n.norm();
+                let normal = if norm > 1e-300 && norm.is_finite() {
+                    n / norm
+                } else {
+                    Vector3::zeros()
+                };
+                Triangle { a, b, c, normal }
+            })
+            .collect();
+        let mut nodes = Vec::new();
+        let len = tris.len();
+        let root = child(&tris, 0, 0);
+        build(&mut nodes, &mut tris, 0, 1);
+        debug_assert!(nodes.len() <= len.max(1));
+        MeshTree {
+            nodes,
+            triangles: tris,
+            root,
+        }
+    }
+}
+
+/// Builds the node for `tris` (which start at triangle `offset`), returns its index.
+fn build(nodes: &mut Vec<Node>, tris: &mut [Triangle], offset: usize, depth: usize) -> u32 {
+    let index = nodes.len();
+    nodes.push(Node {
+        children: [Child {
+            centre: [0.0; 3],
+            half: [0.0; 3],
+            first: 0,
+            count: 0,
+        }; WIDE],
+        len: 0,
+    });
+    // Up to four groups: two levels of median splits (fewer for small sets).
+    let mut groups: [(usize, usize); WIDE] = [(0, 0); WIDE];
+    let mut len = 0;
+    // (Median splits never reach MAX_DEPTH; past it, the rest would be one leaf.)
+    if tris.len() <= LEAF || depth >= MAX_DEPTH {
+        groups[0] = (0, tris.len());
+        len = 1;
+    } else {
+        let mid = split(tris);
+        for (start, end) in [(0, mid), (mid, tris.len())] {
+            if end - start <= LEAF {
+                groups[len] = (start, end);
+                len += 1;
+            } else {
+                let m = start + split(&mut tris[start..end]);
+                groups[len] = (start, m);
+                groups[len + 1] = (m, end);
+                len += 2;
             }
-            segment::segment_aabb_distance_squared(&span.p, &span.d, &lo, &hi)
-        },
-        |leaf, _| {
-            let t = mesh.triangle(leaf);
-            Some(segment::segment_triangle_distance_squared(
-                span,
-                &nv(t.a),
-                &nv(t.b),
-                &nv(t.c),
-            ))
-        },
-    );
-    best.map_or(f64::INFINITY, |(_, d2)| d2.sqrt())
+        }
+    }
+    let mut children = nodes[index].children;
+    for (slot, &(start, end)) in children.iter_mut().zip(&groups[..len]) {
+        let part = &mut tris[start..end];
+        *slot = if part.len() <= LEAF || depth >= MAX_DEPTH {
+            child(part, (offset + start) as u32, part.len() as u32)
+        } else {
+            let node = build(nodes, part, offset + start, depth + 1);
+            child(part, node, 0)
+        };
+    }
+    nodes[index].children = children;
+    nodes[index].len = len;
+    index as u32
+}
+
+/// A span with what the box bound needs, computed once per pose.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct SpanQuery {
+    span: Span,
+    /// Centre and half extent of the span's box.
+    mid: [f64; 3],
+    ext: [f64; 3],
+    /// Unit axes d × e_k (zero when d ∥ e_k), the span's coordinate on each (constant along
+    /// it) and their absolute components.
+    axes: [[f64; 3]; 3],
+    along: [f64; 3],
+    abs_axes: [[f64; 3]; 3],
+}
+
+impl SpanQuery {
+    pub fn new(span: &Span) -> SpanQuery {
+        let (p, d) = (&span.p, &span.d);
+        let q = span.end();
+        let mut mid = [0.0; 3];
+        let mut ext = [0.0; 3];
+        for k in 0..3 {
+            mid[k] = 0.5 * (p[k] + q[k]);
+            ext[k] = 0.5 * (p[k] - q[k]).abs();
+        }
+        let raw = [
+            [0.0, d.z, -d.y], // d × e_x
+            [-d.z, 0.0, d.x], // d × e_y
+            [d.y, -d.x, 0.0], // d × e_z
+        ];
+        let mut axes = [[0.0; 3]; 3];
+        let mut along = [0.0; 3];
+        let mut abs_axes = [[0.0; 3]; 3];
+        for k in 0..3 {
+            let a = raw[k];
+            let norm = (a[0] * a[0] + a[1] * a[1] + a[2] * a[2]).sqrt();
+            if norm > 1e-150 && norm.is_finite() {
+                let u = [a[0] / norm, a[1] / norm, a[2] / norm];
+                axes[k] = u;
+                along[k] = u[0] * p.x + u[1] * p.y + u[2] * p.z;
+                abs_axes[k] = [u[0].abs(), u[1].abs(), u[2].abs()];
+            }
+        }
+        SpanQuery {
+            span: *span,
+            mid,
+            ext,
+            axes,
+            along,
+            abs_axes,
+        }
+    }
+
+    /// A lower bound on the squared distance from the span to the box. Each term projects both
+    /// onto an orthonormal pair (e_k, d × e_k): the span becomes a segment across e_k at one
+    /// coordinate on d × e_k, the box lies within the product of its two intervals, and a
+    /// projection never lengthens a distance. Also the distance between the two boxes.
+    #[inline(always)]
+    fn lower_bound(&self, b: &Child) -> f64 {
+        let mut gap = [0.0; 3];
+        for k in 0..3 {
+            gap[k] = ((b.centre[k] - self.mid[k]).abs() - (b.half[k] + self.ext[k])).max(0.0);
+        }
+        let mut best = gap[0] * gap[0] + gap[1] * gap[1] + gap[2] * gap[2];
+        for k in 0..3 {
+            let u = &self.axes[k];
+            let w = &self.abs_axes[k];
+            let centre = u[0] * b.centre[0] + u[1] * b.centre[1] + u[2] * b.centre[2];
+            let radius = w[0] * b.half[0] + w[1] * b.half[1] + w[2] * b.half[2];
+            let cross = ((centre - self.along[k]).abs() - radius).max(0.0);
+            best = best.max(gap[k] * gap[k] + cross * cross);
+        }
+        best
+    }
+}
+
+impl MeshTree {
+    /// Squared lower bound from the span to the whole mesh (its root box).
+    pub fn root_lower_bound(&self, query: &SpanQuery) -> f64 {
+        query.lower_bound(&self.root)
+    }
+
+    /// Distance from `span` to the mesh, or inf when it is at least `bound` (exact below it).
+    /// Depth first, nearest box first; a box is skipped when its lower bound reaches the best
+    /// distance so far, a triangle when the distance to its plane does.
+    pub fn distance(&self, query: &SpanQuery, bound: f64) -> f64 {
+        if self.nodes.is_empty() {
+            return f64::INFINITY;
+        }
+        let span = &query.span;
+        let mut best = if bound.is_finite() {
+            bound * bound
+        } else {
+            f64::INFINITY
+        };
+        let mut found = false;
+        let (p, q) = (span.p, span.end());
+        // The stack holds (first, count, lower bound) of children, pushed farthest first.
+        let mut stack: [(u32, u32, f64); STACK] = [(0, 0, 0.0); STACK];
+        let lb = query.lower_bound(&self.root);
+        if lb >= best {
+            return f64::INFINITY;
+        }
+        stack[0] = (0, 0, lb);
+        let mut top = 1;
+        while top > 0 {
+            top -= 1;
+            let (first, count, lb) = stack[top];
+            if lb >= best {
+                continue;
+            }
+            if count > 0 {
+                let start = first as usize;
+                let end = start + count as usize;
+                for t in self.triangles.get(start..end).unwrap_or(&[]) {
+                    let hp = t.normal.dot(&(p - t.a));
+                    let hq = t.normal.dot(&(q - t.a));
+                    // Both ends on one side: the plane is nearer than the triangle.
+                    let plane = if hp * hq > 0.0 { hp.abs().min(hq.abs()) } else { 0.0 };
+                    if plane * plane >= best {
+                        continue;
+                    }
+                    let d2 = segment_triangle_distance_squared(span, &t.a, &t.b, &t.c);
+                    if d2 < best {
+                        best = d2;
+                        found = true;
+                    }
+                }
+                continue;
+            }
+            let Some(node) = self.nodes.get(first as usize) else {
+                continue;
+            };
+            // Children nearer than the best, sorted farthest first (pushed first, popped last).
+            let mut kids: [(usize, f64); WIDE] = [(0, f64::INFINITY); WIDE];
+            let mut n = 0;
+            for (i, c) in node.children[..node.len.min(WIDE)].iter().enumerate() {
+                let lb = query.lower_bound(c);
+                if lb < best {
+                    let mut j = n;
+                    while j > 0 && kids[j - 1].1 < lb {
+                        kids[j] = kids[j - 1];
+                        j -= 1;
+                    }
+                    kids[j] = (i, lb);
+                    n += 1;
+                }
+            }
+            for &(i, lb) in &kids[..n] {
+                // The depth bound keeps the stack in range (MAX_DEPTH levels of WIDE − 1 siblings).
+                if top < STACK {
+                    let c = &node.children[i];
+                    stack[top] = (c.first, c.count, lb);
+                    top += 1;
+                }
+            }
+        }
+        if found {
+            best.sqrt()
+        } else {
+            f64::INFINITY
+        }
+    }
+}
+
+/// The cable–mesh terms (distance − allowed distance, allowed = radius + margin) of the spans
+/// [a_i, b_i] into `terms`, exact for every span whose term could lower `clearance` or
+/// interfere, inf for the others; returns the clearance lowered by them. Spans go nearest
+/// first by a lower bound to the mesh's box, so the first search sets a tight bound for the
+/// rest, and the search stops at the first span whose bound cannot matter. `spans` and
+/// `order` are scratch of the spans' length.
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn span_terms(
+    tree: &MeshTree,
+    a: &[Vector3<f64>],
+    b: &[Vector3<f64>],
+    radii: &[f64],
+    margin: f64,
+    mut clearance: f64,
+    spans: &mut [SpanQuery],
+    order: &mut [(f64, usize)],
+    terms: &mut [f64],
+) -> f64 {
+    let n = a
+        .len()
+        .min(b.len())
+        .min(radii.len())
+        .min(spans.len())
+        .min(order.len())
+        .min(terms.len());
+    for i in 0..n {
+        spans[i] = SpanQuery::new(&Span::new(&a[i], &b[i]));
+        order[i] = (tree.root_lower_bound(&spans[i]).sqrt() - (radii[i] + margin), i);
+        terms[i] = f64::INFINITY;
+        let mut j = i;
+        while j > 0 && order[j - 1].0 > order[j].0 {
+            order.swap(j - 1, j);
+            j -= 1;
+        }
+    }
+    for &(lower, i) in &order[..n] {
+        // Terms at least this neither interfere nor lower the clearance; the rest are larger.
+        let slack = clearance.max(0.0);
+        if lower >= slack {
+            break;
+        }
+        let allowed = radii[i] + margin;
+        let term = tree.distance(&spans[i], allowed + slack) - allowed;
+        terms[i] = term;
+        clearance = clearance.min(term);
+    }
+    clearance
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use proptest::prelude::*;
+
+    fn dist(tree: &MeshTree, span: &Span, bound: f64) -> f64 {
+        tree.distance(&SpanQuery::new(span), bound)
+    }
+
+    fn brute(vertices: &[Vector3<f64>], triangles: &[[u32; 3]], span: &Span) -> f64 {
+        triangles
+            .iter()
+            .map(|t| {
+                segment_triangle_distance_squared(
+                    span,
+                    &vertices[t[0] as usize],
+                    &vertices[t[1] as usize],
+                    &vertices[t[2] as usize],
+                )
+            })
+            .fold(f64::INFINITY, f64::min)
+            .sqrt()
+    }
+
+    /// A bumpy k × k grid over [-0.5, 0.5]² at height z.
+    fn grid(k: usize, z: f64, bump: f64) -> (Vec<Vector3<f64>>, Vec<[u32; 3]>) {
+        let mut vertices = Vec::new();
+        for i in 0..=k {
+            for j in 0..=k {
+                let (x, y) = (i as f64 / k as f64 - 0.5, j as f64 / k as f64 - 0.5);
+                vertices.push(Vector3::new(x, y, z + bump * (7.0 * x).sin() * (5.0 * y).cos()));
+            }
+        }
+        let at = |i: usize, j: usize| (i * (k + 1) + j) as u32;
+        let mut triangles = Vec::new();
+        for i in 0..k {
+            for j in 0..k {
+                triangles.push([at(i, j), at(i + 1, j), at(i + 1, j + 1)]);
+                triangles.push([at(i, j), at(i + 1, j + 1), at(i, j + 1)]);
+            }
+        }
+        (vertices, triangles)
+    }
+
+    /// A span for the grid tests from six numbers in [-1, 1]: kind 0 skims the grid (within
+    /// ±0.03 of it, so near or touching), 1 runs from above to below its footprint (crossing or
+    /// nearly), 2 runs 0.5 to 1.5 above or below it (far).
+    fn grid_span(s: &[f64], kind: usize) -> Span {
+        let (p, q) = match kind {
+            0 => (
+                Vector3::new(s[0], s[1], 0.03 * s[2]),
+                Vector3::new(s[3], s[4], 0.03 * s[5]),
+            ),
+            1 => (
+                Vector3::new(0.6 * s[0], 0.6 * s[1], 0.1 + 0.5 * s[2].abs()),
+                Vector3::new(0.6 * s[3], 0.6 * s[4], -0.1 - 0.5 * s[5].abs()),
+            ),
+            _ => {
+                let lift = (1.0 + 0.5 * s[2]).copysign(s[5]);
+                (
+                    Vector3::new(3.0 * s[0], 3.0 * s[1], lift),
+                    Vector3::new(3.0 * s[3], 3.0 * s[4], lift + 0.4 * s[5]),
+                )
+            }
+        };
+        Span::new(&p, &q)
+    }
+
+    fn check(vertices: &[Vector3<f64>], triangles: &[[u32; 3]], span: &Span, bound: f64) -> Result<f64, TestCaseError> {
+        let tree = MeshTree::new(vertices, triangles);
+        let exact = brute(vertices, triangles, span);
+        let d = dist(&tree, span, f64::INFINITY);
+        prop_assert!((d - exact).abs() <= 1e-12, "{d} vs brute force {exact}");
+        prop_assert!(tree.root_lower_bound(&SpanQuery::new(span)) <= exact * exact + 1e-12);
+        let bounded = dist(&tree, span, bound);
+        if exact < bound - 1e-12 {
+            prop_assert!(
+                (bounded - exact).abs() <= 1e-12,
+                "bounded {bounded} vs {exact} < {bound}"
+            );
+        } else if exact > bound + 1e-12 {
+            prop_assert_eq!(bounded, f64::INFINITY);
+        }
+        Ok(exact)
+    }
+
+    #[test]
+    fn hand_cases() {
+        let (v, t) = grid(4, 0.0, 0.0);
+        let tree = MeshTree::new(&v, &t);
+        // 0.3 above the flat grid, across it; beside it; through it.
+        let above = Span::new(&Vector3::new(-1.0, 0.1, 0.3), &Vector3::new(1.0, -0.2, 0.3));
+        assert!((dist(&tree, &above, f64::INFINITY) - 0.3).abs() < 1e-15);
+        let beside = Span::new(&Vector3::new(0.9, -2.0, 0.0), &Vector3::new(0.9, 2.0, 0.0));
+        assert!((dist(&tree, &beside, f64::INFINITY) - 0.4).abs() < 1e-15);
+        assert_eq!(dist(&tree, &beside, 0.4), f64::INFINITY);
+        let through = Span::new(&Vector3::new(0.1, 0.1, -1.0), &Vector3::new(0.2, 0.0, 1.0));
+        assert_eq!(dist(&tree, &through, f64::INFINITY), 0.0);
+        // A one-triangle mesh and a degenerate (zero-area) triangle.
+        let v = vec![Vector3::zeros(), Vector3::x(), Vector3::y(), Vector3::x() * 2.0];
+        let one = MeshTree::new(&v, &[[0, 1, 2]]);
+        let point = Span::new(&Vector3::new(0.2, 0.2, 0.5), &Vector3::new(0.2, 0.2, 0.5));
+        assert!((dist(&one, &point, f64::INFINITY) - 0.5).abs() < 1e-15);
+        let flat = MeshTree::new(&v, &[[0, 1, 3]]);
+        assert!((dist(&flat, &point, f64::INFINITY) - (0.2f64 * 0.2 + 0.25).sqrt()).abs() < 1e-15);
+    }
+
+    proptest! {
+        /// Random triangle soups and random spans: far, near and crossing.
+        #[test]
+        fn matches_brute_force_on_soups(
+            c in prop::collection::vec(-1.0f64..1.0, 9 * 40),
+            n in 1usize..40,
+            s in prop::collection::vec(-1.5f64..1.5, 6),
+            scale in prop::sample::select(vec![0.0, 0.05, 1.0, 4.0]),
+            bound in 0.0f64..1.0,
+        ) {
+            let vertices: Vec<Vector3<f64>> = c.chunks(3).map(|x| Vector3::new(x[0], x[1], x[2] * 0.3)).collect();
+            let triangles: Vec<[u32; 3]> = (0..n).map(|i| [3 * i as u32, 3 * i as u32 + 1, 3 * i as u32 + 2]).collect();
+            let p = Vector3::new(s[0], s[1], s[2]);
+            let q = p + Vector3::new(s[3], s[4], s[5]) * scale;
+            check(&vertices, &triangles, &Span::new(&p, &q), bound)?;
+        }
+
+        /// Bumpy grids (up to 3200 triangles, the bench's shape) and long spans skimming,
+        /// crossing and far from them.
+        #[test]
+        fn matches_brute_force_on_grids(
+            k in 1usize..40,
+            bump in prop::sample::select(vec![0.0, 0.01, 0.2]),
+            s in prop::collection::vec(-1.0f64..1.0, 6),
+            kind in 0usize..3,
+            bound in 0.0f64..0.5,
+        ) {
+            let (v, t) = grid(k, 0.0, bump);
+            check(&v, &t, &grid_span(&s, kind), bound)?;
+        }
+    }
+
+    proptest! {
+        /// The ordered, bounded search over all spans of a pose gives the clearance of a
+        /// search per span without a bound, and every contact.
+        #[test]
+        fn span_terms_match_one_search_per_span(
+            s in prop::collection::vec(-1.0f64..1.0, 6 * 8),
+            kinds in prop::collection::vec(0usize..3, 8),
+            radii in prop::collection::vec(0.0f64..0.02, 8),
+            margin in 0.0f64..0.01,
+            clearance in prop::sample::select(vec![f64::INFINITY, 0.3, 0.01, 0.0, -0.01]),
+        ) {
+            let (v, t) = grid(12, 0.0, 0.01);
+            let tree = MeshTree::new(&v, &t);
+            let spans: Vec<Span> = (0..8).map(|i| grid_span(&s[6 * i..6 * i + 6], kinds[i])).collect();
+            let a: Vec<Vector3<f64>> = spans.iter().map(|x| x.p).collect();
+            let b: Vec<Vector3<f64>> = spans.iter().map(|x| x.end()).collect();
+            let mut scratch = [SpanQuery::default(); 8];
+            let mut order = [(0.0, 0); 8];
+            let mut terms = [0.0; 8];
+            let got = span_terms(&tree, &a, &b, &radii, margin, clearance, &mut scratch, &mut order, &mut terms);
+            let mut expected = clearance;
+            for i in 0..8 {
+                let exact = brute(&v, &t, &spans[i]) - (radii[i] + margin);
+                expected = expected.min(exact);
+                if terms[i].is_finite() {
+                    prop_assert!((terms[i] - exact).abs() <= 1e-12, "span {i}: {} vs {exact}", terms[i]);
+                } else {
+                    prop_assert!(exact >= clearance.max(0.0) - 1e-12 || exact >= got - 1e-12);
+                }
+                prop_assert_eq!(terms[i] < 0.0, exact < 0.0, "span {}: {} vs {}", i, terms[i], exact);
+            }
+            prop_assert!((got - expected).abs() <= 1e-12, "{got} vs {expected}");
+        }
+    }
+
+    /// The grid spans are crossing (distance 0), near (< 0.05) and far (> 0.5) in turn: the
+    /// property tests meet every case.
+    #[test]
+    fn the_grid_cases_cover_near_far_and_crossing() {
+        let (v, t) = grid(10, 0.0, 0.01);
+        let tree = MeshTree::new(&v, &t);
+        let mut seed = 1u64;
+        let mut next = || {
+            seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            ((seed >> 11) as f64 / (1u64 << 53) as f64) * 2.0 - 1.0
+        };
+        let mut kinds = [[0; 3]; 3];
+        for round in 0..300 {
+            let s: Vec<f64> = (0..6).map(|_| next()).collect();
+            let span = grid_span(&s, round % 3);
+            let d = dist(&tree, &span, f64::INFINITY);
+            assert!((d - brute(&v, &t, &span)).abs() <= 1e-12);
+            let class = if d == 0.0 {
+                0
+            } else if d < 0.05 {
+                1
+            } else if d > 0.5 {
+                2
+            } else {
+                continue;
+            };
+            kinds[round % 3][class] += 1;
+        }
+        // Skimming spans touch or pass near; crossing ones cross; far ones are far.
+        assert!(kinds[0][0] > 10 && kinds[0][1] > 10, "{kinds:?}");
+        assert!(kinds[1][0] > 50, "{kinds:?}");
+        assert!(kinds[2][2] > 90, "{kinds:?}");
+    }
 }

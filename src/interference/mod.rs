@@ -106,6 +106,10 @@ pub struct InterferenceData {
     pub obstacles: Vec<[usize; 2]>,
     /// Obstacles that the platform body overlaps.
     pub body_obstacles: Vec<usize>,
+    /// Scratch of the cable–mesh checks (mesh.rs): spans, their search order, their terms.
+    mesh_spans: Vec<mesh::SpanQuery>,
+    mesh_order: Vec<(f64, usize)>,
+    mesh_terms: Vec<f64>,
 }
 
 impl Interference {
@@ -171,6 +175,9 @@ impl Interference {
             platform: Vec::with_capacity(n),
             obstacles: Vec::with_capacity(n * m),
             body_obstacles: Vec::with_capacity(m),
+            mesh_spans: vec![mesh::SpanQuery::default(); n],
+            mesh_order: vec![(0.0, 0); n],
+            mesh_terms: vec![f64::INFINITY; n],
         }
     }
 
@@ -302,25 +309,42 @@ impl Interference {
         if !self.obstacles.is_empty() {
             let identity = ParryPose::IDENTITY;
             for (k, obstacle) in self.obstacles.iter().enumerate() {
-                for i in 0..n {
-                    let d = if let Some(mesh) = obstacle.shape.as_trimesh() {
-                        // Only distances that could lower the clearance (or interfere) matter.
-                        let allowed = self.radii[i] + self.margin;
-                        let bound = allowed + clearance.max(0.0);
-                        mesh::mesh_distance(mesh, &Span::new(&a[i], &b[i]), bound)
-                    } else {
+                if let ShapeKind::Mesh(mesh) = obstacle.kind() {
+                    // Only terms that could lower the clearance (or interfere) are exact.
+                    clearance = mesh::span_terms(
+                        &mesh.tree,
+                        a,
+                        b,
+                        &self.radii,
+                        self.margin,
+                        clearance,
+                        &mut scratch.mesh_spans,
+                        &mut scratch.mesh_order,
+                        &mut scratch.mesh_terms,
+                    );
+                    for (i, &term) in scratch.mesh_terms.iter().enumerate() {
+                        if term < 0.0 {
+                            if full {
+                                scratch.obstacles.push([i, k]);
+                            } else if stop {
+                                return Ok(Summary { free: false, clearance });
+                            }
+                        }
+                    }
+                } else {
+                    for i in 0..n {
                         let segment = Segment::new(glam(&a[i]), glam(&b[i]));
-                        query::distance(&identity, &segment, &obstacle.pose, &*obstacle.shape)
+                        let d = query::distance(&identity, &segment, &obstacle.pose, &*obstacle.shape)
                             .map_err(|_| CdprError::invalid("obstacles", "parry cannot measure this shape"))?
-                            .distance
-                    };
-                    let term = d - (self.radii[i] + self.margin);
-                    clearance = clearance.min(term);
-                    if term < 0.0 {
-                        if full {
-                            scratch.obstacles.push([i, k]);
-                        } else if stop {
-                            return Ok(Summary { free: false, clearance });
+                            .distance;
+                        let term = d - (self.radii[i] + self.margin);
+                        clearance = clearance.min(term);
+                        if term < 0.0 {
+                            if full {
+                                scratch.obstacles.push([i, k]);
+                            } else if stop {
+                                return Ok(Summary { free: false, clearance });
+                            }
                         }
                     }
                 }

@@ -27,6 +27,8 @@ pub struct Mesh {
     vertices: Vec<Vector3<f64>>,
     triangles: Vec<[u32; 3]>,
     shape: SharedShape,
+    /// The search tree for span distances (src/interference/mesh.rs).
+    pub(crate) tree: super::mesh::MeshTree,
 }
 
 impl std::fmt::Debug for Mesh {
@@ -65,10 +67,12 @@ impl Mesh {
         }
         let shape = TriMesh::new(vertices.iter().map(glam).collect(), triangles.clone())
             .map_err(|e| CdprError::invalid("triangles", format!("not a triangle mesh: {e:?}")))?;
+        let tree = super::mesh::MeshTree::new(&vertices, &triangles);
         Ok(Mesh {
             vertices,
             triangles,
             shape: SharedShape::new(shape),
+            tree,
         })
     }
     pub fn vertices(&self) -> &[Vector3<f64>] {
