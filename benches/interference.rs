@@ -1,6 +1,12 @@
 //! Interference budgets: one pose of an 8-cable 6-DoF robot, cable–cable only (≤ 0.5 µs), and
-//! with a 10⁴-triangle mesh obstacle (≤ 5 µs). Both time the full check (no early exit) with
-//! the inverse kinematics included. Run: `cargo bench --bench interference`.
+//! with a 10⁴-triangle mesh obstacle (≤ 5 µs). Every case times the full check (no early exit)
+//! with the inverse kinematics included. Run: `cargo bench --bench interference`.
+//!
+//! The mesh cases: `cable_cable_8_mesh_10k` (two spans touch, the clearance 0 bounds every mesh
+//! search), and, without the cable pairs (the first search starts unbounded),
+//! `mesh_10k_only_8_spans` (the mesh 0.2 m under the platform, within 3 mm of the lower spans),
+//! `mesh_10k_far_8_spans` (1.3 m under it, ~0.9 m from every span: the exact minimum still has
+//! to be found) and `mesh_10k_crossing_8_spans` (0.25 m under it, the lower spans cross it).
 //!
 //! Criterion times wall clock. On a shared machine the thread is off the CPU part of the time,
 //! so each case also prints its on-CPU time per call (Linux `/proc/thread-self/schedstat`).
@@ -83,9 +89,12 @@ fn bench(c: &mut Criterion) {
     assert_eq!(robot.n_cables(), 8);
     let q = robot.home().unwrap().to_vec();
     // The mesh just under the platform: close to the lower spans (the hard case).
-    let mesh = Arc::new(grid_mesh(71, q[2] - 0.2));
+    let mesh_at = |drop: f64| vec![Obstacle::new(ShapeKind::Mesh(Arc::new(grid_mesh(71, q[2] - drop)))).unwrap()];
+    let room = mesh_at(0.2);
+    let ShapeKind::Mesh(mesh) = room[0].kind() else {
+        unreachable!()
+    };
     assert!(mesh.triangles().len() >= 10_000);
-    let room = vec![Obstacle::new(ShapeKind::Mesh(mesh)).unwrap()];
     // Cable–cable first leaves a clearance of 0 at home (two spans touch), which bounds the
     // mesh searches; without the cable pairs the first search starts unbounded (the worst case).
     let cases = [
@@ -98,8 +107,41 @@ fn bench(c: &mut Criterion) {
             "mesh_10k_only_8_spans",
             Interference::new(&robot, room, 0.0).unwrap().with_cable_pairs(false),
         ),
+        (
+            "mesh_10k_far_8_spans",
+            Interference::new(&robot, mesh_at(1.3), 0.0)
+                .unwrap()
+                .with_cable_pairs(false),
+        ),
+        (
+            "mesh_10k_crossing_8_spans",
+            Interference::new(&robot, mesh_at(0.25), 0.001)
+                .unwrap()
+                .with_cable_pairs(false),
+        ),
     ];
+    // What each mesh case measures: the clearance at home.
     let mut data = robot.data();
+    for (name, checker) in &cases[2..] {
+        let mut scratch = checker.data();
+        let s = checker
+            .check_mut(&robot, &q, CableModel::Point, Detail::Full, &mut data, &mut scratch)
+            .unwrap();
+        let (low, high) = match *name {
+            "mesh_10k_only_8_spans" => (0.0, 0.005),
+            "mesh_10k_far_8_spans" => (0.8, 1.0),
+            _ => (-0.0011, -0.0009),
+        };
+        assert!(
+            s.clearance >= low && s.clearance <= high,
+            "{name}: clearance {}",
+            s.clearance
+        );
+        println!(
+            "{name}: clearance {:.6} m, contacts {:?}",
+            s.clearance, scratch.obstacles
+        );
+    }
     let mut group = c.benchmark_group("interference");
     for (name, checker) in cases {
         let case = Case {

@@ -275,6 +275,7 @@ fn interference_checks_do_not_allocate() {
         [0.0, 0.0, 0.75, 0.0],
     ];
     let mut outcomes = std::collections::HashSet::new();
+    let mut mesh_contacts = std::collections::HashSet::new();
     for q in &poses {
         for model in [CableModel::Point, CableModel::Pulley] {
             for detail in [Detail::Full, Detail::Clearance, Detail::Free] {
@@ -290,10 +291,15 @@ fn interference_checks_do_not_allocate() {
                 });
                 assert_eq!(count, 0, "{q:?} {model:?} {detail:?}: {count} allocations");
                 outcomes.insert(free);
+                if detail == Detail::Full {
+                    // Whether a cable touches the mesh (obstacle 3): its search ran to a leaf.
+                    mesh_contacts.insert(scratch.obstacles.iter().any(|c| c[1] == 3));
+                }
             }
         }
     }
     assert_eq!(outcomes.len(), 2, "both free and interfering poses");
+    assert_eq!(mesh_contacts.len(), 2, "poses with and without a cable on the mesh");
     let path = [0.0, 0.0, 0.3, 0.0, 0.05, 0.0, 0.25, 0.2, 0.0, 0.0, 0.02, 0.0];
     checker.first_contact(&robot, &path, &mut data, &mut scratch).unwrap();
     let count = allocations_in(|| {

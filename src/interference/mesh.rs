@@ -35,6 +35,13 @@ struct Child {
     count: u32,
 }
 
+const EMPTY: Child = Child {
+    centre: [0.0; 3],
+    half: [0.0; 3],
+    first: 0,
+    count: 0,
+};
+
 #[derive(Clone, Debug)]
 struct Node {
     children: [Child; WIDE],
@@ -48,6 +55,8 @@ struct Triangle {
     b: Vector3<f64>,
     c: Vector3<f64>,
     normal: Vector3<f64>,
+    /// Its box.
+    bounds: Child,
 }
 
 /// A mesh's search tree, built once (the obstacle is immutable).
@@ -128,9 +137,18 @@ impl MeshTree {
                 } else {
                     Vector3::zeros()
                 };
-                Triangle { a, b, c, normal }
+                Triangle {
+                    a,
+                    b,
+                    c,
+                    normal,
+                    bounds: EMPTY,
+                }
             })
             .collect();
+        for t in tris.iter_mut() {
+            t.bounds = child(std::slice::from_ref(t), 0, 0);
+        }
         let mut nodes = Vec::new();
         let len = tris.len();
         let root = child(&tris, 0, 0);
@@ -199,11 +217,13 @@ pub struct SpanQuery {
     /// Centre and half extent of the span's box.
     mid: [f64; 3],
     ext: [f64; 3],
-    /// Unit axes d × e_k (zero when d ∥ e_k), the span's coordinate on each (constant along
-    /// it) and their absolute components.
-    axes: [[f64; 3]; 3],
-    along: [f64; 3],
-    abs_axes: [[f64; 3]; 3],
+    /// Unit axes d × e_k (zero when d ∥ e_k), then d̂ × (the longest of them): all normal to
+    /// the span; the span's coordinate on each (constant along it), their absolute components.
+    axes: [[f64; 3]; 4],
+    along: [f64; 4],
+    abs_axes: [[f64; 3]; 4],
+    /// The axis that the fourth completes to a basis of the plane normal to the span.
+    pair: usize,
 }
 
 impl SpanQuery {
@@ -221,18 +241,29 @@ impl SpanQuery {
             [-d.z, 0.0, d.x], // d × e_y
             [d.y, -d.x, 0.0], // d × e_z
         ];
-        let mut axes = [[0.0; 3]; 3];
-        let mut along = [0.0; 3];
-        let mut abs_axes = [[0.0; 3]; 3];
+        let mut axes = [[0.0; 3]; 4];
+        let mut norms = [0.0; 3];
         for k in 0..3 {
             let a = raw[k];
             let norm = (a[0] * a[0] + a[1] * a[1] + a[2] * a[2]).sqrt();
+            norms[k] = norm;
             if norm > 1e-150 && norm.is_finite() {
-                let u = [a[0] / norm, a[1] / norm, a[2] / norm];
-                axes[k] = u;
-                along[k] = u[0] * p.x + u[1] * p.y + u[2] * p.z;
-                abs_axes[k] = [u[0].abs(), u[1].abs(), u[2].abs()];
+                axes[k] = [a[0] / norm, a[1] / norm, a[2] / norm];
             }
+        }
+        let pair = (0..3).max_by(|&i, &j| norms[i].total_cmp(&norms[j])).unwrap_or(0);
+        let len = span.dd.sqrt();
+        if len > 1e-150 && len.is_finite() {
+            let (u, n) = (d / len, Vector3::from(axes[pair]));
+            let m = u.cross(&n);
+            axes[3] = [m.x, m.y, m.z];
+        }
+        let mut along = [0.0; 4];
+        let mut abs_axes = [[0.0; 3]; 4];
+        for k in 0..4 {
+            let u = axes[k];
+            along[k] = u[0] * p.x + u[1] * p.y + u[2] * p.z;
+            abs_axes[k] = [u[0].abs(), u[1].abs(), u[2].abs()];
         }
         SpanQuery {
             span: *span,
@@ -241,27 +272,34 @@ impl SpanQuery {
             axes,
             along,
             abs_axes,
+            pair,
         }
     }
 
-    /// A lower bound on the squared distance from the span to the box. Each term projects both
-    /// onto an orthonormal pair (e_k, d × e_k): the span becomes a segment across e_k at one
-    /// coordinate on d × e_k, the box lies within the product of its two intervals, and a
-    /// projection never lengthens a distance. Also the distance between the two boxes.
+    /// A lower bound on the squared distance from the span to the box, the largest of four.
+    /// Each projects both onto orthonormal axes, and a projection never lengthens a distance:
+    /// on (e_k, d × e_k) the span becomes a segment across e_k at one coordinate on d × e_k; on
+    /// the plane normal to the span it becomes a point; the box lies within the product of its
+    /// intervals. And the distance between the span's box and the box.
     #[inline(always)]
     fn lower_bound(&self, b: &Child) -> f64 {
         let mut gap = [0.0; 3];
         for k in 0..3 {
             gap[k] = ((b.centre[k] - self.mid[k]).abs() - (b.half[k] + self.ext[k])).max(0.0);
         }
-        let mut best = gap[0] * gap[0] + gap[1] * gap[1] + gap[2] * gap[2];
-        for k in 0..3 {
+        let mut cross = [0.0; 4];
+        for k in 0..4 {
             let u = &self.axes[k];
             let w = &self.abs_axes[k];
             let centre = u[0] * b.centre[0] + u[1] * b.centre[1] + u[2] * b.centre[2];
             let radius = w[0] * b.half[0] + w[1] * b.half[1] + w[2] * b.half[2];
-            let cross = ((centre - self.along[k]).abs() - radius).max(0.0);
-            best = best.max(gap[k] * gap[k] + cross * cross);
+            cross[k] = ((centre - self.along[k]).abs() - radius).max(0.0);
+        }
+        let boxes = gap[0] * gap[0] + gap[1] * gap[1] + gap[2] * gap[2];
+        let normal = cross[self.pair] * cross[self.pair] + cross[3] * cross[3];
+        let mut best = boxes.max(normal);
+        for k in 0..3 {
+            best = best.max(gap[k] * gap[k] + cross[k] * cross[k]);
         }
         best
     }
@@ -310,7 +348,7 @@ impl MeshTree {
                     let hq = t.normal.dot(&(q - t.a));
                     // Both ends on one side: the plane is nearer than the triangle.
                     let plane = if hp * hq > 0.0 { hp.abs().min(hq.abs()) } else { 0.0 };
-                    if plane * plane >= best {
+                    if plane * plane >= best || query.lower_bound(&t.bounds) >= best {
                         continue;
                     }
                     let d2 = segment_triangle_distance_squared(span, &t.a, &t.b, &t.c);
@@ -541,6 +579,26 @@ mod tests {
         ) {
             let (v, t) = grid(k, 0.0, bump);
             check(&v, &t, &grid_span(&s, kind), bound)?;
+        }
+    }
+
+    proptest! {
+        /// The box bound never exceeds the exact segment–box distance, and is often close.
+        #[test]
+        fn box_bound_is_below_the_exact_distance(c in prop::collection::vec(-1.0f64..1.0, 12)) {
+            let p = Vector3::new(c[0], c[1], c[2]) * 2.0;
+            let q = p + Vector3::new(c[3], c[4], c[5]) * 3.0;
+            let lo = Vector3::new(c[6], c[7], c[8]);
+            let hi = lo + Vector3::new(c[9], c[10], c[11]).abs() * 0.5;
+            let corners = [
+                Triangle { a: lo, b: hi, c: lo, normal: Vector3::zeros(), bounds: EMPTY },
+            ];
+            let bounds = child(&corners, 0, 0);
+            let query = SpanQuery::new(&Span::new(&p, &q));
+            let exact = super::super::segment::segment_aabb_distance_squared(&p, &(q - p), &lo, &hi);
+            let bound = query.lower_bound(&bounds);
+            prop_assert!(bound <= exact * (1.0 + 1e-12) + 1e-15, "{bound} above {exact}");
+            prop_assert!(bound >= 0.0);
         }
     }
 
