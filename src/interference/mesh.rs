@@ -307,6 +307,7 @@ impl SpanQuery {
 
 impl MeshTree {
     /// Squared lower bound from the span to the whole mesh (its root box).
+    #[cfg(test)]
     pub fn root_lower_bound(&self, query: &SpanQuery) -> f64 {
         query.lower_bound(&self.root)
     }
@@ -398,7 +399,7 @@ impl MeshTree {
 /// [a_i, b_i] into `terms`, exact for every span whose term could lower `clearance` or
 /// interfere, inf for the others; returns the clearance lowered by them. Spans go nearest
 /// first by a lower bound to the mesh's box, so the first search sets a tight bound for the
-/// rest, and the search stops at the first span whose bound cannot matter. `spans` and
+/// rest, and the loop stops at the first span whose bound cannot matter. `spans` and
 /// `order` are scratch of the spans' length.
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn span_terms(
@@ -419,9 +420,16 @@ pub(crate) fn span_terms(
         .min(spans.len())
         .min(order.len())
         .min(terms.len());
+    // Ordered by the distance between boxes, the span's and the mesh's: no division, no
+    // setup; each search's own first test is the finer bound on the mesh's box.
     for i in 0..n {
-        spans[i] = SpanQuery::new(&Span::new(&a[i], &b[i]));
-        order[i] = (tree.root_lower_bound(&spans[i]).sqrt() - (radii[i] + margin), i);
+        let mut gap2 = 0.0;
+        for k in 0..3 {
+            let (mid, ext) = (0.5 * (a[i][k] + b[i][k]), 0.5 * (a[i][k] - b[i][k]).abs());
+            let gap = ((tree.root.centre[k] - mid).abs() - (tree.root.half[k] + ext)).max(0.0);
+            gap2 += gap * gap;
+        }
+        order[i] = (gap2.sqrt() - (radii[i] + margin), i);
         terms[i] = f64::INFINITY;
         let mut j = i;
         while j > 0 && order[j - 1].0 > order[j].0 {
@@ -436,6 +444,7 @@ pub(crate) fn span_terms(
             break;
         }
         let allowed = radii[i] + margin;
+        spans[i] = SpanQuery::new(&Span::new(&a[i], &b[i]));
         let term = tree.distance(&spans[i], allowed + slack) - allowed;
         terms[i] = term;
         clearance = clearance.min(term);
