@@ -111,7 +111,10 @@ fn bench(c: &mut Criterion) {
         report(name, 200_000, || case.run(&mut data, &mut scratch));
         group.bench_function(name, |b| b.iter(|| case.run(&mut data, &mut scratch)));
         if name == "cable_cable_8" {
-            case.run(&mut data, &mut scratch);
+            // check_mut computes the point model's spans without the IK: put the IK in data.
+            robot
+                .inverse_kinematics_mut(&case.q, CableModel::Point, &mut data)
+                .unwrap();
             let mut spans = || {
                 black_box(
                     case.checker

@@ -5,6 +5,7 @@
 //! margin); [`InterferenceData`] is its preallocated scratch. Per-pose calls allocate nothing.
 
 pub mod files;
+mod pairs;
 pub mod segment;
 pub mod shapes;
 
@@ -18,6 +19,7 @@ use crate::error::{CdprError, Result};
 use crate::kinematics::CableModel;
 use crate::model::Robot;
 use crate::pose::Pose;
+use pairs::SpanBlocks;
 use segment::Span;
 use shapes::{glam, glam_rotation};
 pub use shapes::{Body, Mesh, Obstacle, ShapeKind};
@@ -91,8 +93,13 @@ impl std::fmt::Debug for Body {
 pub struct InterferenceData {
     n: usize,
     m: usize,
-    /// The spans of the pose being checked.
+    /// The pose being checked, its frame and platform exit points, and its spans.
+    pose: Pose,
+    frame_exits: Vec<nalgebra::Vector3<f64>>,
+    platform_exits: Vec<nalgebra::Vector3<f64>>,
     spans: Vec<Span>,
+    /// The spans in blocks and their pair table.
+    blocks: SpanBlocks,
     /// n × n row-major span–span distances (inf on the diagonal and for pairs not checked).
     pub distances: Vec<f64>,
     /// Interfering pairs (i < j).
@@ -163,7 +170,11 @@ impl Interference {
         InterferenceData {
             n,
             m,
+            pose: Pose::from_full(&[0.0; 6]),
+            frame_exits: vec![nalgebra::Vector3::zeros(); n],
+            platform_exits: vec![nalgebra::Vector3::zeros(); n],
             spans: vec![Span::default(); n],
+            blocks: SpanBlocks::new(n),
             distances: vec![f64::INFINITY; n * n],
             cable_pairs: Vec::with_capacity(n * n.saturating_sub(1) / 2),
             unchecked: Vec::with_capacity(n * n.saturating_sub(1) / 2),
@@ -191,7 +202,9 @@ impl Interference {
         Ok(())
     }
 
-    /// Inverse kinematics at `q` (`model`), then the checks on its spans.
+    /// The checks at `q` (`model`). The point model's spans need no inverse kinematics: they
+    /// are computed directly, with the IK's errors; the pulley model runs the IK in `data`.
+    /// `data` does not keep the inverse kinematics of `q`.
     pub fn check_mut(
         &self,
         robot: &Robot,
@@ -202,8 +215,35 @@ impl Interference {
         scratch: &mut InterferenceData,
     ) -> Result<Summary> {
         self.check_sizes(robot, scratch)?;
-        robot.inverse_kinematics_mut(q, model, data)?;
-        self.check_spans(data, detail, scratch)
+        self.load_mut(robot, q, model, data, scratch)?;
+        self.check_loaded(detail, scratch)
+    }
+
+    /// The exit points of `q` (`model`) into `scratch`.
+    fn load_mut(
+        &self,
+        robot: &Robot,
+        q: &[f64],
+        model: CableModel,
+        data: &mut Data,
+        scratch: &mut InterferenceData,
+    ) -> Result<()> {
+        if !robot.is_point_geometry(model) {
+            robot.inverse_kinematics_mut(q, model, data)?;
+            scratch.load(data);
+            return Ok(());
+        }
+        let pose = Pose::from_coordinates(robot.motion(), q)?;
+        for i in 0..self.n {
+            let (a, e, length) = robot.point_cable(&pose, i)?;
+            if !(length.is_finite() && e.iter().all(|x| x.is_finite())) {
+                return Err(CdprError::NonFiniteGeometry { cable: i });
+            }
+            scratch.frame_exits[i] = a;
+            scratch.platform_exits[i] = e;
+        }
+        scratch.pose = pose;
+        Ok(())
     }
 
     /// The checks on the spans already in `data` (its frame and platform exit points).
@@ -215,10 +255,14 @@ impl Interference {
                 got: data.n,
             });
         }
+        scratch.load(data);
+        self.check_loaded(detail, scratch)
+    }
+
+    /// The checks on the exit points in `scratch`.
+    fn check_loaded(&self, detail: Detail, scratch: &mut InterferenceData) -> Result<Summary> {
         let full = detail == Detail::Full;
         let stop = detail == Detail::Free;
-        let a = &data.frame_exits;
-        let b = &data.platform_exits;
         let n = self.n;
         let mut clearance = f64::INFINITY;
         if full {
@@ -230,17 +274,37 @@ impl Interference {
             scratch.body_obstacles.clear();
         }
         // Cable–cable.
+        for (span, (p, q)) in scratch
+            .spans
+            .iter_mut()
+            .zip(scratch.frame_exits.iter().zip(&scratch.platform_exits))
+        {
+            *span = Span::new(p, q);
+        }
         if self.check_cables {
-            for (span, (p, q)) in scratch.spans.iter_mut().zip(a.iter().zip(b)) {
-                *span = Span::new(p, q);
-            }
             let spans = &scratch.spans;
+            let blocks = &mut scratch.blocks;
+            blocks.load(spans);
             // With one allowed distance for every pair (equal diameters), compare squared
             // distances and take one sqrt, of the smallest; else a sqrt a pair.
             let mut least = f64::INFINITY;
+            let allowed_uniform = 2.0 * self.radii.first().copied().unwrap_or(0.0) + self.margin;
             for (i, u) in spans.iter().enumerate() {
+                let row_least = blocks.fill_row(i, spans);
+                // The common case as a whole row: equal diameters, no pair near enough to
+                // share an end point.
+                if !full && self.uniform_radii && row_least > SHARED_GATE {
+                    least = least.min(row_least);
+                    if stop && row_least < allowed_uniform * allowed_uniform {
+                        return Ok(Summary {
+                            free: false,
+                            clearance: least.sqrt() - allowed_uniform,
+                        });
+                    }
+                    continue;
+                }
                 for (j, v) in spans.iter().enumerate().skip(i + 1) {
-                    let d2 = u.distance_squared(v);
+                    let d2 = blocks.get(i, j);
                     // Spans that share an end point are at most SHARED_END apart; the gate is
                     // far above any rounding of d2, the exact test decides.
                     if d2 <= SHARED_GATE && shares_end(u, v) {
@@ -276,10 +340,11 @@ impl Interference {
                 }
             }
             if least < f64::INFINITY {
-                clearance = clearance.min(least.sqrt() - (2.0 * self.radii[0] + self.margin));
+                clearance = clearance.min(least.sqrt() - allowed_uniform);
             }
         }
-        let pose = &data.pose;
+        let (a, b) = (&scratch.frame_exits, &scratch.platform_exits);
+        let pose = &scratch.pose;
         // Cable–platform body (Cyrus–Beck in the platform frame).
         if let Some(body) = &self.body {
             let rt = pose.rotation.transpose();
@@ -306,7 +371,7 @@ impl Interference {
                         // Only distances that could lower the clearance (or interfere) matter.
                         let allowed = self.radii[i] + self.margin;
                         let bound = allowed + clearance.max(0.0);
-                        mesh_distance(mesh, &Span::new(&a[i], &b[i]), bound)
+                        mesh_distance(mesh, &scratch.spans[i], bound)
                     } else {
                         let segment = Segment::new(glam(&a[i]), glam(&b[i]));
                         query::distance(&identity, &segment, &obstacle.pose, &*obstacle.shape)
@@ -369,8 +434,8 @@ impl Interference {
             .with_min_len(256)
             .map_init(
                 || (robot.data(), self.data()),
-                |(data, scratch), q| match robot.inverse_kinematics_mut(q, model, data) {
-                    Ok(()) => self.check_spans(data, detail, scratch),
+                |(data, scratch), q| match self.load_mut(robot, q, model, data, scratch) {
+                    Ok(()) => self.check_loaded(detail, scratch),
                     Err(
                         CdprError::Pulley { .. }
                         | CdprError::ZeroLengthCable { .. }
@@ -450,6 +515,15 @@ fn body_obstacle(body: &Body, pose: &Pose, obstacle: &Obstacle) -> Result<f64> {
         }
     }
     Ok(-depth)
+}
+
+impl InterferenceData {
+    /// The exit points and pose of the inverse kinematics in `data`.
+    fn load(&mut self, data: &Data) {
+        self.pose = data.pose;
+        self.frame_exits.copy_from_slice(&data.frame_exits);
+        self.platform_exits.copy_from_slice(&data.platform_exits);
+    }
 }
 
 /// First contact along a path, by conservative advancement.

@@ -10,7 +10,7 @@
 use nalgebra::Vector3;
 
 /// Squared lengths below this treat a segment as a point.
-const DEGENERATE: f64 = 1e-30;
+pub(crate) const DEGENERATE: f64 = 1e-30;
 
 /// A segment p + s·d, s ∈ [0, 1], with d·d and its inverse (0 for a degenerate segment).
 #[derive(Clone, Copy, Debug, Default, PartialEq)]

@@ -290,3 +290,56 @@ fn robot_files_round_trip_the_body_and_diameter() {
     assert_eq!(Robot::from_toml_str(&robot.to_toml_string()).unwrap(), robot);
     assert_eq!(Robot::from_json_str(&robot.to_json_string()).unwrap(), robot);
 }
+
+/// The spans computed without the IK give the same answers, bit for bit, as the checks on the
+/// IK's spans, and the same errors; with equal and with unequal diameters, and on the pulley
+/// model's path.
+#[test]
+fn direct_spans_equal_the_checks_on_the_inverse_kinematics() {
+    use proptest::prelude::*;
+    use proptest::test_runner::{Config, TestRunner};
+    let base = crate::presets::example_6dof();
+    let mut unequal = base.spec().clone();
+    let mut cables = crate::cables::Cables::uniform(8, f64::INFINITY, 0.0);
+    cables.diameter = (0..8).map(|i| 0.01 + 0.004 * i as f64).collect();
+    unequal.cables = Some(cables);
+    let robots = [base.clone(), Robot::new(unequal).unwrap()];
+    let home = base.home().unwrap().to_vec();
+    let mut runner = TestRunner::new(Config::with_cases(300));
+    let outcomes = std::cell::RefCell::new(std::collections::HashSet::new());
+    runner
+        .run(
+            &(prop::collection::vec(-0.6f64..0.6, 6), 0usize..2, 0.0f64..0.2),
+            |(dq, r, margin)| {
+                let robot = &robots[r];
+                let checker = Interference::new(robot, vec![], margin).unwrap();
+                let (mut data, mut scratch) = (robot.data(), checker.data());
+                let q: Vec<f64> = home.iter().zip(&dq).map(|(h, d)| h + d).collect();
+                for detail in [Detail::Full, Detail::Clearance, Detail::Free] {
+                    let direct = checker
+                        .check_mut(robot, &q, CableModel::Point, detail, &mut data, &mut scratch)
+                        .unwrap();
+                    let pairs = scratch.cable_pairs.clone();
+                    robot.inverse_kinematics_mut(&q, CableModel::Point, &mut data).unwrap();
+                    let reference = checker.check_spans(&data, detail, &mut scratch).unwrap();
+                    prop_assert_eq!(direct.free, reference.free);
+                    prop_assert_eq!(direct.clearance.to_bits(), reference.clearance.to_bits());
+                    prop_assert_eq!(&pairs, &scratch.cable_pairs);
+                    outcomes.borrow_mut().insert(direct.free);
+                }
+                Ok(())
+            },
+        )
+        .unwrap();
+    assert_eq!(outcomes.borrow().len(), 2, "both free and interfering poses");
+    // A cable through its anchor, and a pose too far to measure: the IK's errors.
+    let robot = crossing_robot(None);
+    let checker = Interference::new(&robot, vec![], 0.0).unwrap();
+    let (mut data, mut scratch) = (robot.data(), checker.data());
+    let through = [-1.1, 0.0, 1.0];
+    for q in [&through[..], &[1e300, 0.0, 0.0], &[f64::NAN, 0.0, 0.0]] {
+        let direct = checker.check_mut(&robot, q, CableModel::Point, Detail::Clearance, &mut data, &mut scratch);
+        let ik = robot.inverse_kinematics_mut(q, CableModel::Point, &mut data);
+        assert_eq!(direct.unwrap_err().to_string(), ik.unwrap_err().to_string(), "{q:?}");
+    }
+}

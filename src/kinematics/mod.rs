@@ -60,9 +60,9 @@ impl Robot {
             return Err(CdprError::NonFinite { argument: "pose" });
         }
         data.pose = *pose;
-        match (model, self.frame_pulleys()) {
-            (CableModel::Point, _) | (CableModel::Pulley, None) => self.point_ik(pose, data)?,
-            (CableModel::Pulley, Some(frame)) => self.pulley_ik(pose, frame, data)?,
+        match self.frame_pulleys() {
+            Some(frame) if !self.is_point_geometry(model) => self.pulley_ik(pose, frame, data)?,
+            _ => self.point_ik(pose, data)?,
         }
         // A finite pose far enough away overflows the lengths (1e300 squared): not a geometry.
         for i in 0..self.n_cables() {
@@ -108,15 +108,30 @@ impl Robot {
         })
     }
 
+    /// Whether `model` is the point model's geometry on this robot (a robot without frame
+    /// pulleys has `model="pulley"` equal to `model="point"`).
+    #[inline]
+    pub(crate) fn is_point_geometry(&self, model: CableModel) -> bool {
+        model == CableModel::Point || self.frame_pulleys().is_none()
+    }
+
+    /// Cable i of the point model: its frame anchor, platform point and length, or the error
+    /// of a cable through its anchor.
+    #[inline]
+    pub(crate) fn point_cable(&self, pose: &Pose, i: usize) -> Result<(Vector3<f64>, Vector3<f64>, f64)> {
+        let a = self.frame_anchors()[i];
+        let e = self.platform_point(pose, i);
+        let length = (a - e).norm();
+        if length.is_nan() || length < MIN_CABLE_LENGTH {
+            return Err(CdprError::ZeroLengthCable { cable: i });
+        }
+        Ok((a, e, length))
+    }
+
     fn point_ik(&self, pose: &Pose, data: &mut Data) -> Result<()> {
         for i in 0..self.n_cables() {
-            let a = self.frame_anchors()[i];
-            let e = self.platform_point(pose, i);
+            let (a, e, length) = self.point_cable(pose, i)?;
             let d = a - e;
-            let length = d.norm();
-            if length.is_nan() || length < MIN_CABLE_LENGTH {
-                return Err(CdprError::ZeroLengthCable { cable: i });
-            }
             data.lengths[i] = length;
             data.free_lengths[i] = length;
             data.frame_wrap[i] = 0.0;
