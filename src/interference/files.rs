@@ -219,38 +219,22 @@ impl ShapeTable {
             vertices: None,
             triangles: None,
         };
+        t.size = kind.size().map(list);
+        t.centre = kind.centre().map(list);
+        t.radius = kind.radius();
+        t.height = kind.height();
+        t.axis = kind.axis().map(|a| a.as_slice().to_vec());
+        t.rotation = kind
+            .rotation()
+            .filter(|r| **r != Matrix3::identity())
+            .map(|r| Rotation::Matrix((0..3).map(|i| (0..3).map(|j| r[(i, j)]).collect()).collect()));
         match kind {
-            ShapeKind::Box { size, centre, rotation } => {
-                t.size = Some(list(size));
-                t.centre = Some(list(centre));
-                if *rotation != Matrix3::identity() {
-                    t.rotation = Some(Rotation::Matrix(
-                        (0..3).map(|r| (0..3).map(|c| rotation[(r, c)]).collect()).collect(),
-                    ));
-                }
-            }
-            ShapeKind::Sphere { radius, centre } => {
-                t.radius = Some(*radius);
-                t.centre = Some(list(centre));
-            }
-            ShapeKind::Cylinder {
-                radius,
-                height,
-                centre,
-                axis,
-            } => {
-                t.radius = Some(*radius);
-                t.height = Some(*height);
-                t.centre = Some(list(centre));
-                t.axis = Some(axis.as_slice().to_vec());
-            }
             ShapeKind::Mesh(mesh) => {
                 t.vertices = Some(mesh.vertices().iter().map(|v| v.as_slice().to_vec()).collect());
                 t.triangles = Some(mesh.triangles().to_vec());
             }
-            ShapeKind::ConvexHull { points } => {
-                t.points = Some(points.iter().map(list).collect());
-            }
+            ShapeKind::ConvexHull { points } => t.points = Some(points.iter().map(list).collect()),
+            _ => {}
         }
         t
     }

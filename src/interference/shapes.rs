@@ -302,6 +302,58 @@ impl ShapeKind {
         })
     }
 
+    /// A box's edge lengths.
+    pub fn size(&self) -> Option<&Vector3<f64>> {
+        match self {
+            ShapeKind::Box { size, .. } => Some(size),
+            _ => None,
+        }
+    }
+    /// A box's orientation.
+    pub fn rotation(&self) -> Option<&Matrix3<f64>> {
+        match self {
+            ShapeKind::Box { rotation, .. } => Some(rotation),
+            _ => None,
+        }
+    }
+    /// The centre of a box, sphere or cylinder.
+    pub fn centre(&self) -> Option<&Vector3<f64>> {
+        match self {
+            ShapeKind::Box { centre, .. } | ShapeKind::Sphere { centre, .. } | ShapeKind::Cylinder { centre, .. } => {
+                Some(centre)
+            }
+            _ => None,
+        }
+    }
+    /// The radius of a sphere or cylinder.
+    pub fn radius(&self) -> Option<f64> {
+        match self {
+            ShapeKind::Sphere { radius, .. } | ShapeKind::Cylinder { radius, .. } => Some(*radius),
+            _ => None,
+        }
+    }
+    /// A cylinder's height.
+    pub fn height(&self) -> Option<f64> {
+        match self {
+            ShapeKind::Cylinder { height, .. } => Some(*height),
+            _ => None,
+        }
+    }
+    /// A convex hull's points.
+    pub fn points(&self) -> Option<&[Vector3<f64>]> {
+        match self {
+            ShapeKind::ConvexHull { points } => Some(points),
+            _ => None,
+        }
+    }
+    /// A cylinder's axis.
+    pub fn axis(&self) -> Option<&Vector3<f64>> {
+        match self {
+            ShapeKind::Cylinder { axis, .. } => Some(axis),
+            _ => None,
+        }
+    }
+
     /// The kind's name in files: "box", "sphere", "cylinder", "mesh", "convex_hull".
     pub fn name(&self) -> &'static str {
         match self {

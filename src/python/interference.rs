@@ -59,8 +59,9 @@ fn rotation(obj: Option<&Bound<'_, PyAny>>) -> PyResult<Matrix3<f64>> {
     }
 }
 
-fn vec_array<'py>(py: Python<'py>, v: &Vector3<f64>, dim: usize) -> Bound<'py, PyArray1<f64>> {
-    read_only(PyArray1::from_slice(py, &v.as_slice()[..dim]))
+/// The first `dim` coordinates of `v` (an empty array for a shape without it).
+fn vec_array<'py>(py: Python<'py>, v: Option<&Vector3<f64>>, dim: usize) -> Bound<'py, PyArray1<f64>> {
+    read_only(PyArray1::from_slice(py, v.map_or(&[][..], |v| &v.as_slice()[..dim])))
 }
 
 fn err(e: crate::CdprError) -> PyErr {
@@ -102,40 +103,28 @@ impl PyBox {
     }
     #[getter]
     fn size<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-        match &self.kind {
-            ShapeKind::Box { size, .. } => vec_array(py, size, self.dim),
-            _ => unreachable!(),
-        }
+        vec_array(py, self.kind.size(), self.dim)
     }
     #[getter]
     fn centre<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-        match &self.kind {
-            ShapeKind::Box { centre, .. } => vec_array(py, centre, self.dim),
-            _ => unreachable!(),
-        }
+        vec_array(py, self.kind.centre(), self.dim)
     }
     /// 3×3 rotation matrix.
     #[getter]
     fn rotation<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
-        match &self.kind {
-            ShapeKind::Box { rotation, .. } => {
-                read_only(Array2::from_shape_fn((3, 3), |(r, c)| rotation[(r, c)]).into_pyarray(py))
-            }
-            _ => unreachable!(),
-        }
+        let rotation = self.kind.rotation().copied().unwrap_or_else(Matrix3::identity);
+        read_only(Array2::from_shape_fn((3, 3), |(r, c)| rotation[(r, c)]).into_pyarray(py))
     }
     fn __eq__(&self, other: &Bound<'_, PyAny>) -> bool {
         other.cast::<PyBox>().is_ok_and(|o| o.get().kind == self.kind)
     }
     fn __repr__(&self) -> String {
-        match &self.kind {
-            ShapeKind::Box { size, centre, .. } => format!(
-                "Box(size={:?}, centre={:?})",
-                &size.as_slice()[..self.dim],
-                &centre.as_slice()[..self.dim]
-            ),
-            _ => unreachable!(),
-        }
+        let first = |v: Option<&Vector3<f64>>| v.map(|v| v.as_slice()[..self.dim].to_vec()).unwrap_or_default();
+        format!(
+            "Box(size={:?}, centre={:?})",
+            first(self.kind.size()),
+            first(self.kind.centre())
+        )
     }
 }
 
@@ -156,17 +145,11 @@ impl PySphere {
     }
     #[getter]
     fn radius(&self) -> f64 {
-        match self.obstacle.kind() {
-            ShapeKind::Sphere { radius, .. } => *radius,
-            _ => unreachable!(),
-        }
+        self.obstacle.kind().radius().unwrap_or(f64::NAN)
     }
     #[getter]
     fn centre<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-        match self.obstacle.kind() {
-            ShapeKind::Sphere { centre, .. } => vec_array(py, centre, 3),
-            _ => unreachable!(),
-        }
+        vec_array(py, self.obstacle.kind().centre(), 3)
     }
     fn __eq__(&self, other: &Bound<'_, PyAny>) -> bool {
         other
@@ -207,31 +190,19 @@ impl PyCylinder {
     }
     #[getter]
     fn radius(&self) -> f64 {
-        match self.obstacle.kind() {
-            ShapeKind::Cylinder { radius, .. } => *radius,
-            _ => unreachable!(),
-        }
+        self.obstacle.kind().radius().unwrap_or(f64::NAN)
     }
     #[getter]
     fn height(&self) -> f64 {
-        match self.obstacle.kind() {
-            ShapeKind::Cylinder { height, .. } => *height,
-            _ => unreachable!(),
-        }
+        self.obstacle.kind().height().unwrap_or(f64::NAN)
     }
     #[getter]
     fn centre<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-        match self.obstacle.kind() {
-            ShapeKind::Cylinder { centre, .. } => vec_array(py, centre, 3),
-            _ => unreachable!(),
-        }
+        vec_array(py, self.obstacle.kind().centre(), 3)
     }
     #[getter]
     fn axis<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-        match self.obstacle.kind() {
-            ShapeKind::Cylinder { axis, .. } => vec_array(py, axis, 3),
-            _ => unreachable!(),
-        }
+        vec_array(py, self.obstacle.kind().axis(), 3)
     }
     fn __eq__(&self, other: &Bound<'_, PyAny>) -> bool {
         other
@@ -248,19 +219,20 @@ impl PyCylinder {
 /// triangle is not detected.
 #[pyclass(module = "cdpr", name = "Mesh", frozen)]
 pub struct PyMesh {
+    /// The mesh of `obstacle` (the same object).
+    mesh: Arc<Mesh>,
     obstacle: Obstacle,
 }
 
 impl PyMesh {
     fn mesh(&self) -> &Mesh {
-        match self.obstacle.kind() {
-            ShapeKind::Mesh(m) => m,
-            _ => unreachable!(),
-        }
+        &self.mesh
     }
     fn from_mesh(mesh: Mesh) -> PyResult<PyMesh> {
+        let mesh = Arc::new(mesh);
         Ok(PyMesh {
-            obstacle: Obstacle::new(ShapeKind::Mesh(Arc::new(mesh))).map_err(err)?,
+            obstacle: Obstacle::new(ShapeKind::Mesh(mesh.clone())).map_err(err)?,
+            mesh,
         })
     }
 }
@@ -359,19 +331,13 @@ impl PyConvexHull {
     }
     #[getter]
     fn points<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
-        match &self.kind {
-            ShapeKind::ConvexHull { points } => super::convert::points_array(py, points, self.dim),
-            _ => unreachable!(),
-        }
+        super::convert::points_array(py, self.kind.points().unwrap_or_default(), self.dim)
     }
     fn __eq__(&self, other: &Bound<'_, PyAny>) -> bool {
         other.cast::<PyConvexHull>().is_ok_and(|o| o.get().kind == self.kind)
     }
     fn __repr__(&self) -> String {
-        match &self.kind {
-            ShapeKind::ConvexHull { points } => format!("ConvexHull({} points)", points.len()),
-            _ => unreachable!(),
-        }
+        format!("ConvexHull({} points)", self.kind.points().unwrap_or_default().len())
     }
 }
 
@@ -401,14 +367,19 @@ fn obstacle_object(py: Python<'_>, obstacle: &Obstacle) -> PyResult<Py<PyAny>> {
             },
         )?
         .into_any(),
-        ShapeKind::Mesh(_) => Py::new(
+        ShapeKind::Mesh(mesh) => Py::new(
             py,
             PyMesh {
+                mesh: mesh.clone(),
                 obstacle: obstacle.clone(),
             },
         )?
         .into_any(),
-        ShapeKind::ConvexHull { .. } => unreachable!("a convex hull is never an obstacle"),
+        ShapeKind::ConvexHull { .. } => {
+            return Err(InvalidInputError::new_err(
+                "a convex hull is a platform body, not an obstacle",
+            ))
+        }
     })
 }
 
