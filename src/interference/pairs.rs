@@ -3,7 +3,8 @@
 //! The spans are stored as structure-of-arrays blocks of four; row i of the pair table is
 //! computed against whole blocks (from the block holding i + 1), so the loop body is the same
 //! closed form as [`Span::distance_squared`] on four lanes. The compiler vectorises it: SSE2
-//! (two lanes) everywhere, AVX2 (four lanes) where the CPU has it, chosen once at run time.
+//! (two lanes) everywhere, AVX2 (four lanes) where the CPU has it, and AVX-512VL (four lanes,
+//! 32 registers: no spills), chosen once at run time.
 //! No FMA: Rust never contracts `a·b + c`, so both paths give the same bits as the scalar form.
 
 use super::segment::{Span, DEGENERATE};
@@ -48,7 +49,32 @@ pub struct SpanBlocks {
     /// n rows of `blocks.len()` blocks: lane j of a row i is the squared distance of spans i
     /// and j, for j > i; lanes j ≤ i are stale.
     table: Vec<Block>,
-    avx2: bool,
+    kernel: Kernel,
+}
+
+/// The instruction set the pair table is computed with.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Kernel {
+    Portable,
+    Avx2,
+    Avx512,
+}
+
+impl Kernel {
+    /// The best this CPU has.
+    pub fn detect() -> Kernel {
+        #[cfg(target_arch = "x86_64")]
+        {
+            use std::arch::is_x86_feature_detected as has;
+            if has!("avx") && has!("avx2") && has!("avx512f") && has!("avx512vl") {
+                return Kernel::Avx512;
+            }
+            if has!("avx") && has!("avx2") {
+                return Kernel::Avx2;
+            }
+        }
+        Kernel::Portable
+    }
 }
 
 impl SpanBlocks {
@@ -60,8 +86,22 @@ impl SpanBlocks {
             blocks: vec![PADDING; blocks],
             degenerate: false,
             table: vec![[f64::INFINITY; LANES]; n * blocks],
-            avx2: avx2(),
+            kernel: Kernel::detect(),
         }
+    }
+
+    /// The same table computed with `kernel`, one this CPU has.
+    #[cfg(test)]
+    fn with_kernel(mut self, kernel: Kernel) -> SpanBlocks {
+        let best = Kernel::detect();
+        let rank = |k: Kernel| {
+            [Kernel::Portable, Kernel::Avx2, Kernel::Avx512]
+                .iter()
+                .position(|x| *x == k)
+        };
+        assert!(rank(kernel) <= rank(best), "{kernel:?} on a CPU with {best:?}");
+        self.kernel = kernel;
+        self
     }
 
     /// Stores `spans` (exactly n of them).
@@ -103,24 +143,21 @@ impl SpanBlocks {
             }
             return least;
         }
-        #[cfg(target_arch = "x86_64")]
-        if self.avx2 {
-            // SAFETY: `avx2` is set only when the CPU reports AVX and AVX2.
-            return unsafe { fill_row_avx2(self, i) };
+        match self.kernel {
+            // SAFETY: `kernel` is what `Kernel::detect` found this CPU to have.
+            #[cfg(target_arch = "x86_64")]
+            Kernel::Avx512 => unsafe { fill_row_avx512(self, i) },
+            #[cfg(target_arch = "x86_64")]
+            Kernel::Avx2 => unsafe { fill_row_avx2(self, i) },
+            _ => fill_row_portable(self, i),
         }
-        fill_row_portable(self, i)
     }
 }
 
-fn avx2() -> bool {
-    #[cfg(target_arch = "x86_64")]
-    {
-        std::arch::is_x86_feature_detected!("avx") && std::arch::is_x86_feature_detected!("avx2")
-    }
-    #[cfg(not(target_arch = "x86_64"))]
-    {
-        false
-    }
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx,avx2,avx512f,avx512vl")]
+fn fill_row_avx512(blocks: &mut SpanBlocks, i: usize) -> f64 {
+    fill_row_lanes(blocks, i)
 }
 
 #[cfg(target_arch = "x86_64")]
@@ -196,22 +233,25 @@ mod tests {
     use nalgebra::Vector3;
     use proptest::prelude::*;
 
+    /// Every kernel this CPU can run gives the scalar form's bits, and the row's least.
     fn check(spans: &[Span]) {
-        let mut blocks = SpanBlocks::new(spans.len());
-        blocks.load(spans);
-        for i in 0..spans.len() {
-            let least = blocks.fill_row(i, spans);
-            let expected = (i + 1..spans.len())
-                .map(|j| spans[i].distance_squared(&spans[j]))
-                .fold(f64::INFINITY, f64::min);
-            assert_eq!(least.to_bits(), expected.to_bits(), "row {i}");
-            let mut portable = blocks.clone();
-            fill_row_portable(&mut portable, i);
-            for j in i + 1..spans.len() {
-                let scalar = spans[i].distance_squared(&spans[j]);
-                assert_eq!(blocks.get(i, j).to_bits(), scalar.to_bits(), "({i}, {j})");
-                if !blocks.degenerate {
-                    assert_eq!(portable.get(i, j).to_bits(), scalar.to_bits());
+        let kernels = match Kernel::detect() {
+            Kernel::Avx512 => &[Kernel::Portable, Kernel::Avx2, Kernel::Avx512][..],
+            Kernel::Avx2 => &[Kernel::Portable, Kernel::Avx2][..],
+            Kernel::Portable => &[Kernel::Portable][..],
+        };
+        for &kernel in kernels {
+            let mut blocks = SpanBlocks::new(spans.len()).with_kernel(kernel);
+            blocks.load(spans);
+            for i in 0..spans.len() {
+                let least = blocks.fill_row(i, spans);
+                let expected = (i + 1..spans.len())
+                    .map(|j| spans[i].distance_squared(&spans[j]))
+                    .fold(f64::INFINITY, f64::min);
+                assert_eq!(least.to_bits(), expected.to_bits(), "{kernel:?} row {i}");
+                for j in i + 1..spans.len() {
+                    let scalar = spans[i].distance_squared(&spans[j]);
+                    assert_eq!(blocks.get(i, j).to_bits(), scalar.to_bits(), "{kernel:?} ({i}, {j})");
                 }
             }
         }
