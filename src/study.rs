@@ -67,6 +67,44 @@ fn position(robot: &Robot, q: &[f64]) -> Vector3<f64> {
     Vector3::new(full[0], full[1], full[2])
 }
 
+impl Tracking {
+    /// Checks a tracking call's `home` (dof) and `desired` (N × dof) against these buffers;
+    /// returns N.
+    pub(crate) fn check_inputs(&self, robot: &Robot, desired: &[f64], home: &[f64]) -> Result<usize> {
+        let dof = robot.dof();
+        if home.len() != dof {
+            return Err(CdprError::WrongLength {
+                argument: "home",
+                expected: dof,
+                got: home.len(),
+            });
+        }
+        check_rows("desired", desired, dof)?;
+        let samples = desired.len() / dof;
+        self.check(samples, dof)?;
+        Ok(samples)
+    }
+
+    /// Sample k, whose actual pose is in place: its errors against `q_d` and the path, and the
+    /// solver's report.
+    pub(crate) fn record(
+        &mut self,
+        robot: &Robot,
+        k: usize,
+        q_d: &[f64],
+        path: Option<&Path>,
+        (converged, residual, iterations): (bool, f64, usize),
+    ) {
+        let dof = robot.dof();
+        let actual = position(robot, &self.actual[k * dof..(k + 1) * dof]);
+        self.error[k] = (actual - position(robot, q_d)).norm();
+        self.path_error[k] = path.map_or(f64::NAN, |p| p.distance(&actual));
+        self.converged[k] = converged;
+        self.residual[k] = residual;
+        self.iterations[k] = iterations;
+    }
+}
+
 impl Robot {
     /// Runs the tracking-error study on `desired` (N × dof row-major) into `out`.
     ///
@@ -84,17 +122,8 @@ impl Robot {
         out: &mut Tracking,
     ) -> Result<()> {
         let (n, dof) = (self.n_cables(), self.dof());
-        if home.len() != dof {
-            return Err(CdprError::WrongLength {
-                argument: "home",
-                expected: dof,
-                got: home.len(),
-            });
-        }
-        check_rows("desired", desired, dof)?;
-        let samples = desired.len() / dof;
+        let samples = out.check_inputs(self, desired, home)?;
         data.check(self)?;
-        out.check(samples, dof)?;
         // Calibration at home: commanded and real lengths agree there.
         let mut scratch = vec![0.0; 3 * n];
         let (controller_home, rest) = scratch.split_at_mut(n);
@@ -118,12 +147,13 @@ impl Robot {
             }
             let q_a = &mut out.actual[k * dof..(k + 1) * dof];
             let report = self.forward_kinematics_mut(target, CableModel::Pulley, Some(&guess), options, data, q_a)?;
-            let actual = position(self, q_a);
-            out.error[k] = (actual - position(self, q_d)).norm();
-            out.path_error[k] = path.map_or(f64::NAN, |p| p.distance(&actual));
-            out.converged[k] = report.converged;
-            out.residual[k] = report.residual;
-            out.iterations[k] = report.iterations;
+            out.record(
+                self,
+                k,
+                q_d,
+                path,
+                (report.converged, report.residual, report.iterations),
+            );
         }
         Ok(())
     }

@@ -3,21 +3,13 @@
 //! unstrained lengths that hold home (or, tension-aware, `unstrained_lengths(q_d)`); the
 //! platform settles at the equilibrium of those lengths, warm-started from the previous samples.
 
-use nalgebra::Vector3;
-
 use super::{CableKind, CableWorkspace, EquilibriumOptions};
-use crate::error::{check_rows, CdprError, Result};
+use crate::error::{CdprError, Result};
 use crate::kinematics::CableModel;
 use crate::model::Robot;
-use crate::pose::expand_coordinates;
 use crate::study::Tracking;
 use crate::tensions::Method;
 use crate::trajectory::Path;
-
-fn position(robot: &Robot, q: &[f64]) -> Vector3<f64> {
-    let full = expand_coordinates(robot.motion(), q);
-    Vector3::new(full[0], full[1], full[2])
-}
 
 impl Robot {
     /// Tracking with elastic or sagging cables on `desired` (N × dof row-major) into `out`
@@ -42,16 +34,7 @@ impl Robot {
         if kind == CableKind::Rigid {
             return Err(CdprError::invalid("cable", "expected 'elastic' or 'sagging'"));
         }
-        if home.len() != dof {
-            return Err(CdprError::WrongLength {
-                argument: "home",
-                expected: dof,
-                got: home.len(),
-            });
-        }
-        check_rows("desired", desired, dof)?;
-        let samples = desired.len() / dof;
-        out.check(samples, dof)?;
+        let samples = out.check_inputs(self, desired, home)?;
         let real = if kind == CableKind::Sagging {
             CableModel::Point
         } else {
@@ -97,12 +80,13 @@ impl Robot {
             }
             let q_a = &mut out.actual[k * dof..(k + 1) * dof];
             let report = self.equilibrium_mut(l0, kind, real, Some(&guess[..dof]), None, options, ws, q_a)?;
-            let actual = position(self, q_a);
-            out.error[k] = (actual - position(self, q_d)).norm();
-            out.path_error[k] = path.map_or(f64::NAN, |p| p.distance(&actual));
-            out.converged[k] = report.converged;
-            out.residual[k] = report.residual;
-            out.iterations[k] = report.iterations;
+            out.record(
+                self,
+                k,
+                q_d,
+                path,
+                (report.converged, report.residual, report.iterations),
+            );
         }
         Ok(())
     }
