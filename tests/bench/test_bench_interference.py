@@ -24,9 +24,13 @@ def test_the_reference_agrees_and_is_not_vacuous():
 
 
 @pytest.mark.benchmark(group="interference-batch")
-def test_core_batch(benchmark):
-    out = benchmark(lambda: ROBOT.interference_free(POSES, margin=MARGIN))
+@pytest.mark.parametrize("margin", [MARGIN, 0.0], ids=["mixed", "all_free"])
+def test_core_batch(benchmark, margin):
+    """``mixed``: a pose that interferes stops at its first pair; ``all_free`` (margin 0, no
+    diameters): every pair of every pose is measured, the hard case."""
+    out = benchmark(lambda: ROBOT.interference_free(POSES, margin=margin))
     assert out.shape == (len(POSES),)
+    assert out.all() == (margin == 0.0)
 
 
 @pytest.mark.benchmark(group="interference-batch")
