@@ -141,68 +141,11 @@ pub fn segment_triangle_distance_squared(span: &Span, a: &Vector3<f64>, b: &Vect
     best
 }
 
-/// Whether the segment `span` meets the box [lo, hi] (a slab test; `inv` holds 1/d per axis,
-/// inf where d is 0). A box grown by m is met by every segment closer than m to the box.
-#[inline]
-pub fn segment_hits_box(span: &Span, inv: &Vector3<f64>, lo: &Vector3<f64>, hi: &Vector3<f64>) -> bool {
-    let (mut enter, mut leave) = (0.0f64, 1.0f64);
-    for k in 0..3 {
-        if span.d[k] == 0.0 {
-            if span.p[k] < lo[k] || span.p[k] > hi[k] {
-                return false;
-            }
-            continue;
-        }
-        let t0 = (lo[k] - span.p[k]) * inv[k];
-        let t1 = (hi[k] - span.p[k]) * inv[k];
-        enter = enter.max(t0.min(t1));
-        leave = leave.min(t0.max(t1));
-    }
-    enter <= leave
-}
-
-/// A prune test for a BVH search: a value `≤ d²` whenever the distance `d` between the segment
-/// `span` and the box [lo, hi] is below `grow` (so a value `≥ grow²` proves `d ≥ grow`), and
-/// f64::MAX when no point of the segment is in the box grown by `grow`. It clips the segment to
-/// the grown box (every point closer than `grow` lies in that part) and measures the box to
-/// the clipped part's bounding box. Cheaper than [`segment_aabb_distance_squared`].
-#[inline]
-pub fn segment_box_lower_bound(
-    span: &Span,
-    inv: &Vector3<f64>,
-    lo: &Vector3<f64>,
-    hi: &Vector3<f64>,
-    grow: f64,
-) -> f64 {
-    let (mut enter, mut leave) = (0.0f64, 1.0f64);
-    for k in 0..3 {
-        let (l, h) = (lo[k] - grow, hi[k] + grow);
-        if span.d[k] == 0.0 {
-            if span.p[k] < l || span.p[k] > h {
-                return f64::MAX;
-            }
-            continue;
-        }
-        let t0 = (l - span.p[k]) * inv[k];
-        let t1 = (h - span.p[k]) * inv[k];
-        enter = enter.max(t0.min(t1));
-        leave = leave.min(t0.max(t1));
-    }
-    if enter > leave {
-        return f64::MAX;
-    }
-    let (x0, x1) = (span.p + span.d * enter, span.p + span.d * leave);
-    let mut d2 = 0.0;
-    for k in 0..3 {
-        let gap = (lo[k] - x0[k].max(x1[k])).max(x0[k].min(x1[k]) - hi[k]).max(0.0);
-        d2 += gap * gap;
-    }
-    d2
-}
-
 /// Squared distance between the segment p + t·d (t ∈ [0, 1]) and the box [lo, hi]. Exact:
 /// the squared distance is convex and piecewise quadratic in t, with pieces split where the
-/// point crosses a slab face; each piece's minimum is closed form.
+/// point crosses a slab face; each piece's minimum is closed form. The reference the mesh
+/// search's box bounds are tested against.
+#[cfg(test)]
 #[inline]
 pub fn segment_aabb_distance_squared(p: &Vector3<f64>, d: &Vector3<f64>, lo: &Vector3<f64>, hi: &Vector3<f64>) -> f64 {
     let mut ts = [0.0f64; 8];
@@ -332,20 +275,6 @@ mod tests {
                 sampled = sampled.min(e.norm());
             }
             prop_assert!(boxed <= sampled + 1e-12 && sampled - boxed <= (q - p).norm() / 2000.0 + 1e-12, "{boxed} vs {sampled}");
-            // The pruning tests: a lower bound below `grow`, a prune only at `grow` or more
-            // away, and a hit exactly when the distance is 0.
-            let span = Span::new(&p, &q);
-            let inv = span.d.map(|x| 1.0 / x);
-            for grow in [0.0, 0.05, 0.3, 2.0] {
-                let bound = segment_box_lower_bound(&span, &inv, &lo, &hi, grow);
-                if bound == f64::MAX || bound >= grow * grow {
-                    prop_assert!(boxed >= grow - 1e-12, "pruned at {boxed} < {grow}");
-                }
-                if boxed < grow {
-                    prop_assert!(bound <= boxed * boxed + 1e-12, "{bound} above {boxed}²");
-                }
-            }
-            prop_assert_eq!(segment_hits_box(&span, &inv, &lo, &hi), boxed <= 1e-12);
         }
 
         #[test]
