@@ -12,7 +12,8 @@
 
 use nalgebra::Vector3;
 
-use super::segment::{segment_triangle_distance_squared, Span};
+use super::pairs::{edges_distance_squared, Kernel};
+use super::segment::{segment_triangle_distance_squared_with, Span};
 
 /// Triangles per leaf, at most.
 const LEAF: usize = 4;
@@ -46,6 +47,10 @@ const EMPTY: Child = Child {
 struct Node {
     children: [Child; WIDE],
     len: usize,
+    /// The children's boxes by axis, for their four bounds at once (unused lanes: copies of
+    /// the first child, never read).
+    centre: [[f64; WIDE]; 3],
+    half: [[f64; WIDE]; 3],
 }
 
 /// A triangle with its unit normal (zero for a degenerate triangle).
@@ -66,6 +71,8 @@ pub struct MeshTree {
     triangles: Vec<Triangle>,
     /// The root's box, as a child (for ordering the spans).
     root: Child,
+    /// The instruction set for the triangles' edges.
+    kernel: Kernel,
 }
 
 fn bounds(tris: &[Triangle]) -> ([f64; 3], [f64; 3]) {
@@ -158,6 +165,7 @@ impl MeshTree {
             nodes,
             triangles: tris,
             root,
+            kernel: Kernel::detect(),
         }
     }
 }
@@ -173,6 +181,8 @@ fn build(nodes: &mut Vec<Node>, tris: &mut [Triangle], offset: usize, depth: usi
             count: 0,
         }; WIDE],
         len: 0,
+        centre: [[0.0; WIDE]; 3],
+        half: [[0.0; WIDE]; 3],
     });
     // Up to four groups: two levels of median splits (fewer for small sets).
     let mut groups: [(usize, usize); WIDE] = [(0, 0); WIDE];
@@ -205,8 +215,16 @@ fn build(nodes: &mut Vec<Node>, tris: &mut [Triangle], offset: usize, depth: usi
             child(part, node, 0)
         };
     }
-    nodes[index].children = children;
-    nodes[index].len = len;
+    let node = &mut nodes[index];
+    node.children = children;
+    node.len = len;
+    for (lane, c) in children.iter().enumerate() {
+        let c = if lane < len { c } else { &children[0] };
+        for k in 0..3 {
+            node.centre[k][lane] = c.centre[k];
+            node.half[k][lane] = c.half[k];
+        }
+    }
     index as u32
 }
 
@@ -283,16 +301,33 @@ impl SpanQuery {
     /// intervals. And the distance between the span's box and the box.
     #[inline(always)]
     fn lower_bound(&self, b: &Child) -> f64 {
+        self.box_lower_bound(&b.centre, &b.half)
+    }
+
+    /// [`lower_bound`](Self::lower_bound) of a node's children, lane by lane.
+    #[inline(always)]
+    fn lower_bounds(&self, node: &Node) -> [f64; WIDE] {
+        let mut out = [0.0; WIDE];
+        for (lane, o) in out.iter_mut().enumerate() {
+            let centre = [node.centre[0][lane], node.centre[1][lane], node.centre[2][lane]];
+            let half = [node.half[0][lane], node.half[1][lane], node.half[2][lane]];
+            *o = self.box_lower_bound(&centre, &half);
+        }
+        out
+    }
+
+    #[inline(always)]
+    fn box_lower_bound(&self, b_centre: &[f64; 3], b_half: &[f64; 3]) -> f64 {
         let mut gap = [0.0; 3];
         for k in 0..3 {
-            gap[k] = ((b.centre[k] - self.mid[k]).abs() - (b.half[k] + self.ext[k])).max(0.0);
+            gap[k] = ((b_centre[k] - self.mid[k]).abs() - (b_half[k] + self.ext[k])).max(0.0);
         }
         let mut cross = [0.0; 4];
         for k in 0..4 {
             let u = &self.axes[k];
             let w = &self.abs_axes[k];
-            let centre = u[0] * b.centre[0] + u[1] * b.centre[1] + u[2] * b.centre[2];
-            let radius = w[0] * b.half[0] + w[1] * b.half[1] + w[2] * b.half[2];
+            let centre = u[0] * b_centre[0] + u[1] * b_centre[1] + u[2] * b_centre[2];
+            let radius = w[0] * b_half[0] + w[1] * b_half[1] + w[2] * b_half[2];
             cross[k] = ((centre - self.along[k]).abs() - radius).max(0.0);
         }
         let boxes = gap[0] * gap[0] + gap[1] * gap[1] + gap[2] * gap[2];
@@ -316,6 +351,30 @@ impl MeshTree {
     /// Depth first, nearest box first; a box is skipped when its lower bound reaches the best
     /// distance so far, a triangle when the distance to its plane does.
     pub fn distance(&self, query: &SpanQuery, bound: f64) -> f64 {
+        match self.kernel {
+            // SAFETY: `kernel` is what `Kernel::detect` found this CPU to have.
+            #[cfg(target_arch = "x86_64")]
+            Kernel::Avx512 => unsafe { self.distance_avx512(query, bound) },
+            #[cfg(target_arch = "x86_64")]
+            Kernel::Avx2 => unsafe { self.distance_avx2(query, bound) },
+            _ => self.distance_lanes(query, bound),
+        }
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx,avx2,avx512f,avx512vl")]
+    fn distance_avx512(&self, query: &SpanQuery, bound: f64) -> f64 {
+        self.distance_lanes(query, bound)
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx,avx2")]
+    fn distance_avx2(&self, query: &SpanQuery, bound: f64) -> f64 {
+        self.distance_lanes(query, bound)
+    }
+
+    #[inline(always)]
+    fn distance_lanes(&self, query: &SpanQuery, bound: f64) -> f64 {
         if self.nodes.is_empty() {
             return f64::INFINITY;
         }
@@ -352,7 +411,9 @@ impl MeshTree {
                     if plane * plane >= best || query.lower_bound(&t.bounds) >= best {
                         continue;
                     }
-                    let d2 = segment_triangle_distance_squared(span, &t.a, &t.b, &t.c);
+                    let d2 = segment_triangle_distance_squared_with(span, &t.a, &t.b, &t.c, || {
+                        edges_distance_squared(self.kernel, span, &t.a, &t.b, &t.c)
+                    });
                     if d2 < best {
                         best = d2;
                         found = true;
@@ -366,8 +427,8 @@ impl MeshTree {
             // Children nearer than the best, sorted farthest first (pushed first, popped last).
             let mut kids: [(usize, f64); WIDE] = [(0, f64::INFINITY); WIDE];
             let mut n = 0;
-            for (i, c) in node.children[..node.len.min(WIDE)].iter().enumerate() {
-                let lb = query.lower_bound(c);
+            let bounds = query.lower_bounds(node);
+            for (i, &lb) in bounds.iter().enumerate().take(node.len.min(WIDE)) {
                 if lb < best {
                     let mut j = n;
                     while j > 0 && kids[j - 1].1 < lb {
@@ -455,6 +516,7 @@ pub(crate) fn span_terms(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::interference::segment::segment_triangle_distance_squared;
     use proptest::prelude::*;
 
     fn dist(tree: &MeshTree, span: &Span, bound: f64) -> f64 {

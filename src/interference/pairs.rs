@@ -7,6 +7,8 @@
 //! 32 registers: no spills), chosen once at run time.
 //! No FMA: Rust never contracts `a·b + c`, so both paths give the same bits as the scalar form.
 
+use nalgebra::Vector3;
+
 use super::segment::{Span, DEGENERATE};
 
 /// Lanes of a block.
@@ -175,6 +177,78 @@ fn clamp01(x: f64) -> f64 {
     x.clamp(0.0, 1.0)
 }
 
+/// The least squared distance from `span` to the edges (a, b), (b, c), (c, a) of a triangle,
+/// the three in one block; the scalar form where an edge or the span is (nearly) a point.
+/// Bit for bit `span.distance_squared(&Span::new(a, b))` and the others.
+pub fn edges_distance_squared(
+    kernel: Kernel,
+    span: &Span,
+    a: &Vector3<f64>,
+    b: &Vector3<f64>,
+    c: &Vector3<f64>,
+) -> f64 {
+    match kernel {
+        // SAFETY: `kernel` is what `Kernel::detect` found this CPU to have.
+        #[cfg(target_arch = "x86_64")]
+        Kernel::Avx512 => unsafe { edges_avx512(span, a, b, c) },
+        #[cfg(target_arch = "x86_64")]
+        Kernel::Avx2 => unsafe { edges_avx2(span, a, b, c) },
+        _ => edges_lanes(span, a, b, c),
+    }
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx,avx2,avx512f,avx512vl")]
+fn edges_avx512(span: &Span, a: &Vector3<f64>, b: &Vector3<f64>, c: &Vector3<f64>) -> f64 {
+    edges_lanes(span, a, b, c)
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx,avx2")]
+fn edges_avx2(span: &Span, a: &Vector3<f64>, b: &Vector3<f64>, c: &Vector3<f64>) -> f64 {
+    edges_lanes(span, a, b, c)
+}
+
+#[inline(always)]
+fn edges_lanes(span: &Span, a: &Vector3<f64>, b: &Vector3<f64>, c: &Vector3<f64>) -> f64 {
+    let starts = [a, b, c, a];
+    let ends = [b, c, a, b];
+    let mut four = PADDING;
+    let mut degenerate = span.dd <= DEGENERATE;
+    for l in 0..LANES {
+        let (s, e) = (starts[l], ends[l]);
+        let d = [e.x - s.x, e.y - s.y, e.z - s.z];
+        let dd = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
+        four.px[l] = s.x;
+        four.py[l] = s.y;
+        four.pz[l] = s.z;
+        four.dx[l] = d[0];
+        four.dy[l] = d[1];
+        four.dz[l] = d[2];
+        four.dd[l] = dd;
+        four.inv_dd[l] = if dd > DEGENERATE { 1.0 / dd } else { 0.0 };
+        degenerate |= dd <= DEGENERATE;
+    }
+    if degenerate {
+        return span
+            .distance_squared(&Span::new(a, b))
+            .min(span.distance_squared(&Span::new(b, c)))
+            .min(span.distance_squared(&Span::new(c, a)));
+    }
+    let u = [
+        span.p.x,
+        span.p.y,
+        span.p.z,
+        span.d.x,
+        span.d.y,
+        span.d.z,
+        span.dd,
+        span.inv_dd,
+    ];
+    let d2 = four_distances_squared(&u, &four);
+    d2[0].min(d2[1]).min(d2[2])
+}
+
 /// Row i against the blocks from the one holding i + 1; the least over the lanes j, i < j < n.
 #[inline(always)]
 fn fill_row_lanes(s: &mut SpanBlocks, i: usize) -> f64 {
@@ -233,14 +307,18 @@ mod tests {
     use nalgebra::Vector3;
     use proptest::prelude::*;
 
+    /// The kernels this CPU can run.
+    fn kernels() -> Vec<Kernel> {
+        match Kernel::detect() {
+            Kernel::Avx512 => vec![Kernel::Portable, Kernel::Avx2, Kernel::Avx512],
+            Kernel::Avx2 => vec![Kernel::Portable, Kernel::Avx2],
+            Kernel::Portable => vec![Kernel::Portable],
+        }
+    }
+
     /// Every kernel this CPU can run gives the scalar form's bits, and the row's least.
     fn check(spans: &[Span]) {
-        let kernels = match Kernel::detect() {
-            Kernel::Avx512 => &[Kernel::Portable, Kernel::Avx2, Kernel::Avx512][..],
-            Kernel::Avx2 => &[Kernel::Portable, Kernel::Avx2][..],
-            Kernel::Portable => &[Kernel::Portable][..],
-        };
-        for &kernel in kernels {
+        for kernel in kernels() {
             let mut blocks = SpanBlocks::new(spans.len()).with_kernel(kernel);
             blocks.load(spans);
             for i in 0..spans.len() {
@@ -258,6 +336,24 @@ mod tests {
     }
 
     proptest! {
+        /// The three edges at once: bit for bit the scalar form, with every kernel.
+        #[test]
+        fn edges_equal_the_scalar_form(c in prop::collection::vec(-2.0f64..2.0, 15), kind in 0usize..3) {
+            let v = |k: usize| Vector3::new(c[3 * k], c[3 * k + 1], c[3 * k + 2]);
+            let (p, q, a, mut b, t) = (v(0), v(1), v(2), v(3), v(4));
+            if kind == 1 {
+                b = a; // a point edge: the scalar path
+            }
+            let span = Span::new(&p, &if kind == 2 { p } else { q });
+            let scalar = span
+                .distance_squared(&Span::new(&a, &b))
+                .min(span.distance_squared(&Span::new(&b, &t)))
+                .min(span.distance_squared(&Span::new(&t, &a)));
+            for kernel in kernels() {
+                prop_assert_eq!(edges_distance_squared(kernel, &span, &a, &b, &t).to_bits(), scalar.to_bits());
+            }
+        }
+
         /// Bit for bit the scalar form, on every n (padding) and with parallel and point spans.
         #[test]
         fn rows_equal_the_scalar_form(n in 1usize..11, c in prop::collection::vec(-2.0f64..2.0, 66), kind in 0usize..3) {

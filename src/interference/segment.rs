@@ -110,15 +110,28 @@ pub fn point_segment_distance(x: &Vector3<f64>, p: &Vector3<f64>, q: &Vector3<f6
 /// point against the face (where its projection falls inside), which is where the minimum lies.
 #[inline]
 pub fn segment_triangle_distance_squared(span: &Span, a: &Vector3<f64>, b: &Vector3<f64>, c: &Vector3<f64>) -> f64 {
+    segment_triangle_distance_squared_with(span, a, b, c, || {
+        span.distance_squared(&Span::new(a, b))
+            .min(span.distance_squared(&Span::new(b, c)))
+            .min(span.distance_squared(&Span::new(c, a)))
+    })
+}
+
+/// [`segment_triangle_distance_squared`] with `edges`, the least squared distance of the span
+/// to the three edges, computed only where the segment does not cross the triangle.
+#[inline]
+pub fn segment_triangle_distance_squared_with(
+    span: &Span,
+    a: &Vector3<f64>,
+    b: &Vector3<f64>,
+    c: &Vector3<f64>,
+    edges: impl FnOnce() -> f64,
+) -> f64 {
     let (p, q) = (&span.p, &span.end());
     let n = (b - a).cross(&(c - a));
     let nn = n.dot(&n);
-    let mut best = span
-        .distance_squared(&Span::new(a, b))
-        .min(span.distance_squared(&Span::new(b, c)))
-        .min(span.distance_squared(&Span::new(c, a)));
     if nn <= DEGENERATE {
-        return best;
+        return edges();
     }
     let inside = |x: &Vector3<f64>| {
         (b - a).cross(&(x - a)).dot(&n) >= 0.0
@@ -133,6 +146,7 @@ pub fn segment_triangle_distance_squared(span: &Span, a: &Vector3<f64>, b: &Vect
             return 0.0;
         }
     }
+    let mut best = edges();
     for (x, h) in [(p, hp), (q, hq)] {
         if inside(&(x - n * (h / nn))) {
             best = best.min(h * h / nn);
