@@ -75,7 +75,7 @@ const AXIS_UNIT_TOLERANCE: f64 = 1e-9;
 /// Largest |z| accepted for planar (Fixed) geometry.
 const PLANAR_Z_TOLERANCE: f64 = 1e-12;
 /// |k_f × k_p| at or below which swivel axes count as (anti)parallel: closed form.
-const PARALLEL_AXES_TOLERANCE: f64 = 1e-12;
+pub(crate) const PARALLEL_AXES_TOLERANCE: f64 = 1e-12;
 /// Relative distance from a swivel axis below which the swivel angle is undefined.
 const ON_AXIS_TOLERANCE: f64 = 1e-12;
 /// |k × x̂| below which the azimuth reference switches from x̂ to ŷ.

@@ -640,8 +640,8 @@ impl PyRobot {
     /// Whether each pose is interference-free: (N, dof) → (N,) bool in parallel (GIL
     /// released); one pose → bool. A pose without cable geometry is not free. With
     /// `continuous=True` the poses (or a `Trajectory`) are a path, checked between the samples
-    /// too by conservative advancement (point model): returns a `PathInterference` with the
-    /// first contact.
+    /// too by conservative advancement (point or pulley model, cable–platform penetration
+    /// included): returns a `PathInterference` with the first contact.
     #[pyo3(signature = (poses, *, model="point", obstacles=None, margin=0.0, continuous=false, times=None))]
     #[allow(clippy::too_many_arguments)]
     fn interference_free<'py>(
@@ -657,18 +657,13 @@ impl PyRobot {
         let model = parse_model(model)?;
         let checker = self.checker(obstacles, margin)?;
         if continuous {
-            if model != crate::CableModel::Point && self.robot.has_pulleys() {
-                return Err(InvalidInputError::new_err(
-                    "continuous: the continuous check bounds the motion of the point model's spans; use model='point'",
-                ));
-            }
             let (flat, times) = self.path_arg(poses, times)?;
             let robot = &*self.robot;
             let contact = py
                 .detach(|| {
                     let mut data = robot.data();
                     let mut scratch = checker.data();
-                    checker.first_contact(robot, &flat, &mut data, &mut scratch)
+                    checker.first_contact_model(robot, &flat, model, &mut data, &mut scratch)
                 })
                 .map_err(err)?;
             let time = match (contact.parameter, &times) {
