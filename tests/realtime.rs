@@ -301,6 +301,23 @@ fn interference_checks_do_not_allocate() {
         assert!(contact.parameter.is_some());
     });
     assert_eq!(count, 0, "first_contact: {count} allocations");
+    // The pulley model (the seed's swivel pulleys) and a path that stays free of the floor.
+    let checker = Interference::new(&robot, vec![], 0.0).unwrap();
+    let mut scratch = checker.data();
+    let free_path = [0.0, 0.0, 0.3, 0.0, 0.05, 0.0, 0.25, 0.2, 0.0, 0.05, 0.35, -0.1];
+    for path in [&path, &free_path] {
+        for model in [CableModel::Point, CableModel::Pulley] {
+            checker
+                .first_contact_model(&robot, path, model, &mut data, &mut scratch)
+                .unwrap();
+            let count = allocations_in(|| {
+                checker
+                    .first_contact_model(&robot, path, model, &mut data, &mut scratch)
+                    .unwrap();
+            });
+            assert_eq!(count, 0, "first_contact_model {model:?}: {count} allocations");
+        }
+    }
 }
 
 /// A calibration's Levenberg–Marquardt iterations allocate nothing once the problem is set up.

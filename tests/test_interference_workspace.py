@@ -112,10 +112,9 @@ def test_cli_workspace_interference_reports_the_reference(robot, expected, tmp_p
     assert code == 0 and "usable" in text and "interference-free" in text
 
 
-def test_continuous_check_refuses_the_pulley_model():
+def test_continuous_check_takes_the_pulley_model():
     pulley = cdpr.presets.seed_spatial("conventional")
     path = np.array([pulley.home, pulley.home + [0.01, 0, 0, 0]])
     assert pulley.interference_free(path, continuous=True).free
     assert pulley.has_pulleys
-    with pytest.raises(ValueError, match="model='point'"):
-        pulley.interference_free(path, model="pulley", continuous=True)
+    assert pulley.interference_free(path, model="pulley", continuous=True).free
