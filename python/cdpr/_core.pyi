@@ -579,8 +579,11 @@ class Robot:
         times: Optional[_ArrayLike] = None,
     ) -> Any:
         """(N, dof) → (N,) bool in parallel; one pose → bool. ``continuous=True``: the poses
-        (or a Trajectory) are a path, checked between samples by conservative advancement;
-        returns a PathInterference."""
+        (or a Trajectory) are a path, checked between samples by conservative advancement
+        (``model="point"`` or ``"pulley"``; cables entering the platform body included);
+        returns a PathInterference. Raises ValueError for a non-finite path, and for pulley
+        geometry without a motion bound (platform swivel axes that turn out of parallel with
+        the frame's, platform pulley exits on the body)."""
     def clearance(
         self, poses: _ArrayLike, *, model: str = "point", obstacles: _Obstacles = None, margin: float = 0.0
     ) -> Any:

@@ -76,11 +76,12 @@ const VERTICAL_AXIS: f64 = 3e-13;
 /// Relative allowance on parry's span–body distance (its GJK tolerance).
 const DISTANCE_ALLOWANCE: f64 = 1e-9;
 
-/// Motion of one path step per unit t: |Δp| and ω = Σ|Δφ|.
+/// Motion of one path step per unit t: |Δp| and ω = Σ|Δφ|; the step's first sample index.
 #[derive(Clone, Copy)]
 struct Step {
     dp: f64,
     omega: f64,
+    sample: usize,
 }
 
 /// Motion bounds of one cable's exit points over the next step (per unit t).
@@ -134,7 +135,8 @@ fn tangent_rate(distance: f64, rho: f64) -> (f64, f64) {
 ///   (D → |ρ|): the advancement steps finely there, up to [`MAX_STEPS_PER_INTERVAL`].
 /// - A platform swivel pulley whose axis may turn out of parallel with the frame axis over the
 ///   step (the IK's Newton branch) has no bound here: an error says so.
-fn exit_rates(robot: &Robot, data: &Data, i: usize, s: f64, step: Step, sample: usize) -> Result<ExitRates> {
+fn exit_rates(robot: &Robot, data: &Data, i: usize, s: f64, step: Step) -> Result<ExitRates> {
+    let sample = step.sample;
     let Some(frame) = robot.frame_pulleys() else {
         return Ok(STILL);
     };
@@ -309,7 +311,11 @@ impl Interference {
                     omega += delta.abs();
                 }
             }
-            let step = Step { dp: dp.sqrt(), omega };
+            let step = Step {
+                dp: dp.sqrt(),
+                omega,
+                sample: k,
+            };
             if !(step.dp.is_finite() && step.omega.is_finite()) {
                 return Err(CdprError::invalid(
                     "poses",
@@ -333,7 +339,7 @@ impl Interference {
                 if t >= 1.0 {
                     break;
                 }
-                let dt = self.safe_step(robot, data, step, pulleys, s.clearance, 1.0 - t, k)?;
+                let dt = self.safe_step(robot, data, step, pulleys, s.clearance, 1.0 - t)?;
                 t = (t + dt).min(1.0);
                 steps += 1;
                 if steps > MAX_STEPS_PER_INTERVAL {
@@ -360,8 +366,8 @@ impl Interference {
         pulleys: bool,
         clearance: f64,
         rest: f64,
-        sample: usize,
     ) -> Result<f64> {
+        let sample = step.sample;
         let mut dt = rest;
         // Largest speed of a span end or a body point (world).
         let mut speed = step.dp + self.body.as_ref().map_or(0.0, |b| b.reach) * step.omega;
@@ -370,11 +376,11 @@ impl Interference {
         for i in 0..self.n {
             let s = step.dp + robot.platform_anchors()[i].norm() * step.omega;
             let rates = if pulleys {
-                exit_rates(robot, data, i, s, step, sample)?
+                exit_rates(robot, data, i, s, step)?
             } else {
                 STILL
             };
-            if !(rates.cap > 0.0) {
+            if rates.cap.is_nan() || rates.cap <= 0.0 {
                 return Err(CdprError::invalid(
                     "poses",
                     format!(
