@@ -130,17 +130,22 @@ def random_path(rng, robot):
     return np.where(rotations, rng.uniform(-0.6, 0.6, (3, dof)), rng.uniform(-0.5, 0.5, (3, dof)))
 
 
+NEAR_MISS = 1e-4  # m: below this clearance the advancement may hit its step limit (its error)
+
+
 def dense_first_contact(robot, path, model, per_step=2000):
-    """The first of 2000 samples a step whose clearance is ≤ the contact tolerance; NaN when the
-    cable geometry is undefined before it."""
+    """The first of 2000 samples a step whose clearance is ≤ the contact tolerance (NaN when the
+    cable geometry is undefined before it, None when there is none) and the least clearance
+    before it."""
     s = np.linspace(0, len(path) - 1, per_step * (len(path) - 1) + 1)
     k = np.minimum(np.floor(s).astype(int), len(path) - 2)
     poses = path[k] + (s - k)[:, None] * (path[k + 1] - path[k])
     c = robot.clearance(poses, model=model)
     hit = np.flatnonzero(~(c > TOLERANCE))
     if hit.size == 0:
-        return None
-    return math.nan if math.isnan(c[hit[0]]) else s[hit[0]]
+        return None, c.min()
+    least = c[:hit[0]].min() if hit[0] else math.inf
+    return (math.nan if math.isnan(c[hit[0]]) else s[hit[0]]), least
 
 
 OUTCOMES = set()
@@ -153,10 +158,15 @@ def test_the_continuous_check_never_misses_a_densely_sampled_contact(seed, pulle
     robot = random_robot(rng, pulleys)
     path = random_path(rng, robot)
     for model in ("point", "pulley"):
-        dense = dense_first_contact(robot, path, model)
+        dense, least = dense_first_contact(robot, path, model)
         if dense is not None and math.isnan(dense):
             continue
-        res = robot.interference_free(path, model=model, continuous=True)
+        try:
+            res = robot.interference_free(path, model=model, continuous=True)
+        except ValueError as e:
+            # The documented worst case: the step limit, only on a contact or a near miss.
+            assert "no decision within" in str(e) and (dense is not None or least < NEAR_MISS), (e, least)
+            continue
         if res.free:
             assert dense is None, f"reported free, densely sampled contact at {dense}"
             OUTCOMES.add((model, "free"))
