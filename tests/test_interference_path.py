@@ -97,9 +97,9 @@ def test_turning_platform_swivel_axes_are_refused_with_the_reason():
 def test_hostile_paths_are_clear_errors():
     robot = corner_robot(0.05)
     for model in ("point", "pulley"):
-        with pytest.raises(ValueError):
+        with pytest.raises(ValueError, match="sample 1 has a NaN or inf"):
             robot.interference_free(np.array([[0.0, 0.0, 0.0], [np.nan, 0.0, 0.0]]), model=model, continuous=True)
-        with pytest.raises((ValueError, cdpr.errors.GeometryError)):
+        with pytest.raises(ValueError, match="step from sample 0 to 1 overflows"):
             robot.interference_free(np.array([[0.0, 0.0, 0.0], [1e300, -1e300, 1e300]]), model=model,
                                     continuous=True)
         with pytest.raises(ValueError):

@@ -283,6 +283,12 @@ impl Interference {
             ));
         }
         self.check_sizes(robot, scratch)?;
+        if let Some(bad) = poses.iter().position(|x| !x.is_finite()) {
+            return Err(CdprError::invalid(
+                "poses",
+                format!("sample {} has a NaN or inf coordinate", bad / dof),
+            ));
+        }
         let pulleys = model == CableModel::Pulley && robot.frame_pulleys().is_some();
         let rows = poses.len() / dof;
         let coords = robot.motion().coordinates();
@@ -319,7 +325,10 @@ impl Interference {
             if !(step.dp.is_finite() && step.omega.is_finite()) {
                 return Err(CdprError::invalid(
                     "poses",
-                    format!("the step from sample {k} to {} is not finite", k + 1),
+                    format!(
+                        "the step from sample {k} to {} overflows (its length is not finite)",
+                        k + 1
+                    ),
                 ));
             }
             let mut t = 0.0f64;
