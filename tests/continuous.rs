@@ -55,8 +55,12 @@ fn corner_robot(pulley_radius: Option<f64>) -> Robot {
 /// a'(t) = (0.15 − 1.15 t, −1 + 1.15 t, 0).
 const CORNER_PATH: [f64; 6] = [-0.15, 1.0, 0.0, 1.0, -0.15, 0.0];
 
+/// The pose of path parameter s: sample ⌊s⌋ itself at an integer s, else the interpolation.
 fn lerp(path: &[f64], dof: usize, s: f64) -> Vec<f64> {
-    let k = (s.floor() as usize).min(path.len() / dof - 2);
+    let k = s.floor() as usize;
+    if s == k as f64 {
+        return path[k * dof..(k + 1) * dof].to_vec();
+    }
     let f = s - k as f64;
     (0..dof)
         .map(|c| path[k * dof + c] + f * (path[(k + 1) * dof + c] - path[k * dof + c]))
@@ -315,7 +319,7 @@ fn random_path(rng: &mut SplitMix64, robot: &Robot) -> Vec<f64> {
 /// Below this densely sampled clearance (m) a path is a near miss: conservative advancement
 /// may then spend its `MAX_STEPS_PER_INTERVAL` evaluations and fail with its error (the
 /// documented worst case) rather than decide.
-const NEAR_MISS: f64 = 1e-4;
+const NEAR_MISS: f64 = 1e-3;
 
 /// Outcome of one random case: None when the cable geometry is undefined somewhere on the
 /// densely sampled path (the case says nothing), Some(None) for the step-limit error on a

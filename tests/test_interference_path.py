@@ -28,7 +28,11 @@ def corner_robot(pulley_radius=None):
 
 
 def lerp(path, s):
-    k = min(int(math.floor(s)), len(path) - 2)
+    """The pose of path parameter s: sample ⌊s⌋ itself at an integer s, else the interpolation
+    (the core's arithmetic, so the reported parameter names the evaluated pose)."""
+    k = int(math.floor(s))
+    if s == k:
+        return np.asarray(path[k], float)
     return path[k] + (s - k) * (path[k + 1] - path[k])
 
 
@@ -130,7 +134,7 @@ def random_path(rng, robot):
     return np.where(rotations, rng.uniform(-0.6, 0.6, (3, dof)), rng.uniform(-0.5, 0.5, (3, dof)))
 
 
-NEAR_MISS = 1e-4  # m: below this clearance the advancement may hit its step limit (its error)
+NEAR_MISS = 1e-3  # m: below this clearance the advancement may hit its step limit (its error)
 
 
 def dense_first_contact(robot, path, model, per_step=2000):

@@ -243,6 +243,18 @@ fn body_step(body: &Body, a: &Vector3<f64>, b: &Vector3<f64>, alpha: f64, beta: 
     Ok(step)
 }
 
+/// The largest fraction ≤ `t` for which k + fraction is exact (Sterbenz: (k + t) − k is exact
+/// for t ∈ [0, 1]), so that the reported parameter k + t names the evaluated pose.
+fn exact_parameter(k: usize, t: f64) -> f64 {
+    let s = k as f64 + t;
+    let snapped = s - k as f64;
+    if snapped > t {
+        s.next_down() - k as f64
+    } else {
+        snapped
+    }
+}
+
 impl Interference {
     /// The first contact along the path through the (N, dof) `poses`, linearly interpolated
     /// in pose coordinates, point model. See [`Interference::first_contact_model`].
@@ -334,8 +346,14 @@ impl Interference {
             let mut t = 0.0f64;
             let mut steps = 0;
             loop {
-                for c in 0..dof {
-                    q[c] = q0[c] + t * (q1[c] - q0[c]);
+                // The pose of the path parameter k + t, as a caller recomputes it from the
+                // parameter (t is kept such that k + t is exact); the next sample itself at t = 1.
+                if t >= 1.0 {
+                    q[..dof].copy_from_slice(q1);
+                } else {
+                    for c in 0..dof {
+                        q[c] = q0[c] + t * (q1[c] - q0[c]);
+                    }
                 }
                 evaluations += 1;
                 let s = self.check_mut(robot, &q[..dof], model, Detail::Clearance, data, scratch)?;
@@ -349,7 +367,7 @@ impl Interference {
                     break;
                 }
                 let dt = self.safe_step(robot, data, step, pulleys, s.clearance, 1.0 - t)?;
-                t = (t + dt).min(1.0);
+                t = exact_parameter(k, (t + dt).min(1.0));
                 steps += 1;
                 if steps > MAX_STEPS_PER_INTERVAL {
                     return Err(CdprError::invalid(
