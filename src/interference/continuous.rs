@@ -53,6 +53,7 @@ use crate::error::{CdprError, Result};
 use crate::kinematics::pulley::PARALLEL_AXES_TOLERANCE;
 use crate::kinematics::CableModel;
 use crate::model::{FramePulleys, Motion, PlatformPulleys, Robot};
+use crate::pose::Pose;
 use nalgebra::Vector3;
 
 /// First contact along a path, by conservative advancement.
@@ -135,7 +136,7 @@ fn tangent_rate(distance: f64, rho: f64) -> (f64, f64) {
 ///   (D → |ρ|): the advancement steps finely there, up to [`MAX_STEPS_PER_INTERVAL`].
 /// - A platform swivel pulley whose axis may turn out of parallel with the frame axis over the
 ///   step (the IK's Newton branch) has no bound here: an error says so.
-fn exit_rates(robot: &Robot, data: &Data, i: usize, s: f64, step: Step) -> Result<ExitRates> {
+fn exit_rates(robot: &Robot, pose: &Pose, i: usize, s: f64, step: Step) -> Result<ExitRates> {
     let sample = step.sample;
     let Some(frame) = robot.frame_pulleys() else {
         return Ok(STILL);
@@ -144,7 +145,7 @@ fn exit_rates(robot: &Robot, data: &Data, i: usize, s: f64, step: Step) -> Resul
         return Ok(STILL);
     }
     let a = robot.frame_anchors()[i];
-    let e = robot.platform_point(&data.pose, i);
+    let e = robot.platform_point(pose, i);
     match frame {
         FramePulleys::Fixed { radius, sense } => {
             let (r_f, sigma_f) = (radius[i], sense[i].sign());
@@ -166,7 +167,7 @@ fn exit_rates(robot: &Robot, data: &Data, i: usize, s: f64, step: Step) -> Resul
             let k_f = axis[i].normalize();
             let (r_p, alignment) = match robot.platform_pulleys() {
                 Some(PlatformPulleys::Swivel { radius, axis }) => {
-                    let k_p = (data.pose.rotation * axis[i]).normalize();
+                    let k_p = (pose.rotation * axis[i]).normalize();
                     let fixed_axis = step.omega == 0.0
                         || (robot.motion() == Motion::R1T3
                             && k_f.cross(&Vector3::z()).norm() <= VERTICAL_AXIS
@@ -366,7 +367,7 @@ impl Interference {
                 if t >= 1.0 {
                     break;
                 }
-                let dt = self.safe_step(robot, data, step, pulleys, s.clearance, 1.0 - t)?;
+                let dt = self.safe_step(robot, scratch, step, pulleys, s.clearance, 1.0 - t)?;
                 t = exact_parameter(k, (t + dt).min(1.0));
                 steps += 1;
                 if steps > MAX_STEPS_PER_INTERVAL {
@@ -383,12 +384,12 @@ impl Interference {
         })
     }
 
-    /// The longest step from the pose in `data` (clearance `clearance`, at most `rest` left in
+    /// The longest step from the pose in `scratch` (clearance `clearance`, at most `rest` left in
     /// this path step) over which no contact can start.
     fn safe_step(
         &self,
         robot: &Robot,
-        data: &Data,
+        scratch: &InterferenceData,
         step: Step,
         pulleys: bool,
         clearance: f64,
@@ -398,12 +399,12 @@ impl Interference {
         let mut dt = rest;
         // Largest speed of a span end or a body point (world).
         let mut speed = step.dp + self.body.as_ref().map_or(0.0, |b| b.reach) * step.omega;
-        let pose = &data.pose;
+        let pose = &scratch.pose;
         let rt = pose.rotation.transpose();
         for i in 0..self.n {
             let s = step.dp + robot.platform_anchors()[i].norm() * step.omega;
             let rates = if pulleys {
-                exit_rates(robot, data, i, s, step)?
+                exit_rates(robot, pose, i, s, step)?
             } else {
                 STILL
             };
@@ -420,7 +421,7 @@ impl Interference {
             dt = dt.min(rates.cap);
             speed = speed.max(rates.frame).max(s + rates.platform);
             if let Some(body) = &self.body {
-                let (a, b) = (data.frame_exits[i], data.platform_exits[i]);
+                let (a, b) = (scratch.frame_exits[i], scratch.platform_exits[i]);
                 let span = dt.min(rates.cap);
                 let arm = (a - pose.position).norm() + (rates.frame + step.dp) * span;
                 let alpha = step.dp + step.omega * arm + rates.frame;
