@@ -1280,7 +1280,7 @@ fn calls_do_not_allocate() {
     let mut outcomes = [0usize; 2];
     // Sanity check of the counter itself.
     let before = counting_allocator::allocations();
-    let probe = vec![1u8; 16];
+    let probe = std::hint::black_box(vec![1u8; 16]);
     assert!(counting_allocator::allocations() > before);
     drop(probe);
     let before = counting_allocator::allocations();
