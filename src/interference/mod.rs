@@ -437,12 +437,39 @@ impl Interference {
     /// Per pose of a (N, dof) row-major batch: the summary, in parallel (rayon). A pose where
     /// the cable geometry is undefined gives `free = false` and a NaN clearance.
     pub fn check_batch(&self, robot: &Robot, poses: &[f64], model: CableModel, detail: Detail) -> Result<Vec<Summary>> {
+        let undefined = Summary {
+            free: false,
+            clearance: f64::NAN,
+        };
+        let mut out = vec![undefined; poses.len() / robot.dof().max(1)];
+        self.check_batch_into(robot, poses, model, detail, &mut out, |s| s)?;
+        Ok(out)
+    }
+
+    /// [`check_batch`](Self::check_batch) into `out` (one entry a pose), each summary mapped
+    /// by `map`: no summary vector for a caller that wants one field.
+    pub fn check_batch_into<T: Send>(
+        &self,
+        robot: &Robot,
+        poses: &[f64],
+        model: CableModel,
+        detail: Detail,
+        out: &mut [T],
+        map: impl Fn(Summary) -> T + Sync,
+    ) -> Result<()> {
         let dof = robot.dof();
         if dof == 0 || !poses.len().is_multiple_of(dof) {
             return Err(CdprError::invalid(
                 "poses",
                 format!("expected rows of {dof} coordinates"),
             ));
+        }
+        if out.len() != poses.len() / dof {
+            return Err(CdprError::WrongLength {
+                argument: "out",
+                expected: poses.len() / dof,
+                got: out.len(),
+            });
         }
         if robot.n_cables() != self.n {
             return Err(CdprError::WrongLength {
@@ -456,26 +483,29 @@ impl Interference {
         } else {
             detail
         };
-        let out = poses
+        poses
             .par_chunks(dof)
+            .zip(out.par_iter_mut())
             .with_min_len(256)
-            .map_init(
+            .try_for_each_init(
                 || (robot.data(), self.data()),
-                |(data, scratch), q| match self.load_mut(robot, q, model, data, scratch) {
-                    Ok(()) => self.check_loaded(detail, scratch),
-                    Err(
-                        CdprError::Pulley { .. }
-                        | CdprError::ZeroLengthCable { .. }
-                        | CdprError::NonFiniteGeometry { .. },
-                    ) => Ok(Summary {
-                        free: false,
-                        clearance: f64::NAN,
-                    }),
-                    Err(e) => Err(e),
+                |(data, scratch), (q, slot)| {
+                    let summary = match self.load_mut(robot, q, model, data, scratch) {
+                        Ok(()) => self.check_loaded(detail, scratch)?,
+                        Err(
+                            CdprError::Pulley { .. }
+                            | CdprError::ZeroLengthCable { .. }
+                            | CdprError::NonFiniteGeometry { .. },
+                        ) => Summary {
+                            free: false,
+                            clearance: f64::NAN,
+                        },
+                        Err(e) => return Err(e),
+                    };
+                    *slot = map(summary);
+                    Ok(())
                 },
             )
-            .collect::<Result<Vec<_>>>()?;
-        Ok(out)
     }
 }
 

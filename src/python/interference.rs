@@ -5,7 +5,7 @@ use std::sync::Arc;
 
 use nalgebra::{Matrix3, Vector3};
 use numpy::ndarray::Array2;
-use numpy::{IntoPyArray, PyArray1, PyArray2, PyUntypedArrayMethods};
+use numpy::{IntoPyArray, PyArray1, PyArray2, PyArrayMethods, PyUntypedArrayMethods};
 
 use pyo3::prelude::*;
 
@@ -341,6 +341,31 @@ impl PyConvexHull {
     }
 }
 
+impl PyRobot {
+    /// One field of each pose's summary, in parallel with the GIL released, into a new array;
+    /// and whether `poses` was a batch.
+    fn batch_check<'py, T: numpy::Element + Send>(
+        &self,
+        py: Python<'py>,
+        poses: &Bound<'py, PyAny>,
+        model: crate::CableModel,
+        checker: &Interference,
+        detail: Detail,
+        field: impl Fn(crate::interference::Summary) -> T + Sync + Send,
+    ) -> PyResult<(Bound<'py, PyArray1<T>>, bool)> {
+        let motion = self.robot.motion();
+        let (array, batched) = single_or_batch("poses", poses, motion.dof(), Some(motion.name()))?;
+        let flat = slice(&array);
+        let out = PyArray1::<T>::zeros(py, flat.len() / motion.dof(), false);
+        // SAFETY: `out` was just created here and is not shared yet.
+        let slots = unsafe { out.as_slice_mut() }.map_err(|e| InvalidInputError::new_err(e.to_string()))?;
+        let robot = &*self.robot;
+        py.detach(|| checker.check_batch_into(robot, flat, model, detail, slots, field))
+            .map_err(err)?;
+        Ok((out, batched))
+    }
+}
+
 /// The Python object of an obstacle.
 fn obstacle_object(py: Python<'_>, obstacle: &Obstacle) -> PyResult<Py<PyAny>> {
     Ok(match obstacle.kind() {
@@ -663,17 +688,12 @@ impl PyRobot {
         if times.is_some_and(|t| !t.is_none()) {
             return Err(InvalidInputError::new_err("times: only with continuous=True"));
         }
-        let motion = self.robot.motion();
-        let (array, batched) = single_or_batch("poses", poses, motion.dof(), Some(motion.name()))?;
-        let flat = slice(&array);
-        let robot = &*self.robot;
-        let out = py
-            .detach(|| checker.check_batch(robot, flat, model, Detail::Free))
-            .map_err(err)?;
+        let (out, batched) = self.batch_check(py, poses, model, &checker, Detail::Free, |s| s.free)?;
         if batched {
-            Ok(PyArray1::from_iter(py, out.iter().map(|s| s.free)).into_any())
+            Ok(out.into_any())
         } else {
-            Ok(pyo3::types::PyBool::new(py, out[0].free).to_owned().into_any())
+            let free = out.get_owned(0).unwrap_or(false);
+            Ok(pyo3::types::PyBool::new(py, free).to_owned().into_any())
         }
     }
 
@@ -690,17 +710,12 @@ impl PyRobot {
     ) -> PyResult<Bound<'py, PyAny>> {
         let model = parse_model(model)?;
         let checker = self.checker(obstacles, margin)?;
-        let motion = self.robot.motion();
-        let (array, batched) = single_or_batch("poses", poses, motion.dof(), Some(motion.name()))?;
-        let flat = slice(&array);
-        let robot = &*self.robot;
-        let out = py
-            .detach(|| checker.check_batch(robot, flat, model, Detail::Clearance))
-            .map_err(err)?;
+        let (out, batched) = self.batch_check(py, poses, model, &checker, Detail::Clearance, |s| s.clearance)?;
         if batched {
-            Ok(PyArray1::from_iter(py, out.iter().map(|s| s.clearance)).into_any())
+            Ok(out.into_any())
         } else {
-            Ok(pyo3::types::PyFloat::new(py, out[0].clearance).into_any())
+            let clearance = out.get_owned(0).unwrap_or(f64::NAN);
+            Ok(pyo3::types::PyFloat::new(py, clearance).into_any())
         }
     }
 
