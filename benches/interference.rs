@@ -17,25 +17,10 @@ use std::sync::Arc;
 use cdpr::interference::{Detail, Interference, InterferenceData, Mesh, Obstacle, ShapeKind};
 use cdpr::{CableModel, Data, Robot};
 use criterion::{criterion_group, criterion_main, Criterion};
-use nalgebra::Vector3;
 
 /// A bumpy grid of 2·k² triangles over [-0.6, 0.6]² about height z.
 fn grid_mesh(k: usize, z: f64) -> Mesh {
-    let mut vertices = Vec::new();
-    for i in 0..=k {
-        for j in 0..=k {
-            let (x, y) = (1.2 * (i as f64 / k as f64 - 0.5), 1.2 * (j as f64 / k as f64 - 0.5));
-            vertices.push(Vector3::new(x, y, z + 0.01 * (7.0 * x).sin() * (5.0 * y).cos()));
-        }
-    }
-    let at = |i: usize, j: usize| (i * (k + 1) + j) as u32;
-    let mut triangles = Vec::new();
-    for i in 0..k {
-        for j in 0..k {
-            triangles.push([at(i, j), at(i + 1, j), at(i + 1, j + 1)]);
-            triangles.push([at(i, j), at(i + 1, j + 1), at(i, j + 1)]);
-        }
-    }
+    let (vertices, triangles) = cdpr::interference::shapes::bumpy_grid(k, 1.2, z, 0.01);
     Mesh::new(vertices, triangles).unwrap()
 }
 

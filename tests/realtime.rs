@@ -207,27 +207,9 @@ fn cable_mechanics_and_the_cable_loop_do_not_allocate() {
     assert_eq!(steps, 27);
 }
 
-/// A grid of 2·k² triangles over [-0.5, 0.5]² at height z, bumped so the BVH has depth.
+/// A grid of 2·k² triangles over [-0.5, 0.5]² at height z, bumped so the search tree has depth.
 fn grid_mesh(k: usize, z: f64) -> cdpr::interference::Mesh {
-    let mut vertices = Vec::new();
-    for i in 0..=k {
-        for j in 0..=k {
-            let (x, y) = (i as f64 / k as f64 - 0.5, j as f64 / k as f64 - 0.5);
-            vertices.push(nalgebra::Vector3::new(
-                x,
-                y,
-                z + 0.01 * (7.0 * x).sin() * (5.0 * y).cos(),
-            ));
-        }
-    }
-    let mut triangles = Vec::new();
-    let at = |i: usize, j: usize| (i * (k + 1) + j) as u32;
-    for i in 0..k {
-        for j in 0..k {
-            triangles.push([at(i, j), at(i + 1, j), at(i + 1, j + 1)]);
-            triangles.push([at(i, j), at(i + 1, j + 1), at(i, j + 1)]);
-        }
-    }
+    let (vertices, triangles) = cdpr::interference::shapes::bumpy_grid(k, 1.0, z, 0.01);
     cdpr::interference::Mesh::new(vertices, triangles).unwrap()
 }
 

@@ -540,22 +540,7 @@ mod tests {
 
     /// A bumpy k × k grid over [-0.5, 0.5]² at height z.
     fn grid(k: usize, z: f64, bump: f64) -> (Vec<Vector3<f64>>, Vec<[u32; 3]>) {
-        let mut vertices = Vec::new();
-        for i in 0..=k {
-            for j in 0..=k {
-                let (x, y) = (i as f64 / k as f64 - 0.5, j as f64 / k as f64 - 0.5);
-                vertices.push(Vector3::new(x, y, z + bump * (7.0 * x).sin() * (5.0 * y).cos()));
-            }
-        }
-        let at = |i: usize, j: usize| (i * (k + 1) + j) as u32;
-        let mut triangles = Vec::new();
-        for i in 0..k {
-            for j in 0..k {
-                triangles.push([at(i, j), at(i + 1, j), at(i + 1, j + 1)]);
-                triangles.push([at(i, j), at(i + 1, j + 1), at(i, j + 1)]);
-            }
-        }
-        (vertices, triangles)
+        crate::interference::shapes::bumpy_grid(k, 1.0, z, bump)
     }
 
     /// A span for the grid tests from six numbers in [-1, 1]: kind 0 skims the grid (within

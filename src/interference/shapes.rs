@@ -564,3 +564,25 @@ impl Body {
         (leave - enter) * d.norm()
     }
 }
+
+/// A square grid of 2·k² triangles of side `size` centred on the z axis at height `z`, bumped by
+/// `bump`·sin(7x)·cos(5y) so its search tree has depth: the surface the mesh tests and
+/// benchmarks use.
+pub fn bumpy_grid(k: usize, size: f64, z: f64, bump: f64) -> (Vec<Vector3<f64>>, Vec<[u32; 3]>) {
+    let mut vertices = Vec::with_capacity((k + 1) * (k + 1));
+    for i in 0..=k {
+        for j in 0..=k {
+            let (x, y) = (size * (i as f64 / k as f64 - 0.5), size * (j as f64 / k as f64 - 0.5));
+            vertices.push(Vector3::new(x, y, z + bump * (7.0 * x).sin() * (5.0 * y).cos()));
+        }
+    }
+    let at = |i: usize, j: usize| (i * (k + 1) + j) as u32;
+    let mut triangles = Vec::with_capacity(2 * k * k);
+    for i in 0..k {
+        for j in 0..k {
+            triangles.push([at(i, j), at(i + 1, j), at(i + 1, j + 1)]);
+            triangles.push([at(i, j), at(i + 1, j + 1), at(i, j + 1)]);
+        }
+    }
+    (vertices, triangles)
+}
