@@ -110,6 +110,17 @@ impl Robot {
         r: &mut [f64; 6],
     ) -> Result<(f64, bool)> {
         let ok = self.state_at(pose, l0, kind, model, ws)?;
+        Ok((self.wrench_residual(pose, external, ws, r), ok))
+    }
+
+    /// r = W_cables − w (motion rows) from the cable forces in `ws`; returns ‖r‖².
+    pub(super) fn wrench_residual_squared(
+        &self,
+        pose: &Pose,
+        external: Option<&[f64]>,
+        ws: &CableWorkspace,
+        r: &mut [f64; 6],
+    ) -> f64 {
         let mut w = [0.0; 6];
         self.static_wrench_at(pose, external, &mut w);
         let w6 = self.cable_wrench6(ws);
@@ -118,7 +129,12 @@ impl Robot {
             r[row] = w6[k] - w[row];
             norm += r[row] * r[row];
         }
-        Ok((norm.sqrt(), ok))
+        norm
+    }
+
+    /// ‖r‖ of [`wrench_residual_squared`](Self::wrench_residual_squared).
+    fn wrench_residual(&self, pose: &Pose, external: Option<&[f64]>, ws: &CableWorkspace, r: &mut [f64; 6]) -> f64 {
+        self.wrench_residual_squared(pose, external, ws, r).sqrt()
     }
 
     /// The pose where cables of unstrained lengths `l0` hold the platform (static equilibrium,

@@ -77,14 +77,7 @@ impl Robot {
             ws.gradients[i] = -basis * k * basis.transpose() - p * (fx[i] / x);
             ws.taut += usize::from(k != Matrix2::zeros());
         }
-        let mut w = [0.0; 6];
-        self.static_wrench_at(pose, external, &mut w);
-        let w6 = self.cable_wrench6(ws);
-        let mut norm = 0.0;
-        for (row, &k) in self.motion().coordinates().iter().enumerate() {
-            r[row] = w6[k] - w[row];
-            norm += r[row] * r[row];
-        }
+        let norm = self.wrench_residual_squared(pose, external, ws, r);
         Ok((norm.sqrt(), norm + merit, closed))
     }
 
