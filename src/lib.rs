@@ -18,10 +18,12 @@ pub mod kinematics;
 pub mod model;
 pub mod pose;
 pub mod presets;
+pub mod signals;
 pub mod statics;
 pub mod study;
 pub mod tensions;
 pub mod trajectory;
+pub mod winches;
 pub mod workspace;
 
 #[cfg(feature = "python")]
