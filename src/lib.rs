@@ -17,6 +17,7 @@ pub mod interference;
 pub mod kinematics;
 pub mod model;
 pub mod pose;
+pub mod plan;
 pub mod presets;
 pub mod signals;
 pub mod statics;

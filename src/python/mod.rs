@@ -9,6 +9,7 @@ mod convert;
 mod dynamics;
 mod interference;
 mod names;
+mod plan;
 mod pulleys;
 mod results;
 mod robot;
@@ -77,5 +78,9 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(interference::read_obstacles, m)?)?;
     m.add_function(wrap_pyfunction!(calibration::_calibrate, m)?)?;
     m.add_function(wrap_pyfunction!(calibration::_calibration_information, m)?)?;
+    m.add_function(wrap_pyfunction!(plan::plan, m)?)?;
+    m.add_class::<plan::PyPlan>()?;
+    m.add_class::<plan::PyPlanPath>()?;
+    m.add_class::<plan::PlannedTrajectory>()?;
     Ok(())
 }

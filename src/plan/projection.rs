@@ -1,0 +1,523 @@
+//! The exact feasible set of (u, x) = (s̈, ṡ²) at one grid point: the projection of the tension
+//! box through the path dynamics, a convex polygon.
+//!
+//! The cable wrench along the path is w = a·u + b·x + c (a = M·q′, b = M·q″ + C(q, q′), c the
+//! static wrench). With Wᵀ·P = Q·R (column-pivoted Householder QR of Wᵀ, rank r), every solution
+//! of W·t = w is t = g₀ + g_u·u + g_x·x + N·λ, with N = Q[:, r..] (n × d, d = n − r) an
+//! orthonormal null basis, and r − m consistency rows must vanish when r < m. The polygon is the
+//! projection onto (u, x) of {(u, x, λ) : t_min ≤ t ≤ t_max}. Its exact H-representation comes
+//! from the circuits of the null space (the vectors γ ≠ 0 with γᵀN = 0 and minimal support):
+//! (u, x) is feasible if and only if Σ_k γ_k·t_k(u, x) ∈ [Σ min(γ_k t_min,k, γ_k t_max,k),
+//! Σ max(…)] for every circuit γ (Farkas; every vector of the subspace is a conformal sum of
+//! circuits). Every circuit is the unique left null vector of N_S for a (d + 1)-subset S of
+//! the cables on which N_S has rank d, so the subsets are enumerated, C(n, d + 1) of them:
+//! 56 for 8 cables and 6 DoF. This is the zonotope's facet description (toppra's H-representation)
+//! computed in the null space, where each facet costs a d × d determinant instead of an
+//! m × m one. The half-planes are then intersected exactly (each vertex is the intersection of
+//! its two lines, never an interpolation).
+
+use nalgebra::DMatrix;
+
+/// Which constraint a half-plane comes from (for error messages).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Source {
+    /// The artificial bounding box (never binding in a bounded problem).
+    Box,
+    /// The tension box; the cable with the largest weight in the circuit.
+    Tension(usize),
+    /// W·t = w has no solution at all (the structure matrix is rank deficient).
+    Range,
+    Velocity(usize),
+    Acceleration(usize),
+    CableSpeed(usize),
+    /// A speed cap from tightening.
+    Cap,
+}
+
+/// The half-plane a·u + b·x ≤ c, with (a, b) of unit length.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Line {
+    pub a: f64,
+    pub b: f64,
+    pub c: f64,
+    pub source: Source,
+}
+
+impl Line {
+    /// The normalised half-plane a·u + b·x ≤ c. `Err(())` when (a, b) is zero and c < 0
+    /// (violated everywhere), `Ok(None)` when it holds everywhere.
+    pub fn new(a: f64, b: f64, c: f64, source: Source) -> Result<Option<Line>, ()> {
+        let norm = a.hypot(b);
+        if c == f64::INFINITY {
+            return Ok(None);
+        }
+        if !(norm > 1e-300) || !(c / norm).is_finite() {
+            return if c >= 0.0 || (c.is_finite() && c > -1e-300) { Ok(None) } else { Err(()) };
+        }
+        Ok(Some(Line {
+            a: a / norm,
+            b: b / norm,
+            c: c / norm,
+            source,
+        }))
+    }
+
+    fn value(&self, p: [f64; 2]) -> f64 {
+        self.a * p[0] + self.b * p[1] - self.c
+    }
+}
+
+/// Intersection of two lines (the vertex between consecutive edges).
+fn intersect(l: &Line, m: &Line) -> [f64; 2] {
+    let det = l.a * m.b - m.a * l.b;
+    [(l.c * m.b - m.c * l.b) / det, (l.a * m.c - m.a * l.c) / det]
+}
+
+/// Largest |u| and x of the bounding box that starts every polygon: speeds ṡ ≥ 1e9 (the path
+/// in a nanosecond) count as unbounded.
+pub const BIG: f64 = 1e18;
+
+/// A convex polygon as its edges' lines in counter-clockwise order; vertex j is the intersection
+/// of lines j and j + 1.
+#[derive(Clone, Debug, Default)]
+pub struct Polygon {
+    pub lines: Vec<Line>,
+    pub vertices: Vec<[f64; 2]>,
+    scratch: Vec<Line>,
+    inside: Vec<bool>,
+}
+
+impl Polygon {
+    /// The box −BIG ≤ u ≤ BIG, 0 ≤ x ≤ BIG.
+    pub fn reset(&mut self) {
+        self.lines.clear();
+        let edge = |a: f64, b: f64, c: f64| Line { a, b, c, source: Source::Box };
+        // Bottom, right, top, left.
+        self.lines.extend([edge(0.0, -1.0, 0.0), edge(1.0, 0.0, BIG), edge(0.0, 1.0, BIG), edge(-1.0, 0.0, BIG)]);
+        self.update_vertices();
+    }
+
+    /// Copies another polygon's lines and vertices.
+    pub fn copy_from(&mut self, lines: &[Line], vertices: &[[f64; 2]]) {
+        self.lines.clear();
+        self.lines.extend_from_slice(lines);
+        self.vertices.clear();
+        self.vertices.extend_from_slice(vertices);
+    }
+
+    fn update_vertices(&mut self) {
+        let k = self.lines.len();
+        self.vertices.clear();
+        for j in 0..k {
+            let v = intersect(&self.lines[j], &self.lines[(j + 1) % k]);
+            self.vertices.push(v);
+        }
+    }
+
+    /// Intersects with the half-plane `h`. Returns false when the polygon becomes empty.
+    pub fn clip(&mut self, h: &Line) -> bool {
+        let k = self.lines.len();
+        self.inside.clear();
+        let (mut any_in, mut any_out) = (false, false);
+        for v in &self.vertices {
+            let tol = 1e-12 * (1.0 + v[0].abs().max(v[1].abs()));
+            let inside = h.value(*v) <= tol;
+            any_in |= inside;
+            any_out |= !inside;
+            self.inside.push(inside);
+        }
+        if !any_out {
+            return true;
+        }
+        if !any_in {
+            self.lines.clear();
+            self.vertices.clear();
+            return false;
+        }
+        // Edge j runs from vertex j − 1 to vertex j along line j.
+        self.scratch.clear();
+        for j in 0..k {
+            let start = self.inside[(j + k - 1) % k];
+            let end = self.inside[j];
+            if start || end {
+                self.scratch.push(self.lines[j]);
+            }
+            if start && !end {
+                self.scratch.push(*h);
+            }
+        }
+        std::mem::swap(&mut self.lines, &mut self.scratch);
+        self.update_vertices();
+        true
+    }
+
+    /// Smallest and largest x over the vertices.
+    pub fn x_range(&self) -> (f64, f64) {
+        self.vertices
+            .iter()
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), v| (lo.min(v[1]), hi.max(v[1])))
+    }
+}
+
+/// The range of u on the horizontal line x = `x` through a polygon given by its lines
+/// (lo > hi when the line misses it).
+pub fn u_range(lines: &[Line], x: f64) -> (f64, f64) {
+    let (mut lo, mut hi) = (f64::NEG_INFINITY, f64::INFINITY);
+    for l in lines {
+        let rest = l.c - l.b * x;
+        if l.a > 1e-15 {
+            hi = hi.min(rest / l.a);
+        } else if l.a < -1e-15 {
+            lo = lo.max(rest / l.a);
+        }
+    }
+    (lo, hi)
+}
+
+/// Cable subsets above this per grid point are refused (the enumeration is C(n, n − rank + 1)).
+pub const MAX_SUBSETS: u64 = 200_000;
+
+/// C(n, k), saturating.
+pub fn binomial(n: usize, k: usize) -> u64 {
+    let k = k.min(n.saturating_sub(k));
+    let mut c: u64 = 1;
+    for i in 0..k {
+        c = c.saturating_mul((n - i) as u64) / (i as u64 + 1);
+    }
+    c
+}
+
+/// Scratch of the projection for n cables and m wrench rows.
+#[derive(Clone, Debug)]
+pub struct Projector {
+    n: usize,
+    m: usize,
+    /// Wᵀ, n × m column-major, then R above the diagonal and the reflectors below.
+    b: Vec<f64>,
+    perm: Vec<usize>,
+    tau: Vec<f64>,
+    /// Q, n × n column-major.
+    q: Vec<f64>,
+    rank: usize,
+    /// t(u, x) = g0 + gu·u + gx·x + N·λ.
+    pub g0: Vec<f64>,
+    pub gu: Vec<f64>,
+    pub gx: Vec<f64>,
+    z: [Vec<f64>; 3],
+    subset: Vec<usize>,
+    gamma: Vec<f64>,
+    elim: Vec<f64>,
+    order: Vec<usize>,
+    /// The half-planes of the last [`Projector::tension_lines`].
+    pub lines: Vec<Line>,
+}
+
+/// Rank tolerance of the QR, relative to the largest column norm of Wᵀ.
+const RANK_RTOL: f64 = 1e-11;
+/// Circuits whose normalised left null vector has a residual above this are dropped as
+/// rank-deficient subsets.
+const CIRCUIT_TOL: f64 = 1e-10;
+
+impl Projector {
+    pub fn new(n: usize, m: usize) -> Projector {
+        Projector {
+            n,
+            m,
+            b: vec![0.0; n * m],
+            perm: vec![0; m],
+            tau: vec![0.0; m],
+            q: vec![0.0; n * n],
+            rank: 0,
+            g0: vec![0.0; n],
+            gu: vec![0.0; n],
+            gx: vec![0.0; n],
+            z: [vec![0.0; m], vec![0.0; m], vec![0.0; m]],
+            subset: vec![0; n],
+            gamma: vec![0.0; n],
+            elim: vec![0.0; n * (n + 1)],
+            order: vec![0; n + 1],
+            lines: Vec::with_capacity(4 * n + 16),
+        }
+    }
+
+    /// The number of cable subsets the projection enumerates for a full-rank W.
+    pub fn subsets(n: usize, m: usize) -> u64 {
+        binomial(n, n.saturating_sub(m) + 1)
+    }
+
+    /// Factors W (m × n) and maps w = a·u + b·x + c into tension space; then writes the tension
+    /// box's half-planes (bounds `t_min`, `t_max`) into `self.lines`. Returns Err(()) when a
+    /// constraint independent of (u, x) fails (no (u, x) at all), with its source in `self.lines`'s
+    /// last entry.
+    pub fn tension_lines(
+        &mut self,
+        w: &DMatrix<f64>,
+        a: &[f64],
+        b: &[f64],
+        c: &[f64],
+        t_min: &[f64],
+        t_max: &[f64],
+    ) -> Result<(), Source> {
+        let (n, m) = (self.n, self.m);
+        self.lines.clear();
+        self.factor(w);
+        let r = self.rank;
+        // Particular solutions z = R₁⁻ᵀ·Pᵀ·w for w = a, b, c; consistency rows j ≥ r.
+        let mut residual = [[0.0; 3]; 6];
+        let mut residual_rows = 0;
+        for (slot, rhs) in [a, b, c].into_iter().enumerate() {
+            for j in 0..m {
+                let mut value = rhs[self.perm[j]];
+                for k in 0..j.min(r) {
+                    value -= self.b[j * n + k] * self.z[slot][k];
+                }
+                if j < r {
+                    self.z[slot][j] = value / self.b[j * n + j];
+                } else if j - r < 6 {
+                    residual[j - r][slot] = value;
+                    residual_rows = residual_rows.max(j - r + 1);
+                }
+            }
+        }
+        for (slot, g) in [&mut self.g0, &mut self.gu, &mut self.gx].into_iter().enumerate() {
+            let z = &self.z[[2, 0, 1][slot]];
+            for (i, gi) in g.iter_mut().enumerate() {
+                *gi = (0..r).map(|k| self.q[k * n + i] * z[k]).sum();
+            }
+        }
+        // Consistency: each residual row must vanish (a line, as two half-planes with a slack).
+        for row in residual.iter().take(residual_rows) {
+            let scale = 1e-9 * (1.0 + row[2].abs());
+            for sign in [1.0, -1.0] {
+                match Line::new(sign * row[0], sign * row[1], -sign * row[2] + scale, Source::Range) {
+                    Ok(Some(l)) => self.lines.push(l),
+                    Ok(None) => {}
+                    Err(()) => return Err(Source::Range),
+                }
+            }
+        }
+        // Circuits of the null space.
+        let d = n - r;
+        let size = d + 1;
+        if r == 0 || size > n {
+            return Ok(());
+        }
+        for (k, s) in self.subset.iter_mut().enumerate().take(size) {
+            *s = k;
+        }
+        loop {
+            if self.circuit(size) {
+                let (mut alpha, mut beta, mut offset, mut lo, mut hi) = (0.0, 0.0, 0.0, 0.0, 0.0);
+                let (mut heaviest, mut weight) = (self.subset[0], 0.0);
+                for idx in 0..size {
+                    let (i, g) = (self.subset[idx], self.gamma[idx]);
+                    alpha += g * self.gu[i];
+                    beta += g * self.gx[i];
+                    offset += g * self.g0[i];
+                    let (p, q) = (g * t_min[i], g * t_max[i]);
+                    let (p, q) = if g >= 0.0 { (p, q) } else { (q, p) };
+                    lo += p;
+                    hi += q;
+                    let heft = g.abs() * (t_max[i] - t_min[i]).min(1e300);
+                    if heft > weight {
+                        weight = heft;
+                        heaviest = i;
+                    }
+                }
+                let source = Source::Tension(heaviest);
+                for (sa, sb, sc) in [(alpha, beta, hi - offset), (-alpha, -beta, offset - lo)] {
+                    let sc = if sc.is_nan() { f64::INFINITY } else { sc };
+                    match Line::new(sa, sb, sc, source) {
+                        Ok(Some(l)) => self.lines.push(l),
+                        Ok(None) => {}
+                        Err(()) => return Err(source),
+                    }
+                }
+            }
+            // Next subset in lexicographic order.
+            let mut k = size;
+            let mut advanced = false;
+            while k > 0 {
+                k -= 1;
+                if self.subset[k] < n - size + k {
+                    advanced = true;
+                    break;
+                }
+            }
+            if !advanced {
+                return Ok(());
+            }
+            self.subset[k] += 1;
+            for j in k + 1..size {
+                self.subset[j] = self.subset[j - 1] + 1;
+            }
+        }
+    }
+
+    /// The left null vector γ of N_S (S = `self.subset[..size]`) into `self.gamma`, of unit
+    /// length; false when N_S has rank below d (no circuit on S).
+    fn circuit(&mut self, size: usize) -> bool {
+        let (n, r) = (self.n, self.rank);
+        let d = size - 1;
+        let null = |row: usize, col: usize| self.q[(r + col) * n + row];
+        match d {
+            0 => self.gamma[0] = 1.0,
+            1 => {
+                let (p, q) = (null(self.subset[0], 0), null(self.subset[1], 0));
+                self.gamma[0] = q;
+                self.gamma[1] = -p;
+            }
+            2 => {
+                let (i, j, k) = (self.subset[0], self.subset[1], self.subset[2]);
+                let (a0, a1, a2) = (null(i, 0), null(j, 0), null(k, 0));
+                let (b0, b1, b2) = (null(i, 1), null(j, 1), null(k, 1));
+                self.gamma[0] = a1 * b2 - a2 * b1;
+                self.gamma[1] = a2 * b0 - a0 * b2;
+                self.gamma[2] = a0 * b1 - a1 * b0;
+            }
+            _ => {
+                // Gaussian elimination with complete pivoting on N_Sᵀ (d × (d + 1), row-major):
+                // the column left without a pivot is the free one (γ may vanish on any column).
+                let cols = size;
+                for row in 0..d {
+                    for col in 0..cols {
+                        self.elim[row * cols + col] = null(self.subset[col], row);
+                    }
+                }
+                let order = &mut self.order[..cols];
+                for (k, o) in order.iter_mut().enumerate() {
+                    *o = k;
+                }
+                for p in 0..d {
+                    let (mut best_row, mut best_col, mut value) = (p, p, -1.0);
+                    for row in p..d {
+                        for c in p..cols {
+                            let v = self.elim[row * cols + order[c]].abs();
+                            if v > value {
+                                (best_row, best_col, value) = (row, c, v);
+                            }
+                        }
+                    }
+                    if !(value > 1e-9) {
+                        return false;
+                    }
+                    if best_row != p {
+                        for col in 0..cols {
+                            self.elim.swap(p * cols + col, best_row * cols + col);
+                        }
+                    }
+                    order.swap(p, best_col);
+                    let pivot = self.elim[p * cols + order[p]];
+                    for row in p + 1..d {
+                        let f = self.elim[row * cols + order[p]] / pivot;
+                        for c in p..cols {
+                            self.elim[row * cols + order[c]] -= f * self.elim[p * cols + order[c]];
+                        }
+                    }
+                }
+                // The free column gets 1; back substitution in pivot order.
+                let free = order[d];
+                self.gamma.iter_mut().take(cols).for_each(|g| *g = 0.0);
+                self.gamma[free] = 1.0;
+                for p in (0..d).rev() {
+                    let mut value = -self.elim[p * cols + free];
+                    for c in p + 1..d {
+                        value -= self.elim[p * cols + order[c]] * self.gamma[order[c]];
+                    }
+                    self.gamma[order[p]] = value / self.elim[p * cols + order[p]];
+                }
+            }
+        }
+        let norm = self.gamma[..size].iter().map(|g| g * g).sum::<f64>().sqrt();
+        if !(norm > 1e-9) || !norm.is_finite() {
+            return false;
+        }
+        for g in &mut self.gamma[..size] {
+            *g /= norm;
+        }
+        // γᵀ·N_S must vanish (it does up to rounding unless the subset is nearly degenerate).
+        for col in 0..d {
+            let dot: f64 = (0..size).map(|k| self.gamma[k] * null(self.subset[k], col)).sum();
+            if dot.abs() > CIRCUIT_TOL {
+                return false;
+            }
+        }
+        true
+    }
+
+    /// Column-pivoted Householder QR of Wᵀ (n × m) and the explicit Q.
+    fn factor(&mut self, w: &DMatrix<f64>) {
+        let (n, m) = (self.n, self.m);
+        for j in 0..m {
+            for i in 0..n {
+                self.b[j * n + i] = w[(j, i)];
+            }
+            self.perm[j] = j;
+        }
+        let col_norm = |b: &[f64], j: usize, from: usize| b[j * n + from..(j + 1) * n].iter().map(|v| v * v).sum::<f64>();
+        let first = (0..m).map(|j| col_norm(&self.b, j, 0)).fold(0.0, f64::max).sqrt();
+        let mut rank = 0;
+        for k in 0..m.min(n) {
+            let (best, norm2) = (k..m)
+                .map(|j| (j, col_norm(&self.b, j, k)))
+                .fold((k, -1.0), |acc, x| if x.1 > acc.1 { x } else { acc });
+            let norm = norm2.sqrt();
+            if !(norm > RANK_RTOL * first) {
+                break;
+            }
+            if best != k {
+                for i in 0..n {
+                    self.b.swap(k * n + i, best * n + i);
+                }
+                self.perm.swap(k, best);
+            }
+            // Reflector H = I − τ·v·vᵀ with v = (1, b[k+1..]/(b_kk − α)), α = −sign(b_kk)·norm.
+            let bkk = self.b[k * n + k];
+            let alpha = if bkk >= 0.0 { -norm } else { norm };
+            let v0 = bkk - alpha;
+            for i in k + 1..n {
+                self.b[k * n + i] /= v0;
+            }
+            let tau = -v0 / alpha;
+            self.tau[k] = tau;
+            self.b[k * n + k] = alpha;
+            for j in k + 1..m {
+                let mut dot = self.b[j * n + k];
+                for i in k + 1..n {
+                    dot += self.b[k * n + i] * self.b[j * n + i];
+                }
+                dot *= tau;
+                self.b[j * n + k] -= dot;
+                for i in k + 1..n {
+                    self.b[j * n + i] -= dot * self.b[k * n + i];
+                }
+            }
+            rank = k + 1;
+        }
+        self.rank = rank;
+        // Q = H_0·H_1·…·H_{r−1}, applied to the identity from the right-most reflector.
+        self.q.iter_mut().for_each(|v| *v = 0.0);
+        for i in 0..n {
+            self.q[i * n + i] = 1.0;
+        }
+        for k in (0..rank).rev() {
+            let tau = self.tau[k];
+            for col in 0..n {
+                let mut dot = self.q[col * n + k];
+                for i in k + 1..n {
+                    dot += self.b[k * n + i] * self.q[col * n + i];
+                }
+                dot *= tau;
+                self.q[col * n + k] -= dot;
+                for i in k + 1..n {
+                    self.q[col * n + i] -= dot * self.b[k * n + i];
+                }
+            }
+        }
+    }
+
+    /// Rank of the last factored W.
+    pub fn rank(&self) -> usize {
+        self.rank
+    }
+}
