@@ -4,10 +4,11 @@
 //! A path q(s), s ∈ [0, 1] ([`SplinePath`]) is re-timed: s(t) with u = s̈ and x = ṡ². At each of
 //! the N grid points s_i (uniform), the cable wrench W(q)·t = M(q)·q̈ + C(q, q̇) + g − w_ext with
 //! q̇ = q′·ṡ, q̈ = q′·u + q″·x is affine in (u, x), and t must lie in the tension box: the feasible
-//! (u, x) form the polygon of [`projection`], computed exactly. Velocity, acceleration and
-//! cable-speed limits add half-planes. The discretisation is TOPP-RA's collocation: (u_i, x_i)
-//! in P_i and x_{i+1} = x_i + 2Δ_i·u_i, so s̈ is constant on each interval; [`passes`] computes
-//! the controllable sets and the greedy forward profile, time-optimal on that discretisation.
+//! (u, x) form the polygon P(s) of [`projection`], computed exactly. Velocity, acceleration and
+//! cable-speed limits add half-planes. The discretisation: s̈ = u_i is constant on each interval,
+//! so x_{i+1} = x_i + 2Δ_i·u_i, and the state must be feasible at both ends of the interval and
+//! at its midpoint (TOPP-RA's interpolation scheme plus the midpoint); [`passes`] computes the
+//! controllable sets and the greedy forward profile, time-optimal on that discretisation.
 //! Between grid points, [`Plan::sample`] verifies every output sample with the exact tension
 //! distribution and refines the grid where one fails.
 
@@ -384,7 +385,11 @@ pub(crate) fn point_polygon(
     Ok(Ok(()))
 }
 
-/// Builds every grid point's polygon.
+/// Builds the polygon of every interval: (u_i, x_i) such that the constant s̈ = u_i keeps the
+/// state feasible at s_i, at the midpoint and at s_{i+1} (x is linear in s on the interval:
+/// x(s_i + θΔ) = x_i + 2θΔ·u_i, so each of P(s) is a half-plane set in (u_i, x_i)). The last
+/// entry is the last grid point's own polygon.
+#[allow(clippy::too_many_arguments)]
 fn build(
     robot: &Robot,
     path: &SplinePath,
@@ -394,28 +399,79 @@ fn build(
     margins: &[f64],
     sc: &mut Scratch,
 ) -> Result<Polygons, PlanError> {
+    let count = grid.len();
     let mut polygons = Polygons {
-        lines: Vec::with_capacity(grid.len() * 16),
-        vertices: Vec::with_capacity(grid.len() * 16),
-        offsets: Vec::with_capacity(grid.len() + 1),
+        lines: Vec::with_capacity(count * 24),
+        vertices: Vec::with_capacity(count * 24),
+        offsets: Vec::with_capacity(count + 1),
     };
     polygons.offsets.push(0);
-    for (i, &s) in grid.iter().enumerate() {
-        match point_polygon(robot, path, options, s, caps[i], margins[i], sc)? {
-            Ok(()) => {}
-            Err(source) => {
-                return Err(PlanError::Infeasible {
-                    s,
-                    pose: sc.q.clone(),
-                    binding: binding_name(robot, source),
-                    reason: "the limits leave no (s̈, ṡ²) at this point",
-                })
+    let mut current: Vec<Line> = Vec::new();
+    let mut shifted: Vec<(f64, Vec<Line>)> = vec![(0.5, Vec::new()), (1.0, Vec::new())];
+    let mut interval = Polygon::default();
+    let point = |s: f64, cap: f64, margin: f64, sc: &mut Scratch, out: &mut Vec<Line>| -> Result<(), PlanError> {
+        match point_polygon(robot, path, options, s, cap, margin, sc)? {
+            Ok(()) => {
+                out.clear();
+                out.extend_from_slice(&sc.polygon.lines);
+                Ok(())
+            }
+            Err(source) => Err(PlanError::Infeasible {
+                s,
+                pose: sc.q.clone(),
+                binding: binding_name(robot, source),
+                reason: "the limits leave no (s̈, ṡ²) at this point",
+            }),
+        }
+    };
+    point(grid[0], caps[0], margins[0], sc, &mut current)?;
+    for i in 0..count - 1 {
+        let delta = grid[i + 1] - grid[i];
+        let margin_mid = margins[i].max(margins[i + 1]);
+        point(grid[i] + 0.5 * delta, caps[i].min(caps[i + 1]), margin_mid, sc, &mut shifted[0].1)?;
+        point(grid[i + 1], caps[i + 1], margins[i + 1], sc, &mut shifted[1].1)?;
+        interval.reset();
+        for line in &current {
+            interval.clip(line);
+        }
+        for (theta, lines) in &shifted {
+            for l in lines {
+                let moved = match Line::new(l.a + 2.0 * theta * delta * l.b, l.b, l.c, l.source) {
+                    Ok(Some(m)) => m,
+                    Ok(None) => continue,
+                    Err(()) => {
+                        return Err(PlanError::Infeasible {
+                            s: grid[i],
+                            pose: sc.q.clone(),
+                            binding: binding_name(robot, l.source),
+                            reason: "no constant s̈ keeps the interval from this point feasible",
+                        })
+                    }
+                };
+                if !interval.clip(&moved) {
+                    let (mut q, mut a, mut b) = (vec![0.0; robot.dof()], vec![0.0; robot.dof()], vec![0.0; robot.dof()]);
+                    path.evaluate(grid[i], &mut q, &mut a, &mut b);
+                    return Err(PlanError::Infeasible {
+                        s: grid[i],
+                        pose: q,
+                        binding: binding_name(robot, l.source),
+                        reason: "no constant s̈ keeps the interval from this point feasible",
+                    });
+                }
             }
         }
-        polygons.lines.extend_from_slice(&sc.polygon.lines);
-        polygons.vertices.extend_from_slice(&sc.polygon.vertices);
+        polygons.lines.extend_from_slice(&interval.lines);
+        polygons.vertices.extend_from_slice(&interval.vertices);
         polygons.offsets.push(polygons.lines.len());
+        std::mem::swap(&mut current, &mut shifted[1].1);
     }
+    interval.reset();
+    for line in &current {
+        interval.clip(line);
+    }
+    polygons.lines.extend_from_slice(&interval.lines);
+    polygons.vertices.extend_from_slice(&interval.vertices);
+    polygons.offsets.push(polygons.lines.len());
     Ok(polygons)
 }
 

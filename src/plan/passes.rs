@@ -1,10 +1,9 @@
-//! TOPP-RA's two passes on the collocation discretisation: at grid point i the pair
-//! (u_i, x_i) lies in the polygon P_i, and x_{i+1} = x_i + 2·Δ_i·u_i (s̈ constant over
+//! TOPP-RA's two passes: on interval i the pair (u_i, x_i) lies in the interval's polygon
+//! (feasible at both ends and the midpoint), and x_{i+1} = x_i + 2·Δ_i·u_i (s̈ constant over
 //! [s_i, s_{i+1}]). The backward pass computes the controllable sets K_i (the x_i from which the
 //! end can still be reached), each an exact 2-D LP over P_i cut by x + 2Δu ∈ K_{i+1}; the
 //! forward pass picks the largest u_i that keeps x_{i+1} in K_{i+1} (greedy, which is the
-//! time-optimal choice on this discretisation). The last grid point has no interval of its own, so
-//! the last interval's (u, x_{N−1}) must lie in P_{N−1} as well.
+//! time-optimal choice on this discretisation).
 
 use super::projection::{u_range, Line, Polygon};
 
@@ -77,22 +76,6 @@ pub fn backward(
         for line in strip(delta, lo, hi).into_iter().flatten() {
             if !scratch.clip(&line) {
                 return Err(i);
-            }
-        }
-        if i + 2 == count {
-            // The last point has no interval of its own: its s̈ is the last interval's, so
-            // (u, x + 2Δu) must lie in the last polygon too.
-            for l in polygons.lines(i + 1) {
-                let line = Line::new(l.a + 2.0 * delta * l.b, l.b, l.c, l.source);
-                match line {
-                    Ok(Some(line)) => {
-                        if !scratch.clip(&line) {
-                            return Err(i);
-                        }
-                    }
-                    Ok(None) => {}
-                    Err(()) => return Err(i),
-                }
             }
         }
         let (a, b) = scratch.x_range();

@@ -120,7 +120,8 @@ impl Polygon {
         self.inside.clear();
         let (mut any_in, mut any_out) = (false, false);
         for v in &self.vertices {
-            let tol = 1e-12 * (1.0 + v[0].abs().max(v[1].abs()));
+            // The rounding of a·u + b·x − c.
+            let tol = 1e-12 * ((h.a * v[0]).abs() + (h.b * v[1]).abs() + h.c.abs()) + 1e-300;
             let inside = h.value(*v) <= tol;
             any_in |= inside;
             any_out |= !inside;
