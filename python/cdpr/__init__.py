@@ -10,11 +10,12 @@ import Dask, pandas or matplotlib.
 
 import importlib as _importlib
 
-from . import cables, calibration, interference, io, presets, study, trajectory, workspace
+from . import cables, calibration, interference, io, planning, presets, study, trajectory, workspace
 from ._core import MAX_CABLES, __version__
 from .cables import Cables, EquilibriumResult, UnstrainedResult
 from .calibration import Calibration, calibrate
 from .errors import CdprError, ConvergenceError, GeometryError, InfeasibleError, InvalidInputError
+from .planning import Plan, PlannedTrajectory, plan
 from .interference import Box, ConvexHull, Cylinder, InterferenceResult, Mesh, PathInterference, Sphere, read_obstacles
 from .statics import TensionResult, distribute_tensions
 from .robot import ControlLoop, FixedPulleys, FKResult, IKResult, LoopState, Motion, Robot, SimulationResult, SwivelPulleys
@@ -61,11 +62,15 @@ __all__ = [
     "PathInterference",
     "read_obstacles",
     "interference",
+    "plan",
+    "Plan",
+    "PlannedTrajectory",
+    "planning",
 ]
 
 #: Submodules imported on first attribute access (module-level ``__getattr__``, PEP 562).
-_SUBMODULES = frozenset({"bench", "cables", "design", "errors", "examples", "html", "interference", "io", "plot",
-                         "presets", "results", "robot", "seed", "statics", "study", "trajectory", "workspace"})
+_SUBMODULES = frozenset({"bench", "cables", "design", "errors", "examples", "html", "interference", "io", "planning",
+                         "plot", "presets", "results", "robot", "seed", "statics", "study", "trajectory", "workspace"})
 
 
 def __getattr__(name: str):

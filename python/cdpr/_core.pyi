@@ -1001,3 +1001,124 @@ class WorkspaceGrid:
         """Feasible positions (M, 2 or 3)."""
     def extent(self) -> Tuple[Tuple[float, float], ...]:
         """(min, max) of the feasible positions along each axis."""
+
+# ---------------------------------------------------------------------------------------------
+# Time-optimal planning (cdpr.plan; docs/planning.md)
+
+class PlanPath:
+    """The geometric path q(s), s ∈ [0, 1], of a plan: a C² natural cubic spline through the
+    waypoints in the pose coordinates (angles unwrapped), s proportional to the chord length."""
+
+    def evaluate(self, s: _ArrayLike) -> Tuple[_F64, _F64, _F64]:
+        """(q, dq/ds, d²q/ds²) at s (clamped to [0, 1]): (dof,) arrays for a scalar, (N, dof) for
+        an (N,) array."""
+    @property
+    def knots(self) -> _F64:
+        """The s of each waypoint."""
+    @property
+    def waypoints(self) -> _F64:
+        """The waypoints (K, dof), angles unwrapped."""
+
+class PlannedTrajectory:
+    """The samples of a plan, from 0 to the duration (both included; the last interval may be
+    shorter). Every sample is verified: the exact tension distribution is feasible and the
+    velocity, acceleration and cable speed limits hold."""
+
+    @property
+    def time(self) -> _F64: ...
+    @property
+    def poses(self) -> _F64:
+        """(N, dof)."""
+    @property
+    def velocities(self) -> _F64:
+        """(N, dof)."""
+    @property
+    def accelerations(self) -> _F64:
+        """(N, dof)."""
+    @property
+    def tensions(self) -> _F64:
+        """(N, n), by ``method``."""
+    @property
+    def lengths(self) -> _F64:
+        """(N, n), of the plan's cable model."""
+    @property
+    def cable_speeds(self) -> _F64:
+        """(N, n): dl/dt."""
+    @property
+    def s(self) -> _F64:
+        """The path parameter at each sample."""
+    @property
+    def speed(self) -> _F64:
+        """ds/dt at each sample."""
+    @property
+    def path_acceleration(self) -> _F64:
+        """d²s/dt² at each sample."""
+    @property
+    def duration(self) -> float:
+        """The duration of the plan sampled (the plan's, or longer after tightening)."""
+    @property
+    def refinements(self) -> int:
+        """Tightening rounds the verification took (0: the plan passed as it was)."""
+    @property
+    def method(self) -> str: ...
+    @property
+    def trajectory(self) -> Trajectory:
+        """The same samples as a ``Trajectory`` (a reference for the closed loop). A re-timed
+        ``Trajectory`` keeps its shape, size, centre and plane; waypoints give shape "path"."""
+
+class Plan:
+    """A time-optimal re-timing of a path within the tension limits (``cdpr.plan``)."""
+
+    @property
+    def duration(self) -> float: ...
+    @property
+    def grid(self) -> _F64:
+        """The grid s_i."""
+    @property
+    def speed(self) -> _F64:
+        """ds/dt at each s_i."""
+    @property
+    def path_acceleration(self) -> _F64:
+        """d²s/dt² on each interval [s_i, s_{i+1}] (constant there)."""
+    @property
+    def times(self) -> _F64:
+        """The time at each s_i."""
+    @property
+    def controllable(self) -> _F64:
+        """(N, 2): the range of ds/dt at each s_i from which the end is still reachable."""
+    @property
+    def path(self) -> PlanPath: ...
+    @property
+    def model(self) -> str: ...
+    def sample(self, rate: float = 1000.0, *, method: str = "exact") -> PlannedTrajectory:
+        """Samples at ``rate`` Hz, each verified with the exact tension distribution (tensions
+        returned by ``method``). Where a sample fails, the grid points around it are tightened
+        and the plan re-solved (``refinements``; ``duration`` then grows slightly)."""
+
+def plan(
+    robot: Robot,
+    path: Any,
+    *,
+    model: str = "point",
+    grid: int = 1000,
+    velocity_limits: Optional[_ArrayLike] = None,
+    acceleration_limits: Optional[_ArrayLike] = None,
+    cable_speed_limits: Optional[_ArrayLike] = None,
+    tension_rate_limits: Optional[_ArrayLike] = None,
+    wrench: Optional[_ArrayLike] = None,
+    start_speed: float = 0.0,
+    end_speed: float = 0.0,
+) -> Plan:
+    """The fastest re-timing of ``path`` ((K, dof) waypoints, or a ``Trajectory`` whose poses are
+    re-timed) that keeps every tension within the robot's limits.
+
+    At each of the ``grid`` points (uniform in s), the dynamics W(q)·t = M(q)·q̈ + C(q, q̇) + g − w
+    with q̈ = q′·s̈ + q″·ṡ² must have tensions in the box; the feasible (s̈, ṡ²) set is its exact
+    projection, a polygon. Limits (a scalar for every entry or one per coordinate / cable, all
+    > 0): |q̇_j| ≤ velocity_limits, |q̈_j| ≤ acceleration_limits, |l̇_i| ≤ cable_speed_limits (m/s),
+    and |Δt_i|/Δt ≤ tension_rate_limits (N/s) between grid points. ``wrench``: an external wrench
+    on the platform (dof). ``start_speed``/``end_speed``: ds/dt at s = 0 and 1.
+
+    Raises ``InfeasibleError`` when no speed carries out the path at some s (naming s, the pose
+    and the binding cable or limit), or when a start or end speed is outside the speeds that
+    work (naming them); ``InvalidInputError`` for bad input."""

@@ -693,7 +693,8 @@ fn tighten_rates(robot: &Robot, plan: &mut Plan, limits: &[f64], caps: &mut [f64
             .fold(0.0, f64::max);
         if worst > 1.0 {
             changed = true;
-            let factor = 0.98 / (worst * worst);
+            // ṡ² lower by at most 100× per round, so a large excess cannot cap a point to 0.
+            let factor = (0.98 / (worst * worst)).max(1e-2);
             for p in [i, i + 1] {
                 let x = plan.speed[p] * plan.speed[p];
                 caps[p] = caps[p].min(x * factor);
