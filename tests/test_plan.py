@@ -294,14 +294,12 @@ def test_a_retimed_trajectory_is_a_reference_for_the_control_loop():
 
 
 def test_path_evaluate_is_vectorised_and_consistent():
-    # A planar 1R2T robot, square frame and platform.
-    corners = np.array([[-1.0, -1.0], [1.0, -1.0], [1.0, 1.0], [-1.0, 1.0]])
-    robot = cdpr.Robot("1R2T", corners, 0.1 * corners, mass=1.0, inertia=0.01, tension_limits=(1.0, 200.0))
-    waypoints = [[0.0, 0.0, -0.2], [0.05, 0.02, 0.1], [0.02, -0.03, 0.2]]
+    robot = cdpr.presets.seed_spatial("conventional")
+    waypoints = [[0.0, 0.0, 0.3, 0.0], [0.01, 0.005, 0.305, 0.02], [0.0, -0.01, 0.3, 0.04]]
     plan = cdpr.plan(robot, waypoints, grid=50)
     path = plan.path
     q, dq, ddq = path.evaluate(np.linspace(0, 1, 7))
-    assert q.shape == dq.shape == ddq.shape == (7, 3)
+    assert q.shape == dq.shape == ddq.shape == (7, 4)
     q1, dq1, _ = path.evaluate(0.5)
     np.testing.assert_allclose(q1, path.evaluate(np.array([0.5]))[0][0])
     h = 1e-6
