@@ -495,8 +495,8 @@ def test_cli_calibrate_writes_the_robot_the_report_and_the_plot(tmp_path, capsys
     import matplotlib
 
     matplotlib.use("Agg")
-    from cdpr.__main__ import main
-    from cdpr.calibration_cli import anchor_exaggeration
+    from cdpr.cli import main
+    from cdpr.cli.calibration import anchor_exaggeration
 
     folder = Path(__file__).parent.parent / "examples"
     fix = ",".join(f"frame_anchors[{i}].{'xyz'[a]}" for i, a in GAUGE6)

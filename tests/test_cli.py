@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 
 import cdpr
-from cdpr.__main__ import main
+from cdpr.cli import main
 
 ROOT = pathlib.Path(__file__).resolve().parents[1]
 EXAMPLES = ROOT / "examples"
@@ -103,7 +103,7 @@ def test_tensions_feasible_and_infeasible(capsys):
     (("ik", "seed_planar", "zero", 0.3), "invalid float"),
     (("frobnicate",), "invalid choice"),
     (("convert", "seed_planar", "out.yaml"), ".toml or .json"),
-    (("workspace", "seed_planar", "--plot", "ws.gif"), "extension"),
+    (("workspace", "seed_planar", "--plot", "ws.bmp"), "extension"),
     (("workspace", "seed_planar", "--resolution", "-1"), "resolution"),
 ])
 def test_bad_usage_is_exit_2_with_one_line(capsys, tmp_path, monkeypatch, args, words):

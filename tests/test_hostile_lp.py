@@ -9,7 +9,7 @@ import pytest
 from hypothesis import given, settings, strategies as st
 
 import cdpr
-from cdpr.__main__ import main
+from cdpr.cli import main
 
 linprog = pytest.importorskip("scipy.optimize").linprog
 

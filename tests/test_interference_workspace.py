@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 import cdpr
-from cdpr.__main__ import main
+from cdpr.cli import main
 from cdpr.design import InterferenceFreeWorkspace
 from cdpr.workspace import grid
 

@@ -17,7 +17,7 @@ from hypothesis import given, settings, strategies as st
 import cdpr
 import cdpr.examples
 from cdpr import _grid
-from cdpr.__main__ import main
+from cdpr.cli import main
 
 ROOT = pathlib.Path(__file__).resolve().parents[1]
 EXAMPLES = ROOT / "examples"

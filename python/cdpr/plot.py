@@ -518,6 +518,14 @@ def study(rows: Sequence["StudyRow"]) -> "Figure":
     return fig
 
 
+def plot_extensions() -> frozenset:
+    """The file extensions (".png", ".pdf", ...) that matplotlib writes."""
+    _pyplot()
+    from matplotlib.backend_bases import FigureCanvasBase
+
+    return frozenset(f".{ext}" for ext in FigureCanvasBase.get_supported_filetypes())
+
+
 def save(fig: "Figure", filename: str) -> None:
     """Writes ``fig`` to ``filename`` and closes it."""
     plt = _pyplot()

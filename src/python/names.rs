@@ -2,13 +2,33 @@
 //! motion patterns, the tension methods, the workspace outcomes, the presets and the defaults.
 
 use pyo3::prelude::*;
-use pyo3::types::PyTuple;
+use nalgebra::Vector3;
+use numpy::{PyArray2, PyReadonlyArray1};
+use pyo3::types::{PyDict, PyTuple};
 
 use super::InvalidInputError;
+use crate::calibration::{CalibrationOptions, Loss};
+use crate::pose::rotation_matrix;
 use crate::presets::{Design, PRESETS};
 use crate::tensions::Method;
 use crate::workspace::Feasibility;
-use crate::{Motion, RobotSpec};
+use crate::{CableKind, CableModel, FkOptions, Motion, RobotSpec};
+
+/// Names of the pose coordinates (x, y, z, φx, φy, φz) as the command line and the figures
+/// write them; a planar motion's one angle is `phi`.
+const COORDINATE_NAMES: [&str; 6] = ["x", "y", "z", "phix", "phiy", "phiz"];
+
+/// Magnitude below which a printed number is rounding noise and shows as 0.
+const ROUNDING: f64 = 5e-13;
+
+/// The cable models, in the order of their names.
+const MODELS: [CableModel; 2] = [CableModel::Point, CableModel::Pulley];
+
+/// The cable mechanics, in the order of their names.
+const CABLES: [CableKind; 3] = [CableKind::Rigid, CableKind::Elastic, CableKind::Sagging];
+
+/// The calibration losses, in the order of their names.
+const LOSSES: [Loss; 3] = [Loss::Linear, Loss::Huber, Loss::SoftL1];
 
 /// `'a', 'b' or 'c'` (the names quoted, the last after `or`), for error messages.
 pub(crate) fn one_of(names: &[&str]) -> String {
@@ -97,6 +117,37 @@ impl PyMotion {
         self.0.position_dim()
     }
 
+    /// Names of the pose vector's coordinates, e.g. ("x", "y", "phi") for 1R2T.
+    #[getter]
+    fn coordinate_names<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyTuple>> {
+        let planar = self.0.is_planar();
+        let names = self.0.coordinates().iter().map(|&k| if planar && k >= 3 { "phi" } else { COORDINATE_NAMES[k] });
+        PyTuple::new(py, names)
+    }
+
+    /// The platform's rotation at `pose`: 2×2 for a planar motion, else 3×3, R = Rz·Ry·Rx.
+    fn rotation<'py>(&self, py: Python<'py>, pose: PyReadonlyArray1<'py, f64>) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        let pose = pose.as_slice()?;
+        if pose.len() != self.0.dof() {
+            return Err(InvalidInputError::new_err(format!(
+                "pose: {} needs {} numbers, got {}",
+                self.0.name(),
+                self.0.dof(),
+                pose.len()
+            )));
+        }
+        let mut angles = Vector3::zeros();
+        for (&k, &v) in self.0.coordinates().iter().zip(pose) {
+            if k >= 3 {
+                angles[k - 3] = v;
+            }
+        }
+        let r = rotation_matrix(&angles);
+        let d = self.0.position_dim();
+        let rows: Vec<Vec<f64>> = (0..d).map(|i| (0..d).map(|j| r[(i, j)]).collect()).collect();
+        PyArray2::from_vec2(py, &rows).map_err(|e| InvalidInputError::new_err(e.to_string()))
+    }
+
     fn __repr__(&self) -> String {
         format!("Motion('{}')", self.0.name())
     }
@@ -114,7 +165,7 @@ pub(crate) fn add(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("MOTIONS", PyTuple::new(py, motions)?)?;
     let methods: Vec<&str> = Method::ALL.iter().map(|m| m.name()).collect();
     m.add("METHODS", PyTuple::new(py, methods)?)?;
-    let feasibility = pyo3::types::PyDict::new(py);
+    let feasibility = PyDict::new(py);
     for f in Feasibility::ALL {
         feasibility.set_item(f.name(), f.code())?;
     }
@@ -123,5 +174,32 @@ pub(crate) fn add(m: &Bound<'_, PyModule>) -> PyResult<()> {
     let designs: Vec<&str> = Design::ALL.iter().map(|d| d.name()).collect();
     m.add("DESIGNS", PyTuple::new(py, designs)?)?;
     m.add("GRAVITY", RobotSpec::GRAVITY)?;
+    m.add("ROUNDING", ROUNDING)?;
+    m.add("MODELS", PyTuple::new(py, MODELS.map(|c| c.name()))?)?;
+    m.add("CABLES", PyTuple::new(py, CABLES.map(|c| c.name()))?)?;
+    m.add("LOSSES", PyTuple::new(py, LOSSES.map(|l| l.name()))?)?;
+    let fk = FkOptions::default();
+    let defaults = PyDict::new(py);
+    defaults.set_item("tol", fk.tolerance)?;
+    defaults.set_item("max_iterations", fk.max_iterations)?;
+    defaults.set_item("max_residual", fk.max_residual)?;
+    m.add("FK_DEFAULTS", defaults)?;
+    let cal = CalibrationOptions::default();
+    let free = [
+        ("frame_anchors", cal.free.frame_anchors),
+        ("platform_anchors", cal.free.platform_anchors),
+        ("offsets", cal.free.offsets),
+        ("gains", cal.free.gains),
+        ("pulley_radii", cal.free.pulley_radii),
+    ];
+    let defaults = PyDict::new(py);
+    defaults.set_item("model", cal.model.name())?;
+    defaults.set_item("free", PyTuple::new(py, free.iter().filter(|(_, on)| *on).map(|(name, _)| *name).collect::<Vec<_>>())?)?;
+    defaults.set_item("loss", cal.loss.name())?;
+    defaults.set_item("loss_scale", cal.loss_scale)?;
+    defaults.set_item("max_iterations", cal.max_iterations)?;
+    defaults.set_item("tol", cal.tol)?;
+    m.add("CALIBRATION_DEFAULTS", defaults)?;
+    m.add("CALIBRATION_GROUPS", PyTuple::new(py, free.map(|(name, _)| name))?)?;
     Ok(())
 }

@@ -16,8 +16,9 @@ from typing import Any, List, Optional
 
 import numpy as np
 
-from .errors import InvalidInputError
-from .calibration import GROUPS, LOSSES, Calibration, calibrate
+from .._core import DESIGNS, MODELS
+from ..errors import InvalidInputError
+from ..calibration import GROUPS, LOSSES, Calibration, calibrate
 
 
 def _read_csv(path: str, columns: int, what: str) -> np.ndarray:
@@ -58,14 +59,14 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     """The `calibrate` subcommand's arguments."""
     p.add_argument("robot", metavar="ROBOT", help="nominal robot file (.toml, .json) or preset")
     p.add_argument("samples", metavar="SAMPLES.csv", help="readings: one row a sample, one column a cable (m)")
-    p.add_argument("--design", choices=("conventional", "reflective"), help="design of a seed preset")
+    p.add_argument("--design", choices=DESIGNS, help="design of a seed preset")
     p.add_argument("--poses", metavar="POSES.csv", help="known poses: one row a sample, NaN or empty for unknown")
     p.add_argument("--free", default="frame_anchors,offsets",
                    help=f"comma-separated groups to estimate, of {', '.join(GROUPS)} (frame_anchors,offsets)")
     p.add_argument("--fix", default="", help="comma-separated coordinates held at nominal, e.g. "
                    "frame_anchors[0].x,frame_anchors[0].y")
     p.add_argument("--reference", metavar="POSE", help="comma-separated pose where every reading is zero")
-    p.add_argument("--model", default="point", choices=("point", "pulley"), help="cable model (point)")
+    p.add_argument("--model", default="point", choices=MODELS, help="cable model (point)")
     p.add_argument("--loss", default="linear", choices=LOSSES, help="loss (linear)")
     p.add_argument("--loss-scale", type=float, help="robust loss scale, m (1e-3)")
     p.add_argument("--max-iterations", type=int, default=200, help="iteration bound (200)")
@@ -110,7 +111,7 @@ def plot(cal: Calibration, filename: str) -> None:
     """Residuals per sample and per cable, and the nominal against the calibrated anchors."""
     import matplotlib.pyplot as plt
 
-    from . import plot as cdpr_plot
+    from .. import plot as cdpr_plot
 
     residuals = cal.residuals * 1e3
     k, n = residuals.shape
@@ -163,7 +164,7 @@ def plot(cal: Calibration, filename: str) -> None:
 
 def run(args: argparse.Namespace) -> int:
     """Runs `cdpr calibrate`."""
-    from .__main__ import UsageError, _check_plot, load_robot
+    from .common import UsageError, check_plot as _check_plot, load_robot
 
     robot = load_robot(args.robot, args.design)
     _check_plot(args.plot)
@@ -204,3 +205,10 @@ def run(args: argparse.Namespace) -> int:
     else:
         print(cal.summary())
     return 0 if cal.converged else 1
+
+
+def register(subparsers) -> None:
+    """Adds ``calibrate``."""
+    p = subparsers.add_parser("calibrate", help="self-calibration: the robot's geometry from its cable readings")
+    add_arguments(p)
+    p.set_defaults(run=run)
