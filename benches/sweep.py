@@ -7,7 +7,8 @@ and the cost of each built-in metric per 10^4 poses.
 import argparse
 import os
 
-from cdpr import design, presets
+from cdpr import presets
+from cdpr.bench import design
 
 
 def main():

@@ -77,10 +77,12 @@ def main():
     volumes = result.volumes()
     for name, volume in volumes.items():
         print(f"{name:>13}: {volume:8.2f} m³")
-    cdpr.workspace.plot_usable(robot, result, DOCS / "interference_workspace.png", obstacles=room,
-                               title="6-DoF robot (level platform) in a room with a floor, a column and a table: "
-                                     "usable = wrench-feasible ∩ interference-free (margin 20 mm)")
     from cdpr import plot
+
+    plot.save(plot.usable(robot, result, obstacles=room,
+                          title="6-DoF robot (level platform) in a room with a floor, a column and a table: "
+                                "usable = wrench-feasible ∩ interference-free (margin 20 mm)"),
+              str(DOCS / "interference_workspace.png"))
 
     pose = np.array([2.3, 1.2, 1.2, 0.0, 0.0, 0.0])
     res = robot.interference(pose, obstacles=room, margin=0.02)

@@ -1,5 +1,5 @@
-"""One name for one thing: the spelling ``centre`` (the conventions'), the old names kept for one
-release with a DeprecationWarning, one quote style in messages, and the error hierarchy."""
+"""One name for one thing: the spelling ``centre`` (the conventions') with no other spelling
+accepted, one quote style in messages, and the error hierarchy."""
 
 import math
 import pickle
@@ -36,15 +36,10 @@ def test_centre_keyword_and_attribute(make):
 
 
 @pytest.mark.parametrize("make", [traj.circle, traj.rhombus])
-def test_center_keyword_is_deprecated_and_means_centre(make):
-    new = make((0.01, 0.3), 0.1, duration=1.0, rate=20.0)
+def test_center_is_not_a_keyword(make):
     size = "diameter" if make is traj.circle else "side"
-    with pytest.warns(DeprecationWarning, match=r"center= is deprecated: use centre="):
-        old = make(center=(0.01, 0.3), **{size: 0.1}, duration=1.0, rate=20.0)
-    np.testing.assert_array_equal(old.poses, new.poses)
-    np.testing.assert_array_equal(old.centre, new.centre)
-    with pytest.raises(cdpr.InvalidInputError, match="centre: given twice"):
-        make((0.0, 0.3), 0.1, center=(0.0, 0.3))
+    with pytest.raises(TypeError, match="center"):
+        make(center=(0.01, 0.3), **{size: 0.1}, duration=1.0, rate=20.0)
 
 
 def test_trajectory_center_attribute_is_deprecated():
@@ -54,26 +49,23 @@ def test_trajectory_center_attribute_is_deprecated():
     assert old is tr.centre
 
 
-def test_experiment_center_is_deprecated():
+def test_experiment_has_only_centre():
     pose = (0.0, 0.0, 0.30, 0.01, 0.0, 0.0)
     new = Experiment("spatial", "reflective", "circle", centre=pose)
-    with pytest.warns(DeprecationWarning, match="center= is deprecated"):
-        old = Experiment("spatial", "reflective", "circle", center=pose)
-    assert old == new and old.centre == pose
-    with pytest.warns(DeprecationWarning, match="Experiment.center is deprecated"):
-        assert old.center == pose
-    # The study's own rows use the new field: the tilted run is centred at its tilted pose.
+    assert new.centre == pose and not hasattr(new, "center")
+    with pytest.raises(TypeError, match="center"):
+        Experiment("spatial", "reflective", "circle", center=pose)
+    # The study's own rows use the field: the tilted run is centred at its tilted pose.
     tilted = [e for e in study.beyond_experiments() if e.centre is not None]
     assert tilted and all(len(e.centre) == 6 and e.centre[3] > 0 for e in tilted)
 
 
-def test_trajectory_tensions_center_is_deprecated():
+def test_trajectory_tensions_centre():
     robot = presets.seed_planar()
     centre = (0.01, 0.30)
     new = TrajectoryTensions(centre=centre, duration=1.0, rate=20.0)
-    with pytest.warns(DeprecationWarning, match="center= is deprecated"):
-        old = TrajectoryTensions(center=centre, duration=1.0, rate=20.0)
-    assert old == new
+    with pytest.raises(TypeError, match="center"):
+        TrajectoryTensions(center=centre, duration=1.0, rate=20.0)
     np.testing.assert_array_equal(new.trajectory(robot).centre, centre)
     # The default centre is the robot's home.
     np.testing.assert_array_equal(TrajectoryTensions(duration=1.0, rate=20.0).trajectory(robot).centre, robot.home)
@@ -95,7 +87,7 @@ rate = 20.0
 """
 
 
-def test_spec_key_centre_and_deprecated_center(tmp_path):
+def test_spec_key_centre_and_no_center(tmp_path):
     path = tmp_path / "spec.toml"
     path.write_text(SPEC.format(key="centre"))
     with warnings.catch_warnings():
@@ -103,9 +95,8 @@ def test_spec_key_centre_and_deprecated_center(tmp_path):
         (metric,) = load_spec(path).metrics
     assert metric.centre == (0.01, 0.30)
     path.write_text(SPEC.format(key="center"))
-    with pytest.warns(DeprecationWarning, match="center= is deprecated"):
-        (old,) = load_spec(path).metrics
-    assert old == metric
+    with pytest.raises(TypeError, match="center"):
+        load_spec(path)
 
 
 def test_bad_centre_messages_say_centre():
@@ -114,17 +105,15 @@ def test_bad_centre_messages_say_centre():
             traj.circle(bad, 0.1)
 
 
-# -- format_table ------------------------------------------------------------------------------
+# -- format_bench ------------------------------------------------------------------------------
 
-def test_bench_format_table_is_a_deprecated_alias():
+def test_bench_table_has_one_name():
     rows = [bench.Row("seed_planar", "cable_lengths", np.array([1000.0, 2000.0]), np.array([3000.0, 4000.0]), None)]
     text = bench.format_bench(rows)
     assert text.splitlines()[2].split()[:2] == ["seed_planar", "cable_lengths"]
-    with pytest.warns(DeprecationWarning, match=r"format_table\(\) is deprecated: use format_bench\(\)"):
-        assert bench.format_table(rows) == text
-    assert bench.format_table.__name__ == "format_table"
+    assert not hasattr(bench, "format_table")
     # study.format_table is the study's table, and only that.
-    assert study.format_table is not bench.format_table and study.format_table.__module__ == "cdpr.study"
+    assert study.format_table.__module__ == "cdpr.study"
 
 
 # -- one quote style ---------------------------------------------------------------------------
@@ -208,11 +197,11 @@ def test_python_cable_errors_are_cdpr_errors():
         assert isinstance(info.value, ValueError)
 
 
-# -- the drawing helpers that plot.py and html.py share -----------------------------------------
+# -- the drawing helpers that plot.py and html.py share (cdpr._scene) -----------------------------------------
 
 @pytest.mark.parametrize("side", [1.0, -1.0])
 def test_swivel_circles_pass_through_the_anchor_in_the_cable_plane(side):
-    from cdpr.plot import _box, _swivel_circles
+    from cdpr._scene import box_edges as _box, swivel_circles as _swivel_circles
 
     rng = np.random.default_rng(3)
     anchors, towards, axes = rng.normal(size=(5, 3)), rng.normal(size=(5, 3)), rng.normal(size=(5, 3))

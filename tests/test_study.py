@@ -322,7 +322,7 @@ def test_reflective_design_has_no_error(kind, shape):
 
 @pytest.mark.parametrize("kind, shape", SEED_RUNS)
 def test_pulley_aware_controller_compensates_the_conventional_design(kind, shape):
-    result = cdpr.tracking_error(robot_of(kind), seed_trajectory(kind, shape), controller_model="pulley")
+    result = cdpr.tracking_error(robot_of(kind), seed_trajectory(kind, shape), controller="pulley")
     assert result.max < 1e-9, result.max
 
 
@@ -367,7 +367,7 @@ def test_home_argument_and_mismatched_motion():
     with pytest.raises(ValueError, match="trajectory"):
         cdpr.tracking_error(robot, seed_trajectory("spatial", "circle"))
     with pytest.raises(ValueError, match="controller|model"):
-        cdpr.tracking_error(robot, tr, controller_model="exact")
+        cdpr.tracking_error(robot, tr, controller="exact")
 
 
 # -- the study's table ----------------------------------------------------------------------------
@@ -412,7 +412,7 @@ def test_study_table_has_one_row_per_seed_experiment(seed_rows):
         np.testing.assert_allclose(err_mean, 1e3 * r.mean, atol=5.1e-4)  # printed with 3 decimals
         np.testing.assert_allclose(path_max, 1e3 * r.path_max, atol=5.1e-4)  # printed with 3 decimals
         np.testing.assert_allclose(path_mean, 1e3 * r.path_mean, atol=5.1e-4)  # printed with 3 decimals
-        measured = study.SEED_MEASURED.get((robot, design, shape))
+        measured = cdpr.seed.SEED_MEASURED.get((robot, design, shape))
         if measured is None:
             assert (robot, design) == ("spatial", "conventional")  # the seed did not test it
             assert (seed_max, seed_mean) == ("—", "—")
@@ -426,7 +426,7 @@ def test_study_table_has_one_row_per_seed_experiment(seed_rows):
 
 
 def test_seed_measured_values_are_the_papers():
-    assert study.SEED_MEASURED == {
+    assert cdpr.seed.SEED_MEASURED == {
         ("planar", "conventional", "circle"): (6.89, 2.24),
         ("planar", "conventional", "rhombus"): (9.00, 2.01),
         ("planar", "reflective", "circle"): (1.26, 0.28),
@@ -455,7 +455,7 @@ def test_command_line_study_seed_only():
     cells, _ = table_lines("\n".join(lines[1:]))
     assert len(cells) == 8
     text = out.stdout
-    for measured in study.SEED_MEASURED.values():
+    for measured in cdpr.seed.SEED_MEASURED.values():
         assert f"{measured[0]:.2f}" in text and f"{measured[1]:.2f}" in text
     assert "pulley-aware" not in text  # --seed-only: nothing beyond the seed
 

@@ -19,6 +19,13 @@ __all__ = [
     "PRESETS",
     "DESIGNS",
     "GRAVITY",
+    "ROUNDING",
+    "MODELS",
+    "CABLES",
+    "LOSSES",
+    "FK_DEFAULTS",
+    "CALIBRATION_DEFAULTS",
+    "CALIBRATION_GROUPS",
     "Robot",
     "FixedPulleys",
     "SwivelPulleys",
@@ -68,6 +75,21 @@ PRESETS: Tuple[str, ...]
 DESIGNS: Tuple[str, ...]
 #: The default gravitational acceleration (m/s²) of a robot.
 GRAVITY: float
+#: Magnitude below which a printed number is rounding noise and shows as 0.
+ROUNDING: float
+#: Names of the cable models (``model=``): "point", "pulley".
+MODELS: Tuple[str, ...]
+#: Names of the cable mechanics (``cable=``): "rigid", "elastic", "sagging".
+CABLES: Tuple[str, ...]
+#: Names of the calibration losses (``loss=``).
+LOSSES: Tuple[str, ...]
+#: Forward kinematics' defaults: ``tol``, ``max_iterations`` and ``max_residual`` (m).
+FK_DEFAULTS: dict[str, Any]
+#: Calibration's defaults: ``model``, ``free`` (groups), ``loss``, ``loss_scale`` (m),
+#: ``max_iterations`` and ``tol``.
+CALIBRATION_DEFAULTS: dict[str, Any]
+#: Names of the calibration's parameter groups (``free=``).
+CALIBRATION_GROUPS: Tuple[str, ...]
 
 @final
 class Motion:
@@ -92,6 +114,11 @@ class Motion:
     @property
     def position_dim(self) -> int:
         """Number of position coordinates: 2 planar, 3 spatial."""
+    @property
+    def coordinate_names(self) -> Tuple[str, ...]:
+        """Names of the pose vector's coordinates, e.g. ("x", "y", "phi") for 1R2T."""
+    def rotation(self, pose: npt.NDArray[np.float64]) -> npt.NDArray[np.float64]:
+        """The platform's rotation at ``pose``: 2×2 for a planar motion, else 3×3, R = Rz·Ry·Rx."""
     def __eq__(self, value: object, /) -> bool: ...
     def __hash__(self) -> int: ...
 

@@ -4,7 +4,7 @@ divides it. One rule for the workspace, the error maps and the sweeps."""
 from __future__ import annotations
 
 import math
-from typing import Optional, Sequence, Tuple
+from typing import Sequence, Tuple
 
 import numpy as np
 
@@ -98,7 +98,3 @@ def axes(bounds: Sequence[Tuple[float, float]], resolution: float,
         out.append(np.clip(np.round(values, 12), lo, hi) + 0.0)
     return tuple(out)
 
-
-def step_of(axis: np.ndarray) -> Optional[float]:
-    """The step of one grid axis (None for a single point)."""
-    return float(axis[1] - axis[0]) if len(axis) > 1 else None

@@ -28,7 +28,6 @@ __all__ = [
     "seed_residual_study",
     "fit_axial_stiffness",
     "FitError",
-    "plot_seed_residual",
     "SEED_PULLEY_MAX_MM",
 ]
 
@@ -40,12 +39,12 @@ def with_cables(robot: Robot, axial_stiffness, linear_mass=0.0) -> Robot:
 
 
 def _tracking_error(robot: Robot, trajectory: traj.Trajectory, *, cable: str = "elastic",
-                   controller_model: str = "point", tension_aware: bool = False, home=None):
+                   controller: str = "point", tension_aware: bool = False, home=None):
     """Tracking error of a robot with real cables (its pulley geometry and its ``robot.cables``).
 
     The controller is calibrated at ``home`` (default: the trajectory's centre), where the
     unstrained lengths L0_home hold the platform. It commands Δl = l_ctrl(q_d) − l_ctrl(home)
-    with ``controller_model`` ("point" by default); the winches pay out L0_home + Δl, and the
+    with the ``controller`` model ("point" by default); the winches pay out L0_home + Δl, and the
     platform settles at the equilibrium of those unstrained lengths. A ``tension_aware``
     controller commands ``unstrained_lengths(q_d)`` of the real model instead (exact).
     Sagging cables use the point model for the real robot (the only model they have).
@@ -59,7 +58,7 @@ def _tracking_error(robot: Robot, trajectory: traj.Trajectory, *, cable: str = "
     if robot.cables is None:
         raise InvalidInputError("cable: the robot has rigid cables; give it cables=cdpr.Cables(axial_stiffness=EA, ...)")
     home = np.asarray(trajectory.centre if home is None else home, dtype=float)
-    result, converged = robot._track_cables(trajectory, home, controller_model, cable, bool(tension_aware))
+    result, converged = robot._track_cables(trajectory, home, controller, cable, bool(tension_aware))
     if not converged.all():
         k = int(np.flatnonzero(~converged)[0])
         raise ConvergenceError(
@@ -228,35 +227,3 @@ def format_seed_residual(study: SeedResidualStudy) -> str:
     out = [fmt(header), "  ".join("-" * w for w in widths)] + [fmt(line) for line in lines]
     out.append("mm and N; |e| = |p_a − p_d|, path = distance to the path (what the seed's camera measured).")
     return "\n".join(out)
-
-
-def plot_seed_residual(study: SeedResidualStudy, filename: str) -> None:
-    """Max error and max path error vs EA (log-log) per experiment, the seed's measured maxima
-    (dotted) and every fit on its curve (star: |p_a − p_d|; diamond: path error)."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    fig, ax = plt.subplots(figsize=(8, 5))
-    for (key, errors), colour in zip(study.max_error.items(), ["C0", "C1", "C2", "C3"]):
-        label = f"{key[0]} {key[1]}"
-        ax.loglog(study.axial_stiffness, errors * 1e3, "-", color=colour, label=f"{label}: max |e|")
-        ax.loglog(study.axial_stiffness, study.max_path[key] * 1e3, "--", color=colour, label=f"{label}: max path")
-        target = SEED_PULLEY_MAX_MM[key]
-        ax.axhline(target, color=colour, ls=":", lw=0.8)
-        for measure, marker, size, face in (("path", "D", 11, "none"), ("error", "*", 9, colour)):
-            fit = study.fits.get((key[0], key[1], measure))
-            if fit is not None and fit.result is not None:
-                ax.plot([fit.axial_stiffness], [_measure(fit.result, measure) * 1e3], marker, ms=size, mfc=face,
-                        mec=colour if face == "none" else "k", mew=1.2 if face == "none" else 0.5, zorder=5)
-    ax.set_xlabel("axial stiffness EA of each model cable (N)")
-    ax.set_ylabel("max tracking error (mm)")
-    ax.set_title("Reflective seed robots, elastic cables: max error vs EA\n"
-                 "dotted: seed's measured max; ★ fit to max |e|, ◇ fit to max path error (re-evaluated)",
-                 fontsize=10)
-    ax.grid(True, which="both", alpha=0.3)
-    ax.legend(fontsize=7, ncol=2)
-    fig.tight_layout()
-    fig.savefig(filename, dpi=120)
-    plt.close(fig)

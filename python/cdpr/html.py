@@ -17,6 +17,7 @@ from typing import TYPE_CHECKING, Any, List, Optional
 
 import numpy as np
 
+from . import _scene
 from .robot import Robot
 
 if TYPE_CHECKING:  # pragma: no cover
@@ -65,11 +66,9 @@ def _polyline(points: List[np.ndarray]) -> List[Optional[float]]:
 def _robot_traces(go: Any, robot: Robot, pose: np.ndarray, model: str, scale: float) -> List[Any]:
     """The robot's traces: frame anchors, frame pulleys, one trace per cable, the platform and
     its pulleys, in display units."""
-    from .plot import _axes, _box, _per_cable, _rotation, _swivel_circles
-
     ik = robot.inverse_kinematics(pose, model=model)
     n, d = robot.n_cables, 2 if robot.is_planar else 3
-    rot = _rotation(robot, pose)
+    rot = _scene.rotation(robot, pose)
     frame = robot.frame_anchors * scale
     platform = (pose[:d] + robot.platform_anchors @ rot.T) * scale
     frame_exits, platform_exits = ik.frame_exits * scale, ik.platform_exits * scale
@@ -99,37 +98,37 @@ def _robot_traces(go: Any, robot: Robot, pose: np.ndarray, model: str, scale: fl
     circles: List[np.ndarray] = []
     fp, pp = robot.frame_pulleys, robot.platform_pulleys
     if fp is not None:
-        radius = _per_cable(fp.radius, n) * scale
+        radius = _scene.per_cable(fp.radius, n) * scale
         if robot.is_planar:
             circles = [np.c_[a[0] + r * np.cos(t), a[1] + r * np.sin(t)].T for a, r in zip(frame, radius)]
         else:
-            circles = [c for c in _swivel_circles(frame, platform_exits, _axes(fp.axis, n), radius, 1.0, t)
+            axes = _scene.axes_per_cable(fp.axis, n)
+            circles = [c for c in _scene.swivel_circles(frame, platform_exits, axes, radius, 1.0, t)
                        if c is not None]
         if circles:
             traces.append(line(np.array([_polyline([c[i] for c in circles]) for i in range(d)]),
                                "frame pulleys", _FRAME_PULLEY, width=2))
     # The platform: the outline (planar) or the edges of the box (spatial) of its anchors.
     if robot.is_planar:
-        from .plot import _hull
-
-        hull = _hull(platform)
+        hull = _scene.hull(platform)
         if len(hull) >= 3:
             hull = np.vstack([hull, hull[:1]])
             traces.append(go.Scatter(x=hull[:, 0], y=hull[:, 1], mode="lines", fill="toself", name="platform",
                                      line=dict(color=_PLATFORM), opacity=0.6))
     else:
-        box, pairs = _box(robot.platform_anchors.min(axis=0), robot.platform_anchors.max(axis=0))
+        box, pairs = _scene.box_edges(robot.platform_anchors.min(axis=0), robot.platform_anchors.max(axis=0))
         world = (pose[:3] + box @ rot.T) * scale
         edges = [np.c_[world[i], world[j]].T for i, j in pairs]
         traces.append(line(np.array([_polyline([e[:, i] for e in edges]) for i in range(3)]), "platform",
                            _PLATFORM, width=4))
     traces.append(markers(platform, "platform anchors", _PLATFORM, "circle", 3 if spatial else 6))
     if pp is not None:
-        radius = _per_cable(pp.radius, n) * scale
+        radius = _scene.per_cable(pp.radius, n) * scale
         if robot.is_planar:
             rings = [np.c_[b[0] + r * np.cos(t), b[1] + r * np.sin(t)].T for b, r in zip(platform, radius)]
         else:
-            rings = [c for c in _swivel_circles(platform, frame, _axes(pp.axis, n) @ rot.T, radius, -1.0, t)
+            axes = _scene.axes_per_cable(pp.axis, n) @ rot.T
+            rings = [c for c in _scene.swivel_circles(platform, frame, axes, radius, -1.0, t)
                      if c is not None]
         if rings:
             traces.append(line(np.array([_polyline([c[i] for c in rings]) for i in range(d)]),
@@ -158,14 +157,12 @@ def robot(robot: Robot, pose: Optional[Any] = None, filename: Optional[str] = No
     anchors (labelled "cable 0", ...), the pulleys, one trace per cable ("cable k", from where it
     leaves the frame to where it acts on the platform, ``model`` geometry) and the platform.
     Written to ``filename`` (one self-contained .html file) if given; the figure is returned."""
-    from .plot import _model_text, _num, _pose, _robot_unit
-
     go = _plotly()
-    pose = _pose(robot, pose)
-    scale, unit = _robot_unit(robot)
+    pose = _scene.pose_to_draw(robot, pose)
+    scale, unit = _scene.robot_unit(robot)
     name = robot.name or f"{robot.motion} robot"
-    heading = title or (f"{name} ({robot.motion}, {robot.n_cables} cables, {_model_text(robot, model)}) at pose "
-                        f"({', '.join(_num(v) for v in pose)})")
+    heading = title or (f"{name} ({robot.motion}, {robot.n_cables} cables, {_scene.model_text(robot, model)}) at pose "
+                        f"({', '.join(_scene.label_number(v) for v in pose)})")
     fig = go.Figure(_robot_traces(go, robot, pose, model, scale), layout=_layout(robot, heading, unit))
     if filename is not None:
         _write(fig, filename)
@@ -177,10 +174,8 @@ def workspace(robot: Robot, result: "WorkspaceGrid", filename: Optional[str] = N
     """A workspace grid (``cdpr.workspace.grid``) as an interactive plotly figure: the feasible
     grid points (coloured by height for spatial robots) with the robot at its home (or at the
     grid's centre when it has none). Written to ``filename`` if given; the figure is returned."""
-    from .plot import _robot_unit, _workspace_title
-
     go = _plotly()
-    scale, unit = _robot_unit(robot)
+    scale, unit = _scene.robot_unit(robot)
     pts = result.points * scale
     if robot.is_planar:
         x, y = result.axes[0] * scale, result.axes[1] * scale
@@ -199,7 +194,7 @@ def workspace(robot: Robot, result: "WorkspaceGrid", filename: Optional[str] = N
         traces += _robot_traces(go, robot, np.asarray(home, dtype=float), result.model, scale)
     except ValueError:
         pass  # no cable geometry at the home: the grid alone
-    heading = title or _workspace_title(robot, result).replace("\n", "<br>")
+    heading = title or _scene.workspace_title(robot, result).replace("\n", "<br>")
     fig = go.Figure(traces, layout=_layout(robot, heading, unit))
     if filename is not None:
         _write(fig, filename)

@@ -9,22 +9,24 @@ mm) and in m otherwise; errors are always in mm.
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING, Any, List, Optional, Sequence, Tuple
+from typing import TYPE_CHECKING, Any, Optional, Sequence, Tuple
 
 import numpy as np
 
+from . import _scene
 from .errors import CdprError, InvalidInputError
 from .robot import Robot
 
 if TYPE_CHECKING:  # pragma: no cover
     from matplotlib.figure import Figure
 
+    from .cables import SeedResidualStudy
     from .results import ErrorMap, StudyRow, WorkspaceGrid
 
 PLOT_HINT = "figures need matplotlib: pip install 'cdpr[plot]'"
 
-__all__ = ["PLOT_HINT", "MissingPlotDependency", "robot", "workspace", "workspaces", "error_maps",
-           "error_map_rows", "study", "study_label"]
+__all__ = ["PLOT_HINT", "MissingPlotDependency", "robot", "workspace", "workspaces", "usable", "error_maps",
+           "error_map_rows", "study", "study_label", "seed_residual", "plot_extensions", "save"]
 
 
 class MissingPlotDependency(CdprError, ImportError):
@@ -41,144 +43,12 @@ def _pyplot() -> Any:
     return plt
 
 
-def _unit(span: float) -> Tuple[float, str]:
-    """(scale, unit) for lengths: mm below 1.5 m, else m."""
-    return (1e3, "mm") if span < 1.5 else (1.0, "m")
-
-
-def _robot_unit(robot: Robot) -> Tuple[float, str]:
-    anchors = robot.frame_anchors
-    return _unit(float(np.max(anchors.max(axis=0) - anchors.min(axis=0))))
-
-
-def _rotation(robot: Robot, pose: np.ndarray) -> np.ndarray:
-    """Platform rotation: 2×2 (planar) or 3×3, R = Rz·Ry·Rx."""
-    if robot.is_planar:
-        phi = pose[2] if robot.dof == 3 else 0.0
-        c, s = np.cos(phi), np.sin(phi)
-        return np.array([[c, -s], [s, c]])
-    if robot.motion == "3T":
-        ax_, ay, az = 0.0, 0.0, 0.0
-    elif robot.motion == "1R3T":
-        ax_, ay, az = 0.0, 0.0, pose[3]
-    else:
-        ax_, ay, az = pose[3:6]
-    cx, sx, cy, sy, cz, sz = np.cos(ax_), np.sin(ax_), np.cos(ay), np.sin(ay), np.cos(az), np.sin(az)
-    rx = np.array([[1, 0, 0], [0, cx, -sx], [0, sx, cx]])
-    ry = np.array([[cy, 0, sy], [0, 1, 0], [-sy, 0, cy]])
-    rz = np.array([[cz, -sz, 0], [sz, cz, 0], [0, 0, 1]])
-    return rz @ ry @ rx
-
-
-def _num(value: float, digits: int = 3) -> str:
-    """A number for a label: ``digits`` significant digits, no rounding noise, no -0."""
-    v = float(value)
-    v = 0.0 if abs(v) < 5e-13 else v
-    return f"{v + 0.0:.{digits}g}"
-
-
 def _wrap(text: str, width_inches: float, fontsize: float) -> str:
     """``text`` broken into lines that fit ``width_inches`` at ``fontsize`` points."""
     import textwrap
 
     chars = max(20, int(width_inches * 72 / (0.55 * fontsize)))
     return "\n".join(textwrap.fill(line, chars, break_on_hyphens=False) for line in text.split("\n"))
-
-
-def _model_text(robot: Robot, model: str) -> str:
-    """"pulley model", or "point model" where a robot without pulleys makes them the same."""
-    if model == "pulley" and not robot.has_pulleys:
-        return "no pulleys: point model"
-    return f"{model} model"
-
-
-def _orientation_text(robot: Robot, orientation: Any) -> str:
-    """The fixed orientation of a workspace, e.g. "φ = 0 rad" (empty without rotations)."""
-    values = np.atleast_1d(np.asarray(orientation, dtype=float))
-    if values.size == 0:
-        return ""
-    names = {"1R2T": ["φ"], "1R3T": ["φz"], "3R3T": ["φx", "φy", "φz"]}.get(robot.motion, [])
-    return ", ".join(f"{n} = {_num(v)} rad" for n, v in zip(names, values))
-
-
-def _frame_box(robot: Robot, scale: float) -> Tuple[np.ndarray, np.ndarray]:
-    """The frame's box (scaled): the anchors' bounding box, from the floor when all anchors are
-    above it (so a row of anchors at one height still makes a box)."""
-    from ._grid import frame_box
-
-    box = np.array(frame_box(robot.frame_anchors, 1 if robot.is_planar else 2)) * scale
-    return box[:, 0], box[:, 1]
-
-
-def _per_cable(value: Any, n: int) -> np.ndarray:
-    arr = np.asarray(value, dtype=float)
-    return np.full(n, float(arr)) if arr.ndim == 0 else arr
-
-
-def _axes(value: Any, n: int) -> np.ndarray:
-    arr = np.asarray(value, dtype=float)
-    return np.tile(arr, (n, 1)) if arr.ndim == 1 else arr
-
-
-def _hull(points: np.ndarray) -> np.ndarray:
-    """Convex hull of planar points, counter-clockwise (monotone chain)."""
-    pts = sorted(map(tuple, np.unique(np.round(points, 12), axis=0)))
-    if len(pts) < 3:
-        return np.array(pts)
-
-    def cross(o, a, b):
-        return (a[0] - o[0]) * (b[1] - o[1]) - (a[1] - o[1]) * (b[0] - o[0])
-
-    lower: List[tuple] = []
-    for p in pts:
-        while len(lower) >= 2 and cross(lower[-2], lower[-1], p) <= 0:
-            lower.pop()
-        lower.append(p)
-    upper: List[tuple] = []
-    for p in reversed(pts):
-        while len(upper) >= 2 and cross(upper[-2], upper[-1], p) <= 0:
-            upper.pop()
-        upper.append(p)
-    return np.array(lower[:-1] + upper[:-1])
-
-
-def _pose(robot: Robot, pose: Optional[Any]) -> np.ndarray:
-    """The pose to draw: ``pose`` (checked) or the robot's home."""
-    if pose is None:
-        if robot.home is None:
-            raise InvalidInputError("pose: the robot has no home; give a pose")
-        pose = robot.home
-    pose = np.asarray(pose, dtype=float)
-    if pose.shape != (robot.dof,):
-        raise InvalidInputError(f"pose: expected {robot.dof} numbers for motion {robot.motion}, got shape {pose.shape}")
-    return pose
-
-
-def _box(lo: np.ndarray, hi: np.ndarray) -> Tuple[np.ndarray, List[Tuple[int, int]]]:
-    """The 8 corners (8, 3) of the box [lo, hi] and its edges, as pairs of corner indices."""
-    corners = np.array([[x, y, z] for x in (lo[0], hi[0]) for y in (lo[1], hi[1]) for z in (lo[2], hi[2])])
-    edges = [(i, j) for i in range(8) for j in range(i + 1, 8) if np.count_nonzero(corners[i] != corners[j]) == 1]
-    return corners, edges
-
-
-def _swivel_circles(anchors: np.ndarray, towards: np.ndarray, axes: np.ndarray, radius: np.ndarray, side: float,
-                    t: np.ndarray) -> List[Optional[np.ndarray]]:
-    """Swivel pulleys as circles (3, len(t)), one per cable: pulley k turns about ``axes[k]`` so
-    that its plane holds the cable from ``anchors[k]`` towards ``towards[k]``; its centre is
-    ``anchors[k] + side·r·û`` (û: the cable's direction normal to the axis; ``side`` +1 on the
-    frame, −1 on the platform). None where the cable runs along the axis."""
-    circles: List[Optional[np.ndarray]] = []
-    for k in range(len(anchors)):
-        kk = axes[k] / np.linalg.norm(axes[k])
-        v = towards[k] - anchors[k]
-        u = v - np.dot(v, kk) * kk
-        if np.linalg.norm(u) < 1e-12:
-            circles.append(None)
-            continue
-        u /= np.linalg.norm(u)
-        c = anchors[k] + side * radius[k] * u
-        circles.append(c[:, None] + radius[k] * (np.outer(u, np.cos(t)) + np.outer(kk, np.sin(t))))
-    return circles
 
 
 def robot(robot: Robot, pose: Optional[Any] = None, *, model: str = "pulley", title: Optional[str] = None,
@@ -188,23 +58,23 @@ def robot(robot: Robot, pose: Optional[Any] = None, *, model: str = "pulley", ti
     the platform and its pulleys. 2-D for planar robots, 3-D for spatial ones. The platform body,
     the ``obstacles`` and the cables that interfere at ``pose`` (red; ``margin``) are drawn too."""
     plt = _pyplot()
-    pose = _pose(robot, pose)
+    pose = _scene.pose_to_draw(robot, pose)
     ik = robot.inverse_kinematics(pose, model=model)
-    scale, unit = _robot_unit(robot)
+    scale, unit = _scene.robot_unit(robot)
     n, d = robot.n_cables, 2 if robot.is_planar else 3
-    rot = _rotation(robot, pose)
+    rot = _scene.rotation(robot, pose)
     position = pose[:d]
     frame = robot.frame_anchors * scale
     platform = (position + robot.platform_anchors @ rot.T) * scale
     frame_exits, platform_exits = ik.frame_exits * scale, ik.platform_exits * scale
     fp, pp = robot.frame_pulleys, robot.platform_pulleys
     name = robot.name or f"{robot.motion} robot"
-    heading = title or (f"{name} ({robot.motion}, {n} cables, {_model_text(robot, model)}) at pose "
-                        f"({', '.join(_num(v) for v in pose)})")
+    heading = title or (f"{name} ({robot.motion}, {n} cables, {_scene.model_text(robot, model)}) at pose "
+                        f"({', '.join(_scene.label_number(v) for v in pose)})")
     t = np.linspace(0.0, 2.0 * np.pi, 73)
 
     if robot.is_planar:
-        lo, hi = _frame_box(robot, scale)
+        lo, hi = _scene.frame_box(robot, scale)
         aspect = float((hi[1] - lo[1] + 1e-9) / (hi[0] - lo[0] + 1e-9))
         fig, ax = plt.subplots(figsize=(9, min(9.5, max(4.0, 6.2 * aspect + 1.8))), layout="constrained")
         ax.add_patch(plt.Rectangle(lo, *(hi - lo), fill=False, ls="--", color="0.6",
@@ -219,16 +89,16 @@ def robot(robot: Robot, pose: Optional[Any] = None, *, model: str = "pulley", ti
             ax.annotate(f"cable {k}", a, textcoords="offset points", xytext=tuple(off), fontsize=8,
                         ha="left" if off[0] > 0 else "right", va="bottom" if off[1] > 0 else "top")
         if fp is not None:
-            radius = _per_cable(fp.radius, n) * scale
+            radius = _scene.per_cable(fp.radius, n) * scale
             for k, (a, r) in enumerate(zip(frame, radius)):
                 ax.plot(a[0] + r * np.cos(t), a[1] + r * np.sin(t), color="0.3", lw=1,
                         label="frame pulleys" if k == 0 else None)
-        hull = _hull(platform)
+        hull = _scene.hull(platform)
         if len(hull) >= 3:
             ax.fill(*hull.T, color="tab:orange", alpha=0.35, ec="tab:orange", label="platform")
         ax.plot(*platform.T, "o", color="tab:orange", ms=4, label="platform anchors")
         if pp is not None:
-            radius = _per_cable(pp.radius, n) * scale
+            radius = _scene.per_cable(pp.radius, n) * scale
             for k, (b, r) in enumerate(zip(platform, radius)):
                 ax.plot(b[0] + r * np.cos(t), b[1] + r * np.sin(t), color="tab:red", lw=1,
                         label="platform pulleys" if k == 0 else None)
@@ -248,8 +118,8 @@ def robot(robot: Robot, pose: Optional[Any] = None, *, model: str = "pulley", ti
 
     fig = plt.figure(figsize=(9, 7.5), layout="constrained")
     ax = fig.add_subplot(projection="3d")
-    lo, hi = _frame_box(robot, scale)
-    corners, edges = _box(lo, hi)
+    lo, hi = _scene.frame_box(robot, scale)
+    corners, edges = _scene.box_edges(lo, hi)
     for e, (i, j) in enumerate(edges):
         ax.plot(*np.c_[corners[i], corners[j]], color="0.7", ls="--", lw=0.8,
                 label="frame (anchors' box)" if e == 0 else None)
@@ -259,19 +129,20 @@ def robot(robot: Robot, pose: Optional[Any] = None, *, model: str = "pulley", ti
     for k, a in enumerate(frame):
         ax.text(*a, f" cable {k}", fontsize=6)
     if fp is not None:
-        circles = _swivel_circles(frame, platform_exits, _axes(fp.axis, n), _per_cable(fp.radius, n) * scale, 1.0, t)
+        circles = _scene.swivel_circles(frame, platform_exits, _scene.axes_per_cable(fp.axis, n),
+                                        _scene.per_cable(fp.radius, n) * scale, 1.0, t)
         for k, circle in enumerate(circles):
             if circle is not None:
                 ax.plot(*circle, color="0.3", lw=0.9, label="frame pulleys" if k == 0 else None)
     # The platform: the box of its anchors in the platform frame.
-    box, edges = _box(robot.platform_anchors.min(axis=0), robot.platform_anchors.max(axis=0))
+    box, edges = _scene.box_edges(robot.platform_anchors.min(axis=0), robot.platform_anchors.max(axis=0))
     world_box = (position + box @ rot.T) * scale
     for e, (i, j) in enumerate(edges):
         ax.plot(*np.c_[world_box[i], world_box[j]], color="tab:orange", lw=1.6, label="platform" if e == 0 else None)
     ax.scatter(*platform.T, c="tab:orange", s=12, label="platform anchors", depthshade=False)
     if pp is not None:
-        circles = _swivel_circles(platform, frame, _axes(pp.axis, n) @ rot.T, _per_cable(pp.radius, n) * scale,
-                                  -1.0, t)
+        circles = _scene.swivel_circles(platform, frame, _scene.axes_per_cable(pp.axis, n) @ rot.T,
+                                        _scene.per_cable(pp.radius, n) * scale, -1.0, t)
         for k, circle in enumerate(circles):
             if circle is not None:
                 ax.plot(*circle, color="tab:red", lw=0.9, label="platform pulleys" if k == 0 else None)
@@ -299,27 +170,51 @@ _FEASIBLE = (0.0, 0.45, 0.15, 0.7)
 _GRID = (0.97, 0.99, 0.96)
 
 
-def _step_text(result: Any, scale: float, unit: str) -> str:
-    steps = [float(a[1] - a[0]) * scale for a in result.axes if len(a) > 1]
-    if not steps:
-        return "one point"
-    if max(steps) - min(steps) <= 1e-9 * max(steps):
-        return f"{_num(steps[0])} {unit}"
-    return " × ".join(_num(v) for v in steps) + f" {unit}"
-
-
 def _interference_layer(ax: Any, robot: Robot, pose: np.ndarray, model: str, obstacles: Any, margin: float,
-                        scale: float, rot: np.ndarray) -> None:
-    """The platform body, the obstacles and the interfering cables (cdpr.interference)."""
-    from .interference import draw_layer
+                        scale: float, rotation: np.ndarray) -> Any:
+    """Adds the platform body, the obstacles and, at ``pose``, the interfering cables (red) to a
+    :func:`robot` axes. Returns the pose's InterferenceResult."""
+    obstacles = _scene.obstacle_list(obstacles)
+    res = robot.interference(pose, model=model, obstacles=obstacles, margin=margin)
+    ik = robot.inverse_kinematics(pose, model=model)
+    bad = set(res.cable_pairs.ravel().tolist()) | set(res.platform.tolist()) | set(res.obstacles[:, 0].tolist())
+    planar = robot.is_planar
+    for k, i in enumerate(sorted(bad)):
+        a, e = ik.frame_exits[i] * scale, ik.platform_exits[i] * scale
+        ax.plot(*np.c_[a, e], color="tab:red", lw=2.2, label="interfering cables" if k == 0 else None)
+    mesh = robot._platform_body_mesh()
+    d = 2 if planar else 3
+    if mesh is not None:
+        vertices, faces = mesh
+        world = (np.asarray(pose[:d]) if planar else np.asarray(pose[:3])) * 1.0
+        rot = rotation if rotation is not None else np.eye(3)
+        pts = (vertices[:, :d] @ rot[:d, :d].T + world) * scale
+        if planar:
+            hull = _scene.hull(pts)
+            ax.fill(*hull.T, color="tab:green", alpha=0.3, ec="tab:green", label="platform body")
+        else:
+            from mpl_toolkits.mplot3d.art3d import Poly3DCollection
 
-    draw_layer(ax, robot, pose, model=model, obstacles=obstacles, margin=margin, scale=scale, rotation=rot)
+            ax.add_collection3d(Poly3DCollection([pts[f] for f in faces], facecolor="tab:green", alpha=0.25,
+                                                 edgecolor="darkgreen", lw=0.5, label="platform body"), autolim=False)
+    if obstacles and not planar:
+        from mpl_toolkits.mplot3d.art3d import Poly3DCollection
+
+        for k, obstacle in enumerate(obstacles):
+            polys = [p * scale for p in _scene.obstacle_polygons(obstacle)]
+            ax.add_collection3d(Poly3DCollection(polys, facecolor="0.55", alpha=0.35, edgecolor="0.35", lw=0.2,
+                                                 label="obstacles" if k == 0 else None), autolim=False)
+    elif obstacles:
+        for k, obstacle in enumerate(obstacles):
+            for p in _scene.obstacle_polygons(obstacle):
+                ax.fill(*(p[:, :2] * scale).T, color="0.6", alpha=0.3, label="obstacles" if k == 0 else None)
+    return res
 
 
 def _workspace_planar(fig: Any, robot: Robot, result: "WorkspaceGrid", title: str) -> None:
     from matplotlib.patches import Patch
 
-    scale, unit = _robot_unit(robot)
+    scale, unit = _scene.robot_unit(robot)
     ax = fig.add_subplot(1, 1, 1)
     x, y = result.axes[0] * scale, result.axes[1] * scale
     ax.pcolormesh(x, y, result.feasible.T, shading="nearest", cmap="Greens", vmin=0, vmax=1.4)
@@ -328,7 +223,7 @@ def _workspace_planar(fig: Any, robot: Robot, result: "WorkspaceGrid", title: st
     t = np.linspace(0, 2 * np.pi, 73)
     pad = 0.0
     if robot.frame_pulleys is not None:
-        radius = _per_cable(robot.frame_pulleys.radius, robot.n_cables) * scale
+        radius = _scene.per_cable(robot.frame_pulleys.radius, robot.n_cables) * scale
         pad = float(radius.max())
         for a, r in zip(frame, radius):
             ax.plot(a[0] + r * np.cos(t), a[1] + r * np.sin(t), color="0.3", lw=1)
@@ -342,7 +237,7 @@ def _workspace_planar(fig: Any, robot: Robot, result: "WorkspaceGrid", title: st
     ax.set_xlabel(f"x [{unit}]")
     ax.set_ylabel(f"y [{unit}]")
     handles = [Patch(color=_FEASIBLE, label="wrench-feasible"),
-               Patch(facecolor=_GRID, edgecolor="0.8", label=f"grid point, not feasible (step {_step_text(result, scale, unit)})"),
+               Patch(facecolor=_GRID, edgecolor="0.8", label=f"grid point, not feasible (step {_scene.step_text(result, scale, unit)})"),
                ax.lines[0]]
     handles[2].set_label("frame anchors" + (" and pulleys" if robot.frame_pulleys is not None else ""))
     # Below the panel, so that it covers no anchor.
@@ -351,7 +246,7 @@ def _workspace_planar(fig: Any, robot: Robot, result: "WorkspaceGrid", title: st
 
 
 def _workspace_spatial(fig: Any, robot: Robot, result: "WorkspaceGrid", title: str) -> None:
-    scale, unit = _robot_unit(robot)
+    scale, unit = _scene.robot_unit(robot)
     from matplotlib.patches import Patch
 
     x, y, z = result.axes
@@ -378,11 +273,11 @@ def _workspace_spatial(fig: Any, robot: Robot, result: "WorkspaceGrid", title: s
     ax1 = fig.add_subplot(1, 3, 1)
     region(ax1, x, y, result.feasible[:, :, k], f"x [{unit}]", f"y [{unit}]", frame[:, :2])
     ax1.plot(frame[:, 0], frame[:, 1], "ks", ms=5, label="frame anchors (x, y)")
-    ax1.set_title(f"horizontal slice z = {_num(z[k] * scale, 4)} {unit}", fontsize=10)
+    ax1.set_title(f"horizontal slice z = {_scene.label_number(z[k] * scale, 4)} {unit}", fontsize=10)
     ax2 = fig.add_subplot(1, 3, 2)
     region(ax2, x, z, result.feasible[:, j, :], f"x [{unit}]", f"z [{unit}]", frame[:, ::2])
     ax2.plot(frame[:, 0], frame[:, 2], "ks", ms=5, label="frame anchors (x, z)")
-    ax2.set_title(f"vertical slice y = {_num(y[j] * scale, 4)} {unit}", fontsize=10)
+    ax2.set_title(f"vertical slice y = {_scene.label_number(y[j] * scale, 4)} {unit}", fontsize=10)
     # One legend for the slices, below the row: it covers no anchor.
     anchors = ax1.lines[-1]
     anchors.set_label("frame anchors (projected)")
@@ -405,16 +300,6 @@ def _workspace_spatial(fig: Any, robot: Robot, result: "WorkspaceGrid", title: s
     fig.suptitle(title, fontsize=11)
 
 
-def _workspace_title(robot: Robot, result: "WorkspaceGrid") -> str:
-    name = robot.name or f"{robot.motion} robot"
-    scale, unit = _robot_unit(robot)
-    turn = _orientation_text(robot, result.orientation)
-    return (f"{name}: wrench-feasible workspace, {_model_text(robot, result.model)}"
-            f"{', ' + turn if turn else ''}\n"
-            f"({result.feasible.sum()} of {result.feasible.size} grid points, {result.fraction:.0%}; "
-            f"grid step {_step_text(result, scale, unit)})")
-
-
 def workspaces(items: Sequence[Tuple[Robot, "WorkspaceGrid"]], *, titles: Optional[Sequence[str]] = None) -> "Figure":
     """One figure for several robots' workspaces (``grid`` results), one row of panels each:
     planar robots get the feasible region with the frame pulleys; spatial ones a horizontal
@@ -426,7 +311,7 @@ def workspaces(items: Sequence[Tuple[Robot, "WorkspaceGrid"]], *, titles: Option
     fig = plt.figure(figsize=(16 if spatial else 7, 5.6 * len(items)), layout="constrained")
     subfigs = np.atleast_1d(fig.subfigures(len(items), 1)) if len(items) > 1 else [fig]
     for k, (sub, (r, result)) in enumerate(zip(subfigs, items)):
-        title = titles[k] if titles is not None and titles[k] else _workspace_title(r, result)
+        title = titles[k] if titles is not None and titles[k] else _scene.workspace_title(r, result)
         if r.is_planar:
             _workspace_planar(sub, r, result, title)
         else:
@@ -442,16 +327,16 @@ def workspace(robot: Robot, result: "WorkspaceGrid", *, title: str = "") -> "Fig
 def _error_row(fig: Any, maps: Sequence[Tuple[str, "ErrorMap"]], title: str) -> None:
     axes = fig.subplots(1, len(maps), squeeze=False)[0]
     span = max(float(max(m.axes[0][-1] - m.axes[0][0], m.axes[1][-1] - m.axes[1][0])) for _, m in maps)
-    scale, unit = _unit(span)
+    scale, unit = _scene.length_unit(span)
     for ax, (name, m) in zip(axes, maps):
         top = max(1e3 * m.max, 1e-6)
         image = ax.pcolormesh(m.axes[0] * scale, m.axes[1] * scale, 1e3 * m.error.T, shading="nearest",
                               cmap="magma", vmin=0, vmax=top)
         fig.colorbar(image, ax=ax, label="error [mm]", shrink=0.9)
         ax.plot(m.home[0] * scale, m.home[1] * scale, "c+", ms=12, label="home (calibration)")
-        where = f", slice z = {_num(m.z * scale, 4)} {unit}" if getattr(m, "z", None) is not None else ""
+        where = f", slice z = {_scene.label_number(m.z * scale, 4)} {unit}" if getattr(m, "z", None) is not None else ""
         ax.set_title(f"{name}{where}\nmax {1e3 * m.max:.3g} mm, mean {1e3 * m.mean:.3g} mm; "
-                     f"grid step {_step_text(m, scale, unit)}", fontsize=9)
+                     f"grid step {_scene.step_text(m, scale, unit)}", fontsize=9)
         ax.set_xlabel(f"x [{unit}]")
         ax.set_ylabel(f"y [{unit}]")
         ax.set_aspect("equal")
@@ -515,6 +400,84 @@ def study(rows: Sequence["StudyRow"]) -> "Figure":
     for ax in axes[-1]:
         ax.set_xlabel("time [s]")
     fig.suptitle("Tracking error on the seed's robots (geometric simulation; legend: design, controller model, variant)")
+    return fig
+
+
+def usable(robot: Robot, result: "WorkspaceGrid", *, title: str = "", obstacles: Any = None) -> "Figure":
+    """A slice per criterion and the usable workspace (the intersection) highlighted: rows are a
+    horizontal slice at the home height and a vertical x–z slice through y = 0 (planar: one row,
+    the plane). Areas/volumes in the titles."""
+    plt = _pyplot()
+    if result.criteria is None:
+        raise InvalidInputError("result: expected a grid(..., criteria=...) result")
+    names = list(result.criteria) + ["usable"]
+    masks = dict(result.criteria, usable=result.feasible)
+    volumes = result.volumes()
+    planar = robot.is_planar
+    rows = 1 if planar else 2
+    fig, axes = plt.subplots(rows, len(names), figsize=(4.2 * len(names), 3.8 * rows + 0.6),
+                             layout="constrained", squeeze=False)
+    unit = "m²" if planar else "m³"
+    colours = {"wrench": "tab:blue", "interference": "tab:purple", "usable": "tab:green"}
+    ax_ = result.axes
+    home = robot.home if robot.home is not None else np.zeros(robot.dof)
+    if not planar:
+        kz = int(np.argmin(np.abs(ax_[2] - home[2])))
+        ky = int(np.argmin(np.abs(ax_[1] - 0.0)))
+    for c, name in enumerate(names):
+        mask = masks[name]
+        slices = [(mask, ax_[0], ax_[1], "x [m]", "y [m] (up)" if planar else "y [m]")] if planar else [
+            (mask[:, :, kz], ax_[0], ax_[1], "x [m]", "y [m]"),
+            (mask[:, ky, :], ax_[0], ax_[2], "x [m]", "z [m] (up)")]
+        for r, (m, u, v, xl, yl) in enumerate(slices):
+            ax = axes[r, c]
+            colour = colours.get(name, "tab:gray")
+            ax.pcolormesh(u, v, m.T.astype(float), cmap=plt.matplotlib.colors.ListedColormap(["white", colour]),
+                          vmin=0, vmax=1, shading="nearest", alpha=0.9 if name == "usable" else 0.55)
+            ax.plot(*robot.frame_anchors[:, [0, 1] if (planar or r == 0) else [0, 2]].T, "ks", ms=4)
+            ax.set_aspect("equal")
+            ax.set_xlabel(xl)
+            ax.set_ylabel(yl)
+            where = "" if planar else (f" (z = {ax_[2][kz]:.2f} m)" if r == 0 else f" (y = {ax_[1][ky]:.2f} m)")
+            label = {"wrench": "wrench-feasible", "interference": "interference-free",
+                     "usable": "usable (all criteria)"}.get(name, name)
+            ax.set_title(f"{label}{where}\n{volumes[name]:.3g} {unit}", fontsize=9)
+            if obstacles is not None and not planar:
+                for obstacle in _scene.obstacle_list(obstacles):
+                    for p in _scene.obstacle_polygons(obstacle):
+                        q = p[:, [0, 1]] if r == 0 else p[:, [0, 2]]
+                        ax.fill(*q.T, color="0.3", alpha=0.06, lw=0)
+    fig.suptitle(title or f"{robot.name or robot.motion}: usable workspace = "
+                 + " ∩ ".join(n for n in names if n != "usable"), fontsize=11)
+    return fig
+
+
+def seed_residual(study: "SeedResidualStudy") -> "Figure":
+    """Max error and max path error vs EA (log-log) per experiment, the seed's measured maxima
+    (dotted) and every fit on its curve (star: |p_a − p_d|; diamond: path error)."""
+    from .cables import SEED_PULLEY_MAX_MM, _measure
+
+    plt = _pyplot()
+    fig, ax = plt.subplots(figsize=(8, 5))
+    for (key, errors), colour in zip(study.max_error.items(), ["C0", "C1", "C2", "C3"]):
+        label = f"{key[0]} {key[1]}"
+        ax.loglog(study.axial_stiffness, errors * 1e3, "-", color=colour, label=f"{label}: max |e|")
+        ax.loglog(study.axial_stiffness, study.max_path[key] * 1e3, "--", color=colour, label=f"{label}: max path")
+        target = SEED_PULLEY_MAX_MM[key]
+        ax.axhline(target, color=colour, ls=":", lw=0.8)
+        for measure, marker, size, face in (("path", "D", 11, "none"), ("error", "*", 9, colour)):
+            fit = study.fits.get((key[0], key[1], measure))
+            if fit is not None and fit.result is not None:
+                ax.plot([fit.axial_stiffness], [_measure(fit.result, measure) * 1e3], marker, ms=size, mfc=face,
+                        mec=colour if face == "none" else "k", mew=1.2 if face == "none" else 0.5, zorder=5)
+    ax.set_xlabel("axial stiffness EA of each model cable (N)")
+    ax.set_ylabel("max tracking error (mm)")
+    ax.set_title("Reflective seed robots, elastic cables: max error vs EA\n"
+                 "dotted: seed's measured max; ★ fit to max |e|, ◇ fit to max path error (re-evaluated)",
+                 fontsize=10)
+    ax.grid(True, which="both", alpha=0.3)
+    ax.legend(fontsize=7, ncol=2)
+    fig.tight_layout()
     return fig
 
 

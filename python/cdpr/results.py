@@ -10,14 +10,12 @@ from typing import Optional, Tuple
 
 from . import presets
 from ._core import ErrorMap, TrackingResult, WorkspaceGrid
-from ._deprecation import renamed_field
 from .robot import Robot
 from .seed import SEED_MEASURED
 
 __all__ = ["TrackingResult", "Experiment", "StudyRow", "ErrorMap", "WorkspaceGrid"]
 
 
-@renamed_field("center", "centre")
 @dataclass(frozen=True)
 class Experiment:
     """One run of the study: a robot, a design, a trajectory shape and a controller model."""

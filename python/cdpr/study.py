@@ -14,16 +14,17 @@ from typing import List, Optional, Tuple
 import numpy as np
 
 from . import presets, trajectory as traj
+from ._core import FK_DEFAULTS
 from .errors import ConvergenceError, GeometryError, InvalidInputError
-from .results import ErrorMap, Experiment, StudyRow, TrackingResult  # noqa: F401 (cdpr.study.X as before)
+from .results import ErrorMap, Experiment, StudyRow, TrackingResult
 from .robot import Robot
-from .seed import SEED_MEASURED, SEED_SIZES  # noqa: F401 (cdpr.study.SEED_* as before)
+from .seed import SEED_SIZES
 
 
-def tracking_error(robot: Robot, trajectory: traj.Trajectory, *, controller_model: str = "point",
-                   home=None, tol: float = 1e-12, max_iterations: int = 100, cable: str = "rigid",
-                   tension_aware: bool = False) -> TrackingResult:
-    """Tracking error of ``robot`` (its real pulley geometry) driven by a ``controller_model``
+def tracking_error(robot: Robot, trajectory: traj.Trajectory, *, controller: str = "point", home=None,
+                   tol: float = FK_DEFAULTS["tol"], max_iterations: int = FK_DEFAULTS["max_iterations"],
+                   cable: str = "rigid", tension_aware: bool = False) -> TrackingResult:
+    """Tracking error of ``robot`` (its real pulley geometry) driven by a ``controller``-model
     controller along ``trajectory``, calibrated at ``home`` (default: the trajectory's centre).
     ``cable="elastic"`` or ``"sagging"``: the real robot's cables stretch (and sag) by its
     ``robot.cables``: the platform settles at the equilibrium of the commanded unstrained lengths
@@ -32,12 +33,12 @@ def tracking_error(robot: Robot, trajectory: traj.Trajectory, *, controller_mode
     if cable != "rigid":
         from .cables import _tracking_error as cable_tracking_error
 
-        return cable_tracking_error(robot, trajectory, cable=cable, controller_model=controller_model,
+        return cable_tracking_error(robot, trajectory, cable=cable, controller=controller,
                                     tension_aware=tension_aware, home=home)
     if trajectory.motion != robot.motion:
         raise InvalidInputError(f"trajectory: made for motion {trajectory.motion}, but the robot is {robot.motion}")
     home = trajectory.centre if home is None else home
-    result, converged = robot._track(trajectory, home, controller_model, float(tol), int(max_iterations))
+    result, converged = robot._track(trajectory, home, controller, float(tol), int(max_iterations))
     if not converged.all():
         k = int(np.flatnonzero(~converged)[0])
         raise ConvergenceError(
@@ -91,7 +92,7 @@ def run_experiment(experiment: Experiment, *, duration: float = 10.0, rate: floa
     size = SEED_SIZES[(experiment.robot, experiment.shape)]
     make = traj.circle if experiment.shape == "circle" else traj.rhombus
     trajectory = make(centre, size, duration=duration, rate=rate, motion=robot.motion)
-    return StudyRow(experiment, tracking_error(robot, trajectory, controller_model=experiment.controller))
+    return StudyRow(experiment, tracking_error(robot, trajectory, controller=experiment.controller))
 
 
 def run_study(*, beyond: bool = True, duration: float = 10.0, rate: float = 100.0, progress=None) -> List[StudyRow]:
@@ -140,21 +141,9 @@ def format_table(rows: List[StudyRow]) -> str:
     return "\n".join(out)
 
 
-def plot_study(rows: List[StudyRow], filename: Optional[str] = None):
-    """Error against time for every experiment, one panel per robot and trajectory
-    (``cdpr.plot.study``); written to ``filename`` if given, else the figure is returned."""
-    from . import plot
-
-    fig = plot.study(rows)
-    if filename is None:
-        return fig
-    plot.save(fig, filename)
-    return None
-
-
 # -- beyond the seed: error maps ----------------------------------------------------------------
 
-def error_map(robot: Robot, *, bounds=None, resolution: float = 0.01, controller_model: str = "point",
+def error_map(robot: Robot, *, bounds=None, resolution: float = 0.01, controller: str = "point",
               home=None, orientation=None) -> ErrorMap:
     """The study's error at every point of a grid instead of along a trajectory: the controller,
     calibrated at ``home``, commands the pose q_d; the robot reaches q_a (FK of its real geometry,
@@ -190,7 +179,7 @@ def error_map(robot: Robot, *, bounds=None, resolution: float = 0.01, controller
     rotation = home[dims:] if orientation is None else np.asarray(orientation, dtype=float)
     # Every point in the core, in parallel: NaN (counted in ``failed``) where it has no geometry
     # or FK fails, so no point aborts the map.
-    return robot._error_map(axes, rotation, home, controller_model)
+    return robot._error_map(axes, rotation, home, controller)
 
 
 def compare_designs(robot: str = "planar", *, resolution: float = 0.01) -> List[Tuple[str, ErrorMap]]:
@@ -201,14 +190,3 @@ def compare_designs(robot: str = "planar", *, resolution: float = 0.01) -> List[
                ("reflective, platform r = 25 mm", make("reflective", platform_radius=0.025))]
     return [(name, error_map(r, resolution=resolution)) for name, r in designs]
 
-
-def plot_error_maps(maps: List[Tuple[str, ErrorMap]], filename: Optional[str] = None, *, title: str = ""):
-    """One row of error maps (``cdpr.plot.error_maps``); written to ``filename`` if given, else
-    the figure is returned."""
-    from . import plot
-
-    fig = plot.error_maps(maps, title=title)
-    if filename is None:
-        return fig
-    plot.save(fig, filename)
-    return None

@@ -12,7 +12,6 @@ from typing import Optional
 import numpy as np
 
 from . import _core
-from ._deprecation import renamed_keyword
 from .errors import InvalidInputError
 
 #: The motion patterns (the core's), by name.
@@ -56,7 +55,6 @@ def _make(shape: str, centre, size: float, plane: str, duration: float, rate: fl
     return Trajectory._sample(shape, float(size), centre, plane, float(duration), float(rate), motion)
 
 
-@renamed_keyword("center", "centre")
 def circle(centre, diameter: float, *, plane: str = "xy", duration: float = 10.0, rate: float = 100.0,
            motion: Optional[str] = None) -> Trajectory:
     """A circle of ``diameter`` about the pose ``centre``, in ``plane`` ("xy", "xz" or "yz").
@@ -68,7 +66,6 @@ def circle(centre, diameter: float, *, plane: str = "xy", duration: float = 10.0
     return _make("circle", centre, diameter, plane, duration, rate, motion)
 
 
-@renamed_keyword("center", "centre")
 def rhombus(centre, side: float, *, plane: str = "xy", duration: float = 10.0, rate: float = 100.0,
             motion: Optional[str] = None) -> Trajectory:
     """A square of ``side`` turned 45° (vertices at centre ± side/√2 along the plane's axes).

@@ -7,7 +7,7 @@ from typing import Callable, Optional, Sequence, Tuple
 import numpy as np
 
 from .errors import InvalidInputError
-from .results import WorkspaceGrid  # noqa: F401 (cdpr.workspace.WorkspaceGrid as before)
+from .results import WorkspaceGrid
 from .robot import Robot
 
 
@@ -97,31 +97,3 @@ def _with_criteria(robot: Robot, result: WorkspaceGrid, poses: np.ndarray, crite
     # ``feasible`` becomes the masks' intersection, the usable workspace.
     return result._with_criteria(masks)
 
-
-def plot_usable(robot: Robot, result: WorkspaceGrid, filename: Optional[str] = None, *, title: str = "",
-                obstacles=None):
-    """A slice per criterion of a ``grid(..., criteria=...)`` result and the usable workspace
-    (their intersection) highlighted: a horizontal slice at the home height and a vertical x–z
-    slice through y = 0 (planar robots: the plane). Written to ``filename`` if given."""
-    from .interference import plot_usable as _plot
-
-    fig = _plot(robot, result, title=title, obstacles=obstacles)
-    if filename is None:
-        return fig
-    from . import plot
-
-    plot.save(fig, filename)
-    return None
-
-
-def plot_workspace(robot: Robot, result: WorkspaceGrid, filename: Optional[str] = None, *, title: str = ""):
-    """Planar: the feasible region with the frame pulleys. Spatial: a horizontal slice at the
-    home height, a vertical x–z slice through y = 0, and the feasible volume
-    (``cdpr.plot.workspace``). Written to ``filename`` if given; the figure is returned otherwise."""
-    from . import plot
-
-    fig = plot.workspace(robot, result, title=title)
-    if filename is None:
-        return fig
-    plot.save(fig, filename)
-    return None

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from cdpr import presets
-from cdpr.interference import bench_poses, numpy_min_span_distance, numpy_spans
+from cdpr.bench.interference import bench_poses, numpy_min_span_distance, numpy_spans
 
 ROBOT = presets.example_6dof()
 POSES = bench_poses(ROBOT, 200_000)

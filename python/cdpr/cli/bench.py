@@ -10,7 +10,7 @@ from .common import UsageError, Progress
 
 def cmd_bench(args: argparse.Namespace) -> int:
     """``cdpr bench``: control-loop timings."""
-    from .. import bench as loop_bench
+    from ..bench import loop as loop_bench
     from .._core import _BENCH_MAX_SAMPLES
 
     for option, value in (("--samples", args.samples), ("--numpy-samples", args.numpy_samples)):
@@ -34,7 +34,7 @@ def cmd_bench(args: argparse.Namespace) -> int:
     for k, result in enumerate(loop_bench.two_loops(rate=args.rate)):
         print(f"  loop {k}: {result['steps']} steps, {result['missed']} deadlines missed, "
               f"step p50 {result['p50_us']:.2f} µs, p99 {result['p99_us']:.2f} µs")
-    from ..interference import batch_bench
+    from ..bench.interference import batch_bench
 
     row = batch_bench()
     print(f"\nCable-cable interference batch ({row['robot']}, {row['cables']} cables, GIL released, all cores): "

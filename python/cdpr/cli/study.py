@@ -39,7 +39,7 @@ def cmd_errormap(args: argparse.Namespace) -> int:
             for name, robot in items:
                 try:
                     maps.append((name, error_map(robot, resolution=args.resolution,
-                                                 controller_model=args.controller)))
+                                                 controller=args.controller)))
                 except ValueError as exc:
                     if "resolution" in str(exc):
                         raise UsageError(str(exc).replace("resolution:", "--resolution:", 1)) from None
@@ -91,8 +91,9 @@ def cmd_study_cables(args: argparse.Namespace) -> int:
               "seed's measurement (a hypothesis; see docs/cables.md)")
         print(cables.format_seed_residual(study))
     if args.plot:
-        cables.plot_seed_residual(study, args.plot)
-        print(f"plot written to {args.plot}", file=sys.stderr)
+        from .. import plot
+
+        save(plot.seed_residual(study), args.plot)
     return 0
 
 

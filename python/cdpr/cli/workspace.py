@@ -51,7 +51,7 @@ def cmd_workspace(args: argparse.Namespace) -> int:
         for row, result, (_, robot) in zip(rows, results, robots):
             turn = ""
             if len(result.orientation):
-                names = coordinate_names(robot).split()[robot.position_dim:]
+                names = coordinate_names(robot).split()[2 if robot.is_planar else 3:]
                 turn = ", " + ", ".join(f"{n} = {num(v)} rad" for n, v in zip(names, result.orientation))
             head = f"{row['robot']} ({row['model']} model, grid step {steps_text(result.axes)}{turn}"
             if usable:
@@ -67,12 +67,10 @@ def cmd_workspace(args: argparse.Namespace) -> int:
     if args.plot:
         from .. import plot
 
-        from ..workspace import plot_usable
-
         if usable:
             for k, ((_, robot), result) in enumerate(zip(robots, results)):
                 target = args.plot if len(robots) == 1 else indexed(args.plot, k)
-                save(plot_usable(robot, result, obstacles=obstacles or None), target)
+                save(plot.usable(robot, result, obstacles=obstacles or None), target)
         else:
             save(plot.workspaces([(r, res) for (_, r), res in zip(robots, results)]), args.plot)
     if args.html:

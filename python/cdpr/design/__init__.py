@@ -25,7 +25,6 @@ format is in docs/sweeps.md and :func:`load_spec`.
 
 from __future__ import annotations
 
-from .bench import benchmark, metric_costs
 from .cli import add_arguments, main, run
 from .designs import TARGETS, Designs, PathBuilder, RobotList, grid, latin_hypercube, random_samples
 from .metrics import METRICS, ConditionNumber, Custom, ErrorMapMetric, FeasibleWorkspace, Metric, TrajectoryTensions
@@ -38,17 +37,6 @@ from .table import format_sweep, tables_equal, to_frame, write_csv
 __all__ = [
     "Designs", "PathBuilder", "RobotList", "Metric", "FeasibleWorkspace", "TrajectoryTensions", "ErrorMapMetric",
     "ConditionNumber", "Custom", "sweep", "to_frame", "write_csv", "plot_sweep", "load_spec", "Spec",
-    "add_arguments", "run", "benchmark", "metric_costs", "InterferenceFreeWorkspace",
+    "add_arguments", "run", "InterferenceFreeWorkspace",
 ]
 
-
-def __getattr__(name: str):
-    # ``ErrorMap``, the metric's first name, is also the name of the study's result
-    # (``cdpr.results.ErrorMap``): the metric is ``ErrorMapMetric``; the old name stays for specs
-    # and scripts that use it.
-    if name == "ErrorMap":
-        import warnings
-
-        warnings.warn("cdpr.design.ErrorMap is cdpr.design.ErrorMapMetric", DeprecationWarning, stacklevel=2)
-        return ErrorMapMetric
-    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")

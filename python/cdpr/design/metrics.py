@@ -9,7 +9,6 @@ from typing import Any, Callable, Mapping, Optional, Tuple
 import numpy as np
 
 from .. import study, trajectory as traj, workspace
-from .._deprecation import renamed_field
 from ..errors import InvalidInputError
 from ..robot import Robot
 from ..seed import SEED_SIZES
@@ -103,7 +102,6 @@ class InterferenceFreeWorkspace(Metric):
         return _grid_size(self.bounds or workspace.default_bounds(robot), self.resolution)
 
 
-@renamed_field("center", "centre")
 @dataclass(frozen=True)
 class TrajectoryTensions(Metric):
     """Cable tensions along a trajectory (a seed circle or rhombus about ``centre``, default the
@@ -169,13 +167,13 @@ class ErrorMapMetric(Metric):
 
     resolution: float = 0.01
     bounds: Optional[Tuple[Tuple[float, float], ...]] = None
-    controller_model: str = "point"
+    controller: str = "point"
     columns: Tuple[str, ...] = ("error_max", "error_mean")
 
     def evaluate(self, robot):
         """The values of ``columns`` for ``robot`` (see the class)."""
         m = study.error_map(robot, bounds=self.bounds, resolution=self.resolution,
-                            controller_model=self.controller_model)
+                            controller=self.controller)
         if np.all(np.isnan(m.error)):
             return math.nan, math.nan
         return m.max, m.mean

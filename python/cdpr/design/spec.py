@@ -117,7 +117,7 @@ def load_spec(path) -> Spec:
         kind = m.pop("kind", None)
         if kind not in METRICS:
             raise InvalidInputError(f"{path}: [[metrics]] kind {kind!r}: expected one of {sorted(METRICS)}")
-        for key in ("bounds", "centre", "center"):
+        for key in ("bounds", "centre"):
             if key in m:
                 m[key] = tuple(tuple(v) if isinstance(v, list) else v for v in m[key])
         metrics.append(METRICS[kind](**m))

@@ -1,4 +1,4 @@
-"""Scale: the sweep benchmark and the cost of each metric."""
+"""Design sweeps at scale: the sweep benchmark (designs/s against workers) and the cost of each metric."""
 
 from __future__ import annotations
 
@@ -12,11 +12,11 @@ import numpy as np
 
 from .. import presets, workspace
 from ..robot import Robot
-from .designs import Designs, PathBuilder
-from .metrics import ConditionNumber, ErrorMapMetric, FeasibleWorkspace, Metric, TrajectoryTensions, _as_metrics
-from .runner import _local_cluster, sweep
-from .spec import load_spec
-from .table import tables_equal
+from ..design.designs import Designs, PathBuilder
+from ..design.metrics import ConditionNumber, ErrorMapMetric, FeasibleWorkspace, Metric, TrajectoryTensions, _as_metrics
+from ..design.runner import _local_cluster, sweep
+from ..design.spec import load_spec
+from ..design.table import tables_equal
 
 
 def _metrics_for_poses(robot: Robot, n_poses: int) -> List[Metric]:

@@ -15,10 +15,11 @@ from typing import Callable, Dict, List, Optional, Sequence, Tuple
 
 import numpy as np
 
-from . import _core, presets
-from ._deprecation import renamed_function
-from .errors import InvalidInputError
-from .robot import Robot
+from .. import _core, presets
+from ..errors import InvalidInputError
+from ..robot import Robot
+
+_SPATIAL = _core.Motion("3R3T")
 
 CALLS = ("cable_lengths", "structure_matrix", "forward_kinematics", "tensions", "distribute_tensions", "loop_step")
 
@@ -93,8 +94,7 @@ class NumpyStep:
 
         self.robot = robot
         self.motion = robot.motion
-        self.coords = {"2T": [0, 1], "1R2T": [0, 1, 5], "3T": [0, 1, 2], "1R3T": [0, 1, 2, 5],
-                       "3R3T": [0, 1, 2, 3, 4, 5]}[robot.motion]
+        self.coords = list(_core.Motion(robot.motion).coordinates)
         width = 2 if robot.is_planar else 3
         self.a = np.zeros((robot.n_cables, 3))
         self.a[:, :width] = robot.frame_anchors
@@ -110,10 +110,8 @@ class NumpyStep:
 
     @staticmethod
     def _rotation(angles):
-        (cx, cy, cz), (sx, sy, sz) = np.cos(angles), np.sin(angles)
-        return np.array([[cz * cy, cz * sy * sx - sz * cx, cz * sy * cx + sz * sx],
-                         [sz * cy, sz * sy * sx + cz * cx, sz * sy * cx - cz * sx],
-                         [-sy, cy * sx, cy * cx]])
+        """R = Rz·Ry·Rx of (φx, φy, φz), the core's."""
+        return _SPATIAL.rotation(np.concatenate([np.zeros(3), angles]))
 
     def ik(self, q):
         """Lengths, unit vectors and the columns' moment arms at ``q``."""
@@ -254,6 +252,3 @@ def format_bench(rows: Sequence[Row]) -> str:
                      f"{py50 - rust50:8.3f} {py50 / rust50:7.2f}× {reference}")
     return "\n".join(lines)
 
-
-#: The old name of :func:`format_bench` (``cdpr.study.format_table`` is the study's table).
-format_table = renamed_function(format_bench, "format_table")
