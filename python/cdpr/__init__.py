@@ -11,7 +11,9 @@ import Dask, pandas or matplotlib.
 import importlib as _importlib
 
 from . import cables, calibration, interference, io, presets, study, trajectory, workspace
-from ._core import MAX_CABLES, __version__
+from ._core import (CABLES, CALIBRATION_DEFAULTS, CALIBRATION_GROUPS, DESIGNS, FEASIBILITY, FK_DEFAULTS, GRAVITY, LOSSES,
+                    MAX_CABLES, METHODS, MODELS, MOTIONS, PRESETS, ROUNDING, ErrorMap, Trajectory, WorkspaceGrid,
+                    __version__)
 from .cables import Cables, EquilibriumResult, UnstrainedResult
 from .calibration import Calibration, calibrate
 from .errors import CdprError, ConvergenceError, GeometryError, InfeasibleError, InvalidInputError
@@ -51,6 +53,22 @@ __all__ = [
     "tracking_error",
     "TrackingResult",
     "MAX_CABLES",
+    "MOTIONS",
+    "METHODS",
+    "MODELS",
+    "CABLES",
+    "LOSSES",
+    "FEASIBILITY",
+    "PRESETS",
+    "DESIGNS",
+    "GRAVITY",
+    "ROUNDING",
+    "FK_DEFAULTS",
+    "CALIBRATION_DEFAULTS",
+    "CALIBRATION_GROUPS",
+    "Trajectory",
+    "ErrorMap",
+    "WorkspaceGrid",
     "__version__",
     "Box",
     "Sphere",
@@ -64,7 +82,7 @@ __all__ = [
 ]
 
 #: Submodules imported on first attribute access (module-level ``__getattr__``, PEP 562).
-_SUBMODULES = frozenset({"bench", "cables", "design", "errors", "examples", "html", "interference", "io", "plot",
+_SUBMODULES = frozenset({"bench", "cables", "cli", "design", "errors", "examples", "html", "interference", "io", "plot",
                          "presets", "results", "robot", "seed", "statics", "study", "trajectory", "workspace"})
 
 
