@@ -12,8 +12,10 @@ settings.register_profile("ci", derandomize=True, print_blob=True)
 if os.environ.get("CI"):
     settings.load_profile("ci")
 
-MOTIONS = ("2T", "1R2T", "3T", "1R3T", "3R3T")
-POSITION_DIMS = {"2T": 2, "1R2T": 2, "3T": 3, "1R3T": 3, "3R3T": 3}
+# The core's motion table: names, position coordinates and degrees of freedom.
+MOTIONS = cdpr.MOTIONS
+POSITION_DIMS = {m.name: m.position_dim for m in cdpr.Motion.all()}
+DOF = {m.name: m.dof for m in cdpr.Motion.all()}
 
 
 def make_robot(motion: str, n: int, seed: int = 0, **kwargs) -> cdpr.Robot:
@@ -33,14 +35,12 @@ def make_robot(motion: str, n: int, seed: int = 0, **kwargs) -> cdpr.Robot:
 
 
 def n_cables_for(motion: str, extra: int) -> int:
-    dof = {"2T": 2, "1R2T": 3, "3T": 3, "1R3T": 4, "3R3T": 6}[motion]
-    return dof + extra + (0 if POSITION_DIMS[motion] == 2 else 1)
+    return DOF[motion] + extra + (0 if POSITION_DIMS[motion] == 2 else 1)
 
 
 def random_pose(motion: str, rng) -> np.ndarray:
     dims = POSITION_DIMS[motion]
-    dof = {"2T": 2, "1R2T": 3, "3T": 3, "1R3T": 4, "3R3T": 6}[motion]
-    return np.r_[rng.uniform(-0.2, 0.2, dims), rng.uniform(-0.3, 0.3, dof - dims)]
+    return np.r_[rng.uniform(-0.2, 0.2, dims), rng.uniform(-0.3, 0.3, DOF[motion] - dims)]
 
 
 @pytest.fixture(params=MOTIONS)

@@ -204,6 +204,93 @@ def test_the_core_tables_are_the_only_ones():
     assert not robot.inertia.any()  # a point mass, as from a robot file without inertia
 
 
+#: Hand-kept copies of a core table or default, as they would be written in Python: each is read
+#: from ``cdpr._core`` instead (MODELS, CABLES, LOSSES, MOTIONS and Motion, Motion.rotation,
+#: ROUNDING, FK_DEFAULTS).
+COPIES = {
+    "the cable models": r"""["']point["'],\s*["']pulley["']""",
+    "the cable mechanics": r"""["']rigid["'],\s*["']elastic["'],\s*["']sagging["']""",
+    "the losses": r"""["']linear["'],\s*["']huber["'],\s*["']soft_l1["']""",
+    "a motion table": r"""\{\s*["'](2T|1R2T|3T|1R3T|3R3T)["']\s*:""",
+    "coordinate names": r"""["'](y|z|phi[xyz])["']\s*,\s*["']phi""",
+    "the rotation Rz·Ry·Rx": r"rz\s*@\s*ry\s*@\s*rx|cz\s*\*\s*sy\s*\*\s*sx",
+    "the rounding cutoff": r"5e-13",
+    "FK's defaults": r"max_iterations:\s*int\s*=\s*100\b|max_residual:\s*float\s*=\s*1e-3",
+}
+
+
+@pytest.mark.parametrize("what", sorted(COPIES))
+def test_python_holds_no_copy_of_a_core_table(what):
+    import re
+
+    pattern = re.compile(COPIES[what])
+    package = pathlib.Path(cdpr.__file__).parent
+    # calibration.py and its command are the calibration's own (they read CALIBRATION_DEFAULTS).
+    own = {package / "calibration.py", package / "cli" / "calibration.py"}
+    hits = [f"{path.relative_to(package)}:{number}: {line.strip()}"
+            for path in sorted(package.rglob("*.py")) if path not in own
+            for number, line in enumerate(path.read_text(encoding="utf-8").splitlines(), start=1)
+            if pattern.search(line)]
+    assert not hits, f"{what} written in Python:\n" + "\n".join(hits)
+    # The pattern finds the copy it names.
+    samples = {"the cable models": '("point", "pulley")', "the cable mechanics": "('rigid', 'elastic', 'sagging')",
+               "the losses": '("linear", "huber", "soft_l1")', "a motion table": '{"1R3T": 4}',
+               "coordinate names": '["x", "y", "phi"]', "the rotation Rz·Ry·Rx": "[[cz * cy, cz * sy * sx - sz * cx, ...]]",
+               "the rounding cutoff": "abs(v) < 5e-13", "FK's defaults": "max_iterations: int = 100"}
+    assert pattern.search(samples[what])
+
+
+def test_the_cli_and_the_library_read_the_core_choices():
+    from cdpr.cli import build_parser
+
+    parser = build_parser()
+    commands = next(a for a in parser._actions if a.dest == "command").choices
+    choices = {}
+    for name, sub in commands.items():
+        for action in sub._actions:
+            if action.choices is not None:
+                choices.setdefault(action.dest, set()).add(tuple(action.choices))
+    assert choices["model"] == {_core.MODELS} and choices["controller"] == {_core.MODELS}
+    assert choices["cable"] == {_core.CABLES} and choices["method"] == {_core.METHODS}
+    assert choices["design"] == {_core.DESIGNS}
+    # One default for --model everywhere: the point model.
+    defaults = {sub.get_default("model") for sub in commands.values() if any(a.dest == "model" for a in sub._actions)}
+    assert defaults == {"point"}
+    assert commands["fk"].get_default("max_residual") == _core.FK_DEFAULTS["max_residual"]
+    import inspect
+
+    from cdpr.study import tracking_error
+
+    parameters = inspect.signature(tracking_error).parameters
+    assert parameters["tol"].default == _core.FK_DEFAULTS["tol"]
+    assert parameters["max_iterations"].default == _core.FK_DEFAULTS["max_iterations"]
+
+
+def test_the_core_rotation_is_rz_ry_rx():
+    def rx(a):
+        return np.array([[1, 0, 0], [0, np.cos(a), -np.sin(a)], [0, np.sin(a), np.cos(a)]])
+
+    def ry(a):
+        return np.array([[np.cos(a), 0, np.sin(a)], [0, 1, 0], [-np.sin(a), 0, np.cos(a)]])
+
+    def rz(a):
+        return np.array([[np.cos(a), -np.sin(a), 0], [np.sin(a), np.cos(a), 0], [0, 0, 1]])
+
+    rng = np.random.default_rng(7)
+    for _ in range(20):
+        x, y, z, ax, ay, az = rng.uniform(-3, 3, 6)
+        np.testing.assert_allclose(cdpr.Motion("3R3T").rotation(np.array([x, y, z, ax, ay, az])),
+                                   rz(az) @ ry(ay) @ rx(ax), atol=1e-15)
+        np.testing.assert_allclose(cdpr.Motion("1R3T").rotation(np.array([x, y, z, az])), rz(az), atol=1e-15)
+        np.testing.assert_allclose(cdpr.Motion("1R2T").rotation(np.array([x, y, az])), rz(az)[:2, :2], atol=1e-15)
+    np.testing.assert_array_equal(cdpr.Motion("3T").rotation(np.zeros(3)), np.eye(3))
+    np.testing.assert_array_equal(cdpr.Motion("2T").rotation(np.zeros(2)), np.eye(2))
+    assert [m.coordinate_names for m in cdpr.Motion.all()] == [
+        ("x", "y"), ("x", "y", "phi"), ("x", "y", "z"), ("x", "y", "z", "phiz"), ("x", "y", "z", "phix", "phiy", "phiz")]
+    with pytest.raises(cdpr.InvalidInputError, match="pose: 3R3T needs 6 numbers, got 3"):
+        cdpr.Motion("3R3T").rotation(np.zeros(3))
+
+
 def test_every_error_raised_on_purpose_is_a_cdpr_error():
     robot = cdpr.Robot("2T", [[-1.0, 1.0], [1.0, 1.0]], [[0.0, 0.0], [0.0, 0.0]])
     for error in (cdpr.GeometryError, cdpr.InfeasibleError, cdpr.InvalidInputError):

@@ -6,6 +6,8 @@ import csv
 
 import numpy as np
 
+from .._core import ROUNDING
+
 
 def to_frame(table: np.ndarray):
     """The sweep's table as a pandas DataFrame (needs pandas)."""
@@ -55,7 +57,7 @@ def format_sweep(table: np.ndarray, planar=None) -> str:
     def cell(v, scale):
         if isinstance(v, float):
             v = v * scale
-            return f"{0.0 if abs(v) < 5e-13 * scale else v + 0.0:.6g}"
+            return f"{0.0 if abs(v) < ROUNDING * scale else v + 0.0:.6g}"
         return str(v)
 
     cells = [[cell(v, sc) for v, sc in zip(row.tolist(), scales)] for row in table]
