@@ -277,3 +277,124 @@ def test_ik_with_cable_mechanics(tmp_path, cable):
     rigid = subprocess.run([sys.executable, "-m", "cdpr", "ik", "example_6dof", *map(str, pose), "--cable", cable],
                            capture_output=True, text=True, timeout=120)
     assert rigid.returncode == 2 and "rigid cables" in rigid.stderr
+
+
+# -- one shape for every command ------------------------------------------------------------------
+
+def sphere_on_cable_0(tmp_path, radius=0.2):
+    """An obstacle file: a sphere centred on cable 0 of example_6dof at its home (the span from
+    (-6, -4.5, 3.5) to (-0.3, -0.25, 1.7), whose midpoint it holds)."""
+    centre = 0.5 * (np.array([-6.0, -4.5, 3.5]) + np.array([-0.3, -0.25, 1.7]))
+    path = tmp_path / "sphere.toml"
+    path.write_text(f'[[obstacles]]\nkind = "sphere"\nradius = {radius}\ncentre = {centre.tolist()}\n')
+    return path
+
+
+def robot_with_cables(tmp_path, diameter=0.001):
+    """example_6dof with cables of ``diameter`` (m), as a robot file."""
+    description = cdpr.presets.example_6dof().to_dict()
+    description["cables"] = {"diameter": diameter}
+    path = tmp_path / "thick.toml"
+    cdpr.Robot.from_dict(description).to_file(path)
+    return path
+
+
+def test_interference_at_one_pose(capsys, tmp_path):
+    robot = cdpr.presets.example_6dof()
+    home = robot.home
+    # The command says what the library says.
+    for pose in (home, home + [0.5, -0.3, 0.2, 0.1, -0.05, 0.2]):
+        expected = robot.interference(pose)
+        code, out, err = cli_json(capsys, "interference", "example_6dof", *pose)
+        assert code == (0 if expected.free else 1) and out["free"] is bool(expected.free)
+        assert out["clearance"] == pytest.approx(expected.clearance, rel=1e-12, abs=1e-15)
+        assert out["cable_pairs"] == expected.cable_pairs.tolist() and out["obstacles"] == 0
+        assert out["model"] == "point" and out["defined"] is True
+    # A sphere on the middle of cable 0 (1 mm thick): cable 0 touches obstacle 0; the answer is no.
+    thick, obstacles = robot_with_cables(tmp_path), sphere_on_cable_0(tmp_path)
+    code, out, err = cli_json(capsys, "interference", thick, *home, "--obstacles", obstacles)
+    assert code == 1 and out["free"] is False and out["obstacles"] == 1
+    assert [0, 0] in out["cable_obstacles"] and out["clearance"] < 0
+    assert "no: the pose interferes" in err and err.count("\n") == 1
+    code, text, _ = cli(capsys, "interference", thick, *home, "--obstacles", obstacles)
+    assert code == 1 and "free=False" in text and "(0, 0)" in text
+    code, _, err = cli(capsys, "interference", "example_6dof", 0, 0)
+    assert code == 2 and "6 numbers" in err
+    code, _, err = cli(capsys, "interference", "example_6dof", *home, "--margin", "nan")
+    assert code == 2 and "--margin" in err
+
+
+def test_show_with_obstacles(capsys, tmp_path):
+    thick, obstacles = robot_with_cables(tmp_path), sphere_on_cable_0(tmp_path)
+    code, out, _ = cli_json(capsys, "show", thick, "--obstacles", obstacles)
+    assert code == 0 and out["obstacles"] == 1 and out["free"] is False and out["clearance"] < 0
+    assert out["model"] == "point"  # --model's one default
+    code, text, _ = cli(capsys, "show", thick, "--obstacles", obstacles)
+    assert code == 0 and "1: free=False" in text
+    pytest.importorskip("matplotlib")
+    code, _, err = cli(capsys, "show", thick, "--obstacles", obstacles, "--plot", tmp_path / "show.png")
+    assert code == 0 and (tmp_path / "show.png").stat().st_size > 10_000
+
+
+def test_workspace_interference_json_extends_the_workspace_schema(capsys):
+    args = ("workspace", "seed_planar", "--resolution", "0.02")
+    code, plain, _ = cli_json(capsys, *args)
+    assert code == 0
+    code, usable, _ = cli_json(capsys, *args, "--interference")
+    (plain,), (usable,) = plain["workspaces"], usable["workspaces"]
+    assert set(plain) <= set(usable)
+    assert set(usable) - set(plain) == {"margin", "obstacles", "unit", "volumes", "points"}
+    assert usable["grid_points"] == plain["grid_points"] and usable["steps"] == plain["steps"]
+    assert usable["feasible_points"] == usable["points"]["usable"] <= plain["feasible_points"]
+    assert usable["points"]["wrench"] == plain["feasible_points"]
+
+
+def test_summaries_print_the_real_grid_step(capsys):
+    robot = cdpr.presets.seed_planar()
+    grid = cdpr.workspace.grid(robot, resolution=0.04)
+    steps = {round(1e3 * float(a[1] - a[0]), 1) for a in grid.axes}
+    assert all(s < 40.0 for s in steps)  # equal steps across the frame, at most the resolution
+    code, text, _ = cli(capsys, "workspace", "seed_planar", "--resolution", "0.04")
+    assert code == 0
+    shown = ", ".join(f"{axis} {s:g}" for axis, s in zip("xy", [round(1e3 * float(a[1] - a[0]), 1) for a in grid.axes]))
+    assert (f"grid step {steps.pop():g} mm" if len(steps) == 1 else f"grid step {shown} mm") in text
+    code, text, _ = cli(capsys, "workspace", "seed_planar", "--resolution", "0.04", "--interference")
+    assert code == 0 and "grid step 0.04 m" not in text and " mm" in text
+
+
+def test_html_takes_interference_and_several_robots(capsys, tmp_path):
+    pytest.importorskip("plotly")
+    target = tmp_path / "ws.html"
+    code, _, err = cli(capsys, "workspace", "seed_planar", "seed_spatial", "--resolution", "0.05", "--html", target)
+    assert code == 0 and (tmp_path / "ws_0.html").exists() and (tmp_path / "ws_1.html").exists()
+    code, _, err = cli(capsys, "workspace", "seed_planar", "--resolution", "0.05", "--interference", "--html", target)
+    assert code == 0 and target.stat().st_size > 100_000
+
+
+def test_calibrate_json_is_one_line_and_reference_takes_numbers(capsys, tmp_path):
+    nominal = cdpr.presets.example_6dof()
+    description = nominal.to_dict()
+    anchors = np.asarray(description["frame_anchors"], dtype=float)
+    anchors[[1, 3, 5, 7]] += np.array([[3e-3, -2e-3, 1e-3], [-2e-3, 1e-3, 2e-3], [1e-3, 2e-3, -3e-3], [2e-3, -1e-3, 1e-3]])
+    description["frame_anchors"] = anchors.tolist()
+    truth = cdpr.Robot.from_dict(description)
+    rng = np.random.default_rng(2)
+    poses = nominal.home + np.c_[rng.uniform(-1, 1, (40, 3)), rng.uniform(-0.1, 0.1, (40, 3))]
+    reference = nominal.home
+    readings = truth.cable_lengths(poses) - truth.cable_lengths(reference)
+    samples = tmp_path / "samples.csv"
+    np.savetxt(samples, readings, delimiter=",")
+    # The gauge: anchor 0 whole, anchor 2's y and z, anchor 4's z (held at their true values).
+    fixed = ["frame_anchors[0].x", "frame_anchors[0].y", "frame_anchors[0].z", "frame_anchors[2].y",
+             "frame_anchors[2].z", "frame_anchors[4].z"]
+    code, out, err = cli_json(capsys, "calibrate", "example_6dof", samples, "--free", "frame_anchors",
+                              "--fix", ",".join(fixed), "--reference", *reference)
+    assert code == 0 and out["converged"]
+    library = cdpr.calibrate(nominal, readings, reference=reference, free="frame_anchors", fixed=fixed)
+    estimates = {p["name"]: p["estimate"] for p in out["parameters"]}
+    assert estimates == {name: pytest.approx(v, abs=1e-12) for name, v in zip(library.parameters, library.values)}
+    np.testing.assert_allclose([estimates[f"frame_anchors[{i}].{'xyz'[a]}"] for i, a in ((1, 0), (3, 2), (7, 1))],
+                               [anchors[1, 0], anchors[3, 2], anchors[7, 1]], atol=1e-8)
+    code, _, err = cli(capsys, "calibrate", "example_6dof", samples, "--free", "frame_anchors",
+                       "--reference", "0,0,1.5,0,0,0")
+    assert code == 2 and "--reference" in err

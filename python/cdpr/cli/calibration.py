@@ -9,7 +9,6 @@ standard deviation, and the residual RMS per cable.
 from __future__ import annotations
 
 import argparse
-import json
 import os
 import sys
 from typing import Any, List, Optional
@@ -65,7 +64,8 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
                    help=f"comma-separated groups to estimate, of {', '.join(GROUPS)} (frame_anchors,offsets)")
     p.add_argument("--fix", default="", help="comma-separated coordinates held at nominal, e.g. "
                    "frame_anchors[0].x,frame_anchors[0].y")
-    p.add_argument("--reference", metavar="POSE", help="comma-separated pose where every reading is zero")
+    p.add_argument("--reference", nargs="+", type=float, metavar="R",
+                   help="the pose where every reading is zero (its coordinates, like --pose)")
     p.add_argument("--model", default="point", choices=MODELS, help="cable model (point)")
     p.add_argument("--loss", default="linear", choices=LOSSES, help="loss (linear)")
     p.add_argument("--loss-scale", type=float, help="robust loss scale, m (1e-3)")
@@ -164,7 +164,7 @@ def plot(cal: Calibration, filename: str) -> None:
 
 def run(args: argparse.Namespace) -> int:
     """Runs `cdpr calibrate`."""
-    from .common import UsageError, check_plot as _check_plot, load_robot
+    from .common import UsageError, check_plot as _check_plot, load_robot, parse_pose, print_json
 
     robot = load_robot(args.robot, args.design)
     _check_plot(args.plot)
@@ -176,12 +176,7 @@ def run(args: argparse.Namespace) -> int:
         poses = _read_csv(args.poses, robot.dof, "POSES.csv")
         if poses.shape[0] != readings.shape[0]:
             raise InvalidInputError(f"{args.poses}: {poses.shape[0]} rows, but {args.samples} has {readings.shape[0]}")
-    reference = None
-    if args.reference:
-        try:
-            reference = np.array([float(v) for v in args.reference.split(",")])
-        except ValueError:
-            raise UsageError(f"--reference: expected {robot.dof} comma-separated numbers") from None
+    reference = None if args.reference is None else parse_pose(robot, args.reference, "--reference")
     cal = calibrate(
         robot,
         readings,
@@ -201,7 +196,7 @@ def run(args: argparse.Namespace) -> int:
         plot(cal, args.plot)
         print(f"plot written to {args.plot}", file=sys.stderr)
     if args.json:
-        print(json.dumps(_report(cal), indent=2, allow_nan=False))
+        print_json(_report(cal))
     else:
         print(cal.summary())
     return 0 if cal.converged else 1

@@ -13,8 +13,9 @@ from .common import (answer, fmt, json_argument, label, load_obstacles, load_rob
                      model_argument, no_geometry, obstacles_argument, parse_pose, robot_argument)
 
 
-def _pairs(array: Any) -> List[List[int]]:
-    return np.asarray(array, dtype=np.int64).reshape(len(array), -1).tolist()
+def _rows(array: Any) -> List[Any]:
+    """An index array as JSON: a list of ints (one index per entry) or of [i, j] pairs."""
+    return np.asarray(array, dtype=np.int64).tolist()
 
 
 def cmd_interference(args: argparse.Namespace) -> int:
@@ -30,10 +31,10 @@ def cmd_interference(args: argparse.Namespace) -> int:
     out: Dict[str, Any] = {"robot": label(robot, args.robot), "motion": robot.motion, "model": args.model,
                            "pose": pose, "margin": margin, "obstacles": len(obstacles), "defined": True,
                            "free": bool(result.free), "clearance": float(result.clearance),
-                           "cable_pairs": _pairs(result.cable_pairs), "platform": _pairs(result.platform),
-                           "cable_obstacles": _pairs(result.obstacles),
-                           "platform_obstacles": _pairs(result.platform_obstacles),
-                           "unchecked": _pairs(result.unchecked)}
+                           "cable_pairs": _rows(result.cable_pairs), "platform": _rows(result.platform),
+                           "cable_obstacles": _rows(result.obstacles),
+                           "platform_obstacles": _rows(result.platform_obstacles),
+                           "unchecked": _rows(result.unchecked)}
     lines = [f"{out['robot']} ({robot.motion}, {args.model} model, margin {margin:g} m, {len(obstacles)} obstacles) "
              f"at pose {fmt(pose)}",
              f"  free={out['free']}  clearance {fmt(out['clearance'])} m"]
@@ -43,7 +44,7 @@ def cmd_interference(args: argparse.Namespace) -> int:
                       ("platform_obstacles", "platform body touching obstacles (obstacle)"),
                       ("unchecked", "cable pairs not checked (cable, cable)")):
         if out[key]:
-            lines.append(f"  {what}: {' '.join(str(tuple(row)) if len(row) > 1 else str(row[0]) for row in out[key])}")
+            lines.append(f"  {what}: {' '.join(str(tuple(row)) if isinstance(row, list) else str(row) for row in out[key])}")
     return answer(args, out, lines, None if result.free else "the pose interferes")
 
 
