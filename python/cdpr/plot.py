@@ -406,49 +406,69 @@ def study(rows: Sequence["StudyRow"]) -> "Figure":
 def usable(robot: Robot, result: "WorkspaceGrid", *, title: str = "", obstacles: Any = None) -> "Figure":
     """A slice per criterion and the usable workspace (the intersection) highlighted: rows are a
     horizontal slice at the home height and a vertical x–z slice through y = 0 (planar: one row,
-    the plane). Areas/volumes in the titles."""
+    the plane), each row as tall as its slice. Areas/volumes in the titles; one legend."""
     plt = _pyplot()
+    from matplotlib.lines import Line2D
+    from matplotlib.patches import Patch
+
     if result.criteria is None:
         raise InvalidInputError("result: expected a grid(..., criteria=...) result")
     names = list(result.criteria) + ["usable"]
     masks = dict(result.criteria, usable=result.feasible)
     volumes = result.volumes()
     planar = robot.is_planar
-    rows = 1 if planar else 2
-    fig, axes = plt.subplots(rows, len(names), figsize=(4.2 * len(names), 3.8 * rows + 0.6),
-                             layout="constrained", squeeze=False)
+    ax_ = result.axes
+    anchors = robot.frame_anchors
+    # Each panel shows the grid and the anchors, with a margin so that no anchor sits on the edge.
+    spans = [np.ptp(np.r_[ax_[k], anchors[:, k]]) for k in range(len(ax_))]
+    pad = 0.04 * max(spans)
+    heights = [spans[1]] if planar else [spans[1], max(spans[2], 0.25 * spans[1])]
+    width = 4.2 * len(names)
+    panel = (width / len(names)) * 0.8 / (spans[0] + 2 * pad)
+    fig, axes = plt.subplots(len(heights), len(names), squeeze=False, layout="constrained",
+                             figsize=(width, min(12.0, sum(panel * (h + 2 * pad) for h in heights) + 1.1 * len(heights) + 0.8)),
+                             gridspec_kw={"height_ratios": [h + 2 * pad for h in heights]})
     unit = "m²" if planar else "m³"
     colours = {"wrench": "tab:blue", "interference": "tab:purple", "usable": "tab:green"}
-    ax_ = result.axes
+    labels = {"wrench": "wrench-feasible", "interference": "interference-free", "usable": "usable (all criteria)"}
     home = robot.home if robot.home is not None else np.zeros(robot.dof)
     if not planar:
         kz = int(np.argmin(np.abs(ax_[2] - home[2])))
         ky = int(np.argmin(np.abs(ax_[1] - 0.0)))
+    shown = _scene.obstacle_list(obstacles) if obstacles is not None and not planar else []
     for c, name in enumerate(names):
         mask = masks[name]
-        slices = [(mask, ax_[0], ax_[1], "x [m]", "y [m] (up)" if planar else "y [m]")] if planar else [
-            (mask[:, :, kz], ax_[0], ax_[1], "x [m]", "y [m]"),
-            (mask[:, ky, :], ax_[0], ax_[2], "x [m]", "z [m] (up)")]
-        for r, (m, u, v, xl, yl) in enumerate(slices):
+        slices = [(mask, 0, 1, "x [m]", "y [m] (up)")] if planar else [
+            (mask[:, :, kz], 0, 1, "x [m]", "y [m]"), (mask[:, ky, :], 0, 2, "x [m]", "z [m] (up)")]
+        for r, (m, i, j, xl, yl) in enumerate(slices):
             ax = axes[r, c]
             colour = colours.get(name, "tab:gray")
-            ax.pcolormesh(u, v, m.T.astype(float), cmap=plt.matplotlib.colors.ListedColormap(["white", colour]),
-                          vmin=0, vmax=1, shading="nearest", alpha=0.9 if name == "usable" else 0.55)
-            ax.plot(*robot.frame_anchors[:, [0, 1] if (planar or r == 0) else [0, 2]].T, "ks", ms=4)
+            ax.pcolormesh(ax_[i], ax_[j], m.T.astype(float), shading="nearest",
+                          cmap=plt.matplotlib.colors.ListedColormap(["white", colour]), vmin=0, vmax=1,
+                          alpha=0.9 if name == "usable" else 0.55)
+            ax.plot(*anchors[:, [i, j]].T, "ks", ms=4, clip_on=False)
+            for obstacle in shown:
+                for polygon in _scene.obstacle_polygons(obstacle):
+                    ax.fill(*polygon[:, [i, j]].T, color="0.3", alpha=0.06, lw=0)
+            lo = [min(ax_[k][0], anchors[:, k].min()) - pad for k in (i, j)]
+            hi = [max(ax_[k][-1], anchors[:, k].max()) + pad for k in (i, j)]
+            ax.set_xlim(lo[0], hi[0])
+            ax.set_ylim(lo[1], hi[1])
             ax.set_aspect("equal")
             ax.set_xlabel(xl)
             ax.set_ylabel(yl)
-            where = "" if planar else (f" (z = {ax_[2][kz]:.2f} m)" if r == 0 else f" (y = {ax_[1][ky]:.2f} m)")
-            label = {"wrench": "wrench-feasible", "interference": "interference-free",
-                     "usable": "usable (all criteria)"}.get(name, name)
-            ax.set_title(f"{label}{where}\n{volumes[name]:.3g} {unit}", fontsize=9)
-            if obstacles is not None and not planar:
-                for obstacle in _scene.obstacle_list(obstacles):
-                    for p in _scene.obstacle_polygons(obstacle):
-                        q = p[:, [0, 1]] if r == 0 else p[:, [0, 2]]
-                        ax.fill(*q.T, color="0.3", alpha=0.06, lw=0)
-    fig.suptitle(title or f"{robot.name or robot.motion}: usable workspace = "
-                 + " ∩ ".join(n for n in names if n != "usable"), fontsize=11)
+            where = "" if planar else (f" (z = {_scene.label_number(ax_[2][kz])} m)" if r == 0
+                                       else f" (y = {_scene.label_number(ax_[1][ky])} m)")
+            ax.set_title(f"{labels.get(name, name)}{where}\n{volumes[name]:.3g} {unit}", fontsize=9)
+    handles = [Patch(facecolor=colours.get(n, "tab:gray"), alpha=0.6, label=labels.get(n, n)) for n in names]
+    handles += [Patch(facecolor="white", edgecolor="0.6", label="grid point outside the set"),
+                Line2D([], [], color="k", marker="s", ls="", ms=4, label="frame anchors")]
+    if shown:
+        handles.append(Patch(facecolor="0.3", alpha=0.2, label="obstacles (projected)"))
+    fig.legend(handles=handles, loc="outside lower center", ncol=len(handles), fontsize=8, frameon=False)
+    name = robot.name or f"{robot.motion} robot"
+    fig.suptitle(title or f"{name}: usable workspace = " + " ∩ ".join(labels.get(n, n) for n in names if n != "usable"),
+                 fontsize=11)
     return fig
 
 
