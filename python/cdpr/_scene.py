@@ -53,10 +53,10 @@ def orientation_text(robot: Robot, orientation: Any) -> str:
 
 
 def frame_box(robot: Robot, scale: float) -> Tuple[np.ndarray, np.ndarray]:
-    """The frame's box (scaled): the anchors' bounding box, from the floor when all anchors are
-    above it (so a row of anchors at one height still makes a box)."""
-    box = np.array(_grid.frame_box(robot.frame_anchors, 1 if robot.is_planar else 2)) * scale
-    return box[:, 0], box[:, 1]
+    """The frame's box to draw (scaled): the anchors' bounding box, flat where the anchors share
+    a height."""
+    anchors = np.asarray(robot.frame_anchors, dtype=float) * scale
+    return anchors.min(axis=0), anchors.max(axis=0)
 
 
 def per_cable(value: Any, n: int) -> np.ndarray:

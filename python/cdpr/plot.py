@@ -328,11 +328,13 @@ def _error_row(fig: Any, maps: Sequence[Tuple[str, "ErrorMap"]], title: str) -> 
     axes = fig.subplots(1, len(maps), squeeze=False)[0]
     span = max(float(max(m.axes[0][-1] - m.axes[0][0], m.axes[1][-1] - m.axes[1][0])) for _, m in maps)
     scale, unit = _scene.length_unit(span)
+    # One colour scale for the row, so that the panels compare at a glance.
+    top = max([1e3 * m.max for _, m in maps if np.isfinite(m.max)] + [1e-6])
     for ax, (name, m) in zip(axes, maps):
-        top = max(1e3 * m.max, 1e-6)
         image = ax.pcolormesh(m.axes[0] * scale, m.axes[1] * scale, 1e3 * m.error.T, shading="nearest",
                               cmap="magma", vmin=0, vmax=top)
-        fig.colorbar(image, ax=ax, label="error [mm]", shrink=0.9)
+    fig.colorbar(image, ax=list(axes), label="error [mm], one scale for the row", shrink=0.9)
+    for ax, (name, m) in zip(axes, maps):
         ax.plot(m.home[0] * scale, m.home[1] * scale, "c+", ms=12, label="home (calibration)")
         where = f", slice z = {_scene.label_number(m.z * scale, 4)} {unit}" if getattr(m, "z", None) is not None else ""
         ax.set_title(f"{name}{where}\nmax {1e3 * m.max:.3g} mm, mean {1e3 * m.mean:.3g} mm; "
@@ -352,7 +354,7 @@ def error_map_rows(rows: Sequence[Tuple[str, Sequence[Tuple[str, "ErrorMap"]]]])
     if not rows:
         raise InvalidInputError("error_map_rows: no maps")
     width = max(len(maps) for _, maps in rows)
-    fig = plt.figure(figsize=(5.2 * width, 4.8 * len(rows)), layout="constrained")
+    fig = plt.figure(figsize=(5.2 * width, 5.4 * len(rows)), layout="constrained")
     subfigs = np.atleast_1d(fig.subfigures(len(rows), 1)) if len(rows) > 1 else [fig]
     for sub, (title, maps) in zip(subfigs, rows):
         _error_row(sub, maps, title)
