@@ -367,11 +367,9 @@ def error_maps(maps: Sequence[Tuple[str, "ErrorMap"]], *, title: str = "") -> "F
 
 
 def study_label(experiment: Any) -> str:
-    """The legend entry of one experiment of the study."""
-    text = f"{experiment.design} design, {experiment.controller}-model controller"
-    if experiment.controller != "point":
-        return text + " (software compensation)"
-    return text + (f": {experiment.variant}" if experiment.variant else "")
+    """The legend entry of one experiment of the study: its design, controller and variant, the
+    cells of its row in ``cdpr.study.format_table``."""
+    return f"{experiment.design} / {experiment.controller} / {experiment.variant or '—'}"
 
 
 #: Path errors are drawn at least at this value (m) on the log scale: an exact 0 sits on it.
@@ -401,7 +399,8 @@ def study(rows: Sequence["StudyRow"]) -> "Figure":
             ax.legend(fontsize=7)
     for ax in axes[-1]:
         ax.set_xlabel("time [s]")
-    fig.suptitle("Tracking error on the seed's robots (geometric simulation; legend: design, controller model, variant)")
+    fig.suptitle("Tracking error on the seed's robots (geometric simulation; legend: design / controller / "
+                 "variant, the columns of the study's table)")
     return fig
 
 
