@@ -123,11 +123,17 @@ def robot(robot: Robot, pose: Optional[Any] = None, *, model: str = "pulley", ti
     for e, (i, j) in enumerate(edges):
         ax.plot(*np.c_[corners[i], corners[j]], color="0.7", ls="--", lw=0.8,
                 label="frame (anchors' box)" if e == 0 else None)
-    ax.scatter(*frame.T, c="k", marker="s", s=18, label="frame anchors", depthshade=False)
+    ax.scatter(*frame.T, c="k", marker="s", s=18, label="frame anchors (labelled with their cable)", depthshade=False)
     for k, (a, e) in enumerate(zip(frame_exits, platform_exits)):
         ax.plot(*np.c_[a, e], color="tab:blue", lw=1.2, label="cables" if k == 0 else None)
+    # Labels sit outside the frame, away from its centre, so that they clear the cables and ticks.
+    centre = frame.mean(axis=0)
+    reach = 0.06 * float(np.ptp(frame[:, :2], axis=0).max() or 1.0)
     for k, a in enumerate(frame):
-        ax.text(*a, f" cable {k}", fontsize=6)
+        out = np.r_[a[:2] - centre[:2], 0.0]
+        out = out / (np.linalg.norm(out) or 1.0)
+        ax.text(*(a + reach * out), f"{k}", fontsize=8, ha="center", va="center", clip_on=False,
+                bbox=dict(boxstyle="round,pad=0.15", fc="white", ec="0.6", lw=0.5, alpha=0.85))
     if fp is not None:
         circles = _scene.swivel_circles(frame, platform_exits, _scene.axes_per_cable(fp.axis, n),
                                         _scene.per_cable(fp.radius, n) * scale, 1.0, t)
