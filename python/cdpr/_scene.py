@@ -53,8 +53,12 @@ def orientation_text(robot: Robot, orientation: Any) -> str:
 
 
 def frame_box(robot: Robot, scale: float) -> Tuple[np.ndarray, np.ndarray]:
-    """The frame's box to draw (scaled): the anchors' bounding box, flat where the anchors share
-    a height."""
+    """The frame's box to draw (scaled). Spatial: the anchors' bounding box (flat where they share
+    a height). Planar: the anchors' rectangle from the floor y = 0 when all anchors are above it,
+    as the planar frames stand (a row of anchors at one height still makes a frame)."""
+    if robot.is_planar:
+        box = np.array(_grid.frame_box(robot.frame_anchors, 1)) * scale
+        return box[:, 0], box[:, 1]
     anchors = np.asarray(robot.frame_anchors, dtype=float) * scale
     return anchors.min(axis=0), anchors.max(axis=0)
 

@@ -27,8 +27,12 @@ __all__ = ["robot", "workspace", "PLOTLY_HINT"]
 
 PLOTLY_HINT = "interactive views need plotly: pip install 'cdpr[plot]'"
 
-_CABLE = "#1f77b4"
+#: One colour per cable (cycled), so that the legend tells them apart; red is kept for contact.
+_CABLES = ("#1f77b4", "#2ca02c", "#9467bd", "#8c564b", "#e377c2", "#17becf", "#bcbd22", "#7f7f7f")
+_INTERFERING = "#d62728"
 _PLATFORM = "#ff7f0e"
+_BODY = "#2ca02c"
+_OBSTACLE = "#808080"
 _FRAME_PULLEY = "#4d4d4d"
 _PLATFORM_PULLEY = "#d62728"
 
@@ -63,10 +67,24 @@ def _polyline(points: List[np.ndarray]) -> List[Optional[float]]:
     return out
 
 
-def _robot_traces(go: Any, robot: Robot, pose: np.ndarray, model: str, scale: float) -> List[Any]:
-    """The robot's traces: frame anchors, frame pulleys, one trace per cable, the platform and
-    its pulleys, in display units."""
+def _mesh(go: Any, vertices: np.ndarray, faces: Any, name: str, color: str, opacity: float) -> Any:
+    """A closed 3-D body as a plotly Mesh3d (polygon faces split into triangle fans)."""
+    triangles = [(f[0], f[k], f[k + 1]) for f in faces for k in range(1, len(f) - 1)]
+    i, j, k = (np.array(c, dtype=int) for c in zip(*triangles))
+    return go.Mesh3d(x=vertices[:, 0], y=vertices[:, 1], z=vertices[:, 2], i=i, j=j, k=k, name=name,
+                     color=color, opacity=opacity, showlegend=True, flatshading=True)
+
+
+def _robot_traces(go: Any, robot: Robot, pose: np.ndarray, model: str, scale: float,
+                  obstacles: Any = None, margin: float = 0.0) -> List[Any]:
+    """The robot's traces: frame anchors, frame pulleys, one trace per cable (its own colour; red
+    where it interferes at ``pose``), the platform, its body and pulleys, the obstacles and, for a
+    spatial robot, the floor (z = 0 when the anchors are above it), in display units."""
     ik = robot.inverse_kinematics(pose, model=model)
+    obstacles = _scene.obstacle_list(obstacles)
+    contact = robot.interference(pose, model=model, obstacles=obstacles, margin=margin)
+    bad = (set(contact.cable_pairs.ravel().tolist()) | set(contact.platform.tolist())
+           | set(contact.obstacles[:, 0].tolist()))
     n, d = robot.n_cables, 2 if robot.is_planar else 3
     rot = _scene.rotation(robot, pose)
     frame = robot.frame_anchors * scale
@@ -94,7 +112,10 @@ def _robot_traces(go: Any, robot: Robot, pose: np.ndarray, model: str, scale: fl
                       text=[f"cable {k}" for k in range(n)])]
     for k in range(n):
         xyz = np.c_[frame_exits[k][:d], platform_exits[k][:d]]
-        traces.append(line(xyz, f"cable {k}", _CABLE, width=4))
+        if k in bad:
+            traces.append(line(xyz, f"cable {k}", _INTERFERING, width=7, dash="dash"))
+        else:
+            traces.append(line(xyz, f"cable {k}", _CABLES[k % len(_CABLES)], width=4))
     circles: List[np.ndarray] = []
     fp, pp = robot.frame_pulleys, robot.platform_pulleys
     if fp is not None:
@@ -122,6 +143,32 @@ def _robot_traces(go: Any, robot: Robot, pose: np.ndarray, model: str, scale: fl
         traces.append(line(np.array([_polyline([e[:, i] for e in edges]) for i in range(3)]), "platform",
                            _PLATFORM, width=4))
     traces.append(markers(platform, "platform anchors", _PLATFORM, "circle", 3 if spatial else 6))
+    body = robot._platform_body_mesh()
+    if body is not None:
+        vertices, faces = body
+        world = (pose[:d] + np.asarray(vertices)[:, :d] @ rot.T) * scale
+        if spatial:
+            traces.append(_mesh(go, world, faces, "platform body", _BODY, 0.35))
+        else:
+            outline = _scene.hull(world)
+            outline = np.vstack([outline, outline[:1]])
+            traces.append(go.Scatter(x=outline[:, 0], y=outline[:, 1], mode="lines", fill="toself",
+                                     name="platform body", line=dict(color=_BODY), opacity=0.35))
+    if spatial:
+        for k, obstacle in enumerate(obstacles):
+            polygons = [np.asarray(polygon, dtype=float) * scale for polygon in _scene.obstacle_polygons(obstacle)]
+            starts = np.cumsum([0] + [len(polygon) for polygon in polygons])
+            faces = [list(range(start, start + len(polygon))) for start, polygon in zip(starts, polygons)]
+            trace = _mesh(go, np.vstack(polygons), faces, "obstacles", _OBSTACLE, 0.3)
+            trace.update(legendgroup="obstacles", showlegend=k == 0)
+            traces.append(trace)
+        lo, hi = _scene.frame_box(robot, scale)
+        if lo[2] >= 0.0:
+            pad = 0.05 * float(max(hi[0] - lo[0], hi[1] - lo[1]))
+            x0, x1, y0, y1 = lo[0] - pad, hi[0] + pad, lo[1] - pad, hi[1] + pad
+            traces.append(go.Mesh3d(x=[x0, x1, x1, x0], y=[y0, y0, y1, y1], z=[0.0] * 4, i=[0, 0], j=[1, 2],
+                                    k=[2, 3], name="floor", color="#d9d9d9", opacity=0.4, showlegend=True,
+                                    hoverinfo="skip"))
     if pp is not None:
         radius = _scene.per_cable(pp.radius, n) * scale
         if robot.is_planar:
@@ -141,9 +188,13 @@ def _layout(robot: Robot, title: str, unit: str) -> dict:
         return dict(title=title, xaxis=dict(title=f"x [{unit}]"),
                     yaxis=dict(title=f"y [{unit}] (up)", scaleanchor="x", scaleratio=1),
                     legend=dict(orientation="h", y=-0.15), template="plotly_white")
-    return dict(title=title, scene=dict(xaxis_title=f"x [{unit}]", yaxis_title=f"y [{unit}]",
-                                        zaxis_title=f"z [{unit}] (up)", aspectmode="data"),
-                legend=dict(orientation="h", y=-0.05), template="plotly_white")
+    # An oblique view from the front right and above, so that no two cables line up in depth.
+    camera = dict(eye=dict(x=1.35, y=-1.55, z=0.95), up=dict(x=0, y=0, z=1))
+    return dict(title=dict(text=title, x=0.5, xanchor="center"), margin=dict(l=10, r=10, t=90, b=10),
+                scene=dict(xaxis_title=f"x [{unit}]", yaxis_title=f"y [{unit}]", zaxis_title=f"z [{unit}] (up)",
+                           aspectmode="data", camera=camera),
+                legend=dict(orientation="v", x=1.0, xanchor="right", y=0.5, bgcolor="rgba(255,255,255,0.7)"),
+                template="plotly_white")
 
 
 def _write(fig: Any, filename: str) -> None:
@@ -152,10 +203,12 @@ def _write(fig: Any, filename: str) -> None:
 
 
 def robot(robot: Robot, pose: Optional[Any] = None, filename: Optional[str] = None, *, model: str = "pulley",
-          title: Optional[str] = None) -> Any:
+          title: Optional[str] = None, obstacles: Any = None, margin: float = 0.0) -> Any:
     """The robot at ``pose`` (default its home) as an interactive plotly figure: the frame
     anchors (labelled "cable 0", ...), the pulleys, one trace per cable ("cable k", from where it
-    leaves the frame to where it acts on the platform, ``model`` geometry) and the platform.
+    leaves the frame to where it acts on the platform, ``model`` geometry; each its own colour, red
+    and dashed where it interferes with a cable, the platform body or one of the ``obstacles``,
+    within ``margin``), the platform and its body, the obstacles and the floor.
     Written to ``filename`` (one self-contained .html file) if given; the figure is returned."""
     go = _plotly()
     pose = _scene.pose_to_draw(robot, pose)
@@ -163,7 +216,7 @@ def robot(robot: Robot, pose: Optional[Any] = None, filename: Optional[str] = No
     name = robot.name or f"{robot.motion} robot"
     heading = title or (f"{name} ({robot.motion}, {robot.n_cables} cables, {_scene.model_text(robot, model)}) at pose "
                         f"({', '.join(_scene.label_number(v) for v in pose)})")
-    fig = go.Figure(_robot_traces(go, robot, pose, model, scale), layout=_layout(robot, heading, unit))
+    fig = go.Figure(_robot_traces(go, robot, pose, model, scale, obstacles, margin), layout=_layout(robot, heading, unit))
     if filename is not None:
         _write(fig, filename)
     return fig

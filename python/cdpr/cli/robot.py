@@ -93,7 +93,7 @@ def cmd_show(args: argparse.Namespace) -> int:
     if args.html:
         from .. import html
 
-        html.robot(robot, pose, args.html, model=args.model)
+        html.robot(robot, pose, args.html, model=args.model, obstacles=obstacles or None)
         print(f"interactive view written to {args.html}", file=sys.stderr)
     return 0
 
