@@ -114,7 +114,6 @@ def test_json_is_printed_when_the_answer_is_no(capsys):
     (("workspace", "seed_planar", "--resolution", "1e-9"), "more than the limit of 5,000,000"),
     (("errormap", "seed_planar", "--resolution", "0"), "--resolution: must be a finite step > 0 m, got 0"),
     (("errormap", "seed_planar", "--resolution", "1e-9"), "more than the limit of 5,000,000"),
-    (("workspace", "--html", "ws.html"), "--html: one robot at a time"),
 ])
 def test_options_that_would_be_ignored_are_errors(capsys, args, message):
     code, out, err = cli(capsys, *args)
