@@ -189,7 +189,7 @@ def _layout(robot: Robot, title: str, unit: str) -> dict:
                     yaxis=dict(title=f"y [{unit}] (up)", scaleanchor="x", scaleratio=1),
                     legend=dict(orientation="h", y=-0.15), template="plotly_white")
     # An oblique view from the front right and above, so that no two cables line up in depth.
-    camera = dict(eye=dict(x=1.35, y=-1.55, z=0.95), up=dict(x=0, y=0, z=1))
+    camera = dict(eye=dict(x=1.6, y=-0.95, z=0.8), up=dict(x=0, y=0, z=1))
     return dict(title=dict(text=title, x=0.5, xanchor="center"), margin=dict(l=10, r=10, t=90, b=10),
                 scene=dict(xaxis_title=f"x [{unit}]", yaxis_title=f"y [{unit}]", zaxis_title=f"z [{unit}] (up)",
                            aspectmode="data", camera=camera),
