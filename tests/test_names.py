@@ -112,6 +112,10 @@ def test_bench_table_has_one_name():
     text = bench.format_bench(rows)
     assert text.splitlines()[2].split()[:2] == ["seed_planar", "cable_lengths"]
     assert not hasattr(bench, "format_table")
+    # A long robot name widens its column: every line's call starts where the header's does.
+    long = rows + [bench.Row("example_6dof_bounds_active", "tensions", rows[0].rust, rows[0].python, None)]
+    lines = bench.format_bench(long).splitlines()
+    assert len({line.index(word) for line, word in zip(lines[:1] + lines[2:], ["call", "cable_lengths", "tensions"])}) == 1
     # study.format_table is the study's table, and only that.
     assert study.format_table.__module__ == "cdpr.study"
 

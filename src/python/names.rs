@@ -1,9 +1,9 @@
 //! The core's tables, exposed once so that Python reads them instead of restating them: the
 //! motion patterns, the tension methods, the workspace outcomes, the presets and the defaults.
 
-use pyo3::prelude::*;
 use nalgebra::Vector3;
 use numpy::{PyArray2, PyReadonlyArray1};
+use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyTuple};
 
 use super::InvalidInputError;
@@ -121,7 +121,11 @@ impl PyMotion {
     #[getter]
     fn coordinate_names<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyTuple>> {
         let planar = self.0.is_planar();
-        let names = self.0.coordinates().iter().map(|&k| if planar && k >= 3 { "phi" } else { COORDINATE_NAMES[k] });
+        let names = self
+            .0
+            .coordinates()
+            .iter()
+            .map(|&k| if planar && k >= 3 { "phi" } else { COORDINATE_NAMES[k] });
         PyTuple::new(py, names)
     }
 
@@ -194,7 +198,16 @@ pub(crate) fn add(m: &Bound<'_, PyModule>) -> PyResult<()> {
     ];
     let defaults = PyDict::new(py);
     defaults.set_item("model", cal.model.name())?;
-    defaults.set_item("free", PyTuple::new(py, free.iter().filter(|(_, on)| *on).map(|(name, _)| *name).collect::<Vec<_>>())?)?;
+    defaults.set_item(
+        "free",
+        PyTuple::new(
+            py,
+            free.iter()
+                .filter(|(_, on)| *on)
+                .map(|(name, _)| *name)
+                .collect::<Vec<_>>(),
+        )?,
+    )?;
     defaults.set_item("loss", cal.loss.name())?;
     defaults.set_item("loss_scale", cal.loss_scale)?;
     defaults.set_item("max_iterations", cal.max_iterations)?;
