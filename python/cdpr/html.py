@@ -230,13 +230,15 @@ def workspace(robot: Robot, result: "WorkspaceGrid", filename: Optional[str] = N
     go = _plotly()
     scale, unit = _scene.robot_unit(robot)
     pts = result.points * scale
+    # A grid of several criteria shows where all hold: the usable workspace.
+    what = "usable (all criteria)" if result.criteria is not None and len(result.criteria) > 1 else "wrench-feasible"
     if robot.is_planar:
         x, y = result.axes[0] * scale, result.axes[1] * scale
-        traces = [go.Heatmap(x=x, y=y, z=result.feasible.T.astype(float), name="wrench-feasible",
+        traces = [go.Heatmap(x=x, y=y, z=result.feasible.T.astype(float), name=what,
                              colorscale=[[0, "rgb(247,252,245)"], [1, "rgb(35,139,69)"]], showscale=False,
-                             zmin=0, zmax=1, hovertemplate="x %{x}, y %{y}: feasible %{z}<extra></extra>")]
+                             zmin=0, zmax=1, hovertemplate="x %{x}, y %{y}: " + what + " %{z}<extra></extra>")]
     else:
-        traces = [go.Scatter3d(x=pts[:, 0], y=pts[:, 1], z=pts[:, 2], mode="markers", name="wrench-feasible",
+        traces = [go.Scatter3d(x=pts[:, 0], y=pts[:, 1], z=pts[:, 2], mode="markers", name=what,
                                marker=dict(size=2, color=pts[:, 2], colorscale="Viridis", opacity=0.5,
                                            colorbar=dict(title=f"z [{unit}]")))]
     home = robot.home
