@@ -9,7 +9,7 @@ mm) and in m otherwise; errors are always in mm.
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING, Any, Optional, Sequence, Tuple
+from typing import TYPE_CHECKING, Any, List, Optional, Sequence, Tuple
 
 import numpy as np
 
@@ -126,14 +126,23 @@ def robot(robot: Robot, pose: Optional[Any] = None, *, model: str = "pulley", ti
     ax.scatter(*frame.T, c="k", marker="s", s=18, label="frame anchors (labelled with their cable)", depthshade=False)
     for k, (a, e) in enumerate(zip(frame_exits, platform_exits)):
         ax.plot(*np.c_[a, e], color="tab:blue", lw=1.2, label="cables" if k == 0 else None)
-    # Labels sit outside the frame, away from its centre, so that they clear the cables and ticks.
+    # Labels sit outside the frame, away from its centre, so that they clear the cables and ticks;
+    # anchors above one another (within 3 % of the frame) share one label, e.g. "0, 1".
     centre = frame.mean(axis=0)
-    reach = 0.06 * float(np.ptp(frame[:, :2], axis=0).max() or 1.0)
+    extent = float(np.ptp(frame[:, :2], axis=0).max() or 1.0)
+    groups: List[List[int]] = []
     for k, a in enumerate(frame):
+        near = [g for g in groups if np.linalg.norm(frame[g[0], :2] - a[:2]) < 0.03 * extent]
+        if near:
+            near[0].append(k)
+        else:
+            groups.append([k])
+    for group in groups:
+        a = frame[max(group, key=lambda k: frame[k, 2])]
         out = np.r_[a[:2] - centre[:2], 0.0]
         out = out / (np.linalg.norm(out) or 1.0)
-        ax.text(*(a + reach * out), f"{k}", fontsize=8, ha="center", va="center", clip_on=False,
-                bbox=dict(boxstyle="round,pad=0.15", fc="white", ec="0.6", lw=0.5, alpha=0.85))
+        ax.text(*(a + 0.06 * extent * out), ", ".join(map(str, group)), fontsize=8, ha="center", va="center",
+                clip_on=False, bbox=dict(boxstyle="round,pad=0.15", fc="white", ec="0.6", lw=0.5, alpha=0.85))
     if fp is not None:
         circles = _scene.swivel_circles(frame, platform_exits, _scene.axes_per_cable(fp.axis, n),
                                         _scene.per_cable(fp.radius, n) * scale, 1.0, t)
