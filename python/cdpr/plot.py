@@ -123,16 +123,16 @@ def robot(robot: Robot, pose: Optional[Any] = None, *, model: str = "pulley", ti
     for e, (i, j) in enumerate(edges):
         ax.plot(*np.c_[corners[i], corners[j]], color="0.7", ls="--", lw=0.8,
                 label="frame (anchors' box)" if e == 0 else None)
-    ax.scatter(*frame.T, c="k", marker="s", s=18, label="frame anchors (labelled with their cable)", depthshade=False)
+    ax.scatter(*frame.T, c="k", marker="s", s=18, label="frame anchors", depthshade=False)
     for k, (a, e) in enumerate(zip(frame_exits, platform_exits)):
         ax.plot(*np.c_[a, e], color="tab:blue", lw=1.2, label="cables" if k == 0 else None)
     # Labels sit outside the frame, away from its centre, so that they clear the cables and ticks;
-    # anchors above one another (within 3 % of the frame) share one label, e.g. "0, 1".
+    # anchors closer than a tenth of the frame share one label, e.g. "cables 0, 1".
     centre = frame.mean(axis=0)
     extent = float(np.ptp(frame[:, :2], axis=0).max() or 1.0)
     groups: List[List[int]] = []
     for k, a in enumerate(frame):
-        near = [g for g in groups if np.linalg.norm(frame[g[0], :2] - a[:2]) < 0.03 * extent]
+        near = [g for g in groups if np.linalg.norm(frame[g[0]] - a) < 0.1 * extent]
         if near:
             near[0].append(k)
         else:
@@ -141,7 +141,8 @@ def robot(robot: Robot, pose: Optional[Any] = None, *, model: str = "pulley", ti
         a = frame[max(group, key=lambda k: frame[k, 2])]
         out = np.r_[a[:2] - centre[:2], 0.0]
         out = out / (np.linalg.norm(out) or 1.0)
-        ax.text(*(a + 0.06 * extent * out), ", ".join(map(str, group)), fontsize=8, ha="center", va="center",
+        text = f"cable {group[0]}" if len(group) == 1 else f"cables {', '.join(map(str, group))}"
+        ax.text(*(a + 0.06 * extent * out), text, fontsize=7, ha="center", va="center",
                 clip_on=False, bbox=dict(boxstyle="round,pad=0.15", fc="white", ec="0.6", lw=0.5, alpha=0.85))
     if fp is not None:
         circles = _scene.swivel_circles(frame, platform_exits, _scene.axes_per_cable(fp.axis, n),
