@@ -86,8 +86,8 @@ def test_natural_frequencies_solve_the_generalised_eigenproblem():
     robot = six_dof(2e5, 0.0)
     q = robot.home
     ik = robot.unstrained_lengths(q, cable="elastic")
-    f = robot.natural_frequencies(q, ik.tensions)
-    k = robot.stiffness_matrix(q, ik.tensions)
+    f = robot.natural_frequencies(q, ik.tensions, cable="elastic")
+    k = robot.stiffness_matrix(q, ik.tensions, cable="elastic")
     m = robot.mass_matrix(q)
     ref = np.sort(np.sqrt(np.linalg.eigvals(np.linalg.solve(m, 0.5 * (k + k.T))).real)) / (2 * np.pi)
     np.testing.assert_allclose(f, ref, rtol=1e-8)
@@ -113,12 +113,12 @@ def _python_tracking(robot, trajectory, cable, tension_aware=False):
     real = "point" if cable == "sagging" else "pulley"
     home = trajectory.centre
     base = robot.unstrained_lengths(home, cable=cable, model=real)
-    l_home = robot.cable_lengths(home, "point")
+    l_home = robot.cable_lengths(home, model="point")
     actual = []
     guess = trajectory.poses[0]
     for q_d in trajectory.poses:
         l0 = (robot.unstrained_lengths(q_d, cable=cable, model=real).lengths if tension_aware
-              else base.lengths + robot.cable_lengths(q_d, "point") - l_home)
+              else base.lengths + robot.cable_lengths(q_d, model="point") - l_home)
         eq = robot.equilibrium(l0, cable=cable, model=real, guess=guess)
         assert eq.converged
         actual.append(eq.pose)

@@ -405,7 +405,7 @@ def test_pulley_radii_and_the_calibrated_robot_file(tmp_path):
     d["frame_pulleys"]["radius"] = (0.03 + rng.uniform(-0.002, 0.002, 8)).tolist()
     truth = cdpr.Robot.from_dict(d)
     poses = np.column_stack([rng.uniform(-0.1, 0.1, (50, 2)), rng.uniform(0.15, 0.4, 50), rng.uniform(-0.4, 0.4, 50)])
-    readings = truth.cable_lengths(poses, "pulley") + rng.normal(0, 2e-5, (50, 8))
+    readings = truth.cable_lengths(poses, model="pulley") + rng.normal(0, 2e-5, (50, 8))
     cal = cdpr.calibrate(nominal, readings, poses=poses, model="pulley", free=("frame_anchors", "offsets", "pulley_radii"))
     assert cal.converged
     radii = np.asarray(cal.robot.frame_pulleys.radius)

@@ -86,7 +86,7 @@ def test_batch_tensions_match_single_calls(method):
                                 acceleration=traj.accelerations[k])
         np.testing.assert_allclose(batch.tensions[k], single.tensions, rtol=0, atol=1e-12)
         a = robot.structure_matrix(traj.poses[k], model="pulley")
-        w = robot.inverse_dynamics(traj.poses[k], traj.velocities[k], traj.accelerations[k])
+        w = robot.inverse_dynamics(traj.poses[k], velocity=traj.velocities[k], acceleration=traj.accelerations[k])
         np.testing.assert_allclose(a @ batch.tensions[k], w, atol=1e-9)
 
 

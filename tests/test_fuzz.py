@@ -226,8 +226,8 @@ def test_fuzz_mutated_loop_buffers(steps):
     robot = ROBOTS["6dof"]
     q = np.array(robot.home)
     lengths = robot.cable_lengths(q)
-    loop = robot.control_loop(start=q)
-    reference = robot.control_loop(start=q).step(lengths, q)
+    loop = robot.control_loop(start=q, cable="rigid")
+    reference = robot.control_loop(start=q, cable="rigid").step(lengths, q)
     state = loop.step(lengths, q)
     for name, mutation in steps:
         with warnings.catch_warnings():

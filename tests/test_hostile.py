@@ -95,7 +95,7 @@ def test_huge_integers_are_value_errors():
         l = r.cable_lengths(r.home)
         for bad in (2**63, 10**400):
             expect(ValueError, r.forward_kinematics, l, max_iterations=bad)
-            expect(ValueError, r.control_loop, max_iterations=bad)
+            expect(ValueError, r.control_loop, cable="rigid", max_iterations=bad)
             expect(ValueError, r.simulate, r.home, np.zeros(6), [0.0, 0.1], np.full((2, 8), 100.0),
                    substeps=bad)
         assert r.forward_kinematics(l, max_iterations=2**62).converged
@@ -164,7 +164,7 @@ def test_fk_residual_is_that_of_the_pose_returned():
                 assert abs(fk.residual - true) <= 1e-12 + 1e-9 * true, (big, fk.residual, true)
                 if fk.converged:
                     assert true <= 1e-6, (big, true)
-                loop = r.control_loop(start=q)
+                loop = r.control_loop(start=q, cable="rigid")
                 loop.reset(guess)
                 state = loop.step(l, q)
                 true = np.linalg.norm(r.cable_lengths(state.pose) - l)
@@ -181,7 +181,7 @@ def test_loop_state_arrays_changed_by_the_user_do_not_break_the_next_step():
         warnings.simplefilter("ignore")
         r = presets.example_6dof()
         q = np.array(r.home); l = r.cable_lengths(q)
-        loop = r.control_loop(start=q)
+        loop = r.control_loop(start=q, cable="rigid")
         state = loop.step(l, q)
         expected = {k: np.array(getattr(state, k)) for k in ("pose", "tensions", "lengths", "angles")}
         mutations = [
@@ -211,7 +211,7 @@ def test_reading_the_loop_during_a_step_is_a_value_or_a_runtime_error():
     child('''
         r = presets.example_6dof()
         q = np.array(r.home); l = r.cable_lengths(q)
-        loop = r.control_loop(start=q)
+        loop = r.control_loop(start=q, cable="rigid")
         state = loop.step(l, q)
         seen = []
 
@@ -259,7 +259,7 @@ def test_arrays_changed_by_a_later_argument_are_rejected_not_read():
         warnings.simplefilter("ignore")
         r = presets.example_6dof()
         q = np.array(r.home); l = r.cable_lengths(q)
-        loop = r.control_loop(start=q)
+        loop = r.control_loop(start=q, cable="rigid")
         measured = l.copy()
         class Shrink:
             def __array__(self, dtype=None, copy=None):
@@ -430,3 +430,26 @@ def test_sweep_chunk_size_must_be_positive():
             expect(ValueError, design.sweep, robots, {"m": lambda r: r.mass}, chunk_size=bad)
         assert len(design.sweep(robots, {"m": lambda r: r.mass}, chunk_size=1)) == 1
     ''')
+
+
+# -- batch results that do not fit in memory ---------------------------------------------------
+
+def test_batch_results_that_do_not_fit_are_memory_errors():
+    child('''
+        r = presets.seed_planar()
+        small = np.zeros((10, 3)) + [0.0, 0.3, 0.0]
+        r.clearance(small); r.interference_free(small); r.wrench_feasible(small)  # the thread pool
+        poses = np.zeros((30_000_000, 3)) + [0.0, 0.3, 0.0]
+        ballast = []
+        for size in (16 * 2**20, 2**20):
+            try:
+                while True:
+                    ballast.append(bytearray(size))
+            except MemoryError:
+                pass
+        del ballast[-2:]  # 2 MB to run the calls in, less than any of their results
+        for call in (r.clearance, r.interference_free, r.wrench_feasible, r._wrench_feasibility, r.cable_lengths):
+            exc = expect(MemoryError, call, poses)
+            assert "PyObject pointer is null" not in str(exc)
+        del ballast
+    ''', memory_mb=1024, timeout=120)

@@ -112,7 +112,7 @@ def test_robot_methods_agree_with_the_lp(t_max):
     t_min, upper = np.full(n, 10.0), np.full(n, t_max)
     q = poses(robot, 120, rng)
     flags = robot.wrench_feasible(q)
-    loop = robot.control_loop(start=robot.home)
+    loop = robot.control_loop(start=robot.home, cable="rigid")
     outcomes = set()
     for qi, flag in zip(q, flags):
         try:

@@ -308,14 +308,14 @@ def test_continuous_check_finds_a_contact_the_samples_miss():
     robot = cdpr.Robot("3T", frame, platform, cables=cdpr.Cables(diameter=0.005))
     path = np.array([[0, 0, 0.1], [0, 0, -0.1], [0, 0, -0.2]])
     assert robot.interference_free(path).all()
-    res = robot.interference_free(path, continuous=True, times=[0.0, 2.0, 4.0])
+    res = robot.path_interference(path, times=[0.0, 2.0, 4.0])
     assert not res.free and 0 < res.parameter < 0.5
     assert res.time == pytest.approx(2 * res.parameter)
     z = 0.1 - 0.2 * res.parameter
     assert abs(robot.clearance([0, 0, z])) < 1e-8
     fine = np.linspace(0, res.parameter, 2000)[:-1]
     assert (robot.clearance(np.column_stack([0 * fine, 0 * fine, 0.1 - 0.2 * fine])) > 0).all()
-    assert robot.interference_free([[0, 0, 0.1], [0, 0, 0.3]], continuous=True).free
+    assert robot.path_interference([[0, 0, 0.1], [0, 0, 0.3]]).free
 
 
 def test_bad_input_is_a_clear_error(tmp_path):
@@ -352,3 +352,28 @@ def test_obstacle_files_and_robot_files_round_trip(tmp_path):
         assert back.platform_body == robot.platform_body
     res = robot.interference(np.zeros(6), obstacles=tmp_path / "room.toml")
     assert res.obstacles.shape[1] == 2
+
+
+def test_mesh_takes_any_integer_index_array_like():
+    vertices = [[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]]
+    reference = cdpr.Mesh(vertices, np.array([[0, 1, 2]], dtype=np.int64))
+    for triangles in ([[0, 1, 2]], ((0, 1, 2),), np.array([[0, 1, 2]], dtype=np.int32),
+                      np.array([[0, 1, 2]], dtype=np.uint32), np.array([[0, 1, 2]], dtype=np.uint8)):
+        mesh = cdpr.Mesh(vertices, triangles)
+        np.testing.assert_array_equal(mesh.triangles, reference.triangles)
+    for triangles, words in (([[0.0, 1.0, 2.0]], "integers"), ([[True, False, True]], "integers"),
+                             ([["a", "b", "c"]], "integers"), ([0, 1, 2], "shape"),
+                             (np.array([[0, 1, 2**63 + 1]], dtype=np.uint64), "index")):
+        with pytest.raises(cdpr.InvalidInputError, match=f"triangles.*{words}|triangles\\[0\\].*{words}"):
+            cdpr.Mesh(vertices, triangles)
+
+
+def test_an_obstacle_file_of_another_format_is_refused(tmp_path):
+    box = '[[obstacles]]\nkind = "box"\nsize = [0.1, 0.1, 0.1]\n'
+    (tmp_path / "one.toml").write_text("format = 1\n" + box)
+    (tmp_path / "none.toml").write_text(box)
+    (tmp_path / "other.toml").write_text("format = 99\n" + box)
+    assert len(cdpr.read_obstacles(tmp_path / "one.toml")) == 1
+    assert len(cdpr.read_obstacles(tmp_path / "none.toml")) == 1
+    with pytest.raises(cdpr.InvalidInputError, match="format.*unsupported schema version 99"):
+        cdpr.read_obstacles(tmp_path / "other.toml")

@@ -1,4 +1,4 @@
-"""The continuous (path) interference check, `interference_free(path, continuous=True)`:
+"""The continuous (path) interference check, `path_interference(path)`:
 cable–platform contacts planted between two samples (point and pulley models), random robots
 and paths against dense sampling with the per-pose check, and bad input."""
 
@@ -55,7 +55,7 @@ def cone_entry(robot, model):
 def test_a_cable_sweeping_through_the_platform_between_samples_is_found(model, radius):
     robot = corner_robot(radius)
     assert robot.interference_free(PATH, model=model).all()  # the samples miss it
-    res = robot.interference_free(PATH, model=model, continuous=True, times=[0.0, 3.0])
+    res = robot.path_interference(PATH, model=model, times=[0.0, 3.0])
     assert not res.free and res.evaluations > 2
     entry = cone_entry(robot, model)
     # Point model: exact anchor, entry at 0.05/1.15. Pulley model: the exit point's ~1e-16 m
@@ -80,7 +80,7 @@ def test_the_seeds_pulley_robots_take_the_pulley_model():
         assert robot.has_pulleys
         path = np.array([robot.home, robot.home + [0.05, 0.02, 0.03, 0.2]])
         for model in ("point", "pulley"):
-            res = robot.interference_free(path, model=model, continuous=True)
+            res = robot.path_interference(path, model=model)
             # Free along the path implies free at its samples.
             assert not res.free or robot.interference_free(path, model=model).all()
 
@@ -92,22 +92,21 @@ def test_turning_platform_swivel_axes_are_refused_with_the_reason():
                        platform_pulleys=cdpr.SwivelPulleys(0.02, [0, 0, -1]))
     tilted = np.array([np.zeros(6), [0, 0, 0, 0.1, 0, 0]])
     with pytest.raises(ValueError, match=r"cable \d+'s platform swivel axis is not held parallel.*samples 0 and 1"):
-        robot.interference_free(tilted, model="pulley", continuous=True)
-    assert robot.interference_free(tilted, model="point", continuous=True).free in (True, False)
+        robot.path_interference(tilted, model="pulley")
+    assert robot.path_interference(tilted, model="point").free in (True, False)
     moved = np.array([np.zeros(6), [0.1, 0.1, 0.1, 0, 0, 0]])
-    robot.interference_free(moved, model="pulley", continuous=True)
+    robot.path_interference(moved, model="pulley")
 
 
 def test_hostile_paths_are_clear_errors():
     robot = corner_robot(0.05)
     for model in ("point", "pulley"):
         with pytest.raises(ValueError, match="sample 1 has a NaN or inf"):
-            robot.interference_free(np.array([[0.0, 0.0, 0.0], [np.nan, 0.0, 0.0]]), model=model, continuous=True)
+            robot.path_interference(np.array([[0.0, 0.0, 0.0], [np.nan, 0.0, 0.0]]), model=model)
         with pytest.raises(ValueError, match="step from sample 0 to 1 overflows"):
-            robot.interference_free(np.array([[0.0, 0.0, 0.0], [1e300, -1e300, 1e300]]), model=model,
-                                    continuous=True)
+            robot.path_interference(np.array([[0.0, 0.0, 0.0], [1e300, -1e300, 1e300]]), model=model)
         with pytest.raises(ValueError):
-            robot.interference_free(np.zeros((2, 4)), model=model, continuous=True)
+            robot.path_interference(np.zeros((2, 4)), model=model)
 
 
 # --- Random robots and paths against dense sampling -------------------------------------------
@@ -166,7 +165,7 @@ def test_the_continuous_check_never_misses_a_densely_sampled_contact(seed, pulle
         if dense is not None and math.isnan(dense):
             continue
         try:
-            res = robot.interference_free(path, model=model, continuous=True)
+            res = robot.path_interference(path, model=model)
         except ValueError as e:
             # The documented worst case: the step limit, only on a contact or a near miss.
             assert "no decision within" in str(e) and (dense is not None or least < NEAR_MISS), (e, least)

@@ -115,6 +115,6 @@ def test_cli_workspace_interference_reports_the_reference(robot, expected, tmp_p
 def test_continuous_check_takes_the_pulley_model():
     pulley = cdpr.presets.seed_spatial("conventional")
     path = np.array([pulley.home, pulley.home + [0.01, 0, 0, 0]])
-    assert pulley.interference_free(path, continuous=True).free
+    assert pulley.path_interference(path).free
     assert pulley.has_pulleys
-    assert pulley.interference_free(path, model="pulley", continuous=True).free
+    assert pulley.path_interference(path, model="pulley").free

@@ -62,7 +62,7 @@ def test_wirex_seed_spatial_as_stored_3r3t():
     native = cdpr.presets.seed_spatial(motion="3R3T")
     q = poses("3R3T")
     for model in ("point", "pulley"):
-        np.testing.assert_allclose(robot.cable_lengths(q, model), native.cable_lengths(q, model), rtol=0, atol=1e-12)
+        np.testing.assert_allclose(robot.cable_lengths(q, model=model), native.cable_lengths(q, model=model), rtol=0, atol=1e-12)
 
 
 def test_wirex_seed_planar_point_model():
@@ -94,7 +94,7 @@ def test_wirex_example_3r3t():
     native = example_native()
     q = poses("3R3T") + [0, 0, 0.7, 0, 0, 0]
     for model in ("point", "pulley"):
-        np.testing.assert_allclose(robot.cable_lengths(q, model), native.cable_lengths(q, model), rtol=0, atol=1e-12)
+        np.testing.assert_allclose(robot.cable_lengths(q, model=model), native.cable_lengths(q, model=model), rtol=0, atol=1e-12)
     np.testing.assert_allclose(robot.inertia, native.inertia)
 
 

@@ -32,15 +32,15 @@ def test_out_buffers_receive_the_same_values(spatial):
     q = SPATIAL_Q
     for model in ("point", "pulley"):
         out = np.full(8, np.nan)
-        returned = spatial.cable_lengths(q, model, out=out)
+        returned = spatial.cable_lengths(q, model=model, out=out)
         assert returned is out
-        np.testing.assert_array_equal(out, spatial.cable_lengths(q, model))
+        np.testing.assert_array_equal(out, spatial.cable_lengths(q, model=model))
         a = np.full((4, 8), np.nan)
-        assert spatial.structure_matrix(q, model, out=a) is a
-        np.testing.assert_array_equal(a, spatial.structure_matrix(q, model))
+        assert spatial.structure_matrix(q, model=model, out=a) is a
+        np.testing.assert_array_equal(a, spatial.structure_matrix(q, model=model))
         pose = np.full(4, np.nan)
-        lengths = spatial.cable_lengths(q, model)
-        fk = spatial.forward_kinematics(lengths, model, guess=q + 1e-3, out=pose)
+        lengths = spatial.cable_lengths(q, model=model)
+        fk = spatial.forward_kinematics(lengths, model=model, guess=q + 1e-3, out=pose)
         assert fk.pose is pose and fk.converged
         np.testing.assert_allclose(pose, q, atol=1e-9)
         t = np.full(8, np.nan)
@@ -152,33 +152,33 @@ def test_fk_wraps_angles(six):
 @pytest.mark.parametrize("model", ["point", "pulley"])
 def test_step_equals_the_separate_calls(name, target, model):
     robot = getattr(presets, name)()
-    loop = robot.control_loop(model=model)
+    loop = robot.control_loop(model=model, cable="rigid")
     actual = target - 1e-3
-    measured = robot.cable_lengths(actual, model)
+    measured = robot.cable_lengths(actual, model=model)
     state = loop.step(measured, target)
     assert state.converged
     np.testing.assert_allclose(state.pose, actual, atol=1e-9)
     expected = robot.tensions(target, model=model)
     np.testing.assert_allclose(state.tensions, expected.tensions, rtol=1e-12, atol=1e-12)
     assert state.feasible == expected.feasible
-    np.testing.assert_allclose(state.lengths, robot.cable_lengths(target, model), rtol=0, atol=1e-15)
+    np.testing.assert_allclose(state.lengths, robot.cable_lengths(target, model=model), rtol=0, atol=1e-15)
     np.testing.assert_allclose(state.angles, robot.actuator_angles(target, model=model), atol=1e-12)
 
 
 def test_step_with_dynamics_and_external_wrench(six):
-    loop = six.control_loop()
+    loop = six.control_loop(cable="rigid")
     v, a = np.array([0.1, 0, -0.2, 0, 0.05, 0.1]), np.array([0.5, -0.3, 1.0, 0.2, 0, -0.4])
     wrench = np.array([5.0, 0, 0, 0, 0, 1.0])
     state = loop.step(six.cable_lengths(SIX_Q), SIX_Q, velocity=v, acceleration=a, wrench=wrench)
     expected = six.tensions(SIX_Q, velocity=v, acceleration=a, wrench=wrench)
     np.testing.assert_allclose(state.tensions, expected.tensions, rtol=1e-12)
     # Independent check: A·t equals the inverse dynamics.
-    required = six.inverse_dynamics(SIX_Q, v, a, wrench)
+    required = six.inverse_dynamics(SIX_Q, velocity=v, acceleration=a, wrench=wrench)
     np.testing.assert_allclose(six.structure_matrix(SIX_Q) @ state.tensions, required, atol=1e-8)
 
 
 def test_step_reuses_its_arrays_and_flags_misses(spatial):
-    loop = spatial.control_loop()
+    loop = spatial.control_loop(cable="rigid")
     measured = spatial.cable_lengths(SPATIAL_Q)
     first = loop.step(measured, SPATIAL_Q)
     pose, tensions = first.pose, first.tensions
@@ -204,8 +204,8 @@ def test_step_reuses_its_arrays_and_flags_misses(spatial):
 def test_loop_without_home_needs_a_start():
     robot = cdpr.Robot("2T", [(-1.0, 1.0), (1.0, 1.0)], [(0.0, 0.0), (0.0, 0.0)])
     with pytest.raises(ValueError, match="start: pass a starting pose"):
-        robot.control_loop()
-    loop = robot.control_loop(start=[0.0, 0.5])
+        robot.control_loop(cable="rigid")
+    loop = robot.control_loop(start=[0.0, 0.5], cable="rigid")
     state = loop.step(robot.cable_lengths([0.1, 0.4]), [0.1, 0.4])
     assert state.converged and np.all(np.isnan(state.angles))  # no winch radius
 
@@ -216,7 +216,7 @@ def test_two_loops_in_two_threads_equal_the_serial_run(six):
     measured = six.cable_lengths(targets)
 
     def run(out):
-        loop = six.control_loop(start=SIX_Q)
+        loop = six.control_loop(start=SIX_Q, cable="rigid")
         for m, q in zip(measured, targets):
             state = loop.step(m, q)
             out.append((state.pose.copy(), state.tensions.copy()))
@@ -250,7 +250,7 @@ def test_numpy_scipy_reference_step_agrees(name, robot, q):
     reference = cdpr_bench.NumpyStep(robot)
     measured = robot.cable_lengths(q - 1e-3)
     pose, tensions, lengths = reference.step(measured, q, q)
-    state = robot.control_loop(start=q).step(measured, q)
+    state = robot.control_loop(start=q, cable="rigid").step(measured, q)
     np.testing.assert_allclose(state.pose, pose, atol=1e-9)
     np.testing.assert_allclose(state.tensions, tensions, rtol=1e-6, atol=1e-6)
     np.testing.assert_allclose(state.lengths, lengths, rtol=1e-12)
@@ -271,11 +271,11 @@ def test_cable_loop_is_the_equilibrium_and_the_unstrained_lengths(cable, model):
     robot = cables.with_cables(cdpr.presets.seed_spatial("reflective"), 60.0, 1e-4)
     target = np.array([0.03, -0.02, 0.31, 0.1])
     ik = robot.unstrained_lengths(target, cable=cable, model=model)
-    lp = robot.control_loop(model, cable=cable)
+    lp = robot.control_loop(model=model, cable=cable)
     out = lp.step(ik.lengths, target)
     assert out.converged and out.feasible
     np.testing.assert_allclose(out.pose, target, atol=1e-9)
     np.testing.assert_allclose(out.lengths, ik.lengths, atol=1e-12)
     np.testing.assert_allclose(out.tensions, ik.tensions, rtol=1e-9)
     with pytest.raises(ValueError, match="cable"):
-        robot.control_loop(model, cable="stretchy")
+        robot.control_loop(model=model, cable="stretchy")

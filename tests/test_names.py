@@ -47,11 +47,10 @@ def test_center_keyword_is_deprecated_and_means_centre(make):
         make((0.0, 0.3), 0.1, center=(0.0, 0.3))
 
 
-def test_trajectory_center_attribute_is_deprecated():
+def test_trajectory_has_only_the_centre_attribute():
     tr = traj.circle((0.01, 0.3), 0.1, duration=1.0, rate=20.0)
-    with pytest.warns(DeprecationWarning, match=r"Trajectory.center is deprecated: use .centre"):
-        old = tr.center
-    assert old is tr.centre
+    assert not hasattr(tr, "center")
+    np.testing.assert_array_equal(tr.centre, [0.01, 0.3])
 
 
 def test_experiment_center_is_deprecated():

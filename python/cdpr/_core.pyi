@@ -166,19 +166,24 @@ class IKResult:
 
 @final
 class FKResult:
-    """Forward kinematics. For a batch every field has a leading (N,) axis."""
+    """Forward kinematics. One set of lengths gives scalars (``converged`` a bool,
+    ``iterations`` an int, ``residual`` a float); a batch (N, n) gives arrays with a leading
+    (N,) axis (``converged`` a bool array, ``iterations`` an int array, ``residual`` a float
+    array)."""
 
     @property
     def pose(self) -> _F64:
-        """The pose (dof,), angles wrapped to (−π, π]."""
+        """The pose (dof,), or (N, dof) for a batch; angles wrapped to (−π, π]."""
     @property
-    def converged(self) -> Any:
-        """True only if the solver met its stopping test and ``residual`` ≤ ``max_residual``."""
+    def converged(self) -> Union[bool, npt.NDArray[np.bool_]]:
+        """True only if the solver met its stopping test and ``residual`` ≤ ``max_residual``:
+        a bool for one set of lengths, an (N,) bool array for a batch."""
     @property
-    def iterations(self) -> Any: ...
+    def iterations(self) -> Union[int, npt.NDArray[np.int64]]:
+        """Solver iterations: an int, or (N,) for a batch."""
     @property
-    def residual(self) -> Any:
-        """‖l(pose) − lengths‖₂ in metres."""
+    def residual(self) -> Union[float, _F64]:
+        """‖l(pose) − lengths‖₂ in metres: a float, or (N,) for a batch."""
     @property
     def errors(self) -> dict[int, str]:
         """A batch solved with ``check=False``: pose index → the error of each pose without a
@@ -411,11 +416,11 @@ class Robot:
     def cable_wrench(self, pose: _ArrayLike, unstrained_lengths: _ArrayLike, *, cable: str,
                      model: str = "point") -> _F64:
         """The cables' wrench (dof,) on the platform at fixed L0 (moments about the origin)."""
-    def stiffness_matrix(self, pose: _ArrayLike, tensions: _ArrayLike, *, cable: str = "elastic",
+    def stiffness_matrix(self, pose: _ArrayLike, tensions: _ArrayLike, *, cable: str,
                          model: str = "point") -> _F64:
         """K (dof, dof): δW = −K·δx at fixed L0, δx = [δp; δθ] (δθ a world rotation vector; δφ for
         z-only motions), with the geometric term of the tensions."""
-    def natural_frequencies(self, pose: _ArrayLike, tensions: _ArrayLike, *, cable: str = "elastic",
+    def natural_frequencies(self, pose: _ArrayLike, tensions: _ArrayLike, *, cable: str,
                             model: str = "point") -> _F64:
         """Natural frequencies (Hz, ascending) of K v = ω² M v (K plus gravity's stiffness when
         the centre of mass is off the origin, symmetrised); NaN for an unstable mode."""
@@ -479,27 +484,27 @@ class Robot:
     def home(self) -> Optional[_F64]:
         """The calibration pose, if any."""
     def cable_lengths(
-        self, pose: _ArrayLike, model: str = "point", *, out: Optional[_F64] = None, check: bool = True
+        self, pose: _ArrayLike, *, model: str = "point", out: Optional[_F64] = None, check: bool = True
     ) -> _F64:
         """Cable lengths: (n,) for a pose, (N, n) for a batch (computed in parallel).
         ``out``: a float64 (n,) array to write into (single pose); it is returned.
         ``check=False`` (a batch): a pose without a cable geometry gives a NaN row instead of
         raising ``GeometryError``; bad input always raises."""
-    def inverse_kinematics(self, pose: _ArrayLike, model: str = "point") -> IKResult:
+    def inverse_kinematics(self, pose: _ArrayLike, *, model: str = "point") -> IKResult:
         """Lengths, directions and (pulley model) wraps, swivels and exit points of one pose."""
-    def actuator_angles(self, pose: _ArrayLike, home: Optional[_ArrayLike] = None, model: str = "point") -> _F64:
+    def actuator_angles(self, pose: _ArrayLike, home: Optional[_ArrayLike] = None, *, model: str = "point") -> _F64:
         """Eq. 1: α = −(l(pose) − l(home)) / r_w. (n,) or (N, n) for a batch."""
-    def structure_matrix(self, pose: _ArrayLike, model: str = "point", *, out: Optional[_F64] = None) -> _F64:
+    def structure_matrix(self, pose: _ArrayLike, *, model: str = "point", out: Optional[_F64] = None) -> _F64:
         """Structure matrix A (dof, n), columns [u_i; (x_i − p) × u_i] in the motion's rows.
         A batch (N, dof) gives (N, dof, n). ``out``: a float64 (dof, n) array (single pose)."""
     def forward_kinematics(
         self,
         lengths: _ArrayLike,
+        *,
         model: str = "point",
         guess: Optional[_ArrayLike] = None,
         tol: Optional[float] = None,
         max_iterations: Optional[int] = None,
-        *,
         max_residual: Optional[float] = None,
         out: Optional[_F64] = None,
         check: bool = True,
@@ -529,6 +534,7 @@ class Robot:
     def inverse_dynamics(
         self,
         pose: _ArrayLike,
+        *,
         velocity: Optional[_ArrayLike] = None,
         acceleration: Optional[_ArrayLike] = None,
         wrench: Optional[_ArrayLike] = None,
@@ -564,33 +570,37 @@ class Robot:
         """The platform body (platform frame), or None."""
     def _platform_body_mesh(self) -> Optional[Tuple[_F64, list[list[int]]]]: ...
     def interference(
-        self, q: _ArrayLike, *, model: str = "point", obstacles: _Obstacles = None, margin: float = 0.0
+        self, pose: _ArrayLike, *, model: str = "point", obstacles: _Obstacles = None, margin: float = 0.0
     ) -> InterferenceResult:
         """Interference at one pose: cable–cable, cable–platform body, cable–obstacle and
         platform body–obstacle (conventions.md, "Interference")."""
     def interference_free(
+        self, poses: _ArrayLike, *, model: str = "point", obstacles: _Obstacles = None, margin: float = 0.0
+    ) -> Union[bool, npt.NDArray[np.bool_]]:
+        """Whether each pose is interference-free: (N, dof) → (N,) bool in parallel; one pose →
+        bool. A pose without a cable geometry is not free."""
+    def path_interference(
         self,
-        poses: Any,
+        path: Union[_ArrayLike, Trajectory],
         *,
         model: str = "point",
         obstacles: _Obstacles = None,
         margin: float = 0.0,
-        continuous: bool = False,
         times: Optional[_ArrayLike] = None,
-    ) -> Any:
-        """(N, dof) → (N,) bool in parallel; one pose → bool. ``continuous=True``: the poses
-        (or a Trajectory) are a path, checked between samples by conservative advancement
-        (``model="point"`` or ``"pulley"``; cables entering the platform body included);
-        returns a PathInterference. Raises ValueError for a non-finite path, and for pulley
-        geometry without a motion bound (platform swivel axes that turn out of parallel with
-        the frame's, platform pulley exits on the body)."""
+    ) -> PathInterference:
+        """The first contact along a path ((N, dof) poses, or a Trajectory), checked between
+        the samples too by conservative advancement (``model="point"`` or ``"pulley"``; cables
+        entering the platform body included). ``times`` (N,) gives the contact's ``time``.
+        Raises ValueError for a non-finite path, and for pulley geometry without a motion bound
+        (platform swivel axes that turn out of parallel with the frame's, platform pulley exits
+        on the body)."""
     def clearance(
         self, poses: _ArrayLike, *, model: str = "point", obstacles: _Obstacles = None, margin: float = 0.0
-    ) -> Any:
+    ) -> Union[float, _F64]:
         """Clearance (m; < 0 interferes): (N, dof) → (N,) in parallel; one pose → float."""
     def wrench_feasible(
         self, poses: _ArrayLike, *, model: str = "point", wrench: Optional[_ArrayLike] = None
-    ) -> Any:
+    ) -> Union[bool, npt.NDArray[np.bool_]]:
         """Whether tensions within the limits hold each pose in static equilibrium (plus the
         external ``wrench``). (N, dof) → bool (N,), computed in parallel; a single pose gives a
         bool. A pose where the cable geometry is undefined is not feasible."""
@@ -619,22 +629,23 @@ class Robot:
         """
     def control_loop(
         self,
+        *,
         model: str = "point",
         method: str = "exact",
-        *,
         start: Optional[_ArrayLike] = None,
         home: Optional[_ArrayLike] = None,
         tol: Optional[float] = None,
         max_iterations: Optional[int] = None,
         max_residual: Optional[float] = None,
         extrapolate: bool = True,
-        cable: str = "rigid",
+        cable: str,
     ) -> ControlLoop:
         """A ``ControlLoop`` whose FK starts at ``start`` (default: ``home``). Actuator angles
         are measured from the lengths at ``home`` (default: the robot's home; needed when the
         robot has a winch radius). FK options as in ``forward_kinematics``; ``extrapolate``
         warm-starts FK at 2·q_k − q_(k−1) of the last two converged estimates.
-        ``cable="elastic"`` or ``"sagging"`` (the robot's ``cables``): the measured lengths are
+        ``cable`` (required): ``"rigid"`` (the measured lengths are the cable lengths), or
+        ``"elastic"`` or ``"sagging"`` (the robot's ``cables``): the measured lengths are
         the unstrained lengths L0, FK is their ``equilibrium`` (residual in N), the commands
         are ``unstrained_lengths(target)`` and the angles count from the L0 that hold home."""
     def _track(
@@ -873,9 +884,6 @@ class Trajectory:
     @property
     def centre(self) -> _F64:
         """The centre pose (dof,)."""
-    @property
-    def center(self) -> _F64:
-        """Deprecated alias of ``centre`` (warns)."""
     @property
     def plane(self) -> str: ...
     @property

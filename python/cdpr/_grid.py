@@ -60,7 +60,7 @@ def check_resolution(resolution: float, bounds: Sequence[Tuple[float, float]],
     returns the intervals per axis."""
     try:
         resolution = float(resolution)
-    except (TypeError, ValueError):
+    except (TypeError, ValueError, OverflowError):
         raise InvalidInputError(f"{what}: must be a number of metres, got {resolution!r}") from None
     if not (math.isfinite(resolution) and resolution > 0):
         raise InvalidInputError(f"{what}: must be a finite step > 0 m, got {resolution:g}")

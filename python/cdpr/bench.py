@@ -66,16 +66,16 @@ def python_calls(robot: Robot, q: np.ndarray, guess: np.ndarray, model: str = "p
     t_min, t_max = robot.tension_limits
     buf_l, buf_a = np.empty(robot.n_cables), np.empty((robot.dof, robot.n_cables))
     buf_q, buf_t = np.empty(robot.dof), np.empty(robot.n_cables)
-    loop = robot.control_loop(model=model, method=method, start=guess, home=robot.home)
+    loop = robot.control_loop(model=model, method=method, start=guess, home=robot.home, cable="rigid")
 
     def step():
         loop.reset(guess)
         return loop.step(lengths, q)
 
     return {
-        "cable_lengths": lambda: robot.cable_lengths(q, model, out=buf_l),
-        "structure_matrix": lambda: robot.structure_matrix(q, model, out=buf_a),
-        "forward_kinematics": lambda: robot.forward_kinematics(lengths, model, guess, out=buf_q),
+        "cable_lengths": lambda: robot.cable_lengths(q, model=model, out=buf_l),
+        "structure_matrix": lambda: robot.structure_matrix(q, model=model, out=buf_a),
+        "forward_kinematics": lambda: robot.forward_kinematics(lengths, model=model, guess=guess, out=buf_q),
         "tensions": lambda: robot.tensions(q, model=model, method=method, check=False, out=buf_t),
         "distribute_tensions": lambda: _core.distribute_tensions(a, w, t_min, t_max, method=method),
         "loop_step": step,
@@ -210,7 +210,7 @@ def two_loops(rate: float = 2000.0, duration: float = 1.0) -> List[Dict[str, flo
     results: List[Dict[str, float]] = [{}, {}]
 
     def run(slot: int) -> None:
-        loop = robot.control_loop(start=q + 1e-3)
+        loop = robot.control_loop(start=q + 1e-3, cable="rigid")
         period = 1.0 / rate
         laps, missed = [], 0
         start = time.perf_counter()

@@ -294,7 +294,7 @@ def plan_poses(
         pool = _float_array("region", region, 2)
         if pool.shape[1] != dof:
             raise InvalidInputError(f"region: expected candidate poses of shape (N, {dof}), got {pool.shape}")
-    defined = np.isfinite(robot.cable_lengths(np.ascontiguousarray(pool), model, check=False)).all(axis=1)
+    defined = np.isfinite(robot.cable_lengths(np.ascontiguousarray(pool), model=model, check=False)).all(axis=1)
     if defined.sum() < k:
         raise InvalidInputError(f"region: only {defined.sum()} candidate poses have a defined cable geometry, need {k}")
     pool = np.ascontiguousarray(pool[defined])

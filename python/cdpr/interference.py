@@ -1,7 +1,7 @@
 """Interference: cables against cables, the platform body and obstacles (the core's checks).
 
 ``robot.interference(q, obstacles=..., margin=...)`` checks one pose; ``interference_free`` and
-``clearance`` check (N, dof) batches in parallel; ``interference_free(path, continuous=True)``
+``clearance`` check (N, dof) batches in parallel; ``path_interference(path)``
 finds the first contact along a path. Shapes: :class:`Box`, :class:`Sphere`, :class:`Cylinder`,
 :class:`Mesh` (``Mesh.from_stl``) and, for the platform body, :class:`ConvexHull`. Obstacle files
 (TOML ``[[obstacles]]`` tables) load with :func:`read_obstacles`. See docs/guide.md.

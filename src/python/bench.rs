@@ -9,9 +9,10 @@ use super::InvalidInputError;
 use numpy::PyArray1;
 use pyo3::prelude::*;
 
-use super::convert::{slice, vector};
-use super::robot::{parse_model, PyRobot};
-use super::statics::parse_method;
+use super::args::parse_model;
+use super::args::{slice, vector};
+use super::names::parse_method;
+use super::robot::PyRobot;
 use super::to_py_err;
 use crate::control::{ControlLoop, LoopSettings};
 use crate::tensions::{distribute, TensionWorkspace};
@@ -61,7 +62,7 @@ pub(crate) fn _time_rust<'py>(
     guess: &Bound<'py, PyAny>,
     model: &str,
     method: &str,
-    samples: usize,
+    #[pyo3(from_py_with = super::args::count_arg::samples)] samples: usize,
 ) -> PyResult<Bound<'py, PyArray1<f64>>> {
     let (model, method) = (parse_model(model)?, parse_method(method)?);
     let shared: Arc<crate::Robot> = Arc::clone(&robot.get().robot);

@@ -4,9 +4,10 @@
 use numpy::PyArray1;
 use pyo3::prelude::*;
 
-use super::convert::{floats, matrix, optional_vector, points_array, shape_text, slice, vector, Floats};
-use super::robot::{parse_model, PyRobot};
-use super::statics::parse_method;
+use super::args::{floats, matrix, optional_vector, points_array, shape_text, slice, vector, Floats};
+use super::args::{parse_cable, parse_model};
+use super::names::parse_method;
+use super::robot::PyRobot;
 use super::{to_py_err, InvalidInputError};
 /// What `__reduce__` returns: the class and its arguments.
 type Reduced<'py> = (Bound<'py, PyAny>, (Py<PyAny>, Py<PyAny>, Py<PyAny>));
@@ -14,14 +15,6 @@ type Reduced<'py> = (Bound<'py, PyAny>, (Py<PyAny>, Py<PyAny>, Py<PyAny>));
 use crate::cables::{CableKind, CableWorkspace, Cables, EquilibriumOptions};
 use crate::model::Robot;
 use crate::CableModel;
-
-fn parse_cable(cable: &str) -> PyResult<CableKind> {
-    CableKind::from_name(cable).ok_or_else(|| {
-        InvalidInputError::new_err(format!(
-            "cable: expected 'rigid', 'elastic' or 'sagging', got '{cable}'"
-        ))
-    })
-}
 
 /// A scalar or a 1-D array of numbers.
 fn scalar_or_list(argument: &str, obj: &Bound<'_, PyAny>) -> PyResult<(Vec<f64>, bool)> {
@@ -382,8 +375,8 @@ impl PyRobot {
         model: &str,
         guess: Option<&Bound<'_, PyAny>>,
         wrench: Option<&Bound<'_, PyAny>>,
-        tol: Option<f64>,
-        max_iterations: Option<super::convert::Int>,
+        #[pyo3(from_py_with = super::args::optional_float::tol)] tol: Option<f64>,
+        #[pyo3(from_py_with = super::args::optional_int::max_iterations)] max_iterations: Option<i64>,
     ) -> PyResult<EquilibriumResult> {
         let kind = parse_cable(cable)?;
         let model = parse_model(model)?;
@@ -401,7 +394,7 @@ impl PyRobot {
             }
             options.tolerance = t;
         }
-        if let Some(super::convert::Int(m)) = max_iterations {
+        if let Some(m) = max_iterations {
             if m < 1 {
                 return Err(InvalidInputError::new_err(format!(
                     "max_iterations: must be ≥ 1, got {m}"
@@ -465,7 +458,7 @@ impl PyRobot {
     }
 
     /// Stiffness K (dof, dof): δW = −K·δx at fixed L0, δx = [δp; δθ]; see `cdpr/_core.pyi`.
-    #[pyo3(signature = (pose, tensions, *, cable="elastic", model="point"))]
+    #[pyo3(signature = (pose, tensions, *, cable, model="point"))]
     fn stiffness_matrix<'py>(
         &self,
         py: Python<'py>,
@@ -480,7 +473,7 @@ impl PyRobot {
     }
 
     /// Natural frequencies in Hz (dof,), ascending: K v = ω² M v; see `cdpr/_core.pyi`.
-    #[pyo3(signature = (pose, tensions, *, cable="elastic", model="point"))]
+    #[pyo3(signature = (pose, tensions, *, cable, model="point"))]
     fn natural_frequencies<'py>(
         &self,
         py: Python<'py>,

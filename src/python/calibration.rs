@@ -7,7 +7,8 @@ use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
-use super::robot::{parse_model, PyRobot};
+use super::args::parse_model;
+use super::robot::PyRobot;
 use super::to_py_err;
 use crate::calibration::{CalibrationOptions, Calibrator, Free, Loss};
 

@@ -8,9 +8,10 @@ use pyo3::exceptions::PyRuntimeError;
 use pyo3::prelude::*;
 use pyo3::{PyTraverseError, PyVisit};
 
-use super::convert::{optional_vector, read_only, slice, vector, Int};
-use super::robot::{fk_options, parse_model, PyRobot};
-use super::statics::parse_method;
+use super::args::{fk_options, parse_model};
+use super::args::{optional_vector, read_only, slice, vector};
+use super::names::parse_method;
+use super::robot::PyRobot;
 use super::to_py_err;
 use crate::control::{ControlLoop as CoreLoop, LoopSettings};
 
@@ -67,7 +68,7 @@ fn busy() -> PyErr {
 #[pymethods]
 impl PyRobot {
     /// A `ControlLoop` for this robot; see `cdpr/_core.pyi`.
-    #[pyo3(signature = (model="point", method="exact", *, start=None, home=None, tol=None, max_iterations=None, max_residual=None, extrapolate=true, cable="rigid"))]
+    #[pyo3(signature = (*, model="point", method="exact", start=None, home=None, tol=None, max_iterations=None, max_residual=None, extrapolate=true, cable))]
     #[allow(clippy::too_many_arguments)]
     fn control_loop(
         slf: &Bound<'_, Self>,
@@ -75,9 +76,9 @@ impl PyRobot {
         method: &str,
         start: Option<&Bound<'_, PyAny>>,
         home: Option<&Bound<'_, PyAny>>,
-        tol: Option<f64>,
-        max_iterations: Option<Int>,
-        max_residual: Option<f64>,
+        #[pyo3(from_py_with = super::args::optional_float::tol)] tol: Option<f64>,
+        #[pyo3(from_py_with = super::args::optional_int::max_iterations)] max_iterations: Option<i64>,
+        #[pyo3(from_py_with = super::args::optional_float::max_residual)] max_residual: Option<f64>,
         extrapolate: bool,
         cable: &str,
     ) -> PyResult<ControlLoop> {
@@ -86,7 +87,7 @@ impl PyRobot {
         let settings = LoopSettings {
             model: parse_model(model)?,
             method: parse_method(method)?,
-            fk: fk_options(tol, max_iterations.map(|v| v.0), max_residual)?,
+            fk: fk_options(tol, max_iterations, max_residual)?,
             extrapolate,
         };
         let home = match (home.filter(|h| !h.is_none()), me.robot.home()) {

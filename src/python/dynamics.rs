@@ -3,17 +3,17 @@
 use super::InvalidInputError;
 use pyo3::prelude::*;
 
-use super::convert::{floats, matrix, optional_vector, shape_text, slice, vector};
+use super::args::parse_model;
+use super::args::{floats, matrix, optional_vector, shape_text, slice, vector};
 use super::results::SimulationResult;
-use super::robot::{parse_model, PyRobot};
+use super::robot::PyRobot;
 use super::to_py_err;
 
 #[pymethods]
 impl PyRobot {
     /// Integrates the platform's motion under cable `tensions` (N, n) given at `time` (N,);
     /// see `cdpr/_core.pyi`.
-    #[pyo3(signature = (pose, velocity, time, tensions, *, model="point", wrench=None, substeps=super::convert::Int(4)))]
-    #[pyo3(text_signature = "($self, pose, velocity, time, tensions, *, model=\"point\", wrench=None, substeps=4)")]
+    #[pyo3(signature = (pose, velocity, time, tensions, *, model="point", wrench=None, substeps=4))]
     #[allow(clippy::too_many_arguments)]
     fn simulate<'py>(
         &self,
@@ -24,10 +24,9 @@ impl PyRobot {
         tensions: &Bound<'py, PyAny>,
         model: &str,
         wrench: Option<&Bound<'py, PyAny>>,
-        substeps: super::convert::Int,
+        #[pyo3(from_py_with = super::args::int_arg::substeps)] substeps: i64,
     ) -> PyResult<SimulationResult> {
         let model = parse_model(model)?;
-        let substeps = substeps.0;
         // The work is samples × substeps integration steps: a bound keeps a call finite.
         const MAX_SUBSTEPS: i64 = 10_000;
         if !(1..=MAX_SUBSTEPS).contains(&substeps) {

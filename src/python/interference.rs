@@ -9,8 +9,10 @@ use numpy::{IntoPyArray, PyArray1, PyArray2, PyArrayMethods, PyUntypedArrayMetho
 
 use pyo3::prelude::*;
 
-use super::convert::{floats, points, read_only, shape_text, single_or_batch, slice, vector};
-use super::robot::{parse_model, PyRobot};
+use super::args::parse_model;
+use super::args::{floats, points, read_only, shape_text, single_or_batch, slice, try_filled, vector};
+use super::results::result_repr;
+use super::robot::PyRobot;
 use super::{to_py_err, InvalidInputError};
 use crate::interference::{files, Detail, Interference, Mesh, Obstacle, ShapeKind};
 use crate::pose::Pose;
@@ -138,7 +140,10 @@ pub struct PySphere {
 impl PySphere {
     #[new]
     #[pyo3(signature = (radius, *, centre=None))]
-    fn new(radius: f64, centre: Option<&Bound<'_, PyAny>>) -> PyResult<Self> {
+    fn new(
+        #[pyo3(from_py_with = super::args::float_arg::radius)] radius: f64,
+        centre: Option<&Bound<'_, PyAny>>,
+    ) -> PyResult<Self> {
         let centre = optional_v3("centre", centre, 3, Vector3::zeros())?;
         let obstacle = Obstacle::new(ShapeKind::Sphere { radius, centre }).map_err(err)?;
         Ok(PySphere { obstacle })
@@ -172,8 +177,8 @@ impl PyCylinder {
     #[new]
     #[pyo3(signature = (radius, height, *, centre=None, axis=None))]
     fn new(
-        radius: f64,
-        height: f64,
+        #[pyo3(from_py_with = super::args::float_arg::radius)] radius: f64,
+        #[pyo3(from_py_with = super::args::float_arg::height)] height: f64,
         centre: Option<&Bound<'_, PyAny>>,
         axis: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<Self> {
@@ -242,11 +247,9 @@ impl PyMesh {
     #[new]
     fn new(vertices: &Bound<'_, PyAny>, triangles: &Bound<'_, PyAny>) -> PyResult<Self> {
         let vertices = points("vertices", vertices, false)?;
-        let t: numpy::PyReadonlyArray2<'_, i64> = triangles
-            .extract()
-            .map_err(|_| InvalidInputError::new_err("triangles: expected a (T, 3) integer array"))?;
+        let t = super::args::indices("triangles", triangles)?;
         let shape = t.shape().to_vec();
-        if shape[1] != 3 {
+        if shape.len() != 2 || shape[1] != 3 {
             return Err(InvalidInputError::new_err(format!(
                 "triangles: expected shape (T, 3), got {}",
                 shape_text(&shape)
@@ -283,7 +286,7 @@ impl PyMesh {
     }
     #[getter]
     fn vertices<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
-        super::convert::points_array(py, self.mesh().vertices(), 3)
+        super::args::points_array(py, self.mesh().vertices(), 3)
     }
     #[getter]
     fn triangles<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<i64>> {
@@ -324,14 +327,14 @@ impl PyConvexHull {
                 )))
             }
         };
-        let pts = super::convert::points("points", points, dim == 2)?;
+        let pts = super::args::points("points", points, dim == 2)?;
         let kind = ShapeKind::ConvexHull { points: pts };
         kind.validate().map_err(err)?;
         Ok(PyConvexHull { kind, dim })
     }
     #[getter]
     fn points<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
-        super::convert::points_array(py, self.kind.points().unwrap_or_default(), self.dim)
+        super::args::points_array(py, self.kind.points().unwrap_or_default(), self.dim)
     }
     fn __eq__(&self, other: &Bound<'_, PyAny>) -> bool {
         other.cast::<PyConvexHull>().is_ok_and(|o| o.get().kind == self.kind)
@@ -344,7 +347,7 @@ impl PyConvexHull {
 impl PyRobot {
     /// One field of each pose's summary, in parallel with the GIL released, into a new array;
     /// and whether `poses` was a batch.
-    fn batch_check<'py, T: numpy::Element + Send>(
+    fn batch_check<'py, T: numpy::Element + Send + Clone + Default>(
         &self,
         py: Python<'py>,
         poses: &Bound<'py, PyAny>,
@@ -356,13 +359,11 @@ impl PyRobot {
         let motion = self.robot.motion();
         let (array, batched) = single_or_batch("poses", poses, motion.dof(), Some(motion.name()))?;
         let flat = slice(&array);
-        let out = PyArray1::<T>::zeros(py, flat.len() / motion.dof(), false);
-        // SAFETY: `out` was just created here and is not shared yet.
-        let slots = unsafe { out.as_slice_mut() }.map_err(|e| InvalidInputError::new_err(e.to_string()))?;
+        let mut out = try_filled(T::default(), flat.len() / motion.dof())?;
         let robot = &*self.robot;
-        py.detach(|| checker.check_batch_into(robot, flat, model, detail, slots, field))
+        py.detach(|| checker.check_batch_into(robot, flat, model, detail, &mut out, field))
             .map_err(err)?;
-        Ok((out, batched))
+        Ok((PyArray1::from_vec(py, out), batched))
     }
 }
 
@@ -535,18 +536,11 @@ pub struct PathInterference {
     pub evaluations: usize,
 }
 
-#[pymethods]
-impl PathInterference {
-    fn __repr__(&self) -> String {
-        match self.parameter {
-            None => format!("PathInterference(free=True, evaluations={})", self.evaluations),
-            Some(s) => format!(
-                "PathInterference(free=False, parameter={s:.9}, time={:?}, evaluations={})",
-                self.time, self.evaluations
-            ),
-        }
-    }
-}
+result_repr!(
+    PathInterference,
+    "PathInterference",
+    [free, parameter, time, evaluations]
+);
 
 /// Vertices (k, 3) and faces (vertex indices) of a body.
 type BodyMesh<'py> = (Bound<'py, PyArray2<f64>>, Vec<Vec<usize>>);
@@ -578,7 +572,7 @@ impl PyRobot {
             _ => (poses.clone(), times.filter(|t| !t.is_none()).cloned()),
         };
         let motion = self.robot.motion();
-        let array = super::convert::batch("poses", &poses, motion.dof())?;
+        let array = super::args::batch("poses", &poses, motion.dof())?;
         let flat = slice(&array).to_vec();
         let rows = flat.len() / motion.dof();
         let times = match times {
@@ -600,17 +594,17 @@ impl PyRobot {
 impl PyRobot {
     /// Interference at one pose (conventions.md, "Interference"): cable–cable, cable–platform
     /// body, cable–obstacle and body–obstacle. `obstacles`: shapes or an obstacle file.
-    #[pyo3(signature = (q, *, model="point", obstacles=None, margin=0.0))]
+    #[pyo3(signature = (pose, *, model="point", obstacles=None, margin=0.0))]
     fn interference(
         &self,
         py: Python<'_>,
-        q: &Bound<'_, PyAny>,
+        pose: &Bound<'_, PyAny>,
         model: &str,
         obstacles: Option<&Bound<'_, PyAny>>,
-        margin: f64,
+        #[pyo3(from_py_with = super::args::float_arg::margin)] margin: f64,
     ) -> PyResult<InterferenceResult> {
         let model = parse_model(model)?;
-        let q = vector("q", q, self.robot.dof())?;
+        let q = vector("pose", pose, self.robot.dof())?;
         let checker = self.checker(obstacles, margin)?;
         let mut scratch = checker.data();
         let summary = self
@@ -633,61 +627,60 @@ impl PyRobot {
         })
     }
 
-    /// Whether each pose is interference-free: (N, dof) → (N,) bool in parallel (GIL
-    /// released); one pose → bool. A pose without cable geometry is not free. With
-    /// `continuous=True` the poses (or a `Trajectory`) are a path, checked between the samples
-    /// too by conservative advancement (point or pulley model, cable–platform penetration
-    /// included): returns a `PathInterference` with the first contact.
-    #[pyo3(signature = (poses, *, model="point", obstacles=None, margin=0.0, continuous=false, times=None))]
-    #[allow(clippy::too_many_arguments)]
+    /// The first contact along a path (N, dof) or a `Trajectory`, between the samples too.
+    #[pyo3(signature = (path, *, model="point", obstacles=None, margin=0.0, times=None))]
+    fn path_interference(
+        &self,
+        py: Python<'_>,
+        path: &Bound<'_, PyAny>,
+        model: &str,
+        obstacles: Option<&Bound<'_, PyAny>>,
+        #[pyo3(from_py_with = super::args::float_arg::margin)] margin: f64,
+        times: Option<&Bound<'_, PyAny>>,
+    ) -> PyResult<PathInterference> {
+        let model = parse_model(model)?;
+        let checker = self.checker(obstacles, margin)?;
+        let (flat, times) = self.path_arg(path, times)?;
+        let robot = &*self.robot;
+        let contact = py
+            .detach(|| {
+                let mut data = robot.data();
+                let mut scratch = checker.data();
+                checker.first_contact_model(robot, &flat, model, &mut data, &mut scratch)
+            })
+            .map_err(err)?;
+        let time = match (contact.parameter, &times) {
+            (Some(s), Some(t)) => {
+                let k = (s.floor() as usize).min(t.len() - 1);
+                let f = s - k as f64;
+                Some(if k + 1 < t.len() {
+                    t[k] + f * (t[k + 1] - t[k])
+                } else {
+                    t[k]
+                })
+            }
+            _ => None,
+        };
+        Ok(PathInterference {
+            free: contact.parameter.is_none(),
+            parameter: contact.parameter,
+            time,
+            evaluations: contact.evaluations,
+        })
+    }
+
+    /// Whether each pose is interference-free: (N, dof) → (N,) bool in parallel, one pose → bool.
+    #[pyo3(signature = (poses, *, model="point", obstacles=None, margin=0.0))]
     fn interference_free<'py>(
         &self,
         py: Python<'py>,
         poses: &Bound<'py, PyAny>,
         model: &str,
         obstacles: Option<&Bound<'py, PyAny>>,
-        margin: f64,
-        continuous: bool,
-        times: Option<&Bound<'py, PyAny>>,
+        #[pyo3(from_py_with = super::args::float_arg::margin)] margin: f64,
     ) -> PyResult<Bound<'py, PyAny>> {
         let model = parse_model(model)?;
         let checker = self.checker(obstacles, margin)?;
-        if continuous {
-            let (flat, times) = self.path_arg(poses, times)?;
-            let robot = &*self.robot;
-            let contact = py
-                .detach(|| {
-                    let mut data = robot.data();
-                    let mut scratch = checker.data();
-                    checker.first_contact_model(robot, &flat, model, &mut data, &mut scratch)
-                })
-                .map_err(err)?;
-            let time = match (contact.parameter, &times) {
-                (Some(s), Some(t)) => {
-                    let k = (s.floor() as usize).min(t.len() - 1);
-                    let f = s - k as f64;
-                    Some(if k + 1 < t.len() {
-                        t[k] + f * (t[k + 1] - t[k])
-                    } else {
-                        t[k]
-                    })
-                }
-                _ => None,
-            };
-            return Ok(Bound::new(
-                py,
-                PathInterference {
-                    free: contact.parameter.is_none(),
-                    parameter: contact.parameter,
-                    time,
-                    evaluations: contact.evaluations,
-                },
-            )?
-            .into_any());
-        }
-        if times.is_some_and(|t| !t.is_none()) {
-            return Err(InvalidInputError::new_err("times: only with continuous=True"));
-        }
         let (out, batched) = self.batch_check(py, poses, model, &checker, Detail::Free, |s| s.free)?;
         if batched {
             Ok(out.into_any())
@@ -706,7 +699,7 @@ impl PyRobot {
         poses: &Bound<'py, PyAny>,
         model: &str,
         obstacles: Option<&Bound<'py, PyAny>>,
-        margin: f64,
+        #[pyo3(from_py_with = super::args::float_arg::margin)] margin: f64,
     ) -> PyResult<Bound<'py, PyAny>> {
         let model = parse_model(model)?;
         let checker = self.checker(obstacles, margin)?;
@@ -757,6 +750,6 @@ impl PyRobot {
         };
         let body = crate::interference::Body::new(kind, self.robot.motion().is_planar()).map_err(err)?;
         let (vertices, faces) = body.faces();
-        Ok(Some((super::convert::points_array(py, &vertices, 3), faces)))
+        Ok(Some((super::args::points_array(py, &vertices, 3), faces)))
     }
 }

@@ -1,17 +1,34 @@
 //! Python bindings (`cdpr._core`): thin wrappers over the pure-Rust core. The Rust objects are
 //! the Python objects: `cdpr.Robot` is the core robot, results are frozen pyclasses.
+//!
+//! Layers (each file imports only from the layers below it, and from this module's exceptions):
+//!
+//! ```text
+//!   construction  robot_io                       Robot(...), presets, files, dicts
+//!        |            |
+//!   kinematics statics dynamics interference     #[pymethods] of Robot, one concern each,
+//!   control -> cables -> study -> study_results  and their result classes
+//!   bench  calibration
+//!        |
+//!   robot (the PyRobot struct, its workspaces and attributes)   results   pulleys
+//!        |
+//!   args (argument parsing and conversion)   names (the core's enum names)
+//! ```
 
+mod args;
 mod bench;
 mod cables;
 mod calibration;
+mod construction;
 mod control;
-mod convert;
 mod dynamics;
 mod interference;
+mod kinematics;
 mod names;
 mod pulleys;
 mod results;
 mod robot;
+mod robot_io;
 mod statics;
 mod study;
 mod study_results;
@@ -62,7 +79,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<control::LoopState>()?;
     m.add_function(wrap_pyfunction!(statics::distribute_tensions, m)?)?;
     m.add_function(wrap_pyfunction!(bench::_time_rust, m)?)?;
-    m.add_function(wrap_pyfunction!(robot::_preset, m)?)?;
+    m.add_function(wrap_pyfunction!(construction::_preset, m)?)?;
     m.add_class::<study_results::Trajectory>()?;
     m.add_class::<study_results::TrackingResult>()?;
     m.add_class::<study_results::ErrorMap>()?;

@@ -8,7 +8,7 @@ use pyo3::prelude::*;
 use pyo3::types::{PyString, PyTuple};
 use pyo3::BoundObject;
 
-use super::convert::{floats, shape_text, slice};
+use super::args::{floats, shape_text, slice};
 use super::InvalidInputError;
 use crate::description::{PerCable, PulleyKind, PulleyTable, Vectors};
 use crate::model::Sense;

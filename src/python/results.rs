@@ -2,6 +2,28 @@
 
 use pyo3::prelude::*;
 
+/// `__repr__` of a result class: `Name(field=repr(field), ...)`, each field shown by Python's
+/// own `repr` (so `None`, `True`, `0.3` and arrays read like Python).
+macro_rules! result_repr {
+    ($ty:ty, $name:literal, [$($field:ident),* $(,)?]) => {
+        #[pyo3::pymethods]
+        impl $ty {
+            fn __repr__(&self, py: pyo3::Python<'_>) -> pyo3::PyResult<String> {
+                use pyo3::prelude::*;
+                let fields: Vec<String> = vec![$(format!(
+                    "{}={}",
+                    stringify!($field),
+                    pyo3::BoundObject::into_bound((&self.$field).into_pyobject(py).map_err(Into::<pyo3::PyErr>::into)?)
+                        .into_any()
+                        .repr()?
+                )),*];
+                Ok(format!("{}({})", $name, fields.join(", ")))
+            }
+        }
+    };
+}
+pub(crate) use result_repr;
+
 /// Inverse kinematics of one pose. Vectors have 2 components (planar) or 3 (spatial).
 #[pyclass(module = "cdpr", frozen, get_all)]
 pub struct IKResult {
@@ -20,12 +42,7 @@ pub struct IKResult {
     pub platform_exits: Py<PyAny>,
 }
 
-#[pymethods]
-impl IKResult {
-    fn __repr__(&self, py: Python<'_>) -> PyResult<String> {
-        Ok(format!("IKResult(lengths={})", self.lengths.bind(py).repr()?))
-    }
-}
+result_repr!(IKResult, "IKResult", [lengths]);
 
 /// Forward kinematics: the pose, whether it reproduces the lengths, and how well.
 #[pyclass(module = "cdpr", frozen, get_all)]
@@ -42,18 +59,7 @@ pub struct FKResult {
     pub errors: Py<pyo3::types::PyDict>,
 }
 
-#[pymethods]
-impl FKResult {
-    fn __repr__(&self, py: Python<'_>) -> PyResult<String> {
-        Ok(format!(
-            "FKResult(pose={}, converged={}, iterations={}, residual={})",
-            self.pose.bind(py).repr()?,
-            self.converged.bind(py).repr()?,
-            self.iterations.bind(py).repr()?,
-            self.residual.bind(py).repr()?
-        ))
-    }
-}
+result_repr!(FKResult, "FKResult", [pose, converged, iterations, residual]);
 
 /// Cable tensions of one state (or a batch).
 #[pyclass(module = "cdpr", frozen, get_all)]
@@ -68,19 +74,11 @@ pub struct TensionResult {
     pub residual: Py<PyAny>,
 }
 
-#[pymethods]
-impl TensionResult {
-    fn __repr__(&self, py: Python<'_>) -> PyResult<String> {
-        Ok(format!(
-            "TensionResult(tensions={}, feasible={}, method='{}', iterations={}, residual={})",
-            self.tensions.bind(py).repr()?,
-            self.feasible.bind(py).repr()?,
-            self.method,
-            self.iterations.bind(py).repr()?,
-            self.residual.bind(py).repr()?
-        ))
-    }
-}
+result_repr!(
+    TensionResult,
+    "TensionResult",
+    [tensions, feasible, method, iterations, residual]
+);
 
 /// Forward dynamics: the state at each time sample.
 #[pyclass(module = "cdpr", frozen, get_all)]
@@ -91,3 +89,4 @@ pub struct SimulationResult {
     /// (N, dof), time derivatives of the pose coordinates.
     pub velocities: Py<PyAny>,
 }
+result_repr!(SimulationResult, "SimulationResult", [time, poses, velocities]);

@@ -6,10 +6,13 @@ use super::InvalidInputError;
 use numpy::{PyArray1, PyArrayMethods};
 use pyo3::prelude::*;
 use pyo3::types::PyFloat;
+use rayon::prelude::*;
 
-use super::convert::{floats, matrix, optional_rows, optional_vector, shape_text, slice, vector, Floats};
+use super::args::{floats, matrix, optional_rows, optional_vector, shape_text, slice, try_filled, vector, Floats};
+use super::args::{parse_model, write_out};
+use super::names::parse_method;
 use super::results::TensionResult;
-use super::robot::{parse_model, write_out, PyRobot};
+use super::robot::PyRobot;
 use super::{to_py_err, InfeasibleError};
 use crate::tensions::{distribute_col_major, Method, TensionReport, TensionWorkspace};
 use crate::workspace::Feasibility;
@@ -30,8 +33,6 @@ thread_local! {
         upper: vec![0.0; 16],
     });
 }
-
-pub(crate) use super::names::parse_method;
 
 fn result(py: Python<'_>, tensions: Bound<'_, PyAny>, report: TensionReport) -> PyResult<TensionResult> {
     Ok(TensionResult {
@@ -201,7 +202,7 @@ impl PyRobot {
     /// The cable wrench w (dof,) that makes the platform follow (pose, velocity, acceleration)
     /// under gravity and the external `wrench`: A·t must equal w. Without velocity and
     /// acceleration it is the static wrench −F_g − F_ext.
-    #[pyo3(signature = (pose, velocity=None, acceleration=None, wrench=None))]
+    #[pyo3(signature = (pose, *, velocity=None, acceleration=None, wrench=None))]
     fn inverse_dynamics<'py>(
         &self,
         py: Python<'py>,
@@ -282,7 +283,10 @@ impl PyRobot {
         wrench: Option<&Bound<'py, PyAny>>,
     ) -> PyResult<Bound<'py, PyAny>> {
         let (outcome, batched) = self.feasibility(py, poses, model, wrench)?;
-        let feasible: Vec<bool> = outcome.iter().map(|f| *f == Feasibility::Feasible).collect();
+        let mut feasible = try_filled(false, outcome.len())?;
+        for (slot, f) in feasible.iter_mut().zip(&outcome) {
+            *slot = *f == Feasibility::Feasible;
+        }
         if batched {
             Ok(PyArray1::from_vec(py, feasible).into_any())
         } else {
@@ -301,7 +305,10 @@ impl PyRobot {
         wrench: Option<&Bound<'py, PyAny>>,
     ) -> PyResult<Bound<'py, PyAny>> {
         let (outcome, _) = self.feasibility(py, poses, model, wrench)?;
-        let codes: Vec<i8> = outcome.into_iter().map(|f| f.code() as i8).collect();
+        let mut codes = try_filled(0i8, outcome.len())?;
+        for (slot, f) in codes.iter_mut().zip(&outcome) {
+            *slot = f.code() as i8;
+        }
         Ok(PyArray1::from_vec(py, codes).into_any())
     }
 }
@@ -321,9 +328,18 @@ impl PyRobot {
         let external = optional_vector("wrench", wrench, self.robot.dof())?;
         let external = external.as_ref().map(slice);
         let robot = &*self.robot;
-        let outcome = py
-            .detach(|| robot.wrench_feasibility_batch(flat, model, external))
-            .map_err(to_py_err)?;
+        let dof = robot.dof();
+        let mut outcome = try_filled(Feasibility::Feasible, flat.len() / dof)?;
+        py.detach(|| {
+            outcome.par_iter_mut().zip(flat.par_chunks(dof)).try_for_each_init(
+                || robot.data(),
+                |data, (slot, q)| {
+                    *slot = robot.wrench_feasibility_mut(q, model, external, data)?;
+                    Ok(())
+                },
+            )
+        })
+        .map_err(to_py_err)?;
         Ok((outcome, batched))
     }
 

@@ -9,12 +9,13 @@ use pyo3::prelude::*;
 use pyo3::types::{IntoPyDict, PyDict, PySlice, PyTuple};
 use rayon::prelude::*;
 
-use super::convert::{floats, matrix, shape_text, slice, vector};
+use super::args::{fk_options, parse_model};
+use super::args::{floats, make_path, matrix, shape_text, slice, try_filled, vector};
 use super::names::parse_motion;
-use super::robot::{fk_options, parse_model, PyRobot};
-use super::study::{make_path, sampled};
+use super::robot::PyRobot;
 use super::{to_py_err, InvalidInputError};
 use crate::error::ErrorKind;
+use crate::trajectory::{self, Path};
 use crate::workspace::Feasibility;
 
 /// (x, y, z) of a pose's centre: planar motions have z = 0.
@@ -88,7 +89,7 @@ impl Trajectory {
         velocities: Py<PyAny>,
         accelerations: Py<PyAny>,
         shape: String,
-        size: f64,
+        #[pyo3(from_py_with = super::args::float_arg::size)] size: f64,
         centre: Py<PyAny>,
         plane: String,
         motion: String,
@@ -116,11 +117,11 @@ impl Trajectory {
     fn _sample(
         py: Python<'_>,
         shape: &str,
-        size: f64,
+        #[pyo3(from_py_with = super::args::float_arg::size)] size: f64,
         centre: &Bound<'_, PyAny>,
         plane: &str,
-        duration: f64,
-        rate: f64,
+        #[pyo3(from_py_with = super::args::float_arg::duration)] duration: f64,
+        #[pyo3(from_py_with = super::args::float_arg::rate)] rate: f64,
         motion: &str,
     ) -> PyResult<Self> {
         let kind = parse_motion(motion)?;
@@ -149,14 +150,6 @@ impl Trajectory {
             plane: plane.to_string(),
             motion: kind.name().to_string(),
         })
-    }
-
-    /// Deprecated alias of `centre` (warns).
-    #[getter]
-    fn center<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-        let warning = py.get_type::<pyo3::exceptions::PyDeprecationWarning>();
-        PyErr::warn(py, &warning, c"Trajectory.center is deprecated: use .centre", 1)?;
-        Ok(self.centre.bind(py).clone())
     }
 
     /// Positions (N, 2) planar or (N, 3) spatial.
@@ -192,7 +185,11 @@ impl Trajectory {
 
     /// Points along the closed reference path (for plots), (samples, 2 or 3).
     #[pyo3(signature = (samples=400))]
-    fn reference_path<'py>(&self, py: Python<'py>, samples: usize) -> PyResult<Bound<'py, PyAny>> {
+    fn reference_path<'py>(
+        &self,
+        py: Python<'py>,
+        #[pyo3(from_py_with = super::args::count_arg::samples)] samples: usize,
+    ) -> PyResult<Bound<'py, PyAny>> {
         if samples < 2 {
             return Err(InvalidInputError::new_err(format!(
                 "samples: must be ≥ 2, got {samples}"
@@ -351,7 +348,13 @@ pub struct ErrorMap {
 impl ErrorMap {
     #[new]
     #[pyo3(signature = (axes, error, home, z=None, failed=0))]
-    fn new(axes: Py<PyTuple>, error: Py<PyAny>, home: Py<PyAny>, z: Option<f64>, failed: usize) -> Self {
+    fn new(
+        axes: Py<PyTuple>,
+        error: Py<PyAny>,
+        home: Py<PyAny>,
+        #[pyo3(from_py_with = super::args::optional_finite::z)] z: Option<f64>,
+        #[pyo3(from_py_with = super::args::count_arg::failed)] failed: usize,
+    ) -> Self {
         ErrorMap {
             axes,
             error,
@@ -483,8 +486,8 @@ impl WorkspaceGrid {
         feasible: Py<PyAny>,
         model: String,
         orientation: Py<PyAny>,
-        undefined: usize,
-        solver_failed: usize,
+        #[pyo3(from_py_with = super::args::count_arg::undefined)] undefined: usize,
+        #[pyo3(from_py_with = super::args::count_arg::solver_failed)] solver_failed: usize,
         criteria: Option<Py<PyDict>>,
     ) -> Self {
         WorkspaceGrid {
@@ -740,4 +743,23 @@ impl PyRobot {
             failed,
         })
     }
+}
+
+/// Samples of `path` under the Bézier time law: (time, positions, velocities, accelerations).
+#[allow(clippy::type_complexity)]
+fn sampled(
+    path: &Path,
+    duration: f64,
+    rate: f64,
+) -> PyResult<(Vec<f64>, Vec<Vector3<f64>>, Vec<Vector3<f64>>, Vec<Vector3<f64>>)> {
+    let n = trajectory::sample_count(duration, rate).map_err(|e| to_py_err(e.into()))?;
+    let mut time = try_filled(0.0, n)?;
+    let (mut pos, mut vel, mut acc) = (
+        try_filled(Vector3::zeros(), n)?,
+        try_filled(Vector3::zeros(), n)?,
+        try_filled(Vector3::zeros(), n)?,
+    );
+    trajectory::sample(path, duration, rate, &mut time, &mut pos, &mut vel, &mut acc)
+        .map_err(|e| to_py_err(e.into()))?;
+    Ok((time, pos, vel, acc))
 }

@@ -72,7 +72,7 @@ def fd_structure(robot, q, model, h=1e-6):
     for j in range(robot.dof):
         dq = np.zeros(robot.dof)
         dq[j] = h
-        rows.append(-(robot.cable_lengths(q + dq, model) - robot.cable_lengths(q - dq, model)) / (2 * h))
+        rows.append(-(robot.cable_lengths(q + dq, model=model) - robot.cable_lengths(q - dq, model=model)) / (2 * h))
     return np.array(rows)
 
 
@@ -100,7 +100,7 @@ def test_bench_structure_matrix(benchmark, kind, design, model):
 def test_bench_forward_kinematics_warm_start(benchmark, kind, design, model):
     robot = make(kind, design)
     q = POSE[kind]
-    lengths = robot.cable_lengths(q, model)
+    lengths = robot.cable_lengths(q, model=model)
     guess = q + 0.001  # warm start: the previous control cycle's pose, 1 mm / 1 mrad away
     fk = benchmark(robot.forward_kinematics, lengths, model, guess)
     assert fk.converged and fk.residual < 1e-11

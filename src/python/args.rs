@@ -1,8 +1,12 @@
-//! Arguments from Python: any array-like in, contiguous float64 views out, with errors that
-//! name the argument. A contiguous float64 ndarray is used in place; anything else (lists,
-//! float32, Fortran order, strided views) goes through `numpy.asarray(..., order="C")` once.
+//! Arguments from Python, the bindings' leaf (it imports no other binding module): arrays,
+//! numbers, names and `out=` buffers, with errors that name the argument. A contiguous float64
+//! ndarray is used in place; anything else (lists, float32, Fortran order, strided views) goes
+//! through `numpy.asarray(..., order="C")` once.
 
 use super::InvalidInputError;
+use crate::cables::CableKind;
+use crate::trajectory::{Path, Plane, Shape};
+use crate::{CableModel, FkOptions};
 use nalgebra::Vector3;
 use numpy::ndarray::Array2;
 use numpy::npyffi::NPY_ARRAY_WRITEABLE;
@@ -140,6 +144,33 @@ pub(crate) fn optional_rows<'py>(
     Ok(Some(array))
 }
 
+/// `obj` as a C-contiguous int64 array of any dimension: any array-like of integers (a list,
+/// int32, uint32, ...) is converted, a non-integer one is refused.
+pub(crate) fn indices<'py>(argument: &str, obj: &Bound<'py, PyAny>) -> PyResult<numpy::PyReadonlyArrayDyn<'py, i64>> {
+    let py = obj.py();
+    let refused =
+        |detail: String| InvalidInputError::new_err(format!("{argument}: expected an array of integers{detail}"));
+    let array = asarray(py)?.call1((obj,)).map_err(|e| refused(format!(" ({e})")))?;
+    let kind: String = array
+        .getattr("dtype")
+        .and_then(|d| d.getattr("kind"))
+        .and_then(|k| k.extract())
+        .unwrap_or_default();
+    if array.getattr("size").and_then(|s| s.extract::<usize>()).unwrap_or(1) > 0 && kind != "i" && kind != "u" {
+        return Err(refused(format!(
+            ", got dtype {}",
+            array
+                .getattr("dtype")
+                .map_or_else(|_| "?".to_string(), |d| d.to_string())
+        )));
+    }
+    // A uint64 index beyond the int64 range becomes negative here, which the caller refuses.
+    let converted = asarray(py)?
+        .call((array, "int64"), Some(&[("order", "C")].into_py_dict(py)?))
+        .map_err(|e| refused(format!(" ({e})")))?;
+    Ok(converted.cast_into::<PyArrayDyn<i64>>()?.readonly())
+}
+
 /// The contiguous data of an array from [`floats`]. Python code that ran since [`floats`]
 /// checked it (an `__array__` of a later argument) may have changed it in place: an array no
 /// longer C-contiguous float64 gives an empty slice, which the core rejects by its length.
@@ -264,25 +295,178 @@ pub(crate) fn matrix<'py>(
         .map_err(|e| InvalidInputError::new_err(e.to_string()))
 }
 
-/// An integer argument as `i64`. One beyond its range (`2**63`, `10**400`) is a `ValueError`
-/// that says so, not Python's `OverflowError`.
-#[derive(Clone, Copy, Debug)]
-pub(crate) struct Int(pub i64);
-
-impl<'a, 'py> FromPyObject<'a, 'py> for Int {
-    type Error = PyErr;
-
-    fn extract(obj: pyo3::Borrowed<'a, 'py, PyAny>) -> PyResult<Self> {
-        match obj.extract::<i64>() {
-            Ok(v) => Ok(Int(v)),
-            Err(e) if e.is_instance_of::<pyo3::exceptions::PyOverflowError>(obj.py()) => {
-                let text = obj.str().map_or_else(|_| String::from("?"), |s| s.to_string());
-                Err(InvalidInputError::new_err(format!(
-                    "the integer {} is out of range (at most 2**63 - 1)",
-                    shorten(&text)
-                )))
-            }
-            Err(e) => Err(e),
-        }
+/// A number as `f64`; a non-number or an integer beyond the float range (`10**400`) is an
+/// `InvalidInputError` naming `argument`, not Python's `TypeError` or `OverflowError`.
+pub(crate) fn float(argument: &str, obj: &Bound<'_, PyAny>) -> PyResult<f64> {
+    match obj.extract::<f64>() {
+        Ok(v) => Ok(v),
+        Err(e) if e.is_instance_of::<pyo3::exceptions::PyOverflowError>(obj.py()) => Err(InvalidInputError::new_err(
+            format!("{argument}: {} is too large for a float", shorten(&text_of(obj))),
+        )),
+        Err(_) => Err(InvalidInputError::new_err(format!(
+            "{argument}: expected a number, got {}",
+            type_name(obj)
+        ))),
     }
+}
+
+/// An integer as `i64`; a non-integer or one beyond the range (`2**63`, `10**400`) is an
+/// `InvalidInputError` naming `argument`.
+pub(crate) fn int(argument: &str, obj: &Bound<'_, PyAny>) -> PyResult<i64> {
+    match obj.extract::<i64>() {
+        Ok(v) => Ok(v),
+        Err(e) if e.is_instance_of::<pyo3::exceptions::PyOverflowError>(obj.py()) => {
+            Err(InvalidInputError::new_err(format!(
+                "{argument}: the integer {} is out of range (at most 2**63 - 1)",
+                shorten(&text_of(obj))
+            )))
+        }
+        Err(_) => Err(InvalidInputError::new_err(format!(
+            "{argument}: expected an integer, got {}",
+            type_name(obj)
+        ))),
+    }
+}
+
+/// A finite number as `f64`.
+pub(crate) fn finite(argument: &str, obj: &Bound<'_, PyAny>) -> PyResult<f64> {
+    let v = float(argument, obj)?;
+    if v.is_finite() {
+        Ok(v)
+    } else {
+        Err(InvalidInputError::new_err(format!("{argument}: must be finite, got {v}")))
+    }
+}
+
+/// A count (an integer ≥ 0) as `usize`.
+pub(crate) fn count(argument: &str, obj: &Bound<'_, PyAny>) -> PyResult<usize> {
+    let v = int(argument, obj)?;
+    usize::try_from(v).map_err(|_| InvalidInputError::new_err(format!("{argument}: must be ≥ 0, got {v}")))
+}
+
+fn text_of(obj: &Bound<'_, PyAny>) -> String {
+    obj.str().map_or_else(|_| String::from("?"), |s| s.to_string())
+}
+
+fn type_name(obj: &Bound<'_, PyAny>) -> String {
+    obj.get_type()
+        .name()
+        .map_or_else(|_| String::from("?"), |n| n.to_string())
+}
+
+/// `#[pyo3(from_py_with = ...)]` extractors named after their argument, so that the error names
+/// it: `args::float::tol`, `args::optional_float::tol`, `args::int::substeps`, ...
+macro_rules! named {
+    ($kind:ident, $optional:ident, $convert:ident -> $ty:ty: $($name:ident),* $(,)?) => {
+        /// Each kind holds every name; an argument uses the one of its type.
+        #[allow(dead_code)]
+        pub(crate) mod $kind {
+            use pyo3::prelude::*;
+            $(pub(crate) fn $name(obj: &Bound<'_, PyAny>) -> PyResult<$ty> {
+                super::$convert(stringify!($name), obj)
+            })*
+        }
+        #[allow(dead_code)]
+        pub(crate) mod $optional {
+            use pyo3::prelude::*;
+            $(pub(crate) fn $name(obj: &Bound<'_, PyAny>) -> PyResult<Option<$ty>> {
+                if obj.is_none() { Ok(None) } else { super::$convert(stringify!($name), obj).map(Some) }
+            })*
+        }
+    };
+}
+
+named!(float_arg, optional_float, float -> f64:
+    tol, max_residual, margin, radius, height, mass, gravity, winch_radius, size, duration, rate);
+named!(finite_arg, optional_finite, finite -> f64: platform_radius, z);
+named!(int_arg, optional_int, int -> i64: max_iterations, substeps);
+named!(count_arg, optional_count, count -> usize: samples, failed, undefined, solver_failed);
+
+/// The cable model named `model`.
+pub(crate) fn parse_model(model: &str) -> PyResult<CableModel> {
+    CableModel::from_name(model)
+        .ok_or_else(|| InvalidInputError::new_err(format!("model: expected 'point' or 'pulley', got '{model}'")))
+}
+
+/// The cable mechanics named `cable`.
+pub(crate) fn parse_cable(cable: &str) -> PyResult<CableKind> {
+    CableKind::from_name(cable).ok_or_else(|| {
+        InvalidInputError::new_err(format!(
+            "cable: expected 'rigid', 'elastic' or 'sagging', got '{cable}'"
+        ))
+    })
+}
+
+/// FK options from the Python arguments; `None` keeps the core's default.
+pub(crate) fn fk_options(
+    tol: Option<f64>,
+    max_iterations: Option<i64>,
+    max_residual: Option<f64>,
+) -> PyResult<FkOptions> {
+    let mut options = FkOptions::default();
+    if let Some(tol) = tol {
+        if !(tol.is_finite() && tol > 0.0) {
+            return Err(InvalidInputError::new_err(format!(
+                "tol: must be finite and > 0, got {tol}"
+            )));
+        }
+        options.tolerance = tol;
+    }
+    if let Some(m) = max_iterations {
+        if m < 1 {
+            return Err(InvalidInputError::new_err(format!(
+                "max_iterations: must be ≥ 1, got {m}"
+            )));
+        }
+        options.max_iterations = m as usize;
+    }
+    if let Some(r) = max_residual {
+        if r.is_nan() || r < 0.0 {
+            return Err(InvalidInputError::new_err(format!(
+                "max_residual: must be ≥ 0 (metres), got {r}"
+            )));
+        }
+        options.max_residual = r;
+    }
+    Ok(options)
+}
+
+/// Writes `values` into the caller's `out=` buffer (checked), or into a new array.
+pub(crate) fn write_out<'py>(
+    py: Python<'py>,
+    out: Option<&Bound<'py, PyAny>>,
+    values: &[f64],
+) -> PyResult<Bound<'py, PyAny>> {
+    match out {
+        Some(buffer) => {
+            fill(out_buffer(buffer, &[values.len()])?, values)?;
+            Ok(buffer.clone())
+        }
+        None => Ok(PyArray1::from_slice(py, values).into_any()),
+    }
+}
+
+/// A path from its Python description: (shape, size, centre, plane).
+pub(crate) fn make_path(shape: &str, size: f64, centre: [f64; 3], plane: &str) -> PyResult<Path> {
+    let plane = Plane::from_name(plane)
+        .ok_or_else(|| InvalidInputError::new_err(format!("plane: expected 'xy', 'xz' or 'yz', got '{plane}'")))?;
+    let shape = match shape {
+        "circle" => Shape::Circle { diameter: size },
+        "rhombus" => Shape::Rhombus { side: size },
+        other => {
+            return Err(InvalidInputError::new_err(format!(
+                "shape: expected 'circle' or 'rhombus', got '{other}'"
+            )))
+        }
+    };
+    Path::new(Vector3::from(centre), plane, shape).map_err(|e| super::to_py_err(e.into()))
+}
+
+/// `vec![value; n]`, or a `MemoryError` instead of aborting when the memory is not there.
+pub(crate) fn try_filled<T: Clone>(value: T, n: usize) -> PyResult<Vec<T>> {
+    let mut v = Vec::new();
+    v.try_reserve_exact(n)
+        .map_err(|e| pyo3::exceptions::PyMemoryError::new_err(format!("{n} entries: {e}")))?;
+    v.resize(n, value);
+    Ok(v)
 }
