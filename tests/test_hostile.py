@@ -437,9 +437,10 @@ def test_sweep_chunk_size_must_be_positive():
 def test_batch_results_that_do_not_fit_are_memory_errors():
     child('''
         r = presets.seed_planar()
-        small = np.zeros((10, 3)) + [0.0, 0.3, 0.0]
+        small = np.zeros((10, 2)) + [0.0, 0.3]
         r.clearance(small); r.interference_free(small); r.wrench_feasible(small)  # the thread pool
-        poses = np.zeros((30_000_000, 3)) + [0.0, 0.3, 0.0]
+        poses = np.zeros((30_000_000, 2))
+        poses[:, 1] = 0.3
         ballast = []
         for size in (16 * 2**20, 2**20):
             try:

@@ -334,7 +334,9 @@ pub(crate) fn finite(argument: &str, obj: &Bound<'_, PyAny>) -> PyResult<f64> {
     if v.is_finite() {
         Ok(v)
     } else {
-        Err(InvalidInputError::new_err(format!("{argument}: must be finite, got {v}")))
+        Err(InvalidInputError::new_err(format!(
+            "{argument}: must be finite, got {v}"
+        )))
     }
 }
 
