@@ -127,7 +127,7 @@ def test_fuzz_public_api(name, data):
         bound = 1e-3 if max_residual is None else max_residual
         assert np.all(residual[converged] <= bound)
         assert not np.any(np.isnan(np.atleast_2d(fk.pose)[converged]))
-    call(robot.inverse_dynamics, pose, data.draw(st.one_of(st.none(), inputs(dof))))
+    call(robot.inverse_dynamics, pose, velocity=data.draw(st.one_of(st.none(), inputs(dof))))
 
 
 def corrupt(data, text):

@@ -189,3 +189,14 @@ def test_the_random_paths_were_not_vacuous():
     for model in ("point", "pulley"):
         for outcome in ("free", "body"):
             assert (model, outcome) in OUTCOMES, OUTCOMES
+
+
+def test_path_interference_reads_like_python():
+    robot = corner_robot(None)
+    hit = robot.path_interference(PATH, times=[0.0, 3.0])
+    assert repr(hit) == (f"PathInterference(free=False, parameter={hit.parameter!r}, time={hit.time!r}, "
+                         f"evaluations={hit.evaluations!r})")
+    untimed = robot.path_interference(PATH)
+    assert untimed.time is None and "time=None" in repr(untimed) and "Some(" not in repr(untimed)
+    clear = robot.path_interference([PATH[0], PATH[0]])
+    assert repr(clear) == f"PathInterference(free=True, parameter=None, time=None, evaluations={clear.evaluations})"

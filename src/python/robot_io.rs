@@ -146,40 +146,6 @@ fn to_json_value(obj: &Bound<'_, PyAny>, depth: usize) -> PyResult<serde_json::V
     )))
 }
 
-/// JSON as Python values; `null` in the tension limits is an unbounded limit (inf).
-fn from_json_value<'py>(py: Python<'py>, value: &serde_json::Value, in_limits: bool) -> PyResult<Bound<'py, PyAny>> {
-    use pyo3::types::{PyDict, PyList};
-    use serde_json::Value;
-    Ok(match value {
-        Value::Null if in_limits => f64::INFINITY.into_pyobject(py)?.into_any(),
-        Value::Null => py.None().into_bound(py),
-        Value::Bool(b) => pyo3::types::PyBool::new(py, *b).to_owned().into_any(),
-        Value::Number(n) => match n.as_i64() {
-            Some(i) => i.into_pyobject(py)?.into_any(),
-            None => n.as_f64().unwrap_or(f64::NAN).into_pyobject(py)?.into_any(),
-        },
-        Value::String(s) => s.into_pyobject(py)?.into_any(),
-        Value::Array(items) => PyList::new(
-            py,
-            items
-                .iter()
-                .map(|v| from_json_value(py, v, in_limits))
-                .collect::<PyResult<Vec<_>>>()?,
-        )?
-        .into_any(),
-        Value::Object(map) => {
-            let dict = PyDict::new(py);
-            for (k, v) in map {
-                dict.set_item(
-                    k,
-                    from_json_value(py, v, in_limits || k == "tension_limits" || k == "axial_stiffness")?,
-                )?;
-            }
-            dict.into_any()
-        }
-    })
-}
-
 #[pymethods]
 impl PyRobot {
     /// A robot from a dict in the robot-file schema (the keys of the TOML/JSON files; arrays
@@ -192,8 +158,7 @@ impl PyRobot {
 
     /// The robot as a dict in the robot-file schema (canonical form: one value per cable).
     fn to_dict<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-        let value = serde_json::to_value(self.robot.description())
-            .map_err(|e| InvalidInputError::new_err(format!("robot dict: {e}")))?;
-        from_json_value(py, &value, false)
+        pythonize::pythonize(py, &self.robot.description())
+            .map_err(|e| InvalidInputError::new_err(format!("robot dict: {e}")))
     }
 }
