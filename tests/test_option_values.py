@@ -130,3 +130,9 @@ def test_a_value_out_of_reach_is_an_invalid_input_error_naming_the_option(functi
     CALLS[function]()  # the base call is valid
     with pytest.raises(InvalidInputError, match=parameter):
         CALLS[function](**{parameter: value})
+
+
+@pytest.mark.parametrize("value", [10**400, "x", math.nan, -1.0])
+def test_the_workspace_grid_step_is_an_invalid_input_error_naming_it(value):
+    with pytest.raises(InvalidInputError, match="resolution"):
+        cdpr.workspace.grid(planar(), resolution=value)
