@@ -127,7 +127,7 @@ def test_fuzz_public_api(name, data):
         bound = 1e-3 if max_residual is None else max_residual
         assert np.all(residual[converged] <= bound)
         assert not np.any(np.isnan(np.atleast_2d(fk.pose)[converged]))
-    call(robot.inverse_dynamics, pose, data.draw(st.one_of(st.none(), inputs(dof))))
+    call(robot.inverse_dynamics, pose, velocity=data.draw(st.one_of(st.none(), inputs(dof))))
 
 
 def corrupt(data, text):
@@ -226,8 +226,8 @@ def test_fuzz_mutated_loop_buffers(steps):
     robot = ROBOTS["6dof"]
     q = np.array(robot.home)
     lengths = robot.cable_lengths(q)
-    loop = robot.control_loop(start=q)
-    reference = robot.control_loop(start=q).step(lengths, q)
+    loop = robot.control_loop(start=q, cable="rigid")
+    reference = robot.control_loop(start=q, cable="rigid").step(lengths, q)
     state = loop.step(lengths, q)
     for name, mutation in steps:
         with warnings.catch_warnings():
