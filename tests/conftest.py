@@ -32,6 +32,25 @@ def make_robot(motion: str, n: int, seed: int = 0, **kwargs) -> cdpr.Robot:
     return cdpr.Robot(motion, frame, platform, **kwargs)
 
 
+def geometry_failures():
+    """Lengths of poses across the left frame pulley of the planar preset (centre (-0.283, 0.6),
+    radius 30 mm; test_study's failing region): per pose, FK's outcome or its error."""
+    robot = cdpr.presets.seed_planar()
+    xs, ys = np.meshgrid(np.linspace(-0.30, -0.10, 6), np.linspace(0.30, 0.62, 9), indexing="ij")
+    desired = np.c_[xs.ravel(), ys.ravel()]
+    # A point-model controller's commands, solved with the pulley model, started at q_d (the
+    # error map's FK).
+    home = robot.home
+    lengths = robot.cable_lengths(desired) + robot.cable_lengths(home, model="pulley") - robot.cable_lengths(home)
+    single = []
+    for q, l in zip(desired, lengths):
+        try:
+            single.append(robot.forward_kinematics(l, model="pulley", guess=q))
+        except (cdpr.GeometryError, cdpr.ConvergenceError) as e:
+            single.append(e)
+    return robot, desired, lengths, single
+
+
 def n_cables_for(motion: str, extra: int) -> int:
     dof = {"2T": 2, "1R2T": 3, "3T": 3, "1R3T": 4, "3R3T": 6}[motion]
     return dof + extra + (0 if POSITION_DIMS[motion] == 2 else 1)

@@ -149,30 +149,6 @@ def test_counts_beyond_their_bounds_are_value_errors():
     ''', memory_mb=2048)
 
 
-# -- huge angles -------------------------------------------------------------------------------
-
-def test_fk_residual_is_that_of_the_pose_returned():
-    child('''
-        for r in (presets.seed_spatial(), presets.example_6dof()):
-            q = np.array(r.home)
-            l = r.cable_lengths(q)
-            for big in (1e14, 1e150, -1e300):
-                guess = q.copy(); guess[-1] = big
-                fk = r.forward_kinematics(l, guess=guess)
-                assert np.all(np.abs(fk.pose[3 if r.dof == 4 else 3:]) <= np.pi)
-                true = np.linalg.norm(r.cable_lengths(fk.pose) - l)
-                assert abs(fk.residual - true) <= 1e-12 + 1e-9 * true, (big, fk.residual, true)
-                if fk.converged:
-                    assert true <= 1e-6, (big, true)
-                loop = r.control_loop(start=q)
-                loop.reset(guess)
-                state = loop.step(l, q)
-                true = np.linalg.norm(r.cable_lengths(state.pose) - l)
-                assert abs(state.residual - true) <= 1e-12 + 1e-9 * true
-                assert not state.converged or true <= 1e-6
-    ''')
-
-
 # -- mutated buffers and re-entrancy ------------------------------------------------------------
 
 def test_loop_state_arrays_changed_by_the_user_do_not_break_the_next_step():

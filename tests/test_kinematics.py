@@ -1,14 +1,12 @@
-"""Point-model kinematics from Python: hand-derived values, finite differences, FK∘IK = id."""
+"""Point-model kinematics from Python: hand-derived values and finite differences (forward
+kinematics: test_forward_kinematics.py)."""
 
 import math
 
 import numpy as np
-import pytest
-from hypothesis import given, settings
-from hypothesis import strategies as st
 
 import cdpr
-from conftest import MOTIONS, POSITION_DIMS, make_robot, n_cables_for, random_pose
+from conftest import POSITION_DIMS, make_robot, n_cables_for, random_pose
 
 
 def test_hand_derived_planar_lengths_and_directions():
@@ -73,61 +71,6 @@ def test_actuator_angles_equation_1():
     np.testing.assert_allclose(alpha[1], expected, atol=1e-12)
     assert robot.actuator_angles([[0.0, 0.6], [0.0, 0.5]]).shape == (2, 2)
     np.testing.assert_allclose(robot.actuator_angles([0.0, 0.5]), 0.0, atol=1e-15)
-
-
-@pytest.mark.parametrize("motion", MOTIONS)
-@settings(max_examples=40, deadline=None)
-@given(seed=st.integers(0, 2**31), extra=st.integers(1, 3))
-def test_fk_inverts_ik_from_an_offset_guess(motion, seed, extra):
-    rng = np.random.default_rng(seed)
-    robot = make_robot(motion, n_cables_for(motion, extra), seed=seed)
-    q = random_pose(motion, rng)
-    lengths = robot.cable_lengths(q)
-    guess = q + rng.uniform(-0.04, 0.04, robot.dof)  # several cm and ~2°
-    fk = robot.forward_kinematics(lengths, guess=guess)
-    assert fk.converged, fk
-    assert fk.residual < 1e-11
-    np.testing.assert_allclose(fk.pose, q, atol=1e-9)
-
-
-@pytest.mark.parametrize("motion", MOTIONS)
-def test_fk_square_systems_reproduce_the_lengths(motion):
-    """n = dof may have other assembly modes; the identity is then l(FK(l)) = l."""
-    rng = np.random.default_rng(4)
-    dof = {"2T": 2, "1R2T": 3, "3T": 3, "1R3T": 4, "3R3T": 6}[motion]
-    robot = make_robot(motion, dof, seed=4)
-    q = random_pose(motion, rng)
-    lengths = robot.cable_lengths(q)
-    fk = robot.forward_kinematics(lengths, guess=q + 0.02)
-    assert fk.converged
-    np.testing.assert_allclose(robot.cable_lengths(fk.pose), lengths, atol=1e-11)
-
-
-def test_fk_batch_matches_single_calls():
-    rng = np.random.default_rng(5)
-    robot = make_robot("1R3T", 8)
-    poses = np.array([random_pose("1R3T", rng) for _ in range(20)])
-    lengths = robot.cable_lengths(poses)
-    batch = robot.forward_kinematics(lengths, guess=poses + 0.01)
-    assert batch.pose.shape == (20, 4) and batch.converged.all()
-    np.testing.assert_allclose(batch.pose, poses, atol=1e-9)
-
-
-def test_fk_without_guess_on_the_presets():
-    for robot in (cdpr.presets.seed_planar(), cdpr.presets.seed_spatial()):
-        target = np.array(robot.home) + np.r_[0.05, -0.03, np.zeros(robot.dof - 2)]
-        fk = robot.forward_kinematics(robot.cable_lengths(target))
-        assert fk.converged
-        np.testing.assert_allclose(fk.pose, target, atol=1e-9)
-
-
-def test_fk_unreachable_lengths_report_non_convergence():
-    robot = cdpr.Robot("2T", [(-0.5, 0.0), (0.5, 0.0)], np.zeros((2, 2)))
-    fk = robot.forward_kinematics([0.1, 0.1], guess=[0.0, 0.1])
-    assert not fk.converged
-    assert fk.residual > 0.5
-    fk = robot.forward_kinematics([0.6, 0.6], guess=[0.0, 0.3], max_iterations=1)
-    assert not fk.converged and fk.iterations == 1
 
 
 def test_presets_carry_the_conventions():

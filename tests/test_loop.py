@@ -1,5 +1,5 @@
-"""The control-loop front door: out= buffers, any array-like input, FK's honest flag, and the
-fused loop step against the separate calls it fuses."""
+"""The control-loop front door: out= buffers, any array-like input, and the fused loop step
+against the separate calls it fuses."""
 
 import math
 import pickle
@@ -88,61 +88,6 @@ def test_lists_float32_fortran_and_strided_inputs_agree(spatial):
     np.testing.assert_array_equal(spatial.cable_lengths(np.repeat(SPATIAL_Q, 2)[::2]), expected[0])
     with pytest.raises(ValueError, match="pose: expected an array of numbers"):
         spatial.cable_lengths(["a", "b", "c", "d"])
-
-
-# -- FK never claims a fit it did not find ---------------------------------------------------
-
-@pytest.mark.parametrize("name", ["seed_spatial", "example_6dof"])
-@pytest.mark.parametrize("kind", ["negative", "zero", "doubled"])
-def test_inconsistent_lengths_do_not_converge(name, kind):
-    robot = getattr(presets, name)()
-    lengths = robot.cable_lengths(robot.home)
-    bad = {"negative": -np.ones_like(lengths), "zero": np.zeros_like(lengths), "doubled": 2 * lengths}[kind]
-    fk = robot.forward_kinematics(bad)
-    # The flag is honest: converged exactly when the recomputed residual is within 1 mm.
-    recomputed = np.linalg.norm(robot.cable_lengths(fk.pose) - bad)
-    assert fk.converged == (recomputed <= 1e-3)
-    # Doubling the seed's paired lengths is consistent (4 distinct lengths, 4 dof); the rest are not.
-    if not (kind == "doubled" and name == "seed_spatial"):
-        assert not fk.converged and fk.residual > 1e-3
-    np.testing.assert_allclose(fk.residual, np.linalg.norm(robot.cable_lengths(fk.pose) - bad), rtol=1e-9)
-
-
-def test_noise_within_and_beyond_max_residual(six):
-    rng = np.random.default_rng(3)
-    lengths = six.cable_lengths(SIX_Q)
-    small = lengths + rng.normal(0.0, 1e-5, 8)
-    fk = six.forward_kinematics(small, guess=SIX_Q)
-    assert fk.converged and fk.residual < 1e-3
-    np.testing.assert_allclose(fk.pose, SIX_Q, atol=1e-3)
-    large = lengths + rng.normal(0.0, 5e-3, 8)
-    fk = six.forward_kinematics(large, guess=SIX_Q)
-    assert fk.residual > 1e-3 and not fk.converged
-    fk = six.forward_kinematics(large, guess=SIX_Q, max_residual=math.inf)
-    assert fk.converged  # the least-squares fit itself was found
-    with pytest.raises(ValueError, match="max_residual: must be ≥ 0"):
-        six.forward_kinematics(lengths, max_residual=-1.0)
-
-
-def test_singular_start_is_not_converged():
-    # A square 2T robot, platform a point, started on the symmetry axis at the frame's height:
-    # both cables horizontal, Jᵀr = 0 in y, and lengths that no pose on that line produces.
-    robot = cdpr.Robot("2T", [(-1.0, 0.0), (1.0, 0.0)], [(0.0, 0.0), (0.0, 0.0)])
-    fk = robot.forward_kinematics([1.5, 1.5], guess=[0.0, 0.0])
-    truth = math.sqrt(1.5**2 - 1.0)
-    if fk.converged:
-        assert abs(abs(fk.pose[1]) - truth) < 1e-9
-    else:
-        assert fk.residual > 1e-3
-
-
-def test_fk_wraps_angles(six):
-    q = SIX_Q.copy()
-    q[5] = 3.5
-    fk = six.forward_kinematics(six.cable_lengths(q), guess=q)
-    assert fk.converged
-    assert -math.pi < fk.pose[5] <= math.pi
-    np.testing.assert_allclose(fk.pose[5], 3.5 - 2 * math.pi, atol=1e-9)
 
 
 # -- the fused loop step ---------------------------------------------------------------------

@@ -12,6 +12,7 @@ import pytest
 
 import cdpr
 from cdpr import _core, presets, study, trajectory as traj, workspace
+from conftest import geometry_failures
 
 
 def planar_trajectory():
@@ -157,71 +158,6 @@ def test_an_empty_workspace_has_nan_extent():
     empty = _core.WorkspaceGrid(g.axes, np.zeros_like(g.feasible), g.model, g.orientation)
     assert empty.points.shape == (0, 2) and empty.fraction == 0.0
     assert all(lo != lo and hi != hi for lo, hi in empty.extent())
-
-
-def geometry_failures():
-    """Lengths of poses across the left frame pulley of the planar preset (centre (-0.283, 0.6),
-    radius 30 mm; test_study's failing region): per pose, FK's outcome or its error."""
-    robot = presets.seed_planar()
-    xs, ys = np.meshgrid(np.linspace(-0.30, -0.10, 6), np.linspace(0.30, 0.62, 9), indexing="ij")
-    desired = np.c_[xs.ravel(), ys.ravel()]
-    # A point-model controller's commands, solved with the pulley model, started at q_d (the
-    # error map's FK).
-    home = robot.home
-    lengths = robot.cable_lengths(desired) + robot.cable_lengths(home, model="pulley") - robot.cable_lengths(home)
-    single = []
-    for q, l in zip(desired, lengths):
-        try:
-            single.append(robot.forward_kinematics(l, model="pulley", guess=q))
-        except (cdpr.GeometryError, cdpr.ConvergenceError) as e:
-            single.append(e)
-    return robot, desired, lengths, single
-
-
-def test_batch_fk_reports_each_poses_outcome():
-    robot, desired, lengths, single = geometry_failures()
-    kinds = {type(s) for s in single}
-    assert cdpr.FKResult in kinds and kinds - {cdpr.FKResult}, kinds  # both outcomes occur
-    batch = robot.forward_kinematics(lengths, model="pulley", guess=desired, check=False)
-    assert batch.pose.shape == desired.shape
-    for k, s in enumerate(single):
-        if isinstance(s, Exception):
-            assert batch.errors[k] == str(s)
-            assert not batch.converged[k]
-            assert np.all(np.isnan(batch.pose[k])) and np.isnan(batch.residual[k])
-        else:
-            assert k not in batch.errors
-            np.testing.assert_array_equal(batch.pose[k], s.pose)
-            assert batch.converged[k] == s.converged
-            assert batch.residual[k] == s.residual and batch.iterations[k] == s.iterations
-    assert any(not isinstance(s, Exception) and s.converged for s in single)
-    # check=True (the default) raises as before: the error of the first failing pose.
-    first = next(s for s in single if isinstance(s, Exception))
-    with pytest.raises(type(first)) as raised:
-        robot.forward_kinematics(lengths, model="pulley", guess=desired)
-    assert str(raised.value) == str(first)
-    # Bad input raises whatever check says; a solvable batch has no errors.
-    bad = lengths.copy()
-    bad[3, 0] = np.nan
-    with pytest.raises(cdpr.InvalidInputError):
-        robot.forward_kinematics(bad, model="pulley", guess=desired, check=False)
-    good = robot.forward_kinematics(robot.cable_lengths(desired[:3] * [1, 0] + [0.0, 0.4]), check=False)
-    assert good.errors == {} and np.all(good.converged)
-
-
-def test_a_batch_with_unreachable_lengths_returns_its_outcome():
-    robot = presets.seed_planar()
-    poses = np.array([[0.0, 0.3], [0.05, 0.35], [-0.05, 0.25]])
-    lengths = robot.cable_lengths(poses)
-    lengths[1] = [0.01, 0.01]  # two 1 cm cables from anchors 0.57 m apart: no pose has them
-    batch = robot.forward_kinematics(lengths, check=False)
-    for k in range(3):
-        s = robot.forward_kinematics(lengths[k])
-        np.testing.assert_array_equal(batch.pose[k], s.pose)
-        assert batch.converged[k] == s.converged and batch.residual[k] == s.residual
-    assert not batch.converged[1] and batch.residual[1] > 0.1
-    assert batch.converged[0] and batch.converged[2]
-    np.testing.assert_allclose(batch.pose[[0, 2]], poses[[0, 2]], atol=1e-9)
 
 
 def error_map_reference(robot, m, controller_model="point"):

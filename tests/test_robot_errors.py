@@ -72,22 +72,6 @@ def test_a_trajectory_too_long_to_hold_is_a_value_error_not_an_abort():
         cdpr.trajectory.circle([0.0, 0.3], 0.1, duration=2.0**40, rate=2.0**12)
 
 
-def test_fk_near_the_euler_singularity_warns():
-    robot = presets.example_6dof()
-    q = np.array(robot.home, dtype=float)
-    q[4] = np.pi / 2 - 1e-5
-    lengths = robot.cable_lengths(q)
-    with pytest.warns(RuntimeWarning, match="Euler-angle singularity"):
-        fk = robot.forward_kinematics(lengths, guess=q)
-    assert abs(np.cos(fk.pose[4])) < 1e-3
-    with pytest.warns(RuntimeWarning, match="Euler-angle singularity"):
-        robot.forward_kinematics(np.vstack([lengths, lengths]), guess=np.vstack([q, q]))
-    import warnings
-    with warnings.catch_warnings():
-        warnings.simplefilter("error")
-        robot.forward_kinematics(robot.cable_lengths(robot.home), guess=robot.home)
-
-
 def test_python_preset_constants_are_the_cores():
     planar, spatial = presets.seed_planar(), presets.seed_spatial()
     for robot in (planar, spatial):
