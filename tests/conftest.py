@@ -1,3 +1,4 @@
+import json
 import math
 import os
 
@@ -65,3 +66,21 @@ def random_pose(motion: str, rng) -> np.ndarray:
 @pytest.fixture(params=MOTIONS)
 def motion(request):
     return request.param
+
+
+def cli(capsys, *args):
+    """Runs `cdpr ARGS...` in this process: (exit code, stdout, stderr)."""
+    from cdpr.__main__ import main
+
+    try:
+        code = main([str(a) for a in args])
+    except SystemExit as exc:  # argparse
+        code = exc.code
+    out = capsys.readouterr()
+    return code, out.out, out.err
+
+
+def one_json(out):
+    """The one JSON object printed on one line."""
+    assert out.count("\n") == 1, out
+    return json.loads(out)
