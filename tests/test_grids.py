@@ -68,6 +68,27 @@ def test_symmetric_robots_get_symmetric_grids(capsys):
     assert float(lo) == -float(hi)
 
 
+def _grid_axes(robot, resolution, bounds=None):
+    """The axes `workspace.grid` puts its points on, without evaluating them."""
+    box = cdpr.workspace.default_bounds(robot)
+    return _grid.axes(_grid.clip(box if bounds is None else bounds, box), resolution)
+
+
+def test_workspace_grids_are_evaluated_on_these_axes():
+    rng = np.random.default_rng(7)
+    for planar in (True, False):
+        anchors = 2.0 * rng.uniform(-1, 1, (5, 3))
+        anchors[:, 2] = np.abs(anchors[:, 2]) + 0.1
+        robot = _random_robot(planar, anchors, 0.05 * rng.uniform(-1, 1, (5, 3)))
+        box = np.array(cdpr.workspace.default_bounds(robot))
+        for bounds in (None, [(c - 0.6, c + 0.9) for c in box.mean(axis=1)]):
+            result = cdpr.workspace.grid(robot, resolution=0.3, bounds=bounds)
+            expected = _grid_axes(robot, 0.3, bounds)
+            assert len(result.axes) == len(expected)
+            for got, want in zip(result.axes, expected):
+                np.testing.assert_array_equal(got, want)
+
+
 def _random_robot(draw_planar, anchors, b):
     if draw_planar:
         return cdpr.Robot("2T", anchors[:, :2], b[:, :2])
@@ -81,7 +102,8 @@ def _random_robot(draw_planar, anchors, b):
 def test_grids_stay_inside_the_frame(planar, n, seed, resolution, shift, size, requested):
     """Over random robots: a grid is the requested region clipped to the frame's box; its axes
     run from the box's bounds in equal steps of at most the resolution, symmetric about the
-    centre, which is a grid point."""
+    centre, which is a grid point. The axes are those `workspace.grid` evaluates on
+    (test_workspace_grids_are_evaluated_on_these_axes); no feasibility is computed here."""
     TOL = 2e-12  # grid values are rounded to 1e-12 m
     rng = np.random.default_rng(seed)
     anchors = shift + size * rng.uniform(-1, 1, (n, 3))
@@ -94,13 +116,13 @@ def test_grids_stay_inside_the_frame(planar, n, seed, resolution, shift, size, r
         centre = box.mean(axis=1)
         bounds = [(c - 0.6 * size, c + 0.9 * size) for c in centre]   # partly outside the box
     try:
-        result = cdpr.workspace.grid(robot, resolution=resolution, bounds=bounds)
+        axes = _grid_axes(robot, resolution, bounds)
     except ValueError as exc:
         assert "limit" in str(exc)
         return
     target = box if bounds is None else np.c_[np.maximum(box[:, 0], [b0 for b0, _ in bounds]),
                                               np.minimum(box[:, 1], [b1 for _, b1 in bounds])]
-    for axis, (lo, hi) in zip(result.axes, target):
+    for axis, (lo, hi) in zip(axes, target):
         assert axis[0] == pytest.approx(lo, abs=TOL) and axis[-1] == pytest.approx(hi, abs=TOL)
         steps = np.diff(axis)
         if len(steps):
@@ -109,7 +131,7 @@ def test_grids_stay_inside_the_frame(planar, n, seed, resolution, shift, size, r
             np.testing.assert_allclose(steps, steps[0], rtol=1e-9, atol=TOL)
             np.testing.assert_allclose(axis + axis[::-1], lo + hi, rtol=0, atol=TOL)
             assert axis[len(steps) // 2] == pytest.approx(0.5 * (lo + hi), abs=TOL)
-    for k, axis in enumerate(result.axes):
+    for k, axis in enumerate(axes):
         assert box[k, 0] - TOL <= axis.min() and axis.max() <= box[k, 1] + TOL
 
 
