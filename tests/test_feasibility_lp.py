@@ -19,14 +19,76 @@ T_MAX = (10.0, 1e3, 1e5, 1e7, np.inf)
 MARGIN = 1e-6
 
 
-def lp_feasible(a, w, t_min, t_max, widen=0.0):
-    """HiGHS: is there t with A t = w and t_min - widen <= t <= t_max + widen (scaled)?"""
+def _bounds(t_min, t_max, widen):
     lo = np.asarray(t_min, float) - widen * (1 + np.abs(t_min))
     hi = np.asarray(t_max, float) + widen * (1 + np.abs(np.where(np.isfinite(t_max), t_max, 0)))
+    return lo, hi
+
+
+def lp_feasible(a, w, t_min, t_max, widen=0.0):
+    """HiGHS: is there t with A t = w and t_min - widen <= t <= t_max + widen (scaled)?"""
+    lo, hi = _bounds(t_min, t_max, widen)
     bounds = [(l, None if not np.isfinite(h) else h) for l, h in zip(lo, hi)]
     res = linprog(np.zeros(a.shape[1]), A_eq=a, b_eq=w, bounds=bounds, method="highs")
     assert res.status in (0, 2), res.message
     return res.status == 0
+
+
+def lp_violations(systems, t_min, t_max, widen=0.0):
+    """One HiGHS solve for many systems (A_k, w_k): per system, the least s_k >= 0 for which some
+    t_k has A_k t_k = w_k and lo - s_k <= t_k <= hi + s_k (bounds as in `lp_feasible`). The
+    systems share no variable and the objective is the sum of the s_k, so each s_k is its own
+    system's minimum: 0 exactly when that system is feasible."""
+    from scipy import sparse
+
+    if len(systems) > 200:   # HiGHS is fastest on a few hundred systems at a time
+        return np.concatenate([lp_violations(systems[i:i + 200], t_min, t_max, widen)
+                               for i in range(0, len(systems), 200)])
+    lo, hi = _bounds(t_min, t_max, widen)
+    k, n = len(systems), len(lo)
+    a = np.array([s[0] for s in systems], float)          # (k, m, n)
+    w = np.array([s[1] for s in systems], float)          # (k, m)
+    m = a.shape[1]
+    v = n + 1                                             # variables per system: t, then s
+    col = np.arange(k)[:, None] * v
+    # A_k t_k = w_k.
+    rows = np.arange(k * m).reshape(k, m)
+    eq = sparse.coo_matrix((a.ravel(), (np.repeat(rows.ravel(), n), (col[:, :, None] + np.arange(n)).repeat(m, 1).ravel())),
+                           shape=(k * m, k * v))
+    # -t - s <= -lo and, where hi is finite, t - s <= hi.
+    upper = np.flatnonzero(np.isfinite(hi))
+    r = n + len(upper)
+    base = np.arange(k)[:, None] * r
+    t_rows = np.r_[np.arange(n), n + np.arange(len(upper))]
+    t_cols = np.r_[np.arange(n), upper]
+    signs = np.r_[-np.ones(n), np.ones(len(upper))]
+    data = np.r_[np.tile(signs, k), -np.ones(k * r)]
+    ub_rows = np.r_[(base + t_rows).ravel(), (base + np.arange(r)).ravel()]
+    ub_cols = np.r_[(col + t_cols).ravel(), np.repeat(col[:, 0] + n, r)]
+    ub = sparse.coo_matrix((data, (ub_rows, ub_cols)), shape=(k * r, k * v))
+    b_ub = np.tile(np.r_[-lo, hi[upper]], k)
+    cost = np.tile(np.r_[np.zeros(n), 1.0], k)
+    bounds = np.tile(np.r_[[(-np.inf, np.inf)] * n, [(0.0, np.inf)]], (k, 1))
+    res = linprog(cost, A_ub=ub.tocsr(), b_ub=b_ub, A_eq=eq.tocsr(), b_eq=w.ravel(), bounds=bounds, method="highs")
+    assert res.status == 0, res.message
+    return res.x.reshape(k, n + 1)[:, n]
+
+
+def assert_agrees_many(claims, systems, t_min, t_max):
+    """`assert_agrees` for many systems, with one LP per outcome instead of one per system: the
+    claimed-feasible systems must all be feasible on the widened bounds (one joint LP, decided by
+    its status as in `lp_feasible`); a claimed-infeasible system must need a violation of the
+    tightened bounds, and one that needs less than 1e-6 N is decided by `lp_feasible` alone."""
+    claims = np.asarray(claims, bool)
+    feasible = [s for s, c in zip(systems, claims) if c]
+    infeasible = [s for s, c in zip(systems, claims) if not c]
+    if feasible and max(lp_violations(feasible, t_min, t_max, widen=MARGIN)) > 0:
+        for a, w in feasible:
+            assert_agrees(True, a, w, t_min, t_max)
+    if infeasible:
+        for (a, w), s in zip(infeasible, lp_violations(infeasible, t_min, t_max, widen=-MARGIN)):
+            if s <= 1e-6:
+                assert_agrees(False, a, w, t_min, t_max)
 
 
 def assert_agrees(claimed, a, w, t_min, t_max, t=None):
@@ -150,16 +212,17 @@ def test_workspace_and_cli_grow_with_t_max(tmp_path, capsys):
             n = robot.n_cables
             mesh = np.meshgrid(*result.axes, indexing="ij")
             grid_points = np.stack([m.ravel() for m in mesh], axis=1)
-            checked = 0
+            claims, systems = [], []
             for p, feasible in zip(grid_points, result.feasible.ravel()):
                 q = np.concatenate([p, np.zeros(3)])
                 try:
                     a = robot.structure_matrix(q)
                 except cdpr.GeometryError:
                     continue
-                assert_agrees(bool(feasible), a, robot.inverse_dynamics(q), np.full(n, 10.0), np.full(n, t_max))
-                checked += 1
-            assert checked > 20
+                claims.append(bool(feasible))
+                systems.append((a, robot.inverse_dynamics(q)))
+            assert_agrees_many(claims, systems, np.full(n, 10.0), np.full(n, t_max))
+            assert len(systems) > 20
     assert fractions == cli_fractions
     assert all(b >= a for a, b in zip(fractions, fractions[1:])), fractions
     # 60 kg cannot hang on cables of at most 10 N; more points as t_max grows to 1e5 N.
