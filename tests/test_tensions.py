@@ -43,8 +43,10 @@ def lp_feasible(a, w, t_min, t_max):
 
 @pytest.mark.parametrize("m, n", SIZES)
 def test_exact_matches_quadprog(m, n):
+    """Through the bindings, 5 problems per size (100 in all): the solver itself is checked
+    against brute force on many more in src/tensions/tests.rs."""
     rng = np.random.default_rng(100 * m + n)
-    for _ in range(40):
+    for _ in range(5):
         a, w, t_min, t_max = random_problem(rng, m, n)
         reference = rng.uniform(0, 5, n) if rng.random() < 0.5 else None
         result = cdpr.distribute_tensions(a, w, t_min, t_max, reference=reference)
