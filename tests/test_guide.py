@@ -2,6 +2,8 @@
 named on their first line, and its `cdpr …` shell lines with the exit code they document
 (`# exit N`, else 0), all in document order in one folder."""
 
+import contextlib
+import io
 import os
 import pathlib
 import re
@@ -26,8 +28,26 @@ def test_the_guide_has_code():
     assert kinds.count("python") >= 6 and "toml" in kinds and "bash" in kinds
 
 
+def run_cdpr(args, script=None):
+    """`cdpr ARGS`: (exit code, stderr). In this process (the guide's commands cost seconds of
+    interpreter start-up each), or through the console script `script` when given."""
+    if script is not None:
+        out = subprocess.run([script, *args], capture_output=True, text=True, timeout=600)
+        return out.returncode, out.stderr
+    from cdpr.__main__ import main
+
+    err = io.StringIO()
+    with contextlib.redirect_stdout(io.StringIO()), contextlib.redirect_stderr(err):
+        try:
+            code = main(list(args))
+        except SystemExit as exc:  # argparse
+            code = exc.code
+    return code or 0, err.getvalue()
+
+
 def test_the_guide_runs(tmp_path, monkeypatch):
     pytest.importorskip("matplotlib")
+    pytest.importorskip("plotly")   # the --html lines
     # No tests/ or examples/ folder: the guide works for a wheel user (cdpr.examples ships its files).
     monkeypatch.chdir(tmp_path)
     script = shutil.which("cdpr", path=os.path.dirname(sys.executable))
@@ -48,9 +68,10 @@ def test_the_guide_runs(tmp_path, monkeypatch):
                     continue
                 args = words[1:] if words[0] == "cdpr" else words[3:]
                 expected = int(re.search(r"exit (\d)", comment).group(1)) if "exit" in comment else 0
-                out = subprocess.run([script, *args], capture_output=True, text=True, timeout=600)
-                assert out.returncode == expected, (line, out.stderr)
-                assert "Traceback" not in out.stderr, (line, out.stderr)
+                # The first line through the console script, the others in this process.
+                code, err = run_cdpr(args, script if shell_lines == 0 else None)
+                assert code == expected, (line, err)
+                assert "Traceback" not in err, (line, err)
                 shell_lines += 1
                 if "--plot" in args:
                     plot = args[args.index("--plot") + 1]
