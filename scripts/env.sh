@@ -8,6 +8,7 @@ NEEDS_RUST=cdpr
 source scripts/toolchain.sh
 # shellcheck disable=SC1091
 source .venv/bin/activate
+echo "== installing the Python packages into .venv" >&2
 python -m pip install --quiet --disable-pip-version-check --upgrade pip
 python -m pip install --quiet --disable-pip-version-check \
     "maturin>=1.7,<2" "numpy>=1.24" "tqdm>=4.60" "matplotlib>=3.7" "plotly>=5.18" "mypy>=1.10" \
@@ -15,6 +16,7 @@ python -m pip install --quiet --disable-pip-version-check \
     "dask[distributed]>=2024.1" "pandas>=2.0"
 # maturin prints its progress (and pip's "Ignoring X: markers" lines) even with --quiet: keep
 # them in a log and show it only when the build fails.
+echo "== building the extension (maturin develop --release: seconds when it is up to date, several minutes after a Rust change or in a fresh checkout)" >&2
 build_log=$(mktemp)
 if ! maturin develop --release --quiet >"$build_log" 2>&1; then
     cat "$build_log" >&2
