@@ -14,13 +14,18 @@ import sys
 
 import pytest
 
+import cdpr
+
 ROOT = pathlib.Path(__file__).resolve().parents[1]
 GUIDE = ROOT / "docs" / "guide.md"
 BLOCK = re.compile(r"^```(\w+)\n(.*?)^```", re.S | re.M)
 
 
-def blocks():
-    return [(m.group(1), m.group(2)) for m in BLOCK.finditer(GUIDE.read_text())]
+README = ROOT / "README.md"
+
+
+def blocks(doc=GUIDE):
+    return [(m.group(1), m.group(2)) for m in BLOCK.finditer(doc.read_text())]
 
 
 def test_the_guide_has_code():
@@ -80,6 +85,43 @@ def test_the_guide_runs(tmp_path, monkeypatch):
     for name in ("my_robot.png", "my_workspace.png", "maps.png", "seed_study.png", "study.png", "errormap.png",
                  "workspace.png", "caspr_robot.toml", "caspr_robot.json", "wirex_robot.toml"):
         assert (tmp_path / name).stat().st_size > 500, name
+
+
+def test_the_readme_runs(tmp_path, monkeypatch):
+    """README.md's ```python blocks in one namespace, its robot file (the ```toml block) and the
+    `cdpr` lines of its ```bash blocks, in a folder that sees the checkout's examples/ and tests/
+    (the README is read in a checkout) and takes the files the blocks write."""
+    pytest.importorskip("matplotlib")
+    pytest.importorskip("plotly")   # cdpr show --html
+    for name in ("examples", "tests"):
+        (tmp_path / name).symlink_to(ROOT / name)
+    monkeypatch.chdir(tmp_path)
+    namespace = {"__name__": "readme"}
+    counts = {"python": 0, "toml": 0, "bash": 0}
+    for k, (kind, text) in enumerate(blocks(README)):
+        if kind == "python":
+            exec(compile(text, f"README.md, python block {k}", "exec"), namespace)
+        elif kind == "toml":
+            (tmp_path / "readme_robot.toml").write_text(text)
+            robot = cdpr.Robot.from_file(tmp_path / "readme_robot.toml")
+            assert robot == cdpr.Robot.from_file(ROOT / "examples" / f"{robot.name}.toml")
+        elif kind == "bash":
+            for line in text.splitlines():
+                for command in line.partition("#")[0].split(";"):
+                    words = shlex.split(command)
+                    if not words or words[0] != "cdpr":
+                        continue
+                    if words[1:] == ["bench"]:   # the timing itself is cdpr bench's test
+                        words += ["--samples", "200", "--numpy-samples", "3"]
+                    code, err = run_cdpr(words[1:])
+                    expected = 1 if "exit 1" in line.partition("#")[2] else 0
+                    assert code in {0, expected}, (command, err)
+                    counts["bash"] += 1
+        else:
+            continue
+        counts[kind] += kind != "bash"
+    assert counts["python"] >= 4 and counts["toml"] == 1 and counts["bash"] >= 10, counts
+    assert (tmp_path / "my_robot.toml").exists() and (tmp_path / "robot.png").stat().st_size > 10_000
 
 
 # -- quoted outputs ------------------------------------------------------------------------------
