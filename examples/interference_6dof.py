@@ -2,11 +2,15 @@
 interference (cable–cable, cables through the platform body, cables and body against a floor,
 a column and a table read from an STL file that this script writes).
 
-Run from the repository root:  python examples/interference_6dof.py
-Writes examples/table.stl, examples/room.toml and docs/interference_workspace.png, and
-docs/interference_robot.png (the robot at a pose where cables touch the table).
+    python examples/interference_6dof.py [--out DIR] [--docs-figures]
+
+Writes table.stl, room.toml, interference_workspace.png and interference_robot.png (the robot
+at a pose where cables touch the table) into DIR (default: the current directory).
+--docs-figures writes the two figures into the checkout's docs/ folder instead, where the README
+and the guide show them.
 """
 
+import argparse
 from pathlib import Path
 
 import numpy as np
@@ -14,8 +18,7 @@ import numpy as np
 import cdpr
 from cdpr.interference import write_stl
 
-HERE = Path(__file__).resolve().parent
-DOCS = HERE.parent / "docs"
+DOCS = Path(__file__).resolve().parent.parent / "docs"
 
 
 def box_mesh(lo, hi):
@@ -44,7 +47,15 @@ def table(centre, size=(2.0, 1.2), height=0.8, top=0.05, leg=0.08):
     return np.vstack(vertices), np.vstack(triangles)
 
 
-def main():
+def main(argv=None):
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--out", type=Path, default=Path("."), help="folder for the files (default: .)")
+    parser.add_argument("--docs-figures", action="store_true",
+                        help="write the two figures into the checkout's docs/ (the README's figures)")
+    args = parser.parse_args(argv)
+    out = args.out
+    out.mkdir(parents=True, exist_ok=True)
+    figures = DOCS if args.docs_figures else out
     base = cdpr.presets.example_6dof()
     # example_6dof's lower cables cross in x to the opposite lower corner: at every pose with
     # y-symmetry two of them meet, so its interference-free set at zero orientation is empty.
@@ -62,22 +73,22 @@ def main():
         platform_body=cdpr.Box([0.6, 0.5, 0.4]),
     )
     vertices, triangles = table((2.5, 1.5))
-    write_stl(HERE / "table.stl", vertices, triangles)
-    (HERE / "room.toml").write_text(
+    write_stl(out / "table.stl", vertices, triangles)
+    (out / "room.toml").write_text(
         "# The room of examples/interference_6dof.py: a floor, a column and a table (table.stl).\n"
         "[[obstacles]]\nkind = \"box\"\nsize = [14.0, 11.0, 0.2]\ncentre = [0.0, 0.0, -0.15]\n\n"
         "[[obstacles]]\nkind = \"cylinder\"\nradius = 0.3\nheight = 3.5\ncentre = [-3.0, -1.5, 1.75]\n"
         "axis = [0.0, 0.0, 1.0]\n\n"
         "[[obstacles]]\nkind = \"mesh\"\nfile = \"table.stl\"\n"
     )
-    room = cdpr.read_obstacles(HERE / "room.toml")
+    room = cdpr.read_obstacles(out / "room.toml")
     result = cdpr.workspace.grid(robot, bounds=((-6, 6), (-4.5, 4.5), (0.0, 3.5)), resolution=0.1,
                                  orientation=[0.0, 0.0, 0.0],
                                  criteria=("wrench", "interference"), obstacles=room, margin=0.02)
     volumes = result.volumes()
     for name, volume in volumes.items():
         print(f"{name:>13}: {volume:8.2f} m³")
-    cdpr.workspace.plot_usable(robot, result, DOCS / "interference_workspace.png", obstacles=room,
+    cdpr.workspace.plot_usable(robot, result, figures / "interference_workspace.png", obstacles=room,
                                title="6-DoF robot (level platform) in a room with a floor, a column and a table: "
                                      "usable = wrench-feasible ∩ interference-free (margin 20 mm)")
     from cdpr import plot
@@ -87,7 +98,7 @@ def main():
     print(res)
     fig = plot.robot(robot, pose, model="point", obstacles=room, margin=0.02,
                      title="example_6dof over the table: interfering cables in red")
-    plot.save(fig, str(DOCS / "interference_robot.png"))
+    plot.save(fig, str(figures / "interference_robot.png"))
 
 
 if __name__ == "__main__":

@@ -11,7 +11,7 @@ cargo test --release --quiet --test fuzz -- --nocapture 2>&1 | tee /dev/stderr |
     | awk '{ total += $3 } END { printf "rust fuzz corpus: %d cases\n", total }'
 rust=$(date +%s)
 python -m pytest -q tests/test_fuzz.py
-# Issue 16: the hostile classes that must run in child processes (signals, aborts, RLIMIT_AS).
-python -m pytest -q tests/test_hostile.py tests/test_hostile_lp.py
+# The hostile classes that must run in child processes (signals, aborts, RLIMIT_AS).
+python -m pytest -q tests/test_input_limits.py tests/test_feasibility_lp.py
 end=$(date +%s)
 echo "rust fuzz corpus: $((rust - start)) s; python corpus (${CDPR_FUZZ_EXAMPLES} examples per test): $((end - rust)) s"

@@ -345,7 +345,7 @@ fn cables_in_robot_files_round_trip_and_are_checked() {
         .unwrap_err()
         .to_string()
         .contains("cables.axial_stiffness"));
-    // Rigid robots have no cables table at all, as before.
+    // Rigid robots have no cables table at all.
     assert!(!base.contains("cables"));
 }
 
@@ -419,9 +419,9 @@ fn elastic_equilibrium_needs_finite_stiffness_and_reports_bad_input() {
 }
 
 /// Fuzz seed 2871059052881971639 (cable target): a guess with a huge angle (−1e300 rad) whose
-/// unstrained lengths hold it. `converged` used to be checked before the angles were wrapped,
-/// and rem_euclid by the inexact 2π turned −1e300 into another rotation (0.72 rad): reported
-/// 4e-10 N, 1045 N at the returned pose. Now the reported residual is the returned pose's.
+/// unstrained lengths hold it. Wrapping −1e300 by the inexact 2π gives another rotation
+/// (0.72 rad): `converged` and the residual must be those of the wrapped pose returned (a check
+/// before the wrap would report 4e-10 N where the returned pose has 1045 N).
 #[test]
 fn equilibrium_from_a_huge_angle_reports_the_returned_pose() {
     let q = [

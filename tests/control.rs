@@ -258,7 +258,7 @@ fn the_cable_loop_is_the_equilibrium_and_the_unstrained_lengths() {
                     );
                 }
             }
-            // Rigid cables: the same loop as before.
+            // Rigid cables are accepted and reported as such.
             let rigid = ControlLoop::new(Arc::clone(&robot), settings, &home, &home)
                 .unwrap()
                 .with_cables(CableKind::Rigid, &home, EquilibriumOptions::default())

@@ -1,4 +1,4 @@
-//! Issue 10: errors, never panics or silent garbage, from the public API.
+//! Errors, never panics or silent garbage, from the public API.
 
 use cdpr::presets::{self, Design};
 use cdpr::workspace::Feasibility;

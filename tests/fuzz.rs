@@ -1,4 +1,4 @@
-//! The fuzz corpus (issue 10): random robots of every motion pattern, random and extreme poses,
+//! The fuzz corpus: random robots of every motion pattern, random and extreme poses,
 //! both cable models, every tension method, FK from any start, the control loop, cable mechanics
 //! (elastic and sagging: unstrained lengths, equilibrium, stiffness), and corrupted robot files. The invariant: every call returns `Ok` with a finite answer or `Err`, never a
 //! panic; no NaN in a result that says it succeeded; no `converged` with a residual above

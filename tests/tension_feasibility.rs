@@ -1,5 +1,6 @@
-//! Issue 16: hostile inputs to the public Rust API. Each class gets a result or a documented
-//! error, never a panic, an abort or a wrong answer.
+//! Hostile inputs to the public Rust API (tension feasibility, FK residuals, cable counts, huge
+//! wrenches). Each class gets a result or a documented error, never a panic, an abort or a wrong
+//! answer.
 
 use cdpr::tensions::{distribute, Method, TensionWorkspace};
 use nalgebra::{DMatrix, DVector};

@@ -1,4 +1,4 @@
-"""Issue 16, the most serious class: no silent wrong answer on feasibility. Every method that
+"""No silent wrong answer on feasibility. Every method that
 claims feasibility agrees with an independent LP (SciPy's HiGHS) for every t_max, including
 inf, and a larger upper bound never shrinks the feasible set."""
 

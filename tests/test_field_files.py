@@ -1,4 +1,4 @@
-"""Issue 16 item 5: constructs found in the field's robot files (WireX config/robots, CASPR's SCDM
+"""Constructs found in the field's robot files (WireX config/robots, CASPR's SCDM
 models), reproduced in fixtures of our own (tests/data/hostile_*): each loads, with a warning that
 names what was dropped, or fails with a message that names what cannot be represented."""
 

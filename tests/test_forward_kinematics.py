@@ -190,7 +190,7 @@ def test_batch_fk_reports_each_poses_outcome():
             assert batch.converged[k] == s.converged
             assert batch.residual[k] == s.residual and batch.iterations[k] == s.iterations
     assert any(not isinstance(s, Exception) and s.converged for s in single)
-    # check=True (the default) raises as before: the error of the first failing pose.
+    # check=True (the default) raises the error of the first failing pose.
     first = next(s for s in single if isinstance(s, Exception))
     with pytest.raises(type(first)) as raised:
         robot.forward_kinematics(lengths, model="pulley", guess=desired)

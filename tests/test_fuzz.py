@@ -1,4 +1,4 @@
-"""The Python fuzz corpus (issue 10): the public API with random shapes, dtypes, memory orders
+"""The Python fuzz corpus: the public API with random shapes, dtypes, memory orders
 and values, and random or corrupted robot files (TOML, JSON, .wcrfx, CASPR XML).
 
 The invariant: every call returns a finite answer or raises a documented exception (a
@@ -184,7 +184,7 @@ def test_fuzz_wirex_and_caspr_files(stem, kind, data, tmp_path_factory):
             assert finite(lengths)
 
 
-# -- issue 16: deep and self-referencing structures, mutated buffers, huge sizes, huge angles --
+# -- deep and self-referencing structures, mutated buffers, huge sizes, huge angles --
 
 def nested(draw_depth, leaf, kind):
     value = leaf

@@ -1,4 +1,4 @@
-"""Issue 16: hostile input, each class run in a child process (under RLIMIT_AS where memory is
+"""Hostile input, each class run in a child process (under RLIMIT_AS where memory is
 the point). Every case must end in a result or a documented exception: never a signal, an abort,
 a PanicException or a hang."""
 

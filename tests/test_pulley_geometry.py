@@ -15,7 +15,7 @@ EXAMPLES = ROOT / "examples"
 
 def test_the_pose_with_a_negative_pulley_length_is_a_geometry_error(capsys):
     robot = cdpr.presets.seed_planar()
-    # Before: cable 1 had length -0.0128 m (its platform point above and right of its pulley).
+    # Cable 1's platform point is above and right of its pulley: the wrap would be negative.
     with pytest.raises(cdpr.GeometryError, match="cable 1: .*before its top"):
         robot.inverse_kinematics([0.258, 0.6], model="pulley")
     code, out, err = cli(capsys, "ik", "seed_planar", 0.258, 0.6, "--model", "pulley")

@@ -1,4 +1,4 @@
-"""The study's and the workspace's results are the core's objects (issue 15): they come from
+"""The study's and the workspace's results are the core's objects: they come from
 ``cdpr._core``, pickle (across processes, as Dask sends them), and their derived values agree
 with NumPy references. Batch FK reports each pose's outcome instead of raising on the first
 pose without a geometry, and the error map needs no pose-by-pose fallback."""

@@ -1,4 +1,5 @@
-"""Issue 10: documented errors, never silent garbage, crashes or other exception types."""
+"""Robot calls with bad input or too much of it: documented errors, never silent garbage, crashes
+or other exception types; threads sharing a robot; preset constants from the core."""
 
 import threading
 
