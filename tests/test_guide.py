@@ -101,10 +101,20 @@ def test_the_readme_runs(tmp_path, monkeypatch):
     for k, (kind, text) in enumerate(blocks(README)):
         if kind == "python":
             exec(compile(text, f"README.md, python block {k}", "exec"), namespace)
-        elif kind == "toml":
+        elif kind == "toml" and text.startswith("format = 1"):   # a whole robot file
             (tmp_path / "readme_robot.toml").write_text(text)
             robot = cdpr.Robot.from_file(tmp_path / "readme_robot.toml")
             assert robot == cdpr.Robot.from_file(ROOT / "examples" / f"{robot.name}.toml")
+        elif kind == "toml" and text.startswith("# room.toml"):  # an obstacle file
+            (tmp_path / "room.toml").write_text(text)
+            shutil.copy(ROOT / "examples" / "table.stl", tmp_path / "table.stl")
+            room = cdpr.read_obstacles(tmp_path / "room.toml")
+            assert repr(room) == repr(cdpr.read_obstacles(ROOT / "examples" / "room.toml"))
+        elif kind == "toml":                                    # tables added to a robot file
+            (tmp_path / "with_tables.toml").write_text((ROOT / "examples" / "example_6dof.toml").read_text() + text)
+            robot = cdpr.Robot.from_file(tmp_path / "with_tables.toml")
+            assert robot.to_dict()["cables"]["diameter"] == [0.01] * robot.n_cables
+            assert robot.to_dict()["platform_body"]["size"] == [0.6, 0.5, 0.4]
         elif kind == "bash":
             for line in text.splitlines():
                 for command in line.partition("#")[0].split(";"):
@@ -120,7 +130,7 @@ def test_the_readme_runs(tmp_path, monkeypatch):
         else:
             continue
         counts[kind] += kind != "bash"
-    assert counts["python"] >= 4 and counts["toml"] == 1 and counts["bash"] >= 10, counts
+    assert counts["python"] >= 4 and counts["toml"] == 3 and counts["bash"] >= 10, counts
     assert (tmp_path / "my_robot.toml").exists() and (tmp_path / "robot.png").stat().st_size > 10_000
 
 
