@@ -8,6 +8,7 @@ import re
 import subprocess
 import sys
 
+import numpy as np
 import pytest
 
 import cdpr
@@ -118,3 +119,18 @@ def test_a_sweep_of_a_robot_file_says_so():
                          capture_output=True, text=True, timeout=120)
     assert out.returncode == 2 and "this is a robot file, not a sweep spec" in out.stderr
     assert out.stderr.count(str(EXAMPLES / "planar_1r2t.toml")) == 1 and "unknown keys" not in out.stderr
+
+
+def test_the_bench_table_columns_line_up_with_long_names():
+    from cdpr import bench
+
+    times = np.array([1000.0, 2000.0]), np.array([3000.0, 4000.0])
+    rows = [bench.Row("seed_planar", "cable_lengths", *times, np.array([9000.0])),
+            bench.Row("example_6dof_bounds_active", "loop_step", *times, None)]
+    lines = bench.format_bench(rows).splitlines()
+    # Every column starts where the header's does: "Rust p50" ends at the same place on each line.
+    end = lines[0].index("Rust p50") + len("Rust p50")
+    for line in lines[2:]:
+        assert line[end - 1] != " " and line[end] == " ", line
+        assert line.split()[2] == "1.500", line
+    assert lines[3].startswith("example_6dof_bounds_active loop_step ")

@@ -243,14 +243,17 @@ def _us(values: Optional[np.ndarray], q: float) -> float:
 
 def format_bench(rows: Sequence[Row]) -> str:
     """One line per (robot, call): p50 and p99 in µs of Rust, Python and NumPy/SciPy, and the ratios."""
-    header = (f"{'robot':<13} {'call':<20} {'Rust p50':>9} {'p99':>7} {'Python p50':>11} {'p99':>7} "
+    # The name columns are as wide as their longest entry (e.g. example_6dof_bounds_active).
+    rw = max([len("robot"), *(len(row.robot) for row in rows)])
+    cw = max([len("call"), *(len(row.call) for row in rows)])
+    header = (f"{'robot':<{rw}} {'call':<{cw}} {'Rust p50':>9} {'p99':>7} {'Python p50':>11} {'p99':>7} "
               f"{'Py−Rust':>8} {'Py/Rust':>8} {'NumPy p50':>10} {'NumPy/Py':>9}")
     lines = [header, "-" * len(header)]
     for row in rows:
         rust50, rust99, py50, py99 = _us(row.rust, 50), _us(row.rust, 99), _us(row.python, 50), _us(row.python, 99)
         numpy50 = _us(row.numpy, 50)
         reference = f"{numpy50:10.1f} {numpy50 / py50:8.0f}×" if row.numpy is not None else f"{'':10} {'':9}"
-        lines.append(f"{row.robot:<13} {row.call:<20} {rust50:9.3f} {rust99:7.3f} {py50:11.3f} {py99:7.3f} "
+        lines.append(f"{row.robot:<{rw}} {row.call:<{cw}} {rust50:9.3f} {rust99:7.3f} {py50:11.3f} {py99:7.3f} "
                      f"{py50 - rust50:8.3f} {py50 / rust50:7.2f}× {reference}")
     return "\n".join(lines)
 
