@@ -7,5 +7,5 @@ set -euo pipefail
 CALLER_DIR=$PWD
 source "$(dirname "${BASH_SOURCE[0]}")/env.sh"
 cd "$CALLER_DIR"
-echo "== the tracking-error study (python -m cdpr study $*)" >&2
+echo "== the tracking-error study (python -m cdpr study${*:+ $*})" >&2
 python -m cdpr study "$@"
