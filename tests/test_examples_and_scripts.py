@@ -72,3 +72,31 @@ def test_docs_link_the_users_conventions():
 def test_setup_is_quiet():
     script = (ROOT / "scripts" / "env.sh").read_text()
     assert re.search(r"maturin develop --release --quiet >\"\$build_log\" 2>&1", script)
+
+
+def test_the_interference_example_writes_only_into_its_out_folder(tmp_path, monkeypatch):
+    """examples/interference_6dof.py writes its room, its STL and its figures into --out, and
+    leaves the checkout (docs/ figures, the shipped room) as it was. Run on a coarse grid."""
+    pytest.importorskip("matplotlib")
+    import importlib.util
+
+    import matplotlib
+
+    matplotlib.use("Agg")
+    spec = importlib.util.spec_from_file_location("interference_6dof", EXAMPLES / "interference_6dof.py")
+    example = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(example)
+    grid = cdpr.workspace.grid
+    monkeypatch.setattr(cdpr.workspace, "grid", lambda *a, **k: grid(*a, **{**k, "resolution": 0.75}))
+    watched = [ROOT / "docs" / "interference_workspace.png", ROOT / "docs" / "interference_robot.png",
+               ROOT / "python" / "cdpr" / "examples" / "room.toml", ROOT / "python" / "cdpr" / "examples" / "table.stl"]
+    before = [(p.stat().st_mtime_ns, p.read_bytes()) for p in watched]
+    monkeypatch.chdir(tmp_path)
+    example.main(["--out", "run"])
+    assert sorted(os.listdir(tmp_path)) == ["run"]
+    assert sorted(os.listdir(tmp_path / "run")) == ["interference_robot.png", "interference_workspace.png",
+                                                    "room.toml", "table.stl"]
+    # The room it writes is the one the package ships.
+    assert (tmp_path / "run" / "room.toml").read_bytes() == watched[2].read_bytes()
+    assert (tmp_path / "run" / "table.stl").read_bytes() == watched[3].read_bytes()
+    assert [(p.stat().st_mtime_ns, p.read_bytes()) for p in watched] == before
