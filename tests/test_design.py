@@ -21,7 +21,7 @@ def radius_designs(n=6):
     return D.Designs.grid(builder, r=np.linspace(0.0, 0.045, n))
 
 
-METRICS = (D.ErrorMap(resolution=0.02), D.FeasibleWorkspace(resolution=0.02),
+METRICS = (D.ErrorMapMetric(resolution=0.02), D.FeasibleWorkspace(resolution=0.02),
            D.TrajectoryTensions(rate=10.0), D.ConditionNumber(resolution=0.02))
 
 
@@ -41,7 +41,7 @@ def negative_metric(robot):
 def test_radius_zero_is_the_conventional_design_and_30mm_is_exact():
     designs = radius_designs(4)  # 0, 15, 30, 45 mm
     assert designs.build(0) == _without_platform(presets.seed_planar("reflective"))
-    table = D.sweep(designs, [D.ErrorMap(resolution=0.02)])
+    table = D.sweep(designs, [D.ErrorMapMetric(resolution=0.02)])
     conventional = cdpr.study.error_map(presets.seed_planar("conventional"), resolution=0.02)
     assert table["error_max"][0] == pytest.approx(conventional.max, rel=1e-12)
     assert table["error_max"][2] == 0.0
@@ -86,7 +86,7 @@ def test_samples_are_seeded_and_within_ranges():
 
 def test_failing_design_is_reported_not_raised():
     designs = D.Designs.grid(crooked_builder, r=[0.0, 0.03, 0.045])
-    table = D.sweep(designs, [D.ErrorMap(resolution=0.02), negative_metric])
+    table = D.sweep(designs, [D.ErrorMapMetric(resolution=0.02), negative_metric])
     assert table["error"][2].startswith("design: ValueError: no such pulley")
     assert math.isnan(table["error_max"][2]) and math.isnan(table["negative_metric"][2])
     # A failing metric blanks only its own columns.
@@ -158,14 +158,14 @@ def test_cluster_gives_the_local_table(client):
 
 def test_cluster_reports_failing_designs(client):
     designs = D.Designs.grid(crooked_builder, r=[0.0, 0.045])
-    table = D.sweep(designs, [D.ErrorMap(resolution=0.02), negative_metric], client=client)
-    assert D.tables_equal(table, D.sweep(designs, [D.ErrorMap(resolution=0.02), negative_metric]))
+    table = D.sweep(designs, [D.ErrorMapMetric(resolution=0.02), negative_metric], client=client)
+    assert D.tables_equal(table, D.sweep(designs, [D.ErrorMapMetric(resolution=0.02), negative_metric]))
     assert table["error"][1].startswith("design: ValueError")
 
 
 def test_cluster_sweeps_robot_lists(client):
     robots = [presets.seed_planar(), presets.seed_spatial("reflective")]
-    metrics = [D.ErrorMap(resolution=0.05)]
+    metrics = [D.ErrorMapMetric(resolution=0.05)]
     assert D.tables_equal(D.sweep(robots, metrics), D.sweep(robots, metrics, client=client))
 
 
