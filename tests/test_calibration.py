@@ -405,7 +405,7 @@ def test_pulley_radii_and_the_calibrated_robot_file(tmp_path):
     d["frame_pulleys"]["radius"] = (0.03 + rng.uniform(-0.002, 0.002, 8)).tolist()
     truth = cdpr.Robot.from_dict(d)
     poses = np.column_stack([rng.uniform(-0.1, 0.1, (50, 2)), rng.uniform(0.15, 0.4, 50), rng.uniform(-0.4, 0.4, 50)])
-    readings = truth.cable_lengths(poses, "pulley") + rng.normal(0, 2e-5, (50, 8))
+    readings = truth.cable_lengths(poses, model="pulley") + rng.normal(0, 2e-5, (50, 8))
     cal = cdpr.calibrate(nominal, readings, poses=poses, model="pulley", free=("frame_anchors", "offsets", "pulley_radii"))
     assert cal.converged
     radii = np.asarray(cal.robot.frame_pulleys.radius)
@@ -495,8 +495,8 @@ def test_cli_calibrate_writes_the_robot_the_report_and_the_plot(tmp_path, capsys
     import matplotlib
 
     matplotlib.use("Agg")
-    from cdpr.__main__ import main
-    from cdpr.calibration_cli import anchor_exaggeration
+    from cdpr.cli import main
+    from cdpr.cli.calibration import anchor_exaggeration
 
     folder = Path(__file__).parent.parent / "examples"
     fix = ",".join(f"frame_anchors[{i}].{'xyz'[a]}" for i, a in GAUGE6)

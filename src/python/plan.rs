@@ -6,9 +6,9 @@ use numpy::ndarray::Array2;
 use numpy::{IntoPyArray, PyArray1};
 use pyo3::prelude::*;
 
-use super::convert::{floats, shape_text, slice, Int};
+use super::args::{float, floats, int, parse_model, shape_text, slice};
 use super::names::parse_method;
-use super::robot::{parse_model, PyRobot};
+use super::robot::PyRobot;
 use super::study_results::Trajectory;
 use super::{to_py_err, ConvergenceError, InfeasibleError, InvalidInputError};
 use crate::model::Robot;
@@ -216,8 +216,9 @@ impl PyPlan {
     }
 
     /// Samples at `rate` Hz from 0 to the duration (both included), each verified.
-    #[pyo3(signature = (rate=1000.0, *, method="exact"))]
-    fn sample(&self, py: Python<'_>, rate: f64, method: &str) -> PyResult<PlannedTrajectory> {
+    #[pyo3(signature = (rate=None, *, method="exact"))]
+    fn sample(&self, py: Python<'_>, rate: Option<&Bound<'_, PyAny>>, method: &str) -> PyResult<PlannedTrajectory> {
+        let rate = rate.map_or(Ok(1000.0), |r| float("rate", r))?;
         let method_kind = parse_method(method)?;
         let robot = Arc::clone(&self.robot);
         let plan = &self.plan;
@@ -292,29 +293,35 @@ impl PyPlan {
 
 /// `cdpr.plan` (see `cdpr/_core.pyi`).
 #[pyfunction]
-#[pyo3(signature = (robot, path, *, model="point", grid=Int(1000), velocity_limits=None, acceleration_limits=None, cable_speed_limits=None, tension_rate_limits=None, wrench=None, start_speed=0.0, end_speed=0.0))]
+#[pyo3(signature = (robot, path, *, model="point", grid=None, velocity_limits=None, acceleration_limits=None, cable_speed_limits=None, tension_rate_limits=None, wrench=None, start_speed=None, end_speed=None))]
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn plan(
     py: Python<'_>,
     robot: &Bound<'_, PyRobot>,
     path: &Bound<'_, PyAny>,
     model: &str,
-    grid: Int,
+    grid: Option<&Bound<'_, PyAny>>,
     velocity_limits: Option<&Bound<'_, PyAny>>,
     acceleration_limits: Option<&Bound<'_, PyAny>>,
     cable_speed_limits: Option<&Bound<'_, PyAny>>,
     tension_rate_limits: Option<&Bound<'_, PyAny>>,
     wrench: Option<&Bound<'_, PyAny>>,
-    start_speed: f64,
-    end_speed: f64,
+    start_speed: Option<&Bound<'_, PyAny>>,
+    end_speed: Option<&Bound<'_, PyAny>>,
 ) -> PyResult<PyPlan> {
+    let grid = match grid {
+        Some(g) => int("grid", g)?,
+        None => 1000,
+    };
+    let speed = |name: &str, v: Option<&Bound<'_, PyAny>>| v.map_or(Ok(0.0), |v| float(name, v));
+    let (start_speed, end_speed) = (speed("start_speed", start_speed)?, speed("end_speed", end_speed)?);
     let robot = Arc::clone(&robot.get().robot);
     let (dof, n) = (robot.dof(), robot.n_cables());
-    let grid = usize::try_from(grid.0)
+    let grid = usize::try_from(grid)
         .ok()
         .filter(|g| (2..=core::MAX_GRID).contains(g))
         .ok_or_else(|| {
-            InvalidInputError::new_err(format!("grid: must be 2 ..= {} points, got {}", core::MAX_GRID, grid.0))
+            InvalidInputError::new_err(format!("grid: must be 2 ..= {} points, got {grid}", core::MAX_GRID))
         })?;
     let (waypoints, source) = match path.cast::<Trajectory>() {
         Ok(t) => {
@@ -349,7 +356,7 @@ pub(crate) fn plan(
     }
     let external = match wrench.filter(|w| !w.is_none()) {
         Some(w) => {
-            let array = super::convert::vector("wrench", w, dof)?;
+            let array = super::args::vector("wrench", w, dof)?;
             Some(slice(&array).to_vec())
         }
         None => None,
