@@ -112,7 +112,7 @@ def test_cable_speeds_and_lengths_agree_with_the_kinematics():
     # Tensions solve the dynamics: A·t = w of the core's inverse dynamics.
     for k in range(0, len(traj.time), 97):
         W = robot.structure_matrix(traj.poses[k])
-        w = robot.inverse_dynamics(traj.poses[k], traj.velocities[k], traj.accelerations[k])
+        w = robot.inverse_dynamics(traj.poses[k], velocity=traj.velocities[k], acceleration=traj.accelerations[k])
         np.testing.assert_allclose(W @ traj.tensions[k], w, atol=1e-8)
 
 
@@ -217,7 +217,7 @@ def toppra_duration(robot, plan, grid_points):
     t_min, t_max = robot.tension_limits
 
     def inv_dyn(q, qd, qdd):
-        return robot.inverse_dynamics(q, qd, qdd)
+        return robot.inverse_dynamics(q, velocity=qd, acceleration=qdd)
 
     def F(q):
         return zonotope_hrep(robot.structure_matrix(q), t_min, t_max)[0]
@@ -285,7 +285,7 @@ def test_a_retimed_trajectory_is_a_reference_for_the_control_loop():
     assert isinstance(traj, cdpr.trajectory.Trajectory)
     assert traj.shape == "circle" and traj.motion == "2T"
     assert pickle.loads(pickle.dumps(traj)).poses.shape == traj.poses.shape
-    loop = robot.control_loop(start=traj.poses[0])
+    loop = robot.control_loop(start=traj.poses[0], cable="rigid")
     for k in range(0, len(traj.time), 10):
         state = loop.step(robot.cable_lengths(traj.poses[k]), traj.poses[k],
                           velocity=traj.velocities[k], acceleration=traj.accelerations[k])
@@ -377,3 +377,30 @@ def test_infeasible_paths_and_speeds_name_what_binds():
     cdpr.plan(robot, good, end_speed=largest * (1 - 1e-6), velocity_limits=0.5)
     with pytest.raises(cdpr.InfeasibleError, match="end_speed"):
         cdpr.plan(robot, good, end_speed=largest * (1 + 1e-3), velocity_limits=0.5)
+
+
+# ----------------------------------------------------------------------------- command line
+
+def test_cli_plans_waypoints_from_a_csv(tmp_path, capsys):
+    import json
+
+    from cdpr.cli import main
+
+    pytest.importorskip("matplotlib")
+    csv = tmp_path / "waypoints.csv"
+    csv.write_text("x,y\n0.0,0.26\n0.03,0.30\n0.0,0.33\n")
+    out, png = tmp_path / "plan.csv", tmp_path / "plan.png"
+    code = main(["plan", "seed_planar", str(csv), "--rate", "500", "--out", str(out), "--json", "--plot", str(png)])
+    assert code == 0
+    answer = json.loads(capsys.readouterr().out.strip().splitlines()[-1])
+    assert answer["duration"] > 0 and answer["samples"] == len(np.loadtxt(out, delimiter=",", skiprows=1))
+    assert png.stat().st_size > 10_000
+    t_min, t_max = cdpr.presets.seed_planar("conventional").tension_limits
+    assert answer["tension_min"] >= t_min.min() - 1e-9 and answer["tension_max"] <= t_max.max() + 1e-9
+    bad = tmp_path / "bad.csv"
+    bad.write_text("0.0,0.26,1.0\n")
+    assert main(["plan", "seed_planar", str(bad)]) == 2
+    assert main(["plan", "seed_planar", str(tmp_path / "missing.csv")]) == 2
+    far = tmp_path / "far.csv"
+    far.write_text("1.0,0.6\n2.0,0.6\n")
+    assert main(["plan", "seed_planar", str(far)]) == 1

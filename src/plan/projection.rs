@@ -47,7 +47,10 @@ impl Line {
     /// The normalised half-plane a·u + b·x ≤ c. `Err(())` when (a, b) is zero and c < 0
     /// (violated everywhere), `Ok(None)` when it holds everywhere.
     pub fn new(a: f64, b: f64, c: f64, source: Source) -> Result<Option<Line>, ()> {
-        let norm = a.hypot(b);
+        let norm = match (a * a + b * b).sqrt() {
+            n if n.is_finite() && n > 1e-150 => n,
+            _ => a.hypot(b),
+        };
         if c == f64::INFINITY {
             return Ok(None);
         }
