@@ -14,7 +14,10 @@ use nalgebra::{DMatrix, Vector3};
 fn vertical_2t(half_width: f64, height: f64, mass: f64, t_min: f64, t_max: f64) -> Robot {
     let mut spec = RobotSpec::point(
         Motion::T2,
-        vec![Vector3::new(-half_width, height, 0.0), Vector3::new(half_width, height, 0.0)],
+        vec![
+            Vector3::new(-half_width, height, 0.0),
+            Vector3::new(half_width, height, 0.0),
+        ],
         vec![Vector3::zeros(), Vector3::zeros()],
     );
     spec.mass = mass;
@@ -84,7 +87,9 @@ fn check_projection(robot: &Robot, home: &[f64], spread: f64) {
     let (mut inside_count, mut outside_count) = (0, 0);
     for _ in 0..20 {
         let q: Vec<f64> = home.iter().map(|&h| h + rng.uniform(-spread, spread)).collect();
-        robot.structure_matrix_mut(&q, cdpr::CableModel::Point, &mut data).unwrap();
+        robot
+            .structure_matrix_mut(&q, cdpr::CableModel::Point, &mut data)
+            .unwrap();
         let w: DMatrix<f64> = data.structure().clone();
         let a: Vec<f64> = (0..dof).map(|_| rng.uniform(-5.0, 5.0)).collect();
         let b: Vec<f64> = (0..dof).map(|_| rng.uniform(-5.0, 5.0)).collect();
@@ -111,17 +116,15 @@ fn check_projection(robot: &Robot, home: &[f64], spread: f64) {
             polygon
                 .vertices
                 .iter()
-                .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), v| (lo.min(v[0]), hi.max(v[0])))
+                .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), v| {
+                    (lo.min(v[0]), hi.max(v[0]))
+                })
         };
         for _ in 0..200 {
             let width = (u_span.1 - u_span.0).max(1e-6);
             let u = rng.uniform(u_span.0 - 0.3 * width, u_span.1 + 0.3 * width);
             let x = rng.uniform(0.0, x_hi.max(x_lo) * 1.3 + 1e-6);
-            let inside = !empty
-                && polygon
-                    .lines
-                    .iter()
-                    .all(|l| l.a * u + l.b * x - l.c <= 0.0);
+            let inside = !empty && polygon.lines.iter().all(|l| l.a * u + l.b * x - l.c <= 0.0);
             let margin = if empty {
                 f64::INFINITY
             } else {
@@ -155,7 +158,10 @@ fn check_projection(robot: &Robot, home: &[f64], spread: f64) {
             }
         }
     }
-    assert!(inside_count > 100 && outside_count > 100, "{inside_count} inside, {outside_count} outside");
+    assert!(
+        inside_count > 100 && outside_count > 100,
+        "{inside_count} inside, {outside_count} outside"
+    );
     let _ = robot;
 }
 
@@ -211,7 +217,13 @@ fn the_vertical_move_matches_its_closed_form() {
         let h = 1.0 / k as f64;
         (0..=k)
             .map(|i| {
-                let c = if i == 0 || i == k { 1.0 } else if i % 2 == 1 { 4.0 } else { 2.0 };
+                let c = if i == 0 || i == k {
+                    1.0
+                } else if i % 2 == 1 {
+                    4.0
+                } else {
+                    2.0
+                };
                 c * f(i as f64 * h)
             })
             .sum::<f64>()
@@ -277,7 +289,10 @@ fn samples_are_verified() {
     for k in [10, samples.time.len() / 2] {
         for i in 0..n {
             let fd = (samples.lengths[(k + 1) * n + i] - samples.lengths[(k - 1) * n + i]) / (2.0 * dt);
-            assert!((fd - samples.cable_speeds[k * n + i]).abs() < 1e-3, "cable {i} sample {k}");
+            assert!(
+                (fd - samples.cable_speeds[k * n + i]).abs() < 1e-3,
+                "cable {i} sample {k}"
+            );
         }
     }
 }
@@ -314,7 +329,10 @@ fn bad_input_is_an_error() {
     // Level with the frame anchors and outside them, the cables pull down: no speed holds a
     // horizontal line there.
     let low = SplinePath::new(Motion::T2, &[1.0, 0.6, 2.0, 0.6]).unwrap();
-    assert!(matches!(plan(&robot, low, &PlanOptions::default()), Err(PlanError::Infeasible { .. })));
+    assert!(matches!(
+        plan(&robot, low, &PlanOptions::default()),
+        Err(PlanError::Infeasible { .. })
+    ));
 }
 
 #[test]
@@ -364,11 +382,23 @@ fn debug_refinement() {
         }
         let path = SplinePath::new(Motion::R1T3, &waypoints).unwrap();
         for grid in [200, 2000, 20000] {
-            let options = PlanOptions { grid, ..PlanOptions::default() };
+            let options = PlanOptions {
+                grid,
+                ..PlanOptions::default()
+            };
             match plan(&robot, path.clone(), &options) {
                 Ok(p) => {
                     let r = p.sample(&robot, 1000.0, Method::Exact);
-                    println!("grid {grid}: duration {} sample {:?}", p.duration(), r.map(|(p, o)| (p.duration(), o.refinements, p.margins.iter().cloned().fold(0.0, f64::max))).map_err(|e| e.to_string()));
+                    println!(
+                        "grid {grid}: duration {} sample {:?}",
+                        p.duration(),
+                        r.map(|(p, o)| (
+                            p.duration(),
+                            o.refinements,
+                            p.margins.iter().cloned().fold(0.0, f64::max)
+                        ))
+                        .map_err(|e| e.to_string())
+                    );
                 }
                 Err(e) => println!("grid {grid}: {e}"),
             }
@@ -376,5 +406,8 @@ fn debug_refinement() {
     }
     let planar = cdpr::presets::seed_planar(cdpr::presets::Design::Conventional);
     let low = SplinePath::new(Motion::T2, &[1.0, 0.6, 2.0, 0.6]).unwrap();
-    println!("{:?}", plan(&planar, low, &PlanOptions::default()).map(|p| p.duration()));
+    println!(
+        "{:?}",
+        plan(&planar, low, &PlanOptions::default()).map(|p| p.duration())
+    );
 }

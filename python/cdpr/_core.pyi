@@ -55,6 +55,10 @@ __all__ = [
     "read_obstacles",
     "_calibrate",
     "_calibration_information",
+    "plan",
+    "Plan",
+    "PlanPath",
+    "PlannedTrajectory",
 ]
 
 __version__: str
@@ -1040,6 +1044,7 @@ class WorkspaceGrid:
 # ---------------------------------------------------------------------------------------------
 # Time-optimal planning (cdpr.plan; docs/planning.md)
 
+@final
 class PlanPath:
     """The geometric path q(s), s ∈ [0, 1], of a plan: a C² natural cubic spline through the
     waypoints in the pose coordinates (angles unwrapped), s proportional to the chord length."""
@@ -1054,6 +1059,7 @@ class PlanPath:
     def waypoints(self) -> _F64:
         """The waypoints (K, dof), angles unwrapped."""
 
+@final
 class PlannedTrajectory:
     """The samples of a plan, from 0 to the duration (both included; the last interval may be
     shorter). Every sample is verified: the exact tension distribution is feasible and the
@@ -1101,6 +1107,7 @@ class PlannedTrajectory:
         """The same samples as a ``Trajectory`` (a reference for the closed loop). A re-timed
         ``Trajectory`` keeps its shape, size, centre and plane; waypoints give shape "path"."""
 
+@final
 class Plan:
     """A time-optimal re-timing of a path within the tension limits (``cdpr.plan``)."""
 
@@ -1125,7 +1132,7 @@ class Plan:
     def path(self) -> PlanPath: ...
     @property
     def model(self) -> str: ...
-    def sample(self, rate: float = ..., *, method: str = "exact") -> PlannedTrajectory:
+    def sample(self, rate: Optional[float] = None, *, method: str = "exact") -> PlannedTrajectory:
         """Samples at ``rate`` Hz (default 1000), each verified with the exact tension distribution (tensions
         returned by ``method``). Where a sample fails, the grid points around it are tightened
         and the plan re-solved (``refinements``; ``duration`` then grows slightly)."""
@@ -1135,14 +1142,14 @@ def plan(
     path: Any,
     *,
     model: str = "point",
-    grid: int = ...,
+    grid: Optional[int] = None,
     velocity_limits: Optional[_ArrayLike] = None,
     acceleration_limits: Optional[_ArrayLike] = None,
     cable_speed_limits: Optional[_ArrayLike] = None,
     tension_rate_limits: Optional[_ArrayLike] = None,
     wrench: Optional[_ArrayLike] = None,
-    start_speed: float = ...,
-    end_speed: float = ...,
+    start_speed: Optional[float] = None,
+    end_speed: Optional[float] = None,
 ) -> Plan:
     """The fastest re-timing of ``path`` ((K, dof) waypoints, or a ``Trajectory`` whose poses are
     re-timed) that keeps every tension within the robot's limits. Defaults: ``grid=1000``,

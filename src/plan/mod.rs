@@ -83,7 +83,12 @@ pub enum PlanError {
     /// Invalid input, or the cable geometry is undefined on the path.
     Core(CdprError),
     /// No speed carries out the path at s (pose q); `binding` names the constraint.
-    Infeasible { s: f64, pose: Vec<f64>, binding: String, reason: &'static str },
+    Infeasible {
+        s: f64,
+        pose: Vec<f64>,
+        binding: String,
+        reason: &'static str,
+    },
     /// The start or end speed is outside the speeds that work, [lo, hi] (ṡ).
     Speed { end: bool, given: f64, lo: f64, hi: f64 },
     /// Nothing bounds ṡ (infinite tension limits and no velocity limit).
@@ -107,7 +112,12 @@ impl fmt::Display for PlanError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
             PlanError::Core(e) => write!(f, "{e}"),
-            PlanError::Infeasible { s, pose, binding, reason } => write!(
+            PlanError::Infeasible {
+                s,
+                pose,
+                binding,
+                reason,
+            } => write!(
                 f,
                 "no speed carries out the path at s = {s:.6} (pose {}): {reason}; binding: {binding}",
                 numbers(pose)
@@ -186,7 +196,9 @@ fn check_limits(name: &'static str, values: &Option<Vec<f64>>, len: usize) -> Re
 pub fn validate(robot: &Robot, options: &PlanOptions) -> Result<(), PlanError> {
     let (dof, n) = (robot.dof(), robot.n_cables());
     if options.grid < 2 || options.grid > MAX_GRID {
-        return Err(CdprError::invalid("grid", format!("must be 2 ..= {MAX_GRID} points, got {}", options.grid)).into());
+        return Err(
+            CdprError::invalid("grid", format!("must be 2 ..= {MAX_GRID} points, got {}", options.grid)).into(),
+        );
     }
     check_limits("velocity_limits", &options.velocity_limits, dof)?;
     check_limits("acceleration_limits", &options.acceleration_limits, dof)?;
@@ -286,7 +298,11 @@ impl Scratch {
 
 fn binding_name(robot: &Robot, source: Source) -> String {
     match source {
-        Source::Tension(i) => format!("cable {i} (tension limits {} ..= {} N)", robot.tension_min()[i], robot.tension_max()[i]),
+        Source::Tension(i) => format!(
+            "cable {i} (tension limits {} ..= {} N)",
+            robot.tension_min()[i],
+            robot.tension_max()[i]
+        ),
         Source::Range => "the structure matrix is rank deficient: no tensions balance the wrench".to_string(),
         Source::Velocity(j) => format!("velocity limit of coordinate {j}"),
         Source::Acceleration(j) => format!("acceleration limit of coordinate {j}"),
@@ -327,10 +343,14 @@ pub(crate) fn point_polygon(
         a[r] -= c[r];
         b[r] -= c[r];
     }
-    if let Err(source) =
-        sc.projector
-            .tension_lines(&sc.data.structure, &a[..dof], &b[..dof], &c[..dof], &sc.t_min, &sc.t_max)
-    {
+    if let Err(source) = sc.projector.tension_lines(
+        &sc.data.structure,
+        &a[..dof],
+        &b[..dof],
+        &c[..dof],
+        &sc.t_min,
+        &sc.t_max,
+    ) {
         return Ok(Err(source));
     }
     let lines = &mut sc.projector.lines;
@@ -355,7 +375,12 @@ pub(crate) fn point_polygon(
     if let Some(acc) = &options.acceleration_limits {
         for j in 0..dof {
             for sign in [1.0, -1.0] {
-                let line = Line::new(sign * sc.dq[j], sign * sc.ddq[j], keep * acc[j], Source::Acceleration(j));
+                let line = Line::new(
+                    sign * sc.dq[j],
+                    sign * sc.ddq[j],
+                    keep * acc[j],
+                    Source::Acceleration(j),
+                );
                 if let Err(e) = push(line, Source::Acceleration(j)) {
                     return Ok(Err(e));
                 }
@@ -428,7 +453,13 @@ fn build(
     for i in 0..count - 1 {
         let delta = grid[i + 1] - grid[i];
         let margin_mid = margins[i].max(margins[i + 1]);
-        point(grid[i] + 0.5 * delta, caps[i].min(caps[i + 1]), margin_mid, sc, &mut shifted[0].1)?;
+        point(
+            grid[i] + 0.5 * delta,
+            caps[i].min(caps[i + 1]),
+            margin_mid,
+            sc,
+            &mut shifted[0].1,
+        )?;
         point(grid[i + 1], caps[i + 1], margins[i + 1], sc, &mut shifted[1].1)?;
         interval.reset();
         for line in &current {
@@ -449,7 +480,8 @@ fn build(
                     }
                 };
                 if !interval.clip(&moved) {
-                    let (mut q, mut a, mut b) = (vec![0.0; robot.dof()], vec![0.0; robot.dof()], vec![0.0; robot.dof()]);
+                    let (mut q, mut a, mut b) =
+                        (vec![0.0; robot.dof()], vec![0.0; robot.dof()], vec![0.0; robot.dof()]);
                     path.evaluate(grid[i], &mut q, &mut a, &mut b);
                     return Err(PlanError::Infeasible {
                         s: grid[i],
@@ -497,13 +529,24 @@ pub fn plan(robot: &Robot, path: SplinePath, options: &PlanOptions) -> Result<Pl
     if path.dof() != robot.dof() {
         return Err(CdprError::invalid(
             "path",
-            format!("expected (K, {}) waypoints for motion {}, got dof {}", robot.dof(), robot.motion().name(), path.dof()),
+            format!(
+                "expected (K, {}) waypoints for motion {}, got dof {}",
+                robot.dof(),
+                robot.motion().name(),
+                path.dof()
+            ),
         )
         .into());
     }
     let count = options.grid;
     let grid: Vec<f64> = (0..count)
-        .map(|i| if i + 1 == count { 1.0 } else { i as f64 / (count - 1) as f64 })
+        .map(|i| {
+            if i + 1 == count {
+                1.0
+            } else {
+                i as f64 / (count - 1) as f64
+            }
+        })
         .collect();
     let margins = vec![0.0; grid.len()];
     plan_on_grid(robot, path, options, grid, margins)
@@ -657,7 +700,13 @@ fn solve(
 
 /// The tension-rate check on the grid (exact distribution at each grid point); lowers the caps
 /// where a rate is exceeded. Returns whether it changed anything.
-fn tighten_rates(robot: &Robot, plan: &mut Plan, limits: &[f64], caps: &mut [f64], sc: &mut Scratch) -> Result<bool, PlanError> {
+fn tighten_rates(
+    robot: &Robot,
+    plan: &mut Plan,
+    limits: &[f64],
+    caps: &mut [f64],
+    sc: &mut Scratch,
+) -> Result<bool, PlanError> {
     let (dof, n) = (robot.dof(), robot.n_cables());
     let count = plan.grid.len();
     let mut tensions = vec![0.0; count * n];
@@ -670,9 +719,19 @@ fn tighten_rates(robot: &Robot, plan: &mut Plan, limits: &[f64], caps: &mut [f64
             v[j] = sc.dq[j] * sd;
             a[j] = sc.dq[j] * u + sc.ddq[j] * sd * sd;
         }
-        robot.required_wrench_mut(&sc.q, &v[..dof], &a[..dof], plan.options.external.as_deref(), &mut w[..dof])?;
+        robot.required_wrench_mut(
+            &sc.q,
+            &v[..dof],
+            &a[..dof],
+            plan.options.external.as_deref(),
+            &mut w[..dof],
+        )?;
         robot.structure_matrix_mut(&sc.q, plan.options.model, &mut sc.data)?;
-        let Data { structure, tension_workspace, .. } = &mut sc.data;
+        let Data {
+            structure,
+            tension_workspace,
+            ..
+        } = &mut sc.data;
         distribute(
             structure,
             &w[..dof],

@@ -33,7 +33,9 @@ impl Polygons {
     pub fn x_range(&self, i: usize) -> (f64, f64) {
         self.vertices(i)
             .iter()
-            .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), v| (lo.min(v[1]), hi.max(v[1])))
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), v| {
+                (lo.min(v[1]), hi.max(v[1]))
+            })
     }
 }
 

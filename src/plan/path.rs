@@ -74,14 +74,20 @@ impl SplinePath {
             if !(chord > 0.0) {
                 return Err(CdprError::invalid(
                     "path",
-                    format!("waypoints {} and {k} coincide: the path parameter would not increase", k - 1),
+                    format!(
+                        "waypoints {} and {k} coincide: the path parameter would not increase",
+                        k - 1
+                    ),
                 ));
             }
             knots[k] = knots[k - 1] + chord;
         }
         let total = knots[count - 1];
         if !total.is_finite() {
-            return Err(CdprError::invalid("path", "the path is too long (its length overflows)"));
+            return Err(CdprError::invalid(
+                "path",
+                "the path is too long (its length overflows)",
+            ));
         }
         for (k, knot) in knots.iter_mut().enumerate() {
             *knot = if k + 1 == count { 1.0 } else { *knot / total };

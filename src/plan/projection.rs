@@ -55,7 +55,11 @@ impl Line {
             return Ok(None);
         }
         if !(norm > 1e-300) || !(c / norm).is_finite() {
-            return if c >= 0.0 || (c.is_finite() && c > -1e-300) { Ok(None) } else { Err(()) };
+            return if c >= 0.0 || (c.is_finite() && c > -1e-300) {
+                Ok(None)
+            } else {
+                Err(())
+            };
         }
         Ok(Some(Line {
             a: a / norm,
@@ -94,9 +98,19 @@ impl Polygon {
     /// The box −BIG ≤ u ≤ BIG, 0 ≤ x ≤ BIG.
     pub fn reset(&mut self) {
         self.lines.clear();
-        let edge = |a: f64, b: f64, c: f64| Line { a, b, c, source: Source::Box };
+        let edge = |a: f64, b: f64, c: f64| Line {
+            a,
+            b,
+            c,
+            source: Source::Box,
+        };
         // Bottom, right, top, left.
-        self.lines.extend([edge(0.0, -1.0, 0.0), edge(1.0, 0.0, BIG), edge(0.0, 1.0, BIG), edge(-1.0, 0.0, BIG)]);
+        self.lines.extend([
+            edge(0.0, -1.0, 0.0),
+            edge(1.0, 0.0, BIG),
+            edge(0.0, 1.0, BIG),
+            edge(-1.0, 0.0, BIG),
+        ]);
         self.update_vertices();
     }
 
@@ -159,7 +173,9 @@ impl Polygon {
     pub fn x_range(&self) -> (f64, f64) {
         self.vertices
             .iter()
-            .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), v| (lo.min(v[1]), hi.max(v[1])))
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), v| {
+                (lo.min(v[1]), hi.max(v[1]))
+            })
     }
 }
 
@@ -458,13 +474,15 @@ impl Projector {
             }
             self.perm[j] = j;
         }
-        let col_norm = |b: &[f64], j: usize, from: usize| b[j * n + from..(j + 1) * n].iter().map(|v| v * v).sum::<f64>();
+        let col_norm =
+            |b: &[f64], j: usize, from: usize| b[j * n + from..(j + 1) * n].iter().map(|v| v * v).sum::<f64>();
         let first = (0..m).map(|j| col_norm(&self.b, j, 0)).fold(0.0, f64::max).sqrt();
         let mut rank = 0;
         for k in 0..m.min(n) {
-            let (best, norm2) = (k..m)
-                .map(|j| (j, col_norm(&self.b, j, k)))
-                .fold((k, -1.0), |acc, x| if x.1 > acc.1 { x } else { acc });
+            let (best, norm2) =
+                (k..m)
+                    .map(|j| (j, col_norm(&self.b, j, k)))
+                    .fold((k, -1.0), |acc, x| if x.1 > acc.1 { x } else { acc });
             let norm = norm2.sqrt();
             if !(norm > RANK_RTOL * first) {
                 break;

@@ -53,7 +53,11 @@ impl Plan {
     pub fn state_at(&self, t: f64) -> (f64, f64, f64) {
         let count = self.grid.len();
         let t = t.clamp(0.0, self.duration());
-        let i = self.times.partition_point(|&ti| ti <= t).saturating_sub(1).min(count - 2);
+        let i = self
+            .times
+            .partition_point(|&ti| ti <= t)
+            .saturating_sub(1)
+            .min(count - 2);
         let u = self.acceleration[i];
         let theta = t - self.times[i];
         let sd = (self.speed[i] + u * theta).max(0.0);
@@ -157,7 +161,11 @@ pub(crate) fn evaluate(robot: &Robot, plan: &Plan, times: &[f64], method: Method
         .zip(out.tensions.par_chunks_mut(CHUNK * n))
         .zip(out.lengths.par_chunks_mut(CHUNK * n))
         .zip(out.cable_speeds.par_chunks_mut(CHUNK * n))
-        .zip(out.feasible.par_chunks_mut(CHUNK).zip(out.violation.par_chunks_mut(CHUNK)))
+        .zip(
+            out.feasible
+                .par_chunks_mut(CHUNK)
+                .zip(out.violation.par_chunks_mut(CHUNK)),
+        )
         .enumerate()
         .try_for_each_init(
             || (Scratch::new(robot), vec![0.0; n]),

@@ -62,7 +62,10 @@ impl PyPlanPath {
         let array = floats("s", s)?;
         let values = slice(&array);
         if let Some(k) = values.iter().position(|v| !v.is_finite()) {
-            return Err(InvalidInputError::new_err(format!("s[{k}]: must be finite, got {}", values[k])));
+            return Err(InvalidInputError::new_err(format!(
+                "s[{k}]: must be finite, got {}",
+                values[k]
+            )));
         }
         let dof = self.path.dof();
         let count = values.len();
@@ -113,7 +116,11 @@ impl PyPlanPath {
     }
 
     fn __repr__(&self) -> String {
-        format!("PlanPath(waypoints={}, dof={})", self.path.knots().len(), self.path.dof())
+        format!(
+            "PlanPath(waypoints={}, dof={})",
+            self.path.knots().len(),
+            self.path.dof()
+        )
     }
 }
 
@@ -222,9 +229,7 @@ impl PyPlan {
         let method_kind = parse_method(method)?;
         let robot = Arc::clone(&self.robot);
         let plan = &self.plan;
-        let (sampled, out) = py
-            .detach(|| plan.sample(&robot, rate, method_kind))
-            .map_err(plan_err)?;
+        let (sampled, out) = py.detach(|| plan.sample(&robot, rate, method_kind)).map_err(plan_err)?;
         let (dof, n) = (robot.dof(), robot.n_cables());
         let count = out.time.len();
         let rows = |v: Vec<f64>, w: usize| -> PyResult<Py<PyAny>> {
@@ -373,8 +378,6 @@ pub(crate) fn plan(
         end_speed,
     };
     let spline = SplinePath::new(robot.motion(), slice(&waypoints)).map_err(to_py_err)?;
-    let plan = py
-        .detach(|| core::plan(&robot, spline, &options))
-        .map_err(plan_err)?;
+    let plan = py.detach(|| core::plan(&robot, spline, &options)).map_err(plan_err)?;
     Ok(PyPlan { robot, plan, source })
 }
