@@ -248,9 +248,3 @@ pub(crate) fn evaluate(robot: &Robot, plan: &Plan, times: &[f64], method: Method
         )?;
     Ok(out)
 }
-
-/// [`evaluate`] with exact tensions (tests).
-#[doc(hidden)]
-pub fn evaluate_for_tests(robot: &Robot, plan: &Plan, times: &[f64]) -> Result<PlannedSamples, PlanError> {
-    evaluate(robot, plan, times, Method::Exact)
-}
