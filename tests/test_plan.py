@@ -308,6 +308,10 @@ def test_path_evaluate_is_vectorised_and_consistent():
     np.testing.assert_allclose(path.evaluate(path.knots)[0], waypoints, atol=1e-14)
     assert plan.grid.shape == plan.speed.shape == (50,)
     assert plan.speed[0] == 0 and plan.speed[-1] == 0 and np.all(plan.speed[1:-1] > 0)
+    # ṡ stays under the velocity limit curve and within the controllable sets.
+    assert np.all(plan.speed <= plan.speed_limit * (1 + 1e-9))
+    assert np.all(plan.speed <= plan.controllable[:, 1] * (1 + 1e-9) + 1e-12)
+    assert np.all(plan.speed >= plan.controllable[:, 0] * (1 - 1e-9) - 1e-12)
     assert "Plan(duration=" in repr(plan) and "PlannedTrajectory(" in repr(plan.sample(100))
 
 

@@ -1129,6 +1129,10 @@ class Plan:
     def controllable(self) -> _F64:
         """(N, 2): the range of ds/dt at each s_i from which the end is still reachable."""
     @property
+    def speed_limit(self) -> _F64:
+        """The velocity limit curve: the largest ds/dt at each s_i (with its interval) that the
+        constraints there allow, whatever comes after (inf where nothing bounds it)."""
+    @property
     def path(self) -> PlanPath: ...
     @property
     def model(self) -> str: ...

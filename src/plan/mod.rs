@@ -161,6 +161,9 @@ pub struct Plan {
     pub times: Vec<f64>,
     /// The controllable sets [lo, hi] of ṡ² at each grid point.
     pub controllable: Vec<(f64, f64)>,
+    /// The velocity limit curve: the largest ṡ at each grid point that its own constraints allow
+    /// (infinite where nothing bounds it).
+    pub speed_limit: Vec<f64>,
     /// Upper limits of ṡ² from the tension-rate tightening (N; infinite where none).
     pub caps: Vec<f64>,
     /// The tightening of each grid point: the fraction of each tension range (and of each
@@ -693,6 +696,16 @@ fn solve(
         acceleration: u,
         times,
         controllable: sets,
+        speed_limit: (0..count)
+            .map(|i| {
+                let hi = polygons.x_range(i).1;
+                if hi >= 0.5 * BIG {
+                    f64::INFINITY
+                } else {
+                    hi.max(0.0).sqrt()
+                }
+            })
+            .collect(),
         caps: Vec::new(),
         margins: Vec::new(),
     })

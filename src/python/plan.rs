@@ -210,6 +210,12 @@ impl PyPlan {
             .into_any())
     }
 
+    /// The velocity limit curve: the largest ṡ at each s_i that its own constraints allow.
+    #[getter]
+    fn speed_limit<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        PyArray1::from_slice(py, &self.plan.speed_limit)
+    }
+
     #[getter]
     fn path(&self) -> PyPlanPath {
         PyPlanPath {

@@ -46,11 +46,16 @@ def figure(plan: Any, traj: Any, robot: Any) -> Any:
     import matplotlib.pyplot as plt
 
     fig, (top, bottom) = plt.subplots(2, 1, figsize=(8, 7), constrained_layout=True)
-    top.plot(plan.grid, plan.controllable[:, 1], color="0.6", lw=1.0, ls="--",
-             label="limit: largest ṡ from which the end is reachable")
+    limit = np.where(np.isfinite(plan.speed_limit), plan.speed_limit, np.nan)
+    top.plot(plan.grid, limit, color="C3", lw=1.0, label="velocity limit curve (the constraints at s)")
+    top.plot(plan.grid, plan.controllable[:, 1], color="0.5", lw=1.0, ls="--",
+             label="controllable: largest ṡ from which the end is reachable")
     top.plot(plan.grid, plan.speed, color="C0", lw=1.5, label="planned ṡ")
     top.set_xlabel("path parameter s")
     top.set_ylabel("ṡ (1/s)")
+    finite = limit[np.isfinite(limit)]
+    if finite.size:
+        top.set_ylim(0, 1.1 * max(np.max(plan.speed), np.percentile(finite, 95)))
     top.set_title(f"time-optimal plan: {plan.duration:.4g} s on {len(plan.grid)} grid points")
     top.legend(loc="best", fontsize=8)
     t_min, t_max = robot.tension_limits
