@@ -10,7 +10,8 @@
 //! at its midpoint (TOPP-RA's interpolation scheme plus the midpoint); [`passes`] computes the
 //! controllable sets and the greedy forward profile, time-optimal on that discretisation.
 //! Between grid points, [`Plan::sample`] verifies every output sample with the exact tension
-//! distribution and refines the grid where one fails.
+//! distribution and tightens the grid points around one that fails.
+#![allow(clippy::neg_cmp_op_on_partial_ord, clippy::needless_range_loop)]
 
 pub mod passes;
 pub mod path;
@@ -30,7 +31,7 @@ pub use path::SplinePath;
 pub use sample::PlannedSamples;
 
 use passes::Polygons;
-use projection::{Line, Polygon, Projector, Source, BIG};
+use projection::{Line, Polygon, Projector, Source, Violated, BIG};
 
 /// Largest grid (points).
 pub const MAX_GRID: usize = 1_000_000;
@@ -357,14 +358,14 @@ pub(crate) fn point_polygon(
         return Ok(Err(source));
     }
     let lines = &mut sc.projector.lines;
-    let mut push = |line: Result<Option<Line>, ()>, source: Source| -> Result<(), Source> {
+    let mut push = |line: Result<Option<Line>, Violated>, source: Source| -> Result<(), Source> {
         match line {
             Ok(Some(l)) => {
                 lines.push(l);
                 Ok(())
             }
             Ok(None) => Ok(()),
-            Err(()) => Err(source),
+            Err(Violated) => Err(source),
         }
     };
     if let Some(v) = &options.velocity_limits {
@@ -473,7 +474,7 @@ fn build(
                 let moved = match Line::new(l.a + 2.0 * theta * delta * l.b, l.b, l.c, l.source) {
                     Ok(Some(m)) => m,
                     Ok(None) => continue,
-                    Err(()) => {
+                    Err(Violated) => {
                         return Err(PlanError::Infeasible {
                             s: grid[i],
                             pose: sc.q.clone(),

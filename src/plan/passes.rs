@@ -17,10 +17,6 @@ pub struct Polygons {
 }
 
 impl Polygons {
-    pub fn len(&self) -> usize {
-        self.offsets.len().saturating_sub(1)
-    }
-
     pub fn lines(&self, i: usize) -> &[Line] {
         &self.lines[self.offsets[i]..self.offsets[i + 1]]
     }

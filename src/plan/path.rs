@@ -28,7 +28,7 @@ impl SplinePath {
     /// (the knots would not increase), more than [`MAX_WAYPOINTS`].
     pub fn new(motion: Motion, waypoints: &[f64]) -> Result<SplinePath> {
         let dof = motion.dof();
-        if waypoints.len() % dof != 0 {
+        if !waypoints.len().is_multiple_of(dof) {
             return Err(CdprError::invalid(
                 "path",
                 format!("expected (K, {dof}) waypoints, got {} values", waypoints.len()),

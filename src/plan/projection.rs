@@ -34,6 +34,10 @@ pub enum Source {
     Cap,
 }
 
+/// A half-plane that no (u, x) satisfies (0·u + 0·x ≤ c with c < 0).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Violated;
+
 /// The half-plane a·u + b·x ≤ c, with (a, b) of unit length.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Line {
@@ -44,9 +48,9 @@ pub struct Line {
 }
 
 impl Line {
-    /// The normalised half-plane a·u + b·x ≤ c. `Err(())` when (a, b) is zero and c < 0
+    /// The normalised half-plane a·u + b·x ≤ c. `Err(Violated)` when (a, b) is zero and c < 0
     /// (violated everywhere), `Ok(None)` when it holds everywhere.
-    pub fn new(a: f64, b: f64, c: f64, source: Source) -> Result<Option<Line>, ()> {
+    pub fn new(a: f64, b: f64, c: f64, source: Source) -> Result<Option<Line>, Violated> {
         let norm = match (a * a + b * b).sqrt() {
             n if n.is_finite() && n > 1e-150 => n,
             _ => a.hypot(b),
@@ -58,7 +62,7 @@ impl Line {
             return if c >= 0.0 || (c.is_finite() && c > -1e-300) {
                 Ok(None)
             } else {
-                Err(())
+                Err(Violated)
             };
         }
         Ok(Some(Line {
@@ -266,7 +270,7 @@ impl Projector {
     }
 
     /// Factors W (m × n) and maps w = a·u + b·x + c into tension space; then writes the tension
-    /// box's half-planes (bounds `t_min`, `t_max`) into `self.lines`. Returns Err(()) when a
+    /// box's half-planes (bounds `t_min`, `t_max`) into `self.lines`. Returns Err(source) when a
     /// constraint independent of (u, x) fails (no (u, x) at all), with its source in `self.lines`'s
     /// last entry.
     pub fn tension_lines(
@@ -312,7 +316,7 @@ impl Projector {
                 match Line::new(sign * row[0], sign * row[1], -sign * row[2] + scale, Source::Range) {
                     Ok(Some(l)) => self.lines.push(l),
                     Ok(None) => {}
-                    Err(()) => return Err(Source::Range),
+                    Err(Violated) => return Err(Source::Range),
                 }
             }
         }
@@ -350,7 +354,7 @@ impl Projector {
                     match Line::new(sa, sb, sc, source) {
                         Ok(Some(l)) => self.lines.push(l),
                         Ok(None) => {}
-                        Err(()) => return Err(source),
+                        Err(Violated) => return Err(source),
                     }
                 }
             }

@@ -1,4 +1,5 @@
 //! `cdpr.plan`: time-optimal re-timing of a path within the tension limits (core: `crate::plan`).
+#![allow(clippy::neg_cmp_op_on_partial_ord)]
 
 use std::sync::Arc;
 
