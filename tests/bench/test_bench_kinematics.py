@@ -81,7 +81,7 @@ def fd_structure(robot, q, model, h=1e-6):
 def test_bench_cable_lengths(benchmark, kind, design, model):
     robot = make(kind, design)
     q = POSE[kind]
-    lengths = benchmark(robot.cable_lengths, q, model)
+    lengths = benchmark(robot.cable_lengths, q, model=model)
     np.testing.assert_allclose(lengths, reference_lengths(robot, design, q, model), rtol=0, atol=1e-12)
 
 
@@ -90,7 +90,7 @@ def test_bench_cable_lengths(benchmark, kind, design, model):
 def test_bench_structure_matrix(benchmark, kind, design, model):
     robot = make(kind, design)
     q = POSE[kind]
-    a = benchmark(robot.structure_matrix, q, model)
+    a = benchmark(robot.structure_matrix, q, model=model)
     assert a.shape == (robot.dof, robot.n_cables)
     np.testing.assert_allclose(a, fd_structure(robot, q, model), rtol=0, atol=1e-8)
 
@@ -102,7 +102,7 @@ def test_bench_forward_kinematics_warm_start(benchmark, kind, design, model):
     q = POSE[kind]
     lengths = robot.cable_lengths(q, model=model)
     guess = q + 0.001  # warm start: the previous control cycle's pose, 1 mm / 1 mrad away
-    fk = benchmark(robot.forward_kinematics, lengths, model, guess)
+    fk = benchmark(robot.forward_kinematics, lengths, model=model, guess=guess)
     assert fk.converged and fk.residual < 1e-11
     np.testing.assert_allclose(fk.pose, q, rtol=0, atol=1e-9)
 
@@ -117,7 +117,7 @@ def test_bench_batch_of_10000_cable_lengths(benchmark, kind, design, model):
         poses = np.c_[rng.uniform(-0.15, 0.15, n), rng.uniform(0.10, 0.45, n)]
     else:
         poses = np.c_[rng.uniform(-0.12, 0.12, (n, 2)), rng.uniform(0.15, 0.45, n), rng.uniform(-0.3, 0.3, n)]
-    lengths = benchmark(robot.cable_lengths, poses, model)
+    lengths = benchmark(robot.cable_lengths, poses, model=model)
     assert lengths.shape == (n, robot.n_cables)
     for k in range(0, n, 997):
         np.testing.assert_allclose(lengths[k], reference_lengths(robot, design, poses[k], model), rtol=0, atol=1e-12)

@@ -8,6 +8,6 @@
 Performance figures live here and in Criterion (benches/), never in timed tests.
 """
 
-from .loop import CALLS, NumpyStep, Row, format_bench, measure, robots, two_loops
+from .loop import CALLS, NumpyStep, Row, format_bench, measure, python_calls, robots, two_loops
 
-__all__ = ["CALLS", "NumpyStep", "Row", "format_bench", "measure", "robots", "two_loops"]
+__all__ = ["CALLS", "NumpyStep", "Row", "format_bench", "measure", "python_calls", "robots", "two_loops"]
