@@ -558,3 +558,181 @@ def test_a_start_far_from_the_readings_warns_and_names_guess_and_reference():
     with warnings.catch_warnings():
         warnings.simplefilter("error")
         cdpr.calibrate(nominal, readings + 0.3, fixed=names(gauge("3T")))
+
+
+def test_t_quantile_matches_scipy():
+    from scipy import stats
+
+    from cdpr.calibration import t_quantile
+
+    for dof in (1, 2, 3, 7, 30, 1000):
+        for p in (0.6, 0.975, 0.999, 1 - 1e-6):
+            assert t_quantile(p, dof) == pytest.approx(stats.t.ppf(p, dof), rel=1e-9)
+    assert t_quantile(0.975, np.inf) == pytest.approx(stats.norm.ppf(0.975), rel=1e-9)
+    assert t_quantile(0.025, 5) == pytest.approx(stats.t.ppf(0.025, 5), rel=1e-9)
+
+
+def hangprinter_fit_problem(rng, k=20, noise=5e-4):
+    nominal, truth = hangprinter(rng)
+    origin = np.zeros(3)
+    poses = np.column_stack([rng.uniform(-0.5, 0.5, (k, 2)), rng.uniform(0.0, 0.8, k)])
+    clean = truth.cable_lengths(poses) - truth.cable_lengths(origin)
+    fixed = ["frame_anchors[0].x", "frame_anchors[3].x", "frame_anchors[3].y"]
+    return nominal, truth, clean, origin, fixed
+
+
+def test_leverages_sum_to_the_unknowns_and_match_a_dense_hat_matrix():
+    rng = np.random.default_rng(3)
+    nominal, truth, clean, origin, fixed = hangprinter_fit_problem(rng, k=12)
+    readings = clean + rng.normal(0, 5e-4, clean.shape)
+    cal = cdpr.calibrate(nominal, readings, reference=origin, free="frame_anchors", fixed=fixed)
+    assert cal.leverage.shape == readings.shape
+    assert cal.leverage.sum() == pytest.approx(cal.n_unknowns, rel=1e-8)
+    assert np.all((cal.leverage > -1e-12) & (cal.leverage < 1 + 1e-12))
+    assert cal.dof_residual == cal.n_residuals - cal.n_unknowns
+    # Dense hat matrix of the full Jacobian by central differences over every unknown.
+    problem = Problem(nominal, readings, cal.parameters, reference=origin)
+    x = problem.start(cal.values, cal.poses)
+    h = 1e-7
+    jac = np.column_stack(
+        [(problem.residuals(x + h * e) - problem.residuals(x - h * e)) / (2 * h) for e in np.eye(x.size)]
+    )
+    hat = np.einsum("ij,ji->i", jac, np.linalg.pinv(jac))
+    np.testing.assert_allclose(cal.leverage.ravel(), hat, atol=1e-6)
+
+
+def test_an_injected_reading_error_is_flagged_and_clean_data_are_not():
+    rng = np.random.default_rng(11)
+    flagged, false_alarms, trials = 0, 0, 50
+    for trial in range(trials):
+        nominal, truth, clean, origin, fixed = hangprinter_fit_problem(rng, k=20)
+        readings = clean + rng.normal(0, 5e-4, clean.shape)
+        cal = cdpr.calibrate(nominal, readings, reference=origin, free="frame_anchors", fixed=fixed)
+        false_alarms += len(cal.outliers) > 0
+        bad = readings.copy()
+        sample = int(rng.integers(20))
+        bad[sample, int(rng.integers(4))] += 0.010
+        cal = cdpr.calibrate(nominal, bad, reference=origin, free="frame_anchors", fixed=fixed)
+        flagged += sample in cal.outliers
+    assert flagged >= 45, flagged
+    assert false_alarms <= 0.05 * trials, false_alarms
+
+
+def test_student_intervals_cover_the_truth_at_their_level():
+    rng = np.random.default_rng(5)
+    hits, total = 0, 0
+    nominal, truth = hangprinter(rng)
+    origin = np.zeros(3)
+    fixed = ["frame_anchors[0].x", "frame_anchors[3].x", "frame_anchors[3].y"]
+    poses = np.column_stack([rng.uniform(-0.5, 0.5, (6, 2)), rng.uniform(0.0, 0.8, 6)])
+    clean = truth.cable_lengths(poses) - truth.cable_lengths(origin)
+    for _ in range(200):
+        readings = clean + rng.normal(0, 5e-4, clean.shape)
+        cal = cdpr.calibrate(nominal, readings, reference=origin, free="frame_anchors", fixed=fixed)
+        names = list(cal.parameters)
+        true = np.array(
+            [np.asarray(truth.frame_anchors)[int(n[14]), "xyz".index(n[-1])] for n in names]
+        )
+        interval = cal.interval(0.95)
+        hits += np.sum((interval[:, 0] <= true) & (true <= interval[:, 1]))
+        total += len(true)
+    assert cal.dof_residual <= 6  # few residual degrees of freedom: the t quantile matters
+    assert 0.92 <= hits / total <= 0.98, hits / total
+
+
+def test_known_sigma_replaces_the_estimate():
+    rng = np.random.default_rng(8)
+    nominal, truth, clean, origin, fixed = hangprinter_fit_problem(rng, k=15)
+    readings = clean + rng.normal(0, 5e-4, clean.shape)
+    a = cdpr.calibrate(nominal, readings, reference=origin, free="frame_anchors", fixed=fixed)
+    b = cdpr.calibrate(nominal, readings, reference=origin, free="frame_anchors", fixed=fixed, sigma=1e-3)
+    assert b.sigma == 1e-3 and b.sigma_known
+    np.testing.assert_allclose(b.std, a.std * 1e-3 / a.sigma, rtol=1e-10)
+    from scipy import stats
+
+    half = b.interval(0.9)[:, 1] - b.values
+    np.testing.assert_allclose(half, stats.norm.ppf(0.95) * b.std, rtol=1e-9)
+    with pytest.raises(cdpr.InvalidInputError, match="sigma"):
+        cdpr.calibrate(nominal, readings, reference=origin, free="frame_anchors", fixed=fixed, sigma=-1)
+
+
+def test_more_starts_find_a_lower_basin_and_warn():
+    # Unknown poses, unknown offsets and a start 25 % of the frame off: the nominal start can
+    # stop in another basin; random starts look for a lower one.
+    rng = np.random.default_rng(2)
+    nominal, truth = hangprinter(rng)
+    far = np.asarray(nominal.frame_anchors) * 1.0
+    far[1] += [0.5, -0.4, 0.0]
+    far[2] += [-0.3, 0.5, 0.0]
+    start = cdpr.Robot("3T", far, np.zeros((4, 3)))
+    poses = np.column_stack([rng.uniform(-0.5, 0.5, (12, 2)), rng.uniform(0.0, 0.8, 12)])
+    origin = np.zeros(3)
+    readings = truth.cable_lengths(poses) - truth.cable_lengths(origin) + rng.normal(0, 1e-4, (12, 4))
+    fixed = ["frame_anchors[0].x", "frame_anchors[3].x", "frame_anchors[3].y"]
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        one = cdpr.calibrate(start, readings, reference=origin, free="frame_anchors", fixed=fixed)
+        many = cdpr.calibrate(start, readings, reference=origin, free="frame_anchors", fixed=fixed, starts=20, seed=1)
+    assert len(many.start_objectives) == 21
+    assert many.start_objectives[0] == pytest.approx(one.objective, rel=1e-12)
+    assert many.objective == pytest.approx(np.nanmin(many.start_objectives), rel=1e-12)
+    if many.objective < one.objective * (1 - 1e-6):
+        assert any("found a lower one" in w for w in many.warnings)
+    again = cdpr.calibrate(start, readings, reference=origin, free="frame_anchors", fixed=fixed, starts=20, seed=1)
+    np.testing.assert_array_equal(again.values, many.values)
+
+
+def test_robust_loss_starts_from_the_least_squares_fit():
+    rng = np.random.default_rng(4)
+    nominal, truth, clean, origin, fixed = hangprinter_fit_problem(rng, k=20)
+    readings = clean + rng.normal(0, 5e-4, clean.shape)
+    readings[3, 1] += 0.02
+    ls = cdpr.calibrate(nominal, readings, reference=origin, free="frame_anchors", fixed=fixed)
+    for loss in ("huber", "soft_l1"):
+        robust = cdpr.calibrate(nominal, readings, reference=origin, free="frame_anchors", fixed=fixed, loss=loss)
+        guessed = cdpr.calibrate(
+            nominal, readings, reference=origin, free="frame_anchors", fixed=fixed, loss=loss,
+            guess=dict(zip(ls.parameters, ls.values)),
+        )
+        assert robust.objective == pytest.approx(guessed.objective, rel=1e-9)
+
+
+def test_the_default_model_is_the_robots_own_geometry():
+    robot = cdpr.Robot.from_file(EXAMPLE)
+    d = robot.to_dict()
+    if robot.frame_pulleys is None:
+        pytest.skip("example without pulleys")
+    rng = np.random.default_rng(1)
+    poses = np.column_stack([rng.uniform(-0.2, 0.2, (30, 3)), rng.uniform(-0.2, 0.2, (30, 3))])
+    readings = robot.cable_lengths(poses, model="pulley")
+    cal = cdpr.calibrate(robot, readings, poses=poses, free="offsets")
+    assert cal.rms < 1e-9
+    del d
+
+
+def test_option_values_beyond_their_range_name_the_option():
+    robot = cdpr.Robot.from_file(EXAMPLE)
+    readings = np.full((10, 8), 5.0)
+    for kwargs, word in [
+        ({"max_iterations": 2**64}, "max_iterations"),
+        ({"loss_scale": 10**400, "loss": "huber"}, "loss_scale"),
+        ({"tol": 10**400}, "tol"),
+        ({"tol": "x"}, "tol"),
+        ({"guess": {"offsets[1]": "abc"}}, r"guess\['offsets\[1\]'\]"),
+        ({"guess": [1, 2]}, "guess"),
+        ({"guess": {"offsets[99]": 0.0}}, "guess"),
+        ({"starts": -1}, "starts"),
+    ]:
+        with pytest.raises(cdpr.InvalidInputError, match=word):
+            cdpr.calibrate(robot, readings, **kwargs)
+
+
+def test_cli_max_iterations_beyond_range_is_one_line_and_exit_2(capsys):
+    from cdpr.__main__ import main
+
+    folder = Path(__file__).parent.parent / "examples"
+    code = main(["calibrate", str(folder / "example_6dof.toml"), str(folder / "calibration" / "samples.csv"),
+                 "--max-iterations", "9" * 23])
+    err = capsys.readouterr().err
+    assert code == 2
+    assert len(err.strip().splitlines()) == 1 and "max_iterations" in err, err

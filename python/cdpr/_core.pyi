@@ -2,7 +2,7 @@
 ``cdpr.Robot`` is ``cdpr._core.Robot``, and so on."""
 
 import os
-from typing import Any, Optional, Sequence, Tuple, Union, final
+from typing import Any, Mapping, Optional, Sequence, Tuple, Union, final
 
 import numpy as np
 import numpy.typing as npt
@@ -48,6 +48,7 @@ __all__ = [
     "read_obstacles",
     "_calibrate",
     "_calibration_information",
+    "_calibration_defaults",
 ]
 
 __version__: str
@@ -813,23 +814,30 @@ def _calibrate(
     lengths: _F64,
     poses: Optional[_F64],
     reference: Optional[_F64],
-    free: Sequence[str],
-    fixed: Sequence[str],
+    free: Union[str, Sequence[str]],
+    fixed: Union[str, Sequence[str]],
     model: str,
     loss: str,
-    loss_scale: float,
-    guess: Sequence[Tuple[str, float]],
-    max_iterations: int,
-    tol: float,
+    loss_scale: Optional[float],
+    guess: Optional[Mapping[str, float]],
+    max_iterations: Optional[int],
+    tol: Optional[float],
+    starts: int,
+    seed: int,
 ) -> dict[str, Any]:
-    """Self-calibration in the core (GIL released); ``cdpr.calibrate`` wraps the result."""
+    """Self-calibration in the core (GIL released) from the nominal start and ``starts``
+    seeded random starts; ``cdpr.calibrate`` wraps the result. None: the core's default."""
+
+def _calibration_defaults() -> dict[str, Any]:
+    """The calibration defaults (tol, max_iterations, loss, loss_scale, free) and the names of
+    the losses and groups, as the core holds them."""
 
 def _calibration_information(
     robot: Robot,
     poses: _F64,
     reference: Optional[_F64],
-    free: Sequence[str],
-    fixed: Sequence[str],
+    free: Union[str, Sequence[str]],
+    fixed: Union[str, Sequence[str]],
     model: str,
 ) -> Tuple[_F64, list[str]]:
     """Per candidate pose the projected Jacobian (K, n, p) and the parameter names."""

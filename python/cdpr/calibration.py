@@ -8,6 +8,7 @@ Levenberg–Marquardt with every pose block eliminated by its Schur complement.
 
 from __future__ import annotations
 
+import math
 import warnings
 from dataclasses import dataclass, field
 from typing import Any, Iterable, Mapping, Optional, Sequence, Tuple, Union
@@ -19,13 +20,77 @@ from . import _core
 from .errors import InvalidInputError
 from ._core import Robot
 
-GROUPS = ("frame_anchors", "platform_anchors", "offsets", "gains", "pulley_radii")
-LOSSES = ("linear", "huber", "soft_l1")
-#: Default ``loss_scale`` (m) of the robust losses: a reading off by more than a millimetre
-#: starts to count less.
-DEFAULT_LOSS_SCALE = 1e-3
+_DEFAULTS = _core._calibration_defaults()
+GROUPS: Tuple[str, ...] = tuple(_DEFAULTS["groups"])
+LOSSES: Tuple[str, ...] = tuple(_DEFAULTS["losses"])
+#: Default ``loss_scale`` (m) of the robust losses, from the core: a reading off by more than
+#: a millimetre starts to count less.
+DEFAULT_LOSS_SCALE: float = float(_DEFAULTS["loss_scale"])
+#: Significance of the outlier test (Bonferroni over every residual).
+OUTLIER_LEVEL = 0.05
 
-__all__ = ["Calibration", "calibrate", "plan_poses", "GROUPS", "LOSSES"]
+
+def _t_cdf(t: float, dof: float) -> float:
+    """Student-t CDF with ``dof`` degrees of freedom (``math.inf``: the normal CDF), from the
+    regularized incomplete beta function I_x(dof/2, 1/2), x = dof/(dof + t²)."""
+    if math.isinf(dof):
+        return 0.5 * math.erfc(-t / math.sqrt(2.0))
+    x = dof / (dof + t * t)
+    tail = 0.5 * _beta_inc(0.5 * dof, 0.5, x)
+    return 1.0 - tail if t > 0 else tail
+
+
+def _beta_inc(a: float, b: float, x: float) -> float:
+    """Regularized incomplete beta I_x(a, b) by its continued fraction (Lentz), to ~1e-15."""
+    if x <= 0.0:
+        return 0.0
+    if x >= 1.0:
+        return 1.0
+    log_front = math.lgamma(a + b) - math.lgamma(a) - math.lgamma(b) + a * math.log(x) + b * math.log1p(-x)
+    if x > (a + 1.0) / (a + b + 2.0):
+        return 1.0 - _beta_inc(b, a, 1.0 - x)
+    tiny = 1e-300
+    c, d = 1.0, 1.0 - (a + b) * x / (a + 1.0)
+    d = 1.0 / (d if abs(d) > tiny else tiny)
+    h = d
+    for m in range(1, 500):
+        for numerator in (
+            m * (b - m) * x / ((a + 2 * m - 1) * (a + 2 * m)),
+            -(a + m) * (a + b + m) * x / ((a + 2 * m) * (a + 2 * m + 1)),
+        ):
+            d = 1.0 + numerator * d
+            d = 1.0 / (d if abs(d) > tiny else tiny)
+            c = 1.0 + numerator / c
+            c = c if abs(c) > tiny else tiny
+            h *= d * c
+        if abs(d * c - 1.0) < 1e-16:
+            break
+    return math.exp(log_front) * h / a
+
+
+def t_quantile(p: float, dof: float) -> float:
+    """The p-quantile of Student's t with ``dof`` degrees of freedom (``math.inf``: normal),
+    by bisection on the CDF (to 1e-12)."""
+    if not (0.0 < p < 1.0) or not dof > 0:
+        raise InvalidInputError(f"t_quantile: expected 0 < p < 1 and dof > 0, got p={p!r}, dof={dof!r}")
+    if p < 0.5:
+        return -t_quantile(1.0 - p, dof)
+    low, high = 0.0, 1.0
+    while _t_cdf(high, dof) < p:
+        high *= 2.0
+        if high > 1e300:
+            return math.inf
+    for _ in range(200):
+        middle = 0.5 * (low + high)
+        if _t_cdf(middle, dof) < p:
+            low = middle
+        else:
+            high = middle
+        if high - low <= 1e-12 * max(1.0, high):
+            break
+    return 0.5 * (low + high)
+
+__all__ = ["Calibration", "calibrate", "plan_poses", "t_quantile", "GROUPS", "LOSSES"]
 
 
 @dataclass(frozen=True, eq=False)
@@ -67,8 +132,67 @@ class Calibration:
     n_residuals: int
     n_unknowns: int
     sigma: float
-    """√(cost/(m − p)), m; NaN when m ≤ p."""
+    """√(cost/(m − p)), m; NaN when m ≤ p. With ``sigma=`` given to :func:`calibrate`, that
+    known value."""
+    leverage: npt.NDArray[np.float64]
+    """(K, n) leverage h of every residual: the diagonal of the hat matrix J(JᵀJ)⁻¹Jᵀ over
+    every unknown (geometry and pose coordinates); Σh = number of unknowns."""
+    start_objectives: npt.NDArray[np.float64]
+    """Objective reached from each start (start 0: nominal or ``guess``; NaN: failed)."""
+    sigma_known: bool = False
+    """True when ``sigma`` is the known reading noise given to :func:`calibrate` (the
+    intervals then use the normal distribution), False when it is estimated (Student t)."""
     warnings: Tuple[str, ...] = field(default=())
+
+    @property
+    def dof_residual(self) -> int:
+        """Residual degrees of freedom m − p (residuals minus unknowns, poses included)."""
+        return int(self.n_residuals - self.n_unknowns)
+
+    @property
+    def standardized_residuals(self) -> npt.NDArray[np.float64]:
+        """(K, n) r/(σ√(1 − h)): each residual over its own standard deviation (internally
+        studentized with σ̂, or with the known σ). NaN where h = 1 or σ is undefined."""
+        with np.errstate(divide="ignore", invalid="ignore"):
+            spread = self.sigma * np.sqrt(np.clip(1.0 - self.leverage, 0.0, None))
+            return np.asarray(np.where(spread > 0, self.residuals / spread, np.nan))
+
+    @property
+    def studentized_residuals(self) -> npt.NDArray[np.float64]:
+        """(K, n) externally studentized residuals: Student t with m − p − 1 degrees of
+        freedom for clean data (σ estimated without the residual itself); with a known σ,
+        the standardized residuals."""
+        t = self.standardized_residuals
+        if self.sigma_known:
+            return t
+        nu = self.dof_residual
+        if nu <= 1:
+            return np.full_like(t, np.nan)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            return np.asarray(t * np.sqrt((nu - 1) / np.clip(nu - t * t, 1e-300, None)))
+
+    @property
+    def influence(self) -> npt.NDArray[np.float64]:
+        """(K, 3) per sample: the largest leverage of its residuals, the largest |studentized
+        residual|, and Cook's distance Σ_i t_i²·h_i/(1 − h_i)/p over its readings (p the
+        number of unknowns), which measures how far the sample moves the fit."""
+        t = self.standardized_residuals
+        with np.errstate(divide="ignore", invalid="ignore"):
+            cook = np.nansum(t * t * self.leverage / (1.0 - self.leverage), axis=1) / max(self.n_unknowns, 1)
+        return np.column_stack(
+            [np.max(self.leverage, axis=1), np.nanmax(np.abs(self.studentized_residuals), axis=1), cook]
+        )
+
+    def interval(self, level: float = 0.95) -> npt.NDArray[np.float64]:
+        """(p, 2) confidence intervals value ± t·std, t the Student quantile with m − p degrees
+        of freedom (the normal one with a known ``sigma``). NaN when m ≤ p."""
+        if not (isinstance(level, (float, int)) and 0.0 < float(level) < 1.0):
+            raise InvalidInputError(f"level: expected a number strictly between 0 and 1, got {level!r}")
+        dof = math.inf if self.sigma_known else self.dof_residual
+        if dof <= 0:
+            return np.full((len(self.values), 2), np.nan)
+        half = t_quantile(0.5 + 0.5 * float(level), dof) * self.std
+        return np.column_stack([self.values - half, self.values + half])
 
     @property
     def rms(self) -> float:
@@ -86,11 +210,23 @@ class Calibration:
         return np.asarray(self.values - self.nominal)
 
     @property
+    def outlier_threshold(self) -> float:
+        """|studentized residual| beyond which a reading is an outlier: the two-sided
+        Bonferroni bound at ``OUTLIER_LEVEL`` over every residual, t with m − p − 1 degrees of
+        freedom (normal with a known σ)."""
+        dof = math.inf if self.sigma_known else self.dof_residual - 1
+        if dof <= 0:
+            return math.nan
+        return t_quantile(1.0 - OUTLIER_LEVEL / (2.0 * self.n_residuals), dof)
+
+    @property
     def outliers(self) -> npt.NDArray[np.intp]:
-        """Sample indices with a residual beyond 3σ."""
-        if not np.isfinite(self.sigma):
+        """Sample indices with a studentized residual beyond :attr:`outlier_threshold`."""
+        threshold = self.outlier_threshold
+        if not np.isfinite(threshold):
             return np.zeros(0, dtype=np.intp)
-        return np.flatnonzero(np.any(np.abs(self.residuals) > 3.0 * self.sigma, axis=1))
+        t = np.nan_to_num(np.abs(self.studentized_residuals), nan=0.0)
+        return np.flatnonzero(np.any(t > threshold, axis=1))
 
     def summary(self, *, unit: str = "mm") -> str:
         """A table of every parameter's nominal value, estimate, change and standard
@@ -121,7 +257,8 @@ class Calibration:
         lines.append(f"cost {self.cost:.6e} m^2, rms {self.rms * factor:.4f} {unit}, sigma {self.sigma * factor:.4f} {unit}")
         lines.append(
             f"converged {self.converged} after {self.iterations} iterations ({self.message}); "
-            f"outliers (beyond 3 sigma): {list(map(int, self.outliers)) or 'none'}"
+            f"outliers (studentized residual beyond {self.outlier_threshold:.2f}): "
+            f"{list(map(int, self.outliers)) or 'none'}; residual degrees of freedom {self.dof_residual}"
         )
         for w in self.warnings:
             lines.append(f"warning: {w}")
@@ -152,14 +289,17 @@ def calibrate(
     *,
     poses: Optional[npt.ArrayLike] = None,
     reference: Optional[npt.ArrayLike] = None,
-    free: Union[str, Sequence[str]] = ("frame_anchors", "offsets"),
+    free: Union[str, Sequence[str]] = tuple(_DEFAULTS["free"]),
     fixed: Union[str, Sequence[str]] = (),
-    model: str = "point",
-    loss: str = "linear",
+    model: Optional[str] = None,
+    loss: str = str(_DEFAULTS["loss"]),
     loss_scale: Optional[float] = None,
     guess: Optional[Mapping[str, float]] = None,
-    max_iterations: int = 200,
-    tol: float = 1e-12,
+    max_iterations: Optional[int] = None,
+    tol: Optional[float] = None,
+    starts: int = 0,
+    seed: int = 0,
+    sigma: Optional[float] = None,
 ) -> Calibration:
     """Estimate the robot's geometry from K samples of its cable readings.
 
@@ -170,70 +310,69 @@ def calibrate(
             pose), or None (every pose unknown). Unknown poses start at FK of the nominal robot.
         reference: a pose (dof,) at which every reading is zero by definition; then
             ``"offsets"`` may not be free and ``.offsets`` reports −l(q_ref).
-        free: any of ``"frame_anchors"``, ``"platform_anchors"``, ``"offsets"``,
-            ``"pulley_radii"`` (frame pulleys, ``model="pulley"``), ``"gains"``.
+        free: any of ``GROUPS``: ``"frame_anchors"``, ``"platform_anchors"``, ``"offsets"``,
+            ``"gains"``, ``"pulley_radii"`` (frame pulleys, ``model="pulley"``).
         fixed: coordinates held at the nominal value, e.g. ``"frame_anchors[3].y"``: how the
             gauge is pinned.
-        model: ``"point"`` or ``"pulley"``.
-        loss: ``"linear"``, ``"huber"`` or ``"soft_l1"``; ``loss_scale`` in m (default 1 mm).
-        guess: start values by parameter name (free parameters only). Offsets start at the
-            mean reading minus length over the samples whose pose is fully known; with every
-            pose unknown, at 0 (the readings are lengths) or at the mean reading minus the
-            lengths at the frame's centre (or home), whichever start FK fits better. A start
-            that misses the readings by more than 1 % of the frame warns: give the offsets
-            here or use ``reference``. Samples whose pose lands in a wrong basin are re-solved
-            from other starts (see the guide's calibration chapter).
-        max_iterations: bound on the Levenberg–Marquardt iterations.
-        tol: relative stopping tolerance.
+        model: ``"point"`` or ``"pulley"``; None: the robot's own geometry (``"pulley"`` when it
+            has frame or platform pulleys).
+        loss: one of ``LOSSES``; ``loss_scale`` in m (default ``DEFAULT_LOSS_SCALE``). A robust
+            loss starts from the least-squares fit.
+        guess: start values by parameter name (free parameters only).
+        max_iterations, tol: Levenberg–Marquardt bound and relative stopping tolerance (None:
+            the core's defaults).
+        starts: further seeded random starts (``seed``) around the nominal geometry, each a full
+            fit in the core; the fit of lowest objective is returned, with a RuntimeWarning
+            naming both objectives when it is not the first start's.
+        sigma: the known standard deviation of a reading (m, e.g. the encoder resolution), used
+            in place of the estimate σ̂ for ``std``, ``covariance`` and the intervals.
 
     Raises:
-        ValueError: bad input, or data that cannot determine some direction of the
+        InvalidInputError: bad input, or data that cannot determine some direction of the
             parameters (the message names it and says what to fix or measure).
-
-    Warns when the data are near-degenerate (condition number) or when there are fewer
-    samples than parameters + 4; the standard deviations are reported either way.
     """
     if not isinstance(robot, Robot):
         raise TypeError(f"robot: expected a cdpr.Robot, got {type(robot).__name__}")
-    n, dof = robot.n_cables, robot.dof
     readings = _float_array("lengths", lengths, 2)
-    if readings.shape[1] != n or readings.shape[0] < 1:
-        raise InvalidInputError(f"lengths: expected shape (K, {n}) with K >= 1, got {readings.shape}")
-    pose_array = None
-    if poses is not None:
-        pose_array = _float_array("poses", poses, 2)
-        if pose_array.shape != (readings.shape[0], dof):
-            raise InvalidInputError(f"poses: expected shape ({readings.shape[0]}, {dof}), got {pose_array.shape}")
-    reference_array = None
-    if reference is not None:
-        reference_array = _float_array("reference", reference, 1)
-        if reference_array.shape != (dof,) or not np.all(np.isfinite(reference_array)):
-            raise InvalidInputError(f"reference: expected a finite pose of length {dof}")
-    if loss not in LOSSES:
-        raise InvalidInputError(f"loss: expected one of {', '.join(map(repr, LOSSES))}, got {loss!r}")
-    scale = DEFAULT_LOSS_SCALE if loss_scale is None else float(loss_scale)
-    if not (np.isfinite(scale) and scale > 0):
-        raise InvalidInputError(f"loss_scale: must be finite and > 0 (metres), got {loss_scale!r}")
-    if isinstance(max_iterations, bool) or not isinstance(max_iterations, (int, np.integer)) or max_iterations < 0:
-        raise InvalidInputError(f"max_iterations: expected an integer >= 0, got {max_iterations!r}")
-    guesses = [(str(k), float(v)) for k, v in (guess or {}).items()]
+    pose_array = None if poses is None else _float_array("poses", poses, 2)
+    reference_array = None if reference is None else _float_array("reference", reference, 1)
+    if model is None:
+        model = "pulley" if (robot.frame_pulleys is not None or robot.platform_pulleys is not None) else "point"
+    known = None
+    if sigma is not None:
+        try:
+            known = float(sigma)
+        except (TypeError, ValueError, OverflowError):
+            raise InvalidInputError(f"sigma: expected a number (m), got {sigma!r}") from None
+        if not (np.isfinite(known) and known > 0):
+            raise InvalidInputError(f"sigma: must be finite and > 0 (m), got {sigma!r}")
     result = _core._calibrate(
         robot,
         readings,
         pose_array,
         reference_array,
-        list(_groups("free", free)),
-        list(_groups("fixed", fixed)),
+        free,
+        fixed,
         model,
         loss,
-        scale,
-        guesses,
-        int(max_iterations),
-        float(tol),
+        loss_scale,
+        guess,
+        max_iterations,
+        tol,
+        starts,
+        seed,
     )
     for message in result["warnings"]:
         warnings.warn(message, RuntimeWarning, stacklevel=2)
     variance = float(result["variance"])
+    estimated = float(np.sqrt(variance)) if np.isfinite(variance) else float("nan")
+    std = result["std"]
+    covariance = result["covariance"]
+    if known is not None:
+        # The core's covariance is σ̂²·S⁻¹: rescale it to σ²·S⁻¹.
+        ratio = known**2 / variance if variance > 0 else float("nan")
+        covariance = covariance * ratio
+        std = np.sqrt(np.clip(np.diag(covariance), 0.0, None))
     return Calibration(
         robot=result["robot"],
         nominal_robot=robot,
@@ -247,14 +386,17 @@ def calibrate(
         parameters=tuple(result["parameters"]),
         values=result["values"],
         nominal=result["nominal"],
-        std=result["std"],
-        covariance=result["covariance"],
+        std=std,
+        covariance=covariance,
         converged=bool(result["converged"]),
         iterations=int(result["iterations"]),
         message=str(result["message"]),
         n_residuals=int(result["n_residuals"]),
         n_unknowns=int(result["n_unknowns"]),
-        sigma=float(np.sqrt(variance)) if np.isfinite(variance) else float("nan"),
+        sigma=estimated if known is None else known,
+        leverage=result["leverage"],
+        start_objectives=result["start_objectives"],
+        sigma_known=known is not None,
         warnings=tuple(result["warnings"]),
     )
 
@@ -264,7 +406,7 @@ def plan_poses(
     k: int,
     *,
     region: Union[Tuple[npt.ArrayLike, npt.ArrayLike], npt.ArrayLike],
-    free: Union[str, Sequence[str]] = ("frame_anchors", "offsets"),
+    free: Union[str, Sequence[str]] = tuple(_DEFAULTS["free"]),
     fixed: Union[str, Sequence[str]] = (),
     model: str = "point",
     reference: Optional[npt.ArrayLike] = None,
@@ -299,9 +441,7 @@ def plan_poses(
         raise InvalidInputError(f"region: only {defined.sum()} candidate poses have a defined cable geometry, need {k}")
     pool = np.ascontiguousarray(pool[defined])
     reference_array = None if reference is None else _float_array("reference", reference, 1)
-    blocks, _names = _core._calibration_information(
-        robot, pool, reference_array, list(_groups("free", free)), list(_groups("fixed", fixed)), model
-    )
+    blocks, _names = _core._calibration_information(robot, pool, reference_array, free, fixed, model)
     p = blocks.shape[2]
     gram = np.einsum("kip,kiq->kpq", blocks, blocks)
     scale = float(np.trace(gram.sum(axis=0))) / max(p, 1)

@@ -17,7 +17,7 @@ from typing import Any, List, Optional
 import numpy as np
 
 from .errors import InvalidInputError
-from .calibration import GROUPS, LOSSES, Calibration, calibrate
+from .calibration import DEFAULT_LOSS_SCALE, GROUPS, LOSSES, Calibration, calibrate
 
 
 def _read_csv(path: str, columns: int, what: str) -> np.ndarray:
@@ -65,10 +65,12 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--fix", default="", help="comma-separated coordinates held at nominal, e.g. "
                    "frame_anchors[0].x,frame_anchors[0].y")
     p.add_argument("--reference", metavar="POSE", help="comma-separated pose where every reading is zero")
-    p.add_argument("--model", default="point", choices=("point", "pulley"), help="cable model (point)")
-    p.add_argument("--loss", default="linear", choices=LOSSES, help="loss (linear)")
-    p.add_argument("--loss-scale", type=float, help="robust loss scale, m (1e-3)")
-    p.add_argument("--max-iterations", type=int, default=200, help="iteration bound (200)")
+    p.add_argument("--model", default=None, choices=("point", "pulley"),
+                   help="cable model (the robot's own: pulley when it has pulleys)")
+    p.add_argument("--loss", default=LOSSES[0], choices=LOSSES, help=f"loss ({LOSSES[0]})")
+    p.add_argument("--loss-scale", type=float, help=f"robust loss scale, m ({DEFAULT_LOSS_SCALE:g})")
+    p.add_argument("--max-iterations", type=int, default=None, help="iteration bound (the core's default)")
+    p.add_argument("--starts", type=int, default=0, help="further seeded random starts (0)")
     p.add_argument("--out", metavar="FILE", help="write the calibrated robot to FILE (.toml or .json)")
     p.add_argument("--json", action="store_true", help="print one JSON object")
     p.add_argument("--plot", metavar="FILE", help="draw the residuals and the anchors to FILE (needs cdpr[plot])")
@@ -192,6 +194,7 @@ def run(args: argparse.Namespace) -> int:
         loss=args.loss,
         loss_scale=args.loss_scale,
         max_iterations=args.max_iterations,
+        starts=args.starts,
     )
     if args.out:
         cal.robot.to_file(args.out)

@@ -22,6 +22,9 @@ mod parameters;
 mod restart;
 mod setup;
 mod solver;
+#[path = "../../tests/common/splitmix.rs"]
+mod splitmix;
+pub mod starts;
 
 use nalgebra::DMatrix;
 
@@ -210,6 +213,11 @@ impl Calibrator {
             ..
         } = self;
         evaluate(robot, options, *n, *dof, readings, reference.as_ref(), current, true)
+    }
+
+    /// Adds a warning to the ones reported.
+    pub fn push_warning(&mut self, message: String) {
+        self.warnings.push(message);
     }
 
     fn check_observability(&mut self) -> Result<()> {

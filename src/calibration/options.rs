@@ -14,6 +14,9 @@ pub enum Loss {
 }
 
 impl Loss {
+    /// Every loss, in the order the documentation lists them.
+    pub const ALL: [Loss; 3] = [Loss::Linear, Loss::Huber, Loss::SoftL1];
+
     pub fn from_name(name: &str) -> Option<Loss> {
         match name {
             "linear" => Some(Loss::Linear),

@@ -111,9 +111,14 @@ pub fn parameter_name(cable: usize, slot: Slot) -> String {
 /// Parses `frame_anchors[3].y`, `platform_anchors[0].z`, `offsets[2]`, `gains[1]`,
 /// `pulley_radii[4]` into (cable, slot).
 pub fn parse_parameter(name: &str, n: usize, position_dim: usize) -> Result<(usize, Slot)> {
+    parse_parameter_of("fixed", name, n, position_dim)
+}
+
+/// [`parse_parameter`] for the option `argument` (named in the error).
+pub fn parse_parameter_of(argument: &'static str, name: &str, n: usize, position_dim: usize) -> Result<(usize, Slot)> {
     let bad = || {
         CdprError::invalid(
-            "fixed",
+            argument,
             format!(
                 "'{name}' is not a parameter name: expected e.g. 'frame_anchors[0].x', \
                  'platform_anchors[1].y', 'offsets[2]', 'gains[0]' or 'pulley_radii[3]'"
@@ -130,7 +135,7 @@ pub fn parse_parameter(name: &str, n: usize, position_dim: usize) -> Result<(usi
     let rest = &name[close + 1..];
     if cable >= n {
         return Err(CdprError::invalid(
-            "fixed",
+            argument,
             format!("'{name}': the robot has cables 0 to {}", n - 1),
         ));
     }
@@ -143,7 +148,7 @@ pub fn parse_parameter(name: &str, n: usize, position_dim: usize) -> Result<(usi
         };
         if axis >= position_dim {
             return Err(CdprError::invalid(
-                "fixed",
+                argument,
                 format!("'{name}': a planar robot's anchors have x and y only"),
             ));
         }

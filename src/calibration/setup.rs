@@ -5,7 +5,7 @@ use nalgebra::{DMatrix, Vector3};
 
 use super::geometry::nominal_parameters;
 use super::geometry::uses_pulleys;
-use super::parameters::{build_robot, parse_parameter, Slot, Values};
+use super::parameters::{build_robot, parse_parameter, parse_parameter_of, Slot, Values};
 use super::{CalibrationOptions, Calibrator, Evaluation, GAIN, NONE, OFFSET, RADIUS, SLOTS};
 use crate::error::{CdprError, Result};
 use crate::kinematics::forward::FkOptions;
@@ -203,7 +203,7 @@ impl Calibrator {
         }
         let mut start = nominal.clone();
         for (name, value) in &options.guess {
-            let (cable, slot) = parse_parameter(name, n, pd)?;
+            let (cable, slot) = parse_parameter_of("guess", name, n, pd)?;
             if slot_index[cable][slot.index()] == NONE {
                 return Err(CdprError::invalid("guess", format!("'{name}' is not a free parameter")));
             }

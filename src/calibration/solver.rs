@@ -449,6 +449,63 @@ impl Calibrator {
         self.covariance *= variance;
     }
 
+    /// Leverage h of every residual (K × n): the diagonal of the hat matrix J(JᵀJ)⁻¹Jᵀ of the
+    /// weighted Jacobian in every unknown, h = P_k,ii + b_kiᵀ S⁻¹ b_ki with P_k the projector onto
+    /// sample k's pose columns, b_ki the projected geometry row and S the reduced information.
+    /// NaN when S is singular.
+    pub fn leverages(&mut self) -> Result<Vec<f64>> {
+        let n = self.n;
+        let p = self.free.len();
+        let projected = self.projected_jacobians()?;
+        let mut out = vec![0.0; self.samples * n];
+        let factor_ok = p == 0
+            || (self.build(0.0).is_ok() && {
+                self.factor.copy_from(&self.reduced);
+                linalg::cholesky(&mut self.factor)
+            });
+        let mut row = [0.0; 6];
+        let mut b = vec![0.0; p];
+        for k in 0..self.samples {
+            let d = self.pose_dim[k];
+            let mut v = [0.0; 36];
+            if d > 0 {
+                for i in 0..n {
+                    self.pose_row(&self.current, k, i, &mut row);
+                    for a in 0..d {
+                        for c in 0..d {
+                            v[a * 6 + c] += row[a] * row[c];
+                        }
+                    }
+                }
+                if !linalg::cholesky_small(&mut v, d) {
+                    out[k * n..(k + 1) * n].fill(f64::NAN);
+                    continue;
+                }
+            }
+            for i in 0..n {
+                let mut h = 0.0;
+                if d > 0 {
+                    self.pose_row(&self.current, k, i, &mut row);
+                    let mut t = row;
+                    linalg::cholesky_solve_small(&v, d, &mut t);
+                    h += (0..d).map(|a| row[a] * t[a]).sum::<f64>();
+                }
+                if p > 0 {
+                    if !factor_ok {
+                        h = f64::NAN;
+                    } else {
+                        let source = &projected[(k * n + i) * p..(k * n + i + 1) * p];
+                        b.copy_from_slice(source);
+                        linalg::cholesky_solve(&self.factor, &mut b);
+                        h += source.iter().zip(&b).map(|(x, y)| x * y).sum::<f64>();
+                    }
+                }
+                out[k * n + i] = h;
+            }
+        }
+        Ok(out)
+    }
+
     /// The reduced information matrix S = JθᵀJθ − Σ W V⁻¹ Wᵀ at the current point (λ = 0),
     /// or None when a pose block is singular.
     pub(crate) fn reduced_information(&mut self) -> std::result::Result<DMatrix<f64>, usize> {

@@ -3,36 +3,137 @@
 
 use numpy::ndarray::Array2;
 use numpy::{IntoPyArray, PyArray1, PyReadonlyArray1, PyReadonlyArray2};
-use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
-use pyo3::types::PyDict;
+use pyo3::types::{PyDict, PyMapping};
 
+use super::convert::shorten;
 use super::robot::{parse_model, PyRobot};
-use super::to_py_err;
+use super::{to_py_err, InvalidInputError};
+use crate::calibration::starts::{fit, MAX_STARTS};
 use crate::calibration::{CalibrationOptions, Calibrator, Free, Loss};
+
+/// The group names `free` accepts, in order.
+const GROUPS: [&str; 5] = ["frame_anchors", "platform_anchors", "offsets", "gains", "pulley_radii"];
+
+fn text(obj: &Bound<'_, PyAny>) -> String {
+    shorten(&obj.repr().map_or_else(|_| String::from("?"), |s| s.to_string()))
+}
+
+/// An integer option ≥ 0; out of range, a bool or not an integer is an InvalidInputError
+/// naming it.
+fn count(argument: &str, obj: &Bound<'_, PyAny>) -> PyResult<usize> {
+    if obj.is_instance_of::<pyo3::types::PyBool>() {
+        return Err(InvalidInputError::new_err(format!(
+            "{argument}: expected an integer >= 0, got {}",
+            text(obj)
+        )));
+    }
+    let index = obj
+        .call_method0("__index__")
+        .map_err(|_| InvalidInputError::new_err(format!("{argument}: expected an integer >= 0, got {}", text(obj))))?;
+    match index.extract::<i64>() {
+        Ok(v) if v >= 0 => Ok(v as usize),
+        Ok(_) => Err(InvalidInputError::new_err(format!(
+            "{argument}: expected an integer >= 0, got {}",
+            text(obj)
+        ))),
+        Err(_) => Err(InvalidInputError::new_err(format!(
+            "{argument}: the integer {} is out of range (at most 2**63 - 1)",
+            text(obj)
+        ))),
+    }
+}
+
+/// A real option; what does not convert to a float (a string, 10**400) is an
+/// InvalidInputError naming it. Finiteness and sign are the core's to check.
+fn real(argument: &str, obj: &Bound<'_, PyAny>) -> PyResult<f64> {
+    if obj.is_instance_of::<pyo3::types::PyBool>() || obj.is_instance_of::<pyo3::types::PyString>() {
+        return Err(InvalidInputError::new_err(format!(
+            "{argument}: expected a number, got {}",
+            text(obj)
+        )));
+    }
+    obj.extract::<f64>().map_err(|_| {
+        InvalidInputError::new_err(format!(
+            "{argument}: expected a number representable as a float, got {}",
+            text(obj)
+        ))
+    })
+}
+
+fn guesses(obj: Option<&Bound<'_, PyAny>>) -> PyResult<Vec<(String, f64)>> {
+    let Some(obj) = obj.filter(|o| !o.is_none()) else {
+        return Ok(Vec::new());
+    };
+    let mapping = obj.cast::<PyMapping>().map_err(|_| {
+        InvalidInputError::new_err(format!(
+            "guess: expected a mapping of parameter names to numbers, e.g. {{'offsets[0]': 0.1}}, got {}",
+            text(obj)
+        ))
+    })?;
+    let mut out = Vec::new();
+    for item in mapping.items()?.iter() {
+        let (key, value): (Bound<'_, PyAny>, Bound<'_, PyAny>) = item.extract()?;
+        let name: String = key.extract().map_err(|_| {
+            InvalidInputError::new_err(format!("guess: keys are parameter names (str), got {}", text(&key)))
+        })?;
+        let value = real(&format!("guess['{name}']"), &value)?;
+        out.push((name, value));
+    }
+    Ok(out)
+}
+
+fn names(argument: &str, obj: &Bound<'_, PyAny>) -> PyResult<Vec<String>> {
+    if let Ok(one) = obj.extract::<String>() {
+        return Ok(vec![one]);
+    }
+    let mut out = Vec::new();
+    for item in obj
+        .try_iter()
+        .map_err(|_| InvalidInputError::new_err(format!("{argument}: expected names (str), got {}", text(obj))))?
+    {
+        let item = item?;
+        out.push(item.extract::<String>().map_err(|_| {
+            InvalidInputError::new_err(format!("{argument}: expected names (str), got {}", text(&item)))
+        })?);
+    }
+    Ok(out)
+}
 
 #[allow(clippy::too_many_arguments)]
 fn options(
-    free: Vec<String>,
-    fixed: Vec<String>,
+    free: &Bound<'_, PyAny>,
+    fixed: &Bound<'_, PyAny>,
     model: &str,
     loss: &str,
-    loss_scale: f64,
-    guess: Vec<(String, f64)>,
-    max_iterations: usize,
-    tol: f64,
+    loss_scale: Option<&Bound<'_, PyAny>>,
+    guess: Option<&Bound<'_, PyAny>>,
+    max_iterations: Option<&Bound<'_, PyAny>>,
+    tol: Option<&Bound<'_, PyAny>>,
 ) -> PyResult<CalibrationOptions> {
-    let loss = Loss::from_name(loss)
-        .ok_or_else(|| PyValueError::new_err(format!("loss: expected 'linear', 'huber' or 'soft_l1', got '{loss}'")))?;
+    let defaults = CalibrationOptions::default();
+    let loss = Loss::from_name(loss).ok_or_else(|| {
+        let names: Vec<String> = Loss::ALL.iter().map(|l| format!("'{}'", l.name())).collect();
+        InvalidInputError::new_err(format!("loss: expected one of {}, got '{loss}'", names.join(", ")))
+    })?;
     Ok(CalibrationOptions {
         model: parse_model(model)?,
-        free: Free::from_names(&free).map_err(to_py_err)?,
-        fixed,
+        free: Free::from_names(&names("free", free)?).map_err(to_py_err)?,
+        fixed: names("fixed", fixed)?,
         loss,
-        loss_scale,
-        guess,
-        max_iterations,
-        tol,
+        loss_scale: match loss_scale.filter(|o| !o.is_none()) {
+            Some(v) => real("loss_scale", v)?,
+            None => defaults.loss_scale,
+        },
+        guess: guesses(guess)?,
+        max_iterations: match max_iterations.filter(|o| !o.is_none()) {
+            Some(v) => count("max_iterations", v)?,
+            None => defaults.max_iterations,
+        },
+        tol: match tol.filter(|o| !o.is_none()) {
+            Some(v) => real("tol", v)?,
+            None => defaults.tol,
+        },
     })
 }
 
@@ -41,9 +142,40 @@ fn rows(values: &[f64], width: usize) -> Array2<f64> {
     Array2::from_shape_fn((count, width), |(i, j)| values[i * width + j])
 }
 
+/// The calibration defaults (`tol`, `max_iterations`, `loss`, `loss_scale`, `free`) and the
+/// names of the losses and groups, as the core holds them.
+#[pyfunction]
+pub(crate) fn _calibration_defaults(py: Python<'_>) -> PyResult<Bound<'_, PyDict>> {
+    let defaults = CalibrationOptions::default();
+    let out = PyDict::new(py);
+    out.set_item("tol", defaults.tol)?;
+    out.set_item("max_iterations", defaults.max_iterations)?;
+    out.set_item("loss", defaults.loss.name())?;
+    out.set_item("loss_scale", defaults.loss_scale)?;
+    let free: Vec<&str> = GROUPS
+        .iter()
+        .copied()
+        .filter(|g| {
+            Free::from_names(&[*g]).is_ok_and(|one| {
+                let d = defaults.free;
+                (one.frame_anchors && d.frame_anchors)
+                    || (one.platform_anchors && d.platform_anchors)
+                    || (one.offsets && d.offsets)
+                    || (one.gains && d.gains)
+                    || (one.pulley_radii && d.pulley_radii)
+            })
+        })
+        .collect();
+    out.set_item("free", free)?;
+    out.set_item("losses", Loss::ALL.iter().map(|l| l.name()).collect::<Vec<_>>())?;
+    out.set_item("groups", GROUPS.to_vec())?;
+    out.set_item("max_starts", MAX_STARTS)?;
+    Ok(out)
+}
+
 /// Runs the calibration; returns a dict of results (see `cdpr/calibration.py`).
 #[pyfunction]
-#[pyo3(signature = (robot, lengths, poses, reference, free, fixed, model, loss, loss_scale, guess, max_iterations, tol))]
+#[pyo3(signature = (robot, lengths, poses, reference, free, fixed, model, loss, loss_scale, guess, max_iterations, tol, starts, seed))]
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn _calibrate<'py>(
     py: Python<'py>,
@@ -51,17 +183,21 @@ pub(crate) fn _calibrate<'py>(
     lengths: PyReadonlyArray2<'py, f64>,
     poses: Option<PyReadonlyArray2<'py, f64>>,
     reference: Option<PyReadonlyArray1<'py, f64>>,
-    free: Vec<String>,
-    fixed: Vec<String>,
+    free: &Bound<'py, PyAny>,
+    fixed: &Bound<'py, PyAny>,
     model: &str,
     loss: &str,
-    loss_scale: f64,
-    guess: Vec<(String, f64)>,
-    max_iterations: usize,
-    tol: f64,
+    loss_scale: Option<&Bound<'py, PyAny>>,
+    guess: Option<&Bound<'py, PyAny>>,
+    max_iterations: Option<&Bound<'py, PyAny>>,
+    tol: Option<&Bound<'py, PyAny>>,
+    starts: &Bound<'py, PyAny>,
+    seed: &Bound<'py, PyAny>,
 ) -> PyResult<Bound<'py, PyDict>> {
     let core = robot.get().robot.clone();
     let options = options(free, fixed, model, loss, loss_scale, guess, max_iterations, tol)?;
+    let starts = count("starts", starts)?;
+    let seed = count("seed", seed)? as u64;
     let n = core.n_cables();
     let dof = core.dof();
     let lengths = lengths.as_slice()?.to_vec();
@@ -73,14 +209,24 @@ pub(crate) fn _calibrate<'py>(
         Some(r) => Some(r.as_slice()?.to_vec()),
         None => None,
     };
-    let (calibrator, report, calibrated) = py
+    let (fitted, calibrated, leverage) = py
         .detach(|| {
-            let mut calibrator = Calibrator::new(&core, &lengths, poses.as_deref(), reference.as_deref(), options)?;
-            let report = calibrator.solve();
-            let calibrated = calibrator.calibrated_robot()?;
-            Ok((calibrator, report, calibrated))
+            let mut fitted = fit(
+                &core,
+                &lengths,
+                poses.as_deref(),
+                reference.as_deref(),
+                options,
+                starts,
+                seed,
+            )?;
+            let calibrated = fitted.calibrator.calibrated_robot()?;
+            let leverage = fitted.calibrator.leverages()?;
+            Ok((fitted, calibrated, leverage))
         })
         .map_err(to_py_err)?;
+    let calibrator = &fitted.calibrator;
+    let report = fitted.report;
     let out = PyDict::new(py);
     let p = calibrator.n_parameters();
     let covariance = calibrator.covariance();
@@ -96,6 +242,7 @@ pub(crate) fn _calibrate<'py>(
     out.set_item("poses", rows(&calibrator.poses(), dof).into_pyarray(py))?;
     out.set_item("residuals", rows(calibrator.residuals(), n).into_pyarray(py))?;
     out.set_item("weights", rows(calibrator.weights(), n).into_pyarray(py))?;
+    out.set_item("leverage", rows(&leverage, n).into_pyarray(py))?;
     out.set_item("offsets", PyArray1::from_vec(py, calibrator.offsets()))?;
     out.set_item("gains", PyArray1::from_slice(py, calibrator.gains()))?;
     out.set_item("cost", report.cost)?;
@@ -106,6 +253,8 @@ pub(crate) fn _calibrate<'py>(
     out.set_item("message", report.stop.message())?;
     out.set_item("n_residuals", calibrator.n_residuals())?;
     out.set_item("n_unknowns", calibrator.n_unknowns())?;
+    out.set_item("start_objectives", PyArray1::from_slice(py, &fitted.start_objectives))?;
+    out.set_item("best_start", fitted.best)?;
     out.set_item("warnings", calibrator.warnings().to_vec())?;
     out.set_item("robot", Bound::new(py, PyRobot::from_robot(calibrated))?)?;
     Ok(out)
@@ -121,12 +270,12 @@ pub(crate) fn _calibration_information<'py>(
     robot: &Bound<'py, PyRobot>,
     poses: PyReadonlyArray2<'py, f64>,
     reference: Option<PyReadonlyArray1<'py, f64>>,
-    free: Vec<String>,
-    fixed: Vec<String>,
+    free: &Bound<'py, PyAny>,
+    fixed: &Bound<'py, PyAny>,
     model: &str,
 ) -> PyResult<(Bound<'py, PyAny>, Vec<String>)> {
     let core = robot.get().robot.clone();
-    let options = options(free, fixed, model, "linear", 1e-3, Vec::new(), 0, 1e-12)?;
+    let options = options(free, fixed, model, "linear", None, None, None, None)?;
     let poses = poses.as_slice()?.to_vec();
     let reference = match &reference {
         Some(r) => Some(r.as_slice()?.to_vec()),
@@ -141,7 +290,7 @@ pub(crate) fn _calibration_information<'py>(
         .map_err(to_py_err)?;
     let p = names.len();
     let k = blocks.len() / (n * p).max(1);
-    let array =
-        numpy::ndarray::Array3::from_shape_vec((k, n, p), blocks).map_err(|e| PyValueError::new_err(e.to_string()))?;
+    let array = numpy::ndarray::Array3::from_shape_vec((k, n, p), blocks)
+        .map_err(|e| InvalidInputError::new_err(e.to_string()))?;
     Ok((array.into_pyarray(py).into_any(), names))
 }

@@ -77,5 +77,6 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(interference::read_obstacles, m)?)?;
     m.add_function(wrap_pyfunction!(calibration::_calibrate, m)?)?;
     m.add_function(wrap_pyfunction!(calibration::_calibration_information, m)?)?;
+    m.add_function(wrap_pyfunction!(calibration::_calibration_defaults, m)?)?;
     Ok(())
 }
