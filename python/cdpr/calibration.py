@@ -212,12 +212,13 @@ class Calibration:
     @property
     def outlier_threshold(self) -> float:
         """|studentized residual| beyond which a reading is an outlier: the two-sided
-        Bonferroni bound at ``OUTLIER_LEVEL`` over every residual, t with m − p − 1 degrees of
-        freedom (normal with a known σ)."""
+        Bonferroni bound at ``OUTLIER_LEVEL`` over the m − p independent residual directions
+        (the rank of I − H; the residuals of one sample move together), t with m − p − 1
+        degrees of freedom (normal with a known σ)."""
         dof = math.inf if self.sigma_known else self.dof_residual - 1
         if dof <= 0:
             return math.nan
-        return t_quantile(1.0 - OUTLIER_LEVEL / (2.0 * self.n_residuals), dof)
+        return t_quantile(1.0 - OUTLIER_LEVEL / (2.0 * max(self.dof_residual, 1)), dof)
 
     @property
     def outliers(self) -> npt.NDArray[np.intp]:
