@@ -22,8 +22,12 @@ mod parameters;
 mod restart;
 mod setup;
 mod solver;
+/// The seeded generator of the random starts: the tests' file, which the test build already has.
+#[cfg(not(test))]
 #[path = "../../tests/common/splitmix.rs"]
 mod splitmix;
+#[cfg(test)]
+use crate::splitmix;
 pub mod starts;
 
 use nalgebra::DMatrix;
