@@ -291,6 +291,11 @@ def test_a_retimed_trajectory_is_a_reference_for_the_control_loop():
                           velocity=traj.velocities[k], acceleration=traj.accelerations[k])
         assert np.all(np.isfinite(state.tensions))
     np.testing.assert_allclose(traj.poses[-1], circle.poses[-1], atol=1e-9)
+    # A plan through waypoints gives a Trajectory of shape "path" that pickles too.
+    through = cdpr.plan(robot, [[0.0, 0.26], [0.03, 0.3]], grid=50).sample(100).trajectory
+    assert through.shape == "path"
+    copy = pickle.loads(pickle.dumps(through))
+    np.testing.assert_array_equal(copy.poses, through.poses)
 
 
 def test_path_evaluate_is_vectorised_and_consistent():

@@ -37,7 +37,7 @@ pub struct Trajectory {
     pub poses: Py<PyAny>,
     pub velocities: Py<PyAny>,
     pub accelerations: Py<PyAny>,
-    /// "circle" or "rhombus".
+    /// "circle" or "rhombus", or "path" (a plan through waypoints: no closed reference path).
     pub shape: String,
     /// Diameter (circle) or side (rhombus), metres.
     pub size: f64,
@@ -105,7 +105,9 @@ impl Trajectory {
             plane,
             motion,
         };
-        out.path(py)?;
+        if out.shape != "path" {
+            out.path(py)?;
+        }
         Ok(out)
     }
 
