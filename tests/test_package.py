@@ -253,9 +253,12 @@ def test_the_cli_and_the_library_read_the_core_choices():
     assert choices["model"] == {_core.MODELS} and choices["controller"] == {_core.MODELS}
     assert choices["cable"] == {_core.CABLES} and choices["method"] == {_core.METHODS}
     assert choices["design"] == {_core.DESIGNS}
-    # One default for --model everywhere: the point model.
-    defaults = {sub.get_default("model") for sub in commands.values() if any(a.dest == "model" for a in sub._actions)}
-    assert defaults == {"point"}
+    # One default for --model everywhere: the point model; calibrate's default is the robot's own
+    # geometry (None: pulley where the robot has pulleys), as calibrate() itself.
+    defaults = {name: sub.get_default("model") for name, sub in commands.items()
+                if any(a.dest == "model" for a in sub._actions)}
+    assert defaults.pop("calibrate") is None
+    assert set(defaults.values()) == {"point"}
     assert commands["fk"].get_default("max_residual") == _core.FK_DEFAULTS["max_residual"]
     import inspect
 
