@@ -20,7 +20,7 @@ use criterion::{criterion_group, criterion_main, Criterion};
 
 /// A bumpy grid of 2·k² triangles over [-0.6, 0.6]² about height z.
 fn grid_mesh(k: usize, z: f64) -> Mesh {
-    let (vertices, triangles) = cdpr::interference::shapes::bumpy_grid(k, 1.2, z, 0.01);
+    let (vertices, triangles) = cdpr::shapes::bumpy_grid(k, 1.2, z, 0.01);
     Mesh::new(vertices, triangles).unwrap()
 }
 

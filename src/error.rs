@@ -45,6 +45,9 @@ pub enum CdprError {
     NoWinchRadius,
     #[error("forward kinematics: no starting pose where the cable geometry is defined; pass guess=")]
     FkNoStart,
+    /// An allocation failed: the input needs more memory than there is (Python: `MemoryError`).
+    #[error("{what}: cannot allocate {bytes} bytes")]
+    OutOfMemory { what: &'static str, bytes: usize },
     #[error("tensions: {0}")]
     Tension(#[from] TensionError),
     #[error("trajectory: {0}")]
@@ -64,6 +67,8 @@ pub enum ErrorKind {
     Geometry,
     /// An iterative solver did not converge (Python: `ConvergenceError`).
     Convergence,
+    /// An allocation failed (Python: `MemoryError`).
+    Memory,
 }
 
 impl CdprError {
@@ -78,6 +83,7 @@ impl CdprError {
             CdprError::ZeroLengthCable { .. } | CdprError::Pulley { .. } | CdprError::NonFiniteGeometry { .. } => {
                 ErrorKind::Geometry
             }
+            CdprError::OutOfMemory { .. } => ErrorKind::Memory,
             _ => ErrorKind::InvalidInput,
         }
     }

@@ -18,6 +18,7 @@ pub mod kinematics;
 pub mod model;
 pub mod pose;
 pub mod presets;
+pub mod shapes;
 pub mod signals;
 pub mod statics;
 pub mod study;

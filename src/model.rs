@@ -3,6 +3,7 @@
 use nalgebra::{Matrix3, Vector3};
 
 use crate::error::{CdprError, Result};
+use crate::shapes::{Body, ShapeKind};
 
 /// Winding sense seen from +z.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -173,7 +174,7 @@ pub struct RobotSpec {
     /// Cable properties (EA, ρ per cable); None: rigid, massless cables.
     pub cables: Option<crate::cable_properties::Cables>,
     /// The platform body (platform frame, a convex polytope) for the interference checks.
-    pub platform_body: Option<crate::interference::ShapeKind>,
+    pub platform_body: Option<ShapeKind>,
 }
 
 impl RobotSpec {
@@ -212,9 +213,18 @@ impl RobotSpec {
 }
 
 /// The immutable, validated robot model. Per-pose scratch lives in [`crate::Data`].
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug)]
 pub struct Robot {
     spec: RobotSpec,
+    /// The platform body of `spec.platform_body`, built and validated once.
+    body: Option<Body>,
+}
+
+/// Robots are equal when their descriptions are (the body is built from the description).
+impl PartialEq for Robot {
+    fn eq(&self, other: &Robot) -> bool {
+        self.spec == other.spec
+    }
 }
 
 /// Index of the first vector with a NaN or inf entry.
@@ -464,15 +474,23 @@ impl Robot {
         if let Some(cables) = &spec.cables {
             cables.validate(n)?;
         }
-        if let Some(body) = &spec.platform_body {
-            crate::interference::Body::new(body, spec.motion.is_planar()).map_err(|e| match e {
-                CdprError::InvalidArgument { reason, .. } => CdprError::invalid("platform_body", reason),
-                other => other,
-            })?;
-        }
-        Ok(Robot { spec })
+        let body = spec
+            .platform_body
+            .as_ref()
+            .map(|kind| {
+                Body::new(kind, spec.motion.is_planar()).map_err(|e| match e {
+                    CdprError::InvalidArgument { reason, .. } => CdprError::invalid("platform_body", reason),
+                    other => other,
+                })
+            })
+            .transpose()?;
+        Ok(Robot { spec, body })
     }
 
+    /// The platform body (platform frame) for the interference checks, if the robot has one.
+    pub fn platform_body(&self) -> Option<&Body> {
+        self.body.as_ref()
+    }
     /// The description the robot was built from.
     pub fn spec(&self) -> &RobotSpec {
         &self.spec

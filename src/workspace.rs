@@ -49,7 +49,7 @@ impl Robot {
             Err(e) => match e.kind() {
                 ErrorKind::Convergence => Ok(Feasibility::SolverFailed),
                 ErrorKind::Geometry => Ok(Feasibility::NoGeometry),
-                ErrorKind::InvalidInput => Err(e),
+                ErrorKind::InvalidInput | ErrorKind::Memory => Err(e),
             },
         }
     }

@@ -209,7 +209,7 @@ fn cable_mechanics_and_the_cable_loop_do_not_allocate() {
 
 /// A grid of 2·k² triangles over [-0.5, 0.5]² at height z, bumped so the search tree has depth.
 fn grid_mesh(k: usize, z: f64) -> cdpr::interference::Mesh {
-    let (vertices, triangles) = cdpr::interference::shapes::bumpy_grid(k, 1.0, z, 0.01);
+    let (vertices, triangles) = cdpr::shapes::bumpy_grid(k, 1.0, z, 0.01);
     cdpr::interference::Mesh::new(vertices, triangles).unwrap()
 }
 

@@ -46,7 +46,6 @@ use parry3d_f64::math::Pose as ParryPose;
 use parry3d_f64::query;
 use parry3d_f64::shape::Segment;
 
-use super::shapes::glam;
 use super::{Body, Detail, Interference, InterferenceData, INSIDE_LENGTH};
 use crate::data::Data;
 use crate::error::{CdprError, Result};
@@ -54,6 +53,7 @@ use crate::kinematics::pulley::PARALLEL_AXES_TOLERANCE;
 use crate::kinematics::CableModel;
 use crate::model::{FramePulleys, Motion, PlatformPulleys, Robot};
 use crate::pose::Pose;
+use crate::shapes::glam;
 use nalgebra::Vector3;
 
 /// First contact along a path, by conservative advancement.

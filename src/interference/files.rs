@@ -7,9 +7,9 @@ use std::sync::Arc;
 use nalgebra::{Matrix3, Vector3};
 use serde::{Deserialize, Serialize};
 
-use super::shapes::{Mesh, Obstacle, ShapeKind};
 use crate::error::{CdprError, Result};
 use crate::pose::Pose;
+use crate::shapes::{Mesh, Obstacle, ShapeKind};
 
 /// One shape as a table. Which keys apply depends on `kind`.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -168,7 +168,10 @@ impl ShapeTable {
                                 format!("no such file: {}", path.display()),
                             ));
                         }
-                        Mesh::from_stl(&path).map_err(|e| field_error(format!("{prefix}.file"), e.to_string()))?
+                        Mesh::from_stl(&path).map_err(|e| match e {
+                            CdprError::OutOfMemory { .. } => e,
+                            other => field_error(format!("{prefix}.file"), other.to_string()),
+                        })?
                     }
                     (None, Some(v), Some(t)) => {
                         let vertices = v
@@ -312,4 +315,158 @@ pub fn obstacles_from_file(path: impl AsRef<Path>) -> Result<Vec<Obstacle>> {
     let text = std::fs::read_to_string(path)
         .map_err(|e| with_file(field_error(String::new(), format!("cannot read: {e}"))))?;
     obstacles_from_toml_str(&text, path.parent()).map_err(with_file)
+}
+
+// STL files. The reader is hand-written rather than `stl_io`: it checks the binary size against
+// the triangle count before reading (a hostile header cannot make it allocate or read past the
+// end), reserves every buffer with `try_reserve` (a huge file fails with an out-of-memory error
+// instead of aborting), and reports the line of a malformed ASCII facet.
+
+impl Mesh {
+    /// Reads a binary or ASCII STL file; equal vertices are merged.
+    pub fn from_stl(path: impl AsRef<Path>) -> Result<Mesh> {
+        let path = path.as_ref();
+        let error = |reason: String| CdprError::File {
+            file: Some(path.display().to_string()),
+            field: String::new(),
+            reason,
+        };
+        let bytes = read_file(path).map_err(|e| match e {
+            StlError::Memory(bytes) => CdprError::OutOfMemory {
+                what: "an STL file",
+                bytes,
+            },
+            StlError::Invalid(reason) => error(reason),
+        })?;
+        let soup = parse_stl(&bytes).map_err(|e| match e {
+            StlError::Memory(bytes) => CdprError::OutOfMemory {
+                what: "an STL mesh",
+                bytes,
+            },
+            StlError::Invalid(reason) => error(reason),
+        })?;
+        drop(bytes);
+        let memory = |bytes: usize| CdprError::OutOfMemory {
+            what: "an STL mesh",
+            bytes,
+        };
+        let mut index = std::collections::HashMap::new();
+        index
+            .try_reserve(soup.len())
+            .map_err(|_| memory(soup.len().saturating_mul(40)))?;
+        let mut vertices = Vec::new();
+        vertices
+            .try_reserve(soup.len())
+            .map_err(|_| memory(soup.len().saturating_mul(24)))?;
+        let mut triangles = Vec::new();
+        triangles
+            .try_reserve(soup.len())
+            .map_err(|_| memory(soup.len().saturating_mul(12)))?;
+        for tri in &soup {
+            let mut t = [0u32; 3];
+            for (k, p) in tri.iter().enumerate() {
+                let key = [p[0].to_bits(), p[1].to_bits(), p[2].to_bits()];
+                t[k] = *index.entry(key).or_insert_with(|| {
+                    vertices.push(Vector3::new(p[0], p[1], p[2]));
+                    (vertices.len() - 1) as u32
+                });
+            }
+            // Degenerate facets (two equal corners) carry no surface.
+            if t[0] != t[1] && t[1] != t[2] && t[0] != t[2] {
+                triangles.push(t);
+            }
+        }
+        drop(index);
+        drop(soup);
+        Mesh::new(vertices, triangles).map_err(|e| match e {
+            CdprError::OutOfMemory { .. } => e,
+            other => error(other.to_string()),
+        })
+    }
+}
+
+enum StlError {
+    /// The bytes that could not be allocated.
+    Memory(usize),
+    Invalid(String),
+}
+
+impl From<String> for StlError {
+    fn from(reason: String) -> StlError {
+        StlError::Invalid(reason)
+    }
+}
+
+fn read_file(path: &Path) -> std::result::Result<Vec<u8>, StlError> {
+    use std::io::Read;
+    let mut file = std::fs::File::open(path).map_err(|e| format!("cannot read: {e}"))?;
+    let size = file.metadata().map(|m| m.len() as usize).unwrap_or(0);
+    let mut bytes = Vec::new();
+    bytes.try_reserve_exact(size).map_err(|_| StlError::Memory(size))?;
+    file.read_to_end(&mut bytes).map_err(|e| format!("cannot read: {e}"))?;
+    Ok(bytes)
+}
+
+/// Triangles of an STL file, binary or ASCII (an ASCII file starts with `solid` and is not
+/// exactly the size its binary header announces).
+fn parse_stl(bytes: &[u8]) -> std::result::Result<Vec<[[f64; 3]; 3]>, StlError> {
+    if bytes.len() >= 84 {
+        let count = u32::from_le_bytes([bytes[80], bytes[81], bytes[82], bytes[83]]) as usize;
+        if count.checked_mul(50).and_then(|b| b.checked_add(84)) == Some(bytes.len()) {
+            let mut out = Vec::new();
+            out.try_reserve_exact(count)
+                .map_err(|_| StlError::Memory(count.saturating_mul(72)))?;
+            for k in 0..count {
+                let base = 84 + 50 * k + 12;
+                let f = |j: usize| {
+                    let o = base + 4 * j;
+                    f32::from_le_bytes([bytes[o], bytes[o + 1], bytes[o + 2], bytes[o + 3]]) as f64
+                };
+                out.push([[f(0), f(1), f(2)], [f(3), f(4), f(5)], [f(6), f(7), f(8)]]);
+            }
+            return Ok(out);
+        }
+    }
+    let text = std::str::from_utf8(bytes)
+        .map_err(|_| "neither a binary STL (its size does not match the triangle count) nor ASCII".to_string())?;
+    if !text.trim_start().starts_with("solid") {
+        return Err(
+            "not an STL file: an ASCII STL starts with 'solid', and the size does not match a binary STL"
+                .to_string()
+                .into(),
+        );
+    }
+    let mut out: Vec<[[f64; 3]; 3]> = Vec::new();
+    let mut corners: Vec<[f64; 3]> = Vec::with_capacity(3);
+    for (line_no, line) in text.lines().enumerate() {
+        let mut words = line.split_whitespace();
+        match words.next() {
+            Some("vertex") => {
+                let mut p = [0.0; 3];
+                for c in &mut p {
+                    *c = words
+                        .next()
+                        .and_then(|w| w.parse::<f64>().ok())
+                        .ok_or_else(|| format!("line {}: a vertex needs three numbers", line_no + 1))?;
+                }
+                corners.push(p);
+            }
+            Some("endloop") => {
+                if corners.len() != 3 {
+                    return Err(
+                        format!("line {}: a facet needs 3 vertices, got {}", line_no + 1, corners.len()).into(),
+                    );
+                }
+                out.try_reserve(1)
+                    .map_err(|_| StlError::Memory(out.len().saturating_mul(144)))?;
+                out.push([corners[0], corners[1], corners[2]]);
+                corners.clear();
+            }
+            _ => {}
+        }
+    }
+    if out.is_empty() {
+        return Err("the STL file has no facets".to_string().into());
+    }
+    Ok(out)
 }

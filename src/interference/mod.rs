@@ -9,7 +9,6 @@ pub mod files;
 mod mesh;
 mod pairs;
 pub mod segment;
-pub mod shapes;
 
 use parry3d_f64::math::Pose as ParryPose;
 use parry3d_f64::query;
@@ -21,11 +20,11 @@ use crate::error::{CdprError, Result};
 use crate::kinematics::CableModel;
 use crate::model::Robot;
 use crate::pose::Pose;
+use crate::shapes::{glam, glam_rotation};
+pub use crate::shapes::{Body, Mesh, Obstacle, ShapeKind};
 pub use continuous::{PathContact, CONTACT_TOLERANCE, MAX_STEPS_PER_INTERVAL};
 use pairs::SpanBlocks;
 use segment::Span;
-use shapes::{glam, glam_rotation};
-pub use shapes::{Body, Mesh, Obstacle, ShapeKind};
 
 /// End points closer than this are shared: the pair is not checked (conventions.md).
 pub const SHARED_END: f64 = 1e-9;
@@ -136,12 +135,7 @@ impl Interference {
             Some(c) => c.diameter.iter().map(|d| 0.5 * d).collect(),
             None => vec![0.0; n],
         };
-        let body = robot
-            .spec()
-            .platform_body
-            .as_ref()
-            .map(|k| Body::new(k, robot.motion().is_planar()))
-            .transpose()?;
+        let body = robot.platform_body().cloned();
         let uniform_radii = radii.iter().all(|r| *r == radii[0]);
         Ok(Interference {
             n,

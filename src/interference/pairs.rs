@@ -10,6 +10,7 @@
 use nalgebra::Vector3;
 
 use super::segment::{Span, DEGENERATE};
+pub use crate::shapes::tree::Kernel;
 
 /// Lanes of a block.
 pub const LANES: usize = 4;
@@ -52,31 +53,6 @@ pub struct SpanBlocks {
     /// and j, for j > i; lanes j ≤ i are stale.
     table: Vec<Block>,
     kernel: Kernel,
-}
-
-/// The instruction set the pair table is computed with.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Kernel {
-    Portable,
-    Avx2,
-    Avx512,
-}
-
-impl Kernel {
-    /// The best this CPU has.
-    pub fn detect() -> Kernel {
-        #[cfg(target_arch = "x86_64")]
-        {
-            use std::arch::is_x86_feature_detected as has;
-            if has!("avx") && has!("avx2") && has!("avx512f") && has!("avx512vl") {
-                return Kernel::Avx512;
-            }
-            if has!("avx") && has!("avx2") {
-                return Kernel::Avx2;
-            }
-        }
-        Kernel::Portable
-    }
 }
 
 impl SpanBlocks {

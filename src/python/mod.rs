@@ -35,6 +35,7 @@ pub(crate) fn to_py_err(error: CdprError) -> PyErr {
         ErrorKind::Geometry => GeometryError::new_err(message),
         ErrorKind::Convergence => ConvergenceError::new_err(message),
         ErrorKind::InvalidInput => InvalidInputError::new_err(message),
+        ErrorKind::Memory => pyo3::exceptions::PyMemoryError::new_err(message),
     }
 }
 

@@ -8,6 +8,8 @@ use parry3d_f64::shape::{Ball, ConvexPolyhedron, Cuboid, Cylinder, SharedShape, 
 
 use crate::error::{CdprError, Result};
 
+pub(crate) mod tree;
+
 pub(crate) fn glam(v: &Vector3<f64>) -> Vector {
     Vector::new(v.x, v.y, v.z)
 }
@@ -21,6 +23,9 @@ pub(crate) fn glam_rotation(r: &Matrix3<f64>) -> Rot3 {
     Rot3::from_mat3(&m).normalize()
 }
 
+/// Bytes a triangle of a [`Mesh`] takes, about: its parry mesh and tree and its search tree.
+const MESH_BYTES_PER_TRIANGLE: usize = 512;
+
 /// A triangle mesh: vertices and triangles (indices into the vertices), with parry's BVH.
 #[derive(Clone)]
 pub struct Mesh {
@@ -28,7 +33,7 @@ pub struct Mesh {
     triangles: Vec<[u32; 3]>,
     shape: SharedShape,
     /// The search tree for span distances (src/interference/mesh.rs).
-    pub(crate) tree: super::mesh::MeshTree,
+    pub(crate) tree: tree::MeshTree,
 }
 
 impl std::fmt::Debug for Mesh {
@@ -65,9 +70,19 @@ impl Mesh {
                 format!("indexes a vertex out of range (the mesh has {n} vertices)"),
             ));
         }
+        // The mesh's structures (parry's mesh and tree, the search tree) need about
+        // MESH_BYTES_PER_TRIANGLE bytes a triangle: reserved and released first, so a mesh too
+        // large for the memory fails with an error here instead of aborting in an allocation.
+        let need = triangles.len().saturating_mul(MESH_BYTES_PER_TRIANGLE);
+        Vec::<u8>::new()
+            .try_reserve_exact(need)
+            .map_err(|_| CdprError::OutOfMemory {
+                what: "a mesh",
+                bytes: need,
+            })?;
         let shape = TriMesh::new(vertices.iter().map(glam).collect(), triangles.clone())
             .map_err(|e| CdprError::invalid("triangles", format!("not a triangle mesh: {e:?}")))?;
-        let tree = super::mesh::MeshTree::new(&vertices, &triangles);
+        let tree = tree::MeshTree::new(&vertices, &triangles);
         Ok(Mesh {
             vertices,
             triangles,
@@ -81,96 +96,6 @@ impl Mesh {
     pub fn triangles(&self) -> &[[u32; 3]] {
         &self.triangles
     }
-
-    /// Reads a binary or ASCII STL file; equal vertices are merged.
-    pub fn from_stl(path: impl AsRef<std::path::Path>) -> Result<Mesh> {
-        let path = path.as_ref();
-        let error = |reason: String| CdprError::File {
-            file: Some(path.display().to_string()),
-            field: String::new(),
-            reason,
-        };
-        let bytes = std::fs::read(path).map_err(|e| error(format!("cannot read: {e}")))?;
-        let soup = parse_stl(&bytes).map_err(error)?;
-        let mut index = std::collections::HashMap::new();
-        let mut vertices = Vec::new();
-        let mut triangles = Vec::with_capacity(soup.len());
-        for tri in &soup {
-            let mut t = [0u32; 3];
-            for (k, p) in tri.iter().enumerate() {
-                let key = [p[0].to_bits(), p[1].to_bits(), p[2].to_bits()];
-                t[k] = *index.entry(key).or_insert_with(|| {
-                    vertices.push(Vector3::new(p[0], p[1], p[2]));
-                    (vertices.len() - 1) as u32
-                });
-            }
-            // Degenerate facets (two equal corners) carry no surface.
-            if t[0] != t[1] && t[1] != t[2] && t[0] != t[2] {
-                triangles.push(t);
-            }
-        }
-        Mesh::new(vertices, triangles).map_err(|e| error(e.to_string()))
-    }
-}
-
-/// Triangles of an STL file, binary or ASCII (an ASCII file starts with `solid` and is not
-/// exactly the size its binary header announces).
-fn parse_stl(bytes: &[u8]) -> std::result::Result<Vec<[[f64; 3]; 3]>, String> {
-    if bytes.len() >= 84 {
-        let count = u32::from_le_bytes([bytes[80], bytes[81], bytes[82], bytes[83]]) as usize;
-        if count.checked_mul(50).and_then(|b| b.checked_add(84)) == Some(bytes.len()) {
-            let mut out = Vec::with_capacity(count);
-            for k in 0..count {
-                let base = 84 + 50 * k + 12;
-                let f = |j: usize| {
-                    let o = base + 4 * j;
-                    f32::from_le_bytes([bytes[o], bytes[o + 1], bytes[o + 2], bytes[o + 3]]) as f64
-                };
-                out.push([[f(0), f(1), f(2)], [f(3), f(4), f(5)], [f(6), f(7), f(8)]]);
-            }
-            return Ok(out);
-        }
-    }
-    let text = std::str::from_utf8(bytes)
-        .map_err(|_| "neither a binary STL (its size does not match the triangle count) nor ASCII".to_string())?;
-    if !text.trim_start().starts_with("solid") {
-        return Err(
-            "not an STL file: an ASCII STL starts with 'solid', and the size does not match a binary STL".into(),
-        );
-    }
-    let mut out = Vec::new();
-    let mut corners: Vec<[f64; 3]> = Vec::with_capacity(3);
-    for (line_no, line) in text.lines().enumerate() {
-        let mut words = line.split_whitespace();
-        match words.next() {
-            Some("vertex") => {
-                let mut p = [0.0; 3];
-                for c in &mut p {
-                    *c = words
-                        .next()
-                        .and_then(|w| w.parse::<f64>().ok())
-                        .ok_or_else(|| format!("line {}: a vertex needs three numbers", line_no + 1))?;
-                }
-                corners.push(p);
-            }
-            Some("endloop") => {
-                if corners.len() != 3 {
-                    return Err(format!(
-                        "line {}: a facet needs 3 vertices, got {}",
-                        line_no + 1,
-                        corners.len()
-                    ));
-                }
-                out.push([corners[0], corners[1], corners[2]]);
-                corners.clear();
-            }
-            _ => {}
-        }
-    }
-    if out.is_empty() {
-        return Err("the STL file has no facets".into());
-    }
-    Ok(out)
 }
 
 /// An obstacle's geometry, as the user gave it.
