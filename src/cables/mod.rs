@@ -18,7 +18,6 @@ mod joint;
 mod state;
 mod stiffness;
 mod swivel;
-mod track;
 mod unstrained;
 
 use nalgebra::{DMatrix, Matrix2, Matrix3, Matrix6, Vector2, Vector3};

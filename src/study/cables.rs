@@ -3,11 +3,11 @@
 //! unstrained lengths that hold home (or, tension-aware, `unstrained_lengths(q_d)`); the
 //! platform settles at the equilibrium of those lengths, warm-started from the previous samples.
 
-use super::{CableKind, CableWorkspace, EquilibriumOptions};
+use super::Tracking;
+use crate::cables::{CableKind, CableWorkspace, EquilibriumOptions};
 use crate::error::{CdprError, Result};
 use crate::kinematics::CableModel;
 use crate::model::Robot;
-use crate::study::Tracking;
 use crate::tensions::Method;
 use crate::trajectory::Path;
 
