@@ -31,7 +31,11 @@ const MESH_BYTES_PER_TRIANGLE: usize = 512;
 pub struct Mesh {
     vertices: Vec<Vector3<f64>>,
     triangles: Vec<[u32; 3]>,
-    shape: SharedShape,
+    pub(crate) shape: SharedShape,
+    /// Every edge is shared by exactly two triangles: the mesh bounds a solid.
+    closed: bool,
+    /// Largest distance of a vertex from the origin (m).
+    pub(crate) reach: f64,
     /// The search tree for span distances (src/interference/mesh.rs).
     pub(crate) tree: tree::MeshTree,
 }
@@ -83,9 +87,13 @@ impl Mesh {
         let shape = TriMesh::new(vertices.iter().map(glam).collect(), triangles.clone())
             .map_err(|e| CdprError::invalid("triangles", format!("not a triangle mesh: {e:?}")))?;
         let tree = tree::MeshTree::new(&vertices, &triangles);
+        let closed = is_closed(&triangles);
+        let reach = vertices.iter().map(|v| v.norm()).fold(0.0, f64::max);
         Ok(Mesh {
             vertices,
             triangles,
+            closed,
+            reach,
             shape: SharedShape::new(shape),
             tree,
         })
@@ -96,6 +104,33 @@ impl Mesh {
     pub fn triangles(&self) -> &[[u32; 3]] {
         &self.triangles
     }
+    /// Whether the mesh is closed (every edge shared by exactly two triangles): then it is the
+    /// solid it bounds; else a surface.
+    pub fn is_closed(&self) -> bool {
+        self.closed
+    }
+}
+
+/// Every undirected edge is used by exactly two triangles.
+fn is_closed(triangles: &[[u32; 3]]) -> bool {
+    let mut edges: Vec<(u32, u32)> = triangles
+        .iter()
+        .flat_map(|t| [(t[0], t[1]), (t[1], t[2]), (t[2], t[0])])
+        .map(|(a, b)| (a.min(b), a.max(b)))
+        .collect();
+    edges.sort_unstable();
+    let mut k = 0;
+    while k < edges.len() {
+        let mut m = k + 1;
+        while m < edges.len() && edges[m] == edges[k] {
+            m += 1;
+        }
+        if m - k != 2 {
+            return false;
+        }
+        k = m;
+    }
+    true
 }
 
 /// An obstacle's geometry, as the user gave it.

@@ -9,6 +9,7 @@ pub mod files;
 mod mesh;
 mod pairs;
 pub mod segment;
+mod solid;
 
 use parry3d_f64::math::Pose as ParryPose;
 use parry3d_f64::query;
@@ -31,6 +32,9 @@ pub const SHARED_END: f64 = 1e-9;
 /// Pairs closer than this (squared, m²) get the exact shared-end test: a pair that shares an end
 /// point is at most [`SHARED_END`] apart, and no rounding of a squared distance reaches 1e-12.
 const SHARED_GATE: f64 = 1e-12;
+/// A check interferes when its distance − allowed distance is at most this (m): contact counts
+/// (conventions.md).
+pub const CONTACT: f64 = 1e-9;
 /// A span runs inside the platform body when over more than this length (m).
 pub const INSIDE_LENGTH: f64 = 1e-9;
 
@@ -48,7 +52,7 @@ pub enum Detail {
 /// Outcome of one pose.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Summary {
-    /// No check interferes: every clearance term is ≥ 0.
+    /// No check interferes: every clearance term is > [`CONTACT`].
     pub free: bool,
     /// The smallest (distance − allowed distance) over all checks (m); inf when nothing is
     /// checked. Cable–platform: −(length inside the body) when it is over 1e-9 m, else no term.
@@ -293,13 +297,14 @@ impl Interference {
             // distances and take one sqrt, of the smallest; else a sqrt a pair.
             let mut least = f64::INFINITY;
             let allowed_uniform = 2.0 * self.radii.first().copied().unwrap_or(0.0) + self.margin;
+            let contact_uniform = (allowed_uniform + CONTACT) * (allowed_uniform + CONTACT);
             for (i, u) in spans.iter().enumerate() {
                 let row_least = blocks.fill_row(i, spans);
                 // The common case as a whole row: equal diameters, no pair near enough to
                 // share an end point.
                 if !full && self.uniform_radii && row_least > SHARED_GATE {
                     least = least.min(row_least);
-                    if stop && row_least < allowed_uniform * allowed_uniform {
+                    if stop && row_least <= contact_uniform {
                         return Ok(Summary {
                             free: false,
                             clearance: least.sqrt() - allowed_uniform,
@@ -323,12 +328,12 @@ impl Interference {
                         scratch.distances[i * n + j] = d;
                         scratch.distances[j * n + i] = d;
                         clearance = clearance.min(d - allowed);
-                        if d < allowed {
+                        if d - allowed <= CONTACT {
                             scratch.cable_pairs.push([i, j]);
                         }
                     } else if self.uniform_radii {
                         least = least.min(d2);
-                        if stop && d2 < allowed * allowed {
+                        if stop && d2 <= (allowed + CONTACT) * (allowed + CONTACT) {
                             return Ok(Summary {
                                 free: false,
                                 clearance: least.sqrt() - allowed,
@@ -337,7 +342,7 @@ impl Interference {
                     } else {
                         let term = d2.sqrt() - allowed;
                         clearance = clearance.min(term);
-                        if stop && term < 0.0 {
+                        if stop && term <= CONTACT {
                             return Ok(Summary { free: false, clearance });
                         }
                     }
@@ -383,8 +388,20 @@ impl Interference {
                         &mut scratch.mesh_order,
                         &mut scratch.mesh_terms,
                     );
+                    if mesh.is_closed() {
+                        // A closed mesh is a solid: a span inside it interferes, even one that
+                        // never comes near the surface.
+                        for i in 0..n {
+                            let inside = solid::inside_length(obstacle, &a[i], &b[i]);
+                            if inside > 0.0 {
+                                let term = -inside - (self.radii[i] + self.margin);
+                                scratch.mesh_terms[i] = scratch.mesh_terms[i].min(term);
+                                clearance = clearance.min(term);
+                            }
+                        }
+                    }
                     for (i, &term) in scratch.mesh_terms.iter().enumerate() {
-                        if term < 0.0 {
+                        if term <= CONTACT {
                             if full {
                                 scratch.obstacles.push([i, k]);
                             } else if stop {
@@ -398,9 +415,15 @@ impl Interference {
                         let d = query::distance(&identity, &segment, &obstacle.pose, &*obstacle.shape)
                             .map_err(|_| CdprError::invalid("obstacles", "parry cannot measure this shape"))?
                             .distance;
-                        let term = d - (self.radii[i] + self.margin);
+                        let allowed = self.radii[i] + self.margin;
+                        // A span that meets the solid: −(length inside) − allowed.
+                        let term = if d <= 0.0 {
+                            -solid::inside_length(obstacle, &a[i], &b[i]) - allowed
+                        } else {
+                            d - allowed
+                        };
                         clearance = clearance.min(term);
-                        if term < 0.0 {
+                        if term <= CONTACT {
                             if full {
                                 scratch.obstacles.push([i, k]);
                             } else if stop {
@@ -412,7 +435,7 @@ impl Interference {
                 if let Some(body) = &self.body {
                     let term = body_obstacle(body, pose, obstacle)?;
                     clearance = clearance.min(term);
-                    if term < 0.0 {
+                    if term <= CONTACT {
                         if full {
                             scratch.body_obstacles.push(k);
                         } else if stop {
@@ -423,7 +446,7 @@ impl Interference {
             }
         }
         Ok(Summary {
-            free: clearance >= 0.0,
+            free: clearance > CONTACT,
             clearance,
         })
     }

@@ -75,7 +75,7 @@ fn crossing_cables_interfere_and_their_distance_is_exact() {
 fn shared_end_points_are_not_checked() {
     let spec = RobotSpec::point(
         Motion::T3,
-        vec![v(-1., 0., 1.), v(-1., 0., 1.), v(1., 0., 1.)],
+        vec![v(-1., 0., 1.), v(-1., 0., 1.), v(1., 0.5, 1.)],
         vec![v(0., 0., 0.), v(0.1, 0., 0.), v(0., 0., 0.)],
     );
     let robot = Robot::new(spec).unwrap();
@@ -145,11 +145,15 @@ fn obstacles_and_the_body_against_them() {
     let s = full(&checker, &robot, &[0., 0., 0.5], &mut data, &mut scratch);
     assert!(s.free);
     assert!((s.clearance - 0.4).abs() < 1e-9, "{}", s.clearance);
-    // At z = -0.02 the body sinks 0.02 into the floor.
+    // At z = -0.02 the body sinks 0.02 into the floor, and so do the cables' platform ends: each
+    // span runs 0.02·|d|/1.02 inside the solid floor (d = (−1.1, 0, 1.02) for cable 0), and its
+    // term is −(length inside) − diameter/2.
     let s = full(&checker, &robot, &[0., 0., -0.02], &mut data, &mut scratch);
     assert!(!s.free);
     assert_eq!(scratch.body_obstacles, vec![1]);
-    assert!((s.clearance + 0.02).abs() < 1e-9, "{}", s.clearance);
+    assert_eq!(scratch.obstacles, vec![[0, 1], [1, 1], [2, 1], [3, 1]]);
+    let inside = 0.02 * v(-1.1, 0., 1.02).norm() / 1.02;
+    assert!((s.clearance + inside + 0.5e-3).abs() < 1e-9, "{}", s.clearance);
     // A sphere on cable 0's span (from (-1,0,1) to (0.1,0,0.5)).
     let mid = (v(-1., 0., 1.) + v(0.1, 0., 0.5)) * 0.5;
     let ball = Obstacle::new(ShapeKind::Sphere {
@@ -342,4 +346,194 @@ fn direct_spans_equal_the_checks_on_the_inverse_kinematics() {
         let ik = robot.inverse_kinematics_mut(q, CableModel::Point, &mut data);
         assert_eq!(direct.unwrap_err().to_string(), ik.unwrap_err().to_string(), "{q:?}");
     }
+}
+
+/// The crossing robot with diameter-0 cables (no cable properties).
+fn bare_crossing_robot() -> Robot {
+    let spec = RobotSpec::point(
+        Motion::T3,
+        vec![v(-1., 0., 1.), v(1., 0., 1.), v(0., -1., 1.), v(0., 1., 1.)],
+        vec![v(0.1, 0., 0.), v(-0.1, 0., 0.), v(0., 0.1, 0.), v(0., -0.1, 0.)],
+    );
+    Robot::new(spec).unwrap()
+}
+
+/// The 12 triangles of the axis-aligned cube of side `side` about `centre` (closed).
+fn cube_mesh(centre: Vector3<f64>, side: f64) -> Mesh {
+    let h = 0.5 * side;
+    let mut vertices = Vec::new();
+    for k in 0..8 {
+        let s = |bit: usize| if k & bit == 0 { -h } else { h };
+        vertices.push(centre + v(s(1), s(2), s(4)));
+    }
+    let faces = [
+        [0, 1, 3, 2],
+        [4, 6, 7, 5],
+        [0, 4, 5, 1],
+        [2, 3, 7, 6],
+        [0, 2, 6, 4],
+        [1, 5, 7, 3],
+    ];
+    let triangles = faces
+        .iter()
+        .flat_map(|f| [[f[0], f[1], f[2]], [f[0], f[2], f[3]]])
+        .collect();
+    Mesh::new(vertices, triangles).unwrap()
+}
+
+#[test]
+fn bare_cables_that_cross_interfere() {
+    // Cables 0 and 1 lie in the plane y = 0 and cross: distance 0, diameter 0. Contact counts.
+    let robot = bare_crossing_robot();
+    let checker = Interference::new(&robot, vec![], 0.0).unwrap();
+    let mut data = robot.data();
+    let mut scratch = checker.data();
+    let s = full(&checker, &robot, &[0., 0., 0.], &mut data, &mut scratch);
+    assert!(!s.free);
+    assert!(scratch.cable_pairs.contains(&[0, 1]), "{:?}", scratch.cable_pairs);
+    assert!(s.clearance.abs() < 1e-12);
+    for detail in [Detail::Clearance, Detail::Free] {
+        let s = checker
+            .check_mut(
+                &robot,
+                &[0., 0., 0.],
+                CableModel::Point,
+                detail,
+                &mut data,
+                &mut scratch,
+            )
+            .unwrap();
+        assert!(!s.free, "{detail:?}");
+    }
+}
+
+#[test]
+fn a_bare_cable_through_each_solid_interferes_by_its_length_inside() {
+    // Cable 0 runs from (0.1, 0, 0) to (−1, 0, 1) at the home pose: direction (−1.1, 0, 1).
+    let robot = bare_crossing_robot();
+    let (p, q) = (v(0.1, 0., 0.), v(-1., 0., 1.));
+    let mid = 0.5 * (p + q);
+    let len = (q - p).norm();
+    let lean = len / 1.1; // length per unit of x along the span
+    let cases: Vec<(&str, ShapeKind, f64)> = vec![
+        (
+            "sphere",
+            ShapeKind::Sphere {
+                radius: 0.1,
+                centre: mid,
+            },
+            0.2,
+        ),
+        (
+            "box",
+            ShapeKind::Box {
+                size: v(0.2, 0.2, 0.2),
+                centre: mid,
+                rotation: Matrix3::identity(),
+            },
+            0.2 * lean,
+        ),
+        (
+            "cylinder",
+            ShapeKind::Cylinder {
+                radius: 0.1,
+                height: 0.4,
+                centre: mid,
+                axis: Vector3::z(),
+            },
+            0.2 * lean,
+        ),
+        (
+            "closed mesh",
+            ShapeKind::Mesh(std::sync::Arc::new(cube_mesh(mid, 0.2))),
+            0.2 * lean,
+        ),
+    ];
+    for (name, kind, inside) in cases {
+        let checker = Interference::new(&robot, vec![Obstacle::new(kind).unwrap()], 0.0)
+            .unwrap()
+            .with_cable_pairs(false);
+        let mut data = robot.data();
+        let mut scratch = checker.data();
+        let s = full(&checker, &robot, &[0., 0., 0.], &mut data, &mut scratch);
+        assert!(!s.free, "{name}");
+        assert!(scratch.obstacles.contains(&[0, 0]), "{name}: {:?}", scratch.obstacles);
+        assert!(
+            (s.clearance + inside).abs() < 1e-9,
+            "{name}: {} against {}",
+            s.clearance,
+            -inside
+        );
+        let s = checker
+            .check_mut(
+                &robot,
+                &[0., 0., 0.],
+                CableModel::Point,
+                Detail::Free,
+                &mut data,
+                &mut scratch,
+            )
+            .unwrap();
+        assert!(!s.free, "{name}");
+    }
+}
+
+#[test]
+fn a_closed_mesh_is_a_solid_and_an_open_mesh_a_surface() {
+    let robot = bare_crossing_robot();
+    let cube = cube_mesh(v(0., 0., 0.5), 4.0);
+    assert!(cube.is_closed());
+    // Every span lies inside the big cube, far from its surface: each interferes by its length.
+    let checker = Interference::new(
+        &robot,
+        vec![Obstacle::new(ShapeKind::Mesh(std::sync::Arc::new(cube))).unwrap()],
+        0.0,
+    )
+    .unwrap()
+    .with_cable_pairs(false);
+    let mut data = robot.data();
+    let mut scratch = checker.data();
+    let s = full(&checker, &robot, &[0., 0., 0.], &mut data, &mut scratch);
+    assert!(!s.free);
+    assert_eq!(scratch.obstacles.len(), 4);
+    let longest = (v(-1., 0., 1.) - v(0.1, 0., 0.)).norm();
+    assert!((s.clearance + longest).abs() < 1e-9, "{}", s.clearance);
+    // The same cube without its top face is open: a surface, and no span comes near it.
+    let closed = cube_mesh(v(0., 0., 0.5), 4.0);
+    let mut triangles = closed.triangles().to_vec();
+    triangles.truncate(10);
+    let open = Mesh::new(closed.vertices().to_vec(), triangles).unwrap();
+    assert!(!open.is_closed());
+    let checker = Interference::new(
+        &robot,
+        vec![Obstacle::new(ShapeKind::Mesh(std::sync::Arc::new(open))).unwrap()],
+        0.0,
+    )
+    .unwrap()
+    .with_cable_pairs(false);
+    let mut scratch = checker.data();
+    let s = full(&checker, &robot, &[0., 0., 0.], &mut data, &mut scratch);
+    assert!(s.free && s.clearance > 0.4, "{}", s.clearance);
+    // A bare cable through an open wall (x = −0.45, crossed by cable 0) touches it: interferes.
+    let wall = Mesh::new(
+        vec![
+            v(-0.45, -0.5, 0.),
+            v(-0.45, 0.5, 0.),
+            v(-0.45, 0.5, 1.),
+            v(-0.45, -0.5, 1.),
+        ],
+        vec![[0, 1, 2], [0, 2, 3]],
+    )
+    .unwrap();
+    let checker = Interference::new(
+        &robot,
+        vec![Obstacle::new(ShapeKind::Mesh(std::sync::Arc::new(wall))).unwrap()],
+        0.0,
+    )
+    .unwrap()
+    .with_cable_pairs(false);
+    let mut scratch = checker.data();
+    let s = full(&checker, &robot, &[0., 0., 0.], &mut data, &mut scratch);
+    assert!(!s.free);
+    assert!(scratch.obstacles.contains(&[0, 0]));
 }
