@@ -41,5 +41,5 @@ pub use description::RobotFile;
 pub use error::{CdprError, ErrorKind, Result};
 pub use kinematics::forward::{FkOptions, FkReport};
 pub use kinematics::CableModel;
-pub use model::{FramePulleys, Motion, PlatformPulleys, Robot, RobotSpec, Sense};
+pub use model::{FramePulleys, Motion, PlatformPulleys, Robot, RobotSpec, Sense, MAX_CABLES, STACK_CABLES};
 pub use pose::Pose;

@@ -278,6 +278,10 @@ fn check_axes(argument: &'static str, axis: &[Vector3<f64>], n: usize) -> Result
 /// on a busy 2-core machine, where 800 cables took 15 s).
 pub const MAX_CABLES: usize = 256;
 
+/// Cables the stack buffers of the sagging equilibrium, the stiffness and calibration hold, at
+/// most (below [`MAX_CABLES`]): those solves refuse more, naming this constant.
+pub const STACK_CABLES: usize = 64;
+
 impl Robot {
     /// Validates `spec` and builds the robot; every later call relies on these checks.
     pub fn new(spec: RobotSpec) -> Result<Robot> {

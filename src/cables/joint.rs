@@ -24,6 +24,7 @@ use super::equilibrium::newton_step;
 use super::{CableKind, CableWorkspace, EquilibriumOptions, EquilibriumReport, EQUILIBRIUM_HALVINGS};
 use crate::error::{CdprError, Result};
 use crate::kinematics::CableModel;
+use crate::model::STACK_CABLES;
 use crate::model::{Motion, Robot};
 use crate::pose::{angular_velocity_map, wrap_pose_angles, Pose};
 
@@ -96,8 +97,11 @@ impl Robot {
     ) -> Result<EquilibriumReport> {
         let (n, dof, motion) = (self.n_cables(), self.dof(), self.motion());
         self.check_equilibrium_inputs(l0, external, options, q_out)?;
-        if n > 64 {
-            return Err(CdprError::invalid("unstrained_lengths", "at most 64 cables"));
+        if n > STACK_CABLES {
+            return Err(CdprError::invalid(
+                "unstrained_lengths",
+                format!("{n} cables: at most STACK_CABLES = {STACK_CABLES} (the stack buffers of the sagging solve)"),
+            ));
         }
         self.check_cable_kind(CableKind::Sagging, CableModel::Point, true)?;
         let mut q = [0.0; 6];
@@ -121,10 +125,10 @@ impl Robot {
                 );
             }
         }
-        let (mut fx, mut fz) = ([0.0; 64], [0.0; 64]);
+        let (mut fx, mut fz) = ([0.0; STACK_CABLES], [0.0; STACK_CABLES]);
         fx[..n].copy_from_slice(&ws.fx);
         fz[..n].copy_from_slice(&ws.fz);
-        let mut scale = [1.0; 64];
+        let mut scale = [1.0; STACK_CABLES];
         let mut r = [0.0; 6];
         let (mut norm, _, mut closed) =
             self.joint_state(&pose, l0, &fx[..n], &fz[..n], external, &scale[..n], ws, &mut r)?;
@@ -177,7 +181,7 @@ impl Robot {
                 dtheta = angular_velocity_map(&pose.angles) * dtheta;
             }
             let dp = Vector3::new(dx[0], dx[1], dx[2]);
-            let (mut dfx, mut dfz) = ([0.0; 64], [0.0; 64]);
+            let (mut dfx, mut dfz) = ([0.0; STACK_CABLES], [0.0; STACK_CABLES]);
             for i in 0..n {
                 let de = dp + dtheta.cross(&ws.arms[i]);
                 let mut up = Vector3::zeros();
@@ -191,7 +195,7 @@ impl Robot {
                 }
             }
             let mut accepted = false;
-            let (mut trial_fx, mut trial_fz) = ([0.0; 64], [0.0; 64]);
+            let (mut trial_fx, mut trial_fz) = ([0.0; STACK_CABLES], [0.0; STACK_CABLES]);
             let mut trial_q = [0.0; 6];
             for _ in 0..EQUILIBRIUM_HALVINGS {
                 for j in 0..dof {

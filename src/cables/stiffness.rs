@@ -14,6 +14,7 @@ use super::{skew, CableKind, CableWorkspace};
 use crate::error::{check_length, check_vector, CdprError, Result};
 use crate::kinematics::CableModel;
 use crate::model::Robot;
+use crate::model::STACK_CABLES;
 use crate::pose::Pose;
 
 impl Robot {
@@ -97,9 +98,12 @@ impl Robot {
         }
         self.check_cable_kind(kind, model, true)?;
         let pose = Pose::from_coordinates(self.motion(), q)?;
-        let mut l0 = [0.0; 64];
+        let mut l0 = [0.0; STACK_CABLES];
         if n > l0.len() {
-            return Err(CdprError::invalid("tensions", "at most 64 cables"));
+            return Err(CdprError::invalid(
+                "tensions",
+                format!("{n} cables: at most STACK_CABLES = {STACK_CABLES} (the stack buffers of the stiffness)"),
+            ));
         }
         let point = if kind == CableKind::Sagging {
             CableModel::Point
