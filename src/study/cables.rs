@@ -3,6 +3,8 @@
 //! unstrained lengths that hold home (or, tension-aware, `unstrained_lengths(q_d)`); the
 //! platform settles at the equilibrium of those lengths, warm-started from the previous samples.
 
+#![allow(clippy::needless_range_loop)]
+
 use super::Tracking;
 use crate::cables::{CableKind, CableWorkspace, EquilibriumOptions};
 use crate::error::{CdprError, Result};
