@@ -298,7 +298,17 @@ def test_the_body_against_the_floor():
     assert above.clearance == pytest.approx(min(0.27, above.distances.min()), abs=1e-9)
     sunk = robot.interference([0, 0, 0.02, 0.1], obstacles=[floor])
     assert sunk.platform_obstacles.tolist() == [0]
-    assert not sunk.free and sunk.clearance == pytest.approx(-0.01, abs=1e-9)
+    # The body sinks 0.01 into the floor, and the cables whose platform ends are below z = 0 run
+    # inside the solid floor: term −(length inside) (diameter 0).
+    c, s = math.cos(0.1), math.sin(0.1)
+    rz = np.array([[c, -s, 0], [s, c, 0], [0, 0, 1]])
+    terms = [-0.01]
+    for a, b in zip(np.asarray(seed.platform_anchors) @ rz.T + [0, 0, 0.02], np.asarray(seed.frame_anchors)):
+        if a[2] < 0:
+            terms.append(a[2] / (b[2] - a[2]) * np.linalg.norm(b - a))
+    assert len(terms) > 1
+    assert sorted(sunk.obstacles[:, 0].tolist()) == [i for i, a in enumerate(np.asarray(seed.platform_anchors) @ rz.T + [0, 0, 0.02]) if a[2] < 0]
+    assert not sunk.free and sunk.clearance == pytest.approx(min(terms), abs=1e-9)
 
 
 def test_continuous_check_finds_a_contact_the_samples_miss():
@@ -352,3 +362,42 @@ def test_obstacle_files_and_robot_files_round_trip(tmp_path):
         assert back.platform_body == robot.platform_body
     res = robot.interference(np.zeros(6), obstacles=tmp_path / "room.toml")
     assert res.obstacles.shape[1] == 2
+
+
+def _bare_crossing_robot():
+    """Four diameter-0 cables; 0 and 1 lie in the plane y = 0 and cross at the home pose."""
+    frame = [[-1, 0, 1], [1, 0, 1], [0, -1, 1], [0, 1, 1]]
+    platform = [[0.1, 0, 0], [-0.1, 0, 0], [0, 0.1, 0], [0, -0.1, 0]]
+    return cdpr.Robot("3T", frame, platform)
+
+
+def test_bare_cables_that_cross_interfere():
+    res = _bare_crossing_robot().interference([0, 0, 0])
+    assert not res.free
+    assert [0, 1] in res.cable_pairs.tolist()
+
+
+@pytest.mark.parametrize("kind", ["sphere", "box", "cylinder", "closed mesh", "wall"])
+def test_a_bare_cable_through_a_solid_interferes(kind):
+    robot = _bare_crossing_robot()
+    p, q = np.array([0.1, 0, 0]), np.array([-1.0, 0, 1])
+    mid = 0.5 * (p + q)
+    lean = np.linalg.norm(q - p) / 1.1  # span length per unit of x
+    corners = np.array([[x, y, z] for z in (-0.1, 0.1) for y in (-0.1, 0.1) for x in (-0.1, 0.1)]) + mid
+    cube = [[0, 1, 3], [0, 3, 2], [4, 6, 7], [4, 7, 5], [0, 4, 5], [0, 5, 1],
+            [2, 3, 7], [2, 7, 6], [0, 2, 6], [0, 6, 4], [1, 5, 7], [1, 7, 3]]
+    obstacle, inside = {
+        "sphere": (cdpr.Sphere(0.1, centre=mid), 0.2),
+        "box": (cdpr.Box([0.2, 0.2, 0.2], centre=mid), 0.2 * lean),
+        "cylinder": (cdpr.Cylinder(0.1, 0.4, centre=mid), 0.2 * lean),
+        "closed mesh": (cdpr.Mesh(corners, np.array(cube)), 0.2 * lean),
+        "wall": (cdpr.Mesh(np.array([[-0.45, -0.5, 0], [-0.45, 0.5, 0], [-0.45, 0.5, 1], [-0.45, -0.5, 1]]),
+                           np.array([[0, 1, 2], [0, 2, 3]])), 0.0),
+    }[kind]
+    res = robot.interference([0, 0, 0], obstacles=[obstacle])
+    assert not res.free
+    assert [0, 0] in res.obstacles.tolist()
+    assert not robot.interference_free([0, 0, 0], obstacles=[obstacle])
+    if kind != "wall":
+        # Cable–cable pairs interfere too (at distance 0); the obstacle term is −(length inside).
+        assert res.clearance == pytest.approx(-inside, abs=1e-9)
