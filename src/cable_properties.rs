@@ -13,6 +13,8 @@ pub struct Cables {
     pub linear_mass: Vec<f64>,
     /// Cable diameter (m, default 0): used by the interference checks only.
     pub diameter: Vec<f64>,
+    /// Damping η of the elastic cable (N·s, default 0): T = (EA·ε·L0 + η·(l̇ − L̇0))/L0 in the plant.
+    pub damping: Vec<f64>,
 }
 
 impl Cables {
@@ -22,6 +24,7 @@ impl Cables {
             axial_stiffness: vec![axial_stiffness; n],
             linear_mass: vec![linear_mass; n],
             diameter: vec![0.0; n],
+            damping: vec![0.0; n],
         }
     }
 
@@ -30,6 +33,7 @@ impl Cables {
             ("cables.axial_stiffness", &self.axial_stiffness),
             ("cables.linear_mass", &self.linear_mass),
             ("cables.diameter", &self.diameter),
+            ("cables.damping", &self.damping),
         ] {
             if values.len() != n {
                 return Err(CdprError::WrongLength {
@@ -54,6 +58,13 @@ impl Cables {
                 "cables.diameter",
                 i,
                 format!("must be finite and ≥ 0 (m), got {}", self.diameter[i]),
+            ));
+        }
+        if let Some(i) = self.damping.iter().position(|d| !(d.is_finite() && *d >= 0.0)) {
+            return Err(CdprError::entry(
+                "cables.damping",
+                i,
+                format!("must be finite and ≥ 0 (N·s), got {}", self.damping[i]),
             ));
         }
         if let Some(i) = self.linear_mass.iter().position(|r| !(r.is_finite() && *r >= 0.0)) {

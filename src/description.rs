@@ -24,7 +24,8 @@
 //! - `winch_radius` (default: none), `home` (dof numbers; default: none), `name` (a string).
 //! - `cables`: a table with `axial_stiffness` (EA, newtons; `inf` for inextensible) and
 //!   `linear_mass` (ρ, kg/m; default 0), each a number or a list of one per cable. Default:
-//!   none (rigid, massless cables). `diameter` (m, default 0; interference only), too.
+//!   none (rigid, massless cables). `diameter` (m, default 0; interference only) and `damping`
+//!   (η, N·s, default 0; the elastic plant's), too.
 //! - `platform_body`: a table, `kind = "box"` with `size` and `centre` (and `rotation`), or
 //!   `kind = "convex_hull"` with `points` (platform frame). Default: none.
 //!
@@ -95,6 +96,9 @@ pub struct CablesTable {
     /// Cable diameter (m, default 0), for the interference checks.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub diameter: Option<PerCable<f64>>,
+    /// Cable damping η (N·s, default 0), for the elastic plant.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub damping: Option<PerCable<f64>>,
 }
 
 /// A pulley set: `kind` with `radius` and `sense` (fixed) or `axis` (swivel).
@@ -688,10 +692,13 @@ impl RobotFile {
             per_cable("cables.linear_mass", linear_mass.len())?;
             let diameter = table.diameter.as_ref().map_or_else(|| vec![0.0; n], |d| d.expand(n));
             per_cable("cables.diameter", diameter.len())?;
+            let damping = table.damping.as_ref().map_or_else(|| vec![0.0; n], |d| d.expand(n));
+            per_cable("cables.damping", damping.len())?;
             spec.cables = Some(crate::cable_properties::Cables {
                 axial_stiffness,
                 linear_mass,
                 diameter,
+                damping,
             });
         }
         if let Some(table) = &self.platform_body {
@@ -962,6 +969,11 @@ impl Robot {
                     .iter()
                     .any(|&d| d != 0.0)
                     .then(|| PerCable::Each(c.diameter.clone())),
+                damping: c
+                    .damping
+                    .iter()
+                    .any(|&d| d != 0.0)
+                    .then(|| PerCable::Each(c.damping.clone())),
             }),
             platform_body: spec
                 .platform_body

@@ -119,7 +119,7 @@ impl Robot {
     }
 
     /// Rotational motions need an inertia that can be inverted in their rows.
-    fn check_rotational_inertia(&self) -> Result<()> {
+    pub(crate) fn check_rotational_inertia(&self) -> Result<()> {
         let inertia = self.inertia();
         match self.motion() {
             Motion::T2 | Motion::T3 => Ok(()),
@@ -198,6 +198,18 @@ impl Robot {
         out: &mut [f64],
     ) -> Result<()> {
         self.structure_matrix_mut(q, model, data)?;
+        self.acceleration_from_structure(velocity, tensions, external, data, out)
+    }
+
+    /// [`Robot::acceleration`] with the kinematics and structure matrix already in `data`.
+    pub(crate) fn acceleration_from_structure(
+        &self,
+        velocity: &[f64],
+        tensions: &[f64],
+        external: Option<&[f64]>,
+        data: &Data,
+        out: &mut [f64],
+    ) -> Result<()> {
         let motion = self.motion();
         let mut applied = [0.0; 6];
         for (row, &index) in motion.coordinates().iter().enumerate() {

@@ -16,6 +16,7 @@ pub mod error;
 pub mod interference;
 pub mod kinematics;
 pub mod model;
+pub mod plant;
 pub mod pose;
 pub mod presets;
 pub mod signals;

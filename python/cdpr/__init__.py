@@ -19,6 +19,7 @@ from .interference import Box, ConvexHull, Cylinder, InterferenceResult, Mesh, P
 from .statics import TensionResult, distribute_tensions
 from .robot import ControlLoop, FixedPulleys, FKResult, IKResult, LoopState, Motion, Robot, SimulationResult, SwivelPulleys
 from .study import TrackingResult, tracking_error
+from .plant import Command, Measurement, Reference
 
 __all__ = [
     "Robot",
@@ -37,6 +38,9 @@ __all__ = [
     "SimulationResult",
     "ControlLoop",
     "LoopState",
+    "Command",
+    "Measurement",
+    "Reference",
     "CdprError",
     "InvalidInputError",
     "GeometryError",
@@ -64,7 +68,7 @@ __all__ = [
 ]
 
 #: Submodules imported on first attribute access (module-level ``__getattr__``, PEP 562).
-_SUBMODULES = frozenset({"bench", "cables", "design", "errors", "examples", "html", "interference", "io", "plot",
+_SUBMODULES = frozenset({"bench", "cables", "design", "errors", "examples", "html", "interference", "io", "plant", "plot",
                          "presets", "results", "robot", "seed", "statics", "study", "trajectory", "workspace"})
 
 

@@ -31,6 +31,9 @@ __all__ = [
     "SimulationResult",
     "ControlLoop",
     "LoopState",
+    "Command",
+    "Measurement",
+    "Reference",
     "distribute_tensions",
     "_time_rust",
     "_preset",
@@ -1001,3 +1004,108 @@ class WorkspaceGrid:
         """Feasible positions (M, 2 or 3)."""
     def extent(self) -> Tuple[Tuple[float, float], ...]:
         """(min, max) of the feasible positions along each axis."""
+
+# ---------------------------------------------------------------------------------------------
+# Signals, plant and closed loop (conventions, "Plant and closed loop")
+
+@final
+class Command:
+    """What a controller writes for one control period, per cable: ``values`` in the unit of
+    ``mode`` ("tension" N, "torque" N·m, "position" rad, "velocity" rad/s), the feed-forward
+    motor torque of position and velocity drives (N·m), the tensions the controller intends (N)
+    and its flags. Frozen; the arrays are read-only copies."""
+
+    def __init__(
+        self,
+        mode: str,
+        values: _ArrayLike,
+        *,
+        feedforward: Optional[_ArrayLike] = None,
+        tensions: Optional[_ArrayLike] = None,
+        feasible: bool = False,
+        saturated: bool = False,
+        fk_converged: bool = False,
+        safe_stop: bool = False,
+    ) -> None:
+        """``values`` sets the number of cables; ``feedforward`` and ``tensions`` default to
+        zeros. Non-finite values and an unknown mode raise ``InvalidInputError``."""
+    @property
+    def mode(self) -> str: ...
+    @property
+    def unit(self) -> str:
+        """The unit of ``values``."""
+    @property
+    def values(self) -> _F64: ...
+    @property
+    def feedforward(self) -> _F64: ...
+    @property
+    def tensions(self) -> _F64: ...
+    @property
+    def feasible(self) -> bool:
+        """The intended tensions are within [t_min, t_max] and produce the wrench asked for."""
+    @property
+    def saturated(self) -> bool:
+        """A limit (tension, torque, rate, output) changed what the control law asked for."""
+    @property
+    def fk_converged(self) -> bool:
+        """The pose estimate of this step comes from a converged FK."""
+    @property
+    def safe_stop(self) -> bool:
+        """The controller gave up tracking: it holds the winches at minimum tension."""
+    @property
+    def n_cables(self) -> int: ...
+    def __eq__(self, other: object) -> bool: ...
+
+@final
+class Measurement:
+    """What the sensors read at one instant, per cable: winch angles α (rad; paying cable out
+    lowers α), and the rates (rad/s) and load-cell tensions (N) where sensed."""
+
+    def __init__(
+        self,
+        angles: _ArrayLike,
+        *,
+        rates: Optional[_ArrayLike] = None,
+        tensions: Optional[_ArrayLike] = None,
+        time: float = 0.0,
+    ) -> None: ...
+    @property
+    def time(self) -> float:
+        """Time of the reading (s)."""
+    @property
+    def angles(self) -> _F64: ...
+    @property
+    def rates(self) -> Optional[_F64]:
+        """None without rate sensing."""
+    @property
+    def tensions(self) -> Optional[_F64]:
+        """None without tension sensors."""
+    @property
+    def n_cables(self) -> int: ...
+    def __eq__(self, other: object) -> bool: ...
+
+@final
+class Reference:
+    """The state a controller tracks: pose coordinates, their time derivatives (as in
+    ``Robot.simulate``; zeros when omitted) and optionally the tensions planned with them."""
+
+    def __init__(
+        self,
+        pose: _ArrayLike,
+        *,
+        velocity: Optional[_ArrayLike] = None,
+        acceleration: Optional[_ArrayLike] = None,
+        tensions: Optional[_ArrayLike] = None,
+    ) -> None: ...
+    @property
+    def pose(self) -> _F64: ...
+    @property
+    def velocity(self) -> _F64: ...
+    @property
+    def acceleration(self) -> _F64: ...
+    @property
+    def tensions(self) -> Optional[_F64]:
+        """None without planned tensions."""
+    @property
+    def dof(self) -> int: ...
+    def __eq__(self, other: object) -> bool: ...

@@ -9,7 +9,7 @@ use super::robot::{parse_model, PyRobot};
 use super::statics::parse_method;
 use super::{to_py_err, InvalidInputError};
 /// What `__reduce__` returns: the class and its arguments.
-type Reduced<'py> = (Bound<'py, PyAny>, (Py<PyAny>, Py<PyAny>, Py<PyAny>));
+type Reduced<'py> = (Bound<'py, PyAny>, (Py<PyAny>, Py<PyAny>, Py<PyAny>, Py<PyAny>));
 
 use crate::cables::{CableKind, CableWorkspace, Cables, EquilibriumOptions};
 use crate::model::Robot;
@@ -44,9 +44,11 @@ pub struct PyCables {
     axial_stiffness: Vec<f64>,
     linear_mass: Vec<f64>,
     diameter: Vec<f64>,
+    damping: Vec<f64>,
     scalar_ea: bool,
     scalar_rho: bool,
     scalar_diameter: bool,
+    scalar_damping: bool,
 }
 
 impl PyCables {
@@ -68,6 +70,7 @@ impl PyCables {
             axial_stiffness: spread("axial_stiffness", &self.axial_stiffness, self.scalar_ea)?,
             linear_mass: spread("linear_mass", &self.linear_mass, self.scalar_rho)?,
             diameter: spread("diameter", &self.diameter, self.scalar_diameter)?,
+            damping: spread("damping", &self.damping, self.scalar_damping)?,
         })
     }
 
@@ -76,9 +79,11 @@ impl PyCables {
             axial_stiffness: cables.axial_stiffness.clone(),
             linear_mass: cables.linear_mass.clone(),
             diameter: cables.diameter.clone(),
+            damping: cables.damping.clone(),
             scalar_ea: false,
             scalar_rho: false,
             scalar_diameter: false,
+            scalar_damping: false,
         }
     }
 }
@@ -86,12 +91,23 @@ impl PyCables {
 #[pymethods]
 impl PyCables {
     #[new]
-    #[pyo3(signature = (axial_stiffness=None, linear_mass=None, diameter=None))]
+    #[pyo3(signature = (axial_stiffness=None, linear_mass=None, diameter=None, damping=None))]
     fn new(
         axial_stiffness: Option<&Bound<'_, PyAny>>,
         linear_mass: Option<&Bound<'_, PyAny>>,
         diameter: Option<&Bound<'_, PyAny>>,
+        damping: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<Self> {
+        let (eta, scalar_damping) = match damping.filter(|m| !m.is_none()) {
+            Some(m) => scalar_or_list("damping", m)?,
+            None => (vec![0.0], true),
+        };
+        if let Some(i) = eta.iter().position(|v| !(v.is_finite() && *v >= 0.0)) {
+            return Err(InvalidInputError::new_err(format!(
+                "damping: must be finite and ≥ 0 (N·s), got {} at entry {i}",
+                eta[i]
+            )));
+        }
         let (ea, scalar_ea) = match axial_stiffness.filter(|m| !m.is_none()) {
             Some(m) => scalar_or_list("axial_stiffness", m)?,
             None => (vec![f64::INFINITY], true),
@@ -126,9 +142,11 @@ impl PyCables {
             axial_stiffness: ea,
             linear_mass: rho,
             diameter: d,
+            damping: eta,
             scalar_ea,
             scalar_rho,
             scalar_diameter,
+            scalar_damping,
         })
     }
     /// EA in newtons: a float (given as one) or an (n,) array.
@@ -146,6 +164,11 @@ impl PyCables {
     fn diameter(&self, py: Python<'_>) -> PyResult<Py<PyAny>> {
         values(py, &self.diameter, self.scalar_diameter)
     }
+    /// Damping η in N·s (the elastic plant's): a float (given as one) or an (n,) array.
+    #[getter]
+    fn damping(&self, py: Python<'_>) -> PyResult<Py<PyAny>> {
+        values(py, &self.damping, self.scalar_damping)
+    }
     fn __eq__(&self, other: &Bound<'_, PyAny>) -> bool {
         match other.cast::<PyCables>() {
             Ok(o) => {
@@ -156,6 +179,8 @@ impl PyCables {
                     && self.scalar_rho == o.scalar_rho
                     && self.diameter == o.diameter
                     && self.scalar_diameter == o.scalar_diameter
+                    && self.damping == o.damping
+                    && self.scalar_damping == o.scalar_damping
             }
             Err(_) => false,
         }
@@ -173,8 +198,13 @@ impl PyCables {
         } else {
             format!(", diameter={}", show(&self.diameter, self.scalar_diameter))
         };
+        let damping = if self.scalar_damping && self.damping[0] == 0.0 {
+            String::new()
+        } else {
+            format!(", damping={}", show(&self.damping, self.scalar_damping))
+        };
         format!(
-            "Cables(axial_stiffness={}, linear_mass={}{diameter})",
+            "Cables(axial_stiffness={}, linear_mass={}{diameter}{damping})",
             show(&self.axial_stiffness, self.scalar_ea),
             show(&self.linear_mass, self.scalar_rho)
         )
@@ -183,7 +213,7 @@ impl PyCables {
         let s = slf.get();
         Ok((
             slf.get_type().into_any(),
-            (s.axial_stiffness(py)?, s.linear_mass(py)?, s.diameter(py)?),
+            (s.axial_stiffness(py)?, s.linear_mass(py)?, s.diameter(py)?, s.damping(py)?),
         ))
     }
 }

@@ -12,6 +12,7 @@ mod names;
 mod pulleys;
 mod results;
 mod robot;
+mod signals;
 mod statics;
 mod study;
 mod study_results;
@@ -60,6 +61,9 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<results::SimulationResult>()?;
     m.add_class::<control::ControlLoop>()?;
     m.add_class::<control::LoopState>()?;
+    m.add_class::<signals::PyCommand>()?;
+    m.add_class::<signals::PyMeasurement>()?;
+    m.add_class::<signals::PyReference>()?;
     m.add_function(wrap_pyfunction!(statics::distribute_tensions, m)?)?;
     m.add_function(wrap_pyfunction!(bench::_time_rust, m)?)?;
     m.add_function(wrap_pyfunction!(robot::_preset, m)?)?;
