@@ -8,6 +8,7 @@
 pub mod cable_properties;
 pub mod cables;
 pub mod calibration;
+pub mod closed_loop;
 pub mod control;
 pub mod data;
 pub mod description;

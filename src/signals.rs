@@ -211,6 +211,10 @@ pub trait Controller: Send {
     fn mode(&self) -> DriveMode;
     fn step(&mut self, measurement: &Measurement, reference: &Reference, dt: f64, command: &mut Command) -> Result<()>;
     fn reset(&mut self, pose: &[f64]) -> Result<()>;
+    /// The pose estimate of the last step (dof), if the controller keeps one.
+    fn estimate(&self) -> Option<&[f64]> {
+        None
+    }
 }
 
 fn check_len(argument: &'static str, values: &[f64], expected: usize) -> Result<()> {

@@ -429,3 +429,57 @@ fn the_static_error_of_the_error_map_does_not_allocate() {
         }
     }
 }
+
+#[test]
+fn the_plant_step_and_measure_do_not_allocate() {
+    use cdpr::plant::{Encoders, Plant, PlantSpec, TensionSensors};
+    use cdpr::signals::{Command, DriveMode};
+    use cdpr::winches::Winches;
+    use std::sync::Arc;
+    let spatial =
+        presets::seed_spatial_with(Design::Reflective, 0.02, nalgebra::Vector3::z(), Motion::R3T3).unwrap();
+    let rigid = Arc::new(spatial.clone());
+    let elastic = Arc::new(with_cables(&spatial, 5e3, 0.0));
+    let n = spatial.n_cables();
+    let home = spatial.home().unwrap().to_vec();
+    let mut winches = Winches::ideal(n, 0.03, 2e-5);
+    winches.kp = Some(vec![5.0; n]);
+    winches.kd = Some(vec![0.01; n]);
+    winches.kv = Some(vec![0.05; n]);
+    let mut plants = vec![Plant::new(rigid, PlantSpec::rigid(CableModel::Pulley)).unwrap()];
+    for drive in [DriveMode::Torque, DriveMode::Position, DriveMode::Velocity] {
+        let mut spec = PlantSpec::elastic(CableModel::Pulley, winches.clone(), drive);
+        spec.encoders = Some(Encoders {
+            counts_per_turn: 4096.0,
+            noise: 1e-4,
+        });
+        spec.tension_sensors = Some(TensionSensors { noise: 0.01 });
+        spec.delay = 3;
+        plants.push(Plant::new(Arc::clone(&elastic), spec).unwrap());
+    }
+    for plant in &mut plants {
+        plant.reset(&home, None, None).unwrap();
+        let mut command = Command::new(plant.spec().drive, n);
+        for i in 0..n {
+            command.values[i] = match plant.spec().drive {
+                DriveMode::Tension => plant.state().tensions[i],
+                DriveMode::Torque => 0.03 * plant.state().tensions[i],
+                DriveMode::Position => plant.state().angles[i],
+                DriveMode::Velocity => 0.0,
+            };
+            command.feedforward[i] = 0.03 * plant.state().tensions[i];
+        }
+        let mut m = plant.new_measurement();
+        let external = vec![0.1; plant.dof()];
+        plant.step(&command, 1e-3).unwrap();
+        let count = allocations_in(|| {
+            plant.set_external(Some(&external)).unwrap();
+            for _ in 0..5 {
+                plant.step(&command, 1e-3).unwrap();
+                plant.measure(&mut m).unwrap();
+            }
+            plant.set_external(None).unwrap();
+        });
+        assert_eq!(count, 0, "drive {}", plant.spec().drive.name());
+    }
+}

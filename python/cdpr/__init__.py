@@ -19,7 +19,8 @@ from .interference import Box, ConvexHull, Cylinder, InterferenceResult, Mesh, P
 from .statics import TensionResult, distribute_tensions
 from .robot import ControlLoop, FixedPulleys, FKResult, IKResult, LoopState, Motion, Robot, SimulationResult, SwivelPulleys
 from .study import TrackingResult, tracking_error
-from .plant import Command, Measurement, Reference
+from .plant import (ClosedLoopResult, Command, Encoders, Measurement, Plant, PlantState, Reference, TensionSensors,
+                    Winches, simulate_loop)
 
 __all__ = [
     "Robot",
@@ -41,6 +42,13 @@ __all__ = [
     "Command",
     "Measurement",
     "Reference",
+    "Winches",
+    "Encoders",
+    "TensionSensors",
+    "Plant",
+    "PlantState",
+    "simulate_loop",
+    "ClosedLoopResult",
     "CdprError",
     "InvalidInputError",
     "GeometryError",

@@ -34,6 +34,13 @@ __all__ = [
     "Command",
     "Measurement",
     "Reference",
+    "Winches",
+    "Encoders",
+    "TensionSensors",
+    "PlantState",
+    "Plant",
+    "ClosedLoopResult",
+    "simulate_loop",
     "distribute_tensions",
     "_time_rust",
     "_preset",
@@ -299,11 +306,15 @@ class Cables:
     @property
     def diameter(self) -> Union[float, _F64]:
         """Cable diameter in m (default 0): used by the interference checks only."""
+    @property
+    def damping(self) -> Union[float, _F64]:
+        """Cable damping η in N·s (default 0): the elastic plant's spring–damper."""
     def __new__(
         cls,
         axial_stiffness: Optional[_ArrayLike] = None,
         linear_mass: Optional[_ArrayLike] = None,
         diameter: Optional[_ArrayLike] = None,
+        damping: Optional[_ArrayLike] = None,
     ) -> Cables: ...
 
 @final
@@ -1015,8 +1026,8 @@ class Command:
     motor torque of position and velocity drives (N·m), the tensions the controller intends (N)
     and its flags. Frozen; the arrays are read-only copies."""
 
-    def __init__(
-        self,
+    def __new__(
+        cls,
         mode: str,
         values: _ArrayLike,
         *,
@@ -1026,7 +1037,7 @@ class Command:
         saturated: bool = False,
         fk_converged: bool = False,
         safe_stop: bool = False,
-    ) -> None:
+    ) -> Command:
         """``values`` sets the number of cables; ``feedforward`` and ``tensions`` default to
         zeros. Non-finite values and an unknown mode raise ``InvalidInputError``."""
     @property
@@ -1061,14 +1072,14 @@ class Measurement:
     """What the sensors read at one instant, per cable: winch angles α (rad; paying cable out
     lowers α), and the rates (rad/s) and load-cell tensions (N) where sensed."""
 
-    def __init__(
-        self,
+    def __new__(
+        cls,
         angles: _ArrayLike,
         *,
         rates: Optional[_ArrayLike] = None,
         tensions: Optional[_ArrayLike] = None,
         time: float = 0.0,
-    ) -> None: ...
+    ) -> Measurement: ...
     @property
     def time(self) -> float:
         """Time of the reading (s)."""
@@ -1089,14 +1100,14 @@ class Reference:
     """The state a controller tracks: pose coordinates, their time derivatives (as in
     ``Robot.simulate``; zeros when omitted) and optionally the tensions planned with them."""
 
-    def __init__(
-        self,
+    def __new__(
+        cls,
         pose: _ArrayLike,
         *,
         velocity: Optional[_ArrayLike] = None,
         acceleration: Optional[_ArrayLike] = None,
         tensions: Optional[_ArrayLike] = None,
-    ) -> None: ...
+    ) -> Reference: ...
     @property
     def pose(self) -> _F64: ...
     @property
@@ -1109,3 +1120,277 @@ class Reference:
     @property
     def dof(self) -> int: ...
     def __eq__(self, other: object) -> bool: ...
+
+_PerCable = Union[float, Sequence[float], npt.ArrayLike]
+
+@final
+class Winches:
+    """The winches: drum radius r (m), reflected rotor inertia J (kg·m²), viscous b (N·m·s) and
+    Coulomb τc (N·m) friction smoothed as τc·tanh(α̇/coulomb_speed), the motor torque limit
+    (N·m), and the drive's own gains kp (N·m/rad), kd (N·m·s/rad) for position drives and kv
+    (N·m·s/rad) for velocity drives. Each a number for every cable or one per cable:
+    J·α̈ = τ − r·T − b·α̇ − τc·tanh(α̇/ω), τ = clip(τ_cmd, −τmax, τmax); positive τ winds in."""
+
+    def __new__(
+        cls,
+        radius: _PerCable,
+        inertia: _PerCable,
+        *,
+        viscous: Optional[_PerCable] = None,
+        coulomb: Optional[_PerCable] = None,
+        coulomb_speed: Optional[_PerCable] = None,
+        torque_limit: Optional[_PerCable] = None,
+        kp: Optional[_PerCable] = None,
+        kd: Optional[_PerCable] = None,
+        kv: Optional[_PerCable] = None,
+    ) -> Winches:
+        """Defaults: viscous 0, coulomb 0, coulomb_speed 0.01 rad/s, torque_limit inf, no
+        gains."""
+    @property
+    def radius(self) -> Any: ...
+    @property
+    def inertia(self) -> Any: ...
+    @property
+    def viscous(self) -> Any: ...
+    @property
+    def coulomb(self) -> Any: ...
+    @property
+    def coulomb_speed(self) -> Any: ...
+    @property
+    def torque_limit(self) -> Any: ...
+    @property
+    def kp(self) -> Optional[Any]: ...
+    @property
+    def kd(self) -> Optional[Any]: ...
+    @property
+    def kv(self) -> Optional[Any]: ...
+
+@final
+class Encoders:
+    """Winch encoders: reading = round((α + n)/Δ)·Δ, Δ = 2π/counts_per_turn, n ~ N(0, noise²)
+    (rad), seeded by the plant."""
+
+    def __new__(cls, counts_per_turn: float, *, noise: float = 0.0) -> Encoders: ...
+    @property
+    def counts_per_turn(self) -> float: ...
+    @property
+    def noise(self) -> float: ...
+    @property
+    def quantum(self) -> float:
+        """2π/counts_per_turn (rad)."""
+
+@final
+class TensionSensors:
+    """Load cells: reading = T + N(0, noise²) (N), seeded by the plant."""
+
+    def __new__(cls, noise: float = 0.0) -> TensionSensors: ...
+    @property
+    def noise(self) -> float: ...
+
+@final
+class PlantState:
+    """A snapshot of a plant's state (conventions, "Plant and closed loop")."""
+
+    @property
+    def time(self) -> float:
+        """Time since the reset (s)."""
+    @property
+    def pose(self) -> _F64: ...
+    @property
+    def velocity(self) -> _F64:
+        """The time derivatives of the pose coordinates, as in ``Robot.simulate``."""
+    @property
+    def angles(self) -> _F64:
+        """Winch angles α (rad)."""
+    @property
+    def rates(self) -> _F64: ...
+    @property
+    def unstrained_lengths(self) -> _F64:
+        """L0 = L0,0 − r·α (m); rigid cables: the lengths."""
+    @property
+    def lengths(self) -> _F64:
+        """Cable lengths of the plant's model (m; pulley: wraps included)."""
+    @property
+    def length_rates(self) -> _F64:
+        """Their exact time derivatives (m/s)."""
+    @property
+    def tensions(self) -> _F64:
+        """Elastic: max(0, (EA·(l − L0) + η·(l̇ − L̇0))/L0); rigid: clip(t_cmd, 0, t_max)."""
+    @property
+    def slack(self) -> npt.NDArray[np.bool_]:
+        """The cable carries no tension."""
+
+@final
+class Plant:
+    """The robot as it really is, integrated with classic RK4 at ``plant_rate`` (conventions,
+    "Plant and closed loop"). ``robot`` is the true robot (it may differ from a controller's in
+    anything); ``model`` its cable geometry ("point" or "pulley"); ``cable`` "rigid" (the
+    commanded tensions act, clipped to [0, t_max]; drive "tension" only) or "elastic" (pull-only
+    spring–dampers with the robot's ``Cables`` EA and damping, paid out by ``winches``; drive
+    "torque", "position" or "velocity"). ``encoders`` None reads exact angles and rates;
+    ``tension_sensors`` None reads no tensions; ``delay`` is in control periods (calls of
+    ``measure``); ``seed`` seeds the sensor noise. ``step`` and ``measure`` allocate nothing in
+    Rust."""
+
+    def __new__(
+        cls,
+        robot: Robot,
+        *,
+        model: str = "point",
+        cable: str = "rigid",
+        winches: Optional[Winches] = None,
+        drive: str = "tension",
+        encoders: Optional[Encoders] = None,
+        tension_sensors: Optional[TensionSensors] = None,
+        delay: int = 0,
+        plant_rate: float = 10_000.0,
+        seed: int = 0,
+    ) -> Plant: ...
+    def reset(self, pose: _ArrayLike, velocity: Optional[_ArrayLike] = None, *, angles: Optional[_ArrayLike] = None) -> None:
+        """Puts the platform at ``pose`` moving at ``velocity`` (default 0); time 0, noise
+        re-seeded. Elastic cables are taut at the static tensions of the robot's tension
+        distribution (method "exact"; an infeasible pose raises): L0 = ``unstrained_lengths``,
+        the winches at α = −(l − l_home)/r and L0,0 = L0 + r·α; given ``angles`` move the winches
+        from there. Rigid cables: α = (L0,0 − l)/r, L0,0 = l_home, or l + r·angles. Elastic: also
+        computes the largest stable RK4 step (``stable_step``) and raises ``InvalidInputError``
+        for a plant step beyond it."""
+    def step(self, command: Union[Command, _ArrayLike], dt: float) -> None:
+        """Advances by ``dt`` (a whole number of plant steps) under ``command`` held constant: a
+        ``Command`` of the plant's drive mode, or an (n,) array in its unit (N, N·m, rad,
+        rad/s). Bad input raises and leaves the state as it was."""
+    def measure(self) -> Measurement:
+        """Reads the sensors and returns the reading taken ``delay`` calls earlier."""
+    def set_external(self, wrench: Optional[_ArrayLike]) -> None:
+        """The external wrench on the platform (dof, motion rows), held until changed."""
+    @property
+    def state(self) -> PlantState:
+        """A snapshot of the state after the last reset or step."""
+    @property
+    def robot(self) -> Robot: ...
+    @property
+    def winches(self) -> Optional[Winches]: ...
+    @property
+    def model(self) -> str: ...
+    @property
+    def cable(self) -> str: ...
+    @property
+    def drive(self) -> str: ...
+    @property
+    def plant_rate(self) -> float: ...
+    @property
+    def delay(self) -> int: ...
+    @property
+    def seed(self) -> int: ...
+    @property
+    def stable_step(self) -> float:
+        """The largest stable RK4 step at the reset state (s; inf for rigid cables)."""
+    @property
+    def slack_events(self) -> int:
+        """Taut-to-slack transitions over the plant steps since the reset."""
+    @property
+    def n_cables(self) -> int: ...
+    @property
+    def dof(self) -> int: ...
+
+@final
+class ClosedLoopResult:
+    """Time series at the control rate of ``simulate_loop`` (sample k: the state at t_k and the
+    command issued there) and their metrics. Lengths in m, angles in rad."""
+
+    @property
+    def samples(self) -> int: ...
+    @property
+    def time(self) -> _F64: ...
+    @property
+    def poses(self) -> _F64:
+        """True poses (N, dof)."""
+    @property
+    def estimates(self) -> _F64:
+        """The controller's pose estimates (N, dof; NaN when it keeps none)."""
+    @property
+    def references(self) -> _F64: ...
+    @property
+    def tensions(self) -> _F64: ...
+    @property
+    def unstrained_lengths(self) -> _F64: ...
+    @property
+    def commands(self) -> _F64:
+        """Command values in the drive's unit (N, n)."""
+    @property
+    def torques(self) -> _F64:
+        """Motor torques after their limits (N, n); tension drives: r·T."""
+    @property
+    def slack(self) -> npt.NDArray[np.bool_]:
+        """(N, n): slack at t_k or at any plant step of the period ending there."""
+    @property
+    def saturated(self) -> npt.NDArray[np.bool_]: ...
+    @property
+    def fk_missed(self) -> npt.NDArray[np.bool_]: ...
+    @property
+    def feasible(self) -> npt.NDArray[np.bool_]: ...
+    @property
+    def safe_stop(self) -> npt.NDArray[np.bool_]: ...
+    @property
+    def controller_time(self) -> _F64:
+        """Wall time of each controller step (s)."""
+    @property
+    def position_error(self) -> _F64:
+        """‖p − p_ref‖ over the translational coordinates (m), (N,)."""
+    @property
+    def orientation_error(self) -> _F64:
+        """Rotation angle between R and R_ref (rad), (N,)."""
+    @property
+    def position_error_max(self) -> float: ...
+    @property
+    def position_error_rms(self) -> float: ...
+    @property
+    def orientation_error_max(self) -> float: ...
+    @property
+    def tension_max(self) -> float: ...
+    @property
+    def tension_min(self) -> float: ...
+    @property
+    def t_min(self) -> _F64: ...
+    @property
+    def t_max(self) -> _F64: ...
+    @property
+    def slack_events(self) -> int: ...
+    @property
+    def infeasible_steps(self) -> int: ...
+    @property
+    def saturated_steps(self) -> int: ...
+    @property
+    def fk_misses(self) -> int: ...
+    @property
+    def controller_time_mean(self) -> float: ...
+    @property
+    def controller_time_max(self) -> float: ...
+    @property
+    def control_rate(self) -> float: ...
+    @property
+    def plant_rate(self) -> float: ...
+    @property
+    def drive(self) -> str: ...
+    def plot(self, path: Optional[Any] = None, **kwargs: Any) -> Any:
+        """``cdpr.plot.closed_loop``: pose error, tensions with limits, winch torques."""
+
+def simulate_loop(
+    plant: Plant,
+    controller: Any,
+    reference: Any,
+    *,
+    control_rate: float = 1000.0,
+    plant_rate: Optional[float] = None,
+    disturbance: Optional[_ArrayLike] = None,
+    start: Optional[_ArrayLike] = None,
+) -> ClosedLoopResult:
+    """Runs ``controller`` against ``plant`` along ``reference`` (a ``Trajectory``: time,
+    poses, velocities, accelerations of the plant's motion; sampled at another rate it is
+    interpolated to the control rate by quintic Hermite, so poses, velocities and accelerations
+    stay consistent). Zero-order hold; ``control_rate`` divides the plant rate (``plant_rate``
+    overrides the plant's). The plant and the controller are reset at ``start`` (default: the
+    reference's first pose and velocity). ``disturbance``: an external wrench (dof,) or one row
+    per control instant (N, dof). ``controller``: an object with ``step(measurement, reference,
+    dt)`` returning a ``Command`` (or an (n,) array in the drive's unit) and optionally
+    ``reset(pose)`` and ``mode``. One call into Rust with the GIL released between Python
+    controller calls."""

@@ -4,10 +4,28 @@ loop"."""
 
 from __future__ import annotations
 
-from ._core import Command, Measurement, Reference
+from ._core import (
+    ClosedLoopResult,
+    Command,
+    Encoders,
+    Measurement,
+    Plant,
+    PlantState,
+    Reference,
+    TensionSensors,
+    Winches,
+    simulate_loop,
+)
 
 __all__ = [
     "Command",
     "Measurement",
     "Reference",
+    "Winches",
+    "Encoders",
+    "TensionSensors",
+    "Plant",
+    "PlantState",
+    "simulate_loop",
+    "ClosedLoopResult",
 ]

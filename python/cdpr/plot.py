@@ -523,3 +523,41 @@ def save(fig: "Figure", filename: str) -> None:
     plt = _pyplot()
     fig.savefig(filename, dpi=120)
     plt.close(fig)
+
+
+def closed_loop(result: Any, path: Optional[Any] = None, *, title: str = "") -> "Figure":
+    """A ``ClosedLoopResult`` over time: the translational pose error (and the orientation error,
+    when the motion has angles), the plant's tensions with their limits, and the winch torques.
+    Saves to ``path`` when given."""
+    plt = _pyplot()
+    t = np.asarray(result.time)
+    fig, axes = plt.subplots(3, 1, figsize=(7.5, 7.0), sharex=True, constrained_layout=True)
+    ax = axes[0]
+    ax.plot(t, 1e3 * np.asarray(result.position_error), color="C0", label="position")
+    ax.set_ylabel("position error (mm)")
+    if np.any(np.asarray(result.orientation_error) > 0):
+        twin = ax.twinx()
+        twin.plot(t, 1e3 * np.asarray(result.orientation_error), color="C1", label="orientation")
+        twin.set_ylabel("orientation error (mrad)", color="C1")
+    ax.set_title(title or (f"closed loop: max {_num(1e3 * result.position_error_max)} mm, "
+                           f"rms {_num(1e3 * result.position_error_rms)} mm"))
+    ax = axes[1]
+    tensions = np.asarray(result.tensions)
+    for i in range(tensions.shape[1]):
+        ax.plot(t, tensions[:, i], lw=1.0, label=f"cable {i}")
+    for limit, style in ((np.asarray(result.t_min), ":"), (np.asarray(result.t_max), "--")):
+        finite = limit[np.isfinite(limit)]
+        for value in np.unique(finite):
+            ax.axhline(value, color="k", ls=style, lw=0.8)
+    ax.set_ylabel("tension (N)")
+    if tensions.shape[1] <= 8:
+        ax.legend(fontsize=7, ncol=4, loc="best")
+    ax = axes[2]
+    torques = np.asarray(result.torques)
+    for i in range(torques.shape[1]):
+        ax.plot(t, torques[:, i], lw=1.0)
+    ax.set_ylabel("winch torque (N·m)" if result.drive != "tension" else "r·T (N·m)")
+    ax.set_xlabel("time (s)")
+    if path is not None:
+        fig.savefig(path, dpi=120)
+    return fig

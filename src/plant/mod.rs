@@ -487,6 +487,19 @@ impl Plant {
         Ok(())
     }
 
+    /// The motor torque (after its limit) that `command` makes winch `i` apply at the current
+    /// state; tension drives: the applied tension times the drum radius.
+    pub fn drive_torque(&self, command: &Command, i: usize) -> f64 {
+        let (dof, n) = (self.model.dof, self.model.n);
+        match &self.model.spec.winches {
+            Some(w) if self.model.elastic => {
+                let (alpha, rate) = (self.y[2 * dof + i], self.y[2 * dof + n + i]);
+                w.limit_torque(i, drive_torque(&self.model, w, command, i, alpha, rate))
+            }
+            _ => self.model.radius[i] * command.values[i].clamp(0.0, self.model.robot.tension_max()[i]),
+        }
+    }
+
     /// A measurement sized for this plant (what [`Plant::measure`] writes into).
     pub fn new_measurement(&self) -> Measurement {
         self.reading.clone()

@@ -4,11 +4,13 @@
 mod bench;
 mod cables;
 mod calibration;
+mod closed_loop;
 mod control;
 mod convert;
 mod dynamics;
 mod interference;
 mod names;
+mod plant;
 mod pulleys;
 mod results;
 mod robot;
@@ -64,6 +66,13 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<signals::PyCommand>()?;
     m.add_class::<signals::PyMeasurement>()?;
     m.add_class::<signals::PyReference>()?;
+    m.add_class::<plant::PyWinches>()?;
+    m.add_class::<plant::PyEncoders>()?;
+    m.add_class::<plant::PyTensionSensors>()?;
+    m.add_class::<plant::PyPlantState>()?;
+    m.add_class::<plant::PyPlant>()?;
+    m.add_class::<closed_loop::ClosedLoopResult>()?;
+    m.add_function(wrap_pyfunction!(closed_loop::simulate_loop, m)?)?;
     m.add_function(wrap_pyfunction!(statics::distribute_tensions, m)?)?;
     m.add_function(wrap_pyfunction!(bench::_time_rust, m)?)?;
     m.add_function(wrap_pyfunction!(robot::_preset, m)?)?;

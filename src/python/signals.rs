@@ -55,6 +55,8 @@ pub struct PyCommand {
     pub(crate) core: Command,
 }
 
+// The controllers' bindings use every accessor.
+#[allow(dead_code)]
 impl PyCommand {
     /// The core command.
     pub(crate) fn core(&self) -> &Command {
@@ -171,6 +173,8 @@ pub struct PyMeasurement {
     pub(crate) core: Measurement,
 }
 
+// The controllers' bindings use every accessor.
+#[allow(dead_code)]
 impl PyMeasurement {
     /// The core measurement.
     pub(crate) fn core(&self) -> &Measurement {
@@ -264,6 +268,8 @@ pub struct PyReference {
     pub(crate) core: Reference,
 }
 
+// The controllers' bindings use every accessor.
+#[allow(dead_code)]
 impl PyReference {
     /// The core reference.
     pub(crate) fn core(&self) -> &Reference {
@@ -352,7 +358,8 @@ impl PyReference {
 }
 
 /// A `Reference` sized for a robot of `dof` coordinates and `n` cables: one built without
-/// tensions gets n zero tensions (flagged absent).
+/// tensions gets n zero tensions (flagged absent). For the controllers' bindings.
+#[allow(dead_code)]
 pub(crate) fn sized_reference(reference: &Reference, dof: usize, n: usize) -> crate::error::Result<Reference> {
     let mut r = reference.clone();
     if !r.has_tensions && r.tensions.len() != n {
