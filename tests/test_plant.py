@@ -102,7 +102,7 @@ def test_state_measure_and_repr():
     np.testing.assert_array_equal(m.angles, np.round(plant.state.angles / quantum) * quantum)
     np.testing.assert_array_equal(m.tensions, plant.state.tensions)
     assert "Plant(" in repr(plant) and "elastic" in repr(plant)
-    assert repr(cdpr.Winches(0.03, 2e-5, kp=[1.0, 2.0])) == "Winches(0.03, 2e-05, kp=[1.0, 2.0])"
+    assert repr(cdpr.Winches(0.03, 2e-5, kp=[1.0, 2.0])) == "Winches(0.03, 2e-5, kp=[1.0, 2.0])"
     assert plant.stable_step > 1e-4
     s = plant.state
     assert s.pose.flags.writeable is False
