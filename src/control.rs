@@ -219,28 +219,8 @@ impl ControlLoop {
         if self.cables.is_some() {
             return self.step_cables(measured, target, external);
         }
-        // FK, warm from the last estimate (or its extrapolation).
-        warm_guess(
-            self.settings.extrapolate && self.has_previous,
-            &self.estimate,
-            &self.previous,
-            &mut self.guess[..dof],
-        );
-        let fk = robot.forward_kinematics_mut(
-            measured,
-            self.settings.model,
-            Some(&self.guess),
-            &self.settings.fk,
-            &mut self.data,
-            &mut self.output.pose,
-        );
-        let fk = settle_fk(fk, &self.guess, &mut self.output.pose)?;
-        self.output.fk = fk;
-        if fk.converged {
-            self.previous.copy_from_slice(&self.estimate);
-            self.estimate.copy_from_slice(&self.output.pose);
-            self.has_previous = true;
-        }
+        self.estimate_pose(measured, external)?;
+        let robot = &*self.robot;
 
         // Tensions at the target; its inverse kinematics are the commanded lengths.
         self.output.tension_report = robot.tensions_for_wrench_mut(
@@ -261,11 +241,14 @@ impl ControlLoop {
         Ok(&self.output)
     }
 
-    /// [`ControlLoop::step`] with cable mechanics, after the required wrench is in `self.wrench`.
-    fn step_cables(&mut self, measured: &[f64], target: &[f64], external: Option<&[f64]>) -> Result<&StepOutput> {
+    /// The FK part of [`ControlLoop::step`]: the pose of the `measured` lengths (n; unstrained
+    /// lengths with cable mechanics, whose equilibrium feels `external`), warm-started from the
+    /// last converged estimate (or its extrapolation), into `output().pose`. A converged pose
+    /// becomes the next warm start; a miss leaves the warm start as it was (and `output().pose`
+    /// at the guess). Allocates nothing.
+    pub fn estimate_pose(&mut self, measured: &[f64], external: Option<&[f64]>) -> Result<FkReport> {
         let robot = &*self.robot;
         let dof = robot.dof();
-        let cables = self.cables.as_mut().expect("checked by the caller");
         check_vector("measured", measured, robot.n_cables())?;
         warm_guess(
             self.settings.extrapolate && self.has_previous,
@@ -273,22 +256,32 @@ impl ControlLoop {
             &self.previous,
             &mut self.guess[..dof],
         );
-        let fk = robot
-            .equilibrium_mut(
+        let fk = match self.cables.as_mut() {
+            None => robot.forward_kinematics_mut(
                 measured,
-                cables.kind,
                 self.settings.model,
                 Some(&self.guess),
-                external,
-                &cables.options,
-                &mut cables.ws,
+                &self.settings.fk,
+                &mut self.data,
                 &mut self.output.pose,
-            )
-            .map(|report| FkReport {
-                converged: report.converged,
-                iterations: report.iterations,
-                residual: report.residual,
-            });
+            ),
+            Some(cables) => robot
+                .equilibrium_mut(
+                    measured,
+                    cables.kind,
+                    self.settings.model,
+                    Some(&self.guess),
+                    external,
+                    &cables.options,
+                    &mut cables.ws,
+                    &mut self.output.pose,
+                )
+                .map(|report| FkReport {
+                    converged: report.converged,
+                    iterations: report.iterations,
+                    residual: report.residual,
+                }),
+        };
         let fk = settle_fk(fk, &self.guess, &mut self.output.pose)?;
         self.output.fk = fk;
         if fk.converged {
@@ -296,6 +289,20 @@ impl ControlLoop {
             self.estimate.copy_from_slice(&self.output.pose);
             self.has_previous = true;
         }
+        Ok(fk)
+    }
+
+    /// The lengths (unstrained lengths with cable mechanics) at which the actuator angles are
+    /// zero: those of `home`.
+    pub fn home_lengths(&self) -> &[f64] {
+        &self.home_lengths
+    }
+
+    /// [`ControlLoop::step`] with cable mechanics, after the required wrench is in `self.wrench`.
+    fn step_cables(&mut self, measured: &[f64], target: &[f64], external: Option<&[f64]>) -> Result<&StepOutput> {
+        self.estimate_pose(measured, external)?;
+        let robot = &*self.robot;
+        let cables = self.cables.as_mut().expect("checked by the caller");
         // The unstrained lengths whose tensions exert the required wrench at the target.
         let report = robot.unstrained_lengths_for_wrench_mut(
             target,

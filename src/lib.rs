@@ -9,6 +9,7 @@ pub mod cable_properties;
 pub mod cables;
 pub mod calibration;
 pub mod control;
+pub mod controllers;
 pub mod data;
 pub mod description;
 pub mod dynamics;

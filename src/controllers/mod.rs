@@ -1,0 +1,25 @@
+//! Controllers that run on the machine, once per control period: each reads a
+//! [`Measurement`](crate::signals::Measurement) (winch angles, optionally rates and tensions)
+//! and a [`Reference`](crate::signals::Reference), and writes a
+//! [`Command`](crate::signals::Command) in its drive mode (conventions, "Plant and closed loop").
+//!
+//! Every controller estimates the pose from the measured angles with the control loop's
+//! warm-started FK ([`crate::control::ControlLoop::estimate_pose`]): lengths
+//! l = l_home − r·α with its own robot and drum radii (elastic cables: the unstrained lengths
+//! the winches paid out, and the equilibrium FK). The safety layer ([`base`]) is shared: an FK
+//! miss holds the last converged estimate and flags `fk_converged = false`; `max_fk_misses`
+//! misses in a row latch the safe stop (minimum tensions, winches held) until `reset`; a
+//! command with a non-finite value becomes the safe stop; torques are clipped to the winch
+//! model's torque limit (flagged `saturated`). Steps allocate nothing.
+
+pub mod base;
+pub mod computed_torque;
+pub mod impedance;
+pub mod joint_pid;
+pub mod projection;
+
+pub use base::{CommonOptions, DEFAULT_MAX_FK_MISSES};
+pub use computed_torque::ComputedTorque;
+pub use impedance::Impedance;
+pub use joint_pid::{AntiWindup, JointPid, JointPidOptions};
+pub use projection::{project, wrench_weights, ProjectionReport, ProjectionWorkspace};
