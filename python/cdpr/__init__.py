@@ -68,7 +68,7 @@ __all__ = [
 ]
 
 #: Submodules imported on first attribute access (module-level ``__getattr__``, PEP 562).
-_SUBMODULES = frozenset({"bench", "cables", "design", "errors", "examples", "html", "interference", "io", "plant", "plot",
+_SUBMODULES = frozenset({"bench", "cables", "controllers", "design", "errors", "examples", "html", "interference", "io", "plant", "plot",
                          "presets", "results", "robot", "seed", "statics", "study", "trajectory", "workspace"})
 
 
