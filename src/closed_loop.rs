@@ -4,6 +4,8 @@
 //! At each control instant t_k = k/control_rate the plant is measured, the controller writes a
 //! command from the measurement and the reference at t_k, and the plant runs one control period
 //! under it. Sample k of the result is the state at t_k and the command issued there.
+// `!(x > y)` is meant: it holds for NaN too.
+#![allow(clippy::neg_cmp_op_on_partial_ord)]
 
 use std::time::Instant;
 
@@ -112,6 +114,7 @@ impl ClosedLoopRun {
 /// Quintic Hermite interpolation of one coordinate on [0, h] from its value, rate and
 /// acceleration at both ends: position, velocity and acceleration at `s` ∈ [0, h] are those of
 /// one polynomial, so they stay consistent.
+#[allow(clippy::too_many_arguments)]
 fn quintic(p0: f64, v0: f64, a0: f64, p1: f64, v1: f64, a1: f64, h: f64, s: f64) -> (f64, f64, f64) {
     let u = s / h;
     let (u2, u3) = (u * u, u * u * u);

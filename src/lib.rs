@@ -10,6 +10,7 @@ pub mod cables;
 pub mod calibration;
 pub mod closed_loop;
 pub mod control;
+pub mod controllers;
 pub mod data;
 pub mod description;
 pub mod dynamics;

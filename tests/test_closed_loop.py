@@ -113,3 +113,29 @@ def test_bad_input():
         cdpr.simulate_loop(plant, Torque(robot), reference)
     with pytest.raises(cdpr.InvalidInputError, match="disturbance"):
         cdpr.simulate_loop(plant, FeedForward(robot), reference, disturbance=np.zeros(3))
+
+
+def _seed_loop(design, *, kp=1.6e4, kd=250.0, duration=4.0):
+    robot = cdpr.presets.seed_spatial(design)
+    reference = cdpr.trajectory.circle(robot.home, 0.150, duration=duration, rate=1000.0)
+    plant = cdpr.Plant(robot, model="pulley")
+    controller = cdpr.controllers.ComputedTorque(robot, [kp] * 4, [kd] * 4, model="point")
+    return robot, reference, cdpr.simulate_loop(plant, controller, reference)
+
+
+def test_the_seed_reflective_robot_in_closed_loop_is_exact():
+    """The point-model controller on the true pulley plant: the reflective pulleys make the point
+    model exact, so the closed loop tracks to below 1e-6 m."""
+    _, _, result = _seed_loop("reflective")
+    assert result.fk_misses == 0 and result.infeasible_steps == 0
+    assert result.position_error_max < 1e-6, result.position_error_max
+
+
+def test_the_seed_conventional_robot_in_closed_loop_reproduces_the_open_loop_error():
+    """With stiff gains and exact sensors the closed loop tracks the controller's (point-model)
+    estimate, so the true error approaches the open-loop study's."""
+    robot, reference, result = _seed_loop("conventional")
+    open_loop = cdpr.tracking_error(robot, reference, home=robot.home)
+    assert result.fk_misses == 0
+    assert abs(result.position_error_max - open_loop.max) <= 0.05 * open_loop.max, (result.position_error_max,
+                                                                                     open_loop.max)

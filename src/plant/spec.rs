@@ -1,5 +1,7 @@
 //! What a plant is made of: the cable model and mechanics, the winches, the drive mode, the
 //! sensors, the delay and the integration rate.
+// `!(x > 0.0)` is meant: it rejects NaN too.
+#![allow(clippy::neg_cmp_op_on_partial_ord)]
 
 use crate::cables::CableKind;
 use crate::error::{CdprError, Result};

@@ -76,6 +76,12 @@ impl Controller for PythonController {
     }
 }
 
+/// Whether `obj` is one of `cdpr.controllers`' Rust controllers.
+fn is_rust_controller(obj: &Bound<'_, PyAny>) -> bool {
+    use super::controllers::{PyComputedTorque, PyImpedance, PyJointPid};
+    obj.cast::<PyComputedTorque>().is_ok() || obj.cast::<PyJointPid>().is_ok() || obj.cast::<PyImpedance>().is_ok()
+}
+
 /// One (N, width) array attribute of the reference, as a flat vector.
 fn reference_rows(reference: &Bound<'_, PyAny>, name: &str, width: usize) -> PyResult<Vec<f64>> {
     let attribute = reference.getattr(name).map_err(|_| {
@@ -285,21 +291,6 @@ pub(crate) fn simulate_loop(
         plant_rate,
         start,
     };
-    let mode = match controller.getattr("mode").and_then(|m| m.extract::<String>()) {
-        Ok(name) => super::signals::parse_mode(&name)?,
-        Err(_) => drive,
-    };
-    let mut python_controller = PythonController {
-        object: controller.clone().unbind(),
-        n,
-        dof,
-        mode,
-    };
-    if !controller.hasattr("step")? {
-        return Err(InvalidInputError::new_err(
-            "controller: expected a cdpr controller or an object with step(measurement, reference, dt)",
-        ));
-    }
     let mut p = plant
         .try_borrow_mut()
         .map_err(|_| InvalidInputError::new_err("plant: in use by another call"))?;
@@ -309,8 +300,27 @@ pub(crate) fn simulate_loop(
         velocities: &velocities,
         accelerations: &accelerations,
     };
-    let run = {
-        let core = &mut p.core;
+    let core = &mut p.core;
+    let run = if is_rust_controller(controller) {
+        super::controllers::with_controller(controller, |c| {
+            py.detach(|| core_loop(core, c, &samples, disturbance.as_deref(), &options))
+        })?
+    } else {
+        if !controller.hasattr("step")? {
+            return Err(InvalidInputError::new_err(
+                "controller: expected a cdpr.controllers controller or an object with step(measurement, reference, dt)",
+            ));
+        }
+        let mode = match controller.getattr("mode").and_then(|m| m.extract::<String>()) {
+            Ok(name) => super::signals::parse_mode(&name)?,
+            Err(_) => drive,
+        };
+        let mut python_controller = PythonController {
+            object: controller.clone().unbind(),
+            n,
+            dof,
+            mode,
+        };
         py.detach(|| core_loop(core, &mut python_controller, &samples, disturbance.as_deref(), &options))
     }
     .map_err(to_py_err)?;
