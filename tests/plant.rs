@@ -187,6 +187,7 @@ fn halving_the_plant_step_shrinks_the_error_sixteen_times() {
         .fold(0.0, f64::max);
     assert!(moved > 1e-4, "the case must move: {moved}");
     let ratio = e1 / e2;
+    eprintln!("RK4 at 4 kHz and 8 kHz against 64 kHz: {e1:.3e}, {e2:.3e}, ratio {ratio:.2}");
     assert!((12.0..20.0).contains(&ratio), "errors {e1:e} {e2:e}, ratio {ratio}");
 }
 
@@ -201,6 +202,7 @@ fn a_plant_step_beyond_the_stable_limit_is_refused() {
     let mut probe = elastic_plant(&robot, CableModel::Pulley, 1e7);
     probe.reset(&home(&robot), None, None).unwrap();
     let limit = probe.stable_step();
+    eprintln!("largest stable RK4 step: {limit:.3e} s");
     assert!(limit > 1e-6 && limit < 1e-4, "{limit}");
     let rate = 1.0001 / limit;
     let mut at = elastic_plant(&robot, CableModel::Pulley, rate);

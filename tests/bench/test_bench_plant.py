@@ -10,7 +10,7 @@ import pytest
 import cdpr
 from cdpr import bench
 
-EA, RADIUS, INERTIA = 2e5, 0.03, 1e-3
+EA, RADIUS, INERTIA = 2e5, 0.03, 1e-2
 GAINS = (400.0, 40.0)
 
 
@@ -96,7 +96,7 @@ def test_simulate_loop_10s_elastic_8_cables(benchmark):
     benchmark.group = "closed loop, 10 s at 1 kHz / 10 kHz, 8 cables, elastic"
     result = benchmark.pedantic(rust_loop, args=(10.0,), rounds=3, iterations=1)
     assert result.samples == 10_001 and result.fk_misses == 0
-    assert result.position_error_max < 1e-2
+    assert result.position_error_max < 1e-3 and result.slack_events == 0
 
 
 def test_numpy_scipy_loop_per_simulated_second(benchmark):
