@@ -8,10 +8,13 @@ import math
 from typing import Any, Dict
 
 
+from .._core import MODELS
 from .common import (UsageError, answer, check_plot, json_argument, label, load_robot, num, plot_argument,
                      robot_argument, save)
 
 CONTROLLERS = ("computed_torque", "joint_pid", "impedance")
+#: The reference paths (cdpr.trajectory's).
+SHAPES = ("circle", "rhombus")
 #: The plant-file keys (JSON or TOML): those of ``cdpr.Plant`` and its parts.
 PLANT_KEYS = ("model", "cable", "drive", "winches", "encoders", "tension_sensors", "delay", "plant_rate", "seed")
 
@@ -24,9 +27,9 @@ def register(subparsers) -> None:
     p.add_argument("--plant", metavar="FILE",
                    help="plant file (.json or .toml) with keys " + ", ".join(PLANT_KEYS)
                    + " (default: the robot with pulleys, rigid cables, tension drives, exact sensors)")
-    p.add_argument("--controller-model", default="point", choices=("point", "pulley"),
+    p.add_argument("--controller-model", default="point", choices=MODELS,
                    help="the controller's cable model (point)")
-    p.add_argument("--shape", default="circle", choices=("circle", "rhombus"), help="reference path (circle)")
+    p.add_argument("--shape", default="circle", choices=SHAPES, help="reference path (circle)")
     p.add_argument("--size", type=float, default=None,
                    help="diameter or side in m (default: the seed's size for the seed presets, else 0.1)")
     p.add_argument("--duration", type=float, default=10.0, help="seconds (10)")
