@@ -139,3 +139,28 @@ def test_the_seed_conventional_robot_in_closed_loop_reproduces_the_open_loop_err
     assert result.fk_misses == 0
     assert abs(result.position_error_max - open_loop.max) <= 0.05 * open_loop.max, (result.position_error_max,
                                                                                      open_loop.max)
+
+
+def test_the_command_line(capsys, tmp_path):
+    import json
+
+    from cdpr import cli
+
+    assert cli.main(["simulate", "seed_spatial:reflective", "--duration", "4", "--json"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert out["plant"] == {"model": "pulley", "cable": "rigid", "drive": "tension", "plant_rate": 10000.0, "delay": 0}
+    assert out["position_error_max"] < 1e-6 and out["fk_misses"] == 0
+    plant_file = tmp_path / "plant.json"
+    plant_file.write_text(json.dumps({"cable": "elastic", "drive": "torque", "model": "pulley",
+                                      "winches": {"radius": 0.03, "inertia": 1e-4}}))
+    robot_file = tmp_path / "robot.toml"
+    d = cdpr.presets.seed_planar("reflective").to_dict()
+    d["cables"] = {"axial_stiffness": 2e4, "damping": 1.0}
+    cdpr.Robot.from_dict(d).to_file(str(robot_file))
+    assert cli.main(["simulate", str(robot_file), "--controller", "joint_pid", "--plant", str(plant_file),
+                     "--duration", "1", "--frequency", "5", "--json"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert out["plant"]["cable"] == "elastic" and out["slack_events"] == 0
+    plant_file.write_text(json.dumps({"cable": "elastic", "colour": "red"}))
+    assert cli.main(["simulate", str(robot_file), "--plant", str(plant_file)]) == 2
+    assert "unknown keys colour" in capsys.readouterr().err

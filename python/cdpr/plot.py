@@ -547,8 +547,8 @@ def closed_loop(result: Any, path: Optional[Any] = None, *, title: str = "") -> 
         twin = ax.twinx()
         twin.plot(t, 1e3 * np.asarray(result.orientation_error), color="C1", label="orientation")
         twin.set_ylabel("orientation error (mrad)", color="C1")
-    ax.set_title(title or (f"closed loop: max {_num(1e3 * result.position_error_max)} mm, "
-                           f"rms {_num(1e3 * result.position_error_rms)} mm"))
+    ax.set_title(title or (f"closed loop: max {1e3 * result.position_error_max:.3g} mm, "
+                           f"rms {1e3 * result.position_error_rms:.3g} mm"))
     ax = axes[1]
     tensions = np.asarray(result.tensions)
     for i in range(tensions.shape[1]):

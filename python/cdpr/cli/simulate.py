@@ -113,9 +113,14 @@ def _controller(name: str, robot, plant, model: str, frequency: float):
     if drive == "tension":
         raise UsageError("--controller joint_pid: commands winch torques or angles; give a --plant with "
                          "cable = 'elastic' and drive = 'torque' or 'position'")
-    gain = omega ** 2 * 1e-3
-    return controllers.JointPID(robot, [gain] * robot.n_cables, [0.0] * robot.n_cables, [2 * omega * 1e-3] * robot.n_cables,
-                                **common)
+    n = robot.n_cables
+    if drive == "position":
+        # A length correction: the drive's servo follows the corrected angle.
+        kp, kd = [1.0] * n, [0.0] * n
+    else:
+        # A tension correction per cable: the platform's mass at the bandwidth, critically damped.
+        kp, kd = [robot.mass * omega ** 2] * n, [2 * robot.mass * omega] * n
+    return controllers.JointPID(robot, kp, [0.0] * n, kd, **common)
 
 
 def cmd_simulate(args: argparse.Namespace) -> int:
