@@ -436,8 +436,7 @@ fn the_plant_step_and_measure_do_not_allocate() {
     use cdpr::signals::{Command, DriveMode};
     use cdpr::winches::Winches;
     use std::sync::Arc;
-    let spatial =
-        presets::seed_spatial_with(Design::Reflective, 0.02, nalgebra::Vector3::z(), Motion::R3T3).unwrap();
+    let spatial = presets::seed_spatial_with(Design::Reflective, 0.02, nalgebra::Vector3::z(), Motion::R3T3).unwrap();
     let rigid = Arc::new(spatial.clone());
     let elastic = Arc::new(with_cables(&spatial, 5e3, 0.0));
     let n = spatial.n_cables();
