@@ -176,4 +176,7 @@ impl Controller for ComputedTorque {
     fn reset(&mut self, pose: &[f64]) -> Result<()> {
         self.core.reset(pose)
     }
+    fn estimate(&self) -> Option<&[f64]> {
+        Some(self.estimate())
+    }
 }

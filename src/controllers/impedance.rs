@@ -223,4 +223,7 @@ impl Controller for Impedance {
     fn reset(&mut self, pose: &[f64]) -> Result<()> {
         self.core.reset(pose)
     }
+    fn estimate(&self) -> Option<&[f64]> {
+        Some(self.estimate())
+    }
 }

@@ -366,4 +366,7 @@ impl Controller for JointPid {
         self.has_previous = false;
         Ok(())
     }
+    fn estimate(&self) -> Option<&[f64]> {
+        Some(self.estimate())
+    }
 }

@@ -13,6 +13,8 @@
 //! tension distribution (method "exact"): L0 = the robot's `unstrained_lengths` at the pose, the
 //! default angles are α = −(l − l_home)/r, and L0,0 = L0 + r·α. Given angles then move the winches
 //! from there (L0 = L0,0 − r·α_given). The rates are α̇ = −l̇/r, so no cable stretches at reset.
+// `!(x > 0.0)` is meant: it holds for NaN too.
+#![allow(clippy::neg_cmp_op_on_partial_ord)]
 
 mod integrator;
 mod sensors;
@@ -318,7 +320,7 @@ impl Plant {
     pub fn substeps(&self, dt: f64) -> Result<usize> {
         let steps = dt * self.model.spec.plant_rate;
         let k = steps.round();
-        if !(dt.is_finite() && dt > 0.0) || k < 1.0 || k > MAX_SUBSTEPS || (steps - k).abs() > 1e-9 * k {
+        if !(dt.is_finite() && dt > 0.0 && (1.0..=MAX_SUBSTEPS).contains(&k)) || (steps - k).abs() > 1e-9 * k {
             return Err(CdprError::invalid(
                 "dt",
                 format!(
@@ -353,8 +355,8 @@ impl Plant {
         let substeps = self.substeps(dt)?;
         if !self.model.elastic {
             let t_max = self.model.robot.tension_max();
-            for i in 0..n {
-                self.scratch.applied[i] = command.values[i].clamp(0.0, t_max[i]);
+            for ((applied, value), limit) in self.scratch.applied.iter_mut().zip(&command.values).zip(t_max) {
+                *applied = value.clamp(0.0, *limit);
             }
         }
         self.rk.backup.copy_from_slice(&self.y);
@@ -485,6 +487,19 @@ impl Plant {
         copy_measurement(&self.reading, self.delay.advance());
         copy_measurement(self.delay.oldest(), out);
         Ok(())
+    }
+
+    /// The motor torque (after its limit) that `command` makes winch `i` apply at the current
+    /// state; tension drives: the applied tension times the drum radius.
+    pub fn drive_torque(&self, command: &Command, i: usize) -> f64 {
+        let (dof, n) = (self.model.dof, self.model.n);
+        match &self.model.spec.winches {
+            Some(w) if self.model.elastic => {
+                let (alpha, rate) = (self.y[2 * dof + i], self.y[2 * dof + n + i]);
+                w.limit_torque(i, drive_torque(&self.model, w, command, i, alpha, rate))
+            }
+            _ => self.model.radius[i] * command.values[i].clamp(0.0, self.model.robot.tension_max()[i]),
+        }
     }
 
     /// A measurement sized for this plant (what [`Plant::measure`] writes into).

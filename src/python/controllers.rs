@@ -23,7 +23,6 @@ use crate::winches::{Winches, DEFAULT_COULOMB_SPEED};
 /// Runs `f` with the Rust controller behind any of this module's Python controllers. The error
 /// names the argument `controller` when `obj` is none of them, or when it is in use (stepped on
 /// another thread, or re-entered from inside `f`). The closed loop's binding calls it.
-#[allow(dead_code)]
 pub(crate) fn with_controller<R>(obj: &Bound<'_, PyAny>, f: impl FnOnce(&mut dyn Controller) -> R) -> PyResult<R> {
     let busy = |_| InvalidInputError::new_err("controller: the controller is in use (in the middle of a step)");
     if let Ok(c) = obj.cast::<PyComputedTorque>() {

@@ -4,12 +4,14 @@
 mod bench;
 mod cables;
 mod calibration;
+mod closed_loop;
 mod control;
 mod controllers;
 mod convert;
 mod dynamics;
 mod interference;
 mod names;
+mod plant;
 mod pulleys;
 mod results;
 mod robot;
@@ -65,6 +67,13 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<signals::PyCommand>()?;
     m.add_class::<signals::PyMeasurement>()?;
     m.add_class::<signals::PyReference>()?;
+    m.add_class::<plant::PyWinches>()?;
+    m.add_class::<plant::PyEncoders>()?;
+    m.add_class::<plant::PyTensionSensors>()?;
+    m.add_class::<plant::PyPlantState>()?;
+    m.add_class::<plant::PyPlant>()?;
+    m.add_class::<closed_loop::ClosedLoopResult>()?;
+    m.add_function(wrap_pyfunction!(closed_loop::simulate_loop, m)?)?;
     m.add_class::<controllers::PyComputedTorque>()?;
     m.add_class::<controllers::PyJointPid>()?;
     m.add_class::<controllers::PyImpedance>()?;
