@@ -109,7 +109,10 @@ fn computed_torque_tracks_a_circle_on_the_matched_plant() {
     );
     assert!(out.position_error_max <= 1e-6, "{}", out.position_error_max);
     assert!(out.orientation_error_max <= 1e-5, "{}", out.orientation_error_max);
-    assert!(out.commands.iter().all(|c| c.feasible && !c.saturated && c.fk_converged && !c.safe_stop));
+    assert!(out
+        .commands
+        .iter()
+        .all(|c| c.feasible && !c.saturated && c.fk_converged && !c.safe_stop));
 }
 
 #[test]
@@ -206,7 +209,11 @@ fn impedance_deflects_by_the_requested_stiffness() {
     ];
     let damping = [800.0, 800.0, 800.0, 60.0, 60.0, 60.0];
     let k = nalgebra::DMatrix::from_row_slice(6, 6, &stiffness);
-    let expected = k.clone().lu().solve(&nalgebra::DVector::from_row_slice(&force)).unwrap();
+    let expected = k
+        .clone()
+        .lu()
+        .solve(&nalgebra::DVector::from_row_slice(&force))
+        .unwrap();
     for pretension in [None, Some(vec![200.0]), Some(vec![800.0])] {
         let mut imp = Impedance::new(
             Arc::clone(&robot),
@@ -263,9 +270,17 @@ fn pid_overshoot(anti_windup: AntiWindup, size: f64) -> (f64, bool) {
         let mut t = vec![0.0; 8];
         let mut ws = cdpr::tensions::TensionWorkspace::new(6, 8);
         let (lo, hi) = (robot.tension_min(), robot.tension_max());
-        let report =
-            cdpr::tensions::distribute(data.structure(), &w, lo, hi, Method::Exact, Some(&[300.0; 8]), &mut ws, &mut t)
-                .unwrap();
+        let report = cdpr::tensions::distribute(
+            data.structure(),
+            &w,
+            lo,
+            hi,
+            Method::Exact,
+            Some(&[300.0; 8]),
+            &mut ws,
+            &mut t,
+        )
+        .unwrap();
         assert!(report.feasible);
         t
     };
@@ -282,11 +297,7 @@ fn pid_overshoot(anti_windup: AntiWindup, size: f64) -> (f64, bool) {
     let x = plant.state().pose[0] - home[0];
     assert!((x - size).abs() < 1e-2 * size, "not settled: {x} vs {size}");
     let saturated = out.commands.iter().any(|c| c.saturated);
-    let peak = out
-        .poses
-        .iter()
-        .map(|q| q[0] - home[0] - size)
-        .fold(0.0_f64, f64::max);
+    let peak = out.poses.iter().map(|q| q[0] - home[0] - size).fold(0.0_f64, f64::max);
     (peak / size, saturated)
 }
 
@@ -338,7 +349,10 @@ fn fk_misses_hold_the_estimate_then_stop_safely() {
     }
     assert!(ct.stopped());
     assert_eq!(command.tensions, robot.tension_min());
-    assert_eq!(command.values, m.angles, "position drives hold the winches where they are");
+    assert_eq!(
+        command.values, m.angles,
+        "position drives hold the winches where they are"
+    );
     // Latched: a good measurement does not leave the stop; reset does.
     ct.step(&Measurement::new(8), &reference, DT, &mut command).unwrap();
     assert!(command.safe_stop);
@@ -389,9 +403,20 @@ fn bad_input_is_an_error_naming_the_argument_and_changes_nothing() {
     let mut m = Measurement::new(8);
     m.angles[2] = f64::NAN;
     let err = ct.step(&m, &reference, DT, &mut command).unwrap_err();
-    assert_eq!(err, CdprError::NonFinite { argument: "measurement.angles" });
+    assert_eq!(
+        err,
+        CdprError::NonFinite {
+            argument: "measurement.angles"
+        }
+    );
     let err = ct.step(&Measurement::new(7), &reference, DT, &mut command).unwrap_err();
-    assert!(matches!(err, CdprError::WrongLength { argument: "measurement.angles", .. }));
+    assert!(matches!(
+        err,
+        CdprError::WrongLength {
+            argument: "measurement.angles",
+            ..
+        }
+    ));
     for dt in [0.0, -1.0, f64::NAN, f64::INFINITY] {
         let err = ct.step(&Measurement::new(8), &reference, dt, &mut command).unwrap_err();
         assert!(err.to_string().starts_with("dt:"), "{err}");
@@ -401,14 +426,18 @@ fn bad_input_is_an_error_naming_the_argument_and_changes_nothing() {
     let err = ct.step(&Measurement::new(8), &r, DT, &mut command).unwrap_err();
     assert!(err.to_string().starts_with("reference.velocity"), "{err}");
     assert_eq!(ct.fk_misses(), 0);
-    assert!(ComputedTorque::new(Arc::clone(&robot), &[1.0, 2.0], &[1.0], &CommonOptions::default())
-        .unwrap_err()
-        .to_string()
-        .starts_with("kp"));
-    assert!(ComputedTorque::new(Arc::clone(&robot), &[1.0], &[f64::NAN], &CommonOptions::default())
-        .unwrap_err()
-        .to_string()
-        .starts_with("kd[0]"));
+    assert!(
+        ComputedTorque::new(Arc::clone(&robot), &[1.0, 2.0], &[1.0], &CommonOptions::default())
+            .unwrap_err()
+            .to_string()
+            .starts_with("kp")
+    );
+    assert!(
+        ComputedTorque::new(Arc::clone(&robot), &[1.0], &[f64::NAN], &CommonOptions::default())
+            .unwrap_err()
+            .to_string()
+            .starts_with("kd[0]")
+    );
     let options = CommonOptions {
         max_fk_misses: 0,
         ..CommonOptions::default()
@@ -419,13 +448,27 @@ fn bad_input_is_an_error_naming_the_argument_and_changes_nothing() {
         .starts_with("max_fk_misses"));
     let err = Impedance::new(Arc::clone(&robot), &[1.0; 5], &[1.0], None, &CommonOptions::default()).unwrap_err();
     assert!(err.to_string().starts_with("stiffness"), "{err}");
-    let err = Impedance::new(Arc::clone(&robot), &[1.0], &[1.0], Some(&[1.0]), &CommonOptions::default()).unwrap_err();
+    let err = Impedance::new(
+        Arc::clone(&robot),
+        &[1.0],
+        &[1.0],
+        Some(&[1.0]),
+        &CommonOptions::default(),
+    )
+    .unwrap_err();
     assert!(err.to_string().starts_with("pretension[0]"), "{err}");
     let velocity = CommonOptions {
         drive: DriveMode::Velocity,
         ..CommonOptions::default()
     };
-    let err = JointPid::new(Arc::clone(&robot), &[1.0], &[0.0], &[0.0], &velocity, &JointPidOptions::default())
-        .unwrap_err();
+    let err = JointPid::new(
+        Arc::clone(&robot),
+        &[1.0],
+        &[0.0],
+        &[0.0],
+        &velocity,
+        &JointPidOptions::default(),
+    )
+    .unwrap_err();
     assert!(err.to_string().starts_with("drive"), "{err}");
 }

@@ -436,8 +436,7 @@ fn the_plant_step_and_measure_do_not_allocate() {
     use cdpr::signals::{Command, DriveMode};
     use cdpr::winches::Winches;
     use std::sync::Arc;
-    let spatial =
-        presets::seed_spatial_with(Design::Reflective, 0.02, nalgebra::Vector3::z(), Motion::R3T3).unwrap();
+    let spatial = presets::seed_spatial_with(Design::Reflective, 0.02, nalgebra::Vector3::z(), Motion::R3T3).unwrap();
     let rigid = Arc::new(spatial.clone());
     let elastic = Arc::new(with_cables(&spatial, 5e3, 0.0));
     let n = spatial.n_cables();
@@ -481,5 +480,93 @@ fn the_plant_step_and_measure_do_not_allocate() {
             plant.set_external(None).unwrap();
         });
         assert_eq!(count, 0, "drive {}", plant.spec().drive.name());
+    }
+}
+
+#[test]
+fn controller_steps_do_not_allocate() {
+    use cdpr::controllers::{AntiWindup, CommonOptions, ComputedTorque, Impedance, JointPid, JointPidOptions};
+    use cdpr::signals::{Command, Controller, DriveMode, Measurement, Reference};
+    use cdpr::winches::Winches;
+    use std::sync::Arc;
+    let robot = Arc::new(presets::example_6dof());
+    let elastic = Arc::new(with_cables(&robot, 1e5, 0.0));
+    let n = robot.n_cables();
+    let home = robot.home().unwrap().to_vec();
+    let mut winches = Winches::ideal(n, 0.05, 1e-3);
+    winches.viscous = vec![0.01; n];
+    winches.coulomb = vec![0.02; n];
+    winches.torque_limit = vec![20.0; n];
+    let mut controllers: Vec<Box<dyn Controller>> = Vec::new();
+    for drive in DriveMode::ALL {
+        for (cable, r) in [(cdpr::CableKind::Rigid, &robot), (cdpr::CableKind::Elastic, &elastic)] {
+            let options = CommonOptions {
+                drive,
+                cable,
+                winches: Some(winches.clone()),
+                max_fk_misses: 2,
+                ..CommonOptions::default()
+            };
+            controllers.push(Box::new(
+                ComputedTorque::new(Arc::clone(r), &[400.0], &[40.0], &options).unwrap(),
+            ));
+            controllers.push(Box::new(
+                Impedance::new(Arc::clone(r), &[3000.0], &[300.0], Some(&[200.0]), &options).unwrap(),
+            ));
+            if drive != DriveMode::Velocity {
+                for anti_windup in [
+                    AntiWindup::None,
+                    AntiWindup::Clamp,
+                    AntiWindup::BackCalculation { tracking_time: None },
+                ] {
+                    let pid = JointPidOptions {
+                        anti_windup,
+                        output_limit: vec![50.0],
+                        rate_limit: vec![1e4],
+                        ..JointPidOptions::default()
+                    };
+                    controllers.push(Box::new(
+                        JointPid::new(Arc::clone(r), &[3000.0], &[1000.0], &[300.0], &options, &pid).unwrap(),
+                    ));
+                }
+            }
+        }
+    }
+    // A moving reference; a measurement 1 mm off; one that no pose explains (FK misses, then
+    // the safe stop); a reference far too fast (the projection); bad input.
+    let mut reference = Reference::at_rest(&home, n);
+    reference.velocity[0] = 0.3;
+    reference.acceleration[1] = 2.0;
+    let mut fast = Reference::at_rest(&presets::EXAMPLE_6DOF_BOUNDS_ACTIVE, n);
+    fast.acceleration[2] = -400.0;
+    let mut near = Measurement::new(n);
+    near.angles
+        .iter_mut()
+        .enumerate()
+        .for_each(|(i, a)| *a = 0.02 * (i as f64 - 3.5));
+    near.has_rates = true;
+    // A cable wound in by 50 m: a negative length, which no pose (or equilibrium) explains.
+    let mut lost = Measurement::new(n);
+    lost.angles[1] = 1000.0;
+    let mut nan = Measurement::new(n);
+    nan.angles[0] = f64::NAN;
+    for (k, c) in controllers.iter_mut().enumerate() {
+        let mut command = Command::new(c.mode(), n);
+        c.step(&near, &reference, 1e-3, &mut command).unwrap();
+        let count = allocations_in(|| {
+            for _ in 0..3 {
+                c.step(&near, &reference, 1e-3, &mut command).unwrap();
+                c.step(&near, &fast, 1e-3, &mut command).unwrap();
+            }
+            c.step(&lost, &reference, 1e-3, &mut command).unwrap();
+            c.step(&lost, &reference, 1e-3, &mut command).unwrap();
+            assert!(command.safe_stop, "controller {k}");
+            c.step(&near, &reference, 1e-3, &mut command).unwrap();
+            assert!(c.step(&nan, &reference, 1e-3, &mut command).is_err());
+            c.reset(&home).unwrap();
+            c.step(&near, &reference, 1e-3, &mut command).unwrap();
+        });
+        assert_eq!(count, 0, "{:?}", c.mode());
+        assert!(command.values.iter().all(|v| v.is_finite()));
     }
 }

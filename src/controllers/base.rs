@@ -252,7 +252,7 @@ impl Core {
             self.safe_stop(measurement, command);
             return Ok(None);
         }
-        let converged = self.estimate(measurement, dt)?;
+        let converged = self.estimate(measurement, dt);
         command.fk_converged = converged;
         if self.stopped {
             self.safe_stop(measurement, command);
@@ -265,14 +265,20 @@ impl Core {
     /// Estimates the pose and velocity from `measurement`; returns whether FK converged. A
     /// miss holds the last converged estimate and its velocity; `max_fk_misses` misses in a
     /// row set `stopped`.
-    pub fn estimate(&mut self, measurement: &Measurement, dt: f64) -> Result<bool> {
+    pub fn estimate(&mut self, measurement: &Measurement, dt: f64) -> bool {
         let n = self.n();
         let home = self.lp.home_lengths();
         for i in 0..n {
             self.lengths[i] = home[i] - self.radius[i] * measurement.angles[i];
         }
-        let fk = self.lp.estimate_pose(&self.lengths, None)?;
-        let converged = fk.converged && self.lp.output().pose.iter().all(|v| v.is_finite());
+        // Any failure of the FK on finite readings (lengths that no pose or equilibrium explains,
+        // a length ≤ 0) is a miss, not an error of the step.
+        let positive = self.lengths.iter().all(|&l| l > 0.0);
+        let converged = positive
+            && match self.lp.estimate_pose(&self.lengths, None) {
+                Ok(fk) => fk.converged && self.lp.output().pose.iter().all(|v| v.is_finite()),
+                Err(_) => false,
+            };
         if !converged {
             self.misses += 1;
             self.pose.copy_from_slice(self.lp.estimate());
@@ -281,7 +287,7 @@ impl Core {
             if self.misses >= self.max_misses {
                 self.stopped = true;
             }
-            return Ok(false);
+            return false;
         }
         self.misses = 0;
         self.pose.copy_from_slice(&self.lp.output().pose);
@@ -304,7 +310,7 @@ impl Core {
         h1.copy_from_slice(h0);
         h0.copy_from_slice(&self.pose);
         self.history_len = (self.history_len + 1).min(2);
-        Ok(true)
+        true
     }
 
     /// The velocity from measured winch rates: l̇ = −r·α̇ = −Aᵀ·(ṗ; ω) at the estimate, solved in
@@ -327,9 +333,7 @@ impl Core {
                 normal[(r, c)] = (0..n).map(|j| a[(r, j)] * a[(c, j)]).sum();
             }
             // A·l̇ with l̇ = −r·α̇ gives −A·Aᵀ·twist.
-            rhs[r] = (0..n)
-                .map(|j| a[(r, j)] * self.radius[j] * measurement.rates[j])
-                .sum();
+            rhs[r] = (0..n).map(|j| a[(r, j)] * self.radius[j] * measurement.rates[j]).sum();
         }
         let Some(twist) = normal.lu().solve(&rhs) else {
             return false;

@@ -40,7 +40,11 @@ pub(crate) fn gains(argument: &'static str, values: &[f64], dof: usize) -> Resul
         }
     };
     if let Some(i) = gains.iter().position(|g| !(g.is_finite() && *g >= 0.0)) {
-        return Err(CdprError::entry(argument, i, format!("must be finite and >= 0, got {}", gains[i])));
+        return Err(CdprError::entry(
+            argument,
+            i,
+            format!("must be finite and >= 0, got {}", gains[i]),
+        ));
     }
     Ok(gains)
 }

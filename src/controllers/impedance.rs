@@ -88,7 +88,10 @@ impl Impedance {
                     return Err(CdprError::entry(
                         "pretension",
                         i,
-                        format!("must be finite and within [t_min, t_max] = [{}, {}], got {}", lo[i], hi[i], p[i]),
+                        format!(
+                            "must be finite and within [t_min, t_max] = [{}, {}], got {}",
+                            lo[i], hi[i], p[i]
+                        ),
                     ));
                 }
                 Some(p)
@@ -150,17 +153,27 @@ impl Impedance {
             self.rate_error[k] = reference.velocity[k] - core.velocity[k];
         }
         if robot
-            .required_wrench_mut(&core.pose, &core.velocity, &reference.acceleration, None, &mut self.wrench)
+            .required_wrench_mut(
+                &core.pose,
+                &core.velocity,
+                &reference.acceleration,
+                None,
+                &mut self.wrench,
+            )
             .is_err()
         {
             return false;
         }
         for r in 0..dof {
             for c in 0..dof {
-                self.wrench[r] += self.stiffness[r * dof + c] * self.error[c] + self.damping[r * dof + c] * self.rate_error[c];
+                self.wrench[r] +=
+                    self.stiffness[r * dof + c] * self.error[c] + self.damping[r * dof + c] * self.rate_error[c];
             }
         }
-        if robot.structure_matrix_mut(&core.pose, core.model, &mut core.data).is_err() {
+        if robot
+            .structure_matrix_mut(&core.pose, core.model, &mut core.data)
+            .is_err()
+        {
             return false;
         }
         let data = &mut core.data;

@@ -42,7 +42,9 @@ pub enum AntiWindup {
     /// Conditional integration.
     Clamp,
     /// Back-calculation with the tracking time T_t (s); None: the default of the module doc.
-    BackCalculation { tracking_time: Option<f64> },
+    BackCalculation {
+        tracking_time: Option<f64>,
+    },
 }
 
 impl AntiWindup {
@@ -147,12 +149,16 @@ impl JointPid {
         let ki = per_cable("ki", ki, n, gain, "must be finite and >= 0")?;
         let kd = per_cable("kd", kd, n, gain, "must be finite and >= 0")?;
         let limit = |v: f64| v > 0.0;
-        let output_limit = per_cable("output_limit", &pid.output_limit, n, limit, "must be > 0 (inf for none)")?;
+        let output_limit = per_cable(
+            "output_limit",
+            &pid.output_limit,
+            n,
+            limit,
+            "must be > 0 (inf for none)",
+        )?;
         let rate_limit = per_cable("rate_limit", &pid.rate_limit, n, limit, "must be > 0 (inf for none)")?;
         let tracking = match pid.anti_windup {
-            AntiWindup::BackCalculation {
-                tracking_time: Some(t),
-            } => {
+            AntiWindup::BackCalculation { tracking_time: Some(t) } => {
                 if !(t.is_finite() && t > 0.0) {
                     return Err(CdprError::invalid("tracking_time", "must be finite and > 0 (s)"));
                 }

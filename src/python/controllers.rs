@@ -216,7 +216,10 @@ fn common(
                 super::convert::shorten(drive)
             ))
         })?,
-        winches: winch_model.filter(|w| !w.is_none()).map(|w| winches(w, n)).transpose()?,
+        winches: winch_model
+            .filter(|w| !w.is_none())
+            .map(|w| winches(w, n))
+            .transpose()?,
         cable,
         fk: fk_options(tol, max_iterations.map(|v| v.0), max_residual)?,
         max_fk_misses: max_fk_misses.0 as usize,
@@ -284,12 +287,7 @@ impl PyComputedTorque {
     }
 
     /// One control period: the command for `measurement` and `reference`, `dt` in seconds.
-    fn step(
-        &mut self,
-        measurement: &Bound<'_, PyAny>,
-        reference: &Bound<'_, PyAny>,
-        dt: f64,
-    ) -> PyResult<PyCommand> {
+    fn step(&mut self, measurement: &Bound<'_, PyAny>, reference: &Bound<'_, PyAny>, dt: f64) -> PyResult<PyCommand> {
         step(&mut self.core, &mut self.buffers, measurement, reference, dt)
     }
 
@@ -452,12 +450,7 @@ impl PyJointPid {
     }
 
     /// One control period: the command for `measurement` and `reference`, `dt` in seconds.
-    fn step(
-        &mut self,
-        measurement: &Bound<'_, PyAny>,
-        reference: &Bound<'_, PyAny>,
-        dt: f64,
-    ) -> PyResult<PyCommand> {
+    fn step(&mut self, measurement: &Bound<'_, PyAny>, reference: &Bound<'_, PyAny>, dt: f64) -> PyResult<PyCommand> {
         step(&mut self.core, &mut self.buffers, measurement, reference, dt)
     }
 
@@ -507,7 +500,8 @@ impl PyJointPid {
         format!(
             "JointPID(drive='{}', anti_windup={}, stopped={})",
             self.core.mode().name(),
-            self.anti_windup().map_or_else(|| String::from("None"), |a| format!("'{a}'")),
+            self.anti_windup()
+                .map_or_else(|| String::from("None"), |a| format!("'{a}'")),
             bool_text(self.core.stopped())
         )
     }
@@ -576,12 +570,7 @@ impl PyImpedance {
     }
 
     /// One control period: the command for `measurement` and `reference`, `dt` in seconds.
-    fn step(
-        &mut self,
-        measurement: &Bound<'_, PyAny>,
-        reference: &Bound<'_, PyAny>,
-        dt: f64,
-    ) -> PyResult<PyCommand> {
+    fn step(&mut self, measurement: &Bound<'_, PyAny>, reference: &Bound<'_, PyAny>, dt: f64) -> PyResult<PyCommand> {
         step(&mut self.core, &mut self.buffers, measurement, reference, dt)
     }
 
@@ -758,7 +747,13 @@ pub(crate) fn project_wrench(
     let mut t = match start.filter(|o| !o.is_none()) {
         Some(o) => finite("start", per_cable("start", o, n)?)?,
         None => (0..n)
-            .map(|i| if hi[i].is_finite() { 0.5 * (lo[i] + hi[i]) } else { lo[i] })
+            .map(|i| {
+                if hi[i].is_finite() {
+                    0.5 * (lo[i] + hi[i])
+                } else {
+                    lo[i]
+                }
+            })
             .collect(),
     };
     let mut ws = ProjectionWorkspace::new(m, n);
