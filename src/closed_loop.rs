@@ -151,12 +151,7 @@ impl ReferenceSamples<'_> {
         if let Some(k) = self.time.windows(2).position(|w| !(w[1] > w[0])) {
             return Err(CdprError::invalid(
                 "reference.time",
-                format!(
-                    "must be strictly increasing: time[{k}] = {}, time[{}] = {}",
-                    self.time[k],
-                    k + 1,
-                    self.time[k + 1]
-                ),
+                format!("must be strictly increasing: time[{k}] = {}, time[{}] = {}", self.time[k], k + 1, self.time[k + 1]),
             ));
         }
         for (argument, values) in [
@@ -251,10 +246,7 @@ pub fn simulate_loop<C: Controller + ?Sized>(
     }
     let rate = options.control_rate;
     if !(rate.is_finite() && rate > 0.0) {
-        return Err(CdprError::invalid(
-            "control_rate",
-            format!("must be finite and > 0, got {rate}"),
-        ));
+        return Err(CdprError::invalid("control_rate", format!("must be finite and > 0, got {rate}")));
     }
     let references = reference.check(dof)?;
     if let Some(plant_rate) = options.plant_rate {
@@ -346,9 +338,9 @@ pub fn simulate_loop<C: Controller + ?Sized>(
         let clock = Instant::now();
         controller.step(&measurement, &sample, dt, &mut command)?;
         run.controller_time[k] = clock.elapsed().as_secs_f64();
-        command
-            .check(n)
-            .map_err(|e| CdprError::invalid("controller", format!("wrote a bad command at t = {t} s: {e}")))?;
+        command.check(n).map_err(|e| {
+            CdprError::invalid("controller", format!("wrote a bad command at t = {t} s: {e}"))
+        })?;
         let state = plant.state();
         run.time[k] = state.time;
         let rows = k * dof..(k + 1) * dof;
@@ -428,23 +420,14 @@ mod tests {
 
     #[test]
     fn the_quintic_matches_a_quintic_polynomial() {
-        let f = |t: f64| {
-            (
-                1.0 + 0.5 * t - 0.3 * t * t + 0.2 * t.powi(3) - 0.7 * t.powi(4) + 0.1 * t.powi(5),
-                0.5 - 0.6 * t + 0.6 * t * t - 2.8 * t.powi(3) + 0.5 * t.powi(4),
-                -0.6 + 1.2 * t - 8.4 * t * t + 2.0 * t.powi(3),
-            )
-        };
+        let f = |t: f64| (1.0 + 0.5 * t - 0.3 * t * t + 0.2 * t.powi(3) - 0.7 * t.powi(4) + 0.1 * t.powi(5), 0.5 - 0.6 * t + 0.6 * t * t - 2.8 * t.powi(3) + 0.5 * t.powi(4), -0.6 + 1.2 * t - 8.4 * t * t + 2.0 * t.powi(3));
         let (t0, h) = (0.3, 0.7);
         let (p0, v0, a0) = f(t0);
         let (p1, v1, a1) = f(t0 + h);
         for s in [0.0, 0.1, 0.35, 0.69, 0.7] {
             let (p, v, a) = quintic(p0, v0, a0, p1, v1, a1, h, s);
             let (pe, ve, ae) = f(t0 + s);
-            assert!(
-                (p - pe).abs() < 1e-12 && (v - ve).abs() < 1e-11 && (a - ae).abs() < 1e-10,
-                "{s}: {p} {pe} {v} {ve} {a} {ae}"
-            );
+            assert!((p - pe).abs() < 1e-12 && (v - ve).abs() < 1e-11 && (a - ae).abs() < 1e-10, "{s}: {p} {pe} {v} {ve} {a} {ae}");
         }
     }
 

@@ -119,21 +119,12 @@ fn the_loop_is_the_plant_stepped_by_hand() {
     let (robot, mut plant) = planar();
     let reference = polynomial_reference(1000.0, 0.5);
     let options = LoopOptions::default();
-    let run = simulate_loop(
-        &mut plant,
-        &mut FeedForward::new(&robot),
-        &view(&reference),
-        None,
-        &options,
-    )
-    .unwrap();
+    let run = simulate_loop(&mut plant, &mut FeedForward::new(&robot), &view(&reference), None, &options).unwrap();
     assert_eq!(run.samples, 501);
     assert_eq!(run.poses.len(), 501 * 2);
 
     let mut by_hand = Plant::new(Arc::clone(&robot), PlantSpec::rigid(CableModel::Point)).unwrap();
-    by_hand
-        .reset(&reference.poses[..2], Some(&reference.velocities[..2]), None)
-        .unwrap();
+    by_hand.reset(&reference.poses[..2], Some(&reference.velocities[..2]), None).unwrap();
     let mut controller = FeedForward::new(&robot);
     let mut m = by_hand.new_measurement();
     let mut command = Command::new(DriveMode::Tension, 2);
@@ -159,10 +150,7 @@ fn the_loop_is_the_plant_stepped_by_hand() {
     }
     let max = run.position_error.iter().cloned().fold(0.0, f64::max);
     assert_eq!(run.position_error_max(), max);
-    assert!(
-        run.estimates.iter().all(|e| e.is_nan()),
-        "the test controller keeps no estimate"
-    );
+    assert!(run.estimates.iter().all(|e| e.is_nan()), "the test controller keeps no estimate");
     assert!(run.fk_missed.iter().all(|m| !m) && run.feasible.iter().all(|f| *f));
     assert!(run.tension_min() >= 0.0 && run.tension_max() <= robot.tension_max()[0]);
 }
@@ -172,28 +160,16 @@ fn a_reference_at_another_rate_is_interpolated_consistently() {
     let (robot, mut plant) = planar();
     let coarse = polynomial_reference(50.0, 0.4);
     let fine = polynomial_reference(1000.0, 0.4);
-    let run = simulate_loop(
-        &mut plant,
-        &mut FeedForward::new(&robot),
-        &view(&coarse),
-        None,
-        &LoopOptions::default(),
-    )
-    .unwrap();
+    let run = simulate_loop(&mut plant, &mut FeedForward::new(&robot), &view(&coarse), None, &LoopOptions::default())
+        .unwrap();
     assert_eq!(run.samples, 401);
     for (a, b) in run.references.iter().zip(&fine.poses) {
         assert!((a - b).abs() < 1e-14, "{a} {b}");
     }
     // The same commands as with the reference sampled at the control rate.
     let (_, mut other) = planar();
-    let direct = simulate_loop(
-        &mut other,
-        &mut FeedForward::new(&robot),
-        &view(&fine),
-        None,
-        &LoopOptions::default(),
-    )
-    .unwrap();
+    let direct = simulate_loop(&mut other, &mut FeedForward::new(&robot), &view(&fine), None, &LoopOptions::default())
+        .unwrap();
     for (a, b) in run.commands.iter().zip(&direct.commands) {
         assert!((a - b).abs() < 1e-9 * (1.0 + b.abs()), "{a} {b}");
     }
@@ -209,15 +185,9 @@ fn the_hold_error_falls_with_the_control_period() {
             control_rate: rate,
             ..LoopOptions::default()
         };
-        simulate_loop(
-            &mut plant,
-            &mut FeedForward::new(&robot),
-            &view(&reference),
-            None,
-            &options,
-        )
-        .unwrap()
-        .position_error_max()
+        simulate_loop(&mut plant, &mut FeedForward::new(&robot), &view(&reference), None, &options)
+            .unwrap()
+            .position_error_max()
     };
     let (slow, fast) = (error_at(500.0), error_at(2000.0));
     assert!(slow > 0.0 && fast < slow / 2.5, "{slow:e} {fast:e}");
@@ -257,15 +227,9 @@ fn bad_input_is_refused() {
         .to_string();
     assert!(text.contains("NaN"), "{text}");
     // A disturbance of the wrong size, or NaN.
-    let text = simulate_loop(
-        &mut plant,
-        &mut FeedForward::new(&robot),
-        &view(&reference),
-        Some(&[1.0; 3]),
-        &options,
-    )
-    .unwrap_err()
-    .to_string();
+    let text = simulate_loop(&mut plant, &mut FeedForward::new(&robot), &view(&reference), Some(&[1.0; 3]), &options)
+        .unwrap_err()
+        .to_string();
     assert!(text.contains("disturbance"), "{text}");
     assert!(simulate_loop(
         &mut plant,
@@ -278,12 +242,5 @@ fn bad_input_is_refused() {
     // A non-increasing time axis.
     let mut backwards = polynomial_reference(1000.0, 0.1);
     backwards.time[3] = backwards.time[2];
-    assert!(simulate_loop(
-        &mut plant,
-        &mut FeedForward::new(&robot),
-        &view(&backwards),
-        None,
-        &options
-    )
-    .is_err());
+    assert!(simulate_loop(&mut plant, &mut FeedForward::new(&robot), &view(&backwards), None, &options).is_err());
 }

@@ -103,12 +103,7 @@ fn the_length_rates_are_the_derivatives_of_the_lengths() {
         let minus = lengths_at(-eps, &mut data);
         for i in 0..robot.n_cables() {
             let fd = (plus[i] - minus[i]) / (2.0 * eps);
-            assert!(
-                (fd - rates[i]).abs() < 1e-7,
-                "{:?} cable {i}: {fd} vs {}",
-                robot.name(),
-                rates[i]
-            );
+            assert!((fd - rates[i]).abs() < 1e-7, "{:?} cable {i}: {fd} vs {}", robot.name(), rates[i]);
         }
     }
 }
@@ -252,11 +247,7 @@ fn sensors_quantise_add_seeded_noise_and_delay() {
         plant.measure(&mut m).unwrap();
         m
     };
-    let (a, b, c) = (
-        read(&mut make(5, 0.01, 0)),
-        read(&mut make(5, 0.01, 0)),
-        read(&mut make(6, 0.01, 0)),
-    );
+    let (a, b, c) = (read(&mut make(5, 0.01, 0)), read(&mut make(5, 0.01, 0)), read(&mut make(6, 0.01, 0)));
     assert_eq!(a, b);
     assert_ne!(a.tensions, c.tensions);
     // A delay of 2 periods returns the reading of two measures earlier.
@@ -300,15 +291,9 @@ fn bad_input_gets_clear_errors_and_leaves_the_state() {
     let text = Plant::new(Arc::clone(&rigid_robot), spec).unwrap_err().to_string();
     assert!(text.contains("drive") && text.contains("tension"), "{text}");
     let spec = PlantSpec::elastic(CableModel::Pulley, Winches::ideal(2, 0.03, 2e-5), DriveMode::Tension);
-    assert!(Plant::new(Arc::clone(&robot), spec)
-        .unwrap_err()
-        .to_string()
-        .contains("winches"));
+    assert!(Plant::new(Arc::clone(&robot), spec).unwrap_err().to_string().contains("winches"));
     let spec = PlantSpec::elastic(CableModel::Pulley, Winches::ideal(2, 0.03, 2e-5), DriveMode::Position);
-    assert!(Plant::new(Arc::clone(&robot), spec)
-        .unwrap_err()
-        .to_string()
-        .contains("kp"));
+    assert!(Plant::new(Arc::clone(&robot), spec).unwrap_err().to_string().contains("kp"));
     let spec = PlantSpec::elastic(CableModel::Pulley, Winches::ideal(2, 0.03, 2e-5), DriveMode::Torque);
     assert!(Plant::new(Arc::clone(&rigid_robot), spec)
         .unwrap_err()

@@ -104,7 +104,9 @@ impl Plant {
             None => vec![robot.winch_radius().unwrap_or(1.0); n],
         };
         let stiffness = (0..n).map(|i| robot.axial_stiffness(i)).collect();
-        let damping = (0..n).map(|i| robot.cables().map_or(0.0, |c| c.damping[i])).collect();
+        let damping = (0..n)
+            .map(|i| robot.cables().map_or(0.0, |c| c.damping[i]))
+            .collect();
         let len = if elastic { 2 * dof + 2 * n } else { 2 * dof };
         let mut reading = Measurement::new(n);
         reading.has_rates = spec.encoders.is_none();
@@ -265,7 +267,9 @@ impl Plant {
         let l_home = self.scratch.data.lengths.clone();
         lengths_and_rates(&self.model, &mut self.scratch, &self.y)?;
         let r = self.model.radius.clone();
-        let default_angles: Vec<f64> = (0..n).map(|i| -(self.scratch.lengths[i] - l_home[i]) / r[i]).collect();
+        let default_angles: Vec<f64> = (0..n)
+            .map(|i| -(self.scratch.lengths[i] - l_home[i]) / r[i])
+            .collect();
         let alpha = angles.map(|a| a.to_vec()).unwrap_or_else(|| default_angles.clone());
 
         let mut ws = CableWorkspace::new(&robot);
@@ -603,14 +607,7 @@ fn derivative(
 /// τ_cmd of the drive: torque, the command; position, kp·(α_cmd − α) − kd·α̇ + τ_ff; velocity,
 /// kv·(α̇_cmd − α̇) + τ_ff.
 #[inline]
-fn drive_torque(
-    model: &Model,
-    winches: &crate::winches::Winches,
-    command: &Command,
-    i: usize,
-    alpha: f64,
-    rate: f64,
-) -> f64 {
+fn drive_torque(model: &Model, winches: &crate::winches::Winches, command: &Command, i: usize, alpha: f64, rate: f64) -> f64 {
     let gain = |g: &Option<Vec<f64>>| g.as_ref().map_or(0.0, |g| g[i]);
     match model.spec.drive {
         DriveMode::Torque => command.values[i],

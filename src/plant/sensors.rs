@@ -49,10 +49,7 @@ fn check_noise(argument: &'static str, noise: f64) -> Result<()> {
     if noise.is_finite() && noise >= 0.0 {
         Ok(())
     } else {
-        Err(CdprError::invalid(
-            argument,
-            format!("must be finite and >= 0, got {noise}"),
-        ))
+        Err(CdprError::invalid(argument, format!("must be finite and >= 0, got {noise}")))
     }
 }
 
@@ -66,10 +63,7 @@ pub struct Noise {
 
 impl Noise {
     pub fn new(seed: u64) -> Noise {
-        Noise {
-            state: seed,
-            spare: None,
-        }
+        Noise { state: seed, spare: None }
     }
 
     pub fn next_u64(&mut self) -> u64 {

@@ -213,12 +213,7 @@ impl PyCables {
         let s = slf.get();
         Ok((
             slf.get_type().into_any(),
-            (
-                s.axial_stiffness(py)?,
-                s.linear_mass(py)?,
-                s.diameter(py)?,
-                s.damping(py)?,
-            ),
+            (s.axial_stiffness(py)?, s.linear_mass(py)?, s.diameter(py)?, s.damping(py)?),
         ))
     }
 }

@@ -23,13 +23,7 @@ struct PythonController {
 }
 
 impl PythonController {
-    fn call(
-        &mut self,
-        measurement: &Measurement,
-        reference: &Reference,
-        dt: f64,
-        command: &mut Command,
-    ) -> PyResult<()> {
+    fn call(&mut self, measurement: &Measurement, reference: &Reference, dt: f64, command: &mut Command) -> PyResult<()> {
         Python::attach(|py| {
             let m = Py::new(py, PyMeasurement::from_core(measurement))?;
             let r = Py::new(py, PyReference::from_core(reference))?;
@@ -249,15 +243,8 @@ pub(crate) fn simulate_loop(
     start: Option<&Bound<'_, PyAny>>,
 ) -> PyResult<ClosedLoopResult> {
     let (dof, n, drive, motion) = {
-        let p = plant
-            .try_borrow()
-            .map_err(|_| InvalidInputError::new_err("plant: in use by another call"))?;
-        (
-            p.core.dof(),
-            p.core.n_cables(),
-            p.core.spec().drive,
-            p.core.robot().motion(),
-        )
+        let p = plant.try_borrow().map_err(|_| InvalidInputError::new_err("plant: in use by another call"))?;
+        (p.core.dof(), p.core.n_cables(), p.core.spec().drive, p.core.robot().motion())
     };
     if let Ok(name) = reference.getattr("motion").and_then(|m| m.extract::<String>()) {
         if name != motion.name() {

@@ -130,9 +130,7 @@ impl PyWinches {
             None => Ok(PerCable::scalar(default)),
         };
         let gain = |name: &str, obj: Option<&Bound<'_, PyAny>>| {
-            obj.filter(|o| !o.is_none())
-                .map(|o| PerCable::parse(name, o))
-                .transpose()
+            obj.filter(|o| !o.is_none()).map(|o| PerCable::parse(name, o)).transpose()
         };
         let w = PyWinches {
             radius: PerCable::parse("radius", radius)?,
@@ -146,20 +144,13 @@ impl PyWinches {
             kv: gain("kv", kv)?,
         };
         // The ranges, on the longest per-cable list given (or one cable).
-        let n = [
-            &w.radius,
-            &w.inertia,
-            &w.viscous,
-            &w.coulomb,
-            &w.coulomb_speed,
-            &w.torque_limit,
-        ]
-        .into_iter()
-        .chain([&w.kp, &w.kd, &w.kv].into_iter().flatten())
-        .filter(|p| !p.scalar)
-        .map(|p| p.values.len())
-        .max()
-        .unwrap_or(1);
+        let n = [&w.radius, &w.inertia, &w.viscous, &w.coulomb, &w.coulomb_speed, &w.torque_limit]
+            .into_iter()
+            .chain([&w.kp, &w.kd, &w.kv].into_iter().flatten())
+            .filter(|p| !p.scalar)
+            .map(|p| p.values.len())
+            .max()
+            .unwrap_or(1);
         w.resolve(n)?;
         Ok(w)
     }
@@ -386,16 +377,10 @@ impl PyPlant {
         let core_robot = std::sync::Arc::clone(&robot.get().robot);
         let n = core_robot.n_cables();
         if delay.0 < 0 {
-            return Err(InvalidInputError::new_err(format!(
-                "delay: must be >= 0 control periods, got {}",
-                delay.0
-            )));
+            return Err(InvalidInputError::new_err(format!("delay: must be >= 0 control periods, got {}", delay.0)));
         }
         if seed.0 < 0 {
-            return Err(InvalidInputError::new_err(format!(
-                "seed: must be >= 0, got {}",
-                seed.0
-            )));
+            return Err(InvalidInputError::new_err(format!("seed: must be >= 0, got {}", seed.0)));
         }
         let spec = PlantSpec {
             model: parse_model(model)?,

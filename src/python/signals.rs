@@ -225,7 +225,9 @@ impl PyMeasurement {
     /// None without rate sensing.
     #[getter]
     fn rates<'py>(&self, py: Python<'py>) -> Option<Bound<'py, PyArray1<f64>>> {
-        self.core.has_rates.then(|| read_only_vector(py, &self.core.rates))
+        self.core
+            .has_rates
+            .then(|| read_only_vector(py, &self.core.rates))
     }
     /// None without tension sensors.
     #[getter]
