@@ -370,6 +370,9 @@ fn parse_plant_cable(name: &str) -> PyResult<CableKind> {
 impl PyPlant {
     #[new]
     #[pyo3(signature = (robot, *, model="point", cable="rigid", winches=None, drive="tension", encoders=None, tension_sensors=None, delay=Int(0), plant_rate=DEFAULT_PLANT_RATE, seed=Int(0)))]
+    #[pyo3(
+        text_signature = "(robot, *, model='point', cable='rigid', winches=None, drive='tension', encoders=None, tension_sensors=None, delay=0, plant_rate=10000.0, seed=0)"
+    )]
     #[allow(clippy::too_many_arguments)]
     fn new(
         robot: &Bound<'_, PyRobot>,
