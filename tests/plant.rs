@@ -335,3 +335,46 @@ fn bad_input_gets_clear_errors_and_leaves_the_state() {
     assert!(plant.step(&Command::new(DriveMode::Torque, 3), 1e-3).is_err());
     assert_eq!(plant.state(), &before);
 }
+
+#[test]
+fn position_and_velocity_drives_apply_their_servo_laws() {
+    let robot = with_cables(&presets::seed_planar(Design::Reflective), 2e4, 0.2);
+    for drive in [DriveMode::Position, DriveMode::Velocity] {
+        let mut winches = Winches::ideal(2, 0.03, 2e-5);
+        winches.kp = Some(vec![3.0, 4.0]);
+        winches.kd = Some(vec![0.02, 0.03]);
+        winches.kv = Some(vec![0.05, 0.06]);
+        winches.torque_limit = vec![0.2, 0.2];
+        let spec = PlantSpec::elastic(CableModel::Pulley, winches.clone(), drive);
+        let mut plant = Plant::new(Arc::clone(&robot), spec).unwrap();
+        let q = home(&robot);
+        plant.reset(&q, Some(&[0.01, -0.02]), None).unwrap();
+        let (alpha, rate) = (plant.state().angles.clone(), plant.state().rates.clone());
+        let mut command = Command::new(drive, 2);
+        command.values = vec![alpha[0] + 0.01, -0.3];
+        command.feedforward = vec![0.01, -0.02];
+        for i in 0..2 {
+            let expected = match drive {
+                DriveMode::Position => {
+                    winches.kp.as_ref().unwrap()[i] * (command.values[i] - alpha[i])
+                        - winches.kd.as_ref().unwrap()[i] * rate[i]
+                        + command.feedforward[i]
+                }
+                _ => winches.kv.as_ref().unwrap()[i] * (command.values[i] - rate[i]) + command.feedforward[i],
+            };
+            assert_eq!(plant.drive_torque(&command, i), expected.clamp(-0.2, 0.2), "{drive:?} {i}");
+        }
+        // Held at the reset state by the feed-forward r·T and the commanded angle (or zero rate).
+        plant.reset(&q, None, None).unwrap();
+        let mut hold = Command::new(drive, 2);
+        for i in 0..2 {
+            hold.values[i] = if drive == DriveMode::Position { plant.state().angles[i] } else { 0.0 };
+            hold.feedforward[i] = 0.03 * plant.state().tensions[i];
+        }
+        for _ in 0..20 {
+            plant.step(&hold, 1e-3).unwrap();
+        }
+        let drift = (0..2).map(|i| (plant.state().pose[i] - q[i]).abs()).fold(0.0, f64::max);
+        assert!(drift < 1e-9, "{drive:?}: {drift:e}");
+    }
+}
