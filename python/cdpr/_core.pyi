@@ -1415,7 +1415,7 @@ def simulate_loop(
     poses, velocities, accelerations of the plant's motion; sampled at another rate it is
     interpolated to the control rate by quintic Hermite, so poses, velocities and accelerations
     stay consistent). Zero-order hold; ``control_rate`` divides the plant rate (``plant_rate``
-    overrides the plant's). The plant and the controller are reset at ``start`` (default: the
+    sets the plant's, which keeps it). The plant and the controller are reset at ``start`` (default: the
     reference's first pose and velocity). ``disturbance``: an external wrench (dof,) or one row
     per control instant (N, dof). ``controller``: an object with ``step(measurement, reference,
     dt)`` returning a ``Command`` (or an (n,) array in the drive's unit) and optionally
