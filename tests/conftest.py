@@ -1,3 +1,4 @@
+import json
 import math
 import os
 
@@ -34,6 +35,25 @@ def make_robot(motion: str, n: int, seed: int = 0, **kwargs) -> cdpr.Robot:
     return cdpr.Robot(motion, frame, platform, **kwargs)
 
 
+def geometry_failures():
+    """Lengths of poses across the left frame pulley of the planar preset (centre (-0.283, 0.6),
+    radius 30 mm; test_study's failing region): per pose, FK's outcome or its error."""
+    robot = cdpr.presets.seed_planar()
+    xs, ys = np.meshgrid(np.linspace(-0.30, -0.10, 6), np.linspace(0.30, 0.62, 9), indexing="ij")
+    desired = np.c_[xs.ravel(), ys.ravel()]
+    # A point-model controller's commands, solved with the pulley model, started at q_d (the
+    # error map's FK).
+    home = robot.home
+    lengths = robot.cable_lengths(desired) + robot.cable_lengths(home, model="pulley") - robot.cable_lengths(home)
+    single = []
+    for q, l in zip(desired, lengths):
+        try:
+            single.append(robot.forward_kinematics(l, model="pulley", guess=q))
+        except (cdpr.GeometryError, cdpr.ConvergenceError) as e:
+            single.append(e)
+    return robot, desired, lengths, single
+
+
 def n_cables_for(motion: str, extra: int) -> int:
     return DOF[motion] + extra + (0 if POSITION_DIMS[motion] == 2 else 1)
 
@@ -46,3 +66,21 @@ def random_pose(motion: str, rng) -> np.ndarray:
 @pytest.fixture(params=MOTIONS)
 def motion(request):
     return request.param
+
+
+def cli(capsys, *args):
+    """Runs `cdpr ARGS...` in this process: (exit code, stdout, stderr)."""
+    from cdpr.cli import main
+
+    try:
+        code = main([str(a) for a in args])
+    except SystemExit as exc:  # argparse
+        code = exc.code
+    out = capsys.readouterr()
+    return code, out.out, out.err
+
+
+def one_json(out):
+    """The one JSON object printed on one line."""
+    assert out.count("\n") == 1, out
+    return json.loads(out)

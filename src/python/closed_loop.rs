@@ -4,7 +4,7 @@ use numpy::ndarray::Array2;
 use numpy::{IntoPyArray, PyArray1};
 use pyo3::prelude::*;
 
-use super::convert::{floats, read_only, shape_text, slice};
+use super::args::{floats, read_only, shape_text, slice};
 use super::plant::PyPlant;
 use super::signals::{PyCommand, PyMeasurement, PyReference};
 use super::{to_py_err, InvalidInputError};
@@ -47,7 +47,7 @@ impl PythonController {
                 }
                 command.clone_from(c);
             } else {
-                let values = super::convert::vector("controller.step()", &out, self.n)?;
+                let values = super::args::vector("controller.step()", &out, self.n)?;
                 command.values.copy_from_slice(slice(&values));
                 command.mode = self.mode;
             }
@@ -298,7 +298,7 @@ pub(crate) fn simulate_loop(
             Some(slice(&array).to_vec())
         }
     };
-    let start = super::convert::optional_vector("start", start, dof)?.map(|s| (slice(&s).to_vec(), vec![0.0; dof]));
+    let start = super::args::optional_vector("start", start, dof)?.map(|s| (slice(&s).to_vec(), vec![0.0; dof]));
     let options = LoopOptions {
         control_rate,
         plant_rate,

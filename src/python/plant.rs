@@ -3,8 +3,8 @@
 use numpy::PyArray1;
 use pyo3::prelude::*;
 
-use super::convert::{floats, optional_vector, read_only_vector, shape_text, slice, vector, Int};
-use super::robot::{parse_model, PyRobot};
+use super::args::{floats, optional_vector, parse_model, read_only_vector, shape_text, slice, vector};
+use super::robot::PyRobot;
 use super::signals::{PyCommand, PyMeasurement};
 use super::{to_py_err, InvalidInputError};
 use crate::cables::CableKind;
@@ -325,7 +325,7 @@ impl PyPlantState {
     }
     #[getter]
     fn slack<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<bool>> {
-        super::convert::read_only(PyArray1::from_slice(py, &self.core.slack))
+        super::args::read_only(PyArray1::from_slice(py, &self.core.slack))
     }
     fn __repr__(&self, py: Python<'_>) -> PyResult<String> {
         Ok(format!(
@@ -346,11 +346,23 @@ pub struct PyPlant {
     command: Command,
 }
 
+fn delay_arg(obj: &Bound<'_, PyAny>) -> PyResult<usize> {
+    super::args::count("delay", obj)
+}
+
+fn seed_arg(obj: &Bound<'_, PyAny>) -> PyResult<usize> {
+    super::args::count("seed", obj)
+}
+
+fn plant_rate_arg(obj: &Bound<'_, PyAny>) -> PyResult<f64> {
+    super::args::float("plant_rate", obj)
+}
+
 fn parse_drive(name: &str) -> PyResult<DriveMode> {
     DriveMode::from_name(name).ok_or_else(|| {
         InvalidInputError::new_err(format!(
             "drive: expected 'tension', 'torque', 'position' or 'velocity', got {:?}",
-            super::convert::shorten(name)
+            super::args::shorten(name)
         ))
     })
 }
@@ -361,7 +373,7 @@ fn parse_plant_cable(name: &str) -> PyResult<CableKind> {
         "elastic" => Ok(CableKind::Elastic),
         other => Err(InvalidInputError::new_err(format!(
             "cable: expected 'rigid' or 'elastic', got {:?}",
-            super::convert::shorten(other)
+            super::args::shorten(other)
         ))),
     }
 }
@@ -369,7 +381,7 @@ fn parse_plant_cable(name: &str) -> PyResult<CableKind> {
 #[pymethods]
 impl PyPlant {
     #[new]
-    #[pyo3(signature = (robot, *, model="point", cable="rigid", winches=None, drive="tension", encoders=None, tension_sensors=None, delay=Int(0), plant_rate=DEFAULT_PLANT_RATE, seed=Int(0)))]
+    #[pyo3(signature = (robot, *, model="point", cable="rigid", winches=None, drive="tension", encoders=None, tension_sensors=None, delay=0, plant_rate=DEFAULT_PLANT_RATE, seed=0))]
     #[pyo3(
         text_signature = "(robot, *, model='point', cable='rigid', winches=None, drive='tension', encoders=None, tension_sensors=None, delay=0, plant_rate=10000.0, seed=0)"
     )]
@@ -382,24 +394,12 @@ impl PyPlant {
         drive: &str,
         encoders: Option<&Bound<'_, PyEncoders>>,
         tension_sensors: Option<&Bound<'_, PyTensionSensors>>,
-        delay: Int,
-        plant_rate: f64,
-        seed: Int,
+        #[pyo3(from_py_with = delay_arg)] delay: usize,
+        #[pyo3(from_py_with = plant_rate_arg)] plant_rate: f64,
+        #[pyo3(from_py_with = seed_arg)] seed: usize,
     ) -> PyResult<PyPlant> {
         let core_robot = std::sync::Arc::clone(&robot.get().robot);
         let n = core_robot.n_cables();
-        if delay.0 < 0 {
-            return Err(InvalidInputError::new_err(format!(
-                "delay: must be >= 0 control periods, got {}",
-                delay.0
-            )));
-        }
-        if seed.0 < 0 {
-            return Err(InvalidInputError::new_err(format!(
-                "seed: must be >= 0, got {}",
-                seed.0
-            )));
-        }
         let spec = PlantSpec {
             model: parse_model(model)?,
             cable: parse_plant_cable(cable)?,
@@ -407,9 +407,9 @@ impl PyPlant {
             drive: parse_drive(drive)?,
             encoders: encoders.map(|e| e.get().core),
             tension_sensors: tension_sensors.map(|t| t.get().core),
-            delay: usize::try_from(delay.0).unwrap_or(usize::MAX),
+            delay,
             plant_rate,
-            seed: seed.0 as u64,
+            seed: seed as u64,
         };
         let drive = spec.drive;
         let core = Plant::new(core_robot, spec).map_err(to_py_err)?;

@@ -5,7 +5,7 @@
 use numpy::PyArray1;
 use pyo3::prelude::*;
 
-use super::convert::{optional_vector, read_only_vector, slice};
+use super::args::{optional_vector, read_only_vector, slice};
 use super::{to_py_err, InvalidInputError};
 use crate::signals::{Command, DriveMode, Measurement, Reference};
 
@@ -16,18 +16,18 @@ pub(crate) fn parse_mode(name: &str) -> PyResult<DriveMode> {
         InvalidInputError::new_err(format!(
             "mode: expected one of {}, got {:?}",
             names.join(", "),
-            super::convert::shorten(name)
+            super::args::shorten(name)
         ))
     })
 }
 
 /// A 1-D float argument of any length (it sets the number of cables).
 fn any_vector(argument: &str, obj: &Bound<'_, PyAny>) -> PyResult<Vec<f64>> {
-    let array = super::convert::floats(argument, obj)?;
+    let array = super::args::floats(argument, obj)?;
     if array.ndim() != 1 {
         return Err(InvalidInputError::new_err(format!(
             "{argument}: expected a 1-D array, got shape {}",
-            super::convert::shape_text(array.shape())
+            super::args::shape_text(array.shape())
         )));
     }
     Ok(slice(&array).to_vec())
