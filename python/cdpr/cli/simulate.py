@@ -23,7 +23,8 @@ def register(subparsers) -> None:
     """Adds ``simulate``, and ``--closed-loop`` to ``study``."""
     p = subparsers.add_parser("simulate", help="a controller against the true robot (the plant) in closed loop")
     robot_argument(p)
-    p.add_argument("--controller", default="computed_torque", choices=CONTROLLERS, help="the controller (computed_torque)")
+    p.add_argument("--controller", dest="control_law", default="computed_torque", choices=CONTROLLERS,
+                   help="the controller (computed_torque)")
     p.add_argument("--plant", metavar="FILE",
                    help="plant file (.json or .toml) with keys " + ", ".join(PLANT_KEYS)
                    + " (default: the robot with pulleys, rigid cables, tension drives, exact sensors)")
@@ -133,7 +134,7 @@ def cmd_simulate(args: argparse.Namespace) -> int:
         raise UsageError("robot: needs a home pose (the reference's centre)")
     options = _plant_options(args.plant) if args.plant else {"model": "pulley" if robot.has_pulleys else "point"}
     plant = Plant(robot, **options)
-    controller = _controller(args.controller, robot, plant, args.controller_model, args.frequency)
+    controller = _controller(args.control_law, robot, plant, args.controller_model, args.frequency)
     name = (robot.name or "").rsplit("_", 1)[0]
     kind = {"seed_planar": "planar", "seed_spatial": "spatial"}.get(name)
     size = args.size if args.size is not None else SEED_SIZES.get((kind, args.shape), 0.1)
@@ -141,7 +142,7 @@ def cmd_simulate(args: argparse.Namespace) -> int:
     reference = make(robot.home, size, duration=args.duration, rate=args.control_rate, motion=robot.motion)
     result = simulate_loop(plant, controller, reference, control_rate=args.control_rate)
     out = {
-        "robot": label(robot, args.robot), "controller": args.controller, "controller_model": args.controller_model,
+        "robot": label(robot, args.robot), "controller": args.control_law, "controller_model": args.controller_model,
         "plant": {"model": plant.model, "cable": plant.cable, "drive": plant.drive, "plant_rate": plant.plant_rate,
                   "delay": plant.delay},
         "shape": args.shape, "size": size, "duration": args.duration, "control_rate": args.control_rate,
@@ -152,7 +153,7 @@ def cmd_simulate(args: argparse.Namespace) -> int:
         "fk_misses": result.fk_misses, "controller_time_mean": result.controller_time_mean,
     }
     lines = [
-        f"{out['robot']}: {args.controller} ({args.controller_model} model) on the {plant.model} plant, "
+        f"{out['robot']}: {args.control_law} ({args.controller_model} model) on the {plant.model} plant, "
         f"{plant.cable} cables, {plant.drive} drives; {args.shape} {num(size)} m, {num(args.duration)} s at "
         f"{num(args.control_rate)} Hz",
         f"position error: max {num(1e3 * result.position_error_max)} mm, rms {num(1e3 * result.position_error_rms)} mm",
