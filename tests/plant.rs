@@ -362,13 +362,21 @@ fn position_and_velocity_drives_apply_their_servo_laws() {
                 }
                 _ => winches.kv.as_ref().unwrap()[i] * (command.values[i] - rate[i]) + command.feedforward[i],
             };
-            assert_eq!(plant.drive_torque(&command, i), expected.clamp(-0.2, 0.2), "{drive:?} {i}");
+            assert_eq!(
+                plant.drive_torque(&command, i),
+                expected.clamp(-0.2, 0.2),
+                "{drive:?} {i}"
+            );
         }
         // Held at the reset state by the feed-forward r·T and the commanded angle (or zero rate).
         plant.reset(&q, None, None).unwrap();
         let mut hold = Command::new(drive, 2);
         for i in 0..2 {
-            hold.values[i] = if drive == DriveMode::Position { plant.state().angles[i] } else { 0.0 };
+            hold.values[i] = if drive == DriveMode::Position {
+                plant.state().angles[i]
+            } else {
+                0.0
+            };
             hold.feedforward[i] = 0.03 * plant.state().tensions[i];
         }
         for _ in 0..20 {
