@@ -8,7 +8,9 @@
 pub mod cable_properties;
 pub mod cables;
 pub mod calibration;
+pub mod closed_loop;
 pub mod control;
+pub mod controllers;
 pub mod data;
 pub mod description;
 pub mod dynamics;
@@ -17,6 +19,7 @@ pub mod interference;
 pub mod kinematics;
 pub mod model;
 pub mod plan;
+pub mod plant;
 pub mod pose;
 pub mod presets;
 pub mod shapes;

@@ -429,3 +429,144 @@ fn the_static_error_of_the_error_map_does_not_allocate() {
         }
     }
 }
+
+#[test]
+fn the_plant_step_and_measure_do_not_allocate() {
+    use cdpr::plant::{Encoders, Plant, PlantSpec, TensionSensors};
+    use cdpr::signals::{Command, DriveMode};
+    use cdpr::winches::Winches;
+    use std::sync::Arc;
+    let spatial = presets::seed_spatial_with(Design::Reflective, 0.02, nalgebra::Vector3::z(), Motion::R3T3).unwrap();
+    let rigid = Arc::new(spatial.clone());
+    let elastic = Arc::new(with_cables(&spatial, 5e3, 0.0));
+    let n = spatial.n_cables();
+    let home = spatial.home().unwrap().to_vec();
+    let mut winches = Winches::ideal(n, 0.03, 2e-5);
+    winches.kp = Some(vec![5.0; n]);
+    winches.kd = Some(vec![0.01; n]);
+    winches.kv = Some(vec![0.05; n]);
+    let mut plants = vec![Plant::new(rigid, PlantSpec::rigid(CableModel::Pulley)).unwrap()];
+    for drive in [DriveMode::Torque, DriveMode::Position, DriveMode::Velocity] {
+        let mut spec = PlantSpec::elastic(CableModel::Pulley, winches.clone(), drive);
+        spec.encoders = Some(Encoders {
+            counts_per_turn: 4096.0,
+            noise: 1e-4,
+        });
+        spec.tension_sensors = Some(TensionSensors { noise: 0.01 });
+        spec.delay = 3;
+        plants.push(Plant::new(Arc::clone(&elastic), spec).unwrap());
+    }
+    for plant in &mut plants {
+        plant.reset(&home, None, None).unwrap();
+        let mut command = Command::new(plant.spec().drive, n);
+        for i in 0..n {
+            command.values[i] = match plant.spec().drive {
+                DriveMode::Tension => plant.state().tensions[i],
+                DriveMode::Torque => 0.03 * plant.state().tensions[i],
+                DriveMode::Position => plant.state().angles[i],
+                DriveMode::Velocity => 0.0,
+            };
+            command.feedforward[i] = 0.03 * plant.state().tensions[i];
+        }
+        let mut m = plant.new_measurement();
+        let external = vec![0.1; plant.dof()];
+        plant.step(&command, 1e-3).unwrap();
+        let count = allocations_in(|| {
+            plant.set_external(Some(&external)).unwrap();
+            for _ in 0..5 {
+                plant.step(&command, 1e-3).unwrap();
+                plant.measure(&mut m).unwrap();
+            }
+            plant.set_external(None).unwrap();
+        });
+        assert_eq!(count, 0, "drive {}", plant.spec().drive.name());
+    }
+}
+
+#[test]
+fn controller_steps_do_not_allocate() {
+    use cdpr::controllers::{AntiWindup, CommonOptions, ComputedTorque, Impedance, JointPid, JointPidOptions};
+    use cdpr::signals::{Command, Controller, DriveMode, Measurement, Reference};
+    use cdpr::winches::Winches;
+    use std::sync::Arc;
+    let robot = Arc::new(presets::example_6dof());
+    let elastic = Arc::new(with_cables(&robot, 1e5, 0.0));
+    let n = robot.n_cables();
+    let home = robot.home().unwrap().to_vec();
+    let mut winches = Winches::ideal(n, 0.05, 1e-3);
+    winches.viscous = vec![0.01; n];
+    winches.coulomb = vec![0.02; n];
+    winches.torque_limit = vec![20.0; n];
+    let mut controllers: Vec<Box<dyn Controller>> = Vec::new();
+    for drive in DriveMode::ALL {
+        for (cable, r) in [(cdpr::CableKind::Rigid, &robot), (cdpr::CableKind::Elastic, &elastic)] {
+            let options = CommonOptions {
+                drive,
+                cable,
+                winches: Some(winches.clone()),
+                max_fk_misses: 2,
+                ..CommonOptions::default()
+            };
+            controllers.push(Box::new(
+                ComputedTorque::new(Arc::clone(r), &[400.0], &[40.0], &options).unwrap(),
+            ));
+            controllers.push(Box::new(
+                Impedance::new(Arc::clone(r), &[3000.0], &[300.0], Some(&[200.0]), &options).unwrap(),
+            ));
+            if drive != DriveMode::Velocity {
+                for anti_windup in [
+                    AntiWindup::None,
+                    AntiWindup::Clamp,
+                    AntiWindup::BackCalculation { tracking_time: None },
+                ] {
+                    let pid = JointPidOptions {
+                        anti_windup,
+                        output_limit: vec![50.0],
+                        rate_limit: vec![1e4],
+                        ..JointPidOptions::default()
+                    };
+                    controllers.push(Box::new(
+                        JointPid::new(Arc::clone(r), &[3000.0], &[1000.0], &[300.0], &options, &pid).unwrap(),
+                    ));
+                }
+            }
+        }
+    }
+    // A moving reference; a measurement 1 mm off; one that no pose explains (FK misses, then
+    // the safe stop); a reference far too fast (the projection); bad input.
+    let mut reference = Reference::at_rest(&home, n);
+    reference.velocity[0] = 0.3;
+    reference.acceleration[1] = 2.0;
+    let mut fast = Reference::at_rest(&presets::EXAMPLE_6DOF_BOUNDS_ACTIVE, n);
+    fast.acceleration[2] = -400.0;
+    let mut near = Measurement::new(n);
+    near.angles
+        .iter_mut()
+        .enumerate()
+        .for_each(|(i, a)| *a = 0.02 * (i as f64 - 3.5));
+    near.has_rates = true;
+    // A cable wound in by 50 m: a negative length, which no pose (or equilibrium) explains.
+    let mut lost = Measurement::new(n);
+    lost.angles[1] = 1000.0;
+    let mut nan = Measurement::new(n);
+    nan.angles[0] = f64::NAN;
+    for (k, c) in controllers.iter_mut().enumerate() {
+        let mut command = Command::new(c.mode(), n);
+        c.step(&near, &reference, 1e-3, &mut command).unwrap();
+        let count = allocations_in(|| {
+            for _ in 0..3 {
+                c.step(&near, &reference, 1e-3, &mut command).unwrap();
+                c.step(&near, &fast, 1e-3, &mut command).unwrap();
+            }
+            c.step(&lost, &reference, 1e-3, &mut command).unwrap();
+            c.step(&lost, &reference, 1e-3, &mut command).unwrap();
+            assert!(command.safe_stop, "controller {k}");
+            c.step(&near, &reference, 1e-3, &mut command).unwrap();
+            assert!(c.step(&nan, &reference, 1e-3, &mut command).is_err());
+            c.reset(&home).unwrap();
+            c.step(&near, &reference, 1e-3, &mut command).unwrap();
+        });
+        assert_eq!(count, 0, "{:?}", c.mode());
+        assert!(command.values.iter().all(|v| v.is_finite()));
+    }
+}

@@ -22,6 +22,8 @@ from .interference import Box, ConvexHull, Cylinder, InterferenceResult, Mesh, P
 from .statics import TensionResult, distribute_tensions
 from .robot import ControlLoop, FixedPulleys, FKResult, IKResult, LoopState, Motion, Robot, SimulationResult, SwivelPulleys
 from .study import TrackingResult, tracking_error
+from .plant import (ClosedLoopResult, Command, Encoders, Measurement, Plant, PlantState, Reference, TensionSensors,
+                    Winches, simulate_loop)
 
 __all__ = [
     "Robot",
@@ -40,6 +42,16 @@ __all__ = [
     "SimulationResult",
     "ControlLoop",
     "LoopState",
+    "Command",
+    "Measurement",
+    "Reference",
+    "Winches",
+    "Encoders",
+    "TensionSensors",
+    "Plant",
+    "PlantState",
+    "simulate_loop",
+    "ClosedLoopResult",
     "CdprError",
     "InvalidInputError",
     "GeometryError",
@@ -87,9 +99,9 @@ __all__ = [
 ]
 
 #: Submodules imported on first attribute access (module-level ``__getattr__``, PEP 562).
-_SUBMODULES = frozenset({"bench", "cables", "cli", "design", "errors", "examples", "html", "interference", "io",
-                         "planning", "plot", "presets", "results", "robot", "seed", "statics", "study", "trajectory",
-                         "workspace"})
+_SUBMODULES = frozenset({"bench", "cables", "cli", "controllers", "design", "errors", "examples", "html", "interference",
+                         "io", "plant", "planning", "plot", "presets", "results", "robot", "seed", "statics", "study",
+                         "trajectory", "workspace"})
 
 
 def __getattr__(name: str):

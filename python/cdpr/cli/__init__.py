@@ -23,7 +23,8 @@ from .common import PROG, Parser, run
 #: The command families, in help order: each is a module ``cdpr.cli.<family>`` whose
 #: ``register(subparsers)`` adds its subcommands, each with ``set_defaults(run=f)`` where
 #: ``f(args) -> int`` returns the exit code.
-FAMILIES = ("kinematics", "interference", "workspace", "study", "robot", "calibration", "sweep", "bench", "plan")
+FAMILIES = ("kinematics", "interference", "workspace", "study", "robot", "calibration", "sweep", "simulate", "plan",
+            "bench")
 
 
 def build_parser() -> argparse.ArgumentParser:
