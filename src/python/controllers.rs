@@ -133,14 +133,15 @@ fn values(argument: &str, obj: &Bound<'_, PyAny>) -> PyResult<Vec<f64>> {
     }
 }
 
-/// A scalar, a 1-D array or a 2-D (dof, dof) array, flattened row-major.
-fn matrix_values(argument: &str, obj: &Bound<'_, PyAny>) -> PyResult<Vec<f64>> {
+/// A scalar, a 1-D array (the diagonal) or a (dof, dof) array, flattened row-major.
+fn matrix_values(argument: &str, obj: &Bound<'_, PyAny>, dof: usize) -> PyResult<Vec<f64>> {
     let array = floats(argument, obj)?;
-    match array.ndim() {
-        0..=2 => Ok(slice(&array).to_vec()),
-        _ => Err(InvalidInputError::new_err(format!(
-            "{argument}: expected a scalar, a diagonal or a (dof, dof) matrix, got shape {}",
-            shape_text(array.shape())
+    match array.shape() {
+        [] | [_] => Ok(slice(&array).to_vec()),
+        [r, c] if *r == dof && *c == dof => Ok(slice(&array).to_vec()),
+        shape => Err(InvalidInputError::new_err(format!(
+            "{argument}: expected a scalar, a diagonal ({dof},) or a ({dof}, {dof}) matrix, got shape {}",
+            shape_text(shape)
         ))),
     }
 }
@@ -556,8 +557,8 @@ impl PyImpedance {
             .transpose()?;
         let core = Impedance::new(
             Arc::clone(&r.robot),
-            &matrix_values("stiffness", stiffness)?,
-            &matrix_values("damping", damping)?,
+            &matrix_values("stiffness", stiffness, r.robot.dof())?,
+            &matrix_values("damping", damping, r.robot.dof())?,
             pretension.as_deref(),
             &options,
         )
