@@ -1394,3 +1394,210 @@ def simulate_loop(
     dt)`` returning a ``Command`` (or an (n,) array in the drive's unit) and optionally
     ``reset(pose)`` and ``mode``. One call into Rust with the GIL released between Python
     controller calls."""
+
+# --- Controllers (cdpr.controllers) -----------------------------------------------------------
+# Every controller estimates the pose from the measured winch angles (lengths l = l_home − r·α,
+# r the drum radii of ``winches`` or the robot's winch radius; ``cable="elastic"``: unstrained
+# lengths and the equilibrium FK) with the control loop's warm-started FK, and writes a Command
+# in its ``drive`` mode: "tension" (N), "torque" (N·m: r·T plus, with ``winches``, the inertia and
+# friction feed-forward J·α̈_ref + b·α̇_ref + τc·tanh(α̇_ref/ω), clipped to the torque limit),
+# "position" (the reference's winch angles, with that torque as feed-forward) or "velocity".
+# Safety: an FK miss holds the last converged estimate (``fk_converged=False``);
+# ``max_fk_misses`` misses in a row latch the safe stop (minimum tensions; position drives hold
+# the angles measured at the stop, torque drives command r·t_min) until ``reset``; a non-finite
+# command becomes the safe stop. ``step`` allocates nothing in Rust. docs/closed_loop.md.
+
+@final
+class ComputedTorque:
+    """Computed torque: q̈_cmd = q̈_ref + kd·(q̇_ref − q̇̂) + kp·(q_ref − q̂) (angle errors wrapped),
+    the wrench of inverse dynamics at the estimate, and the tensions of ``method`` for it. An
+    infeasible wrench is replaced by the feasible one closest to it (``project_wrench`` with the
+    weights ``weights``: 1 for force rows, 1/L² for moment rows, L the frame anchors' largest
+    distance from their centroid), flagged ``feasible=False, saturated=True``. ``kp`` (1/s²) and
+    ``kd`` (1/s): a scalar or one per coordinate. The velocity estimate comes from the measured
+    winch rates when the measurement has them, else from second-order backward differences."""
+
+    def __new__(
+        cls,
+        robot: Robot,
+        kp: _ArrayLike,
+        kd: _ArrayLike,
+        *,
+        method: str = "exact",
+        model: str = "point",
+        drive: str = "tension",
+        winches: Optional[Winches] = None,
+        cable: str = "rigid",
+        home: Optional[_ArrayLike] = None,
+        max_fk_misses: int = ...,
+        tol: Optional[float] = None,
+        max_iterations: Optional[int] = None,
+        max_residual: Optional[float] = None,
+    ) -> ComputedTorque: ...
+    def step(self, measurement: Measurement, reference: Reference, dt: float) -> Command:
+        """One control period (``dt`` in s). Bad input raises ``InvalidInputError`` and changes
+        nothing."""
+    def reset(self, pose: _ArrayLike) -> None:
+        """Forgets the history (velocity, FK misses, the safe stop) and seeds the estimate."""
+    @property
+    def robot(self) -> Robot: ...
+    @property
+    def drive(self) -> str: ...
+    @property
+    def kp(self) -> npt.NDArray[np.float64]: ...
+    @property
+    def kd(self) -> npt.NDArray[np.float64]: ...
+    @property
+    def weights(self) -> npt.NDArray[np.float64]:
+        """The projection's weights per wrench row."""
+    @property
+    def estimate(self) -> npt.NDArray[np.float64]:
+        """The pose estimate of the last step."""
+    @property
+    def velocity(self) -> npt.NDArray[np.float64]: ...
+    @property
+    def wrench(self) -> npt.NDArray[np.float64]:
+        """The wrench the control law asked for in the last step."""
+    @property
+    def fk_misses(self) -> int:
+        """FK misses in a row."""
+    @property
+    def stopped(self) -> bool:
+        """The safe stop is latched."""
+
+@final
+class JointPID:
+    """Per-cable length PID (defaults: ``feedforward="tensions"``, ``anti_windup="clamp"``,
+    ``max_fk_misses=5`` for every controller): e = l − l_ref (l_ref from the reference's inverse kinematics),
+    u = kp·e + I + kd·ė (ė from the winch rates when measured), clipped to ±``output_limit`` and
+    its change to ±``rate_limit``·dt. Torque and tension drives: u is a tension correction in N
+    added to the feed-forward tensions (the reference's planned tensions, else the tension
+    distribution of its inverse dynamics; ``feedforward=None``: none), clipped to [t_min, t_max];
+    position drives: u is a length correction in m. ``anti_windup``: "clamp" (conditional
+    integration), "back_calculation" (tracking time ``tracking_time``, default √(T_i·T_d)) or
+    None. Overshoot bound (tested): on a saturating step, the relative overshoot stays within the
+    unsaturated loop's plus 2 % of the step."""
+
+    def __new__(
+        cls,
+        robot: Robot,
+        kp: _ArrayLike,
+        ki: _ArrayLike,
+        kd: _ArrayLike,
+        *,
+        feedforward: Optional[str] = ...,
+        anti_windup: Optional[str] = ...,
+        tracking_time: Optional[float] = None,
+        output_limit: Optional[_ArrayLike] = None,
+        rate_limit: Optional[_ArrayLike] = None,
+        drive: str = "torque",
+        winches: Optional[Winches] = None,
+        method: str = "exact",
+        model: str = "point",
+        cable: str = "rigid",
+        home: Optional[_ArrayLike] = None,
+        max_fk_misses: int = ...,
+        tol: Optional[float] = None,
+        max_iterations: Optional[int] = None,
+        max_residual: Optional[float] = None,
+    ) -> JointPID: ...
+    def step(self, measurement: Measurement, reference: Reference, dt: float) -> Command: ...
+    def reset(self, pose: _ArrayLike) -> None:
+        """Forgets the history (integrators included) and seeds the estimate."""
+    @property
+    def robot(self) -> Robot: ...
+    @property
+    def drive(self) -> str: ...
+    @property
+    def anti_windup(self) -> Optional[str]: ...
+    @property
+    def integral(self) -> npt.NDArray[np.float64]: ...
+    @property
+    def error(self) -> npt.NDArray[np.float64]:
+        """The length errors e = l − l_ref of the last step (m)."""
+    @property
+    def estimate(self) -> npt.NDArray[np.float64]: ...
+    @property
+    def fk_misses(self) -> int: ...
+    @property
+    def stopped(self) -> bool: ...
+
+@final
+class Impedance:
+    """Task-space impedance: w = required_wrench(q̂, q̇̂, q̈_ref) + K·(q_ref − q̂) + D·(q̇_ref − q̇̂),
+    with the exact tensions nearest ``pretension`` (the internal-force level, from the null space
+    of the structure matrix); realised at the estimate, so the platform's stiffness is K.
+    ``stiffness`` and ``damping``: a scalar, a diagonal (dof,) or a (dof, dof) matrix."""
+
+    def __new__(
+        cls,
+        robot: Robot,
+        stiffness: _ArrayLike,
+        damping: _ArrayLike,
+        *,
+        pretension: Optional[_ArrayLike] = None,
+        drive: str = "tension",
+        winches: Optional[Winches] = None,
+        method: str = "exact",
+        model: str = "point",
+        cable: str = "rigid",
+        home: Optional[_ArrayLike] = None,
+        max_fk_misses: int = ...,
+        tol: Optional[float] = None,
+        max_iterations: Optional[int] = None,
+        max_residual: Optional[float] = None,
+    ) -> Impedance: ...
+    def step(self, measurement: Measurement, reference: Reference, dt: float) -> Command: ...
+    def reset(self, pose: _ArrayLike) -> None: ...
+    @property
+    def robot(self) -> Robot: ...
+    @property
+    def drive(self) -> str: ...
+    @property
+    def stiffness(self) -> npt.NDArray[np.float64]: ...
+    @property
+    def damping(self) -> npt.NDArray[np.float64]: ...
+    @property
+    def pretension(self) -> Optional[npt.NDArray[np.float64]]: ...
+    @property
+    def estimate(self) -> npt.NDArray[np.float64]: ...
+    @property
+    def velocity(self) -> npt.NDArray[np.float64]: ...
+    @property
+    def wrench(self) -> npt.NDArray[np.float64]: ...
+    @property
+    def fk_misses(self) -> int: ...
+    @property
+    def stopped(self) -> bool: ...
+
+@final
+class WrenchProjection:
+    """The outcome of ``project_wrench``."""
+
+    @property
+    def tensions(self) -> npt.NDArray[np.float64]: ...
+    @property
+    def wrench(self) -> npt.NDArray[np.float64]:
+        """A·t: the feasible wrench closest to the one asked for (unique)."""
+    @property
+    def residual(self) -> float:
+        """√(Σ weights·(A·t − w)²)."""
+    @property
+    def converged(self) -> bool:
+        """The optimality (KKT) conditions hold."""
+    @property
+    def iterations(self) -> int: ...
+
+def project_wrench(
+    structure: _ArrayLike,
+    wrench: _ArrayLike,
+    t_min: _ArrayLike,
+    t_max: _ArrayLike,
+    *,
+    weights: Optional[_ArrayLike] = None,
+    start: Optional[_ArrayLike] = None,
+) -> WrenchProjection:
+    """Bounded weighted least squares: the tensions t in [t_min, t_max] minimising
+    Σ weights·(A·t − w)² (``structure`` A: (m, n), m ≤ 6), by a primal active-set method with at
+    most 4·n + 20 iterations; ties (n > m) broken towards ``start`` (default: the bounds'
+    middle) by a 1e-12 relative regularisation."""
