@@ -770,3 +770,55 @@ pub(crate) fn project_wrench(
         iterations: report.iterations,
     })
 }
+
+/// Nanoseconds of each of `samples` Rust calls of `reset(start)` then `step(measurement,
+/// reference, dt)` on `controller` (its own command buffer), for the benchmark that compares the
+/// Python call with the Rust one in one run. The controller is left after its last step.
+#[pyfunction]
+#[pyo3(signature = (controller, measurement, reference, dt, start, *, samples=20000))]
+pub(crate) fn _time_controller_step<'py>(
+    py: Python<'py>,
+    controller: &Bound<'py, PyAny>,
+    measurement: &Bound<'py, PyAny>,
+    reference: &Bound<'py, PyAny>,
+    dt: f64,
+    start: &Bound<'py, PyAny>,
+    samples: usize,
+) -> PyResult<Bound<'py, PyArray1<f64>>> {
+    if !(1..=1_000_000).contains(&samples) {
+        return Err(InvalidInputError::new_err(format!(
+            "samples: must be between 1 and 1000000, got {samples}"
+        )));
+    }
+    let measurement = measurement
+        .cast::<PyMeasurement>()
+        .map_err(|_| InvalidInputError::new_err("measurement: expected a cdpr.Measurement"))?
+        .get()
+        .core()
+        .clone();
+    let reference = reference
+        .cast::<PyReference>()
+        .map_err(|_| InvalidInputError::new_err("reference: expected a cdpr.Reference"))?
+        .get()
+        .core()
+        .clone();
+    let start = floats("start", start)?;
+    let start = slice(&start).to_vec();
+    let times = with_controller(controller, |c| -> crate::error::Result<Vec<f64>> {
+        let reference = super::signals::sized_reference(&reference, c.dof(), c.n_cables())?;
+        let mut command = Command::new(c.mode(), c.n_cables());
+        let mut out = Vec::with_capacity(samples);
+        for k in 0..samples + samples / 10 + 1 {
+            let begin = std::time::Instant::now();
+            c.reset(&start)?;
+            c.step(&measurement, &reference, dt, &mut command)?;
+            let elapsed = begin.elapsed().as_nanos() as f64;
+            if k > samples / 10 {
+                out.push(elapsed);
+            }
+        }
+        Ok(out)
+    })?
+    .map_err(to_py_err)?;
+    Ok(PyArray1::from_vec(py, times))
+}

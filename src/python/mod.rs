@@ -79,6 +79,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<controllers::PyImpedance>()?;
     m.add_class::<controllers::WrenchProjection>()?;
     m.add_function(wrap_pyfunction!(controllers::project_wrench, m)?)?;
+    m.add_function(wrap_pyfunction!(controllers::_time_controller_step, m)?)?;
     m.add_function(wrap_pyfunction!(statics::distribute_tensions, m)?)?;
     m.add_function(wrap_pyfunction!(bench::_time_rust, m)?)?;
     m.add_function(wrap_pyfunction!(robot::_preset, m)?)?;
