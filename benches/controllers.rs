@@ -21,7 +21,9 @@ fn measurement_at(robot: &cdpr::Robot, pose: &[f64]) -> Measurement {
         .inverse_kinematics_mut(robot.home().unwrap(), CableModel::Point, &mut data)
         .unwrap();
     let home = data.lengths().to_vec();
-    robot.inverse_kinematics_mut(pose, CableModel::Point, &mut data).unwrap();
+    robot
+        .inverse_kinematics_mut(pose, CableModel::Point, &mut data)
+        .unwrap();
     let r = robot.winch_radius().unwrap();
     let mut m = Measurement::new(n);
     for i in 0..n {

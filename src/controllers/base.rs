@@ -93,6 +93,8 @@ pub(crate) struct Core {
     hold: Vec<f64>,
     holding: bool,
     pub data: Data,
+    /// `data.structure` is the structure matrix at `pose` (the rates' velocity estimate built it).
+    pub structure_at_pose: bool,
     /// The reference's cable lengths (the model's) and winch angles, rates and accelerations.
     pub ref_lengths: Vec<f64>,
     pub ref_angles: Vec<f64>,
@@ -189,6 +191,7 @@ impl Core {
             hold: vec![0.0; n],
             holding: false,
             data: robot.data(),
+            structure_at_pose: false,
             ref_lengths: vec![0.0; n],
             ref_angles: vec![0.0; n],
             ref_rates: vec![0.0; n],
@@ -267,6 +270,7 @@ impl Core {
     /// row set `stopped`.
     pub fn estimate(&mut self, measurement: &Measurement, dt: f64) -> bool {
         let n = self.n();
+        self.structure_at_pose = false;
         let home = self.lp.home_lengths();
         for i in 0..n {
             self.lengths[i] = home[i] - self.radius[i] * measurement.angles[i];
@@ -350,6 +354,7 @@ impl Core {
             // The other motions turn about z only, where ω_z = φ̇.
             self.velocity.copy_from_slice(&twist.as_slice()[..dof]);
         }
+        self.structure_at_pose = true;
         self.velocity.iter().all(|v| v.is_finite())
     }
 

@@ -12,6 +12,7 @@ use super::projection::{project, wrench_weights, ProjectionWorkspace};
 use crate::error::{CdprError, Result};
 use crate::model::Robot;
 use crate::signals::{Command, Controller, DriveMode, Measurement, Reference};
+use crate::tensions::distribute;
 
 /// The computed-torque controller (module doc).
 #[derive(Clone, Debug)]
@@ -121,12 +122,22 @@ impl ComputedTorque {
         {
             return false;
         }
-        let Ok(report) = robot.tensions_for_wrench_mut(
-            &core.pose,
-            core.model,
+        if !core.structure_at_pose
+            && robot
+                .structure_matrix_mut(&core.pose, core.model, &mut core.data)
+                .is_err()
+        {
+            return false;
+        }
+        let data = &mut core.data;
+        let Ok(report) = distribute(
+            &data.structure,
             &self.wrench,
+            &core.t_min,
+            &core.t_max,
             core.method,
-            &mut core.data,
+            None,
+            &mut data.tension_workspace,
             &mut self.tensions,
         ) else {
             return false;

@@ -170,9 +170,10 @@ impl Impedance {
                     self.stiffness[r * dof + c] * self.error[c] + self.damping[r * dof + c] * self.rate_error[c];
             }
         }
-        if robot
-            .structure_matrix_mut(&core.pose, core.model, &mut core.data)
-            .is_err()
+        if !core.structure_at_pose
+            && robot
+                .structure_matrix_mut(&core.pose, core.model, &mut core.data)
+                .is_err()
         {
             return false;
         }
