@@ -4,6 +4,8 @@
 //! projection path (a wrench outside the available set), JointPID and Impedance.
 //! Run: `cargo bench --bench controllers -- --warm-up-time 1 --measurement-time 2`.
 
+#![allow(clippy::needless_range_loop)]
+
 use std::hint::black_box;
 use std::sync::Arc;
 

@@ -2,6 +2,8 @@
 //! a test says otherwise), against independent references: the reference trajectory itself, a
 //! hand-derived static deflection K⁻¹·F, the tension bounds, and the loop without anti-windup.
 
+#![allow(clippy::needless_range_loop)]
+
 use std::sync::Arc;
 
 use cdpr::controllers::{
@@ -379,7 +381,7 @@ fn torque_commands_respect_the_winch_limit() {
     // The static tensions reach ~300 N: 15 N·m at r = 5 cm, beyond the 5 N·m limit.
     assert!(command.saturated);
     assert!(command.values.iter().all(|v| v.abs() <= 5.0));
-    assert!(command.values.iter().any(|v| *v == 5.0));
+    assert!(command.values.contains(&5.0));
     // Without a limit the torque is r·T (the reference is at rest: no inertia or friction term).
     let options = CommonOptions {
         drive: DriveMode::Torque,

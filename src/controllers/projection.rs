@@ -130,9 +130,9 @@ pub fn project(
         ws.c[j] = (0..m).map(|k| a[k + j * m] * weights[k] * w[k]).sum();
     }
     let mu = REGULARISATION * diag_max.max(f64::MIN_POSITIVE);
+    ws.t_ref[..n].copy_from_slice(t);
     for j in 0..n {
         ws.q[j + j * n] += mu;
-        ws.t_ref[j] = t[j];
         ws.c[j] += mu * t[j];
     }
     let scale = 1.0 + ws.c[..n].iter().fold(0.0_f64, |s, v| s.max(v.abs()));
