@@ -103,7 +103,12 @@ fn the_length_rates_are_the_derivatives_of_the_lengths() {
         let minus = lengths_at(-eps, &mut data);
         for i in 0..robot.n_cables() {
             let fd = (plus[i] - minus[i]) / (2.0 * eps);
-            assert!((fd - rates[i]).abs() < 1e-7, "{:?} cable {i}: {fd} vs {}", robot.name(), rates[i]);
+            assert!(
+                (fd - rates[i]).abs() < 1e-7,
+                "{:?} cable {i}: {fd} vs {}",
+                robot.name(),
+                rates[i]
+            );
         }
     }
 }
@@ -187,6 +192,7 @@ fn halving_the_plant_step_shrinks_the_error_sixteen_times() {
         .fold(0.0, f64::max);
     assert!(moved > 1e-4, "the case must move: {moved}");
     let ratio = e1 / e2;
+    eprintln!("RK4 at 4 kHz and 8 kHz against 64 kHz: {e1:.3e}, {e2:.3e}, ratio {ratio:.2}");
     assert!((12.0..20.0).contains(&ratio), "errors {e1:e} {e2:e}, ratio {ratio}");
 }
 
@@ -201,6 +207,7 @@ fn a_plant_step_beyond_the_stable_limit_is_refused() {
     let mut probe = elastic_plant(&robot, CableModel::Pulley, 1e7);
     probe.reset(&home(&robot), None, None).unwrap();
     let limit = probe.stable_step();
+    eprintln!("largest stable RK4 step: {limit:.3e} s");
     assert!(limit > 1e-6 && limit < 1e-4, "{limit}");
     let rate = 1.0001 / limit;
     let mut at = elastic_plant(&robot, CableModel::Pulley, rate);
@@ -247,7 +254,11 @@ fn sensors_quantise_add_seeded_noise_and_delay() {
         plant.measure(&mut m).unwrap();
         m
     };
-    let (a, b, c) = (read(&mut make(5, 0.01, 0)), read(&mut make(5, 0.01, 0)), read(&mut make(6, 0.01, 0)));
+    let (a, b, c) = (
+        read(&mut make(5, 0.01, 0)),
+        read(&mut make(5, 0.01, 0)),
+        read(&mut make(6, 0.01, 0)),
+    );
     assert_eq!(a, b);
     assert_ne!(a.tensions, c.tensions);
     // A delay of 2 periods returns the reading of two measures earlier.
@@ -291,9 +302,15 @@ fn bad_input_gets_clear_errors_and_leaves_the_state() {
     let text = Plant::new(Arc::clone(&rigid_robot), spec).unwrap_err().to_string();
     assert!(text.contains("drive") && text.contains("tension"), "{text}");
     let spec = PlantSpec::elastic(CableModel::Pulley, Winches::ideal(2, 0.03, 2e-5), DriveMode::Tension);
-    assert!(Plant::new(Arc::clone(&robot), spec).unwrap_err().to_string().contains("winches"));
+    assert!(Plant::new(Arc::clone(&robot), spec)
+        .unwrap_err()
+        .to_string()
+        .contains("winches"));
     let spec = PlantSpec::elastic(CableModel::Pulley, Winches::ideal(2, 0.03, 2e-5), DriveMode::Position);
-    assert!(Plant::new(Arc::clone(&robot), spec).unwrap_err().to_string().contains("kp"));
+    assert!(Plant::new(Arc::clone(&robot), spec)
+        .unwrap_err()
+        .to_string()
+        .contains("kp"));
     let spec = PlantSpec::elastic(CableModel::Pulley, Winches::ideal(2, 0.03, 2e-5), DriveMode::Torque);
     assert!(Plant::new(Arc::clone(&rigid_robot), spec)
         .unwrap_err()
@@ -317,4 +334,47 @@ fn bad_input_gets_clear_errors_and_leaves_the_state() {
     }
     assert!(plant.step(&Command::new(DriveMode::Torque, 3), 1e-3).is_err());
     assert_eq!(plant.state(), &before);
+}
+
+#[test]
+fn position_and_velocity_drives_apply_their_servo_laws() {
+    let robot = with_cables(&presets::seed_planar(Design::Reflective), 2e4, 0.2);
+    for drive in [DriveMode::Position, DriveMode::Velocity] {
+        let mut winches = Winches::ideal(2, 0.03, 2e-5);
+        winches.kp = Some(vec![3.0, 4.0]);
+        winches.kd = Some(vec![0.02, 0.03]);
+        winches.kv = Some(vec![0.05, 0.06]);
+        winches.torque_limit = vec![0.2, 0.2];
+        let spec = PlantSpec::elastic(CableModel::Pulley, winches.clone(), drive);
+        let mut plant = Plant::new(Arc::clone(&robot), spec).unwrap();
+        let q = home(&robot);
+        plant.reset(&q, Some(&[0.01, -0.02]), None).unwrap();
+        let (alpha, rate) = (plant.state().angles.clone(), plant.state().rates.clone());
+        let mut command = Command::new(drive, 2);
+        command.values = vec![alpha[0] + 0.01, -0.3];
+        command.feedforward = vec![0.01, -0.02];
+        for i in 0..2 {
+            let expected = match drive {
+                DriveMode::Position => {
+                    winches.kp.as_ref().unwrap()[i] * (command.values[i] - alpha[i])
+                        - winches.kd.as_ref().unwrap()[i] * rate[i]
+                        + command.feedforward[i]
+                }
+                _ => winches.kv.as_ref().unwrap()[i] * (command.values[i] - rate[i]) + command.feedforward[i],
+            };
+            assert_eq!(plant.drive_torque(&command, i), expected.clamp(-0.2, 0.2), "{drive:?} {i}");
+        }
+        // Held at the reset state by the feed-forward r·T and the commanded angle (or zero rate).
+        plant.reset(&q, None, None).unwrap();
+        let mut hold = Command::new(drive, 2);
+        for i in 0..2 {
+            hold.values[i] = if drive == DriveMode::Position { plant.state().angles[i] } else { 0.0 };
+            hold.feedforward[i] = 0.03 * plant.state().tensions[i];
+        }
+        for _ in 0..20 {
+            plant.step(&hold, 1e-3).unwrap();
+        }
+        let drift = (0..2).map(|i| (plant.state().pose[i] - q[i]).abs()).fold(0.0, f64::max);
+        assert!(drift < 1e-9, "{drive:?}: {drift:e}");
+    }
 }

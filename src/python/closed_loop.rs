@@ -4,7 +4,7 @@ use numpy::ndarray::Array2;
 use numpy::{IntoPyArray, PyArray1};
 use pyo3::prelude::*;
 
-use super::convert::{floats, read_only, shape_text, slice};
+use super::args::{floats, read_only, shape_text, slice};
 use super::plant::PyPlant;
 use super::signals::{PyCommand, PyMeasurement, PyReference};
 use super::{to_py_err, InvalidInputError};
@@ -23,7 +23,13 @@ struct PythonController {
 }
 
 impl PythonController {
-    fn call(&mut self, measurement: &Measurement, reference: &Reference, dt: f64, command: &mut Command) -> PyResult<()> {
+    fn call(
+        &mut self,
+        measurement: &Measurement,
+        reference: &Reference,
+        dt: f64,
+        command: &mut Command,
+    ) -> PyResult<()> {
         Python::attach(|py| {
             let m = Py::new(py, PyMeasurement::from_core(measurement))?;
             let r = Py::new(py, PyReference::from_core(reference))?;
@@ -41,7 +47,7 @@ impl PythonController {
                 }
                 command.clone_from(c);
             } else {
-                let values = super::convert::vector("controller.step()", &out, self.n)?;
+                let values = super::args::vector("controller.step()", &out, self.n)?;
                 command.values.copy_from_slice(slice(&values));
                 command.mode = self.mode;
             }
@@ -243,8 +249,15 @@ pub(crate) fn simulate_loop(
     start: Option<&Bound<'_, PyAny>>,
 ) -> PyResult<ClosedLoopResult> {
     let (dof, n, drive, motion) = {
-        let p = plant.try_borrow().map_err(|_| InvalidInputError::new_err("plant: in use by another call"))?;
-        (p.core.dof(), p.core.n_cables(), p.core.spec().drive, p.core.robot().motion())
+        let p = plant
+            .try_borrow()
+            .map_err(|_| InvalidInputError::new_err("plant: in use by another call"))?;
+        (
+            p.core.dof(),
+            p.core.n_cables(),
+            p.core.spec().drive,
+            p.core.robot().motion(),
+        )
     };
     if let Ok(name) = reference.getattr("motion").and_then(|m| m.extract::<String>()) {
         if name != motion.name() {
@@ -285,7 +298,7 @@ pub(crate) fn simulate_loop(
             Some(slice(&array).to_vec())
         }
     };
-    let start = super::convert::optional_vector("start", start, dof)?.map(|s| (slice(&s).to_vec(), vec![0.0; dof]));
+    let start = super::args::optional_vector("start", start, dof)?.map(|s| (slice(&s).to_vec(), vec![0.0; dof]));
     let options = LoopOptions {
         control_rate,
         plant_rate,

@@ -8,9 +8,9 @@ use std::sync::Arc;
 use numpy::{PyArray1, PyArrayMethods};
 use pyo3::prelude::*;
 
-use super::convert::{floats, read_only_vector, shape_text, slice, Int};
+use super::args::{fk_options, floats, parse_model, read_only_vector, shape_text, slice};
 use super::names::parse_method;
-use super::robot::{fk_options, parse_model, PyRobot};
+use super::robot::PyRobot;
 use super::signals::{parse_mode, PyCommand, PyMeasurement, PyReference};
 use super::{to_py_err, InvalidInputError};
 use crate::cables::CableKind;
@@ -19,6 +19,18 @@ use crate::controllers::{
 };
 use crate::signals::{Command, Controller, Reference};
 use crate::winches::{Winches, DEFAULT_COULOMB_SPEED};
+
+/// An integer argument, checked by `args::int` (a value beyond `i64` is an `InvalidInputError`).
+#[derive(Clone, Copy, Debug)]
+struct Int(i64);
+
+impl<'a, 'py> FromPyObject<'a, 'py> for Int {
+    type Error = PyErr;
+
+    fn extract(obj: pyo3::Borrowed<'a, 'py, PyAny>) -> PyResult<Self> {
+        super::args::int("integer argument", &obj).map(Int)
+    }
+}
 
 /// Runs `f` with the Rust controller behind any of this module's Python controllers. The error
 /// names the argument `controller` when `obj` is none of them, or when it is in use (stepped on
@@ -194,7 +206,7 @@ fn common(
         _ => {
             return Err(InvalidInputError::new_err(format!(
                 "cable: expected 'rigid' or 'elastic', got {:?}",
-                super::convert::shorten(cable)
+                super::args::shorten(cable)
             )))
         }
     };
@@ -214,7 +226,7 @@ fn common(
         drive: parse_mode(drive).map_err(|_| {
             InvalidInputError::new_err(format!(
                 "drive: expected 'tension', 'torque', 'position' or 'velocity', got {:?}",
-                super::convert::shorten(drive)
+                super::args::shorten(drive)
             ))
         })?,
         winches: winch_model
@@ -294,7 +306,7 @@ impl PyComputedTorque {
 
     /// Forgets the history and seeds the estimate at `pose` (at rest).
     fn reset(&mut self, pose: &Bound<'_, PyAny>) -> PyResult<()> {
-        let pose = super::convert::vector("pose", pose, self.core.dof())?;
+        let pose = super::args::vector("pose", pose, self.core.dof())?;
         self.core.reset(slice(&pose)).map_err(to_py_err)
     }
 
@@ -404,7 +416,7 @@ impl PyJointPid {
             Some(other) => {
                 return Err(InvalidInputError::new_err(format!(
                     "feedforward: expected 'tensions' or None, got {:?}",
-                    super::convert::shorten(other)
+                    super::args::shorten(other)
                 )))
             }
         };
@@ -415,7 +427,7 @@ impl PyJointPid {
             Some(other) => {
                 return Err(InvalidInputError::new_err(format!(
                     "anti_windup: expected 'clamp', 'back_calculation' or None, got {:?}",
-                    super::convert::shorten(other)
+                    super::args::shorten(other)
                 )))
             }
         };
@@ -457,7 +469,7 @@ impl PyJointPid {
 
     /// Forgets the history (integrators included) and seeds the estimate at `pose`.
     fn reset(&mut self, pose: &Bound<'_, PyAny>) -> PyResult<()> {
-        let pose = super::convert::vector("pose", pose, self.core.dof())?;
+        let pose = super::args::vector("pose", pose, self.core.dof())?;
         self.core.reset(slice(&pose)).map_err(to_py_err)
     }
 
@@ -577,7 +589,7 @@ impl PyImpedance {
 
     /// Forgets the history and seeds the estimate at `pose` (at rest).
     fn reset(&mut self, pose: &Bound<'_, PyAny>) -> PyResult<()> {
-        let pose = super::convert::vector("pose", pose, self.core.dof())?;
+        let pose = super::args::vector("pose", pose, self.core.dof())?;
         self.core.reset(slice(&pose)).map_err(to_py_err)
     }
 
@@ -726,7 +738,7 @@ pub(crate) fn project_wrench(
             Err(InvalidInputError::new_err(format!("{argument}: contains NaN or inf")))
         }
     };
-    let w = finite("wrench", slice(&super::convert::vector("wrench", wrench, m)?).to_vec())?;
+    let w = finite("wrench", slice(&super::args::vector("wrench", wrench, m)?).to_vec())?;
     let lo = finite("t_min", per_cable("t_min", t_min, n)?)?;
     let hi = per_cable("t_max", t_max, n)?;
     if let Some(i) = (0..n).position(|i| hi[i].is_nan() || hi[i] < lo[i]) {

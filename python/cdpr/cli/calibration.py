@@ -9,15 +9,15 @@ standard deviation, and the residual RMS per cable.
 from __future__ import annotations
 
 import argparse
-import json
 import os
 import sys
 from typing import Any, List, Optional
 
 import numpy as np
 
-from .errors import InvalidInputError
-from .calibration import GROUPS, LOSSES, Calibration, calibrate
+from .._core import DESIGNS, MODELS
+from ..errors import InvalidInputError
+from ..calibration import DEFAULT_LOSS_SCALE, GROUPS, LOSSES, Calibration, calibrate
 
 
 def _read_csv(path: str, columns: int, what: str) -> np.ndarray:
@@ -58,17 +58,20 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     """The `calibrate` subcommand's arguments."""
     p.add_argument("robot", metavar="ROBOT", help="nominal robot file (.toml, .json) or preset")
     p.add_argument("samples", metavar="SAMPLES.csv", help="readings: one row a sample, one column a cable (m)")
-    p.add_argument("--design", choices=("conventional", "reflective"), help="design of a seed preset")
+    p.add_argument("--design", choices=DESIGNS, help="design of a seed preset")
     p.add_argument("--poses", metavar="POSES.csv", help="known poses: one row a sample, NaN or empty for unknown")
     p.add_argument("--free", default="frame_anchors,offsets",
                    help=f"comma-separated groups to estimate, of {', '.join(GROUPS)} (frame_anchors,offsets)")
     p.add_argument("--fix", default="", help="comma-separated coordinates held at nominal, e.g. "
                    "frame_anchors[0].x,frame_anchors[0].y")
-    p.add_argument("--reference", metavar="POSE", help="comma-separated pose where every reading is zero")
-    p.add_argument("--model", default="point", choices=("point", "pulley"), help="cable model (point)")
-    p.add_argument("--loss", default="linear", choices=LOSSES, help="loss (linear)")
-    p.add_argument("--loss-scale", type=float, help="robust loss scale, m (1e-3)")
-    p.add_argument("--max-iterations", type=int, default=200, help="iteration bound (200)")
+    p.add_argument("--reference", nargs="+", type=float, metavar="R",
+                   help="the pose where every reading is zero (its coordinates, like --pose)")
+    p.add_argument("--model", default=None, choices=MODELS,
+                   help="cable model (the robot's own: pulley when it has pulleys)")
+    p.add_argument("--loss", default=LOSSES[0], choices=LOSSES, help=f"loss ({LOSSES[0]})")
+    p.add_argument("--loss-scale", type=float, help=f"robust loss scale, m ({DEFAULT_LOSS_SCALE:g})")
+    p.add_argument("--max-iterations", type=int, default=None, help="iteration bound (the core's default)")
+    p.add_argument("--starts", type=int, default=0, help="further seeded random starts (0)")
     p.add_argument("--out", metavar="FILE", help="write the calibrated robot to FILE (.toml or .json)")
     p.add_argument("--json", action="store_true", help="print one JSON object")
     p.add_argument("--plot", metavar="FILE", help="draw the residuals and the anchors to FILE (needs cdpr[plot])")
@@ -110,7 +113,7 @@ def plot(cal: Calibration, filename: str) -> None:
     """Residuals per sample and per cable, and the nominal against the calibrated anchors."""
     import matplotlib.pyplot as plt
 
-    from . import plot as cdpr_plot
+    from .. import plot as cdpr_plot
 
     residuals = cal.residuals * 1e3
     k, n = residuals.shape
@@ -163,7 +166,7 @@ def plot(cal: Calibration, filename: str) -> None:
 
 def run(args: argparse.Namespace) -> int:
     """Runs `cdpr calibrate`."""
-    from .__main__ import UsageError, _check_plot, load_robot
+    from .common import UsageError, check_plot as _check_plot, load_robot, parse_pose, print_json
 
     robot = load_robot(args.robot, args.design)
     _check_plot(args.plot)
@@ -175,12 +178,7 @@ def run(args: argparse.Namespace) -> int:
         poses = _read_csv(args.poses, robot.dof, "POSES.csv")
         if poses.shape[0] != readings.shape[0]:
             raise InvalidInputError(f"{args.poses}: {poses.shape[0]} rows, but {args.samples} has {readings.shape[0]}")
-    reference = None
-    if args.reference:
-        try:
-            reference = np.array([float(v) for v in args.reference.split(",")])
-        except ValueError:
-            raise UsageError(f"--reference: expected {robot.dof} comma-separated numbers") from None
+    reference = None if args.reference is None else parse_pose(robot, args.reference, "--reference")
     cal = calibrate(
         robot,
         readings,
@@ -192,6 +190,7 @@ def run(args: argparse.Namespace) -> int:
         loss=args.loss,
         loss_scale=args.loss_scale,
         max_iterations=args.max_iterations,
+        starts=args.starts,
     )
     if args.out:
         cal.robot.to_file(args.out)
@@ -200,7 +199,14 @@ def run(args: argparse.Namespace) -> int:
         plot(cal, args.plot)
         print(f"plot written to {args.plot}", file=sys.stderr)
     if args.json:
-        print(json.dumps(_report(cal), indent=2, allow_nan=False))
+        print_json(_report(cal))
     else:
         print(cal.summary())
     return 0 if cal.converged else 1
+
+
+def register(subparsers) -> None:
+    """Adds ``calibrate``."""
+    p = subparsers.add_parser("calibrate", help="self-calibration: the robot's geometry from its cable readings")
+    add_arguments(p)
+    p.set_defaults(run=run)
