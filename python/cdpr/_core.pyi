@@ -1472,7 +1472,7 @@ class ComputedTorque:
         winches: Optional[Winches] = None,
         cable: str = "rigid",
         home: Optional[_ArrayLike] = None,
-        max_fk_misses: int = ...,
+        max_fk_misses: Optional[int] = None,
         tol: Optional[float] = None,
         max_iterations: Optional[int] = None,
         max_residual: Optional[float] = None,
@@ -1511,7 +1511,7 @@ class ComputedTorque:
 @final
 class JointPID:
     """Per-cable length PID (defaults: ``feedforward="tensions"``, ``anti_windup="clamp"``,
-    ``max_fk_misses=5`` for every controller): e = l − l_ref (l_ref from the reference's inverse kinematics),
+    ``max_fk_misses=None``, i.e. 5, for every controller): e = l − l_ref (l_ref from the reference's inverse kinematics),
     u = kp·e + I + kd·ė (ė from the winch rates when measured), clipped to ±``output_limit`` and
     its change to ±``rate_limit``·dt. Torque and tension drives: u is a tension correction in N
     added to the feed-forward tensions (the reference's planned tensions, else the tension
@@ -1539,7 +1539,7 @@ class JointPID:
         model: str = "point",
         cable: str = "rigid",
         home: Optional[_ArrayLike] = None,
-        max_fk_misses: int = ...,
+        max_fk_misses: Optional[int] = None,
         tol: Optional[float] = None,
         max_iterations: Optional[int] = None,
         max_residual: Optional[float] = None,
@@ -1585,7 +1585,7 @@ class Impedance:
         model: str = "point",
         cable: str = "rigid",
         home: Optional[_ArrayLike] = None,
-        max_fk_misses: int = ...,
+        max_fk_misses: Optional[int] = None,
         tol: Optional[float] = None,
         max_iterations: Optional[int] = None,
         max_residual: Optional[float] = None,

@@ -20,18 +20,6 @@ use crate::controllers::{
 use crate::signals::{Command, Controller, Reference};
 use crate::winches::{Winches, DEFAULT_COULOMB_SPEED};
 
-/// An integer argument, checked by `args::int` (a value beyond `i64` is an `InvalidInputError`).
-#[derive(Clone, Copy, Debug)]
-struct Int(i64);
-
-impl<'a, 'py> FromPyObject<'a, 'py> for Int {
-    type Error = PyErr;
-
-    fn extract(obj: pyo3::Borrowed<'a, 'py, PyAny>) -> PyResult<Self> {
-        super::args::int("integer argument", &obj).map(Int)
-    }
-}
-
 /// Runs `f` with the Rust controller behind any of this module's Python controllers. The error
 /// names the argument `controller` when `obj` is none of them, or when it is in use (stepped on
 /// another thread, or re-entered from inside `f`). The closed loop's binding calls it.
@@ -195,9 +183,9 @@ fn common(
     winch_model: Option<&Bound<'_, PyAny>>,
     cable: &str,
     home: Option<&Bound<'_, PyAny>>,
-    max_fk_misses: Int,
+    max_fk_misses: Option<&Bound<'_, PyAny>>,
     tol: Option<f64>,
-    max_iterations: Option<Int>,
+    max_iterations: Option<&Bound<'_, PyAny>>,
     max_residual: Option<f64>,
 ) -> PyResult<CommonOptions> {
     let n = robot.robot.n_cables();
@@ -210,12 +198,19 @@ fn common(
             )))
         }
     };
-    if max_fk_misses.0 < 1 {
+    let int = |argument: &str, obj: Option<&Bound<'_, PyAny>>| -> PyResult<Option<i64>> {
+        obj.filter(|o| !o.is_none())
+            .map(|o| super::args::int(argument, o))
+            .transpose()
+    };
+    let max_fk_misses =
+        int("max_fk_misses", max_fk_misses)?.unwrap_or(crate::controllers::DEFAULT_MAX_FK_MISSES as i64);
+    if max_fk_misses < 1 {
         return Err(InvalidInputError::new_err(format!(
-            "max_fk_misses: must be at least 1, got {}",
-            max_fk_misses.0
+            "max_fk_misses: must be at least 1, got {max_fk_misses}"
         )));
     }
+    let max_iterations = int("max_iterations", max_iterations)?;
     let home = match home.filter(|h| !h.is_none()) {
         Some(h) => Some(robot.home_or(Some(h))?),
         None => None,
@@ -234,8 +229,8 @@ fn common(
             .map(|w| winches(w, n))
             .transpose()?,
         cable,
-        fk: fk_options(tol, max_iterations.map(|v| v.0), max_residual)?,
-        max_fk_misses: max_fk_misses.0 as usize,
+        fk: fk_options(tol, max_iterations, max_residual)?,
+        max_fk_misses: max_fk_misses as usize,
         home,
     })
 }
@@ -259,7 +254,7 @@ pub struct PyComputedTorque {
 #[pymethods]
 impl PyComputedTorque {
     #[new]
-    #[pyo3(signature = (robot, kp, kd, *, method="exact", model="point", drive="tension", winches=None, cable="rigid", home=None, max_fk_misses=Int(5), tol=None, max_iterations=None, max_residual=None))]
+    #[pyo3(signature = (robot, kp, kd, *, method="exact", model="point", drive="tension", winches=None, cable="rigid", home=None, max_fk_misses=None, tol=None, max_iterations=None, max_residual=None))]
     #[allow(clippy::too_many_arguments)]
     fn new(
         robot: &Bound<'_, PyRobot>,
@@ -271,9 +266,9 @@ impl PyComputedTorque {
         winches: Option<&Bound<'_, PyAny>>,
         cable: &str,
         home: Option<&Bound<'_, PyAny>>,
-        max_fk_misses: Int,
+        max_fk_misses: Option<&Bound<'_, PyAny>>,
         tol: Option<f64>,
-        max_iterations: Option<Int>,
+        max_iterations: Option<&Bound<'_, PyAny>>,
         max_residual: Option<f64>,
     ) -> PyResult<PyComputedTorque> {
         let r = robot.get();
@@ -373,7 +368,7 @@ pub struct PyJointPid {
 #[pymethods]
 impl PyJointPid {
     #[new]
-    #[pyo3(signature = (robot, kp, ki, kd, *, feedforward=Some("tensions"), anti_windup=Some("clamp"), tracking_time=None, output_limit=None, rate_limit=None, drive="torque", winches=None, method="exact", model="point", cable="rigid", home=None, max_fk_misses=Int(5), tol=None, max_iterations=None, max_residual=None))]
+    #[pyo3(signature = (robot, kp, ki, kd, *, feedforward=Some("tensions"), anti_windup=Some("clamp"), tracking_time=None, output_limit=None, rate_limit=None, drive="torque", winches=None, method="exact", model="point", cable="rigid", home=None, max_fk_misses=None, tol=None, max_iterations=None, max_residual=None))]
     #[allow(clippy::too_many_arguments)]
     fn new(
         robot: &Bound<'_, PyRobot>,
@@ -391,9 +386,9 @@ impl PyJointPid {
         model: &str,
         cable: &str,
         home: Option<&Bound<'_, PyAny>>,
-        max_fk_misses: Int,
+        max_fk_misses: Option<&Bound<'_, PyAny>>,
         tol: Option<f64>,
-        max_iterations: Option<Int>,
+        max_iterations: Option<&Bound<'_, PyAny>>,
         max_residual: Option<f64>,
     ) -> PyResult<PyJointPid> {
         let r = robot.get();
@@ -531,7 +526,7 @@ pub struct PyImpedance {
 #[pymethods]
 impl PyImpedance {
     #[new]
-    #[pyo3(signature = (robot, stiffness, damping, *, pretension=None, drive="tension", winches=None, method="exact", model="point", cable="rigid", home=None, max_fk_misses=Int(5), tol=None, max_iterations=None, max_residual=None))]
+    #[pyo3(signature = (robot, stiffness, damping, *, pretension=None, drive="tension", winches=None, method="exact", model="point", cable="rigid", home=None, max_fk_misses=None, tol=None, max_iterations=None, max_residual=None))]
     #[allow(clippy::too_many_arguments)]
     fn new(
         robot: &Bound<'_, PyRobot>,
@@ -544,9 +539,9 @@ impl PyImpedance {
         model: &str,
         cable: &str,
         home: Option<&Bound<'_, PyAny>>,
-        max_fk_misses: Int,
+        max_fk_misses: Option<&Bound<'_, PyAny>>,
         tol: Option<f64>,
-        max_iterations: Option<Int>,
+        max_iterations: Option<&Bound<'_, PyAny>>,
         max_residual: Option<f64>,
     ) -> PyResult<PyImpedance> {
         let r = robot.get();
