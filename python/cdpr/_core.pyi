@@ -48,6 +48,12 @@ __all__ = [
     "Plant",
     "ClosedLoopResult",
     "simulate_loop",
+    "ComputedTorque",
+    "JointPID",
+    "Impedance",
+    "WrenchProjection",
+    "project_wrench",
+    "_time_controller_step",
     "distribute_tensions",
     "_time_rust",
     "_preset",
@@ -1644,3 +1650,15 @@ def project_wrench(
     Σ weights·(A·t − w)² (``structure`` A: (m, n), m ≤ 6), by a primal active-set method with at
     most 4·n + 20 iterations; ties (n > m) broken towards ``start`` (default: the bounds'
     middle) by a 1e-12 relative regularisation."""
+
+def _time_controller_step(
+    controller: Any,
+    measurement: Measurement,
+    reference: Reference,
+    dt: float,
+    start: _ArrayLike,
+    *,
+    samples: int = 20000,
+) -> npt.NDArray[np.float64]:
+    """Nanoseconds of each of ``samples`` Rust calls of ``reset(start)`` then ``step`` on a
+    ``cdpr.controllers`` controller (benchmarks only)."""
