@@ -20,18 +20,6 @@ use crate::controllers::{
 use crate::signals::{Command, Controller, Reference};
 use crate::winches::{Winches, DEFAULT_COULOMB_SPEED};
 
-/// An integer argument, checked by `args::int` (a value beyond `i64` is an `InvalidInputError`).
-#[derive(Clone, Copy, Debug)]
-struct Int(i64);
-
-impl<'a, 'py> FromPyObject<'a, 'py> for Int {
-    type Error = PyErr;
-
-    fn extract(obj: pyo3::Borrowed<'a, 'py, PyAny>) -> PyResult<Self> {
-        super::args::int("integer argument", &obj).map(Int)
-    }
-}
-
 /// Runs `f` with the Rust controller behind any of this module's Python controllers. The error
 /// names the argument `controller` when `obj` is none of them, or when it is in use (stepped on
 /// another thread, or re-entered from inside `f`). The closed loop's binding calls it.
@@ -145,14 +133,15 @@ fn values(argument: &str, obj: &Bound<'_, PyAny>) -> PyResult<Vec<f64>> {
     }
 }
 
-/// A scalar, a 1-D array or a 2-D (dof, dof) array, flattened row-major.
-fn matrix_values(argument: &str, obj: &Bound<'_, PyAny>) -> PyResult<Vec<f64>> {
+/// A scalar, a 1-D array (the diagonal) or a (dof, dof) array, flattened row-major.
+fn matrix_values(argument: &str, obj: &Bound<'_, PyAny>, dof: usize) -> PyResult<Vec<f64>> {
     let array = floats(argument, obj)?;
-    match array.ndim() {
-        0..=2 => Ok(slice(&array).to_vec()),
-        _ => Err(InvalidInputError::new_err(format!(
-            "{argument}: expected a scalar, a diagonal or a (dof, dof) matrix, got shape {}",
-            shape_text(array.shape())
+    match array.shape() {
+        [] | [_] => Ok(slice(&array).to_vec()),
+        [r, c] if *r == dof && *c == dof => Ok(slice(&array).to_vec()),
+        shape => Err(InvalidInputError::new_err(format!(
+            "{argument}: expected a scalar, a diagonal ({dof},) or a ({dof}, {dof}) matrix, got shape {}",
+            shape_text(shape)
         ))),
     }
 }
@@ -194,9 +183,9 @@ fn common(
     winch_model: Option<&Bound<'_, PyAny>>,
     cable: &str,
     home: Option<&Bound<'_, PyAny>>,
-    max_fk_misses: Int,
+    max_fk_misses: Option<&Bound<'_, PyAny>>,
     tol: Option<f64>,
-    max_iterations: Option<Int>,
+    max_iterations: Option<&Bound<'_, PyAny>>,
     max_residual: Option<f64>,
 ) -> PyResult<CommonOptions> {
     let n = robot.robot.n_cables();
@@ -209,12 +198,19 @@ fn common(
             )))
         }
     };
-    if max_fk_misses.0 < 1 {
+    let int = |argument: &str, obj: Option<&Bound<'_, PyAny>>| -> PyResult<Option<i64>> {
+        obj.filter(|o| !o.is_none())
+            .map(|o| super::args::int(argument, o))
+            .transpose()
+    };
+    let max_fk_misses =
+        int("max_fk_misses", max_fk_misses)?.unwrap_or(crate::controllers::DEFAULT_MAX_FK_MISSES as i64);
+    if max_fk_misses < 1 {
         return Err(InvalidInputError::new_err(format!(
-            "max_fk_misses: must be at least 1, got {}",
-            max_fk_misses.0
+            "max_fk_misses: must be at least 1, got {max_fk_misses}"
         )));
     }
+    let max_iterations = int("max_iterations", max_iterations)?;
     let home = match home.filter(|h| !h.is_none()) {
         Some(h) => Some(robot.home_or(Some(h))?),
         None => None,
@@ -233,8 +229,8 @@ fn common(
             .map(|w| winches(w, n))
             .transpose()?,
         cable,
-        fk: fk_options(tol, max_iterations.map(|v| v.0), max_residual)?,
-        max_fk_misses: max_fk_misses.0 as usize,
+        fk: fk_options(tol, max_iterations, max_residual)?,
+        max_fk_misses: max_fk_misses as usize,
         home,
     })
 }
@@ -258,7 +254,7 @@ pub struct PyComputedTorque {
 #[pymethods]
 impl PyComputedTorque {
     #[new]
-    #[pyo3(signature = (robot, kp, kd, *, method="exact", model="point", drive="tension", winches=None, cable="rigid", home=None, max_fk_misses=Int(5), tol=None, max_iterations=None, max_residual=None))]
+    #[pyo3(signature = (robot, kp, kd, *, method="exact", model="point", drive="tension", winches=None, cable="rigid", home=None, max_fk_misses=None, tol=None, max_iterations=None, max_residual=None))]
     #[allow(clippy::too_many_arguments)]
     fn new(
         robot: &Bound<'_, PyRobot>,
@@ -270,9 +266,9 @@ impl PyComputedTorque {
         winches: Option<&Bound<'_, PyAny>>,
         cable: &str,
         home: Option<&Bound<'_, PyAny>>,
-        max_fk_misses: Int,
+        max_fk_misses: Option<&Bound<'_, PyAny>>,
         tol: Option<f64>,
-        max_iterations: Option<Int>,
+        max_iterations: Option<&Bound<'_, PyAny>>,
         max_residual: Option<f64>,
     ) -> PyResult<PyComputedTorque> {
         let r = robot.get();
@@ -372,7 +368,7 @@ pub struct PyJointPid {
 #[pymethods]
 impl PyJointPid {
     #[new]
-    #[pyo3(signature = (robot, kp, ki, kd, *, feedforward=Some("tensions"), anti_windup=Some("clamp"), tracking_time=None, output_limit=None, rate_limit=None, drive="torque", winches=None, method="exact", model="point", cable="rigid", home=None, max_fk_misses=Int(5), tol=None, max_iterations=None, max_residual=None))]
+    #[pyo3(signature = (robot, kp, ki, kd, *, feedforward=Some("tensions"), anti_windup=Some("clamp"), tracking_time=None, output_limit=None, rate_limit=None, drive="torque", winches=None, method="exact", model="point", cable="rigid", home=None, max_fk_misses=None, tol=None, max_iterations=None, max_residual=None))]
     #[allow(clippy::too_many_arguments)]
     fn new(
         robot: &Bound<'_, PyRobot>,
@@ -390,9 +386,9 @@ impl PyJointPid {
         model: &str,
         cable: &str,
         home: Option<&Bound<'_, PyAny>>,
-        max_fk_misses: Int,
+        max_fk_misses: Option<&Bound<'_, PyAny>>,
         tol: Option<f64>,
-        max_iterations: Option<Int>,
+        max_iterations: Option<&Bound<'_, PyAny>>,
         max_residual: Option<f64>,
     ) -> PyResult<PyJointPid> {
         let r = robot.get();
@@ -530,7 +526,7 @@ pub struct PyImpedance {
 #[pymethods]
 impl PyImpedance {
     #[new]
-    #[pyo3(signature = (robot, stiffness, damping, *, pretension=None, drive="tension", winches=None, method="exact", model="point", cable="rigid", home=None, max_fk_misses=Int(5), tol=None, max_iterations=None, max_residual=None))]
+    #[pyo3(signature = (robot, stiffness, damping, *, pretension=None, drive="tension", winches=None, method="exact", model="point", cable="rigid", home=None, max_fk_misses=None, tol=None, max_iterations=None, max_residual=None))]
     #[allow(clippy::too_many_arguments)]
     fn new(
         robot: &Bound<'_, PyRobot>,
@@ -543,9 +539,9 @@ impl PyImpedance {
         model: &str,
         cable: &str,
         home: Option<&Bound<'_, PyAny>>,
-        max_fk_misses: Int,
+        max_fk_misses: Option<&Bound<'_, PyAny>>,
         tol: Option<f64>,
-        max_iterations: Option<Int>,
+        max_iterations: Option<&Bound<'_, PyAny>>,
         max_residual: Option<f64>,
     ) -> PyResult<PyImpedance> {
         let r = robot.get();
@@ -568,8 +564,8 @@ impl PyImpedance {
             .transpose()?;
         let core = Impedance::new(
             Arc::clone(&r.robot),
-            &matrix_values("stiffness", stiffness)?,
-            &matrix_values("damping", damping)?,
+            &matrix_values("stiffness", stiffness, r.robot.dof())?,
+            &matrix_values("damping", damping, r.robot.dof())?,
             pretension.as_deref(),
             &options,
         )
@@ -780,4 +776,56 @@ pub(crate) fn project_wrench(
         converged: report.converged,
         iterations: report.iterations,
     })
+}
+
+/// Nanoseconds of each of `samples` Rust calls of `reset(start)` then `step(measurement,
+/// reference, dt)` on `controller` (its own command buffer), for the benchmark that compares the
+/// Python call with the Rust one in one run. The controller is left after its last step.
+#[pyfunction]
+#[pyo3(signature = (controller, measurement, reference, dt, start, *, samples=20000))]
+pub(crate) fn _time_controller_step<'py>(
+    py: Python<'py>,
+    controller: &Bound<'py, PyAny>,
+    measurement: &Bound<'py, PyAny>,
+    reference: &Bound<'py, PyAny>,
+    dt: f64,
+    start: &Bound<'py, PyAny>,
+    samples: usize,
+) -> PyResult<Bound<'py, PyArray1<f64>>> {
+    if !(1..=1_000_000).contains(&samples) {
+        return Err(InvalidInputError::new_err(format!(
+            "samples: must be between 1 and 1000000, got {samples}"
+        )));
+    }
+    let measurement = measurement
+        .cast::<PyMeasurement>()
+        .map_err(|_| InvalidInputError::new_err("measurement: expected a cdpr.Measurement"))?
+        .get()
+        .core()
+        .clone();
+    let reference = reference
+        .cast::<PyReference>()
+        .map_err(|_| InvalidInputError::new_err("reference: expected a cdpr.Reference"))?
+        .get()
+        .core()
+        .clone();
+    let start = floats("start", start)?;
+    let start = slice(&start).to_vec();
+    let times = with_controller(controller, |c| -> crate::error::Result<Vec<f64>> {
+        let reference = super::signals::sized_reference(&reference, c.dof(), c.n_cables())?;
+        let mut command = Command::new(c.mode(), c.n_cables());
+        let mut out = Vec::with_capacity(samples);
+        for k in 0..samples + samples / 10 + 1 {
+            let begin = std::time::Instant::now();
+            c.reset(&start)?;
+            c.step(&measurement, &reference, dt, &mut command)?;
+            let elapsed = begin.elapsed().as_nanos() as f64;
+            if k > samples / 10 {
+                out.push(elapsed);
+            }
+        }
+        Ok(out)
+    })?
+    .map_err(to_py_err)?;
+    Ok(PyArray1::from_vec(py, times))
 }
