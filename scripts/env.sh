@@ -12,7 +12,8 @@ python -m pip install --quiet --disable-pip-version-check --upgrade pip
 python -m pip install --quiet --disable-pip-version-check \
     "maturin>=1.7,<2" "numpy>=1.24" "tqdm>=4.60" "matplotlib>=3.7" "plotly>=5.18" "mypy>=1.10" \
     "pytest>=8" "hypothesis>=6.100" "pytest-benchmark>=4" "quadprog>=0.1.12" "scipy>=1.11" \
-    "dask[distributed]>=2024.1" "pandas>=2.0"
+    "dask[distributed]>=2024.1" "pandas>=2.0" "mcap>=1.1" "python-can>=4.3" "cantools>=39" \
+    "odrive-can>=2.1; python_version >= '3.11'"
 # maturin prints its progress (and pip's "Ignoring X: markers" lines) even with --quiet: keep
 # them in a log and show it only when the build fails.
 build_log=$(mktemp)

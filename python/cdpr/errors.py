@@ -5,7 +5,7 @@ are also ``ValueError`` (and a solver that did not converge is also a ``RuntimeE
 
 from __future__ import annotations
 
-__all__ = ["CdprError", "InvalidInputError", "GeometryError", "InfeasibleError", "ConvergenceError"]
+__all__ = ["CdprError", "InvalidInputError", "GeometryError", "InfeasibleError", "ConvergenceError", "HardwareError"]
 
 
 class CdprError(Exception):
@@ -26,3 +26,8 @@ class InfeasibleError(CdprError, ValueError):
 
 class ConvergenceError(CdprError, RuntimeError):
     """An iterative solver did not converge."""
+
+
+class HardwareError(CdprError, RuntimeError):
+    """A machine failed (a lost node, an axis error, a refused command); its drives were put in their
+    safe state before this was raised."""
