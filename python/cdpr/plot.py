@@ -24,7 +24,7 @@ if TYPE_CHECKING:  # pragma: no cover
 PLOT_HINT = "figures need matplotlib: pip install 'cdpr[plot]'"
 
 __all__ = ["PLOT_HINT", "MissingPlotDependency", "robot", "workspace", "workspaces", "error_maps",
-           "error_map_rows", "study", "study_label"]
+           "error_map_rows", "study", "study_label", "run"]
 
 
 class MissingPlotDependency(CdprError, ImportError):
@@ -523,3 +523,51 @@ def save(fig: "Figure", filename: str) -> None:
     plt = _pyplot()
     fig.savefig(filename, dpi=120)
     plt.close(fig)
+
+
+def run(log: Any) -> "Figure":
+    """A loop run (``cdpr.log.read``): the lateness of each step against its deadline and the compute
+    time, the position error against the true pose (when the machine knew it), the commands per
+    cable, and the run's events as vertical lines."""
+    plt = _pyplot()
+    timing = log.channels.get("/cdpr/timing")
+    if timing is None or len(timing["time"]) == 0:
+        raise InvalidInputError("log: it holds no steps")
+    t = timing["time"]
+    command = log.channels["/cdpr/command"]
+    truth, reference = log.channels.get("/cdpr/truth"), log.channels.get("/cdpr/reference")
+    has_truth = truth is not None and len(truth["time"]) == len(t) and "position_dim" in log.metadata
+    rows = 3 if has_truth else 2
+    fig, axes = plt.subplots(rows, 1, figsize=(8, 2.4 * rows + 0.6), sharex=True, constrained_layout=True)
+    ax = axes[0]
+    if np.isfinite(timing["wake_error"]).any():
+        ax.plot(t, timing["wake_error"] * 1e6, lw=0.7, label="late against the deadline")
+    ax.plot(t, timing["compute"] * 1e6, lw=0.7, label="compute")
+    ax.plot(t, timing["controller"] * 1e6, lw=0.7, label="controller")
+    overrun = timing["overrun"].astype(bool)
+    if overrun.any():
+        ax.plot(t[overrun], timing["compute"][overrun] * 1e6, "rx", ms=4, label=f"overrun ({int(overrun.sum())})")
+    ax.set_ylabel("µs")
+    ax.set_yscale("log")
+    ax.legend(loc="upper right", fontsize=7, ncol=4)
+    meta = log.metadata
+    ax.set_title(f"{meta.get('controller', 'controller')} on {meta.get('hardware', 'hardware')} at "
+                 f"{meta.get('rate', '?')} Hz: {meta.get('stop_reason', '')}", fontsize=9)
+    if has_truth:
+        dim = int(log.metadata["position_dim"])
+        err = np.linalg.norm(truth["pose"][:, :dim] - reference["pose"][:, :dim], axis=1)
+        axes[1].plot(t, err * 1e3, lw=0.8, color="C3")
+        axes[1].set_ylabel("position error (mm)")
+    ax = axes[-1]
+    values = command["values"]
+    for i in range(values.shape[1]):
+        ax.plot(command["time"], values[:, i], lw=0.7, label=f"cable {i}")
+    ax.set_ylabel(f"command ({meta.get('mode', '')})")
+    ax.set_xlabel("time (s)")
+    ax.legend(loc="upper right", fontsize=6, ncol=min(8, values.shape[1]))
+    for time, kind, _ in log.events:
+        if kind != "start":
+            for a in axes:
+                a.axvline(time, color="k", lw=0.6, ls="--")
+            axes[0].annotate(kind, (time, 1), xycoords=("data", "axes fraction"), fontsize=7, va="top")
+    return fig

@@ -212,7 +212,7 @@ class LoopRunner:
         watcher = threading.Thread(target=watch, name="cdpr-watchdog", daemon=True) if self.watchdog else None
         try:
             hw.activate()
-            mode = getattr(controller, "mode", None)
+            mode = getattr(controller, "drive", None)
             if mode is not None and mode != hw.mode:
                 hw.set_mode(mode)
             if callable(getattr(controller, "reset", None)):

@@ -202,8 +202,14 @@ class ODriveCAN(Hardware):
         if i is None:
             return
         if cmd == cs.Cmd.GET_ENCODER_ESTIMATES:
-            pos, vel = cs.decode_encoder_estimates(msg.data)
-            self._positions[i], self._velocities[i] = pos, vel
+            data = msg.data
+            if len(data) != 8:
+                raise cs.ProtocolError(f"node {node}: encoder estimates: expected 8 data bytes, got {len(data)}")
+            pos, vel = _FF.unpack_from(data)
+            if not (math.isfinite(pos) and math.isfinite(vel)):
+                raise cs.ProtocolError(f"node {node}: encoder estimates are not finite")
+            self._positions[i] = pos
+            self._velocities[i] = vel
             self._fresh[i] = True
         elif cmd == cs.Cmd.HEARTBEAT:
             error, state, _ = cs.decode_heartbeat(msg.data, firmware=self.firmware)
