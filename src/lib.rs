@@ -8,6 +8,7 @@
 pub mod cable_properties;
 pub mod cables;
 pub mod calibration;
+pub mod closed_loop;
 pub mod control;
 pub mod data;
 pub mod description;
@@ -16,6 +17,7 @@ pub mod error;
 pub mod interference;
 pub mod kinematics;
 pub mod model;
+pub mod plant;
 pub mod pose;
 pub mod presets;
 pub mod signals;

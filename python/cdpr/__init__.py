@@ -19,6 +19,8 @@ from .interference import Box, ConvexHull, Cylinder, InterferenceResult, Mesh, P
 from .statics import TensionResult, distribute_tensions
 from .robot import ControlLoop, FixedPulleys, FKResult, IKResult, LoopState, Motion, Robot, SimulationResult, SwivelPulleys
 from .study import TrackingResult, tracking_error
+from .plant import (ClosedLoopResult, Command, Encoders, Measurement, Plant, PlantState, Reference, TensionSensors,
+                    Winches, simulate_loop)
 
 __all__ = [
     "Robot",
@@ -37,6 +39,16 @@ __all__ = [
     "SimulationResult",
     "ControlLoop",
     "LoopState",
+    "Command",
+    "Measurement",
+    "Reference",
+    "Winches",
+    "Encoders",
+    "TensionSensors",
+    "Plant",
+    "PlantState",
+    "simulate_loop",
+    "ClosedLoopResult",
     "CdprError",
     "InvalidInputError",
     "GeometryError",
@@ -64,7 +76,7 @@ __all__ = [
 ]
 
 #: Submodules imported on first attribute access (module-level ``__getattr__``, PEP 562).
-_SUBMODULES = frozenset({"bench", "cables", "design", "errors", "examples", "html", "interference", "io", "plot",
+_SUBMODULES = frozenset({"bench", "cables", "design", "errors", "examples", "html", "interference", "io", "plant", "plot",
                          "presets", "results", "robot", "seed", "statics", "study", "trajectory", "workspace"})
 
 
