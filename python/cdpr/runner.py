@@ -218,11 +218,11 @@ class LoopRunner:
             if callable(getattr(controller, "reset", None)):
                 controller.reset(poses[0])
             rec.events.append((0.0, "start", f"{steps} steps at {self.rate:g} Hz"))
-            gc.disable()
-            start = _time.perf_counter()
-            beat[0] = start
             if watcher is not None:
                 watcher.start()
+            gc.disable()
+            start = _time.perf_counter() + (period if paced else 0.0)  # the first deadline one period ahead
+            beat[0] = start
             k = 0
             while k < steps:
                 t = k * period
@@ -239,10 +239,14 @@ class LoopRunner:
                     stop_reason = "watchdog"
                     break
                 m = hw.read(t, period)
+                truth = hw.true_pose()
                 ref = _core.Reference(poses[k], velocity=velocities[k], acceleration=accelerations[k])
                 c0 = _time.perf_counter()
                 command = controller.step(m, ref, period)
                 c1 = _time.perf_counter()
+                if watchdog_fired.is_set():
+                    stop_reason = "watchdog"
+                    break
                 hw.write(t, period, command)
                 done = _time.perf_counter()
                 i = rec.steps
@@ -250,7 +254,7 @@ class LoopRunner:
                 rec.wake_error[i] = woke - deadline if paced else np.nan
                 rec.compute[i] = done - woke
                 rec.controller[i] = c1 - c0
-                _store(rec, i, m, ref, command, controller, hw)
+                _store(rec, i, m, ref, command, controller, truth)
                 rec.steps += 1
                 if command.safe_stop:
                     stop_reason = "controller safe stop"
@@ -272,9 +276,12 @@ class LoopRunner:
             stop_reason = "interrupted"
             rec.events.append((rec.time[rec.steps - 1] if rec.steps else 0.0, "interrupted", "Ctrl-C"))
         except Exception as exc:  # the machine or the controller failed: safe state, log, re-raise
-            failure = exc
-            stop_reason = f"error: {type(exc).__name__}: {exc}"
-            rec.events.append((rec.time[rec.steps - 1] if rec.steps else 0.0, "error", stop_reason))
+            if watchdog_fired.is_set():  # the watchdog deactivated the machine under a stalled step
+                stop_reason = "watchdog"
+            else:
+                failure = exc
+                stop_reason = f"error: {type(exc).__name__}: {exc}"
+                rec.events.append((rec.time[rec.steps - 1] if rec.steps else 0.0, "error", stop_reason))
         finally:
             beat[1] = True
             if gc_was_enabled:
@@ -364,7 +371,7 @@ class LoopRunner:
         return restore
 
 
-def _store(rec, i, m, ref, command, controller, hw):
+def _store(rec, i, m, ref, command, controller, truth):
     rec.angles[i] = m.angles
     if m.rates is not None:
         rec.rates[i] = m.rates
@@ -376,7 +383,6 @@ def _store(rec, i, m, ref, command, controller, hw):
     estimate = getattr(controller, "estimate", None)
     if estimate is not None:
         rec.estimate[i] = estimate
-    truth = hw.true_pose()
     if truth is not None:
         rec.truth[i] = truth
     rec.command[i, 0] = command.values

@@ -87,7 +87,7 @@ class ODriveCAN(Hardware):
 
     ``activate()`` sets each axis's controller mode and closed-loop control, and waits up to
     ``activate_timeout`` seconds for each node to report it. ``read`` waits up to
-    ``estimate_timeout`` seconds for every node's encoder estimate of this period; a node whose
+    ``estimate_timeout`` seconds for every node's encoder estimate since the last read; a node whose
     last heartbeat is older than ``heartbeat_timeout`` seconds of loop time, a heartbeat with an axis
     error, or an axis that left closed-loop control stops the loop (:class:`HardwareError`, with the
     error's names). The safe state holds each live axis: the last position (position mode) or the
@@ -225,7 +225,6 @@ class ODriveCAN(Hardware):
         import time as _wall
 
         self._clock = time
-        self._fresh[:] = False
         deadline = _wall.monotonic() + self.estimate_timeout
         bus = self.bus
         while True:
@@ -249,8 +248,9 @@ class ODriveCAN(Hardware):
             i = int(np.flatnonzero(~self._fresh)[0])
             raise HardwareError(f"node {self.node_ids[i]} (cable {i}): no encoder estimate within "
                                 f"{self.estimate_timeout} s")
+        self._fresh[:] = False  # an estimate counts for one read
         return _core.Measurement(self._positions * self._angle_per_turn, rates=self._velocities * self._angle_per_turn,
-                           time=time)
+                                 time=time)
 
     def _write(self, time: float, period: float, command) -> None:
         self._send_setpoints(self.mode, np.asarray(command.values, dtype=float),

@@ -197,19 +197,19 @@ class SimulatedODrive:
             control, _ = cs.decode_set_controller_mode(data)
             self.control_mode[i] = control
         elif cmd in _SETPOINT_MODE:
+            if cmd == cs.Cmd.SET_INPUT_TORQUE:
+                setpoint, feedforward = cs.decode_set_input_torque(data), 0.0
+            elif cmd == cs.Cmd.SET_INPUT_POS:
+                setpoint, _, feedforward = cs.decode_set_input_pos(data)
+            else:
+                setpoint, feedforward = cs.decode_set_input_vel(data)
             if self.axis_state[i] != cs.AxisState.CLOSED_LOOP_CONTROL:
                 self._reject(msg, f"setpoint while the axis is {self.axis_state[i].name}")
                 return
             if self.control_mode[i] != _SETPOINT_MODE[cmd]:
                 self._reject(msg, f"{cs.Cmd(cmd).name} in {self.control_mode[i].name}")
                 return
-            if cmd == cs.Cmd.SET_INPUT_TORQUE:
-                self._setpoint[i], self._feedforward[i] = cs.decode_set_input_torque(data), 0.0
-            elif cmd == cs.Cmd.SET_INPUT_POS:
-                pos, _, torque_ff = cs.decode_set_input_pos(data)
-                self._setpoint[i], self._feedforward[i] = pos, torque_ff
-            else:
-                self._setpoint[i], self._feedforward[i] = cs.decode_set_input_vel(data)
+            self._setpoint[i], self._feedforward[i] = setpoint, feedforward
             self._pending[i] = True
             if self._pending.all():
                 self._advance()
