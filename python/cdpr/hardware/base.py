@@ -17,6 +17,7 @@ import math
 
 import numpy as np
 
+from .. import _core
 from ..errors import HardwareError, InvalidInputError
 
 __all__ = ["Hardware", "HardwareError", "STATES"]
@@ -114,9 +115,13 @@ class Hardware(abc.ABC):
         mode = getattr(command, "mode", None)
         if mode != self._mode:
             raise InvalidInputError(f"command: the hardware is in {self._mode!r} mode, the command is {mode!r}")
-        values = np.asarray(command.values, dtype=float)
-        if values.shape != (self.n_cables,) or not np.isfinite(values).all():
-            self._fail(f"write: command values must be {self.n_cables} finite numbers, got {values!r}")
+        if type(command) is _core.Command:  # finite by construction (the core checks it)
+            if command.n_cables != self.n_cables:
+                self._fail(f"write: the command has {command.n_cables} cables, the machine {self.n_cables}")
+        else:
+            values = np.asarray(command.values, dtype=float)
+            if values.shape != (self.n_cables,) or not np.isfinite(values).all():
+                self._fail(f"write: command values must be {self.n_cables} finite numbers, got {values!r}")
         self._guarded("write", lambda: self._write(float(time), float(period), command))
 
     def true_pose(self):
