@@ -11,7 +11,9 @@ import Dask, pandas or matplotlib.
 import importlib as _importlib
 
 from . import cables, calibration, interference, io, presets, study, trajectory, workspace
-from ._core import MAX_CABLES, __version__
+from ._core import (CABLES, CALIBRATION_DEFAULTS, CALIBRATION_GROUPS, DESIGNS, FEASIBILITY, FK_DEFAULTS, GRAVITY, LOSSES,
+                    MAX_CABLES, METHODS, MODELS, MOTIONS, PRESETS, ROUNDING, ErrorMap, Trajectory, WorkspaceGrid,
+                    __version__)
 from .cables import Cables, EquilibriumResult, UnstrainedResult
 from .calibration import Calibration, calibrate
 from .errors import CdprError, ConvergenceError, GeometryError, InfeasibleError, InvalidInputError
@@ -63,6 +65,22 @@ __all__ = [
     "tracking_error",
     "TrackingResult",
     "MAX_CABLES",
+    "MOTIONS",
+    "METHODS",
+    "MODELS",
+    "CABLES",
+    "LOSSES",
+    "FEASIBILITY",
+    "PRESETS",
+    "DESIGNS",
+    "GRAVITY",
+    "ROUNDING",
+    "FK_DEFAULTS",
+    "CALIBRATION_DEFAULTS",
+    "CALIBRATION_GROUPS",
+    "Trajectory",
+    "ErrorMap",
+    "WorkspaceGrid",
     "__version__",
     "Box",
     "Sphere",
@@ -76,7 +94,8 @@ __all__ = [
 ]
 
 #: Submodules imported on first attribute access (module-level ``__getattr__``, PEP 562).
-_SUBMODULES = frozenset({"bench", "cables", "controllers", "design", "errors", "examples", "html", "interference", "io", "plant", "plot",
+_SUBMODULES = frozenset({"bench", "cables", "cli", "controllers", "design", "errors", "examples", "hardware", "html",
+                         "interference", "io", "log", "plant", "plot", "runner",
                          "presets", "results", "robot", "seed", "statics", "study", "trajectory", "workspace"})
 
 
