@@ -16,13 +16,14 @@ from ._core import (CABLES, CALIBRATION_DEFAULTS, CALIBRATION_GROUPS, DESIGNS, F
                     __version__)
 from .cables import Cables, EquilibriumResult, UnstrainedResult
 from .calibration import Calibration, calibrate
-from .errors import CdprError, ConvergenceError, GeometryError, InfeasibleError, InvalidInputError
+from .errors import CdprError, ConvergenceError, GeometryError, HardwareError, InfeasibleError, InvalidInputError
 from .interference import Box, ConvexHull, Cylinder, InterferenceResult, Mesh, PathInterference, Sphere, read_obstacles
 from .statics import TensionResult, distribute_tensions
 from .robot import ControlLoop, FixedPulleys, FKResult, IKResult, LoopState, Motion, Robot, SimulationResult, SwivelPulleys
 from .study import TrackingResult, tracking_error
 from .plant import (ClosedLoopResult, Command, Encoders, Measurement, Plant, PlantState, Reference, TensionSensors,
                     Winches, simulate_loop)
+from .runner import LoopRunner, RunReport
 
 __all__ = [
     "Robot",
@@ -56,6 +57,11 @@ __all__ = [
     "GeometryError",
     "ConvergenceError",
     "InfeasibleError",
+    "HardwareError",
+    "LoopRunner",
+    "RunReport",
+    "hardware",
+    "log",
     "io",
     "presets",
     "trajectory",
