@@ -109,6 +109,7 @@ class _Record:
         self.angles = np.full((steps, n), np.nan)
         self.rates = np.full((steps, n), np.nan)
         self.tensions_measured = np.full((steps, n), np.nan)
+        self.index = np.zeros(steps, dtype=np.int64)  # the reference sample of each step
         self.reference = np.full((steps, 3, dof), np.nan)
         self.estimate = np.full((steps, dof), np.nan)
         self.truth = np.full((steps, dof), np.nan)
@@ -250,11 +251,12 @@ class LoopRunner:
                 hw.write(t, period, command)
                 done = _time.perf_counter()
                 i = rec.steps
+                rec.index[i] = k
                 rec.time[i] = t
                 rec.wake_error[i] = woke - deadline if paced else np.nan
                 rec.compute[i] = done - woke
                 rec.controller[i] = c1 - c0
-                _store(rec, i, m, ref, command, controller, truth)
+                _store(rec, i, m, command, controller, truth)
                 rec.steps += 1
                 if command.safe_stop:
                     stop_reason = "controller safe stop"
@@ -300,6 +302,8 @@ class LoopRunner:
         if stop_reason == "watchdog":
             rec.events.append((rec.time[rec.steps - 1] if rec.steps else 0.0, "watchdog",
                                f"a step stalled for more than {self.watchdog} s"))
+        rows = rec.index[: rec.steps]
+        rec.reference[: rec.steps] = np.stack([poses[rows], velocities[rows], accelerations[rows]], axis=1)
         self.record = rec.trim()
         report = self._report(rec, paced, overruns, skipped, stop_reason)
         if self.log is not None:
@@ -371,15 +375,12 @@ class LoopRunner:
         return restore
 
 
-def _store(rec, i, m, ref, command, controller, truth):
+def _store(rec, i, m, command, controller, truth):
     rec.angles[i] = m.angles
     if m.rates is not None:
         rec.rates[i] = m.rates
     if m.tensions is not None:
         rec.tensions_measured[i] = m.tensions
-    rec.reference[i, 0] = ref.pose
-    rec.reference[i, 1] = ref.velocity
-    rec.reference[i, 2] = ref.acceleration
     estimate = getattr(controller, "estimate", None)
     if estimate is not None:
         rec.estimate[i] = estimate
