@@ -16,7 +16,7 @@ from ._core import (CABLES, CALIBRATION_DEFAULTS, CALIBRATION_GROUPS, DESIGNS, F
                     __version__)
 from .cables import Cables, EquilibriumResult, UnstrainedResult
 from .calibration import Calibration, calibrate
-from .errors import CdprError, ConvergenceError, GeometryError, InfeasibleError, InvalidInputError
+from .errors import CdprError, ConvergenceError, GeometryError, HardwareError, InfeasibleError, InvalidInputError
 from .planning import Plan, PlannedTrajectory, plan
 from .interference import Box, ConvexHull, Cylinder, InterferenceResult, Mesh, PathInterference, Sphere, read_obstacles
 from .statics import TensionResult, distribute_tensions
@@ -24,6 +24,7 @@ from .robot import ControlLoop, FixedPulleys, FKResult, IKResult, LoopState, Mot
 from .study import TrackingResult, tracking_error
 from .plant import (ClosedLoopResult, Command, Encoders, Measurement, Plant, PlantState, Reference, TensionSensors,
                     Winches, simulate_loop)
+from .runner import LoopRunner, RunReport
 
 __all__ = [
     "Robot",
@@ -57,6 +58,11 @@ __all__ = [
     "GeometryError",
     "ConvergenceError",
     "InfeasibleError",
+    "HardwareError",
+    "LoopRunner",
+    "RunReport",
+    "hardware",
+    "log",
     "io",
     "presets",
     "trajectory",
@@ -99,9 +105,9 @@ __all__ = [
 ]
 
 #: Submodules imported on first attribute access (module-level ``__getattr__``, PEP 562).
-_SUBMODULES = frozenset({"bench", "cables", "cli", "controllers", "design", "errors", "examples", "html", "interference",
-                         "io", "plant", "planning", "plot", "presets", "results", "robot", "seed", "statics", "study",
-                         "trajectory", "workspace"})
+_SUBMODULES = frozenset({"bench", "cables", "cli", "controllers", "design", "errors", "examples", "hardware", "html",
+                         "interference", "io", "log", "plant", "planning", "plot", "presets", "results", "robot",
+                         "runner", "seed", "statics", "study", "trajectory", "workspace"})
 
 
 def __getattr__(name: str):

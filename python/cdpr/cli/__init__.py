@@ -24,7 +24,7 @@ from .common import PROG, Parser, run
 #: ``register(subparsers)`` adds its subcommands, each with ``set_defaults(run=f)`` where
 #: ``f(args) -> int`` returns the exit code.
 FAMILIES = ("kinematics", "interference", "workspace", "study", "robot", "calibration", "sweep", "simulate", "plan",
-            "bench")
+            "hardware", "bench")
 
 
 def build_parser() -> argparse.ArgumentParser:
