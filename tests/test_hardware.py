@@ -406,3 +406,24 @@ def test_odrive_arguments():
     with pytest.raises(InvalidInputError, match="bus"):
         ODriveCAN(object(), list(range(robot.n_cables)), radius=0.03, t_min=1.0)
     bus.shutdown()
+
+
+def test_the_command_line_runs_and_reads_its_log(tmp_path, capsys):
+    from conftest import cli, one_json
+
+    log = tmp_path / "run.mcap"
+    code, out, err = cli(capsys, "run", "seed_spatial", "--duration", "1", "--size", "0.05", "--log", log, "--json")
+    assert code == 0, err
+    report = one_json(out)
+    assert report["stop_reason"] == "completed" and report["steps"] == 1001 and report["hardware"] == "sim"
+    assert 0 < report["position_error_max"] < 1e-3
+    code, out, err = cli(capsys, "log", "summary", log, "--json")
+    assert code == 0, err
+    summary = one_json(out)
+    assert summary["steps"] == 1001 and summary["metadata"]["stop_reason"] == "completed"
+    pytest.importorskip("matplotlib")
+    code, out, err = cli(capsys, "log", "plot", log, "--out", tmp_path / "run.png")
+    assert code == 0, err
+    assert (tmp_path / "run.png").stat().st_size > 10_000
+    code, out, err = cli(capsys, "log", "summary", tmp_path / "missing.mcap")
+    assert code == 2 and "missing.mcap" in err

@@ -17,7 +17,8 @@ from ._core import (CABLES, CALIBRATION_DEFAULTS, CALIBRATION_GROUPS, DESIGNS, F
 from .cables import Cables, EquilibriumResult, UnstrainedResult
 from .calibration import Calibration, calibrate
 from .errors import CdprError, ConvergenceError, GeometryError, HardwareError, InfeasibleError, InvalidInputError
-from .planning import Plan, PlannedTrajectory, plan
+from .planning import Plan, PlannedTrajectory, PlanPath, plan
+from .controllers import ComputedTorque, Impedance, JointPID, WrenchProjection, project_wrench
 from .interference import Box, ConvexHull, Cylinder, InterferenceResult, Mesh, PathInterference, Sphere, read_obstacles
 from .statics import TensionResult, distribute_tensions
 from .robot import ControlLoop, FixedPulleys, FKResult, IKResult, LoopState, Motion, Robot, SimulationResult, SwivelPulleys
@@ -101,7 +102,16 @@ __all__ = [
     "plan",
     "Plan",
     "PlannedTrajectory",
+    "PlanPath",
+    "ComputedTorque",
+    "JointPID",
+    "Impedance",
+    "WrenchProjection",
+    "project_wrench",
+    "controllers",
     "planning",
+    "plant",
+    "runner",
 ]
 
 #: Submodules imported on first attribute access (module-level ``__getattr__``, PEP 562).

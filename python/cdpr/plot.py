@@ -570,7 +570,9 @@ def run(log: Any) -> "Figure":
     values = command["values"]
     for i in range(values.shape[1]):
         ax.plot(command["time"], values[:, i], lw=0.7, label=f"cable {i}")
-    ax.set_ylabel(f"command ({meta.get('mode', '')})")
+    mode = meta.get("mode", "")
+    unit = {"tension": "N", "torque": "N·m", "position": "rad", "velocity": "rad/s"}.get(mode, "")
+    ax.set_ylabel(f"command: {mode} ({unit})" if unit else "command")
     ax.set_xlabel("time (s)")
     ax.legend(loc="upper right", fontsize=6, ncol=min(8, values.shape[1]))
     for time, kind, _ in log.events:

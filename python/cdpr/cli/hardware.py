@@ -9,14 +9,16 @@ from typing import Any, Dict
 import numpy as np
 
 from ..errors import HardwareError
-from .common import (UsageError, answer, check_plot, json_argument, label, load_robot, robot_argument, save)
+from ..runner import OVERRUN_POLICIES
+from .simulate import CONTROLLERS
+from .common import (UsageError, answer, check_plot, json_argument, label, load_robot, model_argument, robot_argument,
+                     save)
 
 HARDWARE = ("sim", "odrive-sim", "odrive-can")
-CONTROLLERS = ("computed_torque", "impedance", "joint_pid")
 
 
 def _with_stiffness(robot, ea: float):
-    if np.all(np.isfinite(robot.cables.axial_stiffness)):
+    if robot.cables is not None and np.all(np.isfinite(robot.cables.axial_stiffness)):
         return robot
     d = robot.to_dict()
     d["cables"] = dict(d.get("cables") or {}, axial_stiffness=ea)
@@ -45,12 +47,12 @@ def _reference(args, robot):
 def _controller(args, robot, drive, winches):
     from .. import controllers
 
-    if args.controller == "computed_torque":
+    if args.control_law == "computed_torque":
         return controllers.ComputedTorque(robot, args.kp, args.kd, drive=drive, winches=winches)
-    if args.controller == "impedance":
+    if args.control_law == "impedance":
         return controllers.Impedance(robot, args.kp * robot.mass, args.kd * robot.mass, drive=drive, winches=winches)
     if drive not in ("torque", "position"):
-        raise UsageError("--controller joint_pid drives torque or position: add --cable elastic")
+        raise UsageError("--controller joint_pid drives torque or position: add --plant-cable elastic")
     return controllers.JointPID(robot, args.kp * robot.mass, 0.0, args.kd * robot.mass, drive=drive, winches=winches)
 
 
@@ -62,18 +64,18 @@ def cmd_run(args: argparse.Namespace) -> int:
 
     robot = load_robot(args.robot, args.design)
     check_plot(args.plot)
-    if args.hardware != "sim" and args.cable != "elastic":
-        args.cable = "elastic"  # ODrive nodes drive torques: the plant behind them has elastic cables
-    plant_robot = _with_stiffness(robot, args.ea) if args.cable == "elastic" else robot
+    if args.hardware != "sim" and args.plant_cable != "elastic":
+        args.plant_cable = "elastic"  # ODrive nodes drive torques: the plant behind them has elastic cables
+    plant_robot = _with_stiffness(robot, args.ea) if args.plant_cable == "elastic" else robot
     radius = args.radius or robot.winch_radius or 0.03
-    winches = Winches(radius, args.inertia) if args.cable == "elastic" else None
-    drive = "tension" if args.cable == "rigid" else "torque"
+    winches = Winches(radius, args.inertia) if args.plant_cable == "elastic" else None
+    drive = "tension" if args.plant_cable == "rigid" else "torque"
     reference = _reference(args, robot)
     controller = _controller(args, robot, drive, winches)
     t_min, _ = robot.tension_limits
     closers = []
     if args.hardware in ("sim", "odrive-sim"):
-        plant = Plant(plant_robot, model=args.model, cable=args.cable, winches=winches, drive=drive)
+        plant = Plant(plant_robot, model=args.model, cable=args.plant_cable, winches=winches, drive=drive)
         plant.reset(reference.poses[0], reference.velocities[0])
         if args.hardware == "sim":
             hardware = Simulated(plant, realtime=args.realtime)
@@ -110,9 +112,9 @@ def cmd_run(args: argparse.Namespace) -> int:
         for close in closers:
             close()
     out: Dict[str, Any] = {"robot": label(robot, args.robot), "hardware": args.hardware,
-                           "controller": args.controller, "rate": args.rate,
+                           "controller": args.control_law, "rate": args.rate,
                            **{k: getattr(report, k) for k in report.__dataclass_fields__}}
-    lines = [f"{out['robot']}: {args.controller} on {args.hardware} at {args.rate:g} Hz", report.summary()]
+    lines = [f"{out['robot']}: {args.control_law} on {args.hardware} at {args.rate:g} Hz", report.summary()]
     if args.plot:
         from .. import log as _log, plot
 
@@ -163,22 +165,23 @@ def register(subparsers) -> None:
     p.add_argument("--hardware", choices=HARDWARE, default="sim",
                    help="sim: the plant; odrive-sim: simulated ODrive nodes on a virtual CAN bus; odrive-can: real "
                         "ODrives (needs cdpr[can]) (sim)")
-    p.add_argument("--controller", choices=CONTROLLERS, default="computed_torque", help="(computed_torque)")
+    p.add_argument("--controller", dest="control_law", choices=CONTROLLERS, default="computed_torque",
+                   help="(computed_torque)")
     p.add_argument("--reference", default="circle",
                    help="circle, rhombus, or a CSV file with a header and columns time, pose... (circle)")
     p.add_argument("--size", type=_positive, default=0.1, help="circle diameter or rhombus side, m (0.1)")
     p.add_argument("--duration", type=_positive, default=10.0, help="seconds of circle or rhombus (10)")
     p.add_argument("--rate", type=_positive, default=1000.0, help="loop rate, Hz (1000)")
-    p.add_argument("--kp", type=_positive, default=400.0, help="position gain, 1/s² (400)")
-    p.add_argument("--kd", type=_positive, default=40.0, help="velocity gain, 1/s (40)")
-    p.add_argument("--model", choices=("point", "pulley"), default="point", help="the plant's cable geometry (point)")
-    p.add_argument("--cable", choices=("rigid", "elastic"), default="rigid",
+    p.add_argument("--kp", type=_positive, default=200.0, help="position gain, 1/s² (200)")
+    p.add_argument("--kd", type=_positive, default=30.0, help="velocity gain, 1/s (30)")
+    model_argument(p)
+    p.add_argument("--plant-cable", dest="plant_cable", choices=("rigid", "elastic"), default="rigid",
                    help="the plant's cables: rigid (tension drives) or elastic (torque drives) (rigid)")
     p.add_argument("--ea", type=_positive, default=1e5, help="EA of elastic cables when the robot has none, N (1e5)")
     p.add_argument("--radius", type=_positive, help="winch drum radius, m (the robot's winch_radius, else 0.03)")
     p.add_argument("--inertia", type=_positive, default=1e-5, help="winch rotor inertia, kg·m² (1e-5)")
     p.add_argument("--realtime", action="store_true", help="pace a simulation to the wall clock")
-    p.add_argument("--overrun", choices=("warn", "skip", "stop"), default="warn", help="(warn)")
+    p.add_argument("--overrun", choices=OVERRUN_POLICIES, default="warn", help="(warn)")
     p.add_argument("--log", metavar="FILE.mcap", help="write every step to an MCAP log")
     p.add_argument("--plot", metavar="FILE", help="draw the log (needs --log and cdpr[plot])")
     p.add_argument("--interface", default="socketcan", help="python-can interface for odrive-can (socketcan)")
