@@ -1,6 +1,6 @@
 //! Self-calibration: the robot's geometry from its own cable readings.
 //!
-//! Contract: `design/conventions.md`, section "Calibration". At sample k the readings are
+//! Contract: `docs/conventions.md`, section "Calibration". At sample k the readings are
 //! g_i·m_k,i = l_i(q_k; θ) + o_i, or, with a reference pose at which the encoders were zeroed,
 //! g_i·m_k,i = l_i(q_k; θ) − l_i(q_ref; θ). The unknowns are the free geometry θ (frame and
 //! platform anchors, offsets, gains, frame pulley radii) and every unknown pose coordinate.
