@@ -43,8 +43,7 @@ use crate::error::{CdprError, Result};
 use crate::model::Sense;
 use crate::model::{FramePulleys, Motion, PlatformPulleys, Robot, RobotSpec};
 
-/// The schema version that this library reads and writes.
-pub const FORMAT: u32 = 1;
+pub use crate::model::FORMAT;
 
 /// A robot file's content. Optional keys are `None` when absent and then take the defaults of
 /// [`RobotSpec::point`] ([`RobotSpec::MASS`], [`RobotSpec::INERTIA`], [`RobotSpec::GRAVITY`], tension limits (0, inf), no pulleys,

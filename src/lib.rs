@@ -4,6 +4,26 @@
 //! The model/data split follows Pinocchio: a validated, immutable [`Robot`] and a
 //! preallocated [`Data`] per thread. Per-pose functions (`*_mut`) write into `Data` and
 //! never allocate.
+//!
+//! # Layers
+//!
+//! A module uses only modules of strictly lower layers (and itself); `tests/layers.rs` checks
+//! this table against every `crate::` reference outside the bindings (`src/python/`). Modules
+//! marked *planned* do not exist yet.
+//!
+//! ```text
+//! 10 description, closed_loop (planned)
+//! 9  interference, control, study, plant (planned), controllers (planned), plan (planned)
+//! 8  statics, dynamics, workspace, calibration, cables
+//! 7  kinematics
+//! 6  data
+//! 5  pose, presets
+//! 4  model
+//! 3  shapes, cable_properties, signals, winches
+//! 2  error
+//! 1  tensions, trajectory
+//! 0  splitmix (the test RNG, in tests only)
+//! ```
 
 pub mod cable_properties;
 pub mod cables;

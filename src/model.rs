@@ -5,6 +5,9 @@ use nalgebra::{Matrix3, Vector3};
 use crate::error::{CdprError, Result};
 use crate::shapes::{Body, ShapeKind};
 
+/// The schema version of the robot and obstacle files that this library reads and writes.
+pub const FORMAT: u32 = 1;
+
 /// Winding sense seen from +z.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Sense {
@@ -566,9 +569,5 @@ impl Robot {
     /// Whether the robot has frame pulleys (the pulley model differs from the point model).
     pub fn has_pulleys(&self) -> bool {
         self.spec.frame_pulleys.is_some()
-    }
-    /// Per-pose scratch sized for this robot.
-    pub fn data(&self) -> crate::Data {
-        crate::Data::new(self)
     }
 }

@@ -260,7 +260,7 @@ fn prefixed(prefix: &str, error: CdprError) -> CdprError {
 #[derive(Deserialize)]
 #[serde(deny_unknown_fields)]
 struct ObstacleFile {
-    /// The schema version, optional; when given it must be the robot file's [`FORMAT`](crate::description::FORMAT).
+    /// The schema version, optional; when given it must be the robot file's [`FORMAT`](crate::model::FORMAT).
     #[serde(default)]
     format: Option<u32>,
     #[serde(default)]
@@ -284,12 +284,12 @@ pub fn obstacles_from_toml_str(text: &str, folder: Option<&Path>) -> Result<Vec<
             None => field_error(field, message),
         }
     })?;
-    if let Some(format) = file.format.filter(|&f| f != crate::description::FORMAT) {
+    if let Some(format) = file.format.filter(|&f| f != crate::model::FORMAT) {
         return Err(field_error(
             "format".to_string(),
             format!(
                 "unsupported schema version {format}: this library reads format {}",
-                crate::description::FORMAT
+                crate::model::FORMAT
             ),
         ));
     }
