@@ -22,7 +22,7 @@
 //! 3  shapes, cable_properties, signals, winches
 //! 2  error
 //! 1  tensions, trajectory
-//! 0  splitmix (the test RNG, in tests only)
+//! 0  names, splitmix (the test RNG, in tests only)
 //! ```
 
 pub mod cable_properties;
@@ -36,6 +36,7 @@ pub mod error;
 pub mod interference;
 pub mod kinematics;
 pub mod model;
+mod names;
 pub mod pose;
 pub mod presets;
 pub mod shapes;

@@ -3,35 +3,22 @@
 use nalgebra::{Matrix3, Vector3};
 
 use crate::error::{CdprError, Result};
+use crate::names::named_enum;
 use crate::shapes::{Body, ShapeKind};
 
 /// The schema version of the robot and obstacle files that this library reads and writes.
 pub const FORMAT: u32 = 1;
 
-/// Winding sense seen from +z.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Sense {
-    Cw,
-    Ccw,
+named_enum! {
+    /// Winding sense seen from +z.
+    #[derive(Clone, Copy, Debug, PartialEq, Eq)]
+    pub enum Sense {
+        Cw => "cw",
+        Ccw => "ccw",
+    }
 }
 
 impl Sense {
-    /// Both senses.
-    pub const ALL: [Sense; 2] = [Sense::Cw, Sense::Ccw];
-
-    /// The sense named "cw" or "ccw".
-    pub fn from_name(name: &str) -> Option<Sense> {
-        Sense::ALL.into_iter().find(|s| s.name() == name)
-    }
-
-    /// Its name: "cw" or "ccw".
-    pub fn name(self) -> &'static str {
-        match self {
-            Sense::Cw => "cw",
-            Sense::Ccw => "ccw",
-        }
-    }
-
     /// σ = +1 for Cw (polar angle decreasing along the cable), −1 for Ccw.
     pub(crate) fn sign(self) -> f64 {
         match self {
@@ -41,48 +28,24 @@ impl Sense {
     }
 }
 
-/// Motion pattern: which of (x, y, z, φx, φy, φz) the pose vector holds.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
-pub enum Motion {
-    /// Planar translations (x, y).
-    T2,
-    /// Planar (x, y, φ), φ about +z.
-    R1T2,
-    /// Spatial translations (x, y, z).
-    T3,
-    /// Schönflies (x, y, z, φz).
-    R1T3,
-    /// Full pose (x, y, z, φx, φy, φz).
-    R3T3,
+named_enum! {
+    /// Motion pattern: which of (x, y, z, φx, φy, φz) the pose vector holds.
+    #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+    pub enum Motion {
+        /// Planar translations (x, y).
+        T2 => "2T",
+        /// Planar (x, y, φ), φ about +z.
+        R1T2 => "1R2T",
+        /// Spatial translations (x, y, z).
+        T3 => "3T",
+        /// Schönflies (x, y, z, φz).
+        R1T3 => "1R3T",
+        /// Full pose (x, y, z, φx, φy, φz).
+        R3T3 => "3R3T",
+    }
 }
 
 impl Motion {
-    /// Every motion pattern.
-    pub const ALL: [Motion; 5] = [Motion::T2, Motion::R1T2, Motion::T3, Motion::R1T3, Motion::R3T3];
-
-    /// The motion named "2T", "1R2T", "3T", "1R3T" or "3R3T".
-    pub fn from_name(name: &str) -> Option<Motion> {
-        match name {
-            "2T" => Some(Motion::T2),
-            "1R2T" => Some(Motion::R1T2),
-            "3T" => Some(Motion::T3),
-            "1R3T" => Some(Motion::R1T3),
-            "3R3T" => Some(Motion::R3T3),
-            _ => None,
-        }
-    }
-
-    /// Its name, e.g. "1R3T".
-    pub fn name(self) -> &'static str {
-        match self {
-            Motion::T2 => "2T",
-            Motion::R1T2 => "1R2T",
-            Motion::T3 => "3T",
-            Motion::R1T3 => "1R3T",
-            Motion::R3T3 => "3R3T",
-        }
-    }
-
     /// Indices into (x, y, z, φx, φy, φz) of the pose coordinates; the same indices
     /// select the wrench rows (fx, fy, fz, τx, τy, τz) of the structure matrix.
     pub fn coordinates(self) -> &'static [usize] {

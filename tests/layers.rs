@@ -8,7 +8,7 @@ use std::path::{Path, PathBuf};
 
 /// Layers, lowest first. Modules listed here but absent from `src/` are planned.
 const LAYERS: &[&[&str]] = &[
-    &["splitmix"],
+    &["names", "splitmix"],
     &["tensions", "trajectory"],
     &["error"],
     &["shapes", "cable_properties", "signals", "winches"],

@@ -27,34 +27,19 @@ use crate::model::Robot;
 use crate::tensions::TensionWorkspace;
 
 pub use crate::cable_properties::Cables;
+use crate::names::named_enum;
 pub use catenary::{catenary, solve_catenary};
 
-/// How the cables behave.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
-pub enum CableKind {
-    /// Inextensible and massless.
-    Rigid,
-    /// Straight, t = EA·(l − L0)/L0 when l > L0, else 0.
-    Elastic,
-    /// Irvine's elastic catenary in the cable's vertical plane (point model).
-    Sagging,
-}
-
-impl CableKind {
-    pub fn from_name(name: &str) -> Option<CableKind> {
-        match name {
-            "rigid" => Some(CableKind::Rigid),
-            "elastic" => Some(CableKind::Elastic),
-            "sagging" => Some(CableKind::Sagging),
-            _ => None,
-        }
-    }
-    pub fn name(self) -> &'static str {
-        match self {
-            CableKind::Rigid => "rigid",
-            CableKind::Elastic => "elastic",
-            CableKind::Sagging => "sagging",
-        }
+named_enum! {
+    /// How the cables behave.
+    #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+    pub enum CableKind {
+        /// Inextensible and massless.
+        Rigid => "rigid",
+        /// Straight, t = EA·(l − L0)/L0 when l > L0, else 0.
+        Elastic => "elastic",
+        /// Irvine's elastic catenary in the cable's vertical plane (point model).
+        Sagging => "sagging",
     }
 }
 

@@ -8,33 +8,18 @@ use nalgebra::Vector3;
 use crate::data::Data;
 use crate::error::{CdprError, Result};
 use crate::model::{FramePulleys, PlatformPulleys, Robot};
+use crate::names::named_enum;
 use crate::pose::Pose;
 use pulley::{FramePulley, PlatformPulley};
 
-/// Which cable geometry to evaluate.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
-pub enum CableModel {
-    /// Straight cables from the frame anchors to the platform anchors (seed §2.1).
-    Point,
-    /// The robot's real geometry over its frame (and platform) pulleys.
-    Pulley,
-}
-
-impl CableModel {
-    /// The cable model named "point" or "pulley".
-    pub fn from_name(name: &str) -> Option<CableModel> {
-        match name {
-            "point" => Some(CableModel::Point),
-            "pulley" => Some(CableModel::Pulley),
-            _ => None,
-        }
-    }
-    /// Its name: "point" or "pulley".
-    pub fn name(self) -> &'static str {
-        match self {
-            CableModel::Point => "point",
-            CableModel::Pulley => "pulley",
-        }
+named_enum! {
+    /// Which cable geometry to evaluate.
+    #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+    pub enum CableModel {
+        /// Straight cables from the frame anchors to the platform anchors (seed §2.1).
+        Point => "point",
+        /// The robot's real geometry over its frame (and platform) pulleys.
+        Pulley => "pulley",
     }
 }
 

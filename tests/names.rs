@@ -1,0 +1,24 @@
+//! The enum name tables: every variant's name parses back to it, and the spellings are the
+//! documented ones.
+
+use cdpr::{CableKind, CableModel, Motion, Sense};
+
+macro_rules! round_trip {
+    ($enum:ty, $names:expr) => {{
+        let names: Vec<&str> = <$enum>::ALL.iter().map(|v| v.name()).collect();
+        assert_eq!(names, $names);
+        for v in <$enum>::ALL {
+            assert_eq!(<$enum>::from_name(v.name()), Some(v));
+        }
+        assert_eq!(<$enum>::from_name(""), None);
+        assert_eq!(<$enum>::from_name(&names[0].to_uppercase().repeat(2)), None);
+    }};
+}
+
+#[test]
+fn every_name_parses_back_to_its_variant() {
+    round_trip!(Sense, ["cw", "ccw"]);
+    round_trip!(Motion, ["2T", "1R2T", "3T", "1R3T", "3R3T"]);
+    round_trip!(CableModel, ["point", "pulley"]);
+    round_trip!(CableKind, ["rigid", "elastic", "sagging"]);
+}
