@@ -7,29 +7,14 @@ use nalgebra::{Matrix3, Vector3};
 use crate::error::{CdprError, Result};
 use crate::model::Sense;
 use crate::model::{FramePulleys, Motion, PlatformPulleys, Robot, RobotSpec};
+use crate::names::named_enum;
 
-/// Without (`Conventional`) or with (`Reflective`) platform pulleys.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Design {
-    Conventional,
-    Reflective,
-}
-
-impl Design {
-    /// Both designs.
-    pub const ALL: [Design; 2] = [Design::Conventional, Design::Reflective];
-
-    /// The design named "conventional" or "reflective".
-    pub fn from_name(name: &str) -> Option<Design> {
-        Design::ALL.into_iter().find(|d| d.name() == name)
-    }
-
-    /// Its name: "conventional" or "reflective".
-    pub fn name(self) -> &'static str {
-        match self {
-            Design::Conventional => "conventional",
-            Design::Reflective => "reflective",
-        }
+named_enum! {
+    /// Without (`Conventional`) or with (`Reflective`) platform pulleys.
+    #[derive(Clone, Copy, Debug, PartialEq, Eq)]
+    pub enum Design {
+        Conventional => "conventional",
+        Reflective => "reflective",
     }
 }
 

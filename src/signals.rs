@@ -6,42 +6,24 @@
 //! allocates nothing.
 
 use crate::error::{CdprError, Result};
+use crate::names::named_enum;
 
-/// The quantity that a drive takes as its command, per winch.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
-pub enum DriveMode {
-    /// Cable tensions (N): the rigid plant applies them directly.
-    Tension,
-    /// Motor torques (N·m); positive torque winds cable in.
-    Torque,
-    /// Winch angles (rad), followed by the drive's own PD servo with a feed-forward torque.
-    Position,
-    /// Winch rates (rad/s), followed by the drive's own P loop with a feed-forward torque.
-    Velocity,
+named_enum! {
+    /// The quantity that a drive takes as its command, per winch.
+    #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+    pub enum DriveMode {
+        /// Cable tensions (N): the rigid plant applies them directly.
+        Tension => "tension",
+        /// Motor torques (N·m); positive torque winds cable in.
+        Torque => "torque",
+        /// Winch angles (rad), followed by the drive's own PD servo with a feed-forward torque.
+        Position => "position",
+        /// Winch rates (rad/s), followed by the drive's own P loop with a feed-forward torque.
+        Velocity => "velocity",
+    }
 }
 
 impl DriveMode {
-    /// Every drive mode, in the order of the variants.
-    pub const ALL: [DriveMode; 4] = [
-        DriveMode::Tension,
-        DriveMode::Torque,
-        DriveMode::Position,
-        DriveMode::Velocity,
-    ];
-
-    pub fn from_name(name: &str) -> Option<DriveMode> {
-        DriveMode::ALL.into_iter().find(|mode| mode.name() == name)
-    }
-
-    pub fn name(self) -> &'static str {
-        match self {
-            DriveMode::Tension => "tension",
-            DriveMode::Torque => "torque",
-            DriveMode::Position => "position",
-            DriveMode::Velocity => "velocity",
-        }
-    }
-
     /// The unit of a command in this mode.
     pub fn unit(self) -> &'static str {
         match self {

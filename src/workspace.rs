@@ -7,6 +7,7 @@ use crate::data::Data;
 use crate::error::{check_rows, ErrorKind, Result};
 use crate::kinematics::CableModel;
 use crate::model::Robot;
+use crate::names::named_enum;
 use crate::tensions::Method;
 
 impl Robot {
@@ -87,38 +88,22 @@ impl Robot {
     }
 }
 
-/// Outcome of the static-equilibrium test at one pose ([`Robot::wrench_feasibility_mut`]).
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
-pub enum Feasibility {
-    /// Tensions within the limits hold the platform.
-    Feasible,
-    /// No tensions within the limits hold the platform.
-    Infeasible,
-    /// The cable geometry is undefined at the pose (not in the workspace).
-    NoGeometry,
-    /// The pulley model's iterative solver did not converge: feasibility is unknown.
-    SolverFailed,
+named_enum! {
+    /// Outcome of the static-equilibrium test at one pose ([`Robot::wrench_feasibility_mut`]).
+    #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+    pub enum Feasibility {
+        /// Tensions within the limits hold the platform.
+        Feasible => "feasible",
+        /// No tensions within the limits hold the platform.
+        Infeasible => "infeasible",
+        /// The cable geometry is undefined at the pose (not in the workspace).
+        NoGeometry => "no_geometry",
+        /// The pulley model's iterative solver did not converge: feasibility is unknown.
+        SolverFailed => "solver_failed",
+    }
 }
 
 impl Feasibility {
-    /// Every outcome, in the order of their codes.
-    pub const ALL: [Feasibility; 4] = [
-        Feasibility::Feasible,
-        Feasibility::Infeasible,
-        Feasibility::NoGeometry,
-        Feasibility::SolverFailed,
-    ];
-
-    /// Its name: "feasible", "infeasible", "no_geometry" or "solver_failed".
-    pub fn name(self) -> &'static str {
-        match self {
-            Feasibility::Feasible => "feasible",
-            Feasibility::Infeasible => "infeasible",
-            Feasibility::NoGeometry => "no_geometry",
-            Feasibility::SolverFailed => "solver_failed",
-        }
-    }
-
     /// A small integer code: 0 feasible, 1 infeasible, 2 no geometry, 3 solver failed.
     pub fn code(self) -> u8 {
         match self {

@@ -1,6 +1,11 @@
 //! The enum name tables: every variant's name parses back to it, and the spellings are the
 //! documented ones.
 
+use cdpr::calibration::Loss;
+use cdpr::presets::Design;
+use cdpr::signals::DriveMode;
+use cdpr::tensions::Method;
+use cdpr::workspace::Feasibility;
 use cdpr::{CableKind, CableModel, Motion, Sense};
 
 macro_rules! round_trip {
@@ -21,4 +26,9 @@ fn every_name_parses_back_to_its_variant() {
     round_trip!(Motion, ["2T", "1R2T", "3T", "1R3T", "3R3T"]);
     round_trip!(CableModel, ["point", "pulley"]);
     round_trip!(CableKind, ["rigid", "elastic", "sagging"]);
+    round_trip!(DriveMode, ["tension", "torque", "position", "velocity"]);
+    round_trip!(Method, ["exact", "closed_form", "improved_closed_form", "centroid"]);
+    round_trip!(Feasibility, ["feasible", "infeasible", "no_geometry", "solver_failed"]);
+    round_trip!(Design, ["conventional", "reflective"]);
+    round_trip!(Loss, ["linear", "huber", "soft_l1"]);
 }

@@ -2,36 +2,21 @@
 
 use crate::error::{CdprError, Result};
 use crate::kinematics::CableModel;
+use crate::names::named_enum;
 
-/// Robust loss ρ(z), z = (r/s)²; the objective is s²·Σρ(z) (Σr² for the linear loss).
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Loss {
-    Linear,
-    /// ρ = z for z ≤ 1, else 2√z − 1.
-    Huber,
-    /// ρ = 2(√(1 + z) − 1).
-    SoftL1,
+named_enum! {
+    /// Robust loss ρ(z), z = (r/s)²; the objective is s²·Σρ(z) (Σr² for the linear loss).
+    #[derive(Clone, Copy, Debug, PartialEq, Eq)]
+    pub enum Loss {
+        Linear => "linear",
+        /// ρ = z for z ≤ 1, else 2√z − 1.
+        Huber => "huber",
+        /// ρ = 2(√(1 + z) − 1).
+        SoftL1 => "soft_l1",
+    }
 }
 
 impl Loss {
-    /// Every loss, in the order the documentation lists them.
-    pub const ALL: [Loss; 3] = [Loss::Linear, Loss::Huber, Loss::SoftL1];
-
-    pub fn from_name(name: &str) -> Option<Loss> {
-        match name {
-            "linear" => Some(Loss::Linear),
-            "huber" => Some(Loss::Huber),
-            "soft_l1" => Some(Loss::SoftL1),
-            _ => None,
-        }
-    }
-    pub fn name(self) -> &'static str {
-        match self {
-            Loss::Linear => "linear",
-            Loss::Huber => "huber",
-            Loss::SoftL1 => "soft_l1",
-        }
-    }
     /// (s²·ρ(r²/s²), IRLS weight ρ'(r²/s²)).
     #[inline]
     pub(super) fn eval(self, r: f64, scale: f64) -> (f64, f64) {

@@ -28,6 +28,7 @@ mod tests;
 use self::active_set::{DualOutcome, DualWorkspace, NullSpaceBounds};
 use self::householder::PivotedQr;
 use self::polygon::{Built, PolygonWorkspace};
+use crate::names::named_enum;
 
 /// A bound holds when violated by at most this times `1 + |bound|`: each bound has its own
 /// tolerance, so a large (or infinite) `t_max` of one cable never loosens the others' bounds. A
@@ -40,42 +41,19 @@ const RANK_RTOL: f64 = 1e-11;
 /// Cables whose null-basis row is shorter than this cannot be moved by the null space.
 const NULL_ROW_TINY: f64 = 1e-12;
 
-/// Tension distribution method.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
-pub enum Method {
-    /// Minimum distance to a reference (minimum norm by default); exact, proves infeasibility.
-    #[default]
-    Exact,
-    /// Pott et al. 2009: `t = t_m + A⁺(w − A·t_m)`, `t_m` the middle of the bounds.
-    ClosedForm,
-    /// Pott 2013: closed form, repeatedly fixing the worst violator at its bound.
-    ImprovedClosedForm,
-    /// Gouttefarde et al. 2015: area centroid of the feasible polygon (n − m = 2 only).
-    Centroid,
-}
-
-impl Method {
-    /// Every method.
-    pub const ALL: [Method; 4] = [
-        Method::Exact,
-        Method::ClosedForm,
-        Method::ImprovedClosedForm,
-        Method::Centroid,
-    ];
-
-    /// Its name: "exact", "closed_form", "improved_closed_form" or "centroid".
-    pub fn name(&self) -> &'static str {
-        match self {
-            Method::Exact => "exact",
-            Method::ClosedForm => "closed_form",
-            Method::ImprovedClosedForm => "improved_closed_form",
-            Method::Centroid => "centroid",
-        }
-    }
-
-    /// The method of that name.
-    pub fn from_name(s: &str) -> Option<Method> {
-        Method::ALL.into_iter().find(|m| m.name() == s)
+named_enum! {
+    /// Tension distribution method.
+    #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+    pub enum Method {
+        /// Minimum distance to a reference (minimum norm by default); exact, proves infeasibility.
+        #[default]
+        Exact => "exact",
+        /// Pott et al. 2009: `t = t_m + A⁺(w − A·t_m)`, `t_m` the middle of the bounds.
+        ClosedForm => "closed_form",
+        /// Pott 2013: closed form, repeatedly fixing the worst violator at its bound.
+        ImprovedClosedForm => "improved_closed_form",
+        /// Gouttefarde et al. 2015: area centroid of the feasible polygon (n − m = 2 only).
+        Centroid => "centroid",
     }
 }
 
