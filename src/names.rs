@@ -1,9 +1,19 @@
 //! `named_enum!`: an enum whose variants each have one name, with `ALL`, `from_name` and `name`.
 
-/// Declares the enum and its name table: `ALL` (declaration order), `from_name` (exact match)
-/// and `name`.
+/// Declares the enum and its name table: `ALL` (declaration order), `from_name` and `name`.
+/// `from_name` matches exactly, or ASCII case-insensitively after a leading `ignore_ascii_case;`.
 macro_rules! named_enum {
+    (ignore_ascii_case; $($body:tt)*) => {
+        $crate::names::named_enum!(@define ignore_ascii_case, $($body)*);
+    };
+    (@equal exact, $a:expr, $b:expr) => {
+        $a == $b
+    };
+    (@equal ignore_ascii_case, $a:expr, $b:expr) => {
+        $a.eq_ignore_ascii_case($b)
+    };
     (
+        @define $case:ident,
         $(#[$meta:meta])*
         $vis:vis enum $name:ident {
             $( $(#[$variant_meta:meta])* $variant:ident => $text:literal, )+
@@ -20,10 +30,9 @@ macro_rules! named_enum {
 
             /// The variant of this name, if any.
             pub fn from_name(name: &str) -> Option<$name> {
-                match name {
-                    $( $text => Some($name::$variant), )+
-                    _ => None,
-                }
+                $name::ALL
+                    .into_iter()
+                    .find(|variant| $crate::names::named_enum!(@equal $case, variant.name(), name))
             }
 
             /// Its name.
@@ -33,6 +42,9 @@ macro_rules! named_enum {
                 }
             }
         }
+    };
+    ($($body:tt)*) => {
+        $crate::names::named_enum!(@define exact, $($body)*);
     };
 }
 

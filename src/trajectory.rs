@@ -10,37 +10,20 @@
 use nalgebra::Vector3;
 use std::f64::consts::{PI, SQRT_2};
 
-/// Coordinate plane of a path: `XY` → axes (x, y), `XZ` → (x, z), `YZ` → (y, z).
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Plane {
-    XY,
-    XZ,
-    YZ,
+use crate::names::named_enum;
+
+named_enum! {
+    ignore_ascii_case;
+    /// Coordinate plane of a path: `XY` → axes (x, y), `XZ` → (x, z), `YZ` → (y, z).
+    #[derive(Clone, Copy, Debug, PartialEq, Eq)]
+    pub enum Plane {
+        XY => "xy",
+        XZ => "xz",
+        YZ => "yz",
+    }
 }
 
 impl Plane {
-    /// Parses `"xy"`, `"xz"` or `"yz"` (ASCII case-insensitive).
-    pub fn from_name(s: &str) -> Option<Plane> {
-        if s.eq_ignore_ascii_case("xy") {
-            Some(Plane::XY)
-        } else if s.eq_ignore_ascii_case("xz") {
-            Some(Plane::XZ)
-        } else if s.eq_ignore_ascii_case("yz") {
-            Some(Plane::YZ)
-        } else {
-            None
-        }
-    }
-
-    /// Lower-case name: `"xy"`, `"xz"` or `"yz"`.
-    pub fn name(&self) -> &'static str {
-        match self {
-            Plane::XY => "xy",
-            Plane::XZ => "xz",
-            Plane::YZ => "yz",
-        }
-    }
-
     /// The plane's first and second unit axes.
     pub fn axes(&self) -> (Vector3<f64>, Vector3<f64>) {
         match self {

@@ -5,6 +5,7 @@ use cdpr::calibration::Loss;
 use cdpr::presets::Design;
 use cdpr::signals::DriveMode;
 use cdpr::tensions::Method;
+use cdpr::trajectory::Plane;
 use cdpr::workspace::Feasibility;
 use cdpr::{CableKind, CableModel, Motion, Sense};
 
@@ -31,4 +32,12 @@ fn every_name_parses_back_to_its_variant() {
     round_trip!(Feasibility, ["feasible", "infeasible", "no_geometry", "solver_failed"]);
     round_trip!(Design, ["conventional", "reflective"]);
     round_trip!(Loss, ["linear", "huber", "soft_l1"]);
+    round_trip!(Plane, ["xy", "xz", "yz"]);
+}
+
+#[test]
+fn only_plane_names_ignore_ascii_case() {
+    assert_eq!(Plane::from_name("Xz"), Some(Plane::XZ));
+    assert_eq!(Sense::from_name("CW"), None);
+    assert_eq!(Method::from_name("Exact"), None);
 }
