@@ -53,8 +53,8 @@ fn the_rigid_plant_is_robot_simulate_with_the_same_tensions() {
         let mut command = Command::new(DriveMode::Tension, n);
         let mut worst: f64 = 0.0;
         for k in 0..40 {
-            for i in 0..n {
-                command.values[i] = statics[i] * (1.0 + 0.05 * ((k * (i + 1)) as f64 * 0.7).sin());
+            for (i, (value, t)) in command.values.iter_mut().zip(&statics).enumerate() {
+                *value = t * (1.0 + 0.05 * ((k * (i + 1)) as f64 * 0.7).sin());
             }
             plant.step(&command, dt).unwrap();
             let tensions: Vec<f64> = command
@@ -70,8 +70,8 @@ fn the_rigid_plant_is_robot_simulate_with_the_same_tensions() {
                 .unwrap();
             q.copy_from_slice(&out_q[dof..]);
             v.copy_from_slice(&out_v[dof..]);
-            for i in 0..dof {
-                worst = worst.max((plant.state().pose[i] - q[i]).abs());
+            for (p, r) in plant.state().pose.iter().zip(&q) {
+                worst = worst.max((p - r).abs());
             }
         }
         assert!(worst <= 1e-12, "{:?}: {worst:e}", robot.name());
