@@ -8,12 +8,12 @@
 //! # Layers
 //!
 //! A module uses only modules of strictly lower layers (and itself); `tests/layers.rs` checks
-//! this table against every `crate::` reference outside the bindings (`src/python/`). Modules
-//! marked *planned* do not exist yet.
+//! this table against every `crate::` reference outside the bindings (`src/python/`).
 //!
 //! ```text
-//! 10 description, closed_loop (planned)
-//! 9  interference, control, study, plant (planned), controllers (planned), plan (planned)
+//! 11 closed_loop
+//! 10 description, controllers
+//! 9  interference, control, study, plant, plan
 //! 8  statics, dynamics, workspace, calibration, cables
 //! 7  kinematics
 //! 6  data
@@ -22,7 +22,7 @@
 //! 3  shapes, cable_properties, signals, winches
 //! 2  error
 //! 1  tensions, trajectory
-//! 0  names, splitmix (the test RNG, in tests only)
+//! 0  names, splitmix (the seeded generator of the tests and of calibration's random starts)
 //! ```
 
 pub mod cable_properties;

@@ -6,7 +6,7 @@ use std::collections::BTreeMap;
 use std::fs;
 use std::path::{Path, PathBuf};
 
-/// Layers, lowest first. Modules listed here but absent from `src/` are planned.
+/// Layers, lowest first.
 const LAYERS: &[&[&str]] = &[
     &["names", "splitmix"],
     &["tensions", "trajectory"],
@@ -17,8 +17,9 @@ const LAYERS: &[&[&str]] = &[
     &["data"],
     &["kinematics"],
     &["statics", "dynamics", "workspace", "calibration", "cables"],
-    &["interference", "control", "study", "plant", "controllers", "plan"],
-    &["description", "closed_loop"],
+    &["interference", "control", "study", "plant", "plan"],
+    &["description", "controllers"],
+    &["closed_loop"],
 ];
 
 fn layer_of(module: &str) -> Option<usize> {
