@@ -87,7 +87,43 @@ CALLS = {
     "Trajectory.reference_path": lambda **kw: trajectory().reference_path(**kw),
     "ErrorMap.__new__": lambda **kw: _core.ErrorMap(**{**error_map_args(), **kw}),
     "WorkspaceGrid.__new__": lambda **kw: _core.WorkspaceGrid(**{**grid_args(), **kw}),
+    "plan": lambda **kw: cdpr.plan(planar(), np.array([Q, Q + [0.02, 0.01]]), **{"grid": 20, **kw}),
+    "Plan.sample": lambda **kw: cdpr.plan(planar(), np.array([Q, Q + [0.02, 0.01]]), grid=20).sample(**{"rate": 100.0, **kw}),
+    "Measurement.__new__": lambda **kw: cdpr.Measurement(np.zeros(4), **kw),
+    "Encoders.__new__": lambda **kw: cdpr.Encoders(**{"counts_per_turn": 4096.0, **kw}),
+    "TensionSensors.__new__": lambda **kw: cdpr.TensionSensors(**{"noise": 0.1, **kw}),
+    "Plant.__new__": lambda **kw: cdpr.Plant(planar(), **kw),
+    "Plant.step": lambda **kw: plant().step(cdpr.Command("tension", np.full(planar().n_cables, 5.0)), **{"dt": 1e-3, **kw}),
+    "simulate_loop": lambda **kw: cdpr.simulate_loop(plant(), controller("ComputedTorque"), trajectory(), **kw),
+    "ComputedTorque.__new__": lambda **kw: controller("ComputedTorque", **kw),
+    "ComputedTorque.step": lambda **kw: controller("ComputedTorque").step(*signals(), **{"dt": 1e-3, **kw}),
+    "JointPID.__new__": lambda **kw: controller("JointPID", **kw),
+    "JointPID.step": lambda **kw: controller("JointPID").step(*signals(), **{"dt": 1e-3, **kw}),
+    "Impedance.__new__": lambda **kw: controller("Impedance", **kw),
+    "Impedance.step": lambda **kw: controller("Impedance").step(*signals(), **{"dt": 1e-3, **kw}),
+    "_time_controller_step": lambda **kw: _core._time_controller_step(
+        controller("ComputedTorque"), *signals(), **{"dt": 1e-3, "start": Q, "samples": 2, **kw}),
 }
+
+
+def plant():
+    p = cdpr.Plant(planar())
+    p.reset(Q)
+    return p
+
+
+def controller(kind, **kw):
+    gains = {"ComputedTorque": (100.0, 20.0), "JointPID": (1000.0, 0.0, 50.0), "Impedance": (1000.0, 50.0)}[kind]
+    drive = {"drive": "tension"} if kind != "JointPID" else {}
+    if kind == "JointPID":
+        gains = (1000.0, 0.0, 50.0)
+        return cdpr.controllers.JointPID(planar(), *gains, drive="torque", winches=cdpr.Winches(0.02, 1e-5), **kw)
+    return getattr(cdpr.controllers, kind)(planar(), *gains, **drive, **kw)
+
+
+def signals():
+    robot = planar()
+    return cdpr.Measurement(np.zeros(robot.n_cables)), cdpr.Reference(Q)
 
 
 def sample_args():

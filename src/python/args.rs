@@ -379,7 +379,8 @@ macro_rules! named {
 }
 
 named!(float_arg, optional_float, float -> f64:
-    tol, max_residual, margin, radius, height, mass, gravity, winch_radius, size, duration, rate);
+    tol, max_residual, margin, radius, height, mass, gravity, winch_radius, size, duration, rate, dt, time, noise,
+    counts_per_turn, control_rate, plant_rate, tracking_time);
 named!(finite_arg, optional_finite, finite -> f64: platform_radius, z);
 named!(int_arg, optional_int, int -> i64: max_iterations, substeps);
 named!(count_arg, optional_count, count -> usize: samples, failed, undefined, solver_failed);

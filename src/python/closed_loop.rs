@@ -243,8 +243,8 @@ pub(crate) fn simulate_loop(
     plant: &Bound<'_, PyPlant>,
     controller: &Bound<'_, PyAny>,
     reference: &Bound<'_, PyAny>,
-    control_rate: f64,
-    plant_rate: Option<f64>,
+    #[pyo3(from_py_with = super::args::float_arg::control_rate)] control_rate: f64,
+    #[pyo3(from_py_with = super::args::optional_float::plant_rate)] plant_rate: Option<f64>,
     disturbance: Option<&Bound<'_, PyAny>>,
     start: Option<&Bound<'_, PyAny>>,
 ) -> PyResult<ClosedLoopResult> {

@@ -267,9 +267,9 @@ impl PyComputedTorque {
         cable: &str,
         home: Option<&Bound<'_, PyAny>>,
         max_fk_misses: Option<&Bound<'_, PyAny>>,
-        tol: Option<f64>,
+        #[pyo3(from_py_with = super::args::optional_float::tol)] tol: Option<f64>,
         max_iterations: Option<&Bound<'_, PyAny>>,
-        max_residual: Option<f64>,
+        #[pyo3(from_py_with = super::args::optional_float::max_residual)] max_residual: Option<f64>,
     ) -> PyResult<PyComputedTorque> {
         let r = robot.get();
         let options = common(
@@ -295,7 +295,12 @@ impl PyComputedTorque {
     }
 
     /// One control period: the command for `measurement` and `reference`, `dt` in seconds.
-    fn step(&mut self, measurement: &Bound<'_, PyAny>, reference: &Bound<'_, PyAny>, dt: f64) -> PyResult<PyCommand> {
+    fn step(
+        &mut self,
+        measurement: &Bound<'_, PyAny>,
+        reference: &Bound<'_, PyAny>,
+        #[pyo3(from_py_with = super::args::float_arg::dt)] dt: f64,
+    ) -> PyResult<PyCommand> {
         step(&mut self.core, &mut self.buffers, measurement, reference, dt)
     }
 
@@ -377,7 +382,7 @@ impl PyJointPid {
         kd: &Bound<'_, PyAny>,
         feedforward: Option<&str>,
         anti_windup: Option<&str>,
-        tracking_time: Option<f64>,
+        #[pyo3(from_py_with = super::args::optional_float::tracking_time)] tracking_time: Option<f64>,
         output_limit: Option<&Bound<'_, PyAny>>,
         rate_limit: Option<&Bound<'_, PyAny>>,
         drive: &str,
@@ -387,9 +392,9 @@ impl PyJointPid {
         cable: &str,
         home: Option<&Bound<'_, PyAny>>,
         max_fk_misses: Option<&Bound<'_, PyAny>>,
-        tol: Option<f64>,
+        #[pyo3(from_py_with = super::args::optional_float::tol)] tol: Option<f64>,
         max_iterations: Option<&Bound<'_, PyAny>>,
-        max_residual: Option<f64>,
+        #[pyo3(from_py_with = super::args::optional_float::max_residual)] max_residual: Option<f64>,
     ) -> PyResult<PyJointPid> {
         let r = robot.get();
         let options = common(
@@ -458,7 +463,12 @@ impl PyJointPid {
     }
 
     /// One control period: the command for `measurement` and `reference`, `dt` in seconds.
-    fn step(&mut self, measurement: &Bound<'_, PyAny>, reference: &Bound<'_, PyAny>, dt: f64) -> PyResult<PyCommand> {
+    fn step(
+        &mut self,
+        measurement: &Bound<'_, PyAny>,
+        reference: &Bound<'_, PyAny>,
+        #[pyo3(from_py_with = super::args::float_arg::dt)] dt: f64,
+    ) -> PyResult<PyCommand> {
         step(&mut self.core, &mut self.buffers, measurement, reference, dt)
     }
 
@@ -540,9 +550,9 @@ impl PyImpedance {
         cable: &str,
         home: Option<&Bound<'_, PyAny>>,
         max_fk_misses: Option<&Bound<'_, PyAny>>,
-        tol: Option<f64>,
+        #[pyo3(from_py_with = super::args::optional_float::tol)] tol: Option<f64>,
         max_iterations: Option<&Bound<'_, PyAny>>,
-        max_residual: Option<f64>,
+        #[pyo3(from_py_with = super::args::optional_float::max_residual)] max_residual: Option<f64>,
     ) -> PyResult<PyImpedance> {
         let r = robot.get();
         let options = common(
@@ -578,7 +588,12 @@ impl PyImpedance {
     }
 
     /// One control period: the command for `measurement` and `reference`, `dt` in seconds.
-    fn step(&mut self, measurement: &Bound<'_, PyAny>, reference: &Bound<'_, PyAny>, dt: f64) -> PyResult<PyCommand> {
+    fn step(
+        &mut self,
+        measurement: &Bound<'_, PyAny>,
+        reference: &Bound<'_, PyAny>,
+        #[pyo3(from_py_with = super::args::float_arg::dt)] dt: f64,
+    ) -> PyResult<PyCommand> {
         step(&mut self.core, &mut self.buffers, measurement, reference, dt)
     }
 
@@ -788,9 +803,9 @@ pub(crate) fn _time_controller_step<'py>(
     controller: &Bound<'py, PyAny>,
     measurement: &Bound<'py, PyAny>,
     reference: &Bound<'py, PyAny>,
-    dt: f64,
+    #[pyo3(from_py_with = super::args::float_arg::dt)] dt: f64,
     start: &Bound<'py, PyAny>,
-    samples: usize,
+    #[pyo3(from_py_with = super::args::count_arg::samples)] samples: usize,
 ) -> PyResult<Bound<'py, PyArray1<f64>>> {
     if !(1..=1_000_000).contains(&samples) {
         return Err(InvalidInputError::new_err(format!(

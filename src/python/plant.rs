@@ -232,7 +232,10 @@ pub struct PyEncoders {
 impl PyEncoders {
     #[new]
     #[pyo3(signature = (counts_per_turn, *, noise=0.0))]
-    fn new(counts_per_turn: f64, noise: f64) -> PyResult<PyEncoders> {
+    fn new(
+        #[pyo3(from_py_with = super::args::float_arg::counts_per_turn)] counts_per_turn: f64,
+        #[pyo3(from_py_with = super::args::float_arg::noise)] noise: f64,
+    ) -> PyResult<PyEncoders> {
         let core = Encoders { counts_per_turn, noise };
         core.check().map_err(to_py_err)?;
         Ok(PyEncoders { core })
@@ -265,7 +268,7 @@ pub struct PyTensionSensors {
 impl PyTensionSensors {
     #[new]
     #[pyo3(signature = (noise=0.0))]
-    fn new(noise: f64) -> PyResult<PyTensionSensors> {
+    fn new(#[pyo3(from_py_with = super::args::float_arg::noise)] noise: f64) -> PyResult<PyTensionSensors> {
         let core = TensionSensors { noise };
         core.check().map_err(to_py_err)?;
         Ok(PyTensionSensors { core })
@@ -440,7 +443,12 @@ impl PyPlant {
 
     /// Advances the plant by `dt` under `command` (a Command, or an (n,) array in the drive's
     /// unit).
-    fn step(&mut self, py: Python<'_>, command: &Bound<'_, PyAny>, dt: f64) -> PyResult<()> {
+    fn step(
+        &mut self,
+        py: Python<'_>,
+        command: &Bound<'_, PyAny>,
+        #[pyo3(from_py_with = super::args::float_arg::dt)] dt: f64,
+    ) -> PyResult<()> {
         let n = self.core.n_cables();
         if let Ok(c) = command.cast::<PyCommand>() {
             let c = c.get().core();

@@ -195,7 +195,7 @@ impl PyMeasurement {
         angles: &Bound<'_, PyAny>,
         rates: Option<&Bound<'_, PyAny>>,
         tensions: Option<&Bound<'_, PyAny>>,
-        time: f64,
+        #[pyo3(from_py_with = super::args::float_arg::time)] time: f64,
     ) -> PyResult<PyMeasurement> {
         let angles = any_vector("angles", angles)?;
         let n = angles.len();
