@@ -166,32 +166,6 @@ impl ComputedTorque {
 }
 
 impl Controller for ComputedTorque {
-    fn n_cables(&self) -> usize {
-        self.core.n()
-    }
-    fn dof(&self) -> usize {
-        self.core.dof()
-    }
-    fn mode(&self) -> DriveMode {
-        self.core.mode
-    }
-
-    fn step(&mut self, measurement: &Measurement, reference: &Reference, dt: f64, command: &mut Command) -> Result<()> {
-        if self.core.begin(measurement, reference, dt, command)?.is_none() {
-            return Ok(());
-        }
-        if !self.law(reference, command) {
-            self.core.safe_stop(measurement, command);
-            return Ok(());
-        }
-        self.core.guard(measurement, command);
-        Ok(())
-    }
-
-    fn reset(&mut self, pose: &[f64]) -> Result<()> {
-        self.core.reset(pose)
-    }
-    fn estimate(&self) -> Option<&[f64]> {
-        Some(self.estimate())
-    }
+    core_accessors!();
+    task_space_step!();
 }

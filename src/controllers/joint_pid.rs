@@ -342,15 +342,7 @@ impl JointPid {
 }
 
 impl Controller for JointPid {
-    fn n_cables(&self) -> usize {
-        self.core.n()
-    }
-    fn dof(&self) -> usize {
-        self.core.dof()
-    }
-    fn mode(&self) -> DriveMode {
-        self.core.mode
-    }
+    core_accessors!();
 
     fn step(&mut self, measurement: &Measurement, reference: &Reference, dt: f64, command: &mut Command) -> Result<()> {
         if self.core.begin(measurement, reference, dt, command)?.is_none() {
@@ -371,8 +363,5 @@ impl Controller for JointPid {
         self.previous_output.fill(0.0);
         self.has_previous = false;
         Ok(())
-    }
-    fn estimate(&self) -> Option<&[f64]> {
-        Some(self.estimate())
     }
 }

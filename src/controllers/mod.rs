@@ -12,6 +12,52 @@
 //! command with a non-finite value becomes the safe stop; torques are clipped to the winch
 //! model's torque limit (flagged `saturated`). Steps allocate nothing.
 
+/// The `Controller` methods that every controller answers from its shared core: sizes, the
+/// drive mode and the pose estimate.
+macro_rules! core_accessors {
+    () => {
+        fn n_cables(&self) -> usize {
+            self.core.n()
+        }
+        fn dof(&self) -> usize {
+            self.core.dof()
+        }
+        fn mode(&self) -> DriveMode {
+            self.core.mode
+        }
+        fn estimate(&self) -> Option<&[f64]> {
+            Some(self.estimate())
+        }
+    };
+}
+
+/// `step` and `reset` of a task-space controller whose `law(reference, command)` writes the
+/// command and returns false when it cannot (then the core's safe stop takes over).
+macro_rules! task_space_step {
+    () => {
+        fn step(
+            &mut self,
+            measurement: &Measurement,
+            reference: &Reference,
+            dt: f64,
+            command: &mut Command,
+        ) -> Result<()> {
+            if self.core.begin(measurement, reference, dt, command)?.is_none() {
+                return Ok(());
+            }
+            if !self.law(reference, command) {
+                self.core.safe_stop(measurement, command);
+                return Ok(());
+            }
+            self.core.guard(measurement, command);
+            Ok(())
+        }
+        fn reset(&mut self, pose: &[f64]) -> Result<()> {
+            self.core.reset(pose)
+        }
+    };
+}
+
 pub mod base;
 pub mod computed_torque;
 pub mod impedance;
