@@ -570,8 +570,7 @@ def run(log: Any) -> "Figure":
     values = command["values"]
     for i in range(values.shape[1]):
         ax.plot(command["time"], values[:, i], lw=0.7, label=f"cable {i}")
-    mode = meta.get("mode", "")
-    unit = {"tension": "N", "torque": "N·m", "position": "rad", "velocity": "rad/s"}.get(mode, "")
+    mode, unit = meta.get("mode", ""), meta.get("unit", "")
     ax.set_ylabel(f"command: {mode} ({unit})" if unit else "command")
     ax.set_xlabel("time (s)")
     ax.legend(loc="upper right", fontsize=6, ncol=min(8, values.shape[1]))

@@ -430,6 +430,7 @@ def _log_metadata(runner, report) -> dict[str, str]:
         "rate": repr(runner.rate),
         "hardware": type(hw).__name__,
         "mode": str(getattr(hw, "mode", "")),
+        "unit": _core.Command(hw.mode, np.zeros(hw.n_cables)).unit,  # the core's unit of the mode
         "controller": type(runner.controller).__name__,
         "stop_reason": report.stop_reason,
         "steps": str(report.steps),
