@@ -79,7 +79,7 @@ def test_odrive_codec_8_nodes(benchmark):
     estimates = [can.Message(arbitration_id=cs.frame_id(i, cs.Cmd.GET_ENCODER_ESTIMATES),
                              data=cs.encode_encoder_estimates(0.1 * i, 0.2), is_extended_id=False) for i in ids]
     command = cdpr.Command("torque", np.linspace(0.1, 0.8, 8))
-    hw._heartbeat[:] = 0.0
+    hw._heartbeat[:] = [0.0] * 8  # as activate() leaves it
     benchmark.group = "ODrive adapter, 8 nodes"
 
     def step():

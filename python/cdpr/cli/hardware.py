@@ -102,7 +102,8 @@ def cmd_run(args: argparse.Namespace) -> int:
         closers.append(bus.shutdown)
         hardware = ODriveCAN(bus, args.node_ids, radius=radius, t_min=t_min, gear_ratio=args.gear_ratio,
                              firmware=args.firmware, mode=drive)
-    runner = LoopRunner(hardware, controller, reference, rate=args.rate, log=args.log, overrun=args.overrun)
+    runner = LoopRunner(hardware, controller, reference, rate=args.rate, log=args.log, overrun=args.overrun,
+                        cpu=args.cpu, priority=args.priority, spin=args.spin)
     failure = None
     try:
         report = runner.run()
@@ -182,6 +183,12 @@ def register(subparsers) -> None:
     p.add_argument("--inertia", type=_positive, default=1e-5, help="winch rotor inertia, kg·m² (1e-5)")
     p.add_argument("--realtime", action="store_true", help="pace a simulation to the wall clock")
     p.add_argument("--overrun", choices=OVERRUN_POLICIES, default="warn", help="(warn)")
+    p.add_argument("--spin", type=float, default=5e-4,
+                   help="how long before each deadline the loop stops sleeping and spins, s (5e-4)")
+    p.add_argument("--cpu", type=int, help="pin the loop to this core (default: not pinned)")
+    p.add_argument("--priority", type=int,
+                   help="run the loop under SCHED_FIFO at this priority, 1-99, where the system permits "
+                        "(root or CAP_SYS_NICE); a warning says when it does not (default: normal priority)")
     p.add_argument("--log", metavar="FILE.mcap", help="write every step to an MCAP log")
     p.add_argument("--plot", metavar="FILE", help="draw the log (needs --log and cdpr[plot])")
     p.add_argument("--interface", default="socketcan", help="python-can interface for odrive-can (socketcan)")

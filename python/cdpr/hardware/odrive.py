@@ -15,6 +15,7 @@ The conventions' sign holds: positive winch torque winds cable in and raises α.
 
 from __future__ import annotations
 
+import array
 import math
 import struct
 
@@ -47,6 +48,8 @@ _F32_4X = struct.Struct("<f4x")
 _FF = struct.Struct("<ff")
 _POS = struct.Struct("<fhh")
 _TWO_PI = 2.0 * math.pi
+_HEARTBEAT = int(cs.Cmd.HEARTBEAT)
+_isfinite = math.isfinite
 
 
 def per_cable(name: str, value, n: int, *, positive: bool = True) -> np.ndarray:
@@ -122,13 +125,22 @@ class ODriveCAN(Hardware):
         self.activate_timeout = float(activate_timeout)
         self.realtime = bool(realtime)
         self._index = {node: i for i, node in enumerate(self.node_ids)}
+        self._estimate_ids = {cs.frame_id(node, cs.Cmd.GET_ENCODER_ESTIMATES): i for i, node in enumerate(self.node_ids)}
         # turns → winch angle, and winch torque → motor torque, per cable
         self._angle_per_turn = self.directions * _TWO_PI / self.gear_ratio
         self._motor_per_winch = self.directions / self.gear_ratio
-        self._positions = np.zeros(n)  # turns
-        self._velocities = np.zeros(n)  # turns/s
-        self._fresh = np.zeros(n, dtype=bool)
-        self._heartbeat = np.full(n, -math.inf)  # loop time of each node's last heartbeat
+        # Per-node state the loop touches one element at a time: Python lists and arrays, which do
+        # that several times faster than NumPy; the estimates' NumPy views share their memory.
+        self._positions = array.array("d", bytes(8 * n))  # turns
+        self._velocities = array.array("d", bytes(8 * n))  # turns/s
+        self._position_view = np.frombuffer(self._positions)
+        self._velocity_view = np.frombuffer(self._velocities)
+        self._angles = np.zeros(n)
+        self._rates = np.zeros(n)
+        self._fresh = [False] * n  # an estimate arrived since the last read
+        self._heartbeat = [-math.inf] * n  # loop time of each node's last heartbeat
+        self._tension_torque = self.radius * self._motor_per_winch  # motor torque per newton of tension
+        self._stale = [False] * n
         self._axis_state = [cs.AxisState.UNDEFINED] * n
         self._clock = 0.0
         self._messages = self._preallocate()
@@ -158,28 +170,20 @@ class ODriveCAN(Hardware):
                        cs.encode_set_controller_mode(_CONTROL_MODE[self.mode], cs.InputMode.PASSTHROUGH))
 
     def _activate(self) -> None:
-        import time
-
         for node in self.node_ids:
             self._send(node, cs.Cmd.SET_CONTROLLER_MODE,
                        cs.encode_set_controller_mode(_CONTROL_MODE[self.mode], cs.InputMode.PASSTHROUGH))
             self._send(node, cs.Cmd.SET_AXIS_STATE, cs.encode_set_axis_state(cs.AxisState.CLOSED_LOOP_CONTROL))
-        deadline = time.monotonic() + self.activate_timeout
-        self._fresh[:] = False
-        while time.monotonic() < deadline:
-            msg = self.bus.recv(timeout=max(0.0, deadline - time.monotonic()))
-            if msg is not None:
-                self._handle(msg, checking=False)
-            if all(s == cs.AxisState.CLOSED_LOOP_CONTROL for s in self._axis_state) and self._fresh.all():
-                break
+        self._fresh[:] = self._stale
+        self._receive(self.activate_timeout, activating=True)
         missing = [node for node, s in zip(self.node_ids, self._axis_state) if s != cs.AxisState.CLOSED_LOOP_CONTROL]
         if missing:
             raise HardwareError(f"activate: nodes {missing} did not enter closed-loop control within "
                                 f"{self.activate_timeout} s")
-        if not self._fresh.all():
-            stale = [self.node_ids[i] for i in np.flatnonzero(~self._fresh)]
+        if not all(self._fresh):
+            stale = [node for node, fresh in zip(self.node_ids, self._fresh) if not fresh]
             raise HardwareError(f"activate: no encoder estimate from nodes {stale} within {self.activate_timeout} s")
-        self._heartbeat[:] = 0.0  # the loop's clock starts now
+        self._heartbeat[:] = [0.0] * self.n_cables  # the loop's clock starts now
 
     def _switch_mode(self, mode: str) -> None:
         for node in self.node_ids:
@@ -195,78 +199,99 @@ class ODriveCAN(Hardware):
     # -- the loop --------------------------------------------------------------------------
 
     def _handle(self, msg, *, checking: bool = True) -> None:
+        """A frame other than an encoder estimate: heartbeats are checked, the rest is ignored."""
         if msg.is_extended_id or msg.is_error_frame or msg.is_remote_frame:
             return
-        node, cmd = msg.arbitration_id >> 5, msg.arbitration_id & 0x1F
-        i = self._index.get(node)
-        if i is None:
+        arbitration_id = msg.arbitration_id
+        i = self._index.get(arbitration_id >> 5)
+        if i is None or arbitration_id & 0x1F != _HEARTBEAT:
             return
-        if cmd == cs.Cmd.GET_ENCODER_ESTIMATES:
-            data = msg.data
-            if len(data) != 8:
-                raise cs.ProtocolError(f"node {node}: encoder estimates: expected 8 data bytes, got {len(data)}")
-            pos, vel = _FF.unpack_from(data)
-            if not (math.isfinite(pos) and math.isfinite(vel)):
-                raise cs.ProtocolError(f"node {node}: encoder estimates are not finite")
-            self._positions[i] = pos
-            self._velocities[i] = vel
-            self._fresh[i] = True
-        elif cmd == cs.Cmd.HEARTBEAT:
-            error, state, _ = cs.decode_heartbeat(msg.data, firmware=self.firmware)
-            self._heartbeat[i] = self._clock
-            self._axis_state[i] = state
-            if error:
-                names = ", ".join(cs.axis_error_names(error, self.firmware))
-                raise HardwareError(f"node {node} (cable {i}): axis error {error:#010x} ({names})")
-            if checking and state != cs.AxisState.CLOSED_LOOP_CONTROL:
-                raise HardwareError(f"node {node} (cable {i}): the axis left closed-loop control (state {state.name})")
+        node = self.node_ids[i]
+        error, state, _ = cs.decode_heartbeat(msg.data, firmware=self.firmware)
+        self._heartbeat[i] = self._clock
+        self._axis_state[i] = state
+        if error:
+            names = ", ".join(cs.axis_error_names(error, self.firmware))
+            raise HardwareError(f"node {node} (cable {i}): axis error {error:#010x} ({names})")
+        if checking and state != cs.AxisState.CLOSED_LOOP_CONTROL:
+            raise HardwareError(f"node {node} (cable {i}): the axis left closed-loop control (state {state.name})")
 
-    def _read(self, time: float, period: float):
+    def _receive(self, timeout: float, *, activating: bool = False) -> None:
+        """Takes the bus's frames until it is drained and every node has sent an encoder estimate
+        (and, ``activating``, reports closed-loop control), or until ``timeout`` seconds have passed.
+        Encoder estimates, the loop's common frame, are decoded here; the rest go to ``_handle``."""
         import time as _wall
 
-        self._clock = time
-        deadline = _wall.monotonic() + self.estimate_timeout
-        bus = self.bus
+        recv, fresh, estimates = self.bus.recv, self._fresh, self._estimate_ids
+        positions, velocities, unpack = self._positions, self._velocities, _FF.unpack_from
+        deadline = None
         while True:
-            msg = bus.recv(timeout=0.0)
+            msg = recv(timeout=0.0)
             if msg is None:
-                if self._fresh.all():
-                    break
+                if all(fresh) and not (activating and any(s != cs.AxisState.CLOSED_LOOP_CONTROL
+                                                          for s in self._axis_state)):
+                    return
+                if deadline is None:
+                    deadline = _wall.monotonic() + timeout
                 remaining = deadline - _wall.monotonic()
                 if remaining <= 0:
-                    break
-                msg = bus.recv(timeout=remaining)
+                    return
+                msg = recv(timeout=remaining)
                 if msg is None:
                     continue
-            self._handle(msg)
-        silent = time - self._heartbeat > self.heartbeat_timeout
-        if silent.any():
-            i = int(np.flatnonzero(silent)[0])
+            i = estimates.get(msg.arbitration_id)
+            if i is None or msg.is_extended_id or msg.is_error_frame or msg.is_remote_frame:
+                self._handle(msg, checking=not activating)
+                continue
+            data = msg.data
+            if len(data) != 8:
+                raise cs.ProtocolError(f"node {self.node_ids[i]}: encoder estimates: expected 8 data bytes, "
+                                       f"got {len(data)}")
+            pos, vel = unpack(data)
+            if not (_isfinite(pos) and _isfinite(vel)):
+                raise cs.ProtocolError(f"node {self.node_ids[i]}: encoder estimates are not finite")
+            positions[i] = pos
+            velocities[i] = vel
+            fresh[i] = True
+
+    def _read(self, time: float, period: float):
+        self._clock = time
+        self._receive(self.estimate_timeout)
+        oldest = min(self._heartbeat)
+        if time - oldest > self.heartbeat_timeout:
+            i = self._heartbeat.index(oldest)
             raise HardwareError(f"node {self.node_ids[i]} (cable {i}): no heartbeat for "
-                                f"{time - self._heartbeat[i]:.3f} s (timeout {self.heartbeat_timeout} s)")
-        if not self._fresh.all():
-            i = int(np.flatnonzero(~self._fresh)[0])
+                                f"{time - oldest:.3f} s (timeout {self.heartbeat_timeout} s)")
+        fresh = self._fresh
+        if not all(fresh):
+            i = fresh.index(False)
             raise HardwareError(f"node {self.node_ids[i]} (cable {i}): no encoder estimate within "
                                 f"{self.estimate_timeout} s")
-        self._fresh[:] = False  # an estimate counts for one read
-        return _core.Measurement(self._positions * self._angle_per_turn, rates=self._velocities * self._angle_per_turn,
-                                 time=time)
+        fresh[:] = self._stale  # an estimate counts for one read
+        scale = self._angle_per_turn
+        np.multiply(self._position_view, scale, out=self._angles)
+        np.multiply(self._velocity_view, scale, out=self._rates)
+        return _core.Measurement(self._angles, rates=self._rates, time=time)  # copies both
 
     def _write(self, time: float, period: float, command) -> None:
-        self._send_setpoints(self.mode, np.asarray(command.values, dtype=float),
-                             np.asarray(command.feedforward, dtype=float))
+        mode = self.mode
+        if mode in ("tension", "torque"):  # the feed-forward is unused: a torque frame has none
+            self._send_setpoints(mode, command.values, None)
+        else:
+            self._send_setpoints(mode, command.values, command.feedforward)
 
-    def _send_setpoints(self, mode: str, values: np.ndarray, feedforward: np.ndarray) -> None:
+    def _send_setpoints(self, mode: str, values: np.ndarray, feedforward: np.ndarray | None) -> None:
         messages = self._messages[_SETPOINT[mode]]
         send = self.bus.send
         if mode in ("tension", "torque"):
-            torque = (values * self.radius if mode == "tension" else values) * self._motor_per_winch
+            torque = values * (self._tension_torque if mode == "tension" else self._motor_per_winch)
+            pack = _F32_4X.pack_into
             for msg, tau in zip(messages, torque.tolist()):
-                _F32_4X.pack_into(msg.data, 0, tau)
+                pack(msg.data, 0, tau)
                 send(msg)
         elif mode == "position":
             turns = values / self._angle_per_turn
-            ff = np.rint(feedforward * self._motor_per_winch * 1000.0)
+            ff = np.rint(np.asarray(feedforward, dtype=float) * self._motor_per_winch * 1000.0)
             if np.abs(ff).max(initial=0.0) > 32767:
                 raise HardwareError("write: a torque feed-forward exceeds the position frame's ±32.767 N·m")
             for msg, p, f in zip(messages, turns.tolist(), ff.astype(int).tolist()):
@@ -274,12 +299,12 @@ class ODriveCAN(Hardware):
                 send(msg)
         else:
             vel = values / self._angle_per_turn
-            ff = feedforward * self._motor_per_winch
+            ff = np.asarray(feedforward, dtype=float) * self._motor_per_winch
             for msg, v, f in zip(messages, vel.tolist(), ff.tolist()):
                 _FF.pack_into(msg.data, 0, v, f)
                 send(msg)
 
     def _safe_stop(self) -> None:
-        angles = self._positions * self._angle_per_turn
+        angles = self._position_view * self._angle_per_turn
         values, feedforward = hold_values(self.mode, angles, self.radius, self.t_min)
         self._send_setpoints(self.mode, values, feedforward)
