@@ -5,7 +5,9 @@ and faults that must each end in the safe state with a clear message and a log t
 import itertools
 import json
 import math
+import os
 import time
+import warnings
 
 import numpy as np
 import pytest
@@ -233,6 +235,27 @@ def test_paced_runs_keep_their_schedule():
     assert report.period_error_max == wake.max() and report.period_error_p50 <= report.period_error_p99
 
 
+@pytest.mark.skipif(not hasattr(os, "sched_setscheduler"), reason="no POSIX scheduling API")
+def test_the_loop_runs_pinned_under_sched_fifo_and_restores_the_thread():
+    """cpu= and priority= hold during the run and are undone after it; where the system refuses
+    SCHED_FIFO (no root, no CAP_SYS_NICE) the run warns and goes on at normal priority."""
+    robot, plant, controller, traj = rigid_setup()
+    before = os.sched_getscheduler(0), os.sched_getaffinity(0)
+    seen = {}
+
+    def look():
+        seen["policy"], seen["cpus"] = os.sched_getscheduler(0), os.sched_getaffinity(0)
+
+    probe = Raising(controller, 5, hook=look)
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        report = LoopRunner(Simulated(plant), probe, traj, rate=1000.0, cpu=0, priority=1).run()
+    assert report.completed and seen["cpus"] == {0}
+    refused = [w for w in caught if "SCHED_FIFO refused" in str(w.message)]
+    assert seen["policy"] == (os.SCHED_OTHER if refused else os.SCHED_FIFO)
+    assert (os.sched_getscheduler(0), os.sched_getaffinity(0)) == before
+
+
 def test_bad_runner_arguments():
     robot, plant, controller, traj = rigid_setup()
     hw = Simulated(plant)
@@ -412,7 +435,8 @@ def test_the_command_line_runs_and_reads_its_log(tmp_path, capsys):
     from conftest import cli, one_json
 
     log = tmp_path / "run.mcap"
-    code, out, err = cli(capsys, "run", "seed_spatial", "--duration", "1", "--size", "0.05", "--log", log, "--json")
+    code, out, err = cli(capsys, "run", "seed_spatial", "--duration", "1", "--size", "0.05", "--log", log, "--json",
+                         "--cpu", "0", "--spin", "2e-4")
     assert code == 0, err
     report = one_json(out)
     assert report["stop_reason"] == "completed" and report["steps"] == 1001 and report["hardware"] == "sim"
