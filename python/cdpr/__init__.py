@@ -112,6 +112,7 @@ __all__ = [
     "planning",
     "plant",
     "runner",
+    "monte_carlo",
 ]
 
 #: Submodules imported on first attribute access (module-level ``__getattr__``, PEP 562).
@@ -123,6 +124,8 @@ _SUBMODULES = frozenset({"bench", "cables", "cli", "controllers", "design", "err
 def __getattr__(name: str):
     if name in _SUBMODULES:
         return _importlib.import_module(f"{__name__}.{name}")
+    if name == "monte_carlo":  # cdpr.design.monte_carlo, imported on first use with cdpr.design
+        return _importlib.import_module(f"{__name__}.design").monte_carlo
     raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
 
 

@@ -170,7 +170,10 @@ def cmd_simulate(args: argparse.Namespace) -> int:
 
 def cmd_study_closed_loop(args: argparse.Namespace) -> int:
     from ..plant import closed_loop_study, format_closed_loop_study
+    from .study import cmd_study_monte_carlo
 
+    if getattr(args, "monte_carlo", None) is not None:
+        return cmd_study_monte_carlo(args)
     if getattr(args, "plot", None):
         raise UsageError("--plot: not available with --closed-loop")
     rows = closed_loop_study(duration=args.duration)

@@ -3,6 +3,8 @@
 from __future__ import annotations
 
 import argparse
+
+import numpy as np
 from typing import Any, List, Tuple
 
 from .._core import MODELS
@@ -100,6 +102,8 @@ def cmd_study(args: argparse.Namespace) -> int:
     """``cdpr study``: the seed's tracking-error study (or, with ``--cables``, the seed-residual study)."""
     from ..study import beyond_experiments, format_table, run_study, seed_experiments
 
+    if args.monte_carlo is not None:
+        raise UsageError("--monte-carlo: needs --closed-loop (a closed-loop study)")
     if args.cables:
         return cmd_study_cables(args)
     check_plot(args.plot)
@@ -130,6 +134,67 @@ def cmd_study(args: argparse.Namespace) -> int:
     return 0
 
 
+def cmd_study_monte_carlo(args: argparse.Namespace) -> int:
+    """``cdpr study --closed-loop --monte-carlo N``: the seed's spatial circle in closed loop over N
+    seeded true plants (``cdpr.design.monte_carlo``)."""
+    from .. import design, presets, trajectory
+    from ..design.runner import _local_cluster
+    from ..seed import SEED_SIZES
+
+    check_plot(args.plot)
+    robot = presets.seed_spatial(args.design)
+    reference = trajectory.circle(robot.home, SEED_SIZES[("spatial", "circle")], duration=args.duration,
+                                  rate=1000.0, motion=robot.motion)
+    cluster = client = None
+    if args.workers is not None:
+        cluster, client = _local_cluster(args.workers)
+    bar = Progress(args.monte_carlo, "Monte Carlo", "samples")
+    try:
+        table = design.monte_carlo(robot, "computed_torque", reference, samples=args.monte_carlo, seed=args.seed,
+                                   geometry_std=args.geometry_std, mass_error=args.mass_error,
+                                   counts_per_turn=args.counts_per_turn, delay=args.delay,
+                                   plant={"model": "pulley"}, client=client,
+                                   progress=lambda done, total: bar.count(done))
+    finally:
+        bar.close()
+        if client is not None:
+            client.close()
+            cluster.close()
+    if args.plot:
+        save(design.plot_monte_carlo(table, title=f"seed spatial {args.design}, circle"), args.plot)
+    errors = table["position_error_max"]
+    summary = {"median_mm": 1e3 * float(np.nanmedian(errors)), "p95_mm": 1e3 * float(np.nanpercentile(errors, 95)),
+               "max_mm": 1e3 * float(np.nanmax(errors))} if np.isfinite(errors).any() else {}
+    if args.json:
+        print_json({"robot": robot.name, "samples": args.monte_carlo, "seed": args.seed,
+                    "geometry_std": args.geometry_std, "mass_error": args.mass_error, "position_error_max": summary,
+                    "rows": [{name: row[name].item() if hasattr(row[name], "item") else row[name]
+                              for name in table.dtype.names} for row in table]})
+    else:
+        print(f"{robot.name}: point-model computed torque on {args.monte_carlo} true pulley plants (circle, "
+              f"{num(args.duration)} s; anchors ± {num(1e3 * args.geometry_std)} mm, mass ± {num(100 * args.mass_error)} %)")
+        print(design.format_sweep(table, False))
+        if summary:
+            print(f"position error max: median {summary['median_mm']:.4g} mm, 95th percentile "
+                  f"{summary['p95_mm']:.4g} mm, worst {summary['max_mm']:.4g} mm")
+    return 1 if any(table["error"]) else 0
+
+
+def monte_carlo_arguments(p: argparse.ArgumentParser) -> None:
+    """The options of ``cdpr study --closed-loop --monte-carlo N``."""
+    g = p.add_argument_group("closed-loop Monte Carlo (with --closed-loop)")
+    g.add_argument("--monte-carlo", type=int, metavar="N", help="instead: N seeded true plants about the seed's "
+                   "spatial robot, the circle in closed loop")
+    g.add_argument("--design", default="reflective", choices=("conventional", "reflective"),
+                   help="the seed robot's design (reflective)")
+    g.add_argument("--geometry-std", type=float, default=1e-3, help="anchor-coordinate error std in m (0.001)")
+    g.add_argument("--mass-error", type=float, default=0.1, help="relative mass std (0.1)")
+    g.add_argument("--counts-per-turn", type=int, nargs="+", help="encoder resolutions drawn from (exact)")
+    g.add_argument("--delay", type=int, nargs="+", default=[0], help="delays in control periods drawn from (0)")
+    g.add_argument("--seed", type=int, default=0, help="the study's seed (0)")
+    g.add_argument("--workers", type=int, metavar="N", help="run on a local Dask cluster of N workers")
+
+
 def register(subparsers) -> None:
     """Adds ``errormap``, ``study``."""
     p = subparsers.add_parser("errormap", help="static positioning error of a point-model controller over the workspace")
@@ -147,6 +212,7 @@ def register(subparsers) -> None:
                    help="instead: sweep the cables' EA and fit the seed's measured maxima (elastic cables)")
     p.add_argument("--duration", type=float, default=10.0, help="seconds per trajectory (10)")
     p.add_argument("--rate", type=float, default=100.0, help="samples per second (100)")
+    monte_carlo_arguments(p)
     plot_argument(p, "the error against time")
     json_argument(p)
     p.set_defaults(run=cmd_study)

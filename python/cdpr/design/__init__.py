@@ -19,6 +19,10 @@ With ``client=None`` the sweep runs in this process (the core's batch calls rele
 run on all cores; ``threads=`` runs several designs at once). With a ``dask.distributed.Client`` the rows and the
 builder (or the robots' descriptions) go to the cluster, never closures over local state.
 
+Closed-loop Monte Carlo studies run on the same runner: :func:`monte_carlo` draws seeded true
+plants about a nominal robot (:class:`Uncertainty`), and the :class:`ClosedLoop` metric drives
+each with a controller built on the nominal robot (docs/closed_loop.md, "Monte Carlo").
+
 The command ``cdpr sweep SPEC.toml`` is :func:`add_arguments` and :func:`run`; the spec file
 format is in docs/sweeps.md and :func:`load_spec`.
 """
@@ -29,6 +33,8 @@ from .cli import add_arguments, main, run
 from .designs import TARGETS, Designs, PathBuilder, RobotList, grid, latin_hypercube, random_samples
 from .metrics import METRICS, ConditionNumber, Custom, ErrorMapMetric, FeasibleWorkspace, Metric, TrajectoryTensions
 from .metrics import InterferenceFreeWorkspace
+from .uncertainty import (CLOSED_LOOP_COLUMNS, ClosedLoop, ControllerFactory, Sample, TrueRobot, Uncertainty,
+                          monte_carlo, monte_carlo_designs, plot_monte_carlo)
 from .plots import UNITS, plot_sweep
 from .runner import DISTRIBUTED_HINT, evaluate_chunk, evaluate_design, sweep
 from .spec import PRESETS, Spec, load_spec
@@ -37,6 +43,7 @@ from .table import format_sweep, tables_equal, to_frame, write_csv
 __all__ = [
     "Designs", "PathBuilder", "RobotList", "Metric", "FeasibleWorkspace", "TrajectoryTensions", "ErrorMapMetric",
     "ConditionNumber", "Custom", "sweep", "to_frame", "write_csv", "plot_sweep", "load_spec", "Spec",
-    "add_arguments", "run", "InterferenceFreeWorkspace",
+    "add_arguments", "run", "InterferenceFreeWorkspace", "monte_carlo", "monte_carlo_designs", "Uncertainty",
+    "ClosedLoop", "ControllerFactory", "TrueRobot", "Sample", "plot_monte_carlo", "CLOSED_LOOP_COLUMNS",
 ]
 

@@ -11,7 +11,8 @@ import numpy as np
 #: for planar robots: see ``unit_of``.
 UNITS = {"error_max": (1e3, "mm"), "error_mean": (1e3, "mm"), "tension_min": (1, "N"), "tension_max": (1, "N"),
          "feasible_fraction": (100, "%"), "tension_feasible": (100, "%"),
-         "feasible_volume": (1, "m³")}
+         "feasible_volume": (1, "m³"), "position_error_max": (1e3, "mm"), "position_error_rms": (1e3, "mm"),
+         "orientation_error_max": (1e3, "mrad"), "geometry_rms": (1e3, "mm")}
 
 
 def unit_of(column: str, planar: Optional[bool] = None):
