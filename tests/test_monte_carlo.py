@@ -213,3 +213,26 @@ def test_top_level_name_and_plot(tmp_path):
     fig = D.plot_monte_carlo(table, filename=str(path), title="planar")
     assert path.stat().st_size > 0
     assert "3 samples" in fig.texts[0].get_text()
+
+
+def cli(*args):
+    return subprocess.run([sys.executable, "-m", "cdpr", "study", *args], capture_output=True, text=True, timeout=300)
+
+
+def test_command_line_runs_the_seed_study_over_samples(tmp_path):
+    out = cli("--closed-loop", "--monte-carlo", "2", "--duration", "2", "--geometry-std", "0", "--mass-error", "0",
+              "--delay", "0", "1", "--seed", "3", "--json", "--plot", str(tmp_path / "mc.png"))
+    assert out.returncode == 0, out.stderr
+    rows = json.loads(out.stdout)["rows"]
+    assert [row["design"] for row in rows] == [0, 1]
+    robot = presets.seed_spatial("reflective")
+    reference = trajectory.circle(robot.home, 0.15, duration=2.0, rate=1000.0, motion=robot.motion)
+    for row in rows:
+        expected = cdpr.plant.closed_loop_run(robot, reference, delay=int(row["delay"]))
+        assert row["position_error_max"] == expected.position_error_max
+        assert row["infeasible_steps"] == expected.infeasible_steps
+    assert (tmp_path / "mc.png").stat().st_size > 0
+    refused = cli("--monte-carlo", "2")
+    assert refused.returncode == 2 and "--monte-carlo: needs --closed-loop" in refused.stderr
+    refused = cli("--closed-loop", "--monte-carlo", "0")
+    assert refused.returncode != 0 and "samples" in refused.stderr
