@@ -88,3 +88,47 @@ def test_rigid_limit_is_the_requested_stiffness():
         target = np.linalg.solve(stiffness(5e3), 0.1 * WRENCH)
         shares.append(np.abs(state.pose - HOME - target).max() / np.abs(target).max())
     assert shares[1] < 0.3 * shares[0]
+
+
+AWAY = HOME + np.array([0.2, -0.1, 0.15, 0.05, -0.03, 0.1])
+
+
+@pytest.mark.parametrize("cable", ["rigid", "elastic"])
+@pytest.mark.parametrize("make", ["computed_torque", "joint_pid", "impedance"])
+def test_estimates_agree_with_the_plant_at_a_reset_away_from_home(cable, make):
+    robot = elastic_robot(2e4, 0.0)
+    winches = cdpr.Winches(robot.winch_radius, 1e-2)
+    drive = "tension" if cable == "rigid" else "torque"
+    if make == "joint_pid" and cable == "rigid":
+        pytest.skip("JointPID commands torques or angles")
+    options = dict(drive=drive, cable=cable) | ({} if cable == "rigid" else dict(winches=winches))
+    n = robot.n_cables
+    controller = {
+        "computed_torque": lambda: cdpr.ComputedTorque(robot, [100.0] * 6, [20.0] * 6, **options),
+        "joint_pid": lambda: cdpr.JointPID(robot, [1e3] * n, [0.0] * n, [50.0] * n, **options),
+        "impedance": lambda: cdpr.Impedance(robot, 1e3, 100.0, **options),
+    }[make]()
+    plant = cdpr.Plant(robot, **({} if cable == "rigid" else dict(cable="elastic", drive="torque", winches=winches)))
+    for pose in (HOME, AWAY):
+        plant.reset(pose)
+        controller.reset(pose)
+        command = controller.step(plant.measure(), cdpr.Reference(pose), 1e-3)
+        assert command.fk_converged
+        np.testing.assert_allclose(controller.estimate, plant.state.pose, rtol=0, atol=1e-9)
+
+
+def test_elastic_reset_keeps_the_winch_zero_at_home():
+    # The winches pay out unstrained cable: L0,0 = L0 + r·α is the same machine for every reset
+    # pose, the unstrained lengths at home; α is −(L0 − L0_home)/r (the rigid α = −(l − l_home)/r
+    # with l → L0).
+    robot = elastic_robot(2e4, 0.0)
+    r = robot.winch_radius
+    plant = cdpr.Plant(robot, cable="elastic", drive="torque", winches=cdpr.Winches(r, 1e-2))
+    home_lengths = robot.unstrained_lengths(HOME, cable="elastic").lengths
+    for pose in (HOME, AWAY):
+        plant.reset(pose)
+        s = plant.state
+        np.testing.assert_allclose(s.unstrained_lengths + r * s.angles, home_lengths, rtol=0, atol=1e-12)
+        at_pose = robot.unstrained_lengths(pose, cable="elastic").lengths
+        np.testing.assert_allclose(s.unstrained_lengths, at_pose, rtol=0, atol=1e-12)
+    assert np.abs(s.angles - (-(s.lengths - robot.inverse_kinematics(HOME).lengths) / r)).max() > 1e-4

@@ -1432,7 +1432,8 @@ class Plant:
         """Puts the platform at ``pose`` moving at ``velocity`` (default 0); time 0, noise
         re-seeded. Elastic cables are taut at the static tensions of the robot's tension
         distribution (method "exact"; an infeasible pose raises): L0 = ``unstrained_lengths``,
-        the winches at α = −(l − l_home)/r and L0,0 = L0 + r·α; given ``angles`` move the winches
+        the winches at α = −(L0 − L0_home)/r (L0_home: those lengths at home) so L0,0 = L0 + r·α =
+        L0_home for any reset pose; given ``angles`` move the winches
         from there. Rigid cables: α = (L0,0 − l)/r, L0,0 = l_home, or l + r·angles. Elastic: also
         computes the largest stable RK4 step (``stable_step``) and raises ``InvalidInputError``
         for a plant step beyond it."""

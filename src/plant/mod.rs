@@ -11,8 +11,9 @@
 //! l_home the lengths at the robot's home, or at the reset pose without one), or L0,0 = l + r·α for
 //! given angles. With elastic cables the cables are taut at the static tensions of the robot's
 //! tension distribution (method "exact"): L0 = the robot's `unstrained_lengths` at the pose, the
-//! default angles are α = −(l − l_home)/r, and L0,0 = L0 + r·α. Given angles then move the winches
-//! from there (L0 = L0,0 − r·α_given). The rates are α̇ = −l̇/r, so no cable stretches at reset.
+//! default angles are α = −(L0 − L0_home)/r (L0_home those lengths at home: the winches pay out
+//! unstrained cable), so L0,0 = L0 + r·α = L0_home for every reset pose. Given angles then move
+//! the winches from there (L0 = L0,0 − r·α_given). The rates are α̇ = −l̇/r, so no cable stretches at reset.
 // `!(x > 0.0)` is meant: it holds for NaN too.
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 
@@ -265,12 +266,27 @@ impl Plant {
         let l_home = self.scratch.data.lengths.clone();
         lengths_and_rates(&self.model, &mut self.scratch, &self.y)?;
         let r = self.model.radius.clone();
-        let default_angles: Vec<f64> = (0..n).map(|i| -(self.scratch.lengths[i] - l_home[i]) / r[i]).collect();
-        let alpha = angles.map(|a| a.to_vec()).unwrap_or_else(|| default_angles.clone());
-
         let mut ws = CableWorkspace::new(&robot);
         let kind = self.model.spec.cable;
+        // The winches pay out unstrained cable: elastic angles count it from the unstrained
+        // lengths that hold home at its static tensions, α = −(L0 − L0_home)/r, so that
+        // L0,0 = L0_home whatever the reset pose (rigid cables: L0 = l).
+        let zero_lengths = if self.model.elastic {
+            let report = robot.unstrained_lengths_mut(&home, kind, model, Method::Exact, None, &mut ws)?;
+            if !report.feasible {
+                return Err(CdprError::invalid(
+                    "pose",
+                    "no feasible tensions hold the platform at home, so the winch angles have no zero",
+                ));
+            }
+            ws.unstrained.clone()
+        } else {
+            l_home
+        };
         let report = robot.unstrained_lengths_mut(pose, kind, model, Method::Exact, None, &mut ws)?;
+        let reset_lengths = if self.model.elastic { &ws.unstrained } else { &self.scratch.lengths };
+        let default_angles: Vec<f64> = (0..n).map(|i| -(reset_lengths[i] - zero_lengths[i]) / r[i]).collect();
+        let alpha = angles.map(|a| a.to_vec()).unwrap_or_else(|| default_angles.clone());
         if !report.feasible {
             return Err(CdprError::invalid(
                 "pose",
