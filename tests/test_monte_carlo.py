@@ -178,6 +178,7 @@ def test_progress_and_a_failing_sample_are_reported():
     (dict(mass_error=1e400), "mass_error"),
     (dict(ea=(2e4, 1e4)), "ea"),
     (dict(ea=0.0), "ea"),
+    (dict(ea=1e4), "ea: the elastic plant needs winches"),
     (dict(counts_per_turn=0), "counts_per_turn"),
     (dict(counts_per_turn=10**400), "counts_per_turn"),
     (dict(delay=-1), "delay"),

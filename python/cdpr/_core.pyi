@@ -1709,7 +1709,8 @@ class JointPID:
 class Impedance:
     """Task-space impedance: w = required_wrench(q̂, q̇̂, q̈_ref) + K·(q_ref − q̂) + D·(q̇_ref − q̇̂),
     with the exact tensions nearest ``pretension`` (the internal-force level, from the null space
-    of the structure matrix); realised at the estimate, so the platform's stiffness is K.
+    of the structure matrix); realised at the estimate, so the platform's stiffness is K (rigid
+    cables; elastic cables: K in series with theirs, docs/closed_loop.md).
     ``stiffness`` and ``damping``: a scalar, a diagonal (dof,) or a (dof, dof) matrix."""
 
     def __new__(

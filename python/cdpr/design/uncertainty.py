@@ -324,6 +324,9 @@ def monte_carlo_designs(robot: Robot, uncertainty: Uncertainty, *, samples: int,
     drawn = sorted({"delay", "encoders", "seed"} & set(plant or {}))
     if drawn:
         raise InvalidInputError(f"plant: {drawn} are set per sample: give delay=, counts_per_turn= and seed= instead")
+    if uncertainty.ea is not None and not (plant or {}).get("winches"):
+        raise InvalidInputError("ea: the elastic plant needs winches and a drive, e.g. plant={'drive': 'torque', "
+                                "'winches': {'radius': 0.03, 'inertia': 1e-2}}")
     builder = TrueRobot(robot.to_dict(), uncertainty.geometry_std, uncertainty.encoder_noise, _check_plant(plant))
     return Designs(builder, uncertainty.names(), uncertainty.draw(robot, samples, seed))
 
