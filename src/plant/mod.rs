@@ -284,7 +284,11 @@ impl Plant {
             l_home
         };
         let report = robot.unstrained_lengths_mut(pose, kind, model, Method::Exact, None, &mut ws)?;
-        let reset_lengths = if self.model.elastic { &ws.unstrained } else { &self.scratch.lengths };
+        let reset_lengths = if self.model.elastic {
+            &ws.unstrained
+        } else {
+            &self.scratch.lengths
+        };
         let default_angles: Vec<f64> = (0..n).map(|i| -(reset_lengths[i] - zero_lengths[i]) / r[i]).collect();
         let alpha = angles.map(|a| a.to_vec()).unwrap_or_else(|| default_angles.clone());
         if !report.feasible {
