@@ -12,6 +12,7 @@ on a Dask cluster.
 
 from __future__ import annotations
 
+import copy
 import math
 from dataclasses import dataclass, field
 from typing import Any, Callable, Dict, Mapping, Optional, Sequence, Tuple, Union
@@ -190,7 +191,8 @@ class TrueRobot:
     its :class:`Sample`: the nominal description with the anchor errors drawn from ``seed`` (std
     ``geometry_std``), the mass and inertia times ``mass_scale``, the cables' EA
     ``axial_stiffness``; and the plant options ``plant`` with the sample's encoders, delay and
-    sensor seed. Picklable: it holds the nominal robot's description."""
+    sensor seed. ``geometry_rms`` is the table's record of the drawn errors (they come from
+    ``seed``). Picklable: it holds the nominal robot's description."""
 
     base: dict
     geometry_std: float = 0.0
@@ -200,8 +202,6 @@ class TrueRobot:
     def __call__(self, seed: float, geometry_rms: float = 0.0, mass_scale: float = 1.0,
                  axial_stiffness: Optional[float] = None, counts_per_turn: Optional[float] = None,
                  delay: float = 0.0) -> Sample:
-        import copy
-
         description = copy.deepcopy(self.base)
         if self.geometry_std > 0:
             (frame, platform), _ = _anchor_errors(description, int(seed), self.geometry_std)
