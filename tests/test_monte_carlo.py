@@ -237,3 +237,11 @@ def test_command_line_runs_the_seed_study_over_samples(tmp_path):
     assert refused.returncode == 2 and "--monte-carlo: needs --closed-loop" in refused.stderr
     refused = cli("--closed-loop", "--monte-carlo", "0")
     assert refused.returncode != 0 and "samples" in refused.stderr
+
+
+def test_the_printed_table_gives_each_seed_whole():
+    table = D.monte_carlo(ROBOT, "computed_torque", REFERENCE, samples=2, seed=5, plant=PLANT)
+    text = D.format_sweep(table, True)
+    for row in table:
+        assert f" {int(row['seed'])} " in text
+    assert "position_error_max [mm]" in text and "orientation_error_max [mrad]" in text

@@ -60,7 +60,9 @@ def format_sweep(table: np.ndarray, planar=None) -> str:
             return f"{0.0 if abs(v) < ROUNDING * scale else v + 0.0:.6g}"
         return str(v)
 
-    cells = [[cell(v, sc) for v, sc in zip(row.tolist(), scales)] for row in table]
+    # A sample's seed is an integer: printed whole, so that it reproduces the sample.
+    cells = [[str(int(v)) if n == "seed" and isinstance(v, float) and v.is_integer() else cell(v, sc)
+              for n, v, sc in zip(names, row.tolist(), scales)] for row in table]
     widths = [max(len(h), *(len(c[j]) for c in cells)) if cells else len(h) for j, h in enumerate(headers)]
     lines = ["  ".join(h.rjust(w) for h, w in zip(headers, widths))]
     lines += ["  ".join(c.rjust(w) for c, w in zip(row, widths)) for row in cells]
