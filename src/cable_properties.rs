@@ -13,6 +13,10 @@ pub struct Cables {
     pub linear_mass: Vec<f64>,
     /// Cable diameter (m, default 0): used by the interference checks only.
     pub diameter: Vec<f64>,
+    /// Out-of-plane layer (m, default 0) of a planar robot's cable: the z at which its span
+    /// runs, for the cable–cable check only (crossed cables of a planar robot pass each other
+    /// in different layers). Must be 0 for a spatial robot.
+    pub layer: Vec<f64>,
     /// Damping η of the elastic cable (N·s, default 0): T = (EA·ε·L0 + η·(l̇ − L̇0))/L0 in the plant.
     pub damping: Vec<f64>,
 }
@@ -24,15 +28,19 @@ impl Cables {
             axial_stiffness: vec![axial_stiffness; n],
             linear_mass: vec![linear_mass; n],
             diameter: vec![0.0; n],
+            layer: vec![0.0; n],
             damping: vec![0.0; n],
         }
     }
 
-    pub(crate) fn validate(&self, n: usize) -> Result<()> {
+    /// Checks the lengths and ranges; `planar`: the robot's motion is planar (a layer is
+    /// allowed only there).
+    pub(crate) fn validate(&self, n: usize, planar: bool) -> Result<()> {
         for (argument, values) in [
             ("cables.axial_stiffness", &self.axial_stiffness),
             ("cables.linear_mass", &self.linear_mass),
             ("cables.diameter", &self.diameter),
+            ("cables.layer", &self.layer),
             ("cables.damping", &self.damping),
         ] {
             if values.len() != n {
@@ -59,6 +67,17 @@ impl Cables {
                 i,
                 format!("must be finite and ≥ 0 (m), got {}", self.diameter[i]),
             ));
+        }
+        if let Some(i) = self.layer.iter().position(|z| !(z.is_finite() && (planar || *z == 0.0))) {
+            let reason = if planar {
+                format!("must be finite (m), got {}", self.layer[i])
+            } else {
+                format!(
+                    "must be 0 for a spatial robot (a layer is a planar robot's out-of-plane offset), got {}",
+                    self.layer[i]
+                )
+            };
+            return Err(CdprError::entry("cables.layer", i, reason));
         }
         if let Some(i) = self.damping.iter().position(|d| !(d.is_finite() && *d >= 0.0)) {
             return Err(CdprError::entry(

@@ -11,7 +11,7 @@ use std::time::Instant;
 
 use nalgebra::Vector3;
 
-use crate::error::{check_vector, CdprError, Result};
+use crate::error::{check_vector, try_filled, CdprError, Result};
 use crate::plant::Plant;
 use crate::pose::{rotation_matrix, wrap_angle};
 use crate::signals::{Command, Controller, Measurement, Reference};
@@ -318,22 +318,22 @@ pub fn simulate_loop<C: Controller + ?Sized>(
         samples,
         dof,
         n,
-        time: vec![0.0; samples],
-        poses: vec![0.0; samples * dof],
-        estimates: vec![f64::NAN; samples * dof],
-        references: vec![0.0; samples * dof],
-        tensions: vec![0.0; samples * n],
-        unstrained_lengths: vec![0.0; samples * n],
-        commands: vec![0.0; samples * n],
-        torques: vec![0.0; samples * n],
-        slack: vec![false; samples * n],
-        saturated: vec![false; samples],
-        fk_missed: vec![false; samples],
-        feasible: vec![false; samples],
-        safe_stop: vec![false; samples],
-        controller_time: vec![0.0; samples],
-        position_error: vec![0.0; samples],
-        orientation_error: vec![0.0; samples],
+        time: try_filled("time", 0.0, samples)?,
+        poses: try_filled("poses", 0.0, samples.saturating_mul(dof))?,
+        estimates: try_filled("estimates", f64::NAN, samples.saturating_mul(dof))?,
+        references: try_filled("references", 0.0, samples.saturating_mul(dof))?,
+        tensions: try_filled("tensions", 0.0, samples.saturating_mul(n))?,
+        unstrained_lengths: try_filled("unstrained_lengths", 0.0, samples.saturating_mul(n))?,
+        commands: try_filled("commands", 0.0, samples.saturating_mul(n))?,
+        torques: try_filled("torques", 0.0, samples.saturating_mul(n))?,
+        slack: try_filled("slack", false, samples.saturating_mul(n))?,
+        saturated: try_filled("saturated", false, samples)?,
+        fk_missed: try_filled("fk_missed", false, samples)?,
+        feasible: try_filled("feasible", false, samples)?,
+        safe_stop: try_filled("safe_stop", false, samples)?,
+        controller_time: try_filled("controller_time", 0.0, samples)?,
+        position_error: try_filled("position_error", 0.0, samples)?,
+        orientation_error: try_filled("orientation_error", 0.0, samples)?,
         slack_events: 0,
     };
     let mut measurement: Measurement = plant.new_measurement();

@@ -24,7 +24,9 @@
 //! - `winch_radius` (default: none), `home` (dof numbers; default: none), `name` (a string).
 //! - `cables`: a table with `axial_stiffness` (EA, newtons; `inf` for inextensible) and
 //!   `linear_mass` (ρ, kg/m; default 0), each a number or a list of one per cable. Default:
-//!   none (rigid, massless cables). `diameter` (m, default 0; interference only) and `damping`
+//!   none (rigid, massless cables). `diameter` (m, default 0; interference only), `layer`
+//!   (m, default 0; planar robots only: the z at which the cable runs, for the cable–cable
+//!   check, so that crossed cables in different layers pass each other) and `damping`
 //!   (η, N·s, default 0; the elastic plant's), too.
 //! - `platform_body`: a table, `kind = "box"` with `size` and `centre` (and `rotation`), or
 //!   `kind = "convex_hull"` with `points` (platform frame). Default: none.
@@ -95,6 +97,9 @@ pub struct CablesTable {
     /// Cable diameter (m, default 0), for the interference checks.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub diameter: Option<PerCable<f64>>,
+    /// Out-of-plane layer of a planar robot's cable (m, default 0), for the cable–cable check.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub layer: Option<PerCable<f64>>,
     /// Cable damping η (N·s, default 0), for the elastic plant.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub damping: Option<PerCable<f64>>,
@@ -691,12 +696,15 @@ impl RobotFile {
             per_cable("cables.linear_mass", linear_mass.len())?;
             let diameter = table.diameter.as_ref().map_or_else(|| vec![0.0; n], |d| d.expand(n));
             per_cable("cables.diameter", diameter.len())?;
+            let layer = table.layer.as_ref().map_or_else(|| vec![0.0; n], |z| z.expand(n));
+            per_cable("cables.layer", layer.len())?;
             let damping = table.damping.as_ref().map_or_else(|| vec![0.0; n], |d| d.expand(n));
             per_cable("cables.damping", damping.len())?;
             spec.cables = Some(crate::cable_properties::Cables {
                 axial_stiffness,
                 linear_mass,
                 diameter,
+                layer,
                 damping,
             });
         }
@@ -968,6 +976,7 @@ impl Robot {
                     .iter()
                     .any(|&d| d != 0.0)
                     .then(|| PerCable::Each(c.diameter.clone())),
+                layer: c.layer.iter().any(|&z| z != 0.0).then(|| PerCable::Each(c.layer.clone())),
                 damping: c
                     .damping
                     .iter()

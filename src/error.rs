@@ -189,6 +189,17 @@ pub(crate) fn check_result(argument: &'static str, values: &[f64]) -> Result<()>
     }
 }
 
+/// `vec![value; n]`, or [`CdprError::OutOfMemory`] naming `what` when the memory is not
+/// there (a batch result too large for the machine must not abort the process).
+pub fn try_filled<T: Clone>(what: &'static str, value: T, n: usize) -> Result<Vec<T>> {
+    let bytes = n.saturating_mul(std::mem::size_of::<T>());
+    let mut v = Vec::new();
+    v.try_reserve_exact(n)
+        .map_err(|_| CdprError::OutOfMemory { what, bytes })?;
+    v.resize(n, value);
+    Ok(v)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

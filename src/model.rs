@@ -442,7 +442,7 @@ impl Robot {
             }
         }
         if let Some(cables) = &spec.cables {
-            cables.validate(n)?;
+            cables.validate(n, spec.motion.is_planar())?;
         }
         let body = spec
             .platform_body

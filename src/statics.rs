@@ -4,7 +4,7 @@
 use rayon::prelude::*;
 
 use crate::data::Data;
-use crate::error::{check_rows, check_vector, CdprError, Result};
+use crate::error::{check_rows, check_vector, try_filled, CdprError, Result};
 use crate::kinematics::CableModel;
 use crate::model::Robot;
 use crate::tensions::{distribute, Method, TensionReport};
@@ -88,10 +88,10 @@ impl Robot {
             }
         }
         let mut batch = TensionBatch {
-            tensions: vec![0.0; count * n],
-            feasible: vec![false; count],
-            iterations: vec![0; count],
-            residual: vec![0.0; count],
+            tensions: try_filled("tensions", 0.0, count.saturating_mul(n))?,
+            feasible: try_filled("feasible", false, count)?,
+            iterations: try_filled("iterations", 0, count)?,
+            residual: try_filled("residual", 0.0, count)?,
         };
         let zeros = vec![0.0; dof];
         batch

@@ -323,6 +323,7 @@ fn cables_in_robot_files_round_trip_and_are_checked() {
         axial_stiffness: vec![1.0e5, 2.0e5, 3.1e5, f64::INFINITY, 1.0e5, 1.0e5, 0.1 + 0.2, 7.0],
         linear_mass: vec![0.0025, 0.0, 0.1, 0.2, 0.3, 1.0 / 3.0, 0.0, 0.0],
         diameter: vec![0.0; 8],
+        layer: vec![0.0; 8],
         damping: vec![0.0; 8],
     });
     let robot = Robot::new(spec).unwrap();

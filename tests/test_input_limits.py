@@ -27,6 +27,18 @@ PRELUDE = textwrap.dedent('''
             assert str(exc), type(exc)
             return exc
         raise AssertionError(f"no exception: {result!r}"[:300])
+
+    def fill_memory():
+        """Ballast that leaves about 2 MB under the RLIMIT_AS: less than any batch result."""
+        ballast = []
+        for size in (16 * 2**20, 2**20):
+            try:
+                while True:
+                    ballast.append(bytearray(size))
+            except MemoryError:
+                pass
+        del ballast[-2:]
+        return ballast
 ''')
 
 
@@ -417,16 +429,45 @@ def test_batch_results_that_do_not_fit_are_memory_errors():
         r.clearance(small); r.interference_free(small); r.wrench_feasible(small)  # the thread pool
         poses = np.zeros((30_000_000, 2))
         poses[:, 1] = 0.3
-        ballast = []
-        for size in (16 * 2**20, 2**20):
-            try:
-                while True:
-                    ballast.append(bytearray(size))
-            except MemoryError:
-                pass
-        del ballast[-2:]  # 2 MB to run the calls in, less than any of their results
+        ballast = fill_memory()
         for call in (r.clearance, r.interference_free, r.wrench_feasible, r._wrench_feasibility, r.cable_lengths):
             exc = expect(MemoryError, call, poses)
             assert "PyObject pointer is null" not in str(exc)
         del ballast
+    ''', memory_mb=1024, timeout=120)
+
+
+def test_simulation_tension_and_path_results_that_do_not_fit_are_memory_errors():
+    child('''
+        r = presets.seed_planar()
+        count = 10_000_000
+        time = np.arange(count) * 1e-3
+        tensions = np.full((count, 2), 1.0)
+        poses = np.zeros((count, 2))
+        poses[:, 1] = 0.3
+        s = np.linspace(0.0, 1.0, count)
+        path = cdpr.plan(r, [[0.0, 0.2], [0.0, 0.4]], grid=50).path
+        calls = ((r.simulate, (r.home, np.zeros(2), time, tensions)), (r.tensions, (poses,)), (path.evaluate, (s,)))
+        for call, args in calls:  # each works on a few samples (and the thread pool exists)
+            call(*(a[:3] if isinstance(a, np.ndarray) and len(a) == count else a for a in args))
+        ballast = fill_memory()
+        for call, args in calls:
+            expect(MemoryError, call, *args)
+        del ballast
+        assert r.simulate(r.home, np.zeros(2), time[:5], tensions[:5]).poses.shape == (5, 2)
+    ''', memory_mb=1024, timeout=120)
+
+
+def test_a_closed_loop_whose_record_does_not_fit_is_a_memory_error():
+    child('''
+        class Hold:
+            mode = "tension"
+            def step(self, measurement, reference, dt):
+                return np.full(2, 1.0)
+        r = presets.seed_planar()
+        # 999 s at 10 kHz: 10^7 control instants, about 1.5 GB of record, under a 1 GB limit.
+        reference = cdpr.trajectory.circle(r.home, 0.02, duration=999.0, rate=1.0)
+        expect(MemoryError, cdpr.simulate_loop, cdpr.Plant(r), Hold(), reference, control_rate=1e4, plant_rate=1e4)
+        short = cdpr.trajectory.circle(r.home, 0.02, duration=0.1, rate=1000.0)
+        assert cdpr.simulate_loop(cdpr.Plant(r), Hold(), short).samples == 101
     ''', memory_mb=1024, timeout=120)

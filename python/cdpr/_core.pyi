@@ -104,7 +104,8 @@ MODELS: Tuple[str, ...]
 CABLES: Tuple[str, ...]
 #: Names of the calibration losses (``loss=``).
 LOSSES: Tuple[str, ...]
-#: Forward kinematics' defaults: ``tol``, ``max_iterations`` and ``max_residual`` (m).
+#: Forward kinematics' defaults: ``tol`` (relative to ``Robot.length_scale``), ``max_iterations``
+#: and ``max_residual`` (m; a robot smaller than 1 m uses 1e-3·``length_scale``).
 FK_DEFAULTS: dict[str, Any]
 #: Calibration's defaults: ``model``, ``free`` (groups), ``loss``, ``loss_scale`` (m),
 #: ``max_iterations`` and ``tol``.
@@ -352,12 +353,19 @@ class Cables:
     @property
     def damping(self) -> Union[float, _F64]:
         """Cable damping η in N·s (default 0): the elastic plant's spring–damper."""
+    @property
+    def layer(self) -> Union[float, _F64]:
+        """A planar robot's out-of-plane layer of each cable in m (default 0): the z at which
+        the cable's span runs in the cable–cable interference check, so that crossed cables in
+        different layers pass each other (in one plane, crossed cables always meet). Nonzero
+        only for a planar robot."""
     def __new__(
         cls,
         axial_stiffness: Optional[_ArrayLike] = None,
         linear_mass: Optional[_ArrayLike] = None,
         diameter: Optional[_ArrayLike] = None,
         damping: Optional[_ArrayLike] = None,
+        layer: Optional[_ArrayLike] = None,
     ) -> Cables: ...
 
 @final
@@ -506,6 +514,11 @@ class Robot:
     @property
     def is_planar(self) -> bool: ...
     @property
+    def length_scale(self) -> float:
+        """The robot's length scale L in m: the diagonal of the box that holds the frame
+        anchors (or the platform anchors, when larger). Forward kinematics' ``tol`` is relative
+        to it, and its default ``max_residual`` is 1e-3·min(L, 1 m)."""
+    @property
     def has_pulleys(self) -> bool: ...
     @property
     def frame_anchors(self) -> _F64: ...
@@ -567,9 +580,11 @@ class Robot:
         in the box that holds the spheres of radius l_i + |b_i| about the a_i. A batch of
         lengths (N, n) is solved in parallel (``guess`` then (N, dof)).
 
-        ``tol`` (default 1e-12), ``max_iterations`` (default 100) and ``max_residual``
-        (metres, default 1e-3: a 1 mm misfit, what mm-level length sensors allow) default to
-        the core's ``FkOptions``. ``converged`` is True only when the solver met its stopping
+        ``tol`` (default 1e-12, relative to the robot's ``length_scale`` L: the solver stops
+        when the residual is ≤ tol·L or the step, positions in units of L, is ≤ tol·(1 + |q̂|)),
+        ``max_iterations`` (default 100) and ``max_residual`` (metres, default 1e-3: a 1 mm
+        misfit, what mm-level length sensors allow; 1e-3·L for a robot smaller than 1 m) default
+        to the core's ``FkOptions``, so that a robot solves alike in any unit. ``converged`` is True only when the solver met its stopping
         test *and* ``residual`` ≤ ``max_residual``; pass ``max_residual=inf`` to accept any
         least-squares fit. ``out``: a float64 (dof,) array for the pose (single solve).
 

@@ -64,6 +64,9 @@ pub struct Summary {
 pub struct Interference {
     n: usize,
     radii: Vec<f64>,
+    /// Per cable, its layer as a shift along z of its span in the cable–cable check (all
+    /// zero for a robot without layers).
+    layers: Vec<nalgebra::Vector3<f64>>,
     margin: f64,
     body: Option<Body>,
     obstacles: Vec<Obstacle>,
@@ -135,9 +138,12 @@ impl Interference {
             ));
         }
         let n = robot.n_cables();
-        let radii = match &robot.spec().cables {
-            Some(c) => c.diameter.iter().map(|d| 0.5 * d).collect(),
-            None => vec![0.0; n],
+        let (radii, layers) = match &robot.spec().cables {
+            Some(c) => (
+                c.diameter.iter().map(|d| 0.5 * d).collect(),
+                c.layer.iter().map(|&z| nalgebra::Vector3::new(0.0, 0.0, z)).collect(),
+            ),
+            None => (vec![0.0; n], vec![nalgebra::Vector3::zeros(); n]),
         };
         let body = robot.platform_body().cloned();
         let uniform_radii = radii.iter().all(|r| *r == radii[0]);
@@ -145,6 +151,7 @@ impl Interference {
             n,
             uniform_radii,
             radii,
+            layers,
             margin,
             body,
             obstacles,
@@ -281,13 +288,14 @@ impl Interference {
             scratch.obstacles.clear();
             scratch.body_obstacles.clear();
         }
-        // Cable–cable.
-        for (span, (p, q)) in scratch
+        // Cable–cable, each span in its cable's layer.
+        for ((span, layer), (p, q)) in scratch
             .spans
             .iter_mut()
+            .zip(&self.layers)
             .zip(scratch.frame_exits.iter().zip(&scratch.platform_exits))
         {
-            *span = Span::new(p, q);
+            *span = Span::new(&(p + layer), &(q + layer));
         }
         if self.check_cables {
             let spans = &scratch.spans;

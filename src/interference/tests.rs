@@ -537,3 +537,94 @@ fn a_closed_mesh_is_a_solid_and_an_open_mesh_a_surface() {
     assert!(!s.free);
     assert!(scratch.obstacles.contains(&[0, 0]));
 }
+
+/// A planar 2T robot whose lower cables 0 and 1 cross at the origin (spans along y = x and
+/// y = −x) and whose upper cables 2 and 3 cross nothing, in `layer` with diameter `diameter`.
+fn layered_planar_robot(layer: [f64; 4], diameter: f64) -> Robot {
+    let mut spec = RobotSpec::point(
+        Motion::T2,
+        vec![v(-1., -1., 0.), v(1., -1., 0.), v(-1., 1., 0.), v(1., 1., 0.)],
+        vec![v(0.1, 0.1, 0.), v(-0.1, 0.1, 0.), v(-0.1, 0.2, 0.), v(0.1, 0.2, 0.)],
+    );
+    let mut cables = crate::cables::Cables::uniform(4, f64::INFINITY, 0.0);
+    cables.diameter = vec![diameter; 4];
+    cables.layer = layer.to_vec();
+    spec.cables = Some(cables);
+    Robot::new(spec).unwrap()
+}
+
+#[test]
+fn crossed_planar_cables_in_different_layers_pass_each_other() {
+    // In one plane the crossed pair meets: distance 0, it interferes at any diameter.
+    let flat = layered_planar_robot([0.0; 4], 0.0);
+    let checker = Interference::new(&flat, vec![], 0.0).unwrap();
+    let (mut data, mut scratch) = (flat.data(), checker.data());
+    let s = full(&checker, &flat, &[0., 0.], &mut data, &mut scratch);
+    assert!(!s.free);
+    assert_eq!(scratch.cable_pairs, vec![[0, 1]]);
+    assert!(scratch.distances[1] < 1e-15);
+    // Layers z = ±0.01: the spans lie in the planes z = 0.01 and z = −0.01 and their projections
+    // cross, so they are 0.02 apart (the common normal is ẑ); with 5 mm cables and a 1 mm margin
+    // the clearance is 0.02 − 0.005 − 0.001 = 0.014.
+    let robot = layered_planar_robot([0.01, -0.01, 0.0, 0.0], 0.005);
+    let checker = Interference::new(&robot, vec![], 0.001).unwrap();
+    let (mut data, mut scratch) = (robot.data(), checker.data());
+    let s = full(&checker, &robot, &[0., 0.], &mut data, &mut scratch);
+    assert!(s.free, "{s:?} {:?}", scratch.cable_pairs);
+    assert!((scratch.distances[1] - 0.02).abs() < 1e-15, "{}", scratch.distances[1]);
+    // Cable 0 (layer 0.01) and cable 2 (layer 0): in parallel planes 0.01 apart, so
+    // d² = d_xy² + 0.01², d_xy the distance of their non-crossing projections (the least of
+    // the four end-to-span distances).
+    let to_span = |p: Vector3<f64>, a: Vector3<f64>, b: Vector3<f64>| {
+        let t = ((p - a).dot(&(b - a)) / (b - a).norm_squared()).clamp(0.0, 1.0);
+        (a + (b - a) * t - p).norm()
+    };
+    let (a0, b0, a2, b2) = (v(-1., -1., 0.), v(0.1, 0.1, 0.), v(-1., 1., 0.), v(-0.1, 0.2, 0.));
+    let planar = [to_span(a0, a2, b2), to_span(b0, a2, b2), to_span(a2, a0, b0), to_span(b2, a0, b0)]
+        .into_iter()
+        .fold(f64::INFINITY, f64::min);
+    // (−0.1, 0.2) to the line y = x: 0.3/√2.
+    assert!((planar - 0.3 / 2f64.sqrt()).abs() < 1e-15);
+    assert!((scratch.distances[2] - (planar * planar + 1e-4).sqrt()).abs() < 1e-14);
+    let least = scratch.distances.iter().fold(f64::INFINITY, |m, d| m.min(*d));
+    assert!((s.clearance - (least - 0.006)).abs() < 1e-15 && s.clearance <= 0.014 + 1e-15);
+    // The same clearance from the clearance-only and free-only checks.
+    for detail in [Detail::Clearance, Detail::Free] {
+        let t = checker.check_mut(&robot, &[0., 0.], CableModel::Point, detail, &mut data, &mut scratch).unwrap();
+        assert!(t.free);
+        if detail == Detail::Clearance {
+            assert_eq!(t.clearance, s.clearance);
+        }
+    }
+    // 25 mm cables need 0.025 > 0.02: the pair interferes again, by 0.005.
+    let thick = layered_planar_robot([0.01, -0.01, 0.0, 0.0], 0.025);
+    let checker = Interference::new(&thick, vec![], 0.0).unwrap();
+    let (mut data, mut scratch) = (thick.data(), checker.data());
+    let s = full(&checker, &thick, &[0., 0.], &mut data, &mut scratch);
+    assert!(!s.free && scratch.cable_pairs.contains(&[0, 1]));
+    assert!((s.clearance - (0.02 - 0.025)).abs() < 1e-15, "{}", s.clearance);
+}
+
+#[test]
+fn layers_are_a_planar_robot_file_key() {
+    let robot = layered_planar_robot([0.01, -0.01, 0.0, 0.0], 0.005);
+    let text = robot.to_toml_string();
+    assert!(text.contains("layer"), "{text}");
+    assert_eq!(Robot::from_toml_str(&text).unwrap(), robot);
+    assert_eq!(Robot::from_json_str(&robot.to_json_string()).unwrap(), robot);
+    // One number for all cables.
+    let flat = layered_planar_robot([0.0; 4], 0.005).to_toml_string();
+    let one = Robot::from_toml_str(&flat.replace("[cables]", "[cables]\nlayer = 0.02")).unwrap();
+    assert_eq!(one.spec().cables.as_ref().unwrap().layer, vec![0.02; 4]);
+    // A wrong count, a non-finite layer and a spatial robot's layer name the field.
+    let three = flat.replace("[cables]", "[cables]\nlayer = [0.0, 0.1, 0.2]");
+    let err = Robot::from_toml_str(&three).unwrap_err().to_string();
+    assert!(err.contains("cables.layer") && err.contains("expected 4"), "{err}");
+    let nan = flat.replace("[cables]", "[cables]\nlayer = [0.0, nan, 0.0, 0.0]");
+    let err = Robot::from_toml_str(&nan).unwrap_err().to_string();
+    assert!(err.contains("cables.layer[1]") && err.contains("finite"), "{err}");
+    let mut spec = crossing_robot(None).spec().clone();
+    spec.cables.as_mut().unwrap().layer = vec![0.0, 0.01, 0.0, 0.0];
+    let err = Robot::new(spec).unwrap_err().to_string();
+    assert!(err.contains("cables.layer[1]") && err.contains("spatial"), "{err}");
+}

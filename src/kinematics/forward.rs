@@ -13,19 +13,23 @@ use crate::pose::{angular_velocity_map, expand_coordinates, wrap_pose_angles, Po
 /// Solver settings.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct FkOptions {
-    /// Stopping test. The solver stops when the residual ‖l(q) − l‖₂ is at most `tolerance`
-    /// (metres), when the Gauss–Newton step is at most `tolerance·(1 + |q|)`, or at a
-    /// first-order stationary point, ‖Jᵀr‖ ≤ tol_g·‖J‖_F·‖r‖ with tol_g = 1e-10, raised to
-    /// the rounding floor of the lengths when that is larger (the least-squares minimum when
-    /// n > dof, to working precision). Default 1e-12.
+    /// Stopping test, relative to the robot's length scale L ([`Robot::length_scale`]). The
+    /// solver stops when the residual ‖l(q) − l‖₂ is at most `tolerance·L`, when the
+    /// Gauss–Newton step is at most `tolerance·(1 + |q̂|)` with positions measured in units of
+    /// L (q̂ = (p/L, φ): angles are already dimensionless), or at a first-order stationary
+    /// point, ‖Jᵀr‖ ≤ tol_g·‖J‖_F·‖r‖ (J with respect to q̂) with tol_g = 1e-10, raised to the rounding floor of the
+    /// lengths when that is larger (the least-squares minimum when n > dof, to working
+    /// precision). A robot scaled by any factor therefore stops at the same iterate. Default 1e-12.
     pub tolerance: f64,
     /// Bound on the Gauss–Newton iterations (each one Jacobian). Default 100.
     pub max_iterations: usize,
     /// Largest residual ‖l(q) − l‖₂ (metres) that still counts as converged. Default 1e-3:
-    /// a controller whose length sensors resolve millimetres accepts a 1 mm residual.
-    /// Lengths that no pose produces within `max_residual` give `converged = false`,
-    /// whatever the solver did. `f64::INFINITY` accepts any least-squares fit (as the
-    /// tracking-error study does: the real robot settles at the fit, whatever its residual).
+    /// a controller whose length sensors resolve millimetres accepts a 1 mm residual;
+    /// [`Robot::fk_options`] lowers it to 1e-3·L for a robot smaller than 1 m, where 1 mm would
+    /// accept any fit. Lengths that no pose produces within `max_residual` give
+    /// `converged = false`, whatever the solver did. `f64::INFINITY` accepts any least-squares
+    /// fit (as the tracking-error study does: the real robot settles at the fit, whatever its
+    /// residual).
     pub max_residual: f64,
 }
 
@@ -34,10 +38,14 @@ impl Default for FkOptions {
         FkOptions {
             tolerance: 1e-12,
             max_iterations: 100,
-            max_residual: 1e-3,
+            max_residual: DEFAULT_MAX_RESIDUAL,
         }
     }
 }
+
+/// The default `max_residual` (metres) of a robot whose length scale is 1 m or more; it is
+/// that fraction of L for a smaller one.
+pub const DEFAULT_MAX_RESIDUAL: f64 = 1e-3;
 
 /// Convergence report; the pose itself is written to the caller's buffer.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -53,7 +61,8 @@ pub struct FkReport {
     pub residual: f64,
 }
 
-/// Levenberg–Marquardt damping, relative to the largest diagonal entry of JᵀJ: zero (pure
+/// Levenberg–Marquardt damping, relative to the largest diagonal entry of JᵀJ (J in the scaled
+/// coordinates q̂ = (p/L, φ), as every matrix of the iteration): zero (pure
 /// Gauss–Newton) until a step fails to lower the cost, then raised, and lowered again after
 /// each accepted step until it drops back to zero.
 const DAMPING_START: f64 = 1e-3;
@@ -85,6 +94,15 @@ fn gradient_tolerance(data: &Data, cost: f64) -> f64 {
 }
 
 impl Robot {
+    /// The default FK options of this robot: [`FkOptions::default`] with `max_residual`
+    /// = 1e-3·min(L, 1 m), so that a robot smaller than a metre accepts 1e-3 of its size, not 1 mm.
+    pub fn fk_options(&self) -> FkOptions {
+        FkOptions {
+            max_residual: DEFAULT_MAX_RESIDUAL * self.length_scale().min(1.0),
+            ..FkOptions::default()
+        }
+    }
+
     /// Forward kinematics: the pose whose `model` cable lengths best match `lengths`.
     ///
     /// Starts from `guess`, or from [`Robot::initial_estimate_mut`] when there is none.
@@ -168,12 +186,20 @@ impl Robot {
         let mut met = false;
         let mut iterations = 0;
         let mut trial = SVector::<f64, D>::zeros();
+        // The iteration runs in q̂ = q ⊘ unit: positions in units of the length scale, angles as
+        // they are. Every column of the Jacobian in q̂ then scales with the robot, so the
+        // damping, the regularisation and the stopping tests do not depend on the unit.
+        let length_scale = self.length_scale();
+        let coordinates = self.motion().coordinates();
+        let unit = SVector::<f64, D>::from_fn(|j, _| if coordinates[j] < 3 { length_scale } else { 1.0 });
         loop {
-            if cost.sqrt() <= options.tolerance {
+            if cost.sqrt() <= options.tolerance * length_scale {
                 met = true;
                 break;
             }
             let (normal, gradient) = self.normal_equations::<D>(data);
+            let normal = SMatrix::<f64, D, D>::from_fn(|i, j| normal[(i, j)] * unit[i] * unit[j]);
+            let gradient = gradient.component_mul(&unit);
             let jacobian_norm = normal.trace().sqrt();
             if gradient.norm() <= gradient_tolerance(data, cost) * jacobian_norm * cost.sqrt() {
                 met = true;
@@ -185,7 +211,7 @@ impl Robot {
             let scale = normal.diagonal().max().max(f64::MIN_POSITIVE);
             let gauss_newton = solve_damped(&normal, &gradient, REGULARISATION * scale);
             if let Some(step) = &gauss_newton {
-                if step.norm() <= options.tolerance * (1.0 + q.norm()) {
+                if step.norm() <= options.tolerance * (1.0 + q.component_div(&unit).norm()) {
                     met = true;
                     break;
                 }
@@ -199,7 +225,7 @@ impl Robot {
                     solve_damped(&normal, &gradient, damping * scale)
                 };
                 if let Some(step) = step {
-                    trial.copy_from(&(q + step));
+                    trial.copy_from(&(q + step.component_mul(&unit)));
                     match self.residual_at(trial.as_slice(), lengths, model, data) {
                         Ok(trial_cost) if trial_cost < cost => {
                             q.copy_from(&trial);

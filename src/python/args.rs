@@ -400,13 +400,15 @@ pub(crate) fn parse_cable(cable: &str) -> PyResult<CableKind> {
     })
 }
 
-/// FK options from the Python arguments; `None` keeps the core's default.
+/// FK options from the Python arguments; `None` keeps the core's default for `robot`
+/// ([`crate::Robot::fk_options`]).
 pub(crate) fn fk_options(
+    robot: &crate::Robot,
     tol: Option<f64>,
     max_iterations: Option<i64>,
     max_residual: Option<f64>,
 ) -> PyResult<FkOptions> {
-    let mut options = FkOptions::default();
+    let mut options = robot.fk_options();
     if let Some(tol) = tol {
         if !(tol.is_finite() && tol > 0.0) {
             return Err(InvalidInputError::new_err(format!(
@@ -467,9 +469,22 @@ pub(crate) fn make_path(shape: &str, size: f64, centre: [f64; 3], plane: &str) -
 
 /// `vec![value; n]`, or a `MemoryError` instead of aborting when the memory is not there.
 pub(crate) fn try_filled<T: Clone>(value: T, n: usize) -> PyResult<Vec<T>> {
+    let mut v = try_empty(n)?;
+    v.resize(n, value);
+    Ok(v)
+}
+
+/// `values.to_vec()`, or a `MemoryError` instead of aborting when the memory is not there.
+pub(crate) fn try_copied<T: Clone>(values: &[T]) -> PyResult<Vec<T>> {
+    let mut v = try_empty(values.len())?;
+    v.extend_from_slice(values);
+    Ok(v)
+}
+
+/// An empty vector with room for `n` entries, or a `MemoryError`.
+fn try_empty<T>(n: usize) -> PyResult<Vec<T>> {
     let mut v = Vec::new();
     v.try_reserve_exact(n)
         .map_err(|e| pyo3::exceptions::PyMemoryError::new_err(format!("{n} entries: {e}")))?;
-    v.resize(n, value);
     Ok(v)
 }

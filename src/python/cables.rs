@@ -10,7 +10,7 @@ use super::names::parse_method;
 use super::robot::PyRobot;
 use super::{to_py_err, InvalidInputError};
 /// What `__reduce__` returns: the class and its arguments.
-type Reduced<'py> = (Bound<'py, PyAny>, (Py<PyAny>, Py<PyAny>, Py<PyAny>, Py<PyAny>));
+type Reduced<'py> = (Bound<'py, PyAny>, (Py<PyAny>, Py<PyAny>, Py<PyAny>, Py<PyAny>, Py<PyAny>));
 
 use crate::cables::{CableKind, CableWorkspace, Cables, EquilibriumOptions};
 use crate::model::Robot;
@@ -29,6 +29,28 @@ fn scalar_or_list(argument: &str, obj: &Bound<'_, PyAny>) -> PyResult<(Vec<f64>,
     }
 }
 
+/// An optional scalar-or-list argument (`default` when None), each entry checked by `ok`
+/// (`rule` says what it must be).
+fn checked_values(
+    argument: &str,
+    obj: Option<&Bound<'_, PyAny>>,
+    default: f64,
+    ok: fn(f64) -> bool,
+    rule: &str,
+) -> PyResult<(Vec<f64>, bool)> {
+    let (values, scalar) = match obj.filter(|m| !m.is_none()) {
+        Some(m) => scalar_or_list(argument, m)?,
+        None => (vec![default], true),
+    };
+    match values.iter().position(|v| !ok(*v)) {
+        Some(i) => Err(InvalidInputError::new_err(format!(
+            "{argument}: must be {rule}, got {} at entry {i}",
+            values[i]
+        ))),
+        None => Ok((values, scalar)),
+    }
+}
+
 /// Cable properties: axial stiffness EA (N; inf for inextensible) and linear mass ρ (kg/m),
 /// each a number for all cables or one per cable.
 #[pyclass(module = "cdpr", name = "Cables", frozen)]
@@ -38,10 +60,12 @@ pub struct PyCables {
     linear_mass: Vec<f64>,
     diameter: Vec<f64>,
     damping: Vec<f64>,
+    layer: Vec<f64>,
     scalar_ea: bool,
     scalar_rho: bool,
     scalar_diameter: bool,
     scalar_damping: bool,
+    scalar_layer: bool,
 }
 
 impl PyCables {
@@ -63,6 +87,7 @@ impl PyCables {
             axial_stiffness: spread("axial_stiffness", &self.axial_stiffness, self.scalar_ea)?,
             linear_mass: spread("linear_mass", &self.linear_mass, self.scalar_rho)?,
             diameter: spread("diameter", &self.diameter, self.scalar_diameter)?,
+            layer: spread("layer", &self.layer, self.scalar_layer)?,
             damping: spread("damping", &self.damping, self.scalar_damping)?,
         })
     }
@@ -73,10 +98,12 @@ impl PyCables {
             linear_mass: cables.linear_mass.clone(),
             diameter: cables.diameter.clone(),
             damping: cables.damping.clone(),
+            layer: cables.layer.clone(),
             scalar_ea: false,
             scalar_rho: false,
             scalar_diameter: false,
             scalar_damping: false,
+            scalar_layer: false,
         }
     }
 }
@@ -84,62 +111,38 @@ impl PyCables {
 #[pymethods]
 impl PyCables {
     #[new]
-    #[pyo3(signature = (axial_stiffness=None, linear_mass=None, diameter=None, damping=None))]
+    #[pyo3(signature = (axial_stiffness=None, linear_mass=None, diameter=None, damping=None, layer=None))]
     fn new(
         axial_stiffness: Option<&Bound<'_, PyAny>>,
         linear_mass: Option<&Bound<'_, PyAny>>,
         diameter: Option<&Bound<'_, PyAny>>,
         damping: Option<&Bound<'_, PyAny>>,
+        layer: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<Self> {
-        let (eta, scalar_damping) = match damping.filter(|m| !m.is_none()) {
-            Some(m) => scalar_or_list("damping", m)?,
-            None => (vec![0.0], true),
-        };
-        if let Some(i) = eta.iter().position(|v| !(v.is_finite() && *v >= 0.0)) {
-            return Err(InvalidInputError::new_err(format!(
-                "damping: must be finite and ≥ 0 (N·s), got {} at entry {i}",
-                eta[i]
-            )));
-        }
-        let (ea, scalar_ea) = match axial_stiffness.filter(|m| !m.is_none()) {
-            Some(m) => scalar_or_list("axial_stiffness", m)?,
-            None => (vec![f64::INFINITY], true),
-        };
-        let (d, scalar_diameter) = match diameter.filter(|m| !m.is_none()) {
-            Some(m) => scalar_or_list("diameter", m)?,
-            None => (vec![0.0], true),
-        };
-        if let Some(i) = d.iter().position(|v| !(v.is_finite() && *v >= 0.0)) {
-            return Err(InvalidInputError::new_err(format!(
-                "diameter: must be finite and ≥ 0 (m), got {} at entry {i}",
-                d[i]
-            )));
-        }
-        let (rho, scalar_rho) = match linear_mass.filter(|m| !m.is_none()) {
-            Some(m) => scalar_or_list("linear_mass", m)?,
-            None => (vec![0.0], true),
-        };
-        if let Some(i) = ea.iter().position(|v| v.is_nan() || *v <= 0.0) {
-            return Err(InvalidInputError::new_err(format!(
-                "axial_stiffness: must be > 0 (newtons; inf for an inextensible cable), got {} at entry {i}",
-                ea[i]
-            )));
-        }
-        if let Some(i) = rho.iter().position(|v| !(v.is_finite() && *v >= 0.0)) {
-            return Err(InvalidInputError::new_err(format!(
-                "linear_mass: must be finite and ≥ 0 (kg/m), got {} at entry {i}",
-                rho[i]
-            )));
-        }
+        let non_negative = |v: f64| v.is_finite() && v >= 0.0;
+        let (eta, scalar_damping) = checked_values("damping", damping, 0.0, non_negative, "finite and ≥ 0 (N·s)")?;
+        let (ea, scalar_ea) = checked_values(
+            "axial_stiffness",
+            axial_stiffness,
+            f64::INFINITY,
+            |v| v > 0.0,
+            "> 0 (newtons; inf for an inextensible cable)",
+        )?;
+        let (d, scalar_diameter) = checked_values("diameter", diameter, 0.0, non_negative, "finite and ≥ 0 (m)")?;
+        let (rho, scalar_rho) =
+            checked_values("linear_mass", linear_mass, 0.0, non_negative, "finite and ≥ 0 (kg/m)")?;
+        let (z, scalar_layer) = checked_values("layer", layer, 0.0, f64::is_finite, "finite (m)")?;
         Ok(PyCables {
             axial_stiffness: ea,
             linear_mass: rho,
             diameter: d,
             damping: eta,
+            layer: z,
             scalar_ea,
             scalar_rho,
             scalar_diameter,
             scalar_damping,
+            scalar_layer,
         })
     }
     /// EA in newtons: a float (given as one) or an (n,) array.
@@ -162,6 +165,12 @@ impl PyCables {
     fn damping(&self, py: Python<'_>) -> PyResult<Py<PyAny>> {
         values(py, &self.damping, self.scalar_damping)
     }
+    /// A planar robot's out-of-plane layer of each cable in m (cable–cable check only): a float
+    /// (given as one) or an (n,) array.
+    #[getter]
+    fn layer(&self, py: Python<'_>) -> PyResult<Py<PyAny>> {
+        values(py, &self.layer, self.scalar_layer)
+    }
     fn __eq__(&self, other: &Bound<'_, PyAny>) -> bool {
         match other.cast::<PyCables>() {
             Ok(o) => {
@@ -174,6 +183,8 @@ impl PyCables {
                     && self.scalar_diameter == o.scalar_diameter
                     && self.damping == o.damping
                     && self.scalar_damping == o.scalar_damping
+                    && self.layer == o.layer
+                    && self.scalar_layer == o.scalar_layer
             }
             Err(_) => false,
         }
@@ -186,18 +197,19 @@ impl PyCables {
                 format!("{v:?}")
             }
         };
-        let diameter = if self.scalar_diameter && self.diameter[0] == 0.0 {
-            String::new()
-        } else {
-            format!(", diameter={}", show(&self.diameter, self.scalar_diameter))
+        // Keyword arguments left at their default (a scalar 0) are not shown.
+        let optional = |name: &str, v: &[f64], scalar: bool| {
+            if scalar && v[0] == 0.0 {
+                String::new()
+            } else {
+                format!(", {name}={}", show(v, scalar))
+            }
         };
-        let damping = if self.scalar_damping && self.damping[0] == 0.0 {
-            String::new()
-        } else {
-            format!(", damping={}", show(&self.damping, self.scalar_damping))
-        };
+        let diameter = optional("diameter", &self.diameter, self.scalar_diameter);
+        let damping = optional("damping", &self.damping, self.scalar_damping);
+        let layer = optional("layer", &self.layer, self.scalar_layer);
         format!(
-            "Cables(axial_stiffness={}, linear_mass={}{diameter}{damping})",
+            "Cables(axial_stiffness={}, linear_mass={}{diameter}{damping}{layer})",
             show(&self.axial_stiffness, self.scalar_ea),
             show(&self.linear_mass, self.scalar_rho)
         )
@@ -211,6 +223,7 @@ impl PyCables {
                 s.linear_mass(py)?,
                 s.diameter(py)?,
                 s.damping(py)?,
+                s.layer(py)?,
             ),
         ))
     }
@@ -566,7 +579,7 @@ impl PyRobot {
         let tracking = py
             .detach(|| {
                 self.with_cable_workspace(|robot, ws| {
-                    let mut out = crate::study::Tracking::with_capacity(samples, dof);
+                    let mut out = crate::study::Tracking::try_with_capacity(samples, dof)?;
                     robot
                         .track_cables_mut(
                             flat,

@@ -4,7 +4,7 @@ use numpy::ndarray::Array2;
 use numpy::{IntoPyArray, PyArray1};
 use pyo3::prelude::*;
 
-use super::args::{floats, read_only, shape_text, slice};
+use super::args::{floats, read_only, shape_text, slice, try_copied};
 use super::plant::PyPlant;
 use super::signals::{PyCommand, PyMeasurement, PyReference};
 use super::{to_py_err, InvalidInputError};
@@ -108,7 +108,7 @@ fn reference_rows(reference: &Bound<'_, PyAny>, name: &str, width: usize) -> PyR
             shape_text(array.shape())
         )));
     }
-    Ok(slice(&array).to_vec())
+    try_copied(slice(&array))
 }
 
 /// The result of `simulate_loop`; see `cdpr/_core.pyi`.
@@ -150,14 +150,14 @@ pub struct ClosedLoopResult {
 }
 
 fn rows<'py, T: numpy::Element + Copy>(py: Python<'py>, rows: usize, cols: usize, flat: &[T]) -> PyResult<Py<PyAny>> {
-    let array = Array2::from_shape_vec((rows, cols), flat.to_vec())
+    let array = Array2::from_shape_vec((rows, cols), try_copied(flat)?)
         .map_err(|e| InvalidInputError::new_err(e.to_string()))?
         .into_pyarray(py);
     Ok(read_only(array).into_any().unbind())
 }
 
-fn column<'py, T: numpy::Element + Copy>(py: Python<'py>, values: &[T]) -> Py<PyAny> {
-    read_only(PyArray1::from_slice(py, values)).into_any().unbind()
+fn column<'py, T: numpy::Element + Copy>(py: Python<'py>, values: &[T]) -> PyResult<Py<PyAny>> {
+    Ok(read_only(PyArray1::from_vec(py, try_copied(values)?)).into_any().unbind())
 }
 
 impl ClosedLoopResult {
@@ -167,7 +167,7 @@ impl ClosedLoopResult {
         let mean = run.controller_time.iter().sum::<f64>() / samples as f64;
         Ok(ClosedLoopResult {
             samples,
-            time: column(py, &run.time),
+            time: column(py, &run.time)?,
             poses: rows(py, samples, dof, &run.poses)?,
             estimates: rows(py, samples, dof, &run.estimates)?,
             references: rows(py, samples, dof, &run.references)?,
@@ -176,20 +176,20 @@ impl ClosedLoopResult {
             commands: rows(py, samples, n, &run.commands)?,
             torques: rows(py, samples, n, &run.torques)?,
             slack: rows(py, samples, n, &run.slack)?,
-            saturated: column(py, &run.saturated),
-            fk_missed: column(py, &run.fk_missed),
-            feasible: column(py, &run.feasible),
-            safe_stop: column(py, &run.safe_stop),
-            controller_time: column(py, &run.controller_time),
-            position_error: column(py, &run.position_error),
-            orientation_error: column(py, &run.orientation_error),
+            saturated: column(py, &run.saturated)?,
+            fk_missed: column(py, &run.fk_missed)?,
+            feasible: column(py, &run.feasible)?,
+            safe_stop: column(py, &run.safe_stop)?,
+            controller_time: column(py, &run.controller_time)?,
+            position_error: column(py, &run.position_error)?,
+            orientation_error: column(py, &run.orientation_error)?,
             position_error_max: run.position_error_max(),
             position_error_rms: run.position_error_rms(),
             orientation_error_max: run.orientation_error_max(),
             tension_max: run.tension_max(),
             tension_min: run.tension_min(),
-            t_min: column(py, robot.tension_min()),
-            t_max: column(py, robot.tension_max()),
+            t_min: column(py, robot.tension_min())?,
+            t_max: column(py, robot.tension_max())?,
             slack_events: run.slack_events,
             infeasible_steps: run.infeasible_steps(),
             saturated_steps: run.saturated_steps(),
@@ -277,7 +277,7 @@ pub(crate) fn simulate_loop(
             shape_text(time_array.shape())
         )));
     }
-    let time = slice(&time_array).to_vec();
+    let time = try_copied(slice(&time_array))?;
     let poses = reference_rows(reference, "poses", dof)?;
     let velocities = reference_rows(reference, "velocities", dof)?;
     let accelerations = reference_rows(reference, "accelerations", dof)?;
@@ -295,7 +295,7 @@ pub(crate) fn simulate_loop(
                     )))
                 }
             }
-            Some(slice(&array).to_vec())
+            Some(try_copied(slice(&array))?)
         }
     };
     let start = super::args::optional_vector("start", start, dof)?.map(|s| (slice(&s).to_vec(), vec![0.0; dof]));

@@ -87,7 +87,7 @@ impl PyRobot {
         let settings = LoopSettings {
             model: parse_model(model)?,
             method: parse_method(method)?,
-            fk: fk_options(tol, max_iterations, max_residual)?,
+            fk: fk_options(&me.robot, tol, max_iterations, max_residual)?,
             extrapolate,
         };
         let home = match (home.filter(|h| !h.is_none()), me.robot.home()) {

@@ -229,7 +229,7 @@ fn common(
             .map(|w| winches(w, n))
             .transpose()?,
         cable,
-        fk: fk_options(tol, max_iterations, max_residual)?,
+        fk: fk_options(&robot.robot, tol, max_iterations, max_residual)?,
         max_fk_misses: max_fk_misses as usize,
         home,
     })

@@ -4,7 +4,7 @@ use super::InvalidInputError;
 use pyo3::prelude::*;
 
 use super::args::parse_model;
-use super::args::{floats, matrix, optional_vector, shape_text, slice, vector};
+use super::args::{floats, matrix, optional_vector, shape_text, slice, try_copied, try_filled, vector};
 use super::results::SimulationResult;
 use super::robot::PyRobot;
 use super::to_py_err;
@@ -61,17 +61,13 @@ impl PyRobot {
             external.as_ref().map(slice),
         );
         let robot = &*self.robot;
-        let (out_q, out_v) = py
-            .detach(|| {
-                let mut out_q = vec![0.0; samples * dof];
-                let mut out_v = vec![0.0; samples * dof];
-                robot
-                    .simulate(q0, v0, time, t, model, e, substeps as usize, &mut out_q, &mut out_v)
-                    .map(|_| (out_q, out_v))
-            })
+        let mut out_q = try_filled(0.0, samples.saturating_mul(dof))?;
+        let mut out_v = try_filled(0.0, samples.saturating_mul(dof))?;
+        let out_time = try_copied(time)?;
+        py.detach(|| robot.simulate(q0, v0, time, t, model, e, substeps as usize, &mut out_q, &mut out_v))
             .map_err(to_py_err)?;
         Ok(SimulationResult {
-            time: numpy::PyArray1::from_slice(py, time).into_any().unbind(),
+            time: numpy::PyArray1::from_vec(py, out_time).into_any().unbind(),
             poses: matrix(py, samples, dof, out_q)?.into_any().unbind(),
             velocities: matrix(py, samples, dof, out_v)?.into_any().unbind(),
         })

@@ -167,7 +167,7 @@ impl PyRobot {
         check: bool,
     ) -> PyResult<FKResult> {
         let model = parse_model(model)?;
-        let options = fk_options(tol, max_iterations, max_residual)?;
+        let options = fk_options(&self.robot, tol, max_iterations, max_residual)?;
         let (dof, n) = (self.robot.dof(), self.robot.n_cables());
         let (array, batched) = single_or_batch("lengths", lengths, n, None)?;
         let flat = slice(&array);

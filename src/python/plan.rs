@@ -7,7 +7,7 @@ use numpy::ndarray::Array2;
 use numpy::{IntoPyArray, PyArray1};
 use pyo3::prelude::*;
 
-use super::args::{float, floats, int, parse_model, shape_text, slice};
+use super::args::{float, floats, int, parse_model, shape_text, slice, try_filled};
 use super::names::parse_method;
 use super::robot::PyRobot;
 use super::study_results::Trajectory;
@@ -70,7 +70,8 @@ impl PyPlanPath {
         }
         let dof = self.path.dof();
         let count = values.len();
-        let (mut q, mut dq, mut ddq) = (vec![0.0; count * dof], vec![0.0; count * dof], vec![0.0; count * dof]);
+        let size = count.saturating_mul(dof);
+        let (mut q, mut dq, mut ddq) = (try_filled(0.0, size)?, try_filled(0.0, size)?, try_filled(0.0, size)?);
         for (k, &sk) in values.iter().enumerate() {
             let span = k * dof..(k + 1) * dof;
             self.path

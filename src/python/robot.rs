@@ -133,6 +133,11 @@ impl PyRobot {
     fn is_planar(&self) -> bool {
         self.robot.motion().is_planar()
     }
+    /// The length scale L (m) that forward kinematics' tolerances are relative to.
+    #[getter]
+    fn length_scale(&self) -> f64 {
+        self.robot.length_scale()
+    }
     /// Whether the robot has frame or platform pulleys (the geometry of `model="pulley"`).
     #[getter]
     fn has_pulleys(&self) -> bool {

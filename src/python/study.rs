@@ -63,14 +63,14 @@ impl PyRobot {
         let input = TrackingInput::parse(py, &self.robot, trajectory, home, controller_model)?;
         let (controller, path, dof) = (input.controller, input.path, self.robot.dof());
         let (home, flat) = (slice(&input.home), slice(&input.desired));
-        let mut options = super::args::fk_options(Some(tol), Some(max_iterations), None)?;
+        let mut options = super::args::fk_options(&self.robot, Some(tol), Some(max_iterations), None)?;
         options.max_residual = f64::INFINITY;
         let samples = flat.len() / dof;
         let robot = &*self.robot;
         let tracking = py
             .detach(|| {
                 let mut data = robot.data();
-                let mut out = Tracking::with_capacity(samples, dof);
+                let mut out = Tracking::try_with_capacity(samples, dof)?;
                 robot
                     .track_mut(flat, home, controller, path.as_ref(), &options, &mut data, &mut out)
                     .map(|_| out)

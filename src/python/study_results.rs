@@ -696,7 +696,7 @@ impl PyRobot {
         let mut offset = vec![0.0; n];
         self.with_data(|robot, data| robot.calibration_offset_mut(&home_values, controller, data, &mut offset))
             .map_err(to_py_err)?;
-        let mut options = fk_options(None, None, None)?;
+        let mut options = fk_options(&self.robot, None, None, None)?;
         // The real robot settles at the least-squares fit whatever its residual (the study's model).
         options.max_residual = f64::INFINITY;
         let desired: Vec<f64> = grid_points(&grid)

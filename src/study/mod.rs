@@ -5,7 +5,7 @@
 
 use nalgebra::Vector3;
 
-use crate::error::{check_rows, CdprError, Result};
+use crate::error::{check_rows, try_filled, CdprError, Result};
 use crate::model::Robot;
 use crate::pose::expand_coordinates;
 use crate::trajectory::Path;
@@ -40,6 +40,19 @@ impl Tracking {
             residual: vec![0.0; samples],
             iterations: vec![0; samples],
         }
+    }
+
+    /// [`Tracking::with_capacity`], or [`CdprError::OutOfMemory`] when the buffers do not fit
+    /// (what the bindings call: a batch too large must not abort the process).
+    pub fn try_with_capacity(samples: usize, dof: usize) -> Result<Tracking> {
+        Ok(Tracking {
+            actual: try_filled("actual", 0.0, samples.saturating_mul(dof))?,
+            error: try_filled("error", 0.0, samples)?,
+            path_error: try_filled("path_error", 0.0, samples)?,
+            converged: try_filled("converged", false, samples)?,
+            residual: try_filled("residual", 0.0, samples)?,
+            iterations: try_filled("iterations", 0, samples)?,
+        })
     }
 
     /// Errors unless the buffers hold `samples` samples of `dof` coordinates.

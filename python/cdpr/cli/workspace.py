@@ -82,8 +82,23 @@ def cmd_workspace(args: argparse.Namespace) -> int:
             print(f"interactive view written to {target}", file=sys.stderr)
     empty = [row["robot"] for row in rows if row["feasible_points"] == 0]
     if empty:
-        raise No(f"no {'usable' if usable else 'feasible'} grid point for {', '.join(empty)}")
+        flat = [row["robot"] for row, (_, robot) in zip(rows, robots)
+                if usable and row["points"]["interference"] == 0 and in_one_layer(robot)]
+        why = (f" ({', '.join(flat)}: a planar robot's cables all lie in its plane, where crossed cables always "
+               "meet, so every crossed pair interferes; give them different layers, [cables] layer in the robot "
+               "file)") if flat else ""
+        raise No(f"no {'usable' if usable else 'feasible'} grid point for {', '.join(empty)}{why}")
     return 0
+
+
+def in_one_layer(robot) -> bool:
+    """Whether `robot` is planar with every cable in the plane z = 0 (no ``layer``)."""
+    if not robot.is_planar:
+        return False
+    if robot.cables is None:
+        return True
+    layer = robot.cables.layer
+    return all(float(z) == 0.0 for z in (layer if hasattr(layer, "__len__") else [layer]))
 
 
 def register(subparsers) -> None:

@@ -90,7 +90,8 @@ const ON_AXIS_TOLERANCE: f64 = 1e-12;
 const REFERENCE_SWITCH: f64 = 1e-3;
 const NEWTON_MAX_ITERATIONS: usize = 50;
 const NEWTON_MAX_HALVINGS: usize = 12;
-/// Newton residual tolerance in metres, per metre of anchor distance (at least 1 m).
+/// Newton residual tolerance in metres, per metre of the pair's size (the largest of the anchor
+/// distance, the anchors' distances from the origin and the radii).
 const NEWTON_TOLERANCE: f64 = 1e-13;
 
 /// Negative planar wraps down to this (rad) are rounding, and count as 0.

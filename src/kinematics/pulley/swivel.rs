@@ -366,7 +366,12 @@ pub(super) fn solve_pair_newton(
     start: Vector4<f64>,
     max_iterations: usize,
 ) -> Result<(Vector4<f64>, usize), PulleyError> {
-    let tolerance = NEWTON_TOLERANCE * (platform.anchor - frame.anchor).norm().max(1.0);
+    // Relative to the geometry's size (where its coordinates round), so that a scaled robot
+    // converges alike.
+    let size = [frame.anchor.norm(), platform.anchor.norm(), frame.radius, platform.radius]
+        .into_iter()
+        .fold((platform.anchor - frame.anchor).norm(), f64::max);
+    let tolerance = NEWTON_TOLERANCE * size;
     let mut unknowns = start;
     let (mut residual, mut jacobian) = pair_residual(frame, platform, &unknowns);
     for iteration in 0..max_iterations {
