@@ -308,6 +308,48 @@ fn interference_checks_do_not_allocate() {
     }
 }
 
+/// A closed mesh is a solid: the checks cast rays through it (the span's crossings and the
+/// parity ray) and still allocate nothing.
+#[test]
+fn closed_mesh_checks_do_not_allocate() {
+    use cdpr::interference::{Detail, Interference, Mesh, Obstacle, ShapeKind};
+    use nalgebra::Vector3;
+    let robot = presets::seed_spatial(Design::Conventional);
+    // A tetrahedron (faces outward) around cable 4's frame anchor (0.283, 0.283, 0.6): its
+    // cross-section at z = 0.6 is x, y ≥ 0.25, x + y ≤ 0.6.
+    let vertices = vec![
+        Vector3::new(0.2, 0.2, 0.5),
+        Vector3::new(0.4, 0.2, 0.5),
+        Vector3::new(0.2, 0.4, 0.5),
+        Vector3::new(0.3, 0.3, 0.7),
+    ];
+    let mesh = Mesh::new(vertices, vec![[0, 2, 1], [0, 1, 3], [1, 2, 3], [2, 0, 3]]).unwrap();
+    assert!(mesh.is_closed());
+    let obstacle = Obstacle::new(ShapeKind::Mesh(std::sync::Arc::new(mesh))).unwrap();
+    let checker = Interference::new(&robot, vec![obstacle], 0.0).unwrap();
+    let mut data = robot.data();
+    let mut scratch = checker.data();
+    for q in [[0.0, 0.0, 0.3, 0.0], [0.05, -0.02, 0.21, 0.4]] {
+        for detail in [Detail::Full, Detail::Clearance, Detail::Free] {
+            checker
+                .check_mut(&robot, &q, CableModel::Point, detail, &mut data, &mut scratch)
+                .unwrap();
+            let mut free = true;
+            let count = allocations_in(|| {
+                free = checker
+                    .check_mut(&robot, &q, CableModel::Point, detail, &mut data, &mut scratch)
+                    .unwrap()
+                    .free;
+            });
+            assert_eq!(count, 0, "{q:?} {detail:?}: {count} allocations");
+            assert!(!free, "cable 4 starts inside the tetrahedron");
+            if detail == Detail::Full {
+                assert!(scratch.obstacles.contains(&[4, 0]), "{:?}", scratch.obstacles);
+            }
+        }
+    }
+}
+
 /// A calibration's Levenberg–Marquardt iterations allocate nothing once the problem is set up.
 #[test]
 fn calibration_iterations_do_not_allocate() {
