@@ -68,7 +68,11 @@ impl Cables {
                 format!("must be finite and ≥ 0 (m), got {}", self.diameter[i]),
             ));
         }
-        if let Some(i) = self.layer.iter().position(|z| !(z.is_finite() && (planar || *z == 0.0))) {
+        if let Some(i) = self
+            .layer
+            .iter()
+            .position(|z| !(z.is_finite() && (planar || *z == 0.0)))
+        {
             let reason = if planar {
                 format!("must be finite (m), got {}", self.layer[i])
             } else {

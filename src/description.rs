@@ -976,7 +976,11 @@ impl Robot {
                     .iter()
                     .any(|&d| d != 0.0)
                     .then(|| PerCable::Each(c.diameter.clone())),
-                layer: c.layer.iter().any(|&z| z != 0.0).then(|| PerCable::Each(c.layer.clone())),
+                layer: c
+                    .layer
+                    .iter()
+                    .any(|&z| z != 0.0)
+                    .then(|| PerCable::Each(c.layer.clone())),
                 damping: c
                     .damping
                     .iter()

@@ -108,7 +108,11 @@ fn fk_of_ik_is_the_pose_at_every_scale() {
                 let target = lengths(&big, &truth, model);
                 // The lengths scale exactly as the robot does.
                 for (l, l1) in target.iter().zip(lengths(&robot, q, model)) {
-                    assert!((l - s * l1).abs() <= 1e-12 * s * l1, "{name} {s}: {l} against {}", s * l1);
+                    assert!(
+                        (l - s * l1).abs() <= 1e-12 * s * l1,
+                        "{name} {s}: {l} against {}",
+                        s * l1
+                    );
                 }
                 for guess in [None, Some(big.home().unwrap().to_vec())] {
                     let options = FkOptions::default();

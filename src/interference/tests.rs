@@ -580,9 +580,14 @@ fn crossed_planar_cables_in_different_layers_pass_each_other() {
         (a + (b - a) * t - p).norm()
     };
     let (a0, b0, a2, b2) = (v(-1., -1., 0.), v(0.1, 0.1, 0.), v(-1., 1., 0.), v(-0.1, 0.2, 0.));
-    let planar = [to_span(a0, a2, b2), to_span(b0, a2, b2), to_span(a2, a0, b0), to_span(b2, a0, b0)]
-        .into_iter()
-        .fold(f64::INFINITY, f64::min);
+    let planar = [
+        to_span(a0, a2, b2),
+        to_span(b0, a2, b2),
+        to_span(a2, a0, b0),
+        to_span(b2, a0, b0),
+    ]
+    .into_iter()
+    .fold(f64::INFINITY, f64::min);
     // (−0.1, 0.2) to the line y = x: 0.3/√2.
     assert!((planar - 0.3 / 2f64.sqrt()).abs() < 1e-15);
     assert!((scratch.distances[2] - (planar * planar + 1e-4).sqrt()).abs() < 1e-14);
@@ -590,7 +595,9 @@ fn crossed_planar_cables_in_different_layers_pass_each_other() {
     assert!((s.clearance - (least - 0.006)).abs() < 1e-15 && s.clearance <= 0.014 + 1e-15);
     // The same clearance from the clearance-only and free-only checks.
     for detail in [Detail::Clearance, Detail::Free] {
-        let t = checker.check_mut(&robot, &[0., 0.], CableModel::Point, detail, &mut data, &mut scratch).unwrap();
+        let t = checker
+            .check_mut(&robot, &[0., 0.], CableModel::Point, detail, &mut data, &mut scratch)
+            .unwrap();
         assert!(t.free);
         if detail == Detail::Clearance {
             assert_eq!(t.clearance, s.clearance);

@@ -10,7 +10,10 @@ use super::names::parse_method;
 use super::robot::PyRobot;
 use super::{to_py_err, InvalidInputError};
 /// What `__reduce__` returns: the class and its arguments.
-type Reduced<'py> = (Bound<'py, PyAny>, (Py<PyAny>, Py<PyAny>, Py<PyAny>, Py<PyAny>, Py<PyAny>));
+type Reduced<'py> = (
+    Bound<'py, PyAny>,
+    (Py<PyAny>, Py<PyAny>, Py<PyAny>, Py<PyAny>, Py<PyAny>),
+);
 
 use crate::cables::{CableKind, CableWorkspace, Cables, EquilibriumOptions};
 use crate::model::Robot;
@@ -129,8 +132,7 @@ impl PyCables {
             "> 0 (newtons; inf for an inextensible cable)",
         )?;
         let (d, scalar_diameter) = checked_values("diameter", diameter, 0.0, non_negative, "finite and ≥ 0 (m)")?;
-        let (rho, scalar_rho) =
-            checked_values("linear_mass", linear_mass, 0.0, non_negative, "finite and ≥ 0 (kg/m)")?;
+        let (rho, scalar_rho) = checked_values("linear_mass", linear_mass, 0.0, non_negative, "finite and ≥ 0 (kg/m)")?;
         let (z, scalar_layer) = checked_values("layer", layer, 0.0, f64::is_finite, "finite (m)")?;
         Ok(PyCables {
             axial_stiffness: ea,

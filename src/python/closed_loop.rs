@@ -157,7 +157,9 @@ fn rows<'py, T: numpy::Element + Copy>(py: Python<'py>, rows: usize, cols: usize
 }
 
 fn column<'py, T: numpy::Element + Copy>(py: Python<'py>, values: &[T]) -> PyResult<Py<PyAny>> {
-    Ok(read_only(PyArray1::from_vec(py, try_copied(values)?)).into_any().unbind())
+    Ok(read_only(PyArray1::from_vec(py, try_copied(values)?))
+        .into_any()
+        .unbind())
 }
 
 impl ClosedLoopResult {

@@ -368,9 +368,14 @@ pub(super) fn solve_pair_newton(
 ) -> Result<(Vector4<f64>, usize), PulleyError> {
     // Relative to the geometry's size (where its coordinates round), so that a scaled robot
     // converges alike.
-    let size = [frame.anchor.norm(), platform.anchor.norm(), frame.radius, platform.radius]
-        .into_iter()
-        .fold((platform.anchor - frame.anchor).norm(), f64::max);
+    let size = [
+        frame.anchor.norm(),
+        platform.anchor.norm(),
+        frame.radius,
+        platform.radius,
+    ]
+    .into_iter()
+    .fold((platform.anchor - frame.anchor).norm(), f64::max);
     let tolerance = NEWTON_TOLERANCE * size;
     let mut unknowns = start;
     let (mut residual, mut jacobian) = pair_residual(frame, platform, &unknowns);
