@@ -10,8 +10,9 @@ use pyo3::prelude::*;
 
 use super::args::{fk_options, floats, parse_model, read_only_vector, shape_text, slice};
 use super::names::parse_method;
+use super::results::vector_getters;
 use super::robot::PyRobot;
-use super::signals::{parse_mode, PyCommand, PyMeasurement, PyReference};
+use super::signals::{bool_text, parse_mode, PyCommand, PyMeasurement, PyReference};
 use super::{to_py_err, InvalidInputError};
 use crate::cables::CableKind;
 use crate::controllers::{
@@ -174,20 +175,17 @@ fn winches(obj: &Bound<'_, PyAny>, n: usize) -> PyResult<Winches> {
 }
 
 /// The options every controller takes (see `cdpr/_core.pyi`).
-#[allow(clippy::too_many_arguments)]
+/// `names` are `[method, model, drive, cable]`, `fk` is `(tol, max_iterations, max_residual)`.
 fn common(
     robot: &PyRobot,
-    method: &str,
-    model: &str,
-    drive: &str,
+    names: [&str; 4],
     winch_model: Option<&Bound<'_, PyAny>>,
-    cable: &str,
     home: Option<&Bound<'_, PyAny>>,
     max_fk_misses: Option<&Bound<'_, PyAny>>,
-    tol: Option<f64>,
-    max_iterations: Option<&Bound<'_, PyAny>>,
-    max_residual: Option<f64>,
+    fk: (Option<f64>, Option<&Bound<'_, PyAny>>, Option<f64>),
 ) -> PyResult<CommonOptions> {
+    let [method, model, drive, cable] = names;
+    let (tol, max_iterations, max_residual) = fk;
     let n = robot.robot.n_cables();
     let cable = match CableKind::from_name(cable) {
         Some(k @ (CableKind::Rigid | CableKind::Elastic)) => k,
@@ -235,12 +233,93 @@ fn common(
     })
 }
 
-fn bool_text(value: bool) -> &'static str {
-    if value {
-        "True"
-    } else {
-        "False"
-    }
+/// A controller pyclass's constructor and the methods every controller has (step, reset, robot,
+/// drive, estimate, fk_misses, stopped). The constructor takes the robot, the positional `$data`
+/// arrays, the keyword-only `$option`s (defaults in brackets), then the options of [`common`];
+/// `$build` makes the core controller, with `$robot` the `PyRobot` and `$options` the
+/// [`CommonOptions`].
+macro_rules! controller_class {
+    (
+        $ty:ident, drive = $drive:tt,
+        ($($data:ident),*),
+        ($($(#[$attr:meta])* $option:ident: $option_ty:ty = [$($default:tt)*]),*),
+        |$robot:ident, $options:ident| $build:block
+    ) => {
+        #[pymethods]
+        impl $ty {
+            #[new]
+            #[pyo3(signature = (robot, $($data,)* *, $($option = $($default)*,)* drive = $drive, winches = None, method = "exact", model = "point", cable = "rigid", home = None, max_fk_misses = None, tol = None, max_iterations = None, max_residual = None))]
+            #[allow(clippy::too_many_arguments)]
+            fn new(
+                robot: &Bound<'_, PyRobot>,
+                $($data: &Bound<'_, PyAny>,)*
+                $($(#[$attr])* $option: $option_ty,)*
+                drive: &str,
+                winches: Option<&Bound<'_, PyAny>>,
+                method: &str,
+                model: &str,
+                cable: &str,
+                home: Option<&Bound<'_, PyAny>>,
+                max_fk_misses: Option<&Bound<'_, PyAny>>,
+                #[pyo3(from_py_with = super::args::optional_float::tol)] tol: Option<f64>,
+                max_iterations: Option<&Bound<'_, PyAny>>,
+                #[pyo3(from_py_with = super::args::optional_float::max_residual)] max_residual: Option<f64>,
+            ) -> PyResult<$ty> {
+                let $robot = robot.get();
+                let $options = common(
+                    $robot,
+                    [method, model, drive, cable],
+                    winches,
+                    home,
+                    max_fk_misses,
+                    (tol, max_iterations, max_residual),
+                )?;
+                let core = $build;
+                Ok($ty {
+                    buffers: Buffers::new(&core),
+                    core,
+                    robot: robot.clone().unbind(),
+                })
+            }
+
+            /// One control period: the command for `measurement` and `reference`, `dt` in seconds.
+            fn step(
+                &mut self,
+                measurement: &Bound<'_, PyAny>,
+                reference: &Bound<'_, PyAny>,
+                #[pyo3(from_py_with = super::args::float_arg::dt)] dt: f64,
+            ) -> PyResult<PyCommand> {
+                step(&mut self.core, &mut self.buffers, measurement, reference, dt)
+            }
+
+            /// Forgets the history and seeds the estimate at `pose` (at rest).
+            fn reset(&mut self, pose: &Bound<'_, PyAny>) -> PyResult<()> {
+                let pose = super::args::vector("pose", pose, self.core.dof())?;
+                self.core.reset(slice(&pose)).map_err(to_py_err)
+            }
+
+            #[getter]
+            fn robot(&self, py: Python<'_>) -> Py<PyRobot> {
+                self.robot.clone_ref(py)
+            }
+            #[getter]
+            fn drive(&self) -> &'static str {
+                self.core.mode().name()
+            }
+            #[getter]
+            fn estimate<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+                read_only_vector(py, self.core.estimate())
+            }
+            #[getter]
+            fn fk_misses(&self) -> usize {
+                self.core.fk_misses()
+            }
+            #[getter]
+            fn stopped(&self) -> bool {
+                self.core.stopped()
+            }
+        }
+    };
 }
 
 /// Computed-torque control; see `cdpr/_core.pyi`.
@@ -251,106 +330,13 @@ pub struct PyComputedTorque {
     robot: Py<PyRobot>,
 }
 
+controller_class!(PyComputedTorque, drive = "tension", (kp, kd), (), |r, options| {
+    ComputedTorque::new(Arc::clone(&r.robot), &values("kp", kp)?, &values("kd", kd)?, &options).map_err(to_py_err)?
+});
+vector_getters!(PyComputedTorque, core(): [kp, kd, weights, velocity, wrench]);
+
 #[pymethods]
 impl PyComputedTorque {
-    #[new]
-    #[pyo3(signature = (robot, kp, kd, *, method="exact", model="point", drive="tension", winches=None, cable="rigid", home=None, max_fk_misses=None, tol=None, max_iterations=None, max_residual=None))]
-    #[allow(clippy::too_many_arguments)]
-    fn new(
-        robot: &Bound<'_, PyRobot>,
-        kp: &Bound<'_, PyAny>,
-        kd: &Bound<'_, PyAny>,
-        method: &str,
-        model: &str,
-        drive: &str,
-        winches: Option<&Bound<'_, PyAny>>,
-        cable: &str,
-        home: Option<&Bound<'_, PyAny>>,
-        max_fk_misses: Option<&Bound<'_, PyAny>>,
-        #[pyo3(from_py_with = super::args::optional_float::tol)] tol: Option<f64>,
-        max_iterations: Option<&Bound<'_, PyAny>>,
-        #[pyo3(from_py_with = super::args::optional_float::max_residual)] max_residual: Option<f64>,
-    ) -> PyResult<PyComputedTorque> {
-        let r = robot.get();
-        let options = common(
-            r,
-            method,
-            model,
-            drive,
-            winches,
-            cable,
-            home,
-            max_fk_misses,
-            tol,
-            max_iterations,
-            max_residual,
-        )?;
-        let core = ComputedTorque::new(Arc::clone(&r.robot), &values("kp", kp)?, &values("kd", kd)?, &options)
-            .map_err(to_py_err)?;
-        Ok(PyComputedTorque {
-            buffers: Buffers::new(&core),
-            core,
-            robot: robot.clone().unbind(),
-        })
-    }
-
-    /// One control period: the command for `measurement` and `reference`, `dt` in seconds.
-    fn step(
-        &mut self,
-        measurement: &Bound<'_, PyAny>,
-        reference: &Bound<'_, PyAny>,
-        #[pyo3(from_py_with = super::args::float_arg::dt)] dt: f64,
-    ) -> PyResult<PyCommand> {
-        step(&mut self.core, &mut self.buffers, measurement, reference, dt)
-    }
-
-    /// Forgets the history and seeds the estimate at `pose` (at rest).
-    fn reset(&mut self, pose: &Bound<'_, PyAny>) -> PyResult<()> {
-        let pose = super::args::vector("pose", pose, self.core.dof())?;
-        self.core.reset(slice(&pose)).map_err(to_py_err)
-    }
-
-    #[getter]
-    fn robot(&self, py: Python<'_>) -> Py<PyRobot> {
-        self.robot.clone_ref(py)
-    }
-    #[getter]
-    fn drive(&self) -> &'static str {
-        self.core.mode().name()
-    }
-    #[getter]
-    fn kp<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-        read_only_vector(py, self.core.kp())
-    }
-    #[getter]
-    fn kd<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-        read_only_vector(py, self.core.kd())
-    }
-    #[getter]
-    fn weights<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-        read_only_vector(py, self.core.weights())
-    }
-    #[getter]
-    fn estimate<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-        read_only_vector(py, self.core.estimate())
-    }
-    #[getter]
-    fn velocity<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-        read_only_vector(py, self.core.velocity())
-    }
-    #[getter]
-    fn wrench<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-        read_only_vector(py, self.core.wrench())
-    }
-    #[getter]
-    fn fk_misses(&self) -> usize {
-        self.core.fk_misses()
-    }
-    #[getter]
-    fn stopped(&self) -> bool {
-        self.core.stopped()
-    }
-
     fn __repr__(&self, py: Python<'_>) -> PyResult<String> {
         Ok(format!(
             "ComputedTorque(kp={}, kd={}, drive='{}', stopped={})",
@@ -370,46 +356,19 @@ pub struct PyJointPid {
     robot: Py<PyRobot>,
 }
 
-#[pymethods]
-impl PyJointPid {
-    #[new]
-    #[pyo3(signature = (robot, kp, ki, kd, *, feedforward=Some("tensions"), anti_windup=Some("clamp"), tracking_time=None, output_limit=None, rate_limit=None, drive="torque", winches=None, method="exact", model="point", cable="rigid", home=None, max_fk_misses=None, tol=None, max_iterations=None, max_residual=None))]
-    #[allow(clippy::too_many_arguments)]
-    fn new(
-        robot: &Bound<'_, PyRobot>,
-        kp: &Bound<'_, PyAny>,
-        ki: &Bound<'_, PyAny>,
-        kd: &Bound<'_, PyAny>,
-        feedforward: Option<&str>,
-        anti_windup: Option<&str>,
-        #[pyo3(from_py_with = super::args::optional_float::tracking_time)] tracking_time: Option<f64>,
-        output_limit: Option<&Bound<'_, PyAny>>,
-        rate_limit: Option<&Bound<'_, PyAny>>,
-        drive: &str,
-        winches: Option<&Bound<'_, PyAny>>,
-        method: &str,
-        model: &str,
-        cable: &str,
-        home: Option<&Bound<'_, PyAny>>,
-        max_fk_misses: Option<&Bound<'_, PyAny>>,
-        #[pyo3(from_py_with = super::args::optional_float::tol)] tol: Option<f64>,
-        max_iterations: Option<&Bound<'_, PyAny>>,
-        #[pyo3(from_py_with = super::args::optional_float::max_residual)] max_residual: Option<f64>,
-    ) -> PyResult<PyJointPid> {
-        let r = robot.get();
-        let options = common(
-            r,
-            method,
-            model,
-            drive,
-            winches,
-            cable,
-            home,
-            max_fk_misses,
-            tol,
-            max_iterations,
-            max_residual,
-        )?;
+controller_class!(
+    PyJointPid,
+    drive = "torque",
+    (kp, ki, kd),
+    (
+        feedforward: Option<&str> = [Some("tensions")],
+        anti_windup: Option<&str> = [Some("clamp")],
+        #[pyo3(from_py_with = super::args::optional_float::tracking_time)]
+        tracking_time: Option<f64> = [None],
+        output_limit: Option<&Bound<'_, PyAny>> = [None],
+        rate_limit: Option<&Bound<'_, PyAny>> = [None]
+    ),
+    |r, options| {
         let feedforward = match feedforward {
             Some("tensions") => true,
             None => false,
@@ -446,7 +405,7 @@ impl PyJointPid {
             output_limit: limit("output_limit", output_limit)?,
             rate_limit: limit("rate_limit", rate_limit)?,
         };
-        let core = JointPid::new(
+        JointPid::new(
             Arc::clone(&r.robot),
             &values("kp", kp)?,
             &values("ki", ki)?,
@@ -454,64 +413,19 @@ impl PyJointPid {
             &options,
             &pid,
         )
-        .map_err(to_py_err)?;
-        Ok(PyJointPid {
-            buffers: Buffers::new(&core),
-            core,
-            robot: robot.clone().unbind(),
-        })
+        .map_err(to_py_err)?
     }
+);
+vector_getters!(PyJointPid, core(): [integral, error]);
 
-    /// One control period: the command for `measurement` and `reference`, `dt` in seconds.
-    fn step(
-        &mut self,
-        measurement: &Bound<'_, PyAny>,
-        reference: &Bound<'_, PyAny>,
-        #[pyo3(from_py_with = super::args::float_arg::dt)] dt: f64,
-    ) -> PyResult<PyCommand> {
-        step(&mut self.core, &mut self.buffers, measurement, reference, dt)
-    }
-
-    /// Forgets the history (integrators included) and seeds the estimate at `pose`.
-    fn reset(&mut self, pose: &Bound<'_, PyAny>) -> PyResult<()> {
-        let pose = super::args::vector("pose", pose, self.core.dof())?;
-        self.core.reset(slice(&pose)).map_err(to_py_err)
-    }
-
-    #[getter]
-    fn robot(&self, py: Python<'_>) -> Py<PyRobot> {
-        self.robot.clone_ref(py)
-    }
-    #[getter]
-    fn drive(&self) -> &'static str {
-        self.core.mode().name()
-    }
+#[pymethods]
+impl PyJointPid {
     #[getter]
     fn anti_windup(&self) -> Option<&'static str> {
         match self.core.options().anti_windup {
             AntiWindup::None => None,
             other => Some(other.name()),
         }
-    }
-    #[getter]
-    fn integral<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-        read_only_vector(py, self.core.integral())
-    }
-    #[getter]
-    fn error<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-        read_only_vector(py, self.core.error())
-    }
-    #[getter]
-    fn estimate<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-        read_only_vector(py, self.core.estimate())
-    }
-    #[getter]
-    fn fk_misses(&self) -> usize {
-        self.core.fk_misses()
-    }
-    #[getter]
-    fn stopped(&self) -> bool {
-        self.core.stopped()
     }
 
     fn __repr__(&self) -> String {
@@ -533,123 +447,43 @@ pub struct PyImpedance {
     robot: Py<PyRobot>,
 }
 
-#[pymethods]
-impl PyImpedance {
-    #[new]
-    #[pyo3(signature = (robot, stiffness, damping, *, pretension=None, drive="tension", winches=None, method="exact", model="point", cable="rigid", home=None, max_fk_misses=None, tol=None, max_iterations=None, max_residual=None))]
-    #[allow(clippy::too_many_arguments)]
-    fn new(
-        robot: &Bound<'_, PyRobot>,
-        stiffness: &Bound<'_, PyAny>,
-        damping: &Bound<'_, PyAny>,
-        pretension: Option<&Bound<'_, PyAny>>,
-        drive: &str,
-        winches: Option<&Bound<'_, PyAny>>,
-        method: &str,
-        model: &str,
-        cable: &str,
-        home: Option<&Bound<'_, PyAny>>,
-        max_fk_misses: Option<&Bound<'_, PyAny>>,
-        #[pyo3(from_py_with = super::args::optional_float::tol)] tol: Option<f64>,
-        max_iterations: Option<&Bound<'_, PyAny>>,
-        #[pyo3(from_py_with = super::args::optional_float::max_residual)] max_residual: Option<f64>,
-    ) -> PyResult<PyImpedance> {
-        let r = robot.get();
-        let options = common(
-            r,
-            method,
-            model,
-            drive,
-            winches,
-            cable,
-            home,
-            max_fk_misses,
-            tol,
-            max_iterations,
-            max_residual,
-        )?;
+controller_class!(
+    PyImpedance,
+    drive = "tension",
+    (stiffness, damping),
+    (pretension: Option<&Bound<'_, PyAny>> = [None]),
+    |r, options| {
         let pretension = pretension
             .filter(|p| !p.is_none())
             .map(|p| values("pretension", p))
             .transpose()?;
-        let core = Impedance::new(
+        Impedance::new(
             Arc::clone(&r.robot),
             &matrix_values("stiffness", stiffness, r.robot.dof())?,
             &matrix_values("damping", damping, r.robot.dof())?,
             pretension.as_deref(),
             &options,
         )
-        .map_err(to_py_err)?;
-        Ok(PyImpedance {
-            buffers: Buffers::new(&core),
-            core,
-            robot: robot.clone().unbind(),
-        })
+        .map_err(to_py_err)?
     }
+);
+vector_getters!(PyImpedance, core(): [velocity, wrench]);
 
-    /// One control period: the command for `measurement` and `reference`, `dt` in seconds.
-    fn step(
-        &mut self,
-        measurement: &Bound<'_, PyAny>,
-        reference: &Bound<'_, PyAny>,
-        #[pyo3(from_py_with = super::args::float_arg::dt)] dt: f64,
-    ) -> PyResult<PyCommand> {
-        step(&mut self.core, &mut self.buffers, measurement, reference, dt)
-    }
-
-    /// Forgets the history and seeds the estimate at `pose` (at rest).
-    fn reset(&mut self, pose: &Bound<'_, PyAny>) -> PyResult<()> {
-        let pose = super::args::vector("pose", pose, self.core.dof())?;
-        self.core.reset(slice(&pose)).map_err(to_py_err)
-    }
-
-    #[getter]
-    fn robot(&self, py: Python<'_>) -> Py<PyRobot> {
-        self.robot.clone_ref(py)
-    }
-    #[getter]
-    fn drive(&self) -> &'static str {
-        self.core.mode().name()
-    }
+#[pymethods]
+impl PyImpedance {
     /// K, (dof, dof).
     #[getter]
     fn stiffness<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-        let dof = self.core.dof();
-        read_only_vector(py, self.core.stiffness())
-            .reshape([dof, dof])
-            .map(|a| a.into_any())
+        self.square(py, self.core.stiffness())
     }
     /// D, (dof, dof).
     #[getter]
     fn damping<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-        let dof = self.core.dof();
-        read_only_vector(py, self.core.damping())
-            .reshape([dof, dof])
-            .map(|a| a.into_any())
+        self.square(py, self.core.damping())
     }
     #[getter]
     fn pretension<'py>(&self, py: Python<'py>) -> Option<Bound<'py, PyArray1<f64>>> {
         self.core.pretension().map(|p| read_only_vector(py, p))
-    }
-    #[getter]
-    fn estimate<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-        read_only_vector(py, self.core.estimate())
-    }
-    #[getter]
-    fn velocity<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-        read_only_vector(py, self.core.velocity())
-    }
-    #[getter]
-    fn wrench<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-        read_only_vector(py, self.core.wrench())
-    }
-    #[getter]
-    fn fk_misses(&self) -> usize {
-        self.core.fk_misses()
-    }
-    #[getter]
-    fn stopped(&self) -> bool {
-        self.core.stopped()
     }
 
     fn __repr__(&self) -> String {
@@ -658,6 +492,14 @@ impl PyImpedance {
             self.core.mode().name(),
             bool_text(self.core.stopped())
         )
+    }
+}
+
+impl PyImpedance {
+    /// A read-only (dof, dof) array of a row-major gain matrix.
+    fn square<'py>(&self, py: Python<'py>, values: &[f64]) -> PyResult<Bound<'py, PyAny>> {
+        let dof = self.core.dof();
+        read_only_vector(py, values).reshape([dof, dof]).map(|a| a.into_any())
     }
 }
 

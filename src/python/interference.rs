@@ -5,9 +5,10 @@ use std::sync::Arc;
 
 use nalgebra::{Matrix3, Vector3};
 use numpy::ndarray::Array2;
-use numpy::{IntoPyArray, PyArray1, PyArray2, PyArrayMethods, PyUntypedArrayMethods};
+use numpy::{IntoPyArray, PyArray1, PyArray2, PyUntypedArrayMethods};
 
 use pyo3::prelude::*;
+use pyo3::IntoPyObjectExt;
 
 use super::args::parse_model;
 use super::args::{floats, points, read_only, shape_text, single_or_batch, slice, try_filled, vector};
@@ -345,17 +346,24 @@ impl PyConvexHull {
 }
 
 impl PyRobot {
-    /// One field of each pose's summary, in parallel with the GIL released, into a new array;
-    /// and whether `poses` was a batch.
-    fn batch_check<'py, T: numpy::Element + Send + Clone + Default>(
+    /// One field of each pose's summary against `obstacles` grown by `margin`, in parallel with
+    /// the GIL released: an (N,) array for an (N, dof) batch, the value itself for one pose.
+    #[allow(clippy::too_many_arguments)]
+    fn per_pose<'py, T>(
         &self,
         py: Python<'py>,
         poses: &Bound<'py, PyAny>,
-        model: crate::CableModel,
-        checker: &Interference,
+        model: &str,
+        obstacles: Option<&Bound<'py, PyAny>>,
+        margin: f64,
         detail: Detail,
         field: impl Fn(crate::interference::Summary) -> T + Sync + Send,
-    ) -> PyResult<(Bound<'py, PyArray1<T>>, bool)> {
+    ) -> PyResult<Bound<'py, PyAny>>
+    where
+        T: numpy::Element + Send + Clone + Default + IntoPyObject<'py>,
+    {
+        let model = parse_model(model)?;
+        let checker = self.checker(obstacles, margin)?;
         let motion = self.robot.motion();
         let (array, batched) = single_or_batch("poses", poses, motion.dof(), Some(motion.name()))?;
         let flat = slice(&array);
@@ -363,7 +371,10 @@ impl PyRobot {
         let robot = &*self.robot;
         py.detach(|| checker.check_batch_into(robot, flat, model, detail, &mut out, field))
             .map_err(err)?;
-        Ok((PyArray1::from_vec(py, out), batched))
+        match (batched, out.first()) {
+            (false, Some(value)) => value.clone().into_bound_py_any(py),
+            _ => Ok(PyArray1::from_vec(py, out).into_any()),
+        }
     }
 }
 
@@ -679,15 +690,7 @@ impl PyRobot {
         obstacles: Option<&Bound<'py, PyAny>>,
         #[pyo3(from_py_with = super::args::float_arg::margin)] margin: f64,
     ) -> PyResult<Bound<'py, PyAny>> {
-        let model = parse_model(model)?;
-        let checker = self.checker(obstacles, margin)?;
-        let (out, batched) = self.batch_check(py, poses, model, &checker, Detail::Free, |s| s.free)?;
-        if batched {
-            Ok(out.into_any())
-        } else {
-            let free = out.get_owned(0).unwrap_or(false);
-            Ok(pyo3::types::PyBool::new(py, free).to_owned().into_any())
-        }
+        self.per_pose(py, poses, model, obstacles, margin, Detail::Free, |s| s.free)
     }
 
     /// The clearance (m; < 0 interferes) of each pose: (N, dof) → (N,) in parallel, one pose →
@@ -701,15 +704,7 @@ impl PyRobot {
         obstacles: Option<&Bound<'py, PyAny>>,
         #[pyo3(from_py_with = super::args::float_arg::margin)] margin: f64,
     ) -> PyResult<Bound<'py, PyAny>> {
-        let model = parse_model(model)?;
-        let checker = self.checker(obstacles, margin)?;
-        let (out, batched) = self.batch_check(py, poses, model, &checker, Detail::Clearance, |s| s.clearance)?;
-        if batched {
-            Ok(out.into_any())
-        } else {
-            let clearance = out.get_owned(0).unwrap_or(f64::NAN);
-            Ok(pyo3::types::PyFloat::new(py, clearance).into_any())
-        }
+        self.per_pose(py, poses, model, obstacles, margin, Detail::Clearance, |s| s.clearance)
     }
 
     /// The platform body (a `Box` or `ConvexHull`, platform frame), or None.

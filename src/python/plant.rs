@@ -4,6 +4,7 @@ use numpy::PyArray1;
 use pyo3::prelude::*;
 
 use super::args::{floats, optional_vector, parse_model, read_only_vector, shape_text, slice, vector};
+use super::results::{value_getters, vector_getters};
 use super::robot::PyRobot;
 use super::signals::{PyCommand, PyMeasurement};
 use super::{to_py_err, InvalidInputError};
@@ -240,23 +241,16 @@ impl PyEncoders {
         core.check().map_err(to_py_err)?;
         Ok(PyEncoders { core })
     }
-    #[getter]
-    fn counts_per_turn(&self) -> f64 {
-        self.core.counts_per_turn
-    }
-    #[getter]
-    fn noise(&self) -> f64 {
-        self.core.noise
-    }
-    /// The angle quantum 2π/counts_per_turn (rad).
-    #[getter]
-    fn quantum(&self) -> f64 {
-        self.core.quantum()
-    }
     fn __repr__(&self) -> String {
         format!("Encoders({:?}, noise={:?})", self.core.counts_per_turn, self.core.noise)
     }
 }
+
+value_getters!(PyEncoders, core: [counts_per_turn: f64, noise: f64]);
+value_getters!(PyEncoders, core(): [
+    /// The angle quantum 2π/counts_per_turn (rad).
+    quantum: f64
+]);
 
 /// Load cells on the cables; see `cdpr/_core.pyi`.
 #[pyclass(name = "TensionSensors", module = "cdpr", frozen)]
@@ -273,14 +267,12 @@ impl PyTensionSensors {
         core.check().map_err(to_py_err)?;
         Ok(PyTensionSensors { core })
     }
-    #[getter]
-    fn noise(&self) -> f64 {
-        self.core.noise
-    }
     fn __repr__(&self) -> String {
         format!("TensionSensors({:?})", self.core.noise)
     }
 }
+
+value_getters!(PyTensionSensors, core: [noise: f64]);
 
 /// A snapshot of the plant's state; see `cdpr/_core.pyi`.
 #[pyclass(name = "PlantState", module = "cdpr", frozen)]
@@ -288,44 +280,14 @@ pub struct PyPlantState {
     core: PlantState,
 }
 
+value_getters!(PyPlantState, core: [time: f64]);
+vector_getters!(
+    PyPlantState,
+    core: [pose, velocity, angles, rates, unstrained_lengths, lengths, length_rates, tensions]
+);
+
 #[pymethods]
 impl PyPlantState {
-    #[getter]
-    fn time(&self) -> f64 {
-        self.core.time
-    }
-    #[getter]
-    fn pose<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-        read_only_vector(py, &self.core.pose)
-    }
-    #[getter]
-    fn velocity<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-        read_only_vector(py, &self.core.velocity)
-    }
-    #[getter]
-    fn angles<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-        read_only_vector(py, &self.core.angles)
-    }
-    #[getter]
-    fn rates<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-        read_only_vector(py, &self.core.rates)
-    }
-    #[getter]
-    fn unstrained_lengths<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-        read_only_vector(py, &self.core.unstrained_lengths)
-    }
-    #[getter]
-    fn lengths<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-        read_only_vector(py, &self.core.lengths)
-    }
-    #[getter]
-    fn length_rates<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-        read_only_vector(py, &self.core.length_rates)
-    }
-    #[getter]
-    fn tensions<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-        read_only_vector(py, &self.core.tensions)
-    }
     #[getter]
     fn slack<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<bool>> {
         super::args::read_only(PyArray1::from_slice(py, &self.core.slack))

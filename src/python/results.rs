@@ -1,6 +1,50 @@
-//! Frozen result objects. For a batch, the per-state fields have a leading (N,) axis.
+//! Frozen result objects (for a batch, the per-state fields have a leading (N,) axis), and the
+//! macros that write the pyclasses' repeated `#[pymethods]`.
 
 use pyo3::prelude::*;
+
+/// `#[getter]`s of a pyclass that read its `$inner` field: `value_getters!(T, core: [a: f64])`
+/// returns `self.core.a`, `value_getters!(T, core(): [a: f64])` returns `self.core.a()`.
+macro_rules! value_getters {
+    ($ty:ty, $inner:ident: [$($(#[$doc:meta])* $name:ident: $out:ty),* $(,)?]) => {
+        #[pyo3::pymethods]
+        impl $ty {
+            $($(#[$doc])* #[getter] fn $name(&self) -> $out { self.$inner.$name })*
+        }
+    };
+    ($ty:ty, $inner:ident(): [$($(#[$doc:meta])* $name:ident: $out:ty),* $(,)?]) => {
+        #[pyo3::pymethods]
+        impl $ty {
+            $($(#[$doc])* #[getter] fn $name(&self) -> $out { self.$inner.$name() })*
+        }
+    };
+}
+pub(crate) use value_getters;
+
+/// `#[getter]`s returning read-only float64 vectors of the pyclass's `$inner` field:
+/// `vector_getters!(T, core: [a])` shows `self.core.a`, `vector_getters!(T, core(): [a])` shows
+/// `self.core.a()`.
+macro_rules! vector_getters {
+    ($ty:ty, $inner:ident: [$($(#[$doc:meta])* $name:ident),* $(,)?]) => {
+        #[pyo3::pymethods]
+        impl $ty {
+            $($(#[$doc])* #[getter]
+            fn $name<'py>(&self, py: pyo3::Python<'py>) -> pyo3::Bound<'py, numpy::PyArray1<f64>> {
+                crate::python::args::read_only_vector(py, &self.$inner.$name)
+            })*
+        }
+    };
+    ($ty:ty, $inner:ident(): [$($(#[$doc:meta])* $name:ident),* $(,)?]) => {
+        #[pyo3::pymethods]
+        impl $ty {
+            $($(#[$doc])* #[getter]
+            fn $name<'py>(&self, py: pyo3::Python<'py>) -> pyo3::Bound<'py, numpy::PyArray1<f64>> {
+                crate::python::args::read_only_vector(py, self.$inner.$name())
+            })*
+        }
+    };
+}
+pub(crate) use vector_getters;
 
 /// `__repr__` of a result class: `Name(field=repr(field), ...)`, each field shown by Python's
 /// own `repr` (so `None`, `True`, `0.3` and arrays read like Python).

@@ -6,6 +6,7 @@ use numpy::PyArray1;
 use pyo3::prelude::*;
 
 use super::args::{optional_vector, read_only_vector, slice};
+use super::results::{value_getters, vector_getters};
 use super::{to_py_err, InvalidInputError};
 use crate::signals::{Command, DriveMode, Measurement, Reference};
 
@@ -37,7 +38,38 @@ fn optional(argument: &str, obj: Option<&Bound<'_, PyAny>>, n: usize) -> PyResul
     Ok(optional_vector(argument, obj, n)?.map(|a| slice(&a).to_vec()))
 }
 
-fn bool_text(value: bool) -> &'static str {
+/// The core value behind a frozen signal pyclass ([`PyCommand::core`]), a pyclass holding a copy
+/// of one (`from_core`), and `==` by value.
+macro_rules! signal_class {
+    ($py:ident, $core:ty) => {
+        // The controllers' bindings use every accessor.
+        #[allow(dead_code)]
+        impl $py {
+            /// The core value.
+            pub(crate) fn core(&self) -> &$core {
+                &self.core
+            }
+
+            /// A Python object holding a copy of `core`.
+            pub(crate) fn from_core(core: &$core) -> $py {
+                $py { core: core.clone() }
+            }
+        }
+
+        #[pymethods]
+        impl $py {
+            fn __eq__(&self, other: &Bound<'_, PyAny>) -> bool {
+                other
+                    .cast::<$py>()
+                    .map(|o| o.get().core == self.core)
+                    .unwrap_or(false)
+            }
+        }
+    };
+}
+
+/// `True` or `False`, as Python writes a bool.
+pub(crate) fn bool_text(value: bool) -> &'static str {
     if value {
         "True"
     } else {
@@ -55,19 +87,7 @@ pub struct PyCommand {
     pub(crate) core: Command,
 }
 
-// The controllers' bindings use every accessor.
-#[allow(dead_code)]
-impl PyCommand {
-    /// The core command.
-    pub(crate) fn core(&self) -> &Command {
-        &self.core
-    }
-
-    /// A Python command holding a copy of `core`.
-    pub(crate) fn from_core(core: &Command) -> PyCommand {
-        PyCommand { core: core.clone() }
-    }
-}
+signal_class!(PyCommand, Command);
 
 #[pymethods]
 impl PyCommand {
@@ -111,38 +131,6 @@ impl PyCommand {
     fn unit(&self) -> &'static str {
         self.core.mode.unit()
     }
-    #[getter]
-    fn values<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-        read_only_vector(py, &self.core.values)
-    }
-    #[getter]
-    fn feedforward<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-        read_only_vector(py, &self.core.feedforward)
-    }
-    #[getter]
-    fn tensions<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-        read_only_vector(py, &self.core.tensions)
-    }
-    #[getter]
-    fn feasible(&self) -> bool {
-        self.core.feasible
-    }
-    #[getter]
-    fn saturated(&self) -> bool {
-        self.core.saturated
-    }
-    #[getter]
-    fn fk_converged(&self) -> bool {
-        self.core.fk_converged
-    }
-    #[getter]
-    fn safe_stop(&self) -> bool {
-        self.core.safe_stop
-    }
-    #[getter]
-    fn n_cables(&self) -> usize {
-        self.core.n_cables()
-    }
 
     fn __repr__(&self, py: Python<'_>) -> PyResult<String> {
         let c = &self.core;
@@ -158,14 +146,11 @@ impl PyCommand {
             bool_text(c.safe_stop)
         ))
     }
-
-    fn __eq__(&self, other: &Bound<'_, PyAny>) -> bool {
-        other
-            .cast::<PyCommand>()
-            .map(|o| o.get().core == self.core)
-            .unwrap_or(false)
-    }
 }
+
+vector_getters!(PyCommand, core: [values, feedforward, tensions]);
+value_getters!(PyCommand, core: [feasible: bool, saturated: bool, fk_converged: bool, safe_stop: bool]);
+value_getters!(PyCommand, core(): [n_cables: usize]);
 
 /// What the sensors read at one instant; see `cdpr/_core.pyi`.
 #[pyclass(name = "Measurement", module = "cdpr", frozen)]
@@ -173,19 +158,7 @@ pub struct PyMeasurement {
     pub(crate) core: Measurement,
 }
 
-// The controllers' bindings use every accessor.
-#[allow(dead_code)]
-impl PyMeasurement {
-    /// The core measurement.
-    pub(crate) fn core(&self) -> &Measurement {
-        &self.core
-    }
-
-    /// A Python measurement holding a copy of `core`.
-    pub(crate) fn from_core(core: &Measurement) -> PyMeasurement {
-        PyMeasurement { core: core.clone() }
-    }
-}
+signal_class!(PyMeasurement, Measurement);
 
 #[pymethods]
 impl PyMeasurement {
@@ -214,14 +187,6 @@ impl PyMeasurement {
         Ok(PyMeasurement { core })
     }
 
-    #[getter]
-    fn time(&self) -> f64 {
-        self.core.time
-    }
-    #[getter]
-    fn angles<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-        read_only_vector(py, &self.core.angles)
-    }
     /// None without rate sensing.
     #[getter]
     fn rates<'py>(&self, py: Python<'py>) -> Option<Bound<'py, PyArray1<f64>>> {
@@ -233,10 +198,6 @@ impl PyMeasurement {
         self.core
             .has_tensions
             .then(|| read_only_vector(py, &self.core.tensions))
-    }
-    #[getter]
-    fn n_cables(&self) -> usize {
-        self.core.n_cables()
     }
 
     fn __repr__(&self, py: Python<'_>) -> PyResult<String> {
@@ -251,14 +212,11 @@ impl PyMeasurement {
         text += &format!(", time={:?})", c.time);
         Ok(text)
     }
-
-    fn __eq__(&self, other: &Bound<'_, PyAny>) -> bool {
-        other
-            .cast::<PyMeasurement>()
-            .map(|o| o.get().core == self.core)
-            .unwrap_or(false)
-    }
 }
+
+value_getters!(PyMeasurement, core: [time: f64]);
+vector_getters!(PyMeasurement, core: [angles]);
+value_getters!(PyMeasurement, core(): [n_cables: usize]);
 
 /// The state a controller tracks at one instant; see `cdpr/_core.pyi`.
 #[pyclass(name = "Reference", module = "cdpr", frozen)]
@@ -266,19 +224,7 @@ pub struct PyReference {
     pub(crate) core: Reference,
 }
 
-// The controllers' bindings use every accessor.
-#[allow(dead_code)]
-impl PyReference {
-    /// The core reference.
-    pub(crate) fn core(&self) -> &Reference {
-        &self.core
-    }
-
-    /// A Python reference holding a copy of `core`.
-    pub(crate) fn from_core(core: &Reference) -> PyReference {
-        PyReference { core: core.clone() }
-    }
-}
+signal_class!(PyReference, Reference);
 
 #[pymethods]
 impl PyReference {
@@ -309,28 +255,12 @@ impl PyReference {
         Ok(PyReference { core })
     }
 
-    #[getter]
-    fn pose<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-        read_only_vector(py, &self.core.pose)
-    }
-    #[getter]
-    fn velocity<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-        read_only_vector(py, &self.core.velocity)
-    }
-    #[getter]
-    fn acceleration<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-        read_only_vector(py, &self.core.acceleration)
-    }
     /// None without planned tensions.
     #[getter]
     fn tensions<'py>(&self, py: Python<'py>) -> Option<Bound<'py, PyArray1<f64>>> {
         self.core
             .has_tensions
             .then(|| read_only_vector(py, &self.core.tensions))
-    }
-    #[getter]
-    fn dof(&self) -> usize {
-        self.core.dof()
     }
 
     fn __repr__(&self, py: Python<'_>) -> PyResult<String> {
@@ -346,14 +276,10 @@ impl PyReference {
         }
         Ok(text + ")")
     }
-
-    fn __eq__(&self, other: &Bound<'_, PyAny>) -> bool {
-        other
-            .cast::<PyReference>()
-            .map(|o| o.get().core == self.core)
-            .unwrap_or(false)
-    }
 }
+
+vector_getters!(PyReference, core: [pose, velocity, acceleration]);
+value_getters!(PyReference, core(): [dof: usize]);
 
 /// A `Reference` sized for a robot of `dof` coordinates and `n` cables: one built without
 /// tensions gets n zero tensions (flagged absent). For the controllers' bindings.
