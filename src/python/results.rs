@@ -23,8 +23,18 @@ pub(crate) use value_getters;
 
 /// `#[getter]`s returning read-only float64 vectors of the pyclass's `$inner` field:
 /// `vector_getters!(T, core: [a])` shows `self.core.a`, `vector_getters!(T, core(): [a])` shows
-/// `self.core.a()`.
+/// `self.core.a()`, and `vector_getters!(T, core: [a if has_a])` shows `self.core.a` when
+/// `self.core.has_a`, else None.
 macro_rules! vector_getters {
+    ($ty:ty, $inner:ident: [$($(#[$doc:meta])* $name:ident if $flag:ident),* $(,)?]) => {
+        #[pyo3::pymethods]
+        impl $ty {
+            $($(#[$doc])* #[getter]
+            fn $name<'py>(&self, py: pyo3::Python<'py>) -> Option<pyo3::Bound<'py, numpy::PyArray1<f64>>> {
+                self.$inner.$flag.then(|| crate::python::args::read_only_vector(py, &self.$inner.$name))
+            })*
+        }
+    };
     ($ty:ty, $inner:ident: [$($(#[$doc:meta])* $name:ident),* $(,)?]) => {
         #[pyo3::pymethods]
         impl $ty {

@@ -2,7 +2,6 @@
 //! frozen Python objects around the core's structs (`crate::signals`). Their arrays are read-only
 //! copies; the Rust values are reached by [`PyCommand::core`] and friends.
 
-use numpy::PyArray1;
 use pyo3::prelude::*;
 
 use super::args::{optional_vector, read_only_vector, slice};
@@ -38,10 +37,16 @@ fn optional(argument: &str, obj: Option<&Bound<'_, PyAny>>, n: usize) -> PyResul
     Ok(optional_vector(argument, obj, n)?.map(|a| slice(&a).to_vec()))
 }
 
-/// The core value behind a frozen signal pyclass ([`PyCommand::core`]), a pyclass holding a copy
-/// of one (`from_core`), and `==` by value.
+/// A frozen signal pyclass `$py` (Python name `$name`) around a core value: its accessor
+/// ([`PyCommand::core`]), a pyclass holding a copy of one (`from_core`), and `==` by value.
 macro_rules! signal_class {
-    ($py:ident, $core:ty) => {
+    ($(#[$doc:meta])* $py:ident, $name:tt, $core:ty) => {
+        $(#[$doc])*
+        #[pyclass(name = $name, module = "cdpr", frozen)]
+        pub struct $py {
+            pub(crate) core: $core,
+        }
+
         // The controllers' bindings use every accessor.
         #[allow(dead_code)]
         impl $py {
@@ -81,13 +86,12 @@ fn array_repr(py: Python<'_>, values: &[f64]) -> PyResult<String> {
     Ok(read_only_vector(py, values).repr()?.to_string())
 }
 
-/// What a controller writes for one control period; see `cdpr/_core.pyi`.
-#[pyclass(name = "Command", module = "cdpr", frozen)]
-pub struct PyCommand {
-    pub(crate) core: Command,
-}
-
-signal_class!(PyCommand, Command);
+signal_class!(
+    /// What a controller writes for one control period; see `cdpr/_core.pyi`.
+    PyCommand,
+    "Command",
+    Command
+);
 
 #[pymethods]
 impl PyCommand {
@@ -152,13 +156,12 @@ vector_getters!(PyCommand, core: [values, feedforward, tensions]);
 value_getters!(PyCommand, core: [feasible: bool, saturated: bool, fk_converged: bool, safe_stop: bool]);
 value_getters!(PyCommand, core(): [n_cables: usize]);
 
-/// What the sensors read at one instant; see `cdpr/_core.pyi`.
-#[pyclass(name = "Measurement", module = "cdpr", frozen)]
-pub struct PyMeasurement {
-    pub(crate) core: Measurement,
-}
-
-signal_class!(PyMeasurement, Measurement);
+signal_class!(
+    /// What the sensors read at one instant; see `cdpr/_core.pyi`.
+    PyMeasurement,
+    "Measurement",
+    Measurement
+);
 
 #[pymethods]
 impl PyMeasurement {
@@ -187,19 +190,6 @@ impl PyMeasurement {
         Ok(PyMeasurement { core })
     }
 
-    /// None without rate sensing.
-    #[getter]
-    fn rates<'py>(&self, py: Python<'py>) -> Option<Bound<'py, PyArray1<f64>>> {
-        self.core.has_rates.then(|| read_only_vector(py, &self.core.rates))
-    }
-    /// None without tension sensors.
-    #[getter]
-    fn tensions<'py>(&self, py: Python<'py>) -> Option<Bound<'py, PyArray1<f64>>> {
-        self.core
-            .has_tensions
-            .then(|| read_only_vector(py, &self.core.tensions))
-    }
-
     fn __repr__(&self, py: Python<'_>) -> PyResult<String> {
         let c = &self.core;
         let mut text = format!("Measurement({}", array_repr(py, &c.angles)?);
@@ -216,15 +206,20 @@ impl PyMeasurement {
 
 value_getters!(PyMeasurement, core: [time: f64]);
 vector_getters!(PyMeasurement, core: [angles]);
+vector_getters!(PyMeasurement, core: [
+    /// None without rate sensing.
+    rates if has_rates,
+    /// None without tension sensors.
+    tensions if has_tensions,
+]);
 value_getters!(PyMeasurement, core(): [n_cables: usize]);
 
-/// The state a controller tracks at one instant; see `cdpr/_core.pyi`.
-#[pyclass(name = "Reference", module = "cdpr", frozen)]
-pub struct PyReference {
-    pub(crate) core: Reference,
-}
-
-signal_class!(PyReference, Reference);
+signal_class!(
+    /// The state a controller tracks at one instant; see `cdpr/_core.pyi`.
+    PyReference,
+    "Reference",
+    Reference
+);
 
 #[pymethods]
 impl PyReference {
@@ -255,14 +250,6 @@ impl PyReference {
         Ok(PyReference { core })
     }
 
-    /// None without planned tensions.
-    #[getter]
-    fn tensions<'py>(&self, py: Python<'py>) -> Option<Bound<'py, PyArray1<f64>>> {
-        self.core
-            .has_tensions
-            .then(|| read_only_vector(py, &self.core.tensions))
-    }
-
     fn __repr__(&self, py: Python<'_>) -> PyResult<String> {
         let c = &self.core;
         let mut text = format!(
@@ -279,6 +266,10 @@ impl PyReference {
 }
 
 vector_getters!(PyReference, core: [pose, velocity, acceleration]);
+vector_getters!(PyReference, core: [
+    /// None without planned tensions.
+    tensions if has_tensions
+]);
 value_getters!(PyReference, core(): [dof: usize]);
 
 /// A `Reference` sized for a robot of `dof` coordinates and `n` cables: one built without
