@@ -91,46 +91,36 @@ impl PyCables {
         diameter: Option<&Bound<'_, PyAny>>,
         damping: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<Self> {
-        let (eta, scalar_damping) = match damping.filter(|m| !m.is_none()) {
-            Some(m) => scalar_or_list("damping", m)?,
-            None => (vec![0.0], true),
+        // One property: its values (`default` when not given) and whether it was one number.
+        let property = |argument: &str,
+                        obj: Option<&Bound<'_, PyAny>>,
+                        default: f64,
+                        valid: fn(f64) -> bool,
+                        requirement: &str|
+         -> PyResult<(Vec<f64>, bool)> {
+            let (values, scalar) = match obj.filter(|m| !m.is_none()) {
+                Some(m) => scalar_or_list(argument, m)?,
+                None => (vec![default], true),
+            };
+            match values.iter().position(|v| !valid(*v)) {
+                Some(i) => Err(InvalidInputError::new_err(format!(
+                    "{argument}: must be {requirement}, got {} at entry {i}",
+                    values[i]
+                ))),
+                None => Ok((values, scalar)),
+            }
         };
-        if let Some(i) = eta.iter().position(|v| !(v.is_finite() && *v >= 0.0)) {
-            return Err(InvalidInputError::new_err(format!(
-                "damping: must be finite and ≥ 0 (N·s), got {} at entry {i}",
-                eta[i]
-            )));
-        }
-        let (ea, scalar_ea) = match axial_stiffness.filter(|m| !m.is_none()) {
-            Some(m) => scalar_or_list("axial_stiffness", m)?,
-            None => (vec![f64::INFINITY], true),
-        };
-        let (d, scalar_diameter) = match diameter.filter(|m| !m.is_none()) {
-            Some(m) => scalar_or_list("diameter", m)?,
-            None => (vec![0.0], true),
-        };
-        if let Some(i) = d.iter().position(|v| !(v.is_finite() && *v >= 0.0)) {
-            return Err(InvalidInputError::new_err(format!(
-                "diameter: must be finite and ≥ 0 (m), got {} at entry {i}",
-                d[i]
-            )));
-        }
-        let (rho, scalar_rho) = match linear_mass.filter(|m| !m.is_none()) {
-            Some(m) => scalar_or_list("linear_mass", m)?,
-            None => (vec![0.0], true),
-        };
-        if let Some(i) = ea.iter().position(|v| v.is_nan() || *v <= 0.0) {
-            return Err(InvalidInputError::new_err(format!(
-                "axial_stiffness: must be > 0 (newtons; inf for an inextensible cable), got {} at entry {i}",
-                ea[i]
-            )));
-        }
-        if let Some(i) = rho.iter().position(|v| !(v.is_finite() && *v >= 0.0)) {
-            return Err(InvalidInputError::new_err(format!(
-                "linear_mass: must be finite and ≥ 0 (kg/m), got {} at entry {i}",
-                rho[i]
-            )));
-        }
+        let non_negative = |v: f64| v.is_finite() && v >= 0.0;
+        let (eta, scalar_damping) = property("damping", damping, 0.0, non_negative, "finite and ≥ 0 (N·s)")?;
+        let (ea, scalar_ea) = property(
+            "axial_stiffness",
+            axial_stiffness,
+            f64::INFINITY,
+            |v| v > 0.0,
+            "> 0 (newtons; inf for an inextensible cable)",
+        )?;
+        let (d, scalar_diameter) = property("diameter", diameter, 0.0, non_negative, "finite and ≥ 0 (m)")?;
+        let (rho, scalar_rho) = property("linear_mass", linear_mass, 0.0, non_negative, "finite and ≥ 0 (kg/m)")?;
         Ok(PyCables {
             axial_stiffness: ea,
             linear_mass: rho,

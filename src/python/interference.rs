@@ -131,6 +131,27 @@ impl PyBox {
     }
 }
 
+/// The getters of a solid obstacle pyclass (its `obstacle` field), read from its shape: each of
+/// `numbers` a float (NaN when the shape has none), each of `points` its 3 coordinates; and `==`.
+macro_rules! solid_methods {
+    ($ty:ident, numbers: [$($number:ident),*], points: [$($point:ident),*]) => {
+        #[pymethods]
+        impl $ty {
+            $(#[getter]
+            fn $number(&self) -> f64 {
+                self.obstacle.kind().$number().unwrap_or(f64::NAN)
+            })*
+            $(#[getter]
+            fn $point<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+                vec_array(py, self.obstacle.kind().$point(), 3)
+            })*
+            fn __eq__(&self, other: &Bound<'_, PyAny>) -> bool {
+                other.cast::<$ty>().is_ok_and(|o| o.get().obstacle == self.obstacle)
+            }
+        }
+    };
+}
+
 /// A solid sphere (world frame).
 #[pyclass(module = "cdpr", name = "Sphere", frozen)]
 pub struct PySphere {
@@ -149,23 +170,12 @@ impl PySphere {
         let obstacle = Obstacle::new(ShapeKind::Sphere { radius, centre }).map_err(err)?;
         Ok(PySphere { obstacle })
     }
-    #[getter]
-    fn radius(&self) -> f64 {
-        self.obstacle.kind().radius().unwrap_or(f64::NAN)
-    }
-    #[getter]
-    fn centre<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-        vec_array(py, self.obstacle.kind().centre(), 3)
-    }
-    fn __eq__(&self, other: &Bound<'_, PyAny>) -> bool {
-        other
-            .cast::<PySphere>()
-            .is_ok_and(|o| o.get().obstacle == self.obstacle)
-    }
     fn __repr__(&self) -> String {
         format!("Sphere(radius={})", self.radius())
     }
 }
+
+solid_methods!(PySphere, numbers: [radius], points: [centre]);
 
 /// A solid cylinder (world frame): `centre` is the middle of its axis, `axis` its direction.
 #[pyclass(module = "cdpr", name = "Cylinder", frozen)]
@@ -194,31 +204,12 @@ impl PyCylinder {
         .map_err(err)?;
         Ok(PyCylinder { obstacle })
     }
-    #[getter]
-    fn radius(&self) -> f64 {
-        self.obstacle.kind().radius().unwrap_or(f64::NAN)
-    }
-    #[getter]
-    fn height(&self) -> f64 {
-        self.obstacle.kind().height().unwrap_or(f64::NAN)
-    }
-    #[getter]
-    fn centre<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-        vec_array(py, self.obstacle.kind().centre(), 3)
-    }
-    #[getter]
-    fn axis<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-        vec_array(py, self.obstacle.kind().axis(), 3)
-    }
-    fn __eq__(&self, other: &Bound<'_, PyAny>) -> bool {
-        other
-            .cast::<PyCylinder>()
-            .is_ok_and(|o| o.get().obstacle == self.obstacle)
-    }
     fn __repr__(&self) -> String {
         format!("Cylinder(radius={}, height={})", self.radius(), self.height())
     }
 }
+
+solid_methods!(PyCylinder, numbers: [radius, height], points: [centre, axis]);
 
 /// A triangle mesh obstacle (world frame): (V, 3) vertices and (T, 3) triangles (vertex
 /// indices). Its surface is checked (parry's BVH): a span inside a closed mesh that crosses no

@@ -31,12 +31,9 @@ impl PyRobot {
         check: bool,
     ) -> PyResult<Bound<'py, PyAny>> {
         let model = parse_model(model)?;
-        let (array, batched) = self.poses("pose", pose)?;
+        let (array, batched) = self.poses_with_out(pose, out)?;
         let q = slice(&array);
         if batched {
-            if out.is_some() {
-                return Err(InvalidInputError::new_err("out: only for a single pose"));
-            }
             let (dof, n) = (self.robot.dof(), self.robot.n_cables());
             let lengths = self.batch(py, q, dof, n, |robot, data, q, slot: &mut [f64]| {
                 match robot.inverse_kinematics_mut(q, model, data) {
@@ -115,13 +112,10 @@ impl PyRobot {
         out: Option<&Bound<'py, PyAny>>,
     ) -> PyResult<Bound<'py, PyAny>> {
         let model = parse_model(model)?;
-        let (array, batched) = self.poses("pose", pose)?;
+        let (array, batched) = self.poses_with_out(pose, out)?;
         let q = slice(&array);
         let (dof, n) = (self.robot.dof(), self.robot.n_cables());
         if batched {
-            if out.is_some() {
-                return Err(InvalidInputError::new_err("out: only for a single pose"));
-            }
             let flat = self.batch(py, q, dof, dof * n, |robot, data, q, slot: &mut [f64]| {
                 robot.structure_matrix_mut(q, model, data)?;
                 copy_row_major(&data.structure, slot);

@@ -69,6 +69,20 @@ impl PyRobot {
         single_or_batch(argument, obj, motion.dof(), Some(motion.name()))
     }
 
+    /// [`Self::poses`] of the argument `pose`, for a call whose `out=` buffer is only for a
+    /// single pose.
+    pub(crate) fn poses_with_out<'py>(
+        &self,
+        pose: &Bound<'py, PyAny>,
+        out: Option<&Bound<'py, PyAny>>,
+    ) -> PyResult<(super::args::Floats<'py>, bool)> {
+        let (array, batched) = self.poses("pose", pose)?;
+        if batched && out.is_some() {
+            return Err(InvalidInputError::new_err("out: only for a single pose"));
+        }
+        Ok((array, batched))
+    }
+
     /// The home pose, or an error naming the argument that needs one.
     pub(crate) fn home_or(&self, home: Option<&Bound<'_, PyAny>>) -> PyResult<Vec<f64>> {
         match home.filter(|h| !h.is_none()) {

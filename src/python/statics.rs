@@ -234,13 +234,10 @@ impl PyRobot {
         out: Option<&Bound<'py, PyAny>>,
     ) -> PyResult<TensionResult> {
         let (model, method) = (parse_model(model)?, parse_method(method)?);
-        let (array, batched) = self.poses("pose", pose)?;
+        let (array, batched) = self.poses_with_out(pose, out)?;
         let q = slice(&array);
         let (dof, n) = (self.robot.dof(), self.robot.n_cables());
         if batched {
-            if out.is_some() {
-                return Err(InvalidInputError::new_err("out: only for a single pose"));
-            }
             return self.tensions_batch(py, q, velocity, acceleration, wrench, model, method, check);
         }
         let mut required = [0.0; 6];
