@@ -82,6 +82,18 @@ def perturb(robot, rng, size, keep):
     return with_anchors(robot, frame=frame + delta)
 
 
+def drawn_samples(seed: int, motion: str, n: int, samples: int):
+    """A ring robot, its gauge, a robot drawn within 1 cm of it (the truth), random poses and the
+    truth's readings there with 0.1 mm noise, drawn in this order from ``default_rng(seed)``."""
+    rng = np.random.default_rng(seed)
+    nominal = ring_robot(motion, n, rng)
+    keep = gauge(motion)
+    truth = perturb(nominal, rng, 0.01, keep)
+    poses = random_poses(motion, samples, rng)
+    readings = truth.cable_lengths(poses) + rng.normal(0, 1e-4, (samples, n))
+    return nominal, keep, truth, poses, readings
+
+
 # (motion, cables, platform radius of the spatial rings, noise in m, pose box half-size).
 # The 3R3T rings with a small platform pin the anchors weakly (2 readings per sample beyond
 # its 6 pose coordinates with 8 cables): a 10 um encoder noise keeps their standard deviations
@@ -216,12 +228,7 @@ def test_cost_equals_a_scipy_fit_or_is_lower(motion, n):
 
 
 def test_std_is_from_sigma_squared_and_the_full_jacobian():
-    rng = np.random.default_rng(2)
-    nominal = ring_robot("2T", 4, rng)
-    keep = gauge("2T")
-    truth = perturb(nominal, rng, 0.01, keep)
-    poses = random_poses("2T", 20, rng)
-    readings = truth.cable_lengths(poses) + rng.normal(0, 1e-4, (20, 4))
+    nominal, keep, truth, poses, readings = drawn_samples(2, "2T", 4, 20)
     cal = cdpr.calibrate(nominal, readings, fixed=names(keep))
     problem = Problem(nominal, readings, cal.parameters)
     x = problem.start(cal.values, cal.poses)
@@ -373,12 +380,7 @@ def test_near_degenerate_data_warn_and_report_std():
 
 
 def test_robust_loss_flags_and_discounts_outliers():
-    rng = np.random.default_rng(12)
-    nominal = ring_robot("1R2T", 5, rng)
-    keep = gauge("1R2T")
-    truth = perturb(nominal, rng, 0.01, keep)
-    poses = random_poses("1R2T", 30, rng)
-    readings = truth.cable_lengths(poses) + rng.normal(0, 1e-4, (30, 5))
+    nominal, keep, truth, poses, readings = drawn_samples(12, "1R2T", 5, 30)
     readings[[7, 21], 2] += 0.02  # two bad readings
     linear = cdpr.calibrate(nominal, readings, fixed=names(keep))
     robust = cdpr.calibrate(nominal, readings, fixed=names(keep), loss="soft_l1", loss_scale=3e-4)

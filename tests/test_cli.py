@@ -12,27 +12,16 @@ import numpy as np
 import pytest
 
 import cdpr
-from cdpr.cli import main
+from conftest import cli, one_json
 
 ROOT = pathlib.Path(__file__).resolve().parents[1]
 EXAMPLES = ROOT / "examples"
 DATA = ROOT / "tests" / "data"
 
 
-def cli(capsys, *args):
-    """Runs the CLI in-process: (exit code, stdout, stderr)."""
-    try:
-        code = main([str(a) for a in args])
-    except SystemExit as exc:  # argparse
-        code = exc.code
-    out = capsys.readouterr()
-    return code, out.out, out.err
-
-
 def cli_json(capsys, *args):
     code, out, err = cli(capsys, *args, "--json")
-    assert out.count("\n") == 1, out  # one object, one line
-    return code, json.loads(out), err
+    return code, one_json(out), err
 
 
 def run(*args, env=None):

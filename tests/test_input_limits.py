@@ -30,15 +30,29 @@ PRELUDE = textwrap.dedent('''
 ''')
 
 
-def child(code, *, memory_mb=None, timeout=240):
-    """Runs `code` in a child Python; fails on a signal, a panic, a hang or a failed assert."""
+#: A child that ignores warnings.
+QUIET = """
+import warnings
+warnings.simplefilter("ignore")
+"""
+#: A child's control loop `loop` of the example robot at home `q`, with the lengths `l` there.
+LOOP_AT_HOME = """
+r = presets.example_6dof()
+q = np.array(r.home); l = r.cable_lengths(q)
+loop = r.control_loop(start=q, cable="rigid")
+"""
+
+
+def child(code, *, memory_mb=None, timeout=240, setup=""):
+    """Runs `setup` then `code` in a child Python; fails on a signal, a panic, a hang or a failed
+    assert."""
     def limit():
         if memory_mb is not None:
             size = memory_mb * 2**20
             resource.setrlimit(resource.RLIMIT_AS, (size, size))
 
     env = dict(os.environ, RAYON_NUM_THREADS="2")
-    proc = subprocess.run([sys.executable, "-c", PRELUDE + textwrap.dedent(code) + "\nprint('DONE')"],
+    proc = subprocess.run([sys.executable, "-c", PRELUDE + setup + textwrap.dedent(code) + "\nprint('DONE')"],
                           capture_output=True, text=True, timeout=timeout, preexec_fn=limit, env=env, cwd=ROOT)
     assert proc.returncode >= 0, f"killed by signal {-proc.returncode}\n{proc.stderr[-2000:]}"
     assert "PanicException" not in proc.stderr and "panicked" not in proc.stderr, proc.stderr[-2000:]
@@ -153,11 +167,6 @@ def test_counts_beyond_their_bounds_are_value_errors():
 
 def test_loop_state_arrays_changed_by_the_user_do_not_break_the_next_step():
     child('''
-        import warnings
-        warnings.simplefilter("ignore")
-        r = presets.example_6dof()
-        q = np.array(r.home); l = r.cable_lengths(q)
-        loop = r.control_loop(start=q, cable="rigid")
         state = loop.step(l, q)
         expected = {k: np.array(getattr(state, k)) for k in ("pose", "tensions", "lengths", "angles")}
         mutations = [
@@ -180,14 +189,11 @@ def test_loop_state_arrays_changed_by_the_user_do_not_break_the_next_step():
                     got = getattr(state, k)
                     assert got.dtype == np.float64 and got.shape == v.shape, (k, got.dtype, got.shape)
                     np.testing.assert_allclose(got, v, atol=1e-9, equal_nan=True)
-    ''')
+    ''', setup=QUIET + LOOP_AT_HOME)
 
 
 def test_reading_the_loop_during_a_step_is_a_value_or_a_runtime_error():
     child('''
-        r = presets.example_6dof()
-        q = np.array(r.home); l = r.cable_lengths(q)
-        loop = r.control_loop(start=q, cable="rigid")
         state = loop.step(l, q)
         seen = []
 
@@ -226,16 +232,11 @@ def test_reading_the_loop_during_a_step_is_a_value_or_a_runtime_error():
         for t in threads:
             t.join()
         assert not errors, errors
-    ''')
+    ''', setup=LOOP_AT_HOME)
 
 
 def test_arrays_changed_by_a_later_argument_are_rejected_not_read():
     child('''
-        import warnings
-        warnings.simplefilter("ignore")
-        r = presets.example_6dof()
-        q = np.array(r.home); l = r.cable_lengths(q)
-        loop = r.control_loop(start=q, cable="rigid")
         measured = l.copy()
         class Shrink:
             def __array__(self, dtype=None, copy=None):
@@ -255,7 +256,7 @@ def test_arrays_changed_by_a_later_argument_are_rejected_not_read():
         except ValueError:
             pass
         assert loop.step(l, q).converged
-    ''')
+    ''', setup=QUIET + LOOP_AT_HOME)
 
 
 # -- files and the command line -----------------------------------------------------------------

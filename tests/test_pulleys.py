@@ -280,9 +280,14 @@ def make_preset(kind, design, **kwargs):
     return presets.seed_planar(design, **kwargs) if kind == "planar" else presets.seed_spatial(design, **kwargs)
 
 
-@pytest.mark.parametrize("kind, design", ROBOTS)
-def test_pulley_structure_matrix_is_minus_length_gradient(kind, design):
-    robot = make_preset(kind, design)
+@pytest.fixture(params=ROBOTS, ids="-".join)
+def preset(request):
+    """Each seed preset, planar and spatial, of each design."""
+    return make_preset(*request.param)
+
+
+def test_pulley_structure_matrix_is_minus_length_gradient(preset):
+    robot = preset
     rng = np.random.default_rng(12)
     for q in poses_for(robot, rng, 8):
         a = robot.structure_matrix(q, model="pulley")
@@ -332,9 +337,8 @@ def test_1r2t_structure_matrix_with_frame_and_platform_pulleys(platform):
 # -- FK ∘ IK with the pulley model -------------------------------------------------------------
 
 
-@pytest.mark.parametrize("kind, design", ROBOTS)
-def test_pulley_fk_inverts_ik(kind, design):
-    robot = make_preset(kind, design)
+def test_pulley_fk_inverts_ik(preset):
+    robot = preset
     rng = np.random.default_rng(15)
     for q in poses_for(robot, rng, 5):
         lengths = robot.cable_lengths(q, model="pulley")

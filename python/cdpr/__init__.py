@@ -10,68 +10,49 @@ import Dask, pandas or matplotlib.
 
 import importlib as _importlib
 
-from . import cables, calibration, interference, io, planning, presets, study, trajectory, workspace
+from . import (cables, calibration, controllers, errors, interference, io, planning, plant, presets, robot, study,
+               trajectory, workspace)
 from ._core import (CABLES, CALIBRATION_DEFAULTS, CALIBRATION_GROUPS, DESIGNS, FEASIBILITY, FK_DEFAULTS, GRAVITY, LOSSES,
                     MAX_CABLES, METHODS, MODELS, MOTIONS, PRESETS, ROUNDING, ErrorMap, Trajectory, WorkspaceGrid,
                     __version__)
 from .cables import Cables, EquilibriumResult, UnstrainedResult
 from .calibration import Calibration, calibrate
-from .errors import CdprError, ConvergenceError, GeometryError, HardwareError, InfeasibleError, InvalidInputError
-from .planning import Plan, PlannedTrajectory, PlanPath, plan
-from .controllers import ComputedTorque, Impedance, JointPID, WrenchProjection, project_wrench
+from .controllers import *  # noqa: F403 (the names of controllers.__all__)
+from .errors import *  # noqa: F403
+from .planning import *  # noqa: F403
+from .plant import *  # noqa: F403
 from .interference import Box, ConvexHull, Cylinder, InterferenceResult, Mesh, PathInterference, Sphere, read_obstacles
 from .statics import TensionResult, distribute_tensions
 from .robot import ControlLoop, FixedPulleys, FKResult, IKResult, LoopState, Motion, Robot, SimulationResult, SwivelPulleys
 from .study import TrackingResult, tracking_error
-from .plant import (ClosedLoopResult, Command, Encoders, Measurement, Plant, PlantState, Reference, TensionSensors,
-                    Winches, simulate_loop)
 from .runner import LoopRunner, RunReport
 
 __all__ = [
-    "Robot",
-    "Motion",
+    "__version__",
+    "cables",
+    "calibration",
+    "controllers",
+    "hardware",
+    "interference",
+    "io",
+    "log",
+    "planning",
+    "plant",
+    "presets",
+    "runner",
+    "trajectory",
+    "workspace",
     "Cables",
     "UnstrainedResult",
     "EquilibriumResult",
-    "cables",
-    "calibration",
     "calibrate",
     "Calibration",
-    "FixedPulleys",
-    "SwivelPulleys",
-    "IKResult",
-    "FKResult",
-    "SimulationResult",
-    "ControlLoop",
-    "LoopState",
-    "Command",
-    "Measurement",
-    "Reference",
-    "Winches",
-    "Encoders",
-    "TensionSensors",
-    "Plant",
-    "PlantState",
-    "simulate_loop",
-    "ClosedLoopResult",
-    "CdprError",
-    "InvalidInputError",
-    "GeometryError",
-    "ConvergenceError",
-    "InfeasibleError",
-    "HardwareError",
-    "LoopRunner",
-    "RunReport",
-    "hardware",
-    "log",
-    "io",
-    "presets",
-    "trajectory",
-    "workspace",
     "distribute_tensions",
     "TensionResult",
     "tracking_error",
     "TrackingResult",
+    "LoopRunner",
+    "RunReport",
     "MAX_CABLES",
     "MOTIONS",
     "METHODS",
@@ -89,30 +70,16 @@ __all__ = [
     "Trajectory",
     "ErrorMap",
     "WorkspaceGrid",
-    "__version__",
-    "Box",
-    "Sphere",
-    "Cylinder",
-    "Mesh",
-    "ConvexHull",
-    "InterferenceResult",
-    "PathInterference",
-    "read_obstacles",
-    "interference",
-    "plan",
-    "Plan",
-    "PlannedTrajectory",
-    "PlanPath",
-    "ComputedTorque",
-    "JointPID",
-    "Impedance",
-    "WrenchProjection",
-    "project_wrench",
-    "controllers",
-    "planning",
-    "plant",
-    "runner",
 ]
+# Each of these modules re-exports core classes only: its list is theirs.
+__all__ += controllers.__all__
+__all__ += errors.__all__
+__all__ += planning.__all__
+__all__ += plant.__all__
+# These also hold helpers of their own (robot.PLANAR_MOTIONS, interference.write_stl), which stay
+# in their module.
+__all__ += [name for name in robot.__all__ if name not in ("MOTIONS", "PLANAR_MOTIONS")]
+__all__ += [name for name in interference.__all__ if name != "write_stl"]
 
 #: Submodules imported on first attribute access (module-level ``__getattr__``, PEP 562).
 _SUBMODULES = frozenset({"bench", "cables", "cli", "controllers", "design", "errors", "examples", "hardware", "html",

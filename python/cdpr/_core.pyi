@@ -70,7 +70,6 @@ __all__ = [
     "WrenchProjection",
     "_BENCH_MAX_SAMPLES",
     "_calibrate",
-    "_calibration_defaults",
     "_calibration_information",
     "_EXAMPLE_6DOF_BOUNDS_ACTIVE",
     "_preset",
@@ -889,10 +888,6 @@ def _calibrate(
 ) -> dict[str, Any]:
     """Self-calibration in the core (GIL released) from the nominal start and ``starts``
     seeded random starts; ``cdpr.calibrate`` wraps the result. None: the core's default."""
-
-def _calibration_defaults() -> dict[str, Any]:
-    """The calibration defaults (tol, max_iterations, loss, loss_scale, free) and the names of
-    the losses and groups, as the core holds them."""
 
 def _calibration_information(
     robot: Robot,

@@ -20,9 +20,9 @@ from . import _core
 from .errors import InvalidInputError
 from ._core import Robot
 
-_DEFAULTS = _core._calibration_defaults()
-GROUPS: Tuple[str, ...] = tuple(_DEFAULTS["groups"])
-LOSSES: Tuple[str, ...] = tuple(_DEFAULTS["losses"])
+_DEFAULTS = _core.CALIBRATION_DEFAULTS
+GROUPS: Tuple[str, ...] = _core.CALIBRATION_GROUPS
+LOSSES: Tuple[str, ...] = _core.LOSSES
 #: Default ``loss_scale`` (m) of the robust losses, from the core: a reading off by more than
 #: a millimetre starts to count less.
 DEFAULT_LOSS_SCALE: float = float(_DEFAULTS["loss_scale"])

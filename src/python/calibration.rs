@@ -9,11 +9,8 @@ use pyo3::types::{PyDict, PyMapping};
 use super::args::{parse_model, shorten};
 use super::robot::PyRobot;
 use super::{to_py_err, InvalidInputError};
-use crate::calibration::starts::{fit, MAX_STARTS};
+use crate::calibration::starts::fit;
 use crate::calibration::{CalibrationOptions, Calibrator, Free, Loss};
-
-/// The group names `free` accepts, in order.
-const GROUPS: [&str; 5] = ["frame_anchors", "platform_anchors", "offsets", "gains", "pulley_radii"];
 
 fn text(obj: &Bound<'_, PyAny>) -> String {
     shorten(&obj.repr().map_or_else(|_| String::from("?"), |s| s.to_string()))
@@ -140,37 +137,6 @@ fn options(
 fn rows(values: &[f64], width: usize) -> Array2<f64> {
     let count = values.len() / width.max(1);
     Array2::from_shape_fn((count, width), |(i, j)| values[i * width + j])
-}
-
-/// The calibration defaults (`tol`, `max_iterations`, `loss`, `loss_scale`, `free`) and the
-/// names of the losses and groups, as the core holds them.
-#[pyfunction]
-pub(crate) fn _calibration_defaults(py: Python<'_>) -> PyResult<Bound<'_, PyDict>> {
-    let defaults = CalibrationOptions::default();
-    let out = PyDict::new(py);
-    out.set_item("tol", defaults.tol)?;
-    out.set_item("max_iterations", defaults.max_iterations)?;
-    out.set_item("loss", defaults.loss.name())?;
-    out.set_item("loss_scale", defaults.loss_scale)?;
-    let free: Vec<&str> = GROUPS
-        .iter()
-        .copied()
-        .filter(|g| {
-            Free::from_names(&[*g]).is_ok_and(|one| {
-                let d = defaults.free;
-                (one.frame_anchors && d.frame_anchors)
-                    || (one.platform_anchors && d.platform_anchors)
-                    || (one.offsets && d.offsets)
-                    || (one.gains && d.gains)
-                    || (one.pulley_radii && d.pulley_radii)
-            })
-        })
-        .collect();
-    out.set_item("free", free)?;
-    out.set_item("losses", Loss::ALL.iter().map(|l| l.name()).collect::<Vec<_>>())?;
-    out.set_item("groups", GROUPS.to_vec())?;
-    out.set_item("max_starts", MAX_STARTS)?;
-    Ok(out)
 }
 
 /// Runs the calibration; returns a dict of results (see `cdpr/calibration.py`).

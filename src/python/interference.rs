@@ -262,18 +262,7 @@ impl PyMesh {
     /// A mesh from a binary or ASCII STL file (equal vertices merged).
     #[staticmethod]
     fn from_stl(path: std::path::PathBuf) -> PyResult<Self> {
-        if !path.exists() {
-            return Err(pyo3::exceptions::PyFileNotFoundError::new_err(format!(
-                "no such file: {}",
-                path.display()
-            )));
-        }
-        if path.is_dir() {
-            return Err(pyo3::exceptions::PyIsADirectoryError::new_err(format!(
-                "is a directory: {}",
-                path.display()
-            )));
-        }
+        existing_file(&path)?;
         PyMesh::from_mesh(Mesh::from_stl(path).map_err(err)?)
     }
     #[getter]
@@ -446,7 +435,8 @@ pub(crate) fn obstacles_arg(obj: Option<&Bound<'_, PyAny>>) -> PyResult<Vec<Obst
     Ok(out)
 }
 
-fn read_obstacle_file(path: &std::path::Path) -> PyResult<Vec<Obstacle>> {
+/// Python's `FileNotFoundError` or `IsADirectoryError` unless `path` is a file.
+fn existing_file(path: &std::path::Path) -> PyResult<()> {
     if !path.exists() {
         return Err(pyo3::exceptions::PyFileNotFoundError::new_err(format!(
             "no such file: {}",
@@ -459,6 +449,11 @@ fn read_obstacle_file(path: &std::path::Path) -> PyResult<Vec<Obstacle>> {
             path.display()
         )));
     }
+    Ok(())
+}
+
+fn read_obstacle_file(path: &std::path::Path) -> PyResult<Vec<Obstacle>> {
+    existing_file(path)?;
     files::obstacles_from_file(path).map_err(err)
 }
 

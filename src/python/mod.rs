@@ -116,7 +116,6 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(interference::read_obstacles, m)?)?;
     m.add_function(wrap_pyfunction!(calibration::_calibrate, m)?)?;
     m.add_function(wrap_pyfunction!(calibration::_calibration_information, m)?)?;
-    m.add_function(wrap_pyfunction!(calibration::_calibration_defaults, m)?)?;
     m.add_function(wrap_pyfunction!(plan::plan, m)?)?;
     m.add_class::<plan::PyPlan>()?;
     m.add_class::<plan::PyPlanPath>()?;

@@ -67,6 +67,13 @@ def reference_lengths(robot, design, q, model):
     return np.array([ref_swivel_length(a, R, p) for a, p in zip(robot.frame_anchors, e)])
 
 
+@pytest.fixture(params=[(kind, design, model) for kind, design in ROBOTS for model in MODELS], ids="-".join)
+def case(request):
+    """(kind, design, model, robot): each seed robot with each cable model."""
+    kind, design, model = request.param
+    return kind, design, model, make(kind, design)
+
+
 def fd_structure(robot, q, model, h=1e-6):
     rows = []
     for j in range(robot.dof):
@@ -76,29 +83,23 @@ def fd_structure(robot, q, model, h=1e-6):
     return np.array(rows)
 
 
-@pytest.mark.parametrize("model", MODELS)
-@pytest.mark.parametrize("kind, design", ROBOTS)
-def test_bench_cable_lengths(benchmark, kind, design, model):
-    robot = make(kind, design)
+def test_bench_cable_lengths(benchmark, case):
+    kind, design, model, robot = case
     q = POSE[kind]
     lengths = benchmark(robot.cable_lengths, q, model=model)
     np.testing.assert_allclose(lengths, reference_lengths(robot, design, q, model), rtol=0, atol=1e-12)
 
 
-@pytest.mark.parametrize("model", MODELS)
-@pytest.mark.parametrize("kind, design", ROBOTS)
-def test_bench_structure_matrix(benchmark, kind, design, model):
-    robot = make(kind, design)
+def test_bench_structure_matrix(benchmark, case):
+    kind, design, model, robot = case
     q = POSE[kind]
     a = benchmark(robot.structure_matrix, q, model=model)
     assert a.shape == (robot.dof, robot.n_cables)
     np.testing.assert_allclose(a, fd_structure(robot, q, model), rtol=0, atol=1e-8)
 
 
-@pytest.mark.parametrize("model", MODELS)
-@pytest.mark.parametrize("kind, design", ROBOTS)
-def test_bench_forward_kinematics_warm_start(benchmark, kind, design, model):
-    robot = make(kind, design)
+def test_bench_forward_kinematics_warm_start(benchmark, case):
+    kind, design, model, robot = case
     q = POSE[kind]
     lengths = robot.cable_lengths(q, model=model)
     guess = q + 0.001  # warm start: the previous control cycle's pose, 1 mm / 1 mrad away
@@ -107,10 +108,8 @@ def test_bench_forward_kinematics_warm_start(benchmark, kind, design, model):
     np.testing.assert_allclose(fk.pose, q, rtol=0, atol=1e-9)
 
 
-@pytest.mark.parametrize("model", MODELS)
-@pytest.mark.parametrize("kind, design", ROBOTS)
-def test_bench_batch_of_10000_cable_lengths(benchmark, kind, design, model):
-    robot = make(kind, design)
+def test_bench_batch_of_10000_cable_lengths(benchmark, case):
+    kind, design, model, robot = case
     rng = np.random.default_rng(0)
     n = 10_000
     if kind == "planar":

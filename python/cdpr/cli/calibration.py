@@ -17,40 +17,14 @@ import numpy as np
 
 from .._core import DESIGNS, MODELS
 from ..errors import InvalidInputError
+from .common import read_rows
 from ..calibration import DEFAULT_LOSS_SCALE, GROUPS, LOSSES, Calibration, calibrate
-
-
-def _read_csv(path: str, columns: int, what: str) -> np.ndarray:
-    """Rows of floats; a first row that is not numbers is a header; empty cells are NaN."""
-    if not os.path.exists(path):
-        raise FileNotFoundError(f"{what}: '{path}' does not exist")
-    if os.path.isdir(path):
-        raise IsADirectoryError(f"{what}: '{path}' is a directory")
-    rows: List[List[float]] = []
-    with open(path, encoding="utf-8") as handle:
-        for number, line in enumerate(handle, start=1):
-            text = line.strip()
-            if not text or text.startswith("#"):
-                continue
-            cells = [c.strip() for c in text.split(",")]
-            try:
-                values = [float(c) if c else float("nan") for c in cells]
-            except ValueError:
-                if not rows:
-                    continue  # a header (cable names or indices) before the first sample
-                raise InvalidInputError(f"{path}: line {number}: expected numbers, got {text!r}") from None
-            if len(values) != columns:
-                raise InvalidInputError(f"{path}: line {number}: expected {columns} columns, got {len(values)}")
-            rows.append(values)
-    if not rows:
-        raise InvalidInputError(f"{path}: no samples")
-    return np.array(rows, dtype=float)
 
 
 def _list(text: Optional[str]) -> List[str]:
     if not text:
         return []
-    # Split on commas that are not inside brackets (names have none, but be safe).
+    # Parameter and group names hold no commas.
     return [item.strip() for item in text.split(",") if item.strip()]
 
 
@@ -172,10 +146,10 @@ def run(args: argparse.Namespace) -> int:
     _check_plot(args.plot)
     if args.out is not None and os.path.splitext(args.out)[1].lower() not in (".toml", ".json"):
         raise UsageError(f"--out: '{args.out}': use a .toml or .json file")
-    readings = _read_csv(args.samples, robot.n_cables, "SAMPLES.csv")
+    readings = read_rows(args.samples, robot.n_cables, "SAMPLES.csv", blank=float("nan"))
     poses = None
     if args.poses:
-        poses = _read_csv(args.poses, robot.dof, "POSES.csv")
+        poses = read_rows(args.poses, robot.dof, "POSES.csv", blank=float("nan"))
         if poses.shape[0] != readings.shape[0]:
             raise InvalidInputError(f"{args.poses}: {poses.shape[0]} rows, but {args.samples} has {readings.shape[0]}")
     reference = None if args.reference is None else parse_pose(robot, args.reference, "--reference")

@@ -5,6 +5,7 @@ stderr; exit 1 when the answer is "no", 2 for bad usage or bad input)."""
 from __future__ import annotations
 
 import argparse
+import csv
 import json
 import math
 import os
@@ -73,6 +74,34 @@ def load_robot(spec: str, design: Optional[str] = None, *, motion: Optional[str]
         raise UsageError(f"robot: '{spec}' looks like a CASPR file; convert it first: "
                          f"{PROG} convert BODIES.xml --cables CABLES.xml OUT.toml")
     raise UsageError(f"robot: '{spec}': unknown extension '{ext}' (expected .toml, .json or .wcrfx)")
+
+
+def read_rows(path: str, columns: int, what: str, *, blank: Optional[float] = None) -> np.ndarray:
+    """(K, columns) floats from a CSV file, one row a line. Blank lines and lines starting with #
+    are skipped; lines that are not numbers before the first row of numbers are a header. An
+    empty cell is ``blank`` (None: the cell is left out)."""
+    if not os.path.exists(path):
+        raise FileNotFoundError(f"{what}: '{path}' does not exist")
+    if os.path.isdir(path):
+        raise IsADirectoryError(f"{what}: '{path}' is a directory")
+    rows: List[List[float]] = []
+    with open(path, newline="", encoding="utf-8") as handle:
+        for number, row in enumerate(csv.reader(handle), start=1):
+            cells = [c.strip() for c in row]
+            if not any(cells) or cells[0].startswith("#"):
+                continue
+            try:
+                values = [float(c) if c else blank for c in cells if c or blank is not None]
+            except ValueError:
+                if not rows:
+                    continue
+                raise UsageError(f"{what}: '{path}' line {number}: not numbers: {','.join(cells)[:80]}") from None
+            if len(values) != columns:
+                raise UsageError(f"{what}: '{path}' line {number}: expected {columns} columns, got {len(values)}")
+            rows.append(values)
+    if not rows:
+        raise UsageError(f"{what}: '{path}' holds no rows of numbers")
+    return np.array(rows, dtype=float)
 
 
 def label(robot: Robot, spec: str) -> str:

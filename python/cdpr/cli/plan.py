@@ -3,41 +3,12 @@
 from __future__ import annotations
 
 import argparse
-import csv
-import os
-from typing import Any, Dict, List
+from typing import Any, Dict
 
 import numpy as np
 
 from .common import (UsageError, check_plot, json_argument, label, load_robot, model_argument, num, plot_argument,
-                     print_json, robot_argument, save)
-
-
-def read_waypoints(filename: str, dof: int) -> np.ndarray:
-    """(K, dof) waypoints from a CSV file: one pose per row; a first row that is not numbers is a
-    header. Blank lines and lines starting with # are skipped."""
-    if not os.path.exists(filename):
-        raise FileNotFoundError(f"WAYPOINTS: '{filename}' does not exist")
-    if os.path.isdir(filename):
-        raise IsADirectoryError(f"WAYPOINTS: '{filename}' is a directory")
-    rows: List[List[float]] = []
-    with open(filename, newline="") as fh:
-        for number, row in enumerate(csv.reader(fh), start=1):
-            cells = [c.strip() for c in row]
-            if not cells or not any(cells) or cells[0].startswith("#"):
-                continue
-            try:
-                values = [float(c) for c in cells if c != ""]
-            except ValueError:
-                if not rows and number == 1:
-                    continue
-                raise UsageError(f"WAYPOINTS: '{filename}' line {number}: not numbers: {','.join(cells)[:80]}")
-            if len(values) != dof:
-                raise UsageError(f"WAYPOINTS: '{filename}' line {number}: expected {dof} coordinates, got {len(values)}")
-            rows.append(values)
-    if not rows:
-        raise UsageError(f"WAYPOINTS: '{filename}' holds no waypoints")
-    return np.array(rows, dtype=float)
+                     print_json, read_rows, robot_argument, save)
 
 
 def figure(plan: Any, traj: Any, robot: Any) -> Any:
@@ -79,7 +50,7 @@ def cmd_plan(args: argparse.Namespace) -> int:
     if not (np.isfinite(args.rate) and args.rate > 0):
         raise UsageError(f"--rate: must be finite and > 0, got {args.rate}")
     robot = load_robot(args.robot, args.design)
-    waypoints = read_waypoints(args.waypoints, robot.dof)
+    waypoints = read_rows(args.waypoints, robot.dof, "WAYPOINTS")
     plan = make_plan(robot, waypoints, model=args.model, grid=args.grid)
     traj = plan.sample(args.rate)
     if args.out is not None:
