@@ -299,6 +299,13 @@ impl PyRobot {
 }
 
 /// A cable call at a pose with the cable tensions: writes `len` numbers.
+/// What an [`PyRobot::at_tensions`] call returns: a (dof, dof) matrix or a (dof,) vector.
+#[derive(Clone, Copy)]
+enum Shape {
+    Square,
+    Vector,
+}
+
 type AtTensions =
     fn(&Robot, &[f64], &[f64], CableKind, CableModel, &mut CableWorkspace, &mut [f64]) -> crate::Result<()>;
 
@@ -320,23 +327,59 @@ impl PyRobot {
         Ok((kind, model, q, values))
     }
 
-    /// `call` at `pose` with `tensions`, into a new vector of `len` numbers.
-    fn at_tensions(
+    /// `call` at `pose` with `tensions`, into a new (dof, dof) matrix or (dof,) vector.
+    #[allow(clippy::too_many_arguments)]
+    fn at_tensions<'py>(
         &self,
-        pose: &Bound<'_, PyAny>,
-        tensions: &Bound<'_, PyAny>,
+        py: Python<'py>,
+        pose: &Bound<'py, PyAny>,
+        tensions: &Bound<'py, PyAny>,
         cable: &str,
         model: &str,
-        len: usize,
+        shape: Shape,
         call: AtTensions,
-    ) -> PyResult<Vec<f64>> {
+    ) -> PyResult<Bound<'py, PyAny>> {
         let (kind, model, q, t) = self.cable_arguments(cable, model, pose, "tensions", tensions)?;
-        self.with_cable_workspace(|robot, ws| {
-            let mut out = vec![0.0; len];
+        let dof = self.robot.dof();
+        let out = self.with_cable_workspace(|robot, ws| {
+            let mut out = vec![0.0; if matches!(shape, Shape::Square) { dof * dof } else { dof }];
             call(robot, slice(&q), slice(&t), kind, model, ws, &mut out).map_err(to_py_err)?;
-            Ok(out)
-        })
+            Ok::<_, PyErr>(out)
+        })?;
+        match shape {
+            Shape::Square => Ok(matrix(py, dof, dof, out)?.into_any()),
+            Shape::Vector => Ok(PyArray1::from_vec(py, out).into_any()),
+        }
     }
+}
+
+/// `#[pymethods]` of `PyRobot` computed by [`PyRobot::at_tensions`], all with the same
+/// arguments: `name: call => Shape`.
+macro_rules! at_tensions_methods {
+    ($($(#[$doc:meta])* $name:ident: $call:path => $shape:ident;)*) => {
+        #[pymethods]
+        impl PyRobot {
+            $($(#[$doc])*
+            #[pyo3(signature = (pose, tensions, *, cable, model="point"))]
+            fn $name<'py>(
+                &self,
+                py: Python<'py>,
+                pose: &Bound<'py, PyAny>,
+                tensions: &Bound<'py, PyAny>,
+                cable: &str,
+                model: &str,
+            ) -> PyResult<Bound<'py, PyAny>> {
+                self.at_tensions(py, pose, tensions, cable, model, Shape::$shape, $call)
+            })*
+        }
+    };
+}
+
+at_tensions_methods! {
+    /// Stiffness K (dof, dof): δW = −K·δx at fixed L0, δx = [δp; δθ]; see `cdpr/_core.pyi`.
+    stiffness_matrix: Robot::stiffness_matrix_mut => Square;
+    /// Natural frequencies in Hz (dof,), ascending: K v = ω² M v; see `cdpr/_core.pyi`.
+    natural_frequencies: Robot::natural_frequencies_mut => Vector;
 }
 
 #[pymethods]
@@ -480,42 +523,6 @@ impl PyRobot {
             robot.cable_wrench_of(ws, &mut out).map_err(to_py_err)?;
             Ok(PyArray1::from_vec(py, out))
         })
-    }
-
-    /// Stiffness K (dof, dof): δW = −K·δx at fixed L0, δx = [δp; δθ]; see `cdpr/_core.pyi`.
-    #[pyo3(signature = (pose, tensions, *, cable, model="point"))]
-    fn stiffness_matrix<'py>(
-        &self,
-        py: Python<'py>,
-        pose: &Bound<'py, PyAny>,
-        tensions: &Bound<'py, PyAny>,
-        cable: &str,
-        model: &str,
-    ) -> PyResult<Bound<'py, PyAny>> {
-        let dof = self.robot.dof();
-        let out = self.at_tensions(pose, tensions, cable, model, dof * dof, Robot::stiffness_matrix_mut)?;
-        Ok(matrix(py, dof, dof, out)?.into_any())
-    }
-
-    /// Natural frequencies in Hz (dof,), ascending: K v = ω² M v; see `cdpr/_core.pyi`.
-    #[pyo3(signature = (pose, tensions, *, cable, model="point"))]
-    fn natural_frequencies<'py>(
-        &self,
-        py: Python<'py>,
-        pose: &Bound<'py, PyAny>,
-        tensions: &Bound<'py, PyAny>,
-        cable: &str,
-        model: &str,
-    ) -> PyResult<Bound<'py, PyArray1<f64>>> {
-        let out = self.at_tensions(
-            pose,
-            tensions,
-            cable,
-            model,
-            self.robot.dof(),
-            Robot::natural_frequencies_mut,
-        )?;
-        Ok(PyArray1::from_vec(py, out))
     }
 
     /// The 6 × 6 mass matrix in δx = [δp; δθ] at `pose` (world frame), reduced to the motion's

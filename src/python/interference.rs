@@ -666,33 +666,6 @@ impl PyRobot {
         })
     }
 
-    /// Whether each pose is interference-free: (N, dof) → (N,) bool in parallel, one pose → bool.
-    #[pyo3(signature = (poses, *, model="point", obstacles=None, margin=0.0))]
-    fn interference_free<'py>(
-        &self,
-        py: Python<'py>,
-        poses: &Bound<'py, PyAny>,
-        model: &str,
-        obstacles: Option<&Bound<'py, PyAny>>,
-        #[pyo3(from_py_with = super::args::float_arg::margin)] margin: f64,
-    ) -> PyResult<Bound<'py, PyAny>> {
-        self.per_pose(py, poses, model, obstacles, margin, Detail::Free, |s| s.free)
-    }
-
-    /// The clearance (m; < 0 interferes) of each pose: (N, dof) → (N,) in parallel, one pose →
-    /// float. NaN where the cable geometry is undefined.
-    #[pyo3(signature = (poses, *, model="point", obstacles=None, margin=0.0))]
-    fn clearance<'py>(
-        &self,
-        py: Python<'py>,
-        poses: &Bound<'py, PyAny>,
-        model: &str,
-        obstacles: Option<&Bound<'py, PyAny>>,
-        #[pyo3(from_py_with = super::args::float_arg::margin)] margin: f64,
-    ) -> PyResult<Bound<'py, PyAny>> {
-        self.per_pose(py, poses, model, obstacles, margin, Detail::Clearance, |s| s.clearance)
-    }
-
     /// The platform body (a `Box` or `ConvexHull`, platform frame), or None.
     #[getter]
     fn platform_body(&self, py: Python<'_>) -> PyResult<Option<Py<PyAny>>> {
@@ -733,4 +706,34 @@ impl PyRobot {
         let (vertices, faces) = body.faces();
         Ok(Some((super::args::points_array(py, &vertices, 3), faces)))
     }
+}
+
+/// `#[pymethods]` of `PyRobot` that answer per pose from one field of the interference summary
+/// ([`PyRobot::per_pose`]), all with the same arguments: `name: Detail => |summary| field`.
+macro_rules! per_pose_methods {
+    ($($(#[$doc:meta])* $name:ident: $detail:ident => |$summary:ident| $field:expr;)*) => {
+        #[pymethods]
+        impl PyRobot {
+            $($(#[$doc])*
+            #[pyo3(signature = (poses, *, model="point", obstacles=None, margin=0.0))]
+            fn $name<'py>(
+                &self,
+                py: Python<'py>,
+                poses: &Bound<'py, PyAny>,
+                model: &str,
+                obstacles: Option<&Bound<'py, PyAny>>,
+                #[pyo3(from_py_with = super::args::float_arg::margin)] margin: f64,
+            ) -> PyResult<Bound<'py, PyAny>> {
+                self.per_pose(py, poses, model, obstacles, margin, Detail::$detail, |$summary| $field)
+            })*
+        }
+    };
+}
+
+per_pose_methods! {
+    /// Whether each pose is interference-free: (N, dof) → (N,) bool in parallel, one pose → bool.
+    interference_free: Free => |s| s.free;
+    /// The clearance (m; < 0 interferes) of each pose: (N, dof) → (N,) in parallel, one pose →
+    /// float. NaN where the cable geometry is undefined.
+    clearance: Clearance => |s| s.clearance;
 }

@@ -6,6 +6,7 @@ use super::InvalidInputError;
 use numpy::{PyArray1, PyArrayMethods};
 use pyo3::prelude::*;
 use pyo3::types::PyFloat;
+use pyo3::IntoPyObjectExt;
 use rayon::prelude::*;
 
 use super::args::{floats, matrix, optional_rows, optional_vector, shape_text, slice, try_filled, vector, Floats};
@@ -267,58 +268,23 @@ impl PyRobot {
         }
         result(py, write_out(py, out, t)?, report)
     }
-
-    /// Whether tensions within the limits hold each pose in static equilibrium (plus the
-    /// external `wrench`). (N, dof) → bool (N,), in parallel; a single pose gives a bool. A pose
-    /// where the cable geometry is undefined is not feasible.
-    #[pyo3(signature = (poses, *, model="point", wrench=None))]
-    fn wrench_feasible<'py>(
-        &self,
-        py: Python<'py>,
-        poses: &Bound<'py, PyAny>,
-        model: &str,
-        wrench: Option<&Bound<'py, PyAny>>,
-    ) -> PyResult<Bound<'py, PyAny>> {
-        let (outcome, batched) = self.feasibility(py, poses, model, wrench)?;
-        let mut feasible = try_filled(false, outcome.len())?;
-        for (slot, f) in feasible.iter_mut().zip(&outcome) {
-            *slot = *f == Feasibility::Feasible;
-        }
-        if batched {
-            Ok(PyArray1::from_vec(py, feasible).into_any())
-        } else {
-            Ok(pyo3::types::PyBool::new(py, feasible[0]).to_owned().into_any())
-        }
-    }
-
-    /// Outcome codes of the static-equilibrium test for (N, dof) poses, int8 (N,): 0 feasible,
-    /// 1 infeasible, 2 no cable geometry, 3 the pulley solver did not converge. In parallel.
-    #[pyo3(signature = (poses, *, model="point", wrench=None))]
-    fn _wrench_feasibility<'py>(
-        &self,
-        py: Python<'py>,
-        poses: &Bound<'py, PyAny>,
-        model: &str,
-        wrench: Option<&Bound<'py, PyAny>>,
-    ) -> PyResult<Bound<'py, PyAny>> {
-        let (outcome, _) = self.feasibility(py, poses, model, wrench)?;
-        let mut codes = try_filled(0i8, outcome.len())?;
-        for (slot, f) in codes.iter_mut().zip(&outcome) {
-            *slot = f.code() as i8;
-        }
-        Ok(PyArray1::from_vec(py, codes).into_any())
-    }
 }
 
 impl PyRobot {
-    /// The static-equilibrium outcome of a pose or a batch, in parallel with the GIL released.
-    fn feasibility(
+    /// `answer` of each pose's static-equilibrium outcome, in parallel with the GIL released: an
+    /// (N,) array, or for one pose with `single` the value itself.
+    fn feasibility<'py, T>(
         &self,
-        py: Python<'_>,
-        poses: &Bound<'_, PyAny>,
+        py: Python<'py>,
+        poses: &Bound<'py, PyAny>,
         model: &str,
-        wrench: Option<&Bound<'_, PyAny>>,
-    ) -> PyResult<(Vec<Feasibility>, bool)> {
+        wrench: Option<&Bound<'py, PyAny>>,
+        single: bool,
+        answer: fn(Feasibility) -> T,
+    ) -> PyResult<Bound<'py, PyAny>>
+    where
+        T: numpy::Element + Copy + IntoPyObject<'py>,
+    {
         let model = parse_model(model)?;
         let (array, batched) = self.poses("poses", poses)?;
         let flat = slice(&array);
@@ -337,7 +303,14 @@ impl PyRobot {
             )
         })
         .map_err(to_py_err)?;
-        Ok((outcome, batched))
+        let mut out = try_filled(answer(Feasibility::Feasible), outcome.len())?;
+        for (slot, f) in out.iter_mut().zip(&outcome) {
+            *slot = answer(*f);
+        }
+        match (single && !batched, out.first()) {
+            (true, Some(value)) => (*value).into_bound_py_any(py),
+            _ => Ok(PyArray1::from_vec(py, out).into_any()),
+        }
     }
 
     #[allow(clippy::too_many_arguments)]
@@ -384,4 +357,36 @@ impl PyRobot {
             residual: PyArray1::from_vec(py, batch.residual).into_any().unbind(),
         })
     }
+}
+
+/// `#[pymethods]` of `PyRobot` that answer from each pose's static-equilibrium outcome
+/// ([`PyRobot::feasibility`]), all with the same arguments: `name(single) => answer`, `single`
+/// when one pose gives a value rather than a (1,) array.
+macro_rules! feasibility_methods {
+    ($($(#[$doc:meta])* $name:ident($single:literal) => $answer:expr;)*) => {
+        #[pymethods]
+        impl PyRobot {
+            $($(#[$doc])*
+            #[pyo3(signature = (poses, *, model="point", wrench=None))]
+            fn $name<'py>(
+                &self,
+                py: Python<'py>,
+                poses: &Bound<'py, PyAny>,
+                model: &str,
+                wrench: Option<&Bound<'py, PyAny>>,
+            ) -> PyResult<Bound<'py, PyAny>> {
+                self.feasibility(py, poses, model, wrench, $single, $answer)
+            })*
+        }
+    };
+}
+
+feasibility_methods! {
+    /// Whether tensions within the limits hold each pose in static equilibrium (plus the
+    /// external `wrench`). (N, dof) → bool (N,), in parallel; a single pose gives a bool. A pose
+    /// where the cable geometry is undefined is not feasible.
+    wrench_feasible(true) => |f| f == Feasibility::Feasible;
+    /// Outcome codes of the static-equilibrium test for (N, dof) poses, int8 (N,): 0 feasible,
+    /// 1 infeasible, 2 no cable geometry, 3 the pulley solver did not converge. In parallel.
+    _wrench_feasibility(false) => |f| f.code() as i8;
 }
