@@ -132,26 +132,6 @@ impl PyCables {
             scalar_damping,
         })
     }
-    /// EA in newtons: a float (given as one) or an (n,) array.
-    #[getter]
-    fn axial_stiffness(&self, py: Python<'_>) -> PyResult<Py<PyAny>> {
-        values(py, &self.axial_stiffness, self.scalar_ea)
-    }
-    /// ρ in kg/m: a float (given as one) or an (n,) array.
-    #[getter]
-    fn linear_mass(&self, py: Python<'_>) -> PyResult<Py<PyAny>> {
-        values(py, &self.linear_mass, self.scalar_rho)
-    }
-    /// Cable diameter in m (interference only): a float (given as one) or an (n,) array.
-    #[getter]
-    fn diameter(&self, py: Python<'_>) -> PyResult<Py<PyAny>> {
-        values(py, &self.diameter, self.scalar_diameter)
-    }
-    /// Damping η in N·s (the elastic plant's): a float (given as one) or an (n,) array.
-    #[getter]
-    fn damping(&self, py: Python<'_>) -> PyResult<Py<PyAny>> {
-        values(py, &self.damping, self.scalar_damping)
-    }
     fn __eq__(&self, other: &Bound<'_, PyAny>) -> bool {
         match other.cast::<PyCables>() {
             Ok(o) => {
@@ -225,6 +205,32 @@ fn values(py: Python<'_>, v: &[f64], scalar: bool) -> PyResult<Py<PyAny>> {
     } else {
         PyArray1::from_slice(py, v).into_any().unbind()
     })
+}
+
+/// `Cables`' getters: each property a float (given as one, its `scalar` flag set) or an (n,)
+/// array.
+macro_rules! property_getters {
+    ($($(#[$doc:meta])* $name:ident if $scalar:ident),* $(,)?) => {
+        #[pymethods]
+        impl PyCables {
+            $($(#[$doc])*
+            #[getter]
+            fn $name(&self, py: Python<'_>) -> PyResult<Py<PyAny>> {
+                values(py, &self.$name, self.$scalar)
+            })*
+        }
+    };
+}
+
+property_getters! {
+    /// EA in newtons.
+    axial_stiffness if scalar_ea,
+    /// ρ in kg/m.
+    linear_mass if scalar_rho,
+    /// Cable diameter in m (interference only).
+    diameter if scalar_diameter,
+    /// Damping η in N·s (the elastic plant's).
+    damping if scalar_damping,
 }
 
 /// Unstrained lengths that hold a pose: `lengths` (L0), `tensions` (platform end), `forces`

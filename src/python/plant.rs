@@ -165,43 +165,6 @@ impl PyWinches {
         Ok(w)
     }
 
-    #[getter]
-    fn radius(&self, py: Python<'_>) -> PyResult<Py<PyAny>> {
-        self.radius.to_py(py)
-    }
-    #[getter]
-    fn inertia(&self, py: Python<'_>) -> PyResult<Py<PyAny>> {
-        self.inertia.to_py(py)
-    }
-    #[getter]
-    fn viscous(&self, py: Python<'_>) -> PyResult<Py<PyAny>> {
-        self.viscous.to_py(py)
-    }
-    #[getter]
-    fn coulomb(&self, py: Python<'_>) -> PyResult<Py<PyAny>> {
-        self.coulomb.to_py(py)
-    }
-    #[getter]
-    fn coulomb_speed(&self, py: Python<'_>) -> PyResult<Py<PyAny>> {
-        self.coulomb_speed.to_py(py)
-    }
-    #[getter]
-    fn torque_limit(&self, py: Python<'_>) -> PyResult<Py<PyAny>> {
-        self.torque_limit.to_py(py)
-    }
-    #[getter]
-    fn kp(&self, py: Python<'_>) -> PyResult<Option<Py<PyAny>>> {
-        self.kp.as_ref().map(|g| g.to_py(py)).transpose()
-    }
-    #[getter]
-    fn kd(&self, py: Python<'_>) -> PyResult<Option<Py<PyAny>>> {
-        self.kd.as_ref().map(|g| g.to_py(py)).transpose()
-    }
-    #[getter]
-    fn kv(&self, py: Python<'_>) -> PyResult<Option<Py<PyAny>>> {
-        self.kv.as_ref().map(|g| g.to_py(py)).transpose()
-    }
-
     fn __repr__(&self) -> String {
         let mut text = format!("Winches({}, {}", self.radius.text(), self.inertia.text());
         for (name, value, default) in [
@@ -222,6 +185,26 @@ impl PyWinches {
         text + ")"
     }
 }
+
+/// `Winches`' getters: each a float (given as one) or an (n,) array; the `gains` None when not
+/// given.
+macro_rules! winch_getters {
+    ([$($name:ident),*], gains: [$($gain:ident),*]) => {
+        #[pymethods]
+        impl PyWinches {
+            $(#[getter]
+            fn $name(&self, py: Python<'_>) -> PyResult<Py<PyAny>> {
+                self.$name.to_py(py)
+            })*
+            $(#[getter]
+            fn $gain(&self, py: Python<'_>) -> PyResult<Option<Py<PyAny>>> {
+                self.$gain.as_ref().map(|g| g.to_py(py)).transpose()
+            })*
+        }
+    };
+}
+
+winch_getters!([radius, inertia, viscous, coulomb, coulomb_speed, torque_limit], gains: [kp, kd, kv]);
 
 /// Encoders on the winches; see `cdpr/_core.pyi`.
 #[pyclass(name = "Encoders", module = "cdpr", frozen)]
