@@ -7,6 +7,7 @@ use pyo3::prelude::*;
 use super::args::{floats, matrix, optional_vector, points_array, shape_text, slice, vector, Floats};
 use super::args::{parse_cable, parse_model};
 use super::names::parse_method;
+use super::results::result_repr;
 use super::robot::PyRobot;
 use super::{to_py_err, InvalidInputError};
 /// What `__reduce__` returns: the class and its arguments.
@@ -248,19 +249,11 @@ pub struct UnstrainedResult {
     pub fz: Py<PyAny>,
 }
 
-#[pymethods]
-impl UnstrainedResult {
-    fn __repr__(&self, py: Python<'_>) -> PyResult<String> {
-        Ok(format!(
-            "UnstrainedResult(lengths={}, tensions={}, feasible={}, iterations={}, residual={:.3e})",
-            self.lengths.bind(py).repr()?,
-            self.tensions.bind(py).repr()?,
-            self.feasible,
-            self.iterations,
-            self.residual
-        ))
-    }
-}
+result_repr!(
+    UnstrainedResult,
+    "UnstrainedResult",
+    [lengths, tensions, feasible, iterations, residual]
+);
 
 /// Equilibrium pose of given unstrained lengths: `pose`, `tensions` (platform end), `forces`
 /// (n, d), `converged`, `iterations`, `residual` (wrench balance, N).
@@ -274,18 +267,11 @@ pub struct EquilibriumResult {
     pub residual: f64,
 }
 
-#[pymethods]
-impl EquilibriumResult {
-    fn __repr__(&self, py: Python<'_>) -> PyResult<String> {
-        Ok(format!(
-            "EquilibriumResult(pose={}, converged={}, iterations={}, residual={:.3e})",
-            self.pose.bind(py).repr()?,
-            self.converged,
-            self.iterations,
-            self.residual
-        ))
-    }
-}
+result_repr!(
+    EquilibriumResult,
+    "EquilibriumResult",
+    [pose, converged, iterations, residual]
+);
 
 impl PyRobot {
     /// Runs `f` with the cached cable workspace (as `with_data`: a poisoned lock is recovered,
