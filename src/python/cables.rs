@@ -290,16 +290,29 @@ impl PyRobot {
     }
 }
 
-/// A cable call at a pose with the cable tensions: writes `len` numbers.
-/// What an [`PyRobot::at_tensions`] call returns: a (dof, dof) matrix or a (dof,) vector.
+/// What a cable call at a pose with the cable tensions returns: a (dof, dof) matrix or a (dof,)
+/// vector.
 #[derive(Clone, Copy)]
 enum Shape {
     Square,
     Vector,
 }
 
-type AtTensions =
-    fn(&Robot, &[f64], &[f64], CableKind, CableModel, &mut CableWorkspace, &mut [f64]) -> crate::Result<()>;
+impl Shape {
+    fn len(self, dof: usize) -> usize {
+        match self {
+            Shape::Square => dof * dof,
+            Shape::Vector => dof,
+        }
+    }
+
+    fn array(self, py: Python<'_>, dof: usize, values: Vec<f64>) -> PyResult<Bound<'_, PyAny>> {
+        match self {
+            Shape::Square => Ok(matrix(py, dof, dof, values)?.into_any()),
+            Shape::Vector => Ok(PyArray1::from_vec(py, values).into_any()),
+        }
+    }
+}
 
 impl PyRobot {
     /// The arguments of a cable call at a pose with one value per cable (`name`): the cable
@@ -318,35 +331,10 @@ impl PyRobot {
         let values = vector(name, values, self.robot.n_cables())?;
         Ok((kind, model, q, values))
     }
-
-    /// `call` at `pose` with `tensions`, into a new (dof, dof) matrix or (dof,) vector.
-    #[allow(clippy::too_many_arguments)]
-    fn at_tensions<'py>(
-        &self,
-        py: Python<'py>,
-        pose: &Bound<'py, PyAny>,
-        tensions: &Bound<'py, PyAny>,
-        cable: &str,
-        model: &str,
-        shape: Shape,
-        call: AtTensions,
-    ) -> PyResult<Bound<'py, PyAny>> {
-        let (kind, model, q, t) = self.cable_arguments(cable, model, pose, "tensions", tensions)?;
-        let dof = self.robot.dof();
-        let out = self.with_cable_workspace(|robot, ws| {
-            let mut out = vec![0.0; if matches!(shape, Shape::Square) { dof * dof } else { dof }];
-            call(robot, slice(&q), slice(&t), kind, model, ws, &mut out).map_err(to_py_err)?;
-            Ok::<_, PyErr>(out)
-        })?;
-        match shape {
-            Shape::Square => Ok(matrix(py, dof, dof, out)?.into_any()),
-            Shape::Vector => Ok(PyArray1::from_vec(py, out).into_any()),
-        }
-    }
 }
 
-/// `#[pymethods]` of `PyRobot` computed by [`PyRobot::at_tensions`], all with the same
-/// arguments: `name: call => Shape`.
+/// `#[pymethods]` of `PyRobot` that run a cable call at `pose` with `tensions`, all with the
+/// same arguments: `name: call => Shape`.
 macro_rules! at_tensions_methods {
     ($($(#[$doc:meta])* $name:ident: $call:path => $shape:ident;)*) => {
         #[pymethods]
@@ -354,14 +342,16 @@ macro_rules! at_tensions_methods {
             $($(#[$doc])*
             #[pyo3(signature = (pose, tensions, *, cable, model="point"))]
             fn $name<'py>(
-                &self,
-                py: Python<'py>,
-                pose: &Bound<'py, PyAny>,
-                tensions: &Bound<'py, PyAny>,
-                cable: &str,
-                model: &str,
+                &self, py: Python<'py>, pose: &Bound<'py, PyAny>, tensions: &Bound<'py, PyAny>, cable: &str, model: &str,
             ) -> PyResult<Bound<'py, PyAny>> {
-                self.at_tensions(py, pose, tensions, cable, model, Shape::$shape, $call)
+                let (kind, model, q, t) = self.cable_arguments(cable, model, pose, "tensions", tensions)?;
+                let (dof, shape) = (self.robot.dof(), Shape::$shape);
+                let out = self.with_cable_workspace(|robot, ws| {
+                    let mut out = vec![0.0; shape.len(dof)];
+                    $call(robot, slice(&q), slice(&t), kind, model, ws, &mut out).map_err(to_py_err)?;
+                    Ok::<_, PyErr>(out)
+                })?;
+                shape.array(py, dof, out)
             })*
         }
     };

@@ -717,11 +717,7 @@ macro_rules! per_pose_methods {
             $($(#[$doc])*
             #[pyo3(signature = (poses, *, model="point", obstacles=None, margin=0.0))]
             fn $name<'py>(
-                &self,
-                py: Python<'py>,
-                poses: &Bound<'py, PyAny>,
-                model: &str,
-                obstacles: Option<&Bound<'py, PyAny>>,
+                &self, py: Python<'py>, poses: &Bound<'py, PyAny>, model: &str, obstacles: Option<&Bound<'py, PyAny>>,
                 #[pyo3(from_py_with = super::args::float_arg::margin)] margin: f64,
             ) -> PyResult<Bound<'py, PyAny>> {
                 self.per_pose(py, poses, model, obstacles, margin, Detail::$detail, |$summary| $field)

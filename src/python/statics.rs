@@ -369,11 +369,7 @@ macro_rules! feasibility_methods {
             $($(#[$doc])*
             #[pyo3(signature = (poses, *, model="point", wrench=None))]
             fn $name<'py>(
-                &self,
-                py: Python<'py>,
-                poses: &Bound<'py, PyAny>,
-                model: &str,
-                wrench: Option<&Bound<'py, PyAny>>,
+                &self, py: Python<'py>, poses: &Bound<'py, PyAny>, model: &str, wrench: Option<&Bound<'py, PyAny>>,
             ) -> PyResult<Bound<'py, PyAny>> {
                 self.feasibility(py, poses, model, wrench, $single, $answer)
             })*
