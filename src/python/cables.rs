@@ -7,6 +7,7 @@ use pyo3::prelude::*;
 use super::args::{floats, matrix, optional_vector, points_array, shape_text, slice, vector, Floats};
 use super::args::{parse_cable, parse_model};
 use super::names::parse_method;
+use super::results::result_repr;
 use super::robot::PyRobot;
 use super::{to_py_err, InvalidInputError};
 /// What `__reduce__` returns: the class and its arguments.
@@ -147,32 +148,6 @@ impl PyCables {
             scalar_layer,
         })
     }
-    /// EA in newtons: a float (given as one) or an (n,) array.
-    #[getter]
-    fn axial_stiffness(&self, py: Python<'_>) -> PyResult<Py<PyAny>> {
-        values(py, &self.axial_stiffness, self.scalar_ea)
-    }
-    /// ρ in kg/m: a float (given as one) or an (n,) array.
-    #[getter]
-    fn linear_mass(&self, py: Python<'_>) -> PyResult<Py<PyAny>> {
-        values(py, &self.linear_mass, self.scalar_rho)
-    }
-    /// Cable diameter in m (interference only): a float (given as one) or an (n,) array.
-    #[getter]
-    fn diameter(&self, py: Python<'_>) -> PyResult<Py<PyAny>> {
-        values(py, &self.diameter, self.scalar_diameter)
-    }
-    /// Damping η in N·s (the elastic plant's): a float (given as one) or an (n,) array.
-    #[getter]
-    fn damping(&self, py: Python<'_>) -> PyResult<Py<PyAny>> {
-        values(py, &self.damping, self.scalar_damping)
-    }
-    /// A planar robot's out-of-plane layer of each cable in m (cable–cable check only): a float
-    /// (given as one) or an (n,) array.
-    #[getter]
-    fn layer(&self, py: Python<'_>) -> PyResult<Py<PyAny>> {
-        values(py, &self.layer, self.scalar_layer)
-    }
     fn __eq__(&self, other: &Bound<'_, PyAny>) -> bool {
         match other.cast::<PyCables>() {
             Ok(o) => {
@@ -252,6 +227,34 @@ fn values(py: Python<'_>, v: &[f64], scalar: bool) -> PyResult<Py<PyAny>> {
     })
 }
 
+/// `Cables`' getters: each property a float (given as one, its `scalar` flag set) or an (n,)
+/// array.
+macro_rules! property_getters {
+    ($($(#[$doc:meta])* $name:ident if $scalar:ident),* $(,)?) => {
+        #[pymethods]
+        impl PyCables {
+            $($(#[$doc])*
+            #[getter]
+            fn $name(&self, py: Python<'_>) -> PyResult<Py<PyAny>> {
+                values(py, &self.$name, self.$scalar)
+            })*
+        }
+    };
+}
+
+property_getters! {
+    /// EA in newtons.
+    axial_stiffness if scalar_ea,
+    /// ρ in kg/m.
+    linear_mass if scalar_rho,
+    /// Cable diameter in m (interference only).
+    diameter if scalar_diameter,
+    /// Damping η in N·s (the elastic plant's).
+    damping if scalar_damping,
+    /// A planar robot's out-of-plane layer of each cable in m (cable–cable check only).
+    layer if scalar_layer,
+}
+
 /// Unstrained lengths that hold a pose: `lengths` (L0), `tensions` (platform end), `forces`
 /// (n, d) on the platform (world), `feasible`, `iterations`, `residual` (N); sagging cables
 /// also `fx`, `fz` (the force at the frame end), else None.
@@ -267,19 +270,11 @@ pub struct UnstrainedResult {
     pub fz: Py<PyAny>,
 }
 
-#[pymethods]
-impl UnstrainedResult {
-    fn __repr__(&self, py: Python<'_>) -> PyResult<String> {
-        Ok(format!(
-            "UnstrainedResult(lengths={}, tensions={}, feasible={}, iterations={}, residual={:.3e})",
-            self.lengths.bind(py).repr()?,
-            self.tensions.bind(py).repr()?,
-            self.feasible,
-            self.iterations,
-            self.residual
-        ))
-    }
-}
+result_repr!(
+    UnstrainedResult,
+    "UnstrainedResult",
+    [lengths, tensions, feasible, iterations, residual]
+);
 
 /// Equilibrium pose of given unstrained lengths: `pose`, `tensions` (platform end), `forces`
 /// (n, d), `converged`, `iterations`, `residual` (wrench balance, N).
@@ -293,18 +288,11 @@ pub struct EquilibriumResult {
     pub residual: f64,
 }
 
-#[pymethods]
-impl EquilibriumResult {
-    fn __repr__(&self, py: Python<'_>) -> PyResult<String> {
-        Ok(format!(
-            "EquilibriumResult(pose={}, converged={}, iterations={}, residual={:.3e})",
-            self.pose.bind(py).repr()?,
-            self.converged,
-            self.iterations,
-            self.residual
-        ))
-    }
-}
+result_repr!(
+    EquilibriumResult,
+    "EquilibriumResult",
+    [pose, converged, iterations, residual]
+);
 
 impl PyRobot {
     /// Runs `f` with the cached cable workspace (as `with_data`: a poisoned lock is recovered,
@@ -323,9 +311,29 @@ impl PyRobot {
     }
 }
 
-/// A cable call at a pose with the cable tensions: writes `len` numbers.
-type AtTensions =
-    fn(&Robot, &[f64], &[f64], CableKind, CableModel, &mut CableWorkspace, &mut [f64]) -> crate::Result<()>;
+/// What a cable call at a pose with the cable tensions returns: a (dof, dof) matrix or a (dof,)
+/// vector.
+#[derive(Clone, Copy)]
+enum Shape {
+    Square,
+    Vector,
+}
+
+impl Shape {
+    fn len(self, dof: usize) -> usize {
+        match self {
+            Shape::Square => dof * dof,
+            Shape::Vector => dof,
+        }
+    }
+
+    fn array(self, py: Python<'_>, dof: usize, values: Vec<f64>) -> PyResult<Bound<'_, PyAny>> {
+        match self {
+            Shape::Square => Ok(matrix(py, dof, dof, values)?.into_any()),
+            Shape::Vector => Ok(PyArray1::from_vec(py, values).into_any()),
+        }
+    }
+}
 
 impl PyRobot {
     /// The arguments of a cable call at a pose with one value per cable (`name`): the cable
@@ -344,24 +352,37 @@ impl PyRobot {
         let values = vector(name, values, self.robot.n_cables())?;
         Ok((kind, model, q, values))
     }
+}
 
-    /// `call` at `pose` with `tensions`, into a new vector of `len` numbers.
-    fn at_tensions(
-        &self,
-        pose: &Bound<'_, PyAny>,
-        tensions: &Bound<'_, PyAny>,
-        cable: &str,
-        model: &str,
-        len: usize,
-        call: AtTensions,
-    ) -> PyResult<Vec<f64>> {
-        let (kind, model, q, t) = self.cable_arguments(cable, model, pose, "tensions", tensions)?;
-        self.with_cable_workspace(|robot, ws| {
-            let mut out = vec![0.0; len];
-            call(robot, slice(&q), slice(&t), kind, model, ws, &mut out).map_err(to_py_err)?;
-            Ok(out)
-        })
-    }
+/// `#[pymethods]` of `PyRobot` that run a cable call at `pose` with `tensions`, all with the
+/// same arguments: `name: call => Shape`.
+macro_rules! at_tensions_methods {
+    ($($(#[$doc:meta])* $name:ident: $call:path => $shape:ident;)*) => {
+        #[pymethods]
+        impl PyRobot {
+            $($(#[$doc])*
+            #[pyo3(signature = (pose, tensions, *, cable, model="point"))]
+            fn $name<'py>(
+                &self, py: Python<'py>, pose: &Bound<'py, PyAny>, tensions: &Bound<'py, PyAny>, cable: &str, model: &str,
+            ) -> PyResult<Bound<'py, PyAny>> {
+                let (kind, model, q, t) = self.cable_arguments(cable, model, pose, "tensions", tensions)?;
+                let (dof, shape) = (self.robot.dof(), Shape::$shape);
+                let out = self.with_cable_workspace(|robot, ws| {
+                    let mut out = vec![0.0; shape.len(dof)];
+                    $call(robot, slice(&q), slice(&t), kind, model, ws, &mut out).map_err(to_py_err)?;
+                    Ok::<_, PyErr>(out)
+                })?;
+                shape.array(py, dof, out)
+            })*
+        }
+    };
+}
+
+at_tensions_methods! {
+    /// Stiffness K (dof, dof): δW = −K·δx at fixed L0, δx = [δp; δθ]; see `cdpr/_core.pyi`.
+    stiffness_matrix: Robot::stiffness_matrix_mut => Square;
+    /// Natural frequencies in Hz (dof,), ascending: K v = ω² M v; see `cdpr/_core.pyi`.
+    natural_frequencies: Robot::natural_frequencies_mut => Vector;
 }
 
 #[pymethods]
@@ -505,42 +526,6 @@ impl PyRobot {
             robot.cable_wrench_of(ws, &mut out).map_err(to_py_err)?;
             Ok(PyArray1::from_vec(py, out))
         })
-    }
-
-    /// Stiffness K (dof, dof): δW = −K·δx at fixed L0, δx = [δp; δθ]; see `cdpr/_core.pyi`.
-    #[pyo3(signature = (pose, tensions, *, cable, model="point"))]
-    fn stiffness_matrix<'py>(
-        &self,
-        py: Python<'py>,
-        pose: &Bound<'py, PyAny>,
-        tensions: &Bound<'py, PyAny>,
-        cable: &str,
-        model: &str,
-    ) -> PyResult<Bound<'py, PyAny>> {
-        let dof = self.robot.dof();
-        let out = self.at_tensions(pose, tensions, cable, model, dof * dof, Robot::stiffness_matrix_mut)?;
-        Ok(matrix(py, dof, dof, out)?.into_any())
-    }
-
-    /// Natural frequencies in Hz (dof,), ascending: K v = ω² M v; see `cdpr/_core.pyi`.
-    #[pyo3(signature = (pose, tensions, *, cable, model="point"))]
-    fn natural_frequencies<'py>(
-        &self,
-        py: Python<'py>,
-        pose: &Bound<'py, PyAny>,
-        tensions: &Bound<'py, PyAny>,
-        cable: &str,
-        model: &str,
-    ) -> PyResult<Bound<'py, PyArray1<f64>>> {
-        let out = self.at_tensions(
-            pose,
-            tensions,
-            cable,
-            model,
-            self.robot.dof(),
-            Robot::natural_frequencies_mut,
-        )?;
-        Ok(PyArray1::from_vec(py, out))
     }
 
     /// The 6 × 6 mass matrix in δx = [δp; δθ] at `pose` (world frame), reduced to the motion's

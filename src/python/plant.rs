@@ -4,6 +4,7 @@ use numpy::PyArray1;
 use pyo3::prelude::*;
 
 use super::args::{floats, optional_vector, parse_model, read_only_vector, shape_text, slice, vector};
+use super::results::{value_getters, vector_getters};
 use super::robot::PyRobot;
 use super::signals::{PyCommand, PyMeasurement};
 use super::{to_py_err, InvalidInputError};
@@ -164,43 +165,6 @@ impl PyWinches {
         Ok(w)
     }
 
-    #[getter]
-    fn radius(&self, py: Python<'_>) -> PyResult<Py<PyAny>> {
-        self.radius.to_py(py)
-    }
-    #[getter]
-    fn inertia(&self, py: Python<'_>) -> PyResult<Py<PyAny>> {
-        self.inertia.to_py(py)
-    }
-    #[getter]
-    fn viscous(&self, py: Python<'_>) -> PyResult<Py<PyAny>> {
-        self.viscous.to_py(py)
-    }
-    #[getter]
-    fn coulomb(&self, py: Python<'_>) -> PyResult<Py<PyAny>> {
-        self.coulomb.to_py(py)
-    }
-    #[getter]
-    fn coulomb_speed(&self, py: Python<'_>) -> PyResult<Py<PyAny>> {
-        self.coulomb_speed.to_py(py)
-    }
-    #[getter]
-    fn torque_limit(&self, py: Python<'_>) -> PyResult<Py<PyAny>> {
-        self.torque_limit.to_py(py)
-    }
-    #[getter]
-    fn kp(&self, py: Python<'_>) -> PyResult<Option<Py<PyAny>>> {
-        self.kp.as_ref().map(|g| g.to_py(py)).transpose()
-    }
-    #[getter]
-    fn kd(&self, py: Python<'_>) -> PyResult<Option<Py<PyAny>>> {
-        self.kd.as_ref().map(|g| g.to_py(py)).transpose()
-    }
-    #[getter]
-    fn kv(&self, py: Python<'_>) -> PyResult<Option<Py<PyAny>>> {
-        self.kv.as_ref().map(|g| g.to_py(py)).transpose()
-    }
-
     fn __repr__(&self) -> String {
         let mut text = format!("Winches({}, {}", self.radius.text(), self.inertia.text());
         for (name, value, default) in [
@@ -222,6 +186,26 @@ impl PyWinches {
     }
 }
 
+/// `Winches`' getters: each a float (given as one) or an (n,) array; the `gains` None when not
+/// given.
+macro_rules! winch_getters {
+    ([$($name:ident),*], gains: [$($gain:ident),*]) => {
+        #[pymethods]
+        impl PyWinches {
+            $(#[getter]
+            fn $name(&self, py: Python<'_>) -> PyResult<Py<PyAny>> {
+                self.$name.to_py(py)
+            })*
+            $(#[getter]
+            fn $gain(&self, py: Python<'_>) -> PyResult<Option<Py<PyAny>>> {
+                self.$gain.as_ref().map(|g| g.to_py(py)).transpose()
+            })*
+        }
+    };
+}
+
+winch_getters!([radius, inertia, viscous, coulomb, coulomb_speed, torque_limit], gains: [kp, kd, kv]);
+
 /// Encoders on the winches; see `cdpr/_core.pyi`.
 #[pyclass(name = "Encoders", module = "cdpr", frozen)]
 pub struct PyEncoders {
@@ -240,23 +224,16 @@ impl PyEncoders {
         core.check().map_err(to_py_err)?;
         Ok(PyEncoders { core })
     }
-    #[getter]
-    fn counts_per_turn(&self) -> f64 {
-        self.core.counts_per_turn
-    }
-    #[getter]
-    fn noise(&self) -> f64 {
-        self.core.noise
-    }
-    /// The angle quantum 2π/counts_per_turn (rad).
-    #[getter]
-    fn quantum(&self) -> f64 {
-        self.core.quantum()
-    }
     fn __repr__(&self) -> String {
         format!("Encoders({:?}, noise={:?})", self.core.counts_per_turn, self.core.noise)
     }
 }
+
+value_getters!(PyEncoders, core: [counts_per_turn: f64, noise: f64]);
+value_getters!(PyEncoders, core(): [
+    /// The angle quantum 2π/counts_per_turn (rad).
+    quantum: f64
+]);
 
 /// Load cells on the cables; see `cdpr/_core.pyi`.
 #[pyclass(name = "TensionSensors", module = "cdpr", frozen)]
@@ -273,14 +250,12 @@ impl PyTensionSensors {
         core.check().map_err(to_py_err)?;
         Ok(PyTensionSensors { core })
     }
-    #[getter]
-    fn noise(&self) -> f64 {
-        self.core.noise
-    }
     fn __repr__(&self) -> String {
         format!("TensionSensors({:?})", self.core.noise)
     }
 }
+
+value_getters!(PyTensionSensors, core: [noise: f64]);
 
 /// A snapshot of the plant's state; see `cdpr/_core.pyi`.
 #[pyclass(name = "PlantState", module = "cdpr", frozen)]
@@ -288,44 +263,14 @@ pub struct PyPlantState {
     core: PlantState,
 }
 
+value_getters!(PyPlantState, core: [time: f64]);
+vector_getters!(
+    PyPlantState,
+    core: [pose, velocity, angles, rates, unstrained_lengths, lengths, length_rates, tensions]
+);
+
 #[pymethods]
 impl PyPlantState {
-    #[getter]
-    fn time(&self) -> f64 {
-        self.core.time
-    }
-    #[getter]
-    fn pose<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-        read_only_vector(py, &self.core.pose)
-    }
-    #[getter]
-    fn velocity<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-        read_only_vector(py, &self.core.velocity)
-    }
-    #[getter]
-    fn angles<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-        read_only_vector(py, &self.core.angles)
-    }
-    #[getter]
-    fn rates<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-        read_only_vector(py, &self.core.rates)
-    }
-    #[getter]
-    fn unstrained_lengths<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-        read_only_vector(py, &self.core.unstrained_lengths)
-    }
-    #[getter]
-    fn lengths<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-        read_only_vector(py, &self.core.lengths)
-    }
-    #[getter]
-    fn length_rates<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-        read_only_vector(py, &self.core.length_rates)
-    }
-    #[getter]
-    fn tensions<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-        read_only_vector(py, &self.core.tensions)
-    }
     #[getter]
     fn slack<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<bool>> {
         super::args::read_only(PyArray1::from_slice(py, &self.core.slack))
