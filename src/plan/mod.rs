@@ -269,6 +269,8 @@ pub(crate) struct Scratch {
     pub dq: Vec<f64>,
     pub ddq: Vec<f64>,
     pub lprime: Vec<f64>,
+    /// The ids of the last polygon's edges.
+    hint: Vec<u32>,
 }
 
 impl Scratch {
@@ -296,6 +298,7 @@ impl Scratch {
             dq: vec![0.0; dof],
             ddq: vec![0.0; dof],
             lprime: vec![0.0; n],
+            hint: Vec::with_capacity(4 * n + 16),
         }
     }
 }
@@ -405,12 +408,16 @@ pub(crate) fn point_polygon(
             return Ok(Err(e));
         }
     }
-    sc.polygon.reset();
-    for line in &sc.projector.lines {
-        if !sc.polygon.clip(line) {
-            return Ok(Err(line.source));
-        }
+    for (k, line) in sc.projector.lines.iter_mut().enumerate() {
+        line.id = k as u32;
     }
+    // The previous point's edges first: neighbouring points share most of their edges.
+    if let Err(source) = sc.polygon.clip_all(&sc.projector.lines, &sc.hint) {
+        return Ok(Err(source));
+    }
+    sc.hint.clear();
+    sc.hint
+        .extend(sc.polygon.lines.iter().map(|l| l.id).filter(|&id| id != u32::MAX));
     Ok(Ok(()))
 }
 
@@ -435,7 +442,9 @@ fn build(
         offsets: Vec::with_capacity(count + 1),
     };
     polygons.offsets.push(0);
-    let mut current: Vec<Line> = Vec::new();
+    // The polygon of the interval's first point (lines and vertices), and the lines of its
+    // midpoint and end.
+    let mut current = Polygon::default();
     let mut shifted: Vec<(f64, Vec<Line>)> = vec![(0.5, Vec::new()), (1.0, Vec::new())];
     let mut interval = Polygon::default();
     let point = |s: f64, cap: f64, margin: f64, sc: &mut Scratch, out: &mut Vec<Line>| -> Result<(), PlanError> {
@@ -453,7 +462,8 @@ fn build(
             }),
         }
     };
-    point(grid[0], caps[0], margins[0], sc, &mut current)?;
+    point(grid[0], caps[0], margins[0], sc, &mut shifted[1].1)?;
+    current.copy_from(&sc.polygon.lines, &sc.polygon.vertices);
     for i in 0..count - 1 {
         let delta = grid[i + 1] - grid[i];
         let margin_mid = margins[i].max(margins[i + 1]);
@@ -465,10 +475,8 @@ fn build(
             &mut shifted[0].1,
         )?;
         point(grid[i + 1], caps[i + 1], margins[i + 1], sc, &mut shifted[1].1)?;
-        interval.reset();
-        for line in &current {
-            interval.clip(line);
-        }
+        interval.copy_from(&current.lines, &current.vertices);
+        current.copy_from(&sc.polygon.lines, &sc.polygon.vertices);
         for (theta, lines) in &shifted {
             for l in lines {
                 let moved = match Line::new(l.a + 2.0 * theta * delta * l.b, l.b, l.c, l.source) {
@@ -499,14 +507,9 @@ fn build(
         polygons.lines.extend_from_slice(&interval.lines);
         polygons.vertices.extend_from_slice(&interval.vertices);
         polygons.offsets.push(polygons.lines.len());
-        std::mem::swap(&mut current, &mut shifted[1].1);
     }
-    interval.reset();
-    for line in &current {
-        interval.clip(line);
-    }
-    polygons.lines.extend_from_slice(&interval.lines);
-    polygons.vertices.extend_from_slice(&interval.vertices);
+    polygons.lines.extend_from_slice(&current.lines);
+    polygons.vertices.extend_from_slice(&current.vertices);
     polygons.offsets.push(polygons.lines.len());
     Ok(polygons)
 }

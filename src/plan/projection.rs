@@ -45,6 +45,8 @@ pub struct Line {
     pub b: f64,
     pub c: f64,
     pub source: Source,
+    /// The line's position in the list it was clipped from (to warm-start the next point).
+    pub id: u32,
 }
 
 impl Line {
@@ -70,6 +72,7 @@ impl Line {
             b: b / norm,
             c: c / norm,
             source,
+            id: u32::MAX,
         }))
     }
 
@@ -89,13 +92,18 @@ fn intersect(l: &Line, m: &Line) -> [f64; 2] {
 pub const BIG: f64 = 1e18;
 
 /// A convex polygon as its edges' lines in counter-clockwise order; vertex j is the intersection
-/// of lines j and j + 1.
+/// of lines j and j + 1. It keeps a disc that holds every vertex (centre their mean, radius the
+/// largest distance from it), so that a half-plane containing the disc is known not to cut the
+/// polygon without visiting its vertices.
 #[derive(Clone, Debug, Default)]
 pub struct Polygon {
     pub lines: Vec<Line>,
     pub vertices: Vec<[f64; 2]>,
     scratch: Vec<Line>,
     inside: Vec<bool>,
+    centre: [f64; 2],
+    radius: f64,
+    done: Vec<bool>,
 }
 
 impl Polygon {
@@ -107,6 +115,7 @@ impl Polygon {
             b,
             c,
             source: Source::Box,
+            id: u32::MAX,
         };
         // Bottom, right, top, left.
         self.lines.extend([
@@ -124,6 +133,7 @@ impl Polygon {
         self.lines.extend_from_slice(lines);
         self.vertices.clear();
         self.vertices.extend_from_slice(vertices);
+        self.update_disc();
     }
 
     fn update_vertices(&mut self) {
@@ -133,25 +143,42 @@ impl Polygon {
             let v = intersect(&self.lines[j], &self.lines[(j + 1) % k]);
             self.vertices.push(v);
         }
+        self.update_disc();
+    }
+
+    fn update_disc(&mut self) {
+        let k = self.vertices.len().max(1) as f64;
+        let (sx, sy) = self.vertices.iter().fold((0.0, 0.0), |(x, y), v| (x + v[0], y + v[1]));
+        self.centre = [sx / k, sy / k];
+        let far = self.vertices.iter().fold(0.0, |r: f64, v| {
+            r.max((v[0] - self.centre[0]).powi(2) + (v[1] - self.centre[1]).powi(2))
+        });
+        self.radius = far.sqrt() * (1.0 + 1e-9);
+        let finite = self.vertices.iter().all(|v| v[0].is_finite() && v[1].is_finite());
+        if !(finite && self.radius.is_finite() && self.centre.iter().all(|c| c.is_finite())) {
+            // A degenerate vertex: no disc, every clip visits the vertices.
+            self.centre = [0.0, 0.0];
+            self.radius = f64::INFINITY;
+        }
     }
 
     /// Intersects with the half-plane `h`. Returns false when the polygon becomes empty.
     pub fn clip(&mut self, h: &Line) -> bool {
-        let k = self.lines.len();
-        self.inside.clear();
-        let (mut any_in, mut any_out) = (false, false);
-        for v in &self.vertices {
-            // The rounding of a·u + b·x − c.
-            let tol = 1e-12 * ((h.a * v[0]).abs() + (h.b * v[1]).abs() + h.c.abs()) + 1e-300;
-            let inside = h.value(*v) <= tol;
-            any_in |= inside;
-            any_out |= !inside;
-            self.inside.push(inside);
-        }
-        if !any_out {
+        // The disc inside the half-plane: no vertex is cut (the rounding of the test is far
+        // below the vertex tolerance below).
+        if h.value(self.centre) + self.radius <= 0.0 {
             return true;
         }
-        if !any_in {
+        let k = self.lines.len();
+        // The rounding of a·u + b·x − c.
+        let outside =
+            |v: &[f64; 2]| h.value(*v) > 1e-12 * ((h.a * v[0]).abs() + (h.b * v[1]).abs() + h.c.abs()) + 1e-300;
+        if !self.vertices.iter().any(outside) {
+            return true;
+        }
+        self.inside.clear();
+        self.inside.extend(self.vertices.iter().map(|v| !outside(v)));
+        if !self.inside.iter().any(|&i| i) {
             self.lines.clear();
             self.vertices.clear();
             return false;
@@ -171,6 +198,50 @@ impl Polygon {
         std::mem::swap(&mut self.lines, &mut self.scratch);
         self.update_vertices();
         true
+    }
+
+    /// Intersects the box with every line of `lines` (the same polygon as clipping them in
+    /// order): first the lines whose ids are in `first` (the edges of a neighbouring polygon,
+    /// which usually cut it to its final size at once, so that the disc test skips most of the
+    /// rest), then the others in order. Err: the source of the line that empties it when the
+    /// lines are clipped in order.
+    pub fn clip_all(&mut self, lines: &[Line], first: &[u32]) -> Result<(), Source> {
+        self.reset();
+        self.done.clear();
+        self.done.resize(lines.len(), false);
+        let mut empty = false;
+        for &id in first {
+            let k = id as usize;
+            if k < lines.len() && !self.done[k] {
+                self.done[k] = true;
+                if !self.clip(&lines[k]) {
+                    empty = true;
+                    break;
+                }
+            }
+        }
+        if !empty {
+            for (k, line) in lines.iter().enumerate() {
+                if !self.done[k] && !self.clip(line) {
+                    if first.is_empty() {
+                        return Err(line.source);
+                    }
+                    empty = true;
+                    break;
+                }
+            }
+        }
+        if !empty {
+            return Ok(());
+        }
+        // The diagnosis: the first line in order that empties the polygon.
+        self.reset();
+        for line in lines {
+            if !self.clip(line) {
+                return Err(line.source);
+            }
+        }
+        Ok(())
     }
 
     /// Smallest and largest x over the vertices.
@@ -232,6 +303,8 @@ pub struct Projector {
     gamma: Vec<f64>,
     elim: Vec<f64>,
     order: Vec<usize>,
+    /// 2-D cross products of the null-basis rows of cable pairs (n × n, upper triangle).
+    cross: Vec<f64>,
     /// The half-planes of the last [`Projector::tension_lines`].
     pub lines: Vec<Line>,
 }
@@ -260,6 +333,7 @@ impl Projector {
             gamma: vec![0.0; n],
             elim: vec![0.0; n * (n + 1)],
             order: vec![0; n + 1],
+            cross: vec![0.0; n * n],
             lines: Vec::with_capacity(4 * n + 16),
         }
     }
@@ -326,37 +400,15 @@ impl Projector {
         if r == 0 || size > n {
             return Ok(());
         }
+        if d == 2 {
+            return self.pair_circuits(t_min, t_max);
+        }
         for (k, s) in self.subset.iter_mut().enumerate().take(size) {
             *s = k;
         }
         loop {
             if self.circuit(size) {
-                let (mut alpha, mut beta, mut offset, mut lo, mut hi) = (0.0, 0.0, 0.0, 0.0, 0.0);
-                let (mut heaviest, mut weight) = (self.subset[0], 0.0);
-                for idx in 0..size {
-                    let (i, g) = (self.subset[idx], self.gamma[idx]);
-                    alpha += g * self.gu[i];
-                    beta += g * self.gx[i];
-                    offset += g * self.g0[i];
-                    let (p, q) = (g * t_min[i], g * t_max[i]);
-                    let (p, q) = if g >= 0.0 { (p, q) } else { (q, p) };
-                    lo += p;
-                    hi += q;
-                    let heft = g.abs() * (t_max[i] - t_min[i]).min(1e300);
-                    if heft > weight {
-                        weight = heft;
-                        heaviest = i;
-                    }
-                }
-                let source = Source::Tension(heaviest);
-                for (sa, sb, sc) in [(alpha, beta, hi - offset), (-alpha, -beta, offset - lo)] {
-                    let sc = if sc.is_nan() { f64::INFINITY } else { sc };
-                    match Line::new(sa, sb, sc, source) {
-                        Ok(Some(l)) => self.lines.push(l),
-                        Ok(None) => {}
-                        Err(Violated) => return Err(source),
-                    }
-                }
+                self.circuit_lines(size, t_min, t_max)?;
             }
             // Next subset in lexicographic order.
             let mut k = size;
@@ -378,6 +430,99 @@ impl Projector {
         }
     }
 
+    /// The circuits of a 2-D null space, in the lexicographic order of their cable triples
+    /// {i, j, k}: γ = (n_j × n_k, n_k × n_i, n_i × n_j) with n_i the null-basis row of cable i
+    /// (the 2-D cross products are computed once per pair), then [`Projector::circuit_lines`].
+    fn pair_circuits(&mut self, t_min: &[f64], t_max: &[f64]) -> Result<(), Source> {
+        let (n, r) = (self.n, self.rank);
+        for i in 0..n {
+            for j in i + 1..n {
+                let (ai, bi) = (self.q[r * n + i], self.q[(r + 1) * n + i]);
+                let (aj, bj) = (self.q[r * n + j], self.q[(r + 1) * n + j]);
+                self.cross[i * n + j] = ai * bj - aj * bi;
+            }
+        }
+        for i in 0..n {
+            for j in i + 1..n {
+                for k in j + 1..n {
+                    let c = &self.cross;
+                    let g = [c[j * n + k], -c[i * n + k], c[i * n + j]];
+                    let norm = (g[0] * g[0] + g[1] * g[1] + g[2] * g[2]).sqrt();
+                    if !(norm > 1e-9) || !norm.is_finite() {
+                        continue;
+                    }
+                    let g = [g[0] / norm, g[1] / norm, g[2] / norm];
+                    // γᵀ·N_S vanishes up to rounding unless the triple is nearly degenerate.
+                    let residual = |col: usize| {
+                        let row = |m: usize| self.q[(r + col) * n + m];
+                        (g[0] * row(i) + g[1] * row(j) + g[2] * row(k)).abs()
+                    };
+                    if residual(0) > CIRCUIT_TOL || residual(1) > CIRCUIT_TOL {
+                        continue;
+                    }
+                    self.subset[..3].copy_from_slice(&[i, j, k]);
+                    self.gamma[..3].copy_from_slice(&g);
+                    self.circuit_lines(3, t_min, t_max)?;
+                }
+            }
+        }
+        Ok(())
+    }
+
+    /// The two half-planes of the circuit γ (`self.gamma` on `self.subset[..size]`): Σ γ_k t_k
+    /// within [Σ min(γ_k t_min,k, γ_k t_max,k), Σ max(…)], into `self.lines`.
+    fn circuit_lines(&mut self, size: usize, t_min: &[f64], t_max: &[f64]) -> Result<(), Source> {
+        let (mut alpha, mut beta, mut offset, mut lo, mut hi) = (0.0, 0.0, 0.0, 0.0, 0.0);
+        let (mut heaviest, mut weight) = (self.subset[0], 0.0);
+        for idx in 0..size {
+            let (i, g) = (self.subset[idx], self.gamma[idx]);
+            alpha += g * self.gu[i];
+            beta += g * self.gx[i];
+            offset += g * self.g0[i];
+            let (p, q) = (g * t_min[i], g * t_max[i]);
+            let (p, q) = if g >= 0.0 { (p, q) } else { (q, p) };
+            lo += p;
+            hi += q;
+            let heft = g.abs() * (t_max[i] - t_min[i]).min(1e300);
+            if heft > weight {
+                weight = heft;
+                heaviest = i;
+            }
+        }
+        let source = Source::Tension(heaviest);
+        let (upper, lower) = (hi - offset, offset - lo);
+        let norm = (alpha * alpha + beta * beta).sqrt();
+        if norm.is_finite() && norm > 1e-150 && (upper / norm).is_finite() && (lower / norm).is_finite() {
+            // The common case of [`Line::new`], with one norm for both lines.
+            let inv = 1.0 / norm;
+            let (a, b) = (alpha * inv, beta * inv);
+            self.lines.push(Line {
+                a,
+                b,
+                c: upper * inv,
+                source,
+                id: u32::MAX,
+            });
+            self.lines.push(Line {
+                a: -a,
+                b: -b,
+                c: lower * inv,
+                source,
+                id: u32::MAX,
+            });
+            return Ok(());
+        }
+        for (sa, sb, sc) in [(alpha, beta, upper), (-alpha, -beta, lower)] {
+            let sc = if sc.is_nan() { f64::INFINITY } else { sc };
+            match Line::new(sa, sb, sc, source) {
+                Ok(Some(l)) => self.lines.push(l),
+                Ok(None) => {}
+                Err(Violated) => return Err(source),
+            }
+        }
+        Ok(())
+    }
+
     /// The left null vector γ of N_S (S = `self.subset[..size]`) into `self.gamma`, of unit
     /// length; false when N_S has rank below d (no circuit on S).
     fn circuit(&mut self, size: usize) -> bool {
@@ -390,14 +535,6 @@ impl Projector {
                 let (p, q) = (null(self.subset[0], 0), null(self.subset[1], 0));
                 self.gamma[0] = q;
                 self.gamma[1] = -p;
-            }
-            2 => {
-                let (i, j, k) = (self.subset[0], self.subset[1], self.subset[2]);
-                let (a0, a1, a2) = (null(i, 0), null(j, 0), null(k, 0));
-                let (b0, b1, b2) = (null(i, 1), null(j, 1), null(k, 1));
-                self.gamma[0] = a1 * b2 - a2 * b1;
-                self.gamma[1] = a2 * b0 - a0 * b2;
-                self.gamma[2] = a0 * b1 - a1 * b0;
             }
             _ => {
                 // Gaussian elimination with complete pivoting on N_Sᵀ (d × (d + 1), row-major):
@@ -452,6 +589,14 @@ impl Projector {
                 }
             }
         }
+        self.normalise_circuit(size)
+    }
+
+    /// Scales γ (`self.gamma[..size]`) to unit length and checks γᵀ·N_S = 0; false when γ
+    /// vanishes (N_S has rank below d) or the residual is above [`CIRCUIT_TOL`].
+    fn normalise_circuit(&mut self, size: usize) -> bool {
+        let (n, r, d) = (self.n, self.rank, size - 1);
+        let null = |row: usize, col: usize| self.q[(r + col) * n + row];
         let norm = self.gamma[..size].iter().map(|g| g * g).sum::<f64>().sqrt();
         if !(norm > 1e-9) || !norm.is_finite() {
             return false;
