@@ -269,6 +269,65 @@ pub fn u_range(lines: &[Line], x: f64) -> (f64, f64) {
     (lo, hi)
 }
 
+/// [α, β, offset, lo, hi] of the circuit γ (`gamma` on `cables`): α, β and offset are Σ γ_k·g_k
+/// for g = `tension` (g_u, g_x, g₀), lo and hi the sums of min and max(γ_k t_min,k, γ_k t_max,k)
+/// (`bounds` = t_min, t_max, span); and the cable with the largest |γ_k|·span_k.
+#[inline]
+fn slab_sums(cables: &[usize], gamma: &[f64], tension: [&[f64]; 3], bounds: [&[f64]; 3]) -> ([f64; 5], usize) {
+    let [gu, gx, g0] = tension;
+    let [t_min, t_max, span] = bounds;
+    let mut sums = [0.0; 5];
+    let (mut heaviest, mut weight) = (cables[0], 0.0);
+    for (&c, &gc) in cables.iter().zip(gamma) {
+        let (p, q) = (gc * t_min[c], gc * t_max[c]);
+        let (p, q) = if gc >= 0.0 { (p, q) } else { (q, p) };
+        sums[0] += gc * gu[c];
+        sums[1] += gc * gx[c];
+        sums[2] += gc * g0[c];
+        sums[3] += p;
+        sums[4] += q;
+        let heft = gc.abs() * span[c];
+        if heft > weight {
+            weight = heft;
+            heaviest = c;
+        }
+    }
+    (sums, heaviest)
+}
+
+/// The slab lo ≤ α·u + β·x + offset ≤ hi of one circuit as two half-planes (`sums` =
+/// [α, β, offset, lo, hi]), normalised as [`Line::new`] does, into `lines`.
+fn push_slab(lines: &mut Vec<Line>, sums: [f64; 5], source: Source) -> Result<(), Source> {
+    let [alpha, beta, offset, lo, hi] = sums;
+    let (upper, lower) = (hi - offset, offset - lo);
+    let norm = (alpha * alpha + beta * beta).sqrt();
+    let inv = 1.0 / norm;
+    let (c_upper, c_lower) = (upper * inv, lower * inv);
+    if norm.is_finite() && norm > 1e-150 && c_upper.is_finite() && c_lower.is_finite() {
+        // The common case of [`Line::new`], with one norm for both lines.
+        let (a, b) = (alpha * inv, beta * inv);
+        let line = |a: f64, b: f64, c: f64| Line {
+            a,
+            b,
+            c,
+            source,
+            id: u32::MAX,
+        };
+        lines.push(line(a, b, c_upper));
+        lines.push(line(-a, -b, c_lower));
+        return Ok(());
+    }
+    for (sa, sb, sc) in [(alpha, beta, upper), (-alpha, -beta, lower)] {
+        let sc = if sc.is_nan() { f64::INFINITY } else { sc };
+        match Line::new(sa, sb, sc, source) {
+            Ok(Some(l)) => lines.push(l),
+            Ok(None) => {}
+            Err(Violated) => return Err(source),
+        }
+    }
+    Ok(())
+}
+
 /// Cable subsets above this per grid point are refused (the enumeration is C(n, n − rank + 1)).
 pub const MAX_SUBSETS: u64 = 200_000;
 
@@ -305,6 +364,8 @@ pub struct Projector {
     order: Vec<usize>,
     /// 2-D cross products of the null-basis rows of cable pairs (n × n, upper triangle).
     cross: Vec<f64>,
+    /// min(t_max − t_min, 1e300) per cable (the weight that names a circuit's cable).
+    span: Vec<f64>,
     /// The half-planes of the last [`Projector::tension_lines`].
     pub lines: Vec<Line>,
 }
@@ -334,6 +395,7 @@ impl Projector {
             elim: vec![0.0; n * (n + 1)],
             order: vec![0; n + 1],
             cross: vec![0.0; n * n],
+            span: vec![0.0; n],
             lines: Vec::with_capacity(4 * n + 16),
         }
     }
@@ -358,6 +420,9 @@ impl Projector {
     ) -> Result<(), Source> {
         let (n, m) = (self.n, self.m);
         self.lines.clear();
+        for (i, span) in self.span.iter_mut().enumerate() {
+            *span = (t_max[i] - t_min[i]).min(1e300);
+        }
         self.factor(w);
         let r = self.rank;
         // Particular solutions z = R₁⁻ᵀ·Pᵀ·w for w = a, b, c; consistency rows j ≥ r.
@@ -442,27 +507,29 @@ impl Projector {
                 self.cross[i * n + j] = ai * bj - aj * bi;
             }
         }
+        let (gu, gx, g0) = (&self.gu[..n], &self.gx[..n], &self.g0[..n]);
+        let (t_min, t_max, span) = (&t_min[..n], &t_max[..n], &self.span[..n]);
+        let (null0, null1) = (&self.q[r * n..(r + 1) * n], &self.q[(r + 1) * n..(r + 2) * n]);
+        let cross = &self.cross[..n * n];
         for i in 0..n {
             for j in i + 1..n {
                 for k in j + 1..n {
-                    let c = &self.cross;
-                    let g = [c[j * n + k], -c[i * n + k], c[i * n + j]];
-                    let norm = (g[0] * g[0] + g[1] * g[1] + g[2] * g[2]).sqrt();
-                    if !(norm > 1e-9) || !norm.is_finite() {
+                    let cables = [i, j, k];
+                    let g = [cross[j * n + k], -cross[i * n + k], cross[i * n + j]];
+                    // The tests of [`Projector::normalise_circuit`] on the unnormalised γ (the
+                    // half-planes do not depend on its scale): |γ| > 1e-9, and γᵀ·N_S, which
+                    // vanishes up to rounding unless the triple is nearly degenerate.
+                    let norm2 = g[0] * g[0] + g[1] * g[1] + g[2] * g[2];
+                    if !(norm2 > 1e-18) || !norm2.is_finite() {
                         continue;
                     }
-                    let g = [g[0] / norm, g[1] / norm, g[2] / norm];
-                    // γᵀ·N_S vanishes up to rounding unless the triple is nearly degenerate.
-                    let residual = |col: usize| {
-                        let row = |m: usize| self.q[(r + col) * n + m];
-                        (g[0] * row(i) + g[1] * row(j) + g[2] * row(k)).abs()
-                    };
-                    if residual(0) > CIRCUIT_TOL || residual(1) > CIRCUIT_TOL {
+                    let tol2 = CIRCUIT_TOL * CIRCUIT_TOL * norm2;
+                    let residual2 = |null: &[f64]| (g[0] * null[i] + g[1] * null[j] + g[2] * null[k]).powi(2);
+                    if residual2(null0) > tol2 || residual2(null1) > tol2 {
                         continue;
                     }
-                    self.subset[..3].copy_from_slice(&[i, j, k]);
-                    self.gamma[..3].copy_from_slice(&g);
-                    self.circuit_lines(3, t_min, t_max)?;
+                    let (sums, heaviest) = slab_sums(&cables, &g, [gu, gx, g0], [t_min, t_max, span]);
+                    push_slab(&mut self.lines, sums, Source::Tension(heaviest))?;
                 }
             }
         }
@@ -472,55 +539,14 @@ impl Projector {
     /// The two half-planes of the circuit γ (`self.gamma` on `self.subset[..size]`): Σ γ_k t_k
     /// within [Σ min(γ_k t_min,k, γ_k t_max,k), Σ max(…)], into `self.lines`.
     fn circuit_lines(&mut self, size: usize, t_min: &[f64], t_max: &[f64]) -> Result<(), Source> {
-        let (mut alpha, mut beta, mut offset, mut lo, mut hi) = (0.0, 0.0, 0.0, 0.0, 0.0);
-        let (mut heaviest, mut weight) = (self.subset[0], 0.0);
-        for idx in 0..size {
-            let (i, g) = (self.subset[idx], self.gamma[idx]);
-            alpha += g * self.gu[i];
-            beta += g * self.gx[i];
-            offset += g * self.g0[i];
-            let (p, q) = (g * t_min[i], g * t_max[i]);
-            let (p, q) = if g >= 0.0 { (p, q) } else { (q, p) };
-            lo += p;
-            hi += q;
-            let heft = g.abs() * (t_max[i] - t_min[i]).min(1e300);
-            if heft > weight {
-                weight = heft;
-                heaviest = i;
-            }
-        }
-        let source = Source::Tension(heaviest);
-        let (upper, lower) = (hi - offset, offset - lo);
-        let norm = (alpha * alpha + beta * beta).sqrt();
-        if norm.is_finite() && norm > 1e-150 && (upper / norm).is_finite() && (lower / norm).is_finite() {
-            // The common case of [`Line::new`], with one norm for both lines.
-            let inv = 1.0 / norm;
-            let (a, b) = (alpha * inv, beta * inv);
-            self.lines.push(Line {
-                a,
-                b,
-                c: upper * inv,
-                source,
-                id: u32::MAX,
-            });
-            self.lines.push(Line {
-                a: -a,
-                b: -b,
-                c: lower * inv,
-                source,
-                id: u32::MAX,
-            });
-            return Ok(());
-        }
-        for (sa, sb, sc) in [(alpha, beta, upper), (-alpha, -beta, lower)] {
-            let sc = if sc.is_nan() { f64::INFINITY } else { sc };
-            match Line::new(sa, sb, sc, source) {
-                Ok(Some(l)) => self.lines.push(l),
-                Ok(None) => {}
-                Err(Violated) => return Err(source),
-            }
-        }
-        Ok(())
+        let tension = [&self.gu[..], &self.gx[..], &self.g0[..]];
+        let (sums, heaviest) = slab_sums(
+            &self.subset[..size],
+            &self.gamma[..size],
+            tension,
+            [t_min, t_max, &self.span],
+        );
+        push_slab(&mut self.lines, sums, Source::Tension(heaviest))
     }
 
     /// The left null vector γ of N_S (S = `self.subset[..size]`) into `self.gamma`, of unit
