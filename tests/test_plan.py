@@ -298,6 +298,45 @@ def test_a_retimed_trajectory_is_a_reference_for_the_control_loop():
     np.testing.assert_array_equal(copy.poses, through.poses)
 
 
+def with_tightened_limits(robot, margin):
+    """The robot with its tension limits moved inwards by margin·(t_max − t_min) on each side."""
+    description = robot.to_dict()
+    t_min, t_max = (np.asarray(v, float) for v in description["tension_limits"])
+    span = t_max - t_min
+    description["tension_limits"] = ((t_min + margin * span).tolist(), (t_max - margin * span).tolist())
+    return cdpr.Robot.from_dict(description)
+
+
+@pytest.mark.parametrize("case, margin", [("planar", 0.01), ("spatial", 0.01), ("6dof", 0.10)])
+def test_a_planned_trajectory_is_tracked_by_computed_torque_without_saturating(case, margin):
+    robot = {"planar": cdpr.presets.seed_planar("conventional"),
+             "spatial": cdpr.presets.seed_spatial("conventional"),
+             "6dof": cdpr.presets.example_6dof()}[case]
+    home = np.array(robot.home)
+    step = {"planar": ([0.05, 0.04], [-0.04, 0.02]),
+            "spatial": ([0.02, 0.01, 0.01, 0.05], [-0.01, 0.02, 0.0, -0.05]),
+            "6dof": ([0.2, 0.1, 0.1, 0.05, 0.0, 0.1], [-0.1, 0.2, -0.1, 0.0, 0.05, -0.1])}[case]
+    waypoints = [home, home + step[0], home + step[1]]
+    t_min, t_max = robot.tension_limits
+    dof = robot.dof
+
+    def track(plan_robot):
+        traj = cdpr.plan(plan_robot, waypoints, grid=500).sample(1000).trajectory
+        plant = cdpr.Plant(robot, cable="rigid")  # matched: the controller's robot and model
+        controller = cdpr.controllers.ComputedTorque(robot, [2500.0] * dof, [100.0] * dof)
+        return cdpr.simulate_loop(plant, controller, traj)
+
+    # Planned with the limits tightened by the margin, the feed-forward leaves the feedback room:
+    # no step saturates and every tension stays within the true limits.
+    result = track(with_tightened_limits(robot, margin))
+    assert result.saturated_steps == 0 and result.infeasible_steps == 0
+    assert np.all(result.tensions >= t_min - 1e-9) and np.all(result.tensions <= t_max + 1e-9)
+    assert result.position_error_max < 2e-3
+    # Planned on the true limits, the time-optimal feed-forward sits on the boundary of the
+    # feasible wrenches, so the feedback on the tracking error pushes it out.
+    assert track(robot).saturated_steps > 0
+
+
 def test_path_evaluate_is_vectorised_and_consistent():
     robot = cdpr.presets.seed_spatial("conventional")
     waypoints = [[0.0, 0.0, 0.3, 0.0], [0.01, 0.005, 0.305, 0.02], [0.0, -0.01, 0.3, 0.04]]
@@ -320,19 +359,56 @@ def test_path_evaluate_is_vectorised_and_consistent():
     assert "Plan(duration=" in repr(plan) and "PlannedTrajectory(" in repr(plan.sample(100))
 
 
+def grid_tension_rates(robot, plan):
+    """|T_{k+1} − T_k| / (t_{k+1} − t_k) per interval and cable, with T_k the exact distribution at
+    grid point k for (q(s_k), ṡ_k, s̈ = u_k) (u_{N−2} at the last point)."""
+    q, dq, ddq = plan.path.evaluate(plan.grid)
+    sd = plan.speed
+    sdd = np.append(plan.path_acceleration, plan.path_acceleration[-1])
+    res = robot.tensions(q, velocity=dq * sd[:, None], acceleration=dq * sdd[:, None] + ddq * sd[:, None] ** 2,
+                         method="exact")
+    assert np.all(res.feasible)
+    return np.abs(np.diff(res.tensions, axis=0)) / np.diff(plan.times)[:, None]
+
+
 def test_tension_rate_limits_hold_between_grid_points():
     robot = cdpr.presets.seed_planar("conventional")
     path = [[0.0, 0.25], [0.05, 0.32]]
     free = cdpr.plan(robot, path, grid=100)
     limited = cdpr.plan(robot, path, grid=100, tension_rate_limits=2000.0)
     assert limited.duration > free.duration
-    # The exact distribution at the grid points changes by at most the limit over each interval.
-    q, dq, ddq = limited.path.evaluate(limited.grid)
-    sd = limited.speed
-    sdd = np.append(limited.path_acceleration, limited.path_acceleration[-1])
-    res = robot.tensions(q, velocity=dq * sd[:, None], acceleration=dq * sdd[:, None] + ddq * sd[:, None] ** 2)
-    rate = np.abs(np.diff(res.tensions, axis=0)) / np.diff(limited.times)[:, None]
-    assert rate.max() <= 2000.0 * (1 + 1e-6)
+    assert grid_tension_rates(robot, free).max() > 2000.0  # the limit binds
+    # The exact distribution at the grid points changes by at most the limit over each interval,
+    # on the plan and on the plan its samples come from (tightening re-solves keep the limit).
+    assert grid_tension_rates(robot, limited).max() <= 2000.0 * (1 + 1e-6)
+    sampled = limited.sample(1000).plan
+    assert grid_tension_rates(robot, sampled).max() <= 2000.0 * (1 + 1e-6)
+
+
+def test_the_samples_come_from_the_plan_they_report():
+    robot = cdpr.presets.seed_planar("reflective")
+    circle = cdpr.trajectory.circle(robot.home, 0.100)
+    plan = cdpr.plan(robot, circle, grid=1000)
+    before = (plan.duration, plan.speed.copy())
+    traj = plan.sample(1000)
+    sampled = traj.plan
+    # sample() leaves the plan it is called on as it was.
+    assert plan.duration == before[0]
+    np.testing.assert_array_equal(plan.speed, before[1])
+    # The samples are the reported plan's: its duration, and ṡ linear in t between its grid times
+    # (s̈ constant on each interval), with s̈ the interval's.
+    assert traj.duration == sampled.duration == traj.time[-1]
+    np.testing.assert_allclose(traj.speed, np.interp(traj.time, sampled.times, sampled.speed), rtol=0, atol=1e-9)
+    interval = np.clip(np.searchsorted(sampled.times, traj.time, side="right") - 1, 0, len(sampled.grid) - 2)
+    inner = traj.time < sampled.duration
+    np.testing.assert_array_equal(traj.path_acceleration[inner], sampled.path_acceleration[interval[inner]])
+    if traj.refinements == 0:
+        assert sampled.duration == plan.duration
+    else:
+        assert sampled.duration >= plan.duration
+    # Sampling the reported plan again at the same rate passes as it is.
+    again = sampled.sample(1000)
+    assert again.refinements == 0 and again.duration == sampled.duration
 
 
 # ----------------------------------------------------------------------------- errors

@@ -1129,6 +1129,11 @@ class PlannedTrajectory:
     def refinements(self) -> int:
         """Tightening rounds the verification took (0: the plan passed as it was)."""
     @property
+    def plan(self) -> Plan:
+        """The plan these samples come from: the one ``sample`` was called on when
+        ``refinements`` is 0, else its tightened re-solve (its ``duration``, ``speed`` and
+        ``times`` are the samples')."""
+    @property
     def method(self) -> str: ...
     @property
     def trajectory(self) -> Trajectory:
@@ -1167,7 +1172,8 @@ class Plan:
     def sample(self, rate: Optional[float] = None, *, method: str = "exact") -> PlannedTrajectory:
         """Samples at ``rate`` Hz (default 1000), each verified with the exact tension distribution (tensions
         returned by ``method``). Where a sample fails, the grid points around it are tightened
-        and the plan re-solved (``refinements``; ``duration`` then grows slightly)."""
+        and the plan re-solved (``refinements``; ``duration`` then grows slightly). This plan is
+        left as it is: the plan actually sampled is the result's ``plan``."""
 
 def plan(
     robot: Robot,

@@ -149,10 +149,12 @@ pub struct PlannedTrajectory {
     pub speed: Py<PyAny>,
     pub path_acceleration: Py<PyAny>,
     pub duration: f64,
-    /// Grid points added where a sample failed the verification.
+    /// Tightening rounds the verification took.
     pub refinements: usize,
     pub method: String,
     pub trajectory: Py<Trajectory>,
+    /// The plan these samples come from (the tightened one after refinements).
+    pub plan: Py<PyPlan>,
 }
 
 #[pymethods]
@@ -290,6 +292,14 @@ impl PyPlan {
             refinements: out.refinements,
             method: method.to_string(),
             trajectory,
+            plan: Py::new(
+                py,
+                PyPlan {
+                    robot: Arc::clone(&robot),
+                    plan: sampled,
+                    source: self.source.as_ref().map(|t| t.clone_ref(py)),
+                },
+            )?,
         })
     }
 

@@ -27,7 +27,8 @@ _DURATIONS = {}
 def test_cdpr_plan(benchmark):
     plan = benchmark(cdpr.plan, ROBOT, WAYPOINTS, grid=GRID)
     _DURATIONS["cdpr"] = plan.duration
-    assert plan.sample(1000).refinements >= 0  # every sample verified
+    traj = plan.sample(1000)  # every sample verified
+    assert traj.duration == traj.plan.duration >= plan.duration
 
 
 @pytest.mark.benchmark(group="plan-6dof-8cables-1000")
