@@ -181,27 +181,13 @@ impl Robot {
         }
         check_length("out", out, dof)?;
         self.check_rotational_inertia()?;
-        self.acceleration(q, velocity, tensions, model, external, data, out)?;
+        self.structure_matrix_mut(q, model, data)?;
+        self.acceleration_from_structure(velocity, tensions, external, data, out)?;
         check_result("acceleration", out)
     }
 
-    /// [`Robot::forward_dynamics_mut`] without the argument checks.
-    #[allow(clippy::too_many_arguments)]
-    fn acceleration(
-        &self,
-        q: &[f64],
-        velocity: &[f64],
-        tensions: &[f64],
-        model: CableModel,
-        external: Option<&[f64]>,
-        data: &mut Data,
-        out: &mut [f64],
-    ) -> Result<()> {
-        self.structure_matrix_mut(q, model, data)?;
-        self.acceleration_from_structure(velocity, tensions, external, data, out)
-    }
-
-    /// [`Robot::acceleration`] with the kinematics and structure matrix already in `data`.
+    /// [`Robot::forward_dynamics_mut`] without the argument checks, the kinematics and
+    /// structure matrix already in `data`.
     pub(crate) fn acceleration_from_structure(
         &self,
         velocity: &[f64],
@@ -383,15 +369,8 @@ impl Robot {
                         *t = (1.0 - alpha) * a + alpha * b;
                     }
                     kq[stage][..dof].copy_from_slice(&vs[..dof]);
-                    self.acceleration(
-                        &qs[..dof],
-                        &vs[..dof],
-                        &tension,
-                        model,
-                        external,
-                        &mut data,
-                        &mut kv[stage][..dof],
-                    )?;
+                    self.structure_matrix_mut(&qs[..dof], model, &mut data)?;
+                    self.acceleration_from_structure(&vs[..dof], &tension, external, &data, &mut kv[stage][..dof])?;
                 }
                 for i in 0..dof {
                     let (mut dq, mut dv) = (0.0, 0.0);

@@ -288,29 +288,44 @@ fn free_fall_is_a_parabola() {
     }
 }
 
-#[test]
-fn torque_free_rotation_conserves_momentum_and_energy() {
-    // 3R3T, no cable force: the world angular momentum I_w·ω and the energy ½ωᵀI_w·ω are constant.
-    let robot = box_robot(Motion::R3T3, general_inertia());
+/// Samples of [`tumble`]: 1 s at 0.01 s.
+const TUMBLE_SAMPLES: usize = 101;
+
+/// Simulates a 3R3T `robot` with slack cables from the pose (0, 0, 0, 0.3, −0.4, 0.2) and the
+/// velocity `v0` over [`TUMBLE_SAMPLES`] samples; returns the poses and velocities (6 a sample).
+fn tumble(robot: &Robot, v0: [f64; 6]) -> (Vec<f64>, Vec<f64>) {
     let q0 = [0.0, 0.0, 0.0, 0.3, -0.4, 0.2];
-    let v0 = [0.0, 0.0, 0.0, 1.0, -0.5, 2.0];
-    let time: Vec<f64> = (0..=100).map(|k| 0.01 * k as f64).collect();
+    let time: Vec<f64> = (0..TUMBLE_SAMPLES).map(|k| 0.01 * k as f64).collect();
     let tensions = vec![0.0; time.len() * robot.n_cables()];
     let (mut q, mut v) = (vec![0.0; time.len() * 6], vec![0.0; time.len() * 6]);
     robot
         .simulate(&q0, &v0, &time, &tensions, CableModel::Point, None, 10, &mut q, &mut v)
         .unwrap();
+    (q, v)
+}
+
+/// Sample k of a tumble: the rotation R, the angular velocity ω and the world angular momentum
+/// R·I·Rᵀ·ω.
+fn spin(robot: &Robot, q: &[f64], v: &[f64], k: usize) -> (Matrix3<f64>, Vector3<f64>, Vector3<f64>) {
+    let angles = Vector3::new(q[6 * k + 3], q[6 * k + 4], q[6 * k + 5]);
+    let rates = Vector3::new(v[6 * k + 3], v[6 * k + 4], v[6 * k + 5]);
+    let r = rotation_matrix(&angles);
+    let omega = angular_velocity_map(&angles) * rates;
+    (r, omega, r * robot.inertia() * r.transpose() * omega)
+}
+
+#[test]
+fn torque_free_rotation_conserves_momentum_and_energy() {
+    // 3R3T, no cable force: the world angular momentum I_w·ω and the energy ½ωᵀI_w·ω are constant.
+    let robot = box_robot(Motion::R3T3, general_inertia());
+    let (q, v) = tumble(&robot, [0.0, 0.0, 0.0, 1.0, -0.5, 2.0]);
     let momentum_energy = |k: usize| {
-        let angles = Vector3::new(q[6 * k + 3], q[6 * k + 4], q[6 * k + 5]);
-        let rates = Vector3::new(v[6 * k + 3], v[6 * k + 4], v[6 * k + 5]);
-        let r = rotation_matrix(&angles);
-        let omega = angular_velocity_map(&angles) * rates;
-        let l = r * robot.inertia() * r.transpose() * omega;
+        let (_, omega, l) = spin(&robot, &q, &v, k);
         (l, 0.5 * omega.dot(&l))
     };
     let (l0, energy0) = momentum_energy(0);
     let mut moved = 0.0_f64;
-    for k in 1..time.len() {
+    for k in 1..TUMBLE_SAMPLES {
         let (l, energy) = momentum_energy(k);
         assert!((l - l0).norm() < 1e-10 * l0.norm(), "k={k}: {l} vs {l0}");
         assert!((energy - energy0).abs() < 1e-10 * energy0);
@@ -797,29 +812,18 @@ fn tumbling_with_an_offset_centre_of_mass_conserves_momenta_and_energy() {
         Vector3::new(0.1, -0.05, 0.08),
         0.0,
     );
-    let q0 = [0.0, 0.0, 0.0, 0.3, -0.4, 0.2];
-    let v0 = [0.1, -0.2, 0.05, 1.0, -0.5, 2.0];
-    let time: Vec<f64> = (0..=100).map(|k| 0.01 * k as f64).collect();
-    let tensions = vec![0.0; time.len() * robot.n_cables()];
-    let (mut q, mut v) = (vec![0.0; time.len() * 6], vec![0.0; time.len() * 6]);
-    robot
-        .simulate(&q0, &v0, &time, &tensions, CableModel::Point, None, 10, &mut q, &mut v)
-        .unwrap();
+    let (q, v) = tumble(&robot, [0.1, -0.2, 0.05, 1.0, -0.5, 2.0]);
     let state = |k: usize| {
-        let angles = Vector3::new(q[6 * k + 3], q[6 * k + 4], q[6 * k + 5]);
-        let rates = Vector3::new(v[6 * k + 3], v[6 * k + 4], v[6 * k + 5]);
-        let r = rotation_matrix(&angles);
-        let omega = angular_velocity_map(&angles) * rates;
+        let (r, omega, l) = spin(&robot, &q, &v, k);
         let com = r * robot.centre_of_mass();
         let velocity = Vector3::new(v[6 * k], v[6 * k + 1], v[6 * k + 2]) + omega.cross(&com);
-        let l = r * robot.inertia() * r.transpose() * omega;
         let energy = 0.5 * robot.mass() * velocity.norm_squared() + 0.5 * omega.dot(&l);
         let origin_velocity = Vector3::new(v[6 * k], v[6 * k + 1], v[6 * k + 2]);
         (velocity, l, energy, origin_velocity)
     };
     let (v_c0, l0, energy0, origin0) = state(0);
     let mut origin_change = 0.0_f64;
-    for k in 1..time.len() {
+    for k in 1..TUMBLE_SAMPLES {
         let (v_c, l, energy, origin) = state(k);
         assert!((v_c - v_c0).norm() < 1e-10, "k={k}: {v_c} vs {v_c0}");
         assert!((l - l0).norm() < 1e-10 * l0.norm(), "k={k}: {l} vs {l0}");

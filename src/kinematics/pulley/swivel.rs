@@ -81,23 +81,13 @@ pub(super) fn solve_swivel_single(
     frame: &SwivelAxis,
     platform_point: &Vector3<f64>,
 ) -> Result<CableGeometry, PulleyError> {
-    let relative = platform_point - frame.anchor;
-    let radial = frame
-        .radial_toward(&relative)
-        .ok_or(PulleyError::Degenerate(ON_FRAME_AXIS))?;
-    let in_plane = Vector2::new(relative.dot(&radial), relative.dot(&frame.axis));
-    let tangent = coplanar_tangent(frame.radius, &in_plane, None)?;
-    let to_world = |v: &Vector2<f64>| radial * v.x + frame.axis * v.y;
-    let frame_contact = SwivelContact {
-        radial,
-        normal: to_world(&tangent.frame_normal),
-    };
+    let single = solve_coplanar(frame, platform_point, None)?;
     Ok(assemble_swivel(
         frame,
-        &frame_contact,
+        &single.frame_contact,
         None,
-        tangent.free_length,
-        -to_world(&tangent.travel),
+        single.free_length,
+        single.direction,
     ))
 }
 
@@ -183,16 +173,26 @@ pub(super) fn solve_pair_coplanar(
     platform_radius: f64,
     alignment: f64,
 ) -> Result<CoplanarPair, PulleyError> {
+    solve_coplanar(frame, platform_point, Some((platform_radius, alignment)))
+}
+
+/// The tangent in the plane through the frame axis and `platform_point`, to a platform pulley
+/// `platform` = (r_p, alignment) as in [`coplanar_tangent`], or to the point itself (None).
+fn solve_coplanar(
+    frame: &SwivelAxis,
+    platform_point: &Vector3<f64>,
+    platform: Option<(f64, f64)>,
+) -> Result<CoplanarPair, PulleyError> {
     let relative = platform_point - frame.anchor;
     let radial = frame
         .radial_toward(&relative)
         .ok_or(PulleyError::Degenerate(ON_FRAME_AXIS))?;
     let in_plane = Vector2::new(relative.dot(&radial), relative.dot(&frame.axis));
-    let tangent = coplanar_tangent(frame.radius, &in_plane, Some((platform_radius, alignment)))?;
+    let tangent = coplanar_tangent(frame.radius, &in_plane, platform)?;
     // The platform pulley sits on the far side of its axis only if the frame exit is on the
     // near side: (e − t_f)·û > 0.
     let frame_exit_offset = frame.radius * (1.0 + tangent.frame_normal.x);
-    if !is_greater(in_plane.x - frame_exit_offset, ON_AXIS_TOLERANCE * relative.norm()) {
+    if platform.is_some() && !is_greater(in_plane.x - frame_exit_offset, ON_AXIS_TOLERANCE * relative.norm()) {
         return Err(PulleyError::Degenerate(
             "frame exit point lies on or beyond the platform swivel axis",
         ));
@@ -338,24 +338,15 @@ pub(super) fn pair_residual(
     // Row i: ∂(w·row_i) = ∂w·row_i + w·∂row_i, with ∂m/∂swivel = −û, ∂n/∂swivel = cos θ m,
     // ∂n/∂θ = τ; the other derivatives of the rows vanish.
     let (mf, nf, mp, np) = (&f.plane_normal, &f.contact.normal, &p.plane_normal, &p.contact.normal);
-    let jacobian = Matrix4::new(
-        dw_frame_swivel.dot(mf) - w.dot(&f.contact.radial),
-        dw_frame_angle.dot(mf),
-        dw_platform_swivel.dot(mf),
-        dw_platform_angle.dot(mf),
-        dw_frame_swivel.dot(nf) + f.cos_angle * residual.x,
-        dw_frame_angle.dot(nf) + w.dot(&f.tangent),
-        dw_platform_swivel.dot(nf),
-        dw_platform_angle.dot(nf),
-        dw_frame_swivel.dot(mp),
-        dw_frame_angle.dot(mp),
-        dw_platform_swivel.dot(mp) - w.dot(&p.contact.radial),
-        dw_platform_angle.dot(mp),
-        dw_frame_swivel.dot(np),
-        dw_frame_angle.dot(np),
-        dw_platform_swivel.dot(np) + p.cos_angle * residual.z,
-        dw_platform_angle.dot(np) + w.dot(&p.tangent),
-    );
+    let rows = [mf, nf, mp, np];
+    let columns = [dw_frame_swivel, dw_frame_angle, dw_platform_swivel, dw_platform_angle];
+    let mut jacobian = Matrix4::from_fn(|i, j| columns[j].dot(rows[i]));
+    jacobian[(0, 0)] -= w.dot(&f.contact.radial);
+    jacobian[(1, 0)] += f.cos_angle * residual.x;
+    jacobian[(1, 1)] += w.dot(&f.tangent);
+    jacobian[(2, 2)] -= w.dot(&p.contact.radial);
+    jacobian[(3, 2)] += p.cos_angle * residual.z;
+    jacobian[(3, 3)] += w.dot(&p.tangent);
     (residual, jacobian)
 }
 

@@ -321,6 +321,40 @@ fn reference_single_swivel(
     (r * wrap + free, free, wrap, exit, swivel)
 }
 
+/// One swivel pulley's arc: its plane holds `axis` and `centre_side`, whose part normal to the
+/// axis points from `contact` to the centre; the cable leaves the pulley at `exit`.
+struct SwivelArc {
+    contact: Vector3<f64>,
+    centre_side: Vector3<f64>,
+    exit: Vector3<f64>,
+    axis: Vector3<f64>,
+    radius: f64,
+    wrap: f64,
+    swivel: f64,
+}
+
+impl SwivelArc {
+    /// Checks the exit point, the tangency of the free segment `w`, its sense of travel, the
+    /// wrap's range and the swivel angle; returns the in-plane direction û and the centre.
+    fn check(&self, w: &Vector3<f64>, tolerance: f64, name: &str) -> (Vector3<f64>, Vector3<f64>) {
+        let (k, r) = (self.axis, self.radius);
+        // Centre at contact + r û.
+        let d = self.centre_side;
+        let u = (d - k * k.dot(&d)).normalize();
+        let c = self.contact + u * r;
+        let n = (self.exit - c) / r;
+        assert_close(n.norm(), 1.0, tolerance / r, name);
+        assert_close(n.dot(&k.cross(&u)), 0.0, tolerance, name);
+        assert_close(w.dot(&n), 0.0, tolerance, name);
+        // Cable travels "cw" in (û, k): −τ = sinθ û − cosθ k.
+        let cw = u * n.dot(&k) - k * n.dot(&u);
+        assert_close(w.dot(&cw), w.norm(), tolerance, name);
+        assert!((0.0..TAU).contains(&self.wrap));
+        assert_close(self.swivel, reference_azimuth(&k, &u), tolerance, name);
+        (u, c)
+    }
+}
+
 /// Checks the defining conditions of a swivel solution directly in 3-D.
 fn check_swivel_definition(case: &Case, g: &CableGeometry, tolerance: f64) {
     let FramePulley::Swivel {
@@ -338,22 +372,20 @@ fn check_swivel_definition(case: &Case, g: &CableGeometry, tolerance: f64) {
     let name = case.name;
     assert_close(w.norm(), g.free_length, tolerance, name);
     assert_vec_close(&g.direction, &(-w / w.norm()), tolerance, name);
-    // Frame plane holds k_f and t_p; centre at a + r_f û_f.
-    let u_f = ((t_p - a) - k_f * k_f.dot(&(t_p - a))).normalize();
-    let c_f = a + u_f * r_f;
-    let n_f = (t_f - c_f) / r_f;
-    assert_close(n_f.norm(), 1.0, tolerance / r_f, name);
-    assert_close(n_f.dot(&k_f.cross(&u_f)), 0.0, tolerance, name);
-    assert_close(w.dot(&n_f), 0.0, tolerance, name);
-    // Cable travels "cw" in (û_f, k_f): −τ = sinθ û − cosθ k.
-    let cw_f = u_f * n_f.dot(&k_f) - k_f * n_f.dot(&u_f);
-    assert_close(w.dot(&cw_f), w.norm(), tolerance, name);
+    let arc = SwivelArc {
+        contact: a,
+        centre_side: t_p - a,
+        exit: t_f,
+        axis: k_f,
+        radius: r_f,
+        wrap: g.frame_wrap,
+        swivel: g.frame_swivel,
+    };
+    let (u_f, c_f) = arc.check(&w, tolerance, name);
     // Rotating a (polar angle π) cw by frame_wrap reaches t_f.
     let back = PI - g.frame_wrap;
     let reached = c_f + (u_f * back.cos() + k_f * back.sin()) * r_f;
     assert_vec_close(&reached, &t_f, tolerance, name);
-    assert!((0.0..TAU).contains(&g.frame_wrap));
-    assert_close(g.frame_swivel, reference_azimuth(&k_f, &u_f), tolerance, name);
     let mut total = r_f * g.frame_wrap + g.free_length;
     match case.platform {
         None => {
@@ -361,21 +393,22 @@ fn check_swivel_definition(case: &Case, g: &CableGeometry, tolerance: f64) {
             assert_eq!(g.platform_wrap, 0.0);
         }
         Some(PlatformPulley::Swivel { radius: r_p, axis: k_p }) => {
-            let u_p = ((e - t_f) - k_p * k_p.dot(&(e - t_f))).normalize();
-            let c_p = e + u_p * r_p;
-            let n_p = (t_p - c_p) / r_p;
-            assert_close(n_p.norm(), 1.0, tolerance / r_p, name);
-            assert_close(n_p.dot(&k_p.cross(&u_p)), 0.0, tolerance, name);
-            assert_close(w.dot(&n_p), 0.0, tolerance, name);
-            let cw_p = u_p * n_p.dot(&k_p) - k_p * n_p.dot(&u_p);
-            assert_close(w.dot(&cw_p), w.norm(), tolerance, name);
+            let arc = SwivelArc {
+                contact: e,
+                centre_side: e - t_f,
+                exit: t_p,
+                axis: k_p,
+                radius: r_p,
+                wrap: g.platform_wrap,
+                swivel: g.platform_swivel,
+            };
+            let (u_p, c_p) = arc.check(&w, tolerance, name);
             // Running cw from t_p by platform_wrap reaches e.
+            let n_p = (t_p - c_p) / r_p;
             let start = n_p.dot(&k_p).atan2(n_p.dot(&u_p));
             let end = start - g.platform_wrap;
             let reached = c_p + (u_p * end.cos() + k_p * end.sin()) * r_p;
             assert_vec_close(&reached, &e, tolerance, name);
-            assert!((0.0..TAU).contains(&g.platform_wrap));
-            assert_close(g.platform_swivel, reference_azimuth(&k_p, &u_p), tolerance, name);
             total += r_p * g.platform_wrap;
         }
         Some(PlatformPulley::Fixed { .. }) => panic!("mixed case"),
@@ -883,6 +916,28 @@ fn total_length_is_continuous_across_workspaces() {
 
 // ----- reflective equivalence ---------------------------------------------------------
 
+/// A reflective pair (frame and platform pulleys of one radius and sense): the free segment
+/// runs centre to centre, and the wrapped length adds the same `offset` at both `exits`.
+fn check_reflective(
+    frame: &FramePulley,
+    platform: &PlatformPulley,
+    exits: [Vector3<f64>; 2],
+    offset: f64,
+) -> Result<(), TestCaseError> {
+    let a = frame_centre(frame);
+    let mut offsets = [0.0; 2];
+    for (slot, e) in exits.iter().enumerate() {
+        let g = solve(frame, e, Some(platform));
+        let point = (a - e).norm();
+        prop_assert!(close(g.free_length, point, 1e-12));
+        prop_assert!((g.direction - (a - e) / point).amax() < 1e-12);
+        offsets[slot] = g.total_length - point;
+    }
+    prop_assert!(close(offsets[0], offsets[1], 1e-12));
+    prop_assert!(close(offsets[0], offset, 1e-12));
+    Ok(())
+}
+
 proptest! {
     #![proptest_config(ProptestConfig { failure_persistence: None, ..ProptestConfig::default() })]
     #[test]
@@ -890,19 +945,9 @@ proptest! {
         x in -0.2f64..0.2, y in 0.1f64..0.5, x2 in -0.2f64..0.2, y2 in 0.1f64..0.5,
     ) {
         for (frame, b, sense) in planar_cables() {
-            let a = frame_centre(&frame);
             let platform = planar_platform(R, sense, 0.0);
-            let mut offsets = [0.0; 2];
-            for (slot, p) in [v3(x, y, 0.0), v3(x2, y2, 0.0)].iter().enumerate() {
-                let e = p + b;
-                let g = solve(&frame, &e, Some(&platform));
-                let point = (a - e).norm();
-                prop_assert!(close(g.free_length, point, 1e-12));
-                prop_assert!((g.direction - (a - e) / point).amax() < 1e-12);
-                offsets[slot] = g.total_length - point;
-            }
-            prop_assert!(close(offsets[0], offsets[1], 1e-12));
-            prop_assert!(close(offsets[0], PI * R, 1e-12));
+            let exits = [v3(x, y, 0.0) + b, v3(x2, y2, 0.0) + b];
+            check_reflective(&frame, &platform, exits, PI * R)?;
         }
     }
 
@@ -912,19 +957,10 @@ proptest! {
         x2 in -0.1f64..0.1, y2 in -0.1f64..0.1, z2 in 0.15f64..0.45, phi2 in -0.6f64..0.6,
     ) {
         for (frame, b) in spatial_cables() {
-            let a = frame_centre(&frame);
             let platform = swivel_platform(R, Vector3::z());
-            let mut offsets = [0.0; 2];
-            for (slot, (p, angle)) in [(v3(x, y, z), phi), (v3(x2, y2, z2), phi2)].iter().enumerate() {
-                let e = p + rotation(&Vector3::z(), *angle) * b;
-                let g = solve(&frame, &e, Some(&platform));
-                let point = (a - e).norm();
-                prop_assert!(close(g.free_length, point, 1e-12));
-                prop_assert!((g.direction - (a - e) / point).amax() < 1e-12);
-                offsets[slot] = g.total_length - point;
-            }
-            prop_assert!(close(offsets[0], offsets[1], 1e-12));
-            prop_assert!(close(offsets[0], TAU * R, 1e-12));
+            let exit = |p: Vector3<f64>, angle: f64| p + rotation(&Vector3::z(), angle) * b;
+            let exits = [exit(v3(x, y, z), phi), exit(v3(x2, y2, z2), phi2)];
+            check_reflective(&frame, &platform, exits, TAU * R)?;
         }
     }
 }
