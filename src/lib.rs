@@ -22,7 +22,7 @@
 //! 3  shapes, cable_properties, signals, winches
 //! 2  error
 //! 1  tensions, trajectory
-//! 0  names, splitmix (the seeded generator of the tests and of calibration's random starts)
+//! 0  names, scratch, splitmix (the seeded generator of the tests and of calibration's random starts)
 //! ```
 
 pub mod cable_properties;
@@ -43,6 +43,7 @@ pub mod plan;
 pub mod plant;
 pub mod pose;
 pub mod presets;
+mod scratch;
 pub mod shapes;
 pub mod signals;
 pub mod statics;

@@ -8,7 +8,7 @@ use std::path::{Path, PathBuf};
 
 /// Layers, lowest first.
 const LAYERS: &[&[&str]] = &[
-    &["names", "splitmix"],
+    &["names", "scratch", "splitmix"],
     &["tensions", "trajectory"],
     &["error"],
     &["shapes", "cable_properties", "signals", "winches"],

@@ -15,6 +15,7 @@
 #![allow(clippy::needless_range_loop)]
 
 use crate::model::Robot;
+use crate::scratch::scratch;
 
 /// Relative weight of the tie-breaking term μ·‖t − t_ref‖².
 pub const REGULARISATION: f64 = 1e-12;
@@ -35,41 +36,23 @@ pub struct ProjectionReport {
     pub residual: f64,
 }
 
-/// Scratch of [`project`] for up to `max_m` rows and `max_n` cables.
-#[derive(Clone, Debug)]
-pub struct ProjectionWorkspace {
-    max_m: usize,
-    max_n: usize,
-    /// Q = AᵀWA + μI, n × n column-major.
-    q: Vec<f64>,
-    /// c = AᵀWw + μ·t_ref.
-    c: Vec<f64>,
-    /// Cholesky factor of the free block.
-    chol: Vec<f64>,
-    /// −1: at the lower bound, +1: at the upper bound, 0: free.
-    state: Vec<i8>,
-    free: Vec<usize>,
-    rhs: Vec<f64>,
-    x: Vec<f64>,
-    t_ref: Vec<f64>,
+scratch! {
+    /// Scratch of [`project`] for up to `max_m` rows and `max_n` cables.
+    #[derive(Clone, Debug)]
+    pub struct ProjectionWorkspace;
+    pub fn new(max_m, max_n);
+    max_m: usize = max_m;
+    max_n: usize = max_n;
+    // q: Q = AᵀWA + μI, n × n column-major; chol: the Cholesky factor of the free block.
+    q, chol: Vec<f64> = vec![0.0; max_n * max_n];
+    // c = AᵀWw + μ·t_ref.
+    c, rhs, x, t_ref: Vec<f64> = vec![0.0; max_n];
+    // −1: at the lower bound, +1: at the upper bound, 0: free.
+    state: Vec<i8> = vec![0; max_n];
+    free: Vec<usize> = vec![0; max_n];
 }
 
 impl ProjectionWorkspace {
-    pub fn new(max_m: usize, max_n: usize) -> ProjectionWorkspace {
-        ProjectionWorkspace {
-            max_m,
-            max_n,
-            q: vec![0.0; max_n * max_n],
-            c: vec![0.0; max_n],
-            chol: vec![0.0; max_n * max_n],
-            state: vec![0; max_n],
-            free: vec![0; max_n],
-            rhs: vec![0.0; max_n],
-            x: vec![0.0; max_n],
-            t_ref: vec![0.0; max_n],
-        }
-    }
-
     pub fn max_m(&self) -> usize {
         self.max_m
     }

@@ -6,6 +6,7 @@
 //! Constraint `2i` is `n_iᵀλ ≥ lo_i`, constraint `2i + 1` is `−n_iᵀλ ≥ −hi_i`.
 
 use super::householder::norm2;
+use crate::scratch::scratch;
 
 /// A new constraint whose normal leaves less than this (relative) component outside the span of
 /// the active normals counts as linearly dependent on them.
@@ -20,16 +21,13 @@ pub(super) enum DualOutcome {
     IterationLimit,
 }
 
-#[derive(Clone, Debug)]
-pub(super) struct DualWorkspace {
-    j: Vec<f64>,
-    r: Vec<f64>,
-    active: Vec<usize>,
-    dual: Vec<f64>,
-    normal: Vec<f64>,
-    d_vec: Vec<f64>,
-    z: Vec<f64>,
-    r_step: Vec<f64>,
+scratch! {
+    #[derive(Clone, Debug)]
+    pub(super) struct DualWorkspace;
+    pub(super) fn new(max_n);
+    j, r: Vec<f64> = vec![0.0; max_n * max_n];
+    active: Vec<usize> = vec![0; max_n];
+    dual, normal, d_vec, z, r_step: Vec<f64> = vec![0.0; max_n];
 }
 
 /// The constraints of one problem, read from the workspace of the caller.
@@ -97,19 +95,6 @@ impl NullSpaceBounds<'_> {
 }
 
 impl DualWorkspace {
-    pub(super) fn new(max_n: usize) -> Self {
-        Self {
-            j: vec![0.0; max_n * max_n],
-            r: vec![0.0; max_n * max_n],
-            active: vec![0; max_n],
-            dual: vec![0.0; max_n],
-            normal: vec![0.0; max_n],
-            d_vec: vec![0.0; max_n],
-            z: vec![0.0; max_n],
-            r_step: vec![0.0; max_n],
-        }
-    }
-
     /// Solves the problem from the unconstrained minimiser `x = λ*` (in/out, length d).
     /// Returns the outcome and the number of active-set changes (adds + drops).
     pub(super) fn solve(

@@ -16,7 +16,7 @@
 //! clamped into the bounds, and `residual` says how far `A·t` is from `w`.
 #![allow(clippy::needless_range_loop)]
 
-use nalgebra::{DMatrix, Dyn, Matrix, RawStorage};
+use nalgebra::{Dyn, Matrix, RawStorage};
 
 mod active_set;
 mod closed_form;
@@ -29,6 +29,7 @@ use self::active_set::{DualOutcome, DualWorkspace, NullSpaceBounds};
 use self::householder::PivotedQr;
 use self::polygon::{Built, PolygonWorkspace};
 use crate::names::named_enum;
+use crate::scratch::scratch;
 
 /// A bound holds when violated by at most this times `1 + |bound|`: each bound has its own
 /// tolerance, so a large (or infinite) `t_max` of one cable never loosens the others' bounds. A
@@ -96,55 +97,29 @@ pub enum TensionError {
     RankDeficient,
 }
 
-/// Preallocated scratch for problems up to (m, n). Reusable across calls of any size ≤ that.
-#[derive(Clone, Debug)]
-pub struct TensionWorkspace {
-    max_m: usize,
-    max_n: usize,
-    /// Copy of A, m × n column-major.
-    a: Vec<f64>,
-    qr: PivotedQr,
-    cols: Vec<usize>,
-    t_p: Vec<f64>,
-    null_basis: Vec<f64>,
-    /// Bounds relative to `t_p`: `t_min − t_p`, `t_max − t_p`.
-    lo: Vec<f64>,
-    hi: Vec<f64>,
-    target: Vec<f64>,
-    lam: Vec<f64>,
-    rhs: Vec<f64>,
-    w_rem: Vec<f64>,
-    sub: Vec<f64>,
-    dual: DualWorkspace,
-    polygon: PolygonWorkspace,
-    /// Tests only: solve every Exact problem with d ≥ 1 by the dual active-set method.
-    force_dual: bool,
+scratch! {
+    /// Preallocated scratch for problems up to (m, n). Reusable across calls of any size ≤ that.
+    #[derive(Clone, Debug)]
+    pub struct TensionWorkspace;
+    /// Scratch for problems up to m = `max_m` wrench rows and n = `max_n` cables.
+    pub fn new(max_m, max_n);
+    max_m: usize = max_m;
+    max_n: usize = max_n;
+    // Copy of A, m × n column-major.
+    a: Vec<f64> = vec![0.0; max_m * max_n];
+    qr: PivotedQr = PivotedQr::new(max_m, max_n);
+    cols: Vec<usize> = vec![0; max_n];
+    null_basis: Vec<f64> = vec![0.0; max_n * max_n];
+    // `lo`, `hi`: the bounds relative to `t_p`, `t_min − t_p` and `t_max − t_p`.
+    t_p, lo, hi, target, lam, sub: Vec<f64> = vec![0.0; max_n];
+    rhs, w_rem: Vec<f64> = vec![0.0; max_m];
+    dual: DualWorkspace = DualWorkspace::new(max_n);
+    polygon: PolygonWorkspace = PolygonWorkspace::new(max_n);
+    // Tests only: solve every Exact problem with d ≥ 1 by the dual active-set method.
+    force_dual: bool = false;
 }
 
 impl TensionWorkspace {
-    /// Scratch for problems up to m = `max_m` wrench rows and n = `max_n` cables.
-    pub fn new(max_m: usize, max_n: usize) -> Self {
-        Self {
-            max_m,
-            max_n,
-            a: vec![0.0; max_m * max_n],
-            qr: PivotedQr::new(max_m, max_n),
-            cols: vec![0; max_n],
-            t_p: vec![0.0; max_n],
-            null_basis: vec![0.0; max_n * max_n],
-            lo: vec![0.0; max_n],
-            hi: vec![0.0; max_n],
-            target: vec![0.0; max_n],
-            lam: vec![0.0; max_n],
-            rhs: vec![0.0; max_m],
-            w_rem: vec![0.0; max_m],
-            sub: vec![0.0; max_n],
-            dual: DualWorkspace::new(max_n),
-            polygon: PolygonWorkspace::new(max_n),
-            force_dual: false,
-        }
-    }
-
     /// The largest wrench dimension m it holds scratch for.
     pub fn max_m(&self) -> usize {
         self.max_m
@@ -158,7 +133,7 @@ impl TensionWorkspace {
 
 /// Computes cable tensions with `method` and writes them into `t_out` (length n).
 ///
-/// `a` is m × n (column-major, any nalgebra storage works through [`distribute_matrix`]).
+/// `a` is m × n: a `DMatrix` or any dynamically sized nalgebra view (any strides).
 /// `reference` (length n) is the point that Exact approaches (None: minimum-norm tensions);
 /// the other methods ignore it.
 ///
@@ -167,22 +142,7 @@ impl TensionWorkspace {
 /// ClosedForm and Centroid — the closed-form tensions; ImprovedClosedForm — its last pass
 /// (fixed cables at their bounds). `residual` then tells how far `A·t` is from `w`.
 #[allow(clippy::too_many_arguments)]
-pub fn distribute(
-    a: &DMatrix<f64>,
-    w: &[f64],
-    t_min: &[f64],
-    t_max: &[f64],
-    method: Method,
-    reference: Option<&[f64]>,
-    ws: &mut TensionWorkspace,
-    t_out: &mut [f64],
-) -> Result<TensionReport, TensionError> {
-    distribute_matrix(a, w, t_min, t_max, method, reference, ws, t_out)
-}
-
-/// [`distribute`] for any dynamically sized nalgebra matrix or view (any strides).
-#[allow(clippy::too_many_arguments)]
-pub fn distribute_matrix<S: RawStorage<f64, Dyn, Dyn>>(
+pub fn distribute<S: RawStorage<f64, Dyn, Dyn>>(
     a: &Matrix<f64, Dyn, Dyn, S>,
     w: &[f64],
     t_min: &[f64],
@@ -193,12 +153,13 @@ pub fn distribute_matrix<S: RawStorage<f64, Dyn, Dyn>>(
     t_out: &mut [f64],
 ) -> Result<TensionReport, TensionError> {
     let (m, n) = a.shape();
-    check_shapes(m, n, w, t_min, t_max, reference, ws, t_out)?;
+    let p = Problem { m, n, w, t_min, t_max };
+    check_shapes(&p, reference, ws, t_out)?;
     // `Matrix::iter` runs in column-major order, the layout of `ws.a`.
     for (dst, src) in ws.a[..m * n].iter_mut().zip(a.iter()) {
         *dst = *src;
     }
-    solve(m, n, w, t_min, t_max, method, reference, ws, t_out)
+    solve(&p, method, reference, ws, t_out)
 }
 
 /// [`distribute`] for a column-major slice `a` of m × n entries (n = `t_min.len()`).
@@ -221,29 +182,26 @@ pub fn distribute_col_major(
             a.len()
         )));
     }
-    check_shapes(m, n, w, t_min, t_max, reference, ws, t_out)?;
+    let p = Problem { m, n, w, t_min, t_max };
+    check_shapes(&p, reference, ws, t_out)?;
     ws.a[..m * n].copy_from_slice(a);
-    solve(m, n, w, t_min, t_max, method, reference, ws, t_out)
+    solve(&p, method, reference, ws, t_out)
 }
 
-#[allow(clippy::too_many_arguments)]
 fn check_shapes(
-    m: usize,
-    n: usize,
-    w: &[f64],
-    t_min: &[f64],
-    t_max: &[f64],
+    p: &Problem<'_>,
     reference: Option<&[f64]>,
     ws: &TensionWorkspace,
     t_out: &[f64],
 ) -> Result<(), TensionError> {
+    let (m, n) = (p.m, p.n);
     if n < m {
         return Err(TensionError::TooFewCables { m, n });
     }
     let lengths = [
-        ("w", w.len(), m),
-        ("t_min", t_min.len(), n),
-        ("t_max", t_max.len(), n),
+        ("w", p.w.len(), m),
+        ("t_min", p.t_min.len(), n),
+        ("t_max", p.t_max.len(), n),
         ("t_out", t_out.len(), n),
         ("reference", reference.map_or(n, <[f64]>::len), n),
     ];
@@ -288,38 +246,16 @@ impl Problem<'_> {
     }
 }
 
-/// [`solve_inputs`], with a finite answer or [`TensionError::Overflow`].
-#[allow(clippy::too_many_arguments)]
+/// Validates the inputs (A already in `ws.a`) and solves, with a finite answer or
+/// [`TensionError::Overflow`].
 fn solve(
-    m: usize,
-    n: usize,
-    w: &[f64],
-    t_min: &[f64],
-    t_max: &[f64],
+    p: &Problem<'_>,
     method: Method,
     reference: Option<&[f64]>,
     ws: &mut TensionWorkspace,
     t_out: &mut [f64],
 ) -> Result<TensionReport, TensionError> {
-    let report = solve_inputs(m, n, w, t_min, t_max, method, reference, ws, t_out)?;
-    if !report.residual.is_finite() || t_out.iter().any(|t| !t.is_finite()) {
-        return Err(TensionError::Overflow);
-    }
-    Ok(report)
-}
-
-#[allow(clippy::too_many_arguments)]
-fn solve_inputs(
-    m: usize,
-    n: usize,
-    w: &[f64],
-    t_min: &[f64],
-    t_max: &[f64],
-    method: Method,
-    reference: Option<&[f64]>,
-    ws: &mut TensionWorkspace,
-    t_out: &mut [f64],
-) -> Result<TensionReport, TensionError> {
+    let &Problem { m, n, w, t_min, t_max } = p;
     let finite = |x: &[f64]| x.iter().all(|v| v.is_finite());
     if !finite(&ws.a[..m * n]) {
         return Err(TensionError::NonFinite("A"));
@@ -353,14 +289,17 @@ fn solve_inputs(
     if method == Method::Centroid && n - m != 2 {
         return Err(TensionError::MethodNeedsRedundancy2 { redundancy: n - m });
     }
-    let p = Problem { m, n, w, t_min, t_max };
     let (claimed, iterations) = match method {
-        Method::Exact => exact(ws, &p, reference, t_out),
-        Method::ClosedForm => closed_form::closed_form(ws, &p, t_out),
-        Method::ImprovedClosedForm => closed_form::improved_closed_form(ws, &p, t_out),
-        Method::Centroid => centroid(ws, &p, t_out)?,
+        Method::Exact => exact(ws, p, reference, t_out),
+        Method::ClosedForm => closed_form::closed_form(ws, p, t_out),
+        Method::ImprovedClosedForm => closed_form::improved_closed_form(ws, p, t_out),
+        Method::Centroid => centroid(ws, p, t_out)?,
     };
-    Ok(finish(ws, &p, t_out, claimed, method, iterations))
+    let report = finish(ws, p, t_out, claimed, method, iterations);
+    if !report.residual.is_finite() || t_out.iter().any(|t| !t.is_finite()) {
+        return Err(TensionError::Overflow);
+    }
+    Ok(report)
 }
 
 /// Clamps `t` into the bounds and decides feasibility from the returned tensions themselves.

@@ -28,6 +28,16 @@ impl Case {
     fn n(&self) -> usize {
         self.a.ncols()
     }
+    /// [`distribute`] on this case, into `t` (length n).
+    fn distribute_into(
+        &self,
+        method: Method,
+        ws: &mut TensionWorkspace,
+        t: &mut [f64],
+    ) -> Result<TensionReport, TensionError> {
+        let reference = self.reference.as_deref();
+        distribute(&self.a, &self.w, &self.t_min, &self.t_max, method, reference, ws, t)
+    }
 }
 
 fn random_case(rng: &mut Rng, m: usize, n: usize) -> Case {
@@ -72,16 +82,7 @@ fn random_case(rng: &mut Rng, m: usize, n: usize) -> Case {
 
 fn run_with(case: &Case, method: Method, ws: &mut TensionWorkspace) -> Result<(TensionReport, Vec<f64>), TensionError> {
     let mut t = vec![f64::NAN; case.n()];
-    let report = distribute(
-        &case.a,
-        &case.w,
-        &case.t_min,
-        &case.t_max,
-        method,
-        case.reference.as_deref(),
-        ws,
-        &mut t,
-    )?;
+    let report = case.distribute_into(method, ws, &mut t)?;
     Ok((report, t))
 }
 
@@ -803,22 +804,40 @@ fn centroid_is_continuous_along_a_trajectory() {
     for k in 0..=steps {
         let phase = 2.0 * std::f64::consts::PI * k as f64 / steps as f64;
         let p = [0.2 * phase.cos(), 0.4 + 0.2 * phase.sin()];
-        let case = Case {
-            a: structure(p),
-            w: vec![0.0, 0.112 * 9.81],
-            t_min: vec![0.05; 4],
-            t_max: vec![13.0; 4],
-            reference: None,
-        };
-        let (report, t) = run_with(&case, Method::Centroid, &mut ws).unwrap();
-        assert!(report.feasible, "sample {k}");
-        assert_answer_sane(&case, &report, &t, "trajectory");
-        if let Some(prev) = &previous {
-            let jump = max_abs_diff(prev, &t);
-            assert!(jump < 0.05, "sample {k}: jump {jump}");
-        }
-        previous = Some(t);
+        let w = vec![0.0, 0.112 * 9.81];
+        path_sample(structure(p), w, Method::Centroid, &mut ws, &mut previous, k, "trajectory");
     }
+}
+
+/// Sample k of a path: `method` on A and `w` with the bounds [0.05, 13] N on every cable is
+/// feasible and sane, and no tension moves by 0.05 N or more from the `previous` sample's
+/// (then replaced by this one's). Returns the case and the tensions.
+fn path_sample(
+    a: DMatrix<f64>,
+    w: Vec<f64>,
+    method: Method,
+    ws: &mut TensionWorkspace,
+    previous: &mut Option<Vec<f64>>,
+    k: usize,
+    what: &str,
+) -> (Case, Vec<f64>) {
+    let n = a.ncols();
+    let case = Case {
+        a,
+        w,
+        t_min: vec![0.05; n],
+        t_max: vec![13.0; n],
+        reference: None,
+    };
+    let (report, t) = run_with(&case, method, ws).unwrap();
+    assert!(report.feasible, "sample {k}");
+    assert_answer_sane(&case, &report, &t, what);
+    if let Some(prev) = previous.as_ref() {
+        let jump = max_abs_diff(prev, &t);
+        assert!(jump < 0.05, "sample {k}: jump {jump}");
+    }
+    *previous = Some(t.clone());
+    (case, t)
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -855,24 +874,13 @@ fn seed_spatial_robot_along_its_circle() {
     for k in 0..=200 {
         let phase = 2.0 * std::f64::consts::PI * k as f64 / 200.0 - std::f64::consts::FRAC_PI_2;
         let pose = [0.075 * phase.cos(), 0.075 * phase.sin(), 0.30, 0.0];
-        let case = Case {
-            a: seed_spatial_structure(pose),
-            w: vec![0.0, 0.0, 0.248 * 9.81, 0.0],
-            t_min: vec![0.05; 8],
-            t_max: vec![13.0; 8],
-            reference: None,
-        };
-        let (report, t) = run_with(&case, Method::Exact, &mut ws).unwrap();
-        assert!(report.feasible, "sample {k}");
-        assert_answer_sane(&case, &report, &t, "seed spatial");
+        let a = seed_spatial_structure(pose);
+        let w = vec![0.0, 0.0, 0.248 * 9.81, 0.0];
+        let (case, t) = path_sample(a, w, Method::Exact, &mut ws, &mut previous, k, "seed spatial");
         if k % 20 == 0 {
             let expected = brute_force_exact(&case).unwrap();
             assert!(max_abs_diff(&t, &expected) <= 1e-8);
         }
-        if let Some(prev) = &previous {
-            assert!(max_abs_diff(prev, &t) < 0.05, "sample {k}");
-        }
-        previous = Some(t);
         for method in [Method::ClosedForm, Method::ImprovedClosedForm] {
             let (report, t) = run_with(&case, method, &mut ws).unwrap();
             assert!(report.feasible, "{} sample {k}", method.name());
@@ -1032,30 +1040,11 @@ fn views_and_slices_give_the_same_answer() {
         big
     };
     let view = big.view((1, 2), (3, 6));
-    let r_view = distribute_matrix(
-        &view,
-        &case.w,
-        &case.t_min,
-        &case.t_max,
-        Method::Exact,
-        case.reference.as_deref(),
-        &mut ws,
-        &mut t_view,
-    )
-    .unwrap();
+    let (w, lo, hi, reference) = (&case.w, &case.t_min, &case.t_max, case.reference.as_deref());
+    let r_view = distribute(&view, w, lo, hi, Method::Exact, reference, &mut ws, &mut t_view).unwrap();
     let mut t_slice = vec![0.0; 6];
-    let r_slice = distribute_col_major(
-        case.a.as_slice(),
-        3,
-        &case.w,
-        &case.t_min,
-        &case.t_max,
-        Method::Exact,
-        case.reference.as_deref(),
-        &mut ws,
-        &mut t_slice,
-    )
-    .unwrap();
+    let a = case.a.as_slice();
+    let r_slice = distribute_col_major(a, 3, w, lo, hi, Method::Exact, reference, &mut ws, &mut t_slice).unwrap();
     assert_eq!(report, r_view);
     assert_eq!(report, r_slice);
     assert_eq!(t, t_view);
@@ -1288,16 +1277,7 @@ fn calls_do_not_allocate() {
         ws.force_dual = force_dual;
         for case in &cases {
             for method in Method::ALL {
-                let result = distribute(
-                    &case.a,
-                    &case.w,
-                    &case.t_min,
-                    &case.t_max,
-                    method,
-                    case.reference.as_deref(),
-                    &mut ws,
-                    &mut t[..case.n()],
-                );
+                let result = case.distribute_into(method, &mut ws, &mut t[..case.n()]);
                 if let Ok(report) = result {
                     outcomes[usize::from(report.feasible)] += 1;
                 }
