@@ -95,6 +95,45 @@ fn catenary_start(l0: f64, x: f64, z: f64, compliance: f64, w: f64) -> (f64, f64
     (best.0, best.1)
 }
 
+/// A residual r, its Jacobian and what else the evaluation gives.
+type Evaluation<X> = (Vector2<f64>, Matrix2<f64>, X);
+
+/// Damped Newton on two unknowns from `u` with its evaluation `at`: the step δ = −J⁻¹·r from
+/// the length `first(u, δ)`, halved (at most [`HALVINGS`] times) until `trial(u, δ, α)` gives
+/// a point (None: not admissible) of smaller ‖r‖. Stops once ‖r‖ ≤ 0.01·`tol`, at a singular J,
+/// when no trial is accepted, or after [`CATENARY_ITERATIONS`]; returns the last point taken.
+fn damped_newton2<X>(
+    mut u: Vector2<f64>,
+    mut at: Evaluation<X>,
+    tol: f64,
+    first: impl Fn(&Vector2<f64>, &Vector2<f64>) -> f64,
+    trial: impl Fn(&Vector2<f64>, &Vector2<f64>, f64) -> Option<(Vector2<f64>, Evaluation<X>)>,
+) -> (Vector2<f64>, Evaluation<X>) {
+    for _ in 0..CATENARY_ITERATIONS {
+        let norm = at.0.norm();
+        if norm <= 0.01 * tol {
+            break;
+        }
+        let Some(step) = at.1.lu().solve(&(-at.0)) else { break };
+        let mut alpha = first(&u, &step);
+        let mut accepted = false;
+        for _ in 0..HALVINGS {
+            if let Some((trial_u, trial_at)) = trial(&u, &step, alpha) {
+                if trial_at.0.norm() < norm {
+                    (u, at) = (trial_u, trial_at);
+                    accepted = true;
+                    break;
+                }
+            }
+            alpha *= 0.5;
+        }
+        if !accepted {
+            break;
+        }
+    }
+    (u, at)
+}
+
 /// (fx, fz) of a cable of unstrained length `l0` spanning (x, z): damped Newton with the
 /// analytic flexibility. Returns (fx, fz, converged). A massless cable no longer than its
 /// chord is slack: (0, 0, true).
@@ -104,42 +143,31 @@ pub fn solve_catenary(l0: f64, x: f64, z: f64, compliance: f64, w: f64, start: O
         return (0.0, 0.0, true);
     }
     let tol = CLOSURE_TOL * (1.0 + l0);
-    let (mut fx, mut fz) = match start {
+    let (fx, fz) = match start {
         Some((fx, fz)) if fx > 0.0 && fx.is_finite() && fz.is_finite() => (fx, fz),
         _ => catenary_start(l0, x, z, compliance, w),
     };
     if !(fx > 0.0) {
         return (fx, fz, false);
     }
-    let (cx, cz, mut flex) = catenary(fx, fz, l0, compliance, w);
-    let mut r = Vector2::new(cx - x, cz - z);
-    for _ in 0..CATENARY_ITERATIONS {
-        let norm = r.norm();
-        if norm <= 0.01 * tol {
-            break;
+    let eval = |u: Vector2<f64>| {
+        let (cx, cz, flex) = catenary(u.x, u.y, l0, compliance, w);
+        (Vector2::new(cx - x, cz - z), flex, ())
+    };
+    let start = Vector2::new(fx, fz);
+    // The first step keeps at least a tenth of fx.
+    let first = |u: &Vector2<f64>, step: &Vector2<f64>| {
+        if u.x + step.x <= 0.1 * u.x {
+            0.9 * u.x / -step.x
+        } else {
+            1.0
         }
-        let Some(step) = flex.lu().solve(&(-r)) else { break };
-        let mut alpha = 1.0;
-        if fx + step.x <= 0.1 * fx {
-            alpha = 0.9 * fx / -step.x;
-        }
-        let mut accepted = false;
-        for _ in 0..HALVINGS {
-            let (tx, tz) = (fx + alpha * step.x, fz + alpha * step.y);
-            let (cx, cz, f) = catenary(tx, tz, l0, compliance, w);
-            let trial = Vector2::new(cx - x, cz - z);
-            if trial.norm() < norm {
-                (fx, fz, flex, r) = (tx, tz, f, trial);
-                accepted = true;
-                break;
-            }
-            alpha *= 0.5;
-        }
-        if !accepted {
-            break;
-        }
-    }
-    (fx, fz, r.norm() <= tol)
+    };
+    let (u, (r, _, ())) = damped_newton2(start, eval(start), tol, first, |u, step, alpha| {
+        let trial = Vector2::new(u.x + alpha * step.x, u.y + alpha * step.y);
+        Some((trial, eval(trial)))
+    });
+    (u.x, u.y, r.norm() <= tol)
 }
 
 /// Given the tension t at the platform end, the angle β of the force there (above the
@@ -153,7 +181,8 @@ pub(super) fn solve_catenary_ik(
     w: f64,
     start: Option<(f64, f64)>,
 ) -> (f64, f64, f64, f64, bool) {
-    let direct = newton_catenary_ik(t, x, z, compliance, w, start);
+    let span = TensionedSpan { t, x, z, compliance };
+    let direct = newton_catenary_ik(&span, w, start);
     if direct.4 || w == 0.0 {
         return direct;
     }
@@ -161,7 +190,7 @@ pub(super) fn solve_catenary_ik(
     let mut state = None;
     let mut last = direct;
     for k in 1..=HOMOTOPY_STEPS {
-        last = newton_catenary_ik(t, x, z, compliance, w * k as f64 / HOMOTOPY_STEPS as f64, state);
+        last = newton_catenary_ik(&span, w * k as f64 / HOMOTOPY_STEPS as f64, state);
         if !last.4 {
             return (last.0, last.1, last.2, last.3, false);
         }
@@ -172,16 +201,19 @@ pub(super) fn solve_catenary_ik(
 
 const HOMOTOPY_STEPS: usize = 16;
 
-fn newton_catenary_ik(
+/// A cable of `compliance` spanning (x, z) with the tension t at the platform end.
+struct TensionedSpan {
     t: f64,
     x: f64,
     z: f64,
     compliance: f64,
-    w: f64,
-    start: Option<(f64, f64)>,
-) -> (f64, f64, f64, f64, bool) {
+}
+
+/// [`solve_catenary_ik`] for the weight per length `w`, without the continuation.
+fn newton_catenary_ik(span: &TensionedSpan, w: f64, start: Option<(f64, f64)>) -> (f64, f64, f64, f64, bool) {
+    let TensionedSpan { t, x, z, compliance } = *span;
     let chord = x.hypot(z);
-    let (mut beta, mut l0) = start.unwrap_or((z.atan2(x), chord / (1.0 + t * compliance)));
+    let (beta, l0) = start.unwrap_or((z.atan2(x), chord / (1.0 + t * compliance)));
     let eval = |beta: f64, l0: f64| {
         let (fx, v0) = (t * beta.cos(), t * beta.sin());
         let fz = v0 + w * l0;
@@ -194,38 +226,17 @@ fn newton_catenary_ik(
             -v0 * flex[(1, 0)] + fx * flex[(1, 1)],
             fz * compliance + (fz / fx) / ra,
         );
-        (Vector2::new(cx - x, cz - z), jac, fx, fz)
+        (Vector2::new(cx - x, cz - z), jac, (fx, fz))
     };
     let tol = CLOSURE_TOL * (1.0 + chord);
     let limit = std::f64::consts::FRAC_PI_2 * 0.999;
-    let (mut r, mut jac, mut fx, mut fz) = eval(beta, l0);
-    for _ in 0..CATENARY_ITERATIONS {
-        let norm = r.norm();
-        if norm <= 0.01 * tol {
-            break;
-        }
-        let Some(step) = jac.lu().solve(&(-r)) else { break };
-        let mut alpha = 1.0;
-        let mut accepted = false;
-        for _ in 0..HALVINGS {
-            let tb = (beta + alpha * step.x).clamp(-limit, limit);
-            let tl = l0 + alpha * step.y;
-            if tl > 0.0 {
-                let trial = eval(tb, tl);
-                if trial.0.norm() < norm {
-                    (beta, l0) = (tb, tl);
-                    (r, jac, fx, fz) = trial;
-                    accepted = true;
-                    break;
-                }
-            }
-            alpha *= 0.5;
-        }
-        if !accepted {
-            break;
-        }
-    }
-    (fx, fz, l0, beta, r.norm() <= tol)
+    let start = Vector2::new(beta, l0);
+    let (u, (r, _, (fx, fz))) = damped_newton2(start, eval(beta, l0), tol, |_, _| 1.0, |u, step, alpha| {
+        let tb = (u.x + alpha * step.x).clamp(-limit, limit);
+        let tl = u.y + alpha * step.y;
+        (tl > 0.0).then(|| (Vector2::new(tb, tl), eval(tb, tl)))
+    });
+    (fx, fz, u.y, u.x, r.norm() <= tol)
 }
 
 #[cfg(test)]

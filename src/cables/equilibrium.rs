@@ -232,31 +232,25 @@ impl Robot {
             };
             let (step, mut alpha) = exact;
             let met = ok && norm <= tolerance(ws);
-            let mut accepted = false;
-            let mut trial_q = [0.0; 6];
-            for _ in 0..EQUILIBRIUM_HALVINGS {
-                for j in 0..dof {
-                    trial_q[j] = q[j] + alpha * step[j];
-                }
+            let trial = halving_search(&mut alpha, |alpha| {
+                let trial_q = pose_step(&q, &step, alpha, dof);
                 let trial_pose = Pose::from_coordinates(motion, &trial_q[..dof])?;
                 let mut trial_r = [0.0; 6];
                 match self.balance(&trial_pose, l0, kind, model, external, ws, &mut trial_r) {
                     Ok((trial_norm, trial_ok)) if trial_ok && (trial_norm < norm || !ok) => {
-                        q = trial_q;
-                        pose = trial_pose;
-                        r = trial_r;
-                        norm = trial_norm;
-                        ok = trial_ok;
-                        accepted = true;
-                        break;
+                        Ok(Some((trial_q, trial_pose, trial_r, trial_norm)))
                     }
                     Ok(_)
                     | Err(
                         CdprError::ZeroLengthCable { .. } | CdprError::Pulley { .. } | CdprError::InvalidEntry { .. },
-                    ) => {}
-                    Err(e) => return Err(e),
+                    ) => Ok(None),
+                    Err(e) => Err(e),
                 }
-                alpha *= 0.5;
+            })?;
+            let accepted = trial.is_some();
+            if let Some(accepted) = trial {
+                (q, pose, r, norm) = accepted;
+                ok = true;
             }
             // A step from the guess that the cap or the line search cuts short means the guess
             // lies outside the smooth region around the solution: some cables are slack and the
@@ -321,6 +315,28 @@ impl Robot {
             residual: norm,
         })
     }
+}
+
+/// Halves the step length `alpha` (in/out) until `trial(alpha)` accepts a step (Some), at
+/// most [`EQUILIBRIUM_HALVINGS`] times; `alpha` is left at the accepted length, or below the
+/// last one tried. An error of `trial` ends the search.
+pub(super) fn halving_search<T>(alpha: &mut f64, mut trial: impl FnMut(f64) -> Result<Option<T>>) -> Result<Option<T>> {
+    for _ in 0..EQUILIBRIUM_HALVINGS {
+        if let Some(accepted) = trial(*alpha)? {
+            return Ok(Some(accepted));
+        }
+        *alpha *= 0.5;
+    }
+    Ok(None)
+}
+
+/// The coordinates q + α·δq on the first `dof` entries (the rest 0).
+pub(super) fn pose_step(q: &[f64; 6], step: &Vector6<f64>, alpha: f64, dof: usize) -> [f64; 6] {
+    let mut out = [0.0; 6];
+    for j in 0..dof {
+        out[j] = q[j] + alpha * step[j];
+    }
+    out
 }
 
 /// The damped Newton step δq = (K·T)⁻¹·r for stiffness `k6` (6 × 6, δW = −K·δx) and the

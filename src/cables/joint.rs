@@ -20,8 +20,8 @@
 use nalgebra::{Matrix2, Matrix3, Matrix3x2, Vector2, Vector3, Vector6};
 
 use super::catenary::{catenary, CLOSURE_TOL};
-use super::equilibrium::newton_step;
-use super::{CableKind, CableWorkspace, EquilibriumOptions, EquilibriumReport, EQUILIBRIUM_HALVINGS};
+use super::equilibrium::{halving_search, newton_step, pose_step};
+use super::{CableKind, CableWorkspace, EquilibriumOptions, EquilibriumReport};
 use crate::error::{CdprError, Result};
 use crate::kinematics::CableModel;
 use crate::model::STACK_CABLES;
@@ -104,6 +104,10 @@ impl Robot {
             ));
         }
         self.check_cable_kind(CableKind::Sagging, CableModel::Point, true)?;
+        let nested = |ws: &mut CableWorkspace, q_out: &mut [f64]| {
+            let (kind, model) = (CableKind::Sagging, CableModel::Point);
+            self.equilibrium_nested_mut(l0, kind, model, guess, external, options, ws, q_out)
+        };
         let mut q = [0.0; 6];
         self.equilibrium_start(l0, CableModel::Point, guess, ws, &mut q[..dof])?;
         wrap_pose_angles(motion, &mut q[..dof]);
@@ -113,16 +117,7 @@ impl Robot {
             let ok = self.state_at(&pose, l0, CableKind::Sagging, CableModel::Point, ws)?;
             if !ok || ws.fx.iter().any(|f| !(*f > 0.0)) {
                 // No catenary to start from here: the nested form handles it (restarts).
-                return self.equilibrium_nested_mut(
-                    l0,
-                    CableKind::Sagging,
-                    CableModel::Point,
-                    guess,
-                    external,
-                    options,
-                    ws,
-                    q_out,
-                );
+                return nested(ws, q_out);
             }
         }
         let (mut fx, mut fz) = ([0.0; STACK_CABLES], [0.0; STACK_CABLES]);
@@ -194,13 +189,9 @@ impl Robot {
                     alpha = 0.9 * fx[i] / -dfx[i];
                 }
             }
-            let mut accepted = false;
             let (mut trial_fx, mut trial_fz) = ([0.0; STACK_CABLES], [0.0; STACK_CABLES]);
-            let mut trial_q = [0.0; 6];
-            for _ in 0..EQUILIBRIUM_HALVINGS {
-                for j in 0..dof {
-                    trial_q[j] = q[j] + alpha * step[j];
-                }
+            let trial = halving_search(&mut alpha, |alpha| {
+                let trial_q = pose_step(&q, &step, alpha, dof);
                 for i in 0..n {
                     trial_fx[i] = fx[i] + alpha * dfx[i];
                     trial_fz[i] = fz[i] + alpha * dfz[i];
@@ -218,27 +209,22 @@ impl Robot {
                     &mut trial_r,
                 ) {
                     Ok((trial_norm, trial_merit, trial_closed)) if trial_merit < merit => {
-                        q = trial_q;
-                        pose = trial_pose;
-                        r = trial_r;
-                        fx = trial_fx;
-                        fz = trial_fz;
-                        norm = trial_norm;
-                        closed = trial_closed;
-                        accepted = true;
-                        break;
+                        Ok(Some((trial_q, trial_pose, trial_r, trial_norm, trial_closed)))
                     }
                     Ok(_)
                     | Err(
                         CdprError::ZeroLengthCable { .. }
                         | CdprError::NonFiniteGeometry { .. }
                         | CdprError::InvalidEntry { .. },
-                    ) => {}
-                    Err(e) => return Err(e),
+                    ) => Ok(None),
+                    Err(e) => Err(e),
                 }
-                alpha *= 0.5;
-            }
-            if !accepted {
+            })?;
+            if let Some(accepted) = trial {
+                (q, pose, r, norm, closed) = accepted;
+                fx = trial_fx;
+                fz = trial_fz;
+            } else {
                 failed = true;
                 break;
             }
@@ -276,16 +262,7 @@ impl Robot {
         if !converged {
             // The nested form, with its restarts, from the same guess.
             ws.reset_warm_start();
-            let again = self.equilibrium_nested_mut(
-                l0,
-                CableKind::Sagging,
-                CableModel::Point,
-                guess,
-                external,
-                options,
-                ws,
-                q_out,
-            )?;
+            let again = nested(ws, q_out)?;
             return Ok(EquilibriumReport {
                 iterations: iterations + again.iterations,
                 ..again

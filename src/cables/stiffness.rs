@@ -70,13 +70,26 @@ impl Robot {
         let dof = self.dof();
         let k6 = self.stiffness6_from_tensions(q, tensions, kind, model, ws)?;
         check_length("out", out, dof * dof)?;
-        let idx = self.motion().coordinates();
-        for (row, &ki) in idx.iter().enumerate() {
-            for (col, &kj) in idx.iter().enumerate() {
-                out[row * dof + col] = k6[(ki, kj)];
+        let k = self.motion_block(&k6);
+        for (row, out_row) in out.chunks_exact_mut(dof).enumerate() {
+            for (col, o) in out_row.iter_mut().enumerate() {
+                *o = k[(row, col)];
             }
         }
         Ok(())
+    }
+
+    /// The block of a 6 × 6 matrix in δx = [δp; δθ] on the motion's coordinates, top left,
+    /// padded with the identity.
+    fn motion_block(&self, full: &Matrix6<f64>) -> Matrix6<f64> {
+        let idx = self.motion().coordinates();
+        let mut block = Matrix6::identity();
+        for (row, &ki) in idx.iter().enumerate() {
+            for (col, &kj) in idx.iter().enumerate() {
+                block[(row, col)] = full[(ki, kj)];
+            }
+        }
+        block
     }
 
     pub(super) fn stiffness6_from_tensions(
@@ -161,16 +174,9 @@ impl Robot {
         let k6 = self.stiffness6_from_tensions(q, tensions, kind, model, ws)?;
         let pose = Pose::from_coordinates(self.motion(), q)?;
         let k6 = k6 - self.gravity_stiffness6(&pose);
-        let m6 = self.mass_matrix6(&pose);
-        let idx = self.motion().coordinates();
-        let mut k = Matrix6::identity();
-        let mut m = Matrix6::identity();
-        for (row, &ki) in idx.iter().enumerate() {
-            for (col, &kj) in idx.iter().enumerate() {
-                k[(row, col)] = 0.5 * (k6[(ki, kj)] + k6[(kj, ki)]);
-                m[(row, col)] = m6[(ki, kj)];
-            }
-        }
+        let k = self.motion_block(&k6);
+        let k = (k + k.transpose()) * 0.5;
+        let m = self.motion_block(&self.mass_matrix6(&pose));
         let chol = m.cholesky().ok_or_else(|| {
             CdprError::invalid(
                 "inertia",

@@ -12,7 +12,8 @@ use crate::error::{check_vector, CdprError, Result};
 use crate::kinematics::CableModel;
 use crate::model::Robot;
 use crate::pose::Pose;
-use crate::tensions::{distribute, Method};
+use crate::tensions::{distribute, Method, TensionWorkspace};
+use nalgebra::DMatrix;
 
 impl Robot {
     /// The unstrained lengths L0 that hold pose `q` in static equilibrium (with the external
@@ -31,10 +32,10 @@ impl Robot {
     ) -> Result<UnstrainedReport> {
         self.check_cable_kind(kind, model, false)?;
         let dof = self.dof();
-        let pose = Pose::from_coordinates(self.motion(), q)?;
+        check_vector("pose", q, dof)?;
         let mut wrench = [0.0; 6];
         self.static_wrench(q, external, &mut wrench[..dof])?;
-        self.unstrained_lengths_at(&pose, &wrench[..dof], kind, model, method, ws)
+        self.unstrained_lengths_for_wrench_mut(q, &wrench[..dof], kind, model, method, ws)
     }
 
     /// [`Robot::unstrained_lengths_mut`] for a given wrench `wrench` (dof, motion rows) that the
@@ -52,39 +53,21 @@ impl Robot {
         self.check_cable_kind(kind, model, false)?;
         let pose = Pose::from_coordinates(self.motion(), q)?;
         check_vector("wrench", wrench, self.dof())?;
-        self.unstrained_lengths_at(&pose, wrench, kind, model, method, ws)
-    }
-
-    fn unstrained_lengths_at(
-        &self,
-        pose: &Pose,
-        wrench: &[f64],
-        kind: CableKind,
-        model: CableModel,
-        method: Method,
-        ws: &mut CableWorkspace,
-    ) -> Result<UnstrainedReport> {
         let n = self.n_cables();
         let model = if kind == CableKind::Sagging {
             CableModel::Point
         } else {
             model
         };
-        self.inverse_kinematics_pose(pose, model, &mut ws.data)?;
+        self.inverse_kinematics_pose(&pose, model, &mut ws.data)?;
         self.fill_structure_matrix(&mut ws.data)?;
         for i in 0..n {
             ws.arms[i] = ws.data.platform_exits[i] - pose.position;
         }
-        let mut report = distribute(
-            &ws.data.structure,
-            wrench,
-            self.tension_min(),
-            self.tension_max(),
-            method,
-            None,
-            &mut ws.tension_ws,
-            &mut ws.tensions,
-        )?;
+        let tensions_for = |a: &DMatrix<f64>, tension_ws: &mut TensionWorkspace, t: &mut [f64]| {
+            distribute(a, wrench, self.tension_min(), self.tension_max(), method, None, tension_ws, t)
+        };
+        let mut report = tensions_for(&ws.data.structure, &mut ws.tension_ws, &mut ws.tensions[..])?;
         if kind != CableKind::Sagging {
             for i in 0..n {
                 let t = ws.tensions[i];
@@ -148,16 +131,7 @@ impl Robot {
                     ws.structure[(row, i)] = column[index];
                 }
             }
-            report = distribute(
-                &ws.structure,
-                wrench,
-                self.tension_min(),
-                self.tension_max(),
-                method,
-                None,
-                &mut ws.tension_ws,
-                &mut ws.tensions,
-            )?;
+            report = tensions_for(&ws.structure, &mut ws.tension_ws, &mut ws.tensions[..])?;
         }
         for i in 0..n {
             ws.forces[i] *= ws.tensions[i];
