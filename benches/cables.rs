@@ -37,56 +37,36 @@ fn bench(c: &mut Criterion, name: &str, robot: &Robot, q: &[f64]) {
             })
         });
     }
-    robot
-        .unstrained_lengths_mut(q, CableKind::Elastic, CableModel::Point, Method::Exact, None, &mut ws)
-        .unwrap();
-    let l0 = ws.unstrained.clone();
     let mut out = vec![0.0; robot.dof()];
     // Warm: the guess is the previous control period's pose, 1 mm away.
     let mut guess = q.to_vec();
     guess[0] += 1e-3;
     let options = EquilibriumOptions::default();
-    group.bench_function("equilibrium/elastic/warm", |b| {
-        b.iter(|| {
-            let r = robot
-                .equilibrium_mut(
-                    black_box(&l0),
-                    CableKind::Elastic,
-                    CableModel::Point,
-                    Some(&guess),
-                    None,
-                    &options,
-                    &mut ws,
-                    &mut out,
-                )
-                .unwrap();
-            assert!(r.converged);
-            r
-        })
-    });
-    // Sagging: the nested form, every catenary solved (warm) inside each pose evaluation.
-    robot
-        .unstrained_lengths_mut(q, CableKind::Sagging, CableModel::Point, Method::Exact, None, &mut ws)
-        .unwrap();
-    let l0 = ws.unstrained.clone();
-    group.bench_function("equilibrium/sagging/warm", |b| {
-        b.iter(|| {
-            let r = robot
-                .equilibrium_mut(
-                    black_box(&l0),
-                    CableKind::Sagging,
-                    CableModel::Point,
-                    Some(&guess),
-                    None,
-                    &options,
-                    &mut ws,
-                    &mut out,
-                )
-                .unwrap();
-            assert!(r.converged);
-            r.iterations
-        })
-    });
+    // Sagging: the joint Newton on the pose and the catenaries (warm).
+    for kind in [CableKind::Elastic, CableKind::Sagging] {
+        robot
+            .unstrained_lengths_mut(q, kind, CableModel::Point, Method::Exact, None, &mut ws)
+            .unwrap();
+        let l0 = ws.unstrained.clone();
+        group.bench_function(format!("equilibrium/{}/warm", kind.name()), |b| {
+            b.iter(|| {
+                let r = robot
+                    .equilibrium_mut(
+                        black_box(&l0),
+                        kind,
+                        CableModel::Point,
+                        Some(&guess),
+                        None,
+                        &options,
+                        &mut ws,
+                        &mut out,
+                    )
+                    .unwrap();
+                assert!(r.converged);
+                r.iterations
+            })
+        });
+    }
     group.finish();
 }
 
@@ -139,16 +119,8 @@ fn bench_sagging_track(c: &mut Criterion) {
                     let report = if joint {
                         robot.equilibrium_joint_mut(&l0[k], Some(&guess[..dof]), None, &options, &mut ws, out)
                     } else {
-                        robot.equilibrium_nested_mut(
-                            &l0[k],
-                            CableKind::Sagging,
-                            CableModel::Point,
-                            Some(&guess[..dof]),
-                            None,
-                            &options,
-                            &mut ws,
-                            out,
-                        )
+                        let (kind, model, guess) = (CableKind::Sagging, CableModel::Point, Some(&guess[..dof]));
+                        robot.equilibrium_nested_mut(&l0[k], kind, model, guess, None, &options, &mut ws, out)
                     }
                     .unwrap();
                     assert!(report.converged);

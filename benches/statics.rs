@@ -87,7 +87,7 @@ fn bench_exact(c: &mut Criterion, name: &str, robot: &Robot, q: &[f64], models: 
     group.finish();
 }
 
-#[path = "../tests/common/splitmix.rs"]
+#[path = "../src/splitmix.rs"]
 mod splitmix;
 
 use splitmix::SplitMix64 as Rng;

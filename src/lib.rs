@@ -56,9 +56,7 @@ pub mod workspace;
 #[cfg(feature = "python")]
 mod python;
 
-/// The tests' random generator (one file for the unit tests, the integration tests and benches).
-#[cfg(test)]
-#[path = "../tests/common/splitmix.rs"]
+/// The seeded generator of calibration's random starts and of the tests and benches.
 mod splitmix;
 
 pub use cables::{CableKind, CableWorkspace, Cables, EquilibriumOptions, EquilibriumReport, UnstrainedReport};

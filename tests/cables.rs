@@ -355,34 +355,17 @@ fn elastic_equilibrium_needs_finite_stiffness_and_reports_bad_input() {
     let rigid = presets::example_6dof();
     let mut ws = CableWorkspace::new(&rigid);
     let mut out = [0.0; 6];
-    let err = rigid
-        .equilibrium_mut(
-            &[7.0; 8],
-            CableKind::Elastic,
-            CableModel::Point,
-            None,
-            None,
-            &EquilibriumOptions::default(),
-            &mut ws,
-            &mut out,
-        )
-        .unwrap_err()
-        .to_string();
+    let mut error = |robot: &Robot, l0: &[f64]| {
+        let (kind, model, options) = (CableKind::Elastic, CableModel::Point, EquilibriumOptions::default());
+        robot
+            .equilibrium_mut(l0, kind, model, None, None, &options, &mut ws, &mut out)
+            .unwrap_err()
+            .to_string()
+    };
+    let err = error(&rigid, &[7.0; 8]);
     assert!(err.contains("axial_stiffness"), "{err}");
     let robot = with_cables(&rigid, 1e5, 0.0);
-    let err = robot
-        .equilibrium_mut(
-            &[7.0, 7.0, -1.0, 7.0, 7.0, 7.0, 7.0, 7.0],
-            CableKind::Elastic,
-            CableModel::Point,
-            None,
-            None,
-            &EquilibriumOptions::default(),
-            &mut ws,
-            &mut out,
-        )
-        .unwrap_err()
-        .to_string();
+    let err = error(&robot, &[7.0, 7.0, -1.0, 7.0, 7.0, 7.0, 7.0, 7.0]);
     assert!(err.contains("unstrained_lengths[2]"), "{err}");
     // Iteration bound honoured, and the flag says so.
     let mut ik = CableWorkspace::new(&robot);

@@ -1,7 +1,7 @@
 //! The continuous (path) interference check against dense sampling: cable–platform contacts
 //! planted between two samples (point and pulley models), and random robots and paths.
 
-#[path = "common/splitmix.rs"]
+#[path = "../src/splitmix.rs"]
 mod splitmix;
 
 use cdpr::interference::{Detail, Interference, ShapeKind, CONTACT_TOLERANCE};

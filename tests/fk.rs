@@ -273,19 +273,16 @@ fn max_residual_is_validated() {
     let target = lengths(&robot, &presets::EXAMPLE_6DOF_HOME, CableModel::Point);
     let mut data = robot.data();
     let mut out = [0.0; 6];
-    for bad in [f64::NAN, f64::NEG_INFINITY, -1e-9] {
+    let mut from_home = |max_residual: f64| {
         let options = FkOptions {
-            max_residual: bad,
+            max_residual,
             ..FkOptions::default()
         };
-        let result = robot.forward_kinematics_mut(
-            &target,
-            CableModel::Point,
-            Some(&presets::EXAMPLE_6DOF_HOME),
-            &options,
-            &mut data,
-            &mut out,
-        );
+        let home = Some(&presets::EXAMPLE_6DOF_HOME[..]);
+        robot.forward_kinematics_mut(&target, CableModel::Point, home, &options, &mut data, &mut out)
+    };
+    for bad in [f64::NAN, f64::NEG_INFINITY, -1e-9] {
+        let result = from_home(bad);
         assert!(
             matches!(
                 result,
@@ -298,20 +295,7 @@ fn max_residual_is_validated() {
         );
     }
     // Zero is allowed: only an exact match converges.
-    let options = FkOptions {
-        max_residual: 0.0,
-        ..FkOptions::default()
-    };
-    let report = robot
-        .forward_kinematics_mut(
-            &target,
-            CableModel::Point,
-            Some(&presets::EXAMPLE_6DOF_HOME),
-            &options,
-            &mut data,
-            &mut out,
-        )
-        .unwrap();
+    let report = from_home(0.0).unwrap();
     assert_eq!(report.converged, report.residual == 0.0);
     // Infinity accepts any least-squares fit: inconsistent lengths then converge.
     let options = FkOptions {

@@ -43,7 +43,7 @@ fn config() -> ProptestConfig {
     }
 }
 
-#[path = "common/splitmix.rs"]
+#[path = "../src/splitmix.rs"]
 mod splitmix;
 
 // The case's randomness, from one proptest seed (so a failure shrinks to a seed).

@@ -316,16 +316,8 @@ fn joint_sagging_equilibrium_converges_faster_than_nested() {
             let report = if joint {
                 robot.equilibrium_joint_mut(&l0[k], Some(&guess), None, &options, &mut ws, out)
             } else {
-                robot.equilibrium_nested_mut(
-                    &l0[k],
-                    CableKind::Sagging,
-                    CableModel::Point,
-                    Some(&guess),
-                    None,
-                    &options,
-                    &mut ws,
-                    out,
-                )
+                let (kind, model) = (CableKind::Sagging, CableModel::Point);
+                robot.equilibrium_nested_mut(&l0[k], kind, model, Some(&guess), None, &options, &mut ws, out)
             }
             .unwrap();
             assert!(report.converged, "joint {joint}, sample {k}: {report:?}");

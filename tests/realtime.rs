@@ -35,22 +35,16 @@ fn kinematics_and_statics_do_not_allocate() {
             robot.inverse_kinematics_mut(q, model, &mut data).unwrap();
             let lengths = data.lengths().to_vec();
             let guess: Vec<f64> = q.iter().map(|v| v + 0.01).collect();
+            let fk = FkOptions::default();
             let count = allocations_in(|| {
                 robot.inverse_kinematics_mut(q, model, &mut data).unwrap();
                 robot.structure_matrix_mut(q, model, &mut data).unwrap();
                 let report = robot
-                    .forward_kinematics_mut(
-                        &lengths,
-                        model,
-                        Some(&guess),
-                        &FkOptions::default(),
-                        &mut data,
-                        &mut pose,
-                    )
+                    .forward_kinematics_mut(&lengths, model, Some(&guess), &fk, &mut data, &mut pose)
                     .unwrap();
                 assert!(report.converged);
                 robot
-                    .forward_kinematics_mut(&lengths, model, None, &FkOptions::default(), &mut data, &mut pose)
+                    .forward_kinematics_mut(&lengths, model, None, &fk, &mut data, &mut pose)
                     .unwrap();
                 // Error paths too: a NaN pose and a wrong length.
                 assert!(robot
@@ -115,14 +109,8 @@ fn garbage_poses_return_errors_not_panics() {
                     let _ = robot.inverse_kinematics_mut(&q, model, &mut data);
                     let _ = robot.structure_matrix_mut(&q, model, &mut data);
                     let lengths: Vec<f64> = (0..robot.n_cables()).map(|i| q[i % q.len()].abs()).collect();
-                    let _ = robot.forward_kinematics_mut(
-                        &lengths,
-                        model,
-                        Some(&q),
-                        &FkOptions::default(),
-                        &mut data,
-                        &mut out,
-                    );
+                    let fk = FkOptions::default();
+                    let _ = robot.forward_kinematics_mut(&lengths, model, Some(&q), &fk, &mut data, &mut out);
                 }));
                 assert!(result.is_ok(), "panic at {q:?} ({model:?})");
             }
@@ -170,21 +158,13 @@ fn cable_mechanics_and_the_cable_loop_do_not_allocate() {
                 vec![0.0; robot.dof().pow(2)],
             );
             let (mut lp, _) = cable_loop(&robot, model, kind, &home);
+            let options = EquilibriumOptions::default();
             let count = allocations_in(|| {
                 robot
                     .unstrained_lengths_mut(&target, kind, model, Method::Exact, None, &mut ws)
                     .unwrap();
                 let r = robot
-                    .equilibrium_mut(
-                        &measured,
-                        kind,
-                        model,
-                        Some(&home),
-                        None,
-                        &EquilibriumOptions::default(),
-                        &mut ws,
-                        &mut q,
-                    )
+                    .equilibrium_mut(&measured, kind, model, Some(&home), None, &options, &mut ws, &mut q)
                     .unwrap();
                 assert!(r.converged);
                 robot
@@ -391,28 +371,14 @@ fn the_static_error_of_the_error_map_does_not_allocate() {
                     results.push((controller, error, report.converged));
                 }
                 // Error paths: a NaN pose, wrong lengths.
-                assert!(robot
-                    .static_error_mut(
-                        &[f64::NAN; 6][..dof],
-                        &offset,
-                        CableModel::Point,
-                        &options,
-                        &mut data,
-                        &mut target,
-                        &mut q_a
-                    )
-                    .is_err());
-                assert!(robot
-                    .static_error_mut(
-                        &q_d,
-                        &offset[..n - 1],
-                        CableModel::Point,
-                        &options,
-                        &mut data,
-                        &mut target,
-                        &mut q_a
-                    )
-                    .is_err());
+                let mut fails = |q: &[f64], offset: &[f64]| {
+                    let model = CableModel::Point;
+                    robot
+                        .static_error_mut(q, offset, model, &options, &mut data, &mut target, &mut q_a)
+                        .is_err()
+                };
+                assert!(fails(&[f64::NAN; 6][..dof], &offset));
+                assert!(fails(&q_d, &offset[..n - 1]));
             });
             assert_eq!(count, 0, "{:?} {design:?}: {count} allocations", robot.motion());
             for (controller, error, converged) in results {

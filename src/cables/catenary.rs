@@ -231,11 +231,17 @@ fn newton_catenary_ik(span: &TensionedSpan, w: f64, start: Option<(f64, f64)>) -
     let tol = CLOSURE_TOL * (1.0 + chord);
     let limit = std::f64::consts::FRAC_PI_2 * 0.999;
     let start = Vector2::new(beta, l0);
-    let (u, (r, _, (fx, fz))) = damped_newton2(start, eval(beta, l0), tol, |_, _| 1.0, |u, step, alpha| {
-        let tb = (u.x + alpha * step.x).clamp(-limit, limit);
-        let tl = u.y + alpha * step.y;
-        (tl > 0.0).then(|| (Vector2::new(tb, tl), eval(tb, tl)))
-    });
+    let (u, (r, _, (fx, fz))) = damped_newton2(
+        start,
+        eval(beta, l0),
+        tol,
+        |_, _| 1.0,
+        |u, step, alpha| {
+            let tb = (u.x + alpha * step.x).clamp(-limit, limit);
+            let tl = u.y + alpha * step.y;
+            (tl > 0.0).then(|| (Vector2::new(tb, tl), eval(tb, tl)))
+        },
+    );
     (fx, fz, u.y, u.x, r.norm() <= tol)
 }
 

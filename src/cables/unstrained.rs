@@ -65,7 +65,16 @@ impl Robot {
             ws.arms[i] = ws.data.platform_exits[i] - pose.position;
         }
         let tensions_for = |a: &DMatrix<f64>, tension_ws: &mut TensionWorkspace, t: &mut [f64]| {
-            distribute(a, wrench, self.tension_min(), self.tension_max(), method, None, tension_ws, t)
+            distribute(
+                a,
+                wrench,
+                self.tension_min(),
+                self.tension_max(),
+                method,
+                None,
+                tension_ws,
+                t,
+            )
         };
         let mut report = tensions_for(&ws.data.structure, &mut ws.tension_ws, &mut ws.tensions[..])?;
         if kind != CableKind::Sagging {

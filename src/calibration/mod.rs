@@ -22,11 +22,7 @@ mod parameters;
 mod restart;
 mod setup;
 mod solver;
-/// The seeded generator of the random starts: the tests' file, which the test build already has.
-#[cfg(not(test))]
-#[path = "../../tests/common/splitmix.rs"]
-mod splitmix;
-#[cfg(test)]
+/// The seeded generator of the random starts.
 use crate::splitmix;
 pub mod starts;
 

@@ -8,30 +8,11 @@ use crate::presets::{self, Design};
 use crate::splitmix::SplitMix64;
 use crate::{Motion, RobotSpec};
 
+#[path = "../../tests/common/robots.rs"]
+mod robots;
+
 fn random_robot(motion: Motion, n: usize, rng: &mut SplitMix64) -> Robot {
-    let mut frame = Vec::new();
-    let mut platform = Vec::new();
-    for i in 0..n {
-        let angle = std::f64::consts::TAU * (i as f64 + rng.uniform(-0.2, 0.2)) / n as f64;
-        let platform_angle = angle + rng.uniform(0.3, 0.9);
-        if motion.is_planar() {
-            frame.push(Vector3::new(angle.cos(), angle.sin(), 0.0));
-            platform.push(Vector3::new(
-                0.1 * platform_angle.cos(),
-                0.1 * platform_angle.sin(),
-                0.0,
-            ));
-        } else {
-            let z = if i % 2 == 0 { 1.0 } else { -1.0 } * rng.uniform(0.6, 1.0);
-            frame.push(Vector3::new(angle.cos(), angle.sin(), z));
-            platform.push(Vector3::new(
-                0.1 * platform_angle.cos(),
-                0.1 * platform_angle.sin(),
-                0.05 * z.signum(),
-            ));
-        }
-    }
-    Robot::new(RobotSpec::point(motion, frame, platform)).unwrap()
+    robots::random_robot(motion, n, &mut |lo, hi| rng.uniform(lo, hi))
 }
 
 fn random_pose(motion: Motion, rng: &mut SplitMix64, size: f64) -> Vec<f64> {

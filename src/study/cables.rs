@@ -82,13 +82,8 @@ impl Robot {
             }
             let q_a = &mut out.actual[k * dof..(k + 1) * dof];
             let report = self.equilibrium_mut(l0, kind, real, Some(&guess[..dof]), None, options, ws, q_a)?;
-            out.record(
-                self,
-                k,
-                q_d,
-                path,
-                (report.converged, report.residual, report.iterations),
-            );
+            let solved = (report.converged, report.residual, report.iterations);
+            out.record(self, k, q_d, path, solved);
         }
         Ok(())
     }

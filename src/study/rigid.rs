@@ -51,13 +51,8 @@ impl Robot {
             }
             let q_a = &mut out.actual[k * dof..(k + 1) * dof];
             let report = self.forward_kinematics_mut(target, CableModel::Pulley, Some(&guess), options, data, q_a)?;
-            out.record(
-                self,
-                k,
-                q_d,
-                path,
-                (report.converged, report.residual, report.iterations),
-            );
+            let solved = (report.converged, report.residual, report.iterations);
+            out.record(self, k, q_d, path, solved);
         }
         Ok(())
     }

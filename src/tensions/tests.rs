@@ -805,7 +805,15 @@ fn centroid_is_continuous_along_a_trajectory() {
         let phase = 2.0 * std::f64::consts::PI * k as f64 / steps as f64;
         let p = [0.2 * phase.cos(), 0.4 + 0.2 * phase.sin()];
         let w = vec![0.0, 0.112 * 9.81];
-        path_sample(structure(p), w, Method::Centroid, &mut ws, &mut previous, k, "trajectory");
+        path_sample(
+            structure(p),
+            w,
+            Method::Centroid,
+            &mut ws,
+            &mut previous,
+            k,
+            "trajectory",
+        );
     }
 }
 

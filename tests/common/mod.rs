@@ -2,7 +2,6 @@
 #![allow(dead_code)]
 
 use cdpr::{CableModel, FkOptions, FkReport, Motion, Robot, RobotSpec};
-use nalgebra::Vector3;
 
 /// Small deterministic generator (tests only).
 pub struct Lcg(pub u64);
@@ -35,36 +34,12 @@ pub fn fk(
     (out, report)
 }
 
-/// A robot of `motion` with `n` cables: frame anchors on a box/circle around the origin,
-/// platform anchors on a small box, perturbed by the generator.
+/// The random robots of the unit and the integration tests (one file, included by path).
+mod robots;
+
+/// [`robots::random_robot`] drawing from the generator.
 pub fn random_robot(motion: Motion, n: usize, rng: &mut Lcg) -> Robot {
-    let mut frame = Vec::new();
-    let mut platform = Vec::new();
-    for i in 0..n {
-        let angle = 2.0 * std::f64::consts::PI * (i as f64 + rng.uniform(-0.2, 0.2)) / n as f64;
-        // Platform angles differ from the frame's: similar polygons are an architecture singularity.
-        let platform_angle = angle + rng.uniform(0.3, 0.9);
-        if motion.is_planar() {
-            frame.push(Vector3::new(1.0 * angle.cos(), 1.0 * angle.sin(), 0.0));
-            platform.push(Vector3::new(
-                0.1 * platform_angle.cos(),
-                0.1 * platform_angle.sin(),
-                0.0,
-            ));
-        } else {
-            let z = if i % 2 == 0 { 1.0 } else { -1.0 } * rng.uniform(0.6, 1.0);
-            frame.push(Vector3::new(1.0 * angle.cos(), 1.0 * angle.sin(), z));
-            platform.push(Vector3::new(
-                0.1 * platform_angle.cos(),
-                0.1 * platform_angle.sin(),
-                0.05 * z.signum(),
-            ));
-        }
-    }
-    let mut spec = RobotSpec::point(motion, frame, platform);
-    // A small inertia, so that forward dynamics is defined for the rotational motions.
-    spec.inertia = nalgebra::Matrix3::identity() * 1e-3;
-    Robot::new(spec).expect("valid robot")
+    robots::random_robot(motion, n, &mut |lo, hi| rng.uniform(lo, hi))
 }
 
 /// A random pose near the origin (positions within ±0.2, angles within ±0.3 rad).

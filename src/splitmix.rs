@@ -1,6 +1,7 @@
-//! SplitMix64 (Steele, Lea and Flood 2014): the one small, seeded, reproducible generator of the
-//! tests and benches. The unit tests, the integration tests and the benches include this file by
-//! path (`#[path = "…/tests/common/splitmix.rs"] mod splitmix;`), so it is written once.
+//! SplitMix64 (Steele, Lea and Flood 2014): the one small, seeded, reproducible generator of
+//! calibration's random starts, the tests and the benches. The integration tests and the benches
+//! include this file by path (`#[path = "…/src/splitmix.rs"] mod splitmix;`), so it is written
+//! once.
 #![allow(dead_code)]
 
 /// The generator's state; `SplitMix64(seed)` starts a sequence.
