@@ -22,7 +22,7 @@
 //! 3  shapes, cable_properties, signals, winches
 //! 2  error
 //! 1  tensions, trajectory
-//! 0  names, splitmix (the seeded generator of the tests and of calibration's random starts)
+//! 0  names, scratch, splitmix (the seeded generator of the tests and of calibration's random starts)
 //! ```
 
 pub mod cable_properties;
@@ -43,6 +43,7 @@ pub mod plan;
 pub mod plant;
 pub mod pose;
 pub mod presets;
+mod scratch;
 pub mod shapes;
 pub mod signals;
 pub mod statics;
@@ -55,9 +56,7 @@ pub mod workspace;
 #[cfg(feature = "python")]
 mod python;
 
-/// The tests' random generator (one file for the unit tests, the integration tests and benches).
-#[cfg(test)]
-#[path = "../tests/common/splitmix.rs"]
+/// The seeded generator of calibration's random starts and of the tests and benches.
 mod splitmix;
 
 pub use cables::{CableKind, CableWorkspace, Cables, EquilibriumOptions, EquilibriumReport, UnstrainedReport};
