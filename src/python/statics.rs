@@ -3,6 +3,7 @@
 use std::cell::RefCell;
 
 use super::InvalidInputError;
+use nalgebra::DMatrixView;
 use numpy::{PyArray1, PyArrayMethods};
 use pyo3::prelude::*;
 use pyo3::types::PyFloat;
@@ -15,13 +16,12 @@ use super::names::parse_method;
 use super::results::TensionResult;
 use super::robot::PyRobot;
 use super::{to_py_err, InfeasibleError};
-use crate::tensions::{distribute_col_major, Method, TensionReport, TensionWorkspace};
+use crate::tensions::{distribute, Method, TensionReport, TensionWorkspace};
 use crate::workspace::Feasibility;
 
 /// Scratch of `distribute_tensions`, grown to the largest problem seen on this thread.
 struct Scratch {
     workspace: TensionWorkspace,
-    column_major: Vec<f64>,
     lower: Vec<f64>,
     upper: Vec<f64>,
 }
@@ -29,7 +29,6 @@ struct Scratch {
 thread_local! {
     static SCRATCH: RefCell<Scratch> = RefCell::new(Scratch {
         workspace: TensionWorkspace::new(6, 16),
-        column_major: vec![0.0; 6 * 16],
         lower: vec![0.0; 16],
         upper: vec![0.0; 16],
     });
@@ -118,14 +117,12 @@ pub(crate) fn distribute_tensions<'py>(
         .with_borrow_mut(|scratch| {
             let Scratch {
                 workspace,
-                column_major,
                 lower,
                 upper,
             } = scratch;
             if workspace.max_m() < m || workspace.max_n() < n {
                 *workspace = TensionWorkspace::new(m.max(workspace.max_m()), n.max(workspace.max_n()));
             }
-            column_major.resize(column_major.len().max(m * n), 0.0);
             lower.resize(lower.len().max(n), 0.0);
             upper.resize(upper.len().max(n), 0.0);
             let row_major = slice(&a);
@@ -136,16 +133,11 @@ pub(crate) fn distribute_tensions<'py>(
                     row_major.len()
                 )));
             }
-            for c in 0..n {
-                for r in 0..m {
-                    column_major[c * m + r] = row_major[r * n + c];
-                }
-            }
             // SAFETY: `t` was just created here and is not shared yet.
             let t = unsafe { t.as_slice_mut() }.expect("new arrays are contiguous");
-            distribute_col_major(
-                &column_major[..m * n],
-                m,
+            // NumPy's row-major A, read in place through its strides (its length was checked above).
+            distribute(
+                &DMatrixView::from_slice_with_strides(row_major, m, n, n, 1),
                 slice(&w_array),
                 t_min.values(&mut lower[..n]),
                 t_max.values(&mut upper[..n]),

@@ -162,32 +162,6 @@ pub fn distribute<S: RawStorage<f64, Dyn, Dyn>>(
     solve(&p, method, reference, ws, t_out)
 }
 
-/// [`distribute`] for a column-major slice `a` of m × n entries (n = `t_min.len()`).
-#[allow(clippy::too_many_arguments)]
-pub fn distribute_col_major(
-    a: &[f64],
-    m: usize,
-    w: &[f64],
-    t_min: &[f64],
-    t_max: &[f64],
-    method: Method,
-    reference: Option<&[f64]>,
-    ws: &mut TensionWorkspace,
-    t_out: &mut [f64],
-) -> Result<TensionReport, TensionError> {
-    let n = t_min.len();
-    if Some(a.len()) != m.checked_mul(n) {
-        return Err(TensionError::DimensionMismatch(format!(
-            "A has {} entries, expected m * n = {m} * {n}",
-            a.len()
-        )));
-    }
-    let p = Problem { m, n, w, t_min, t_max };
-    check_shapes(&p, reference, ws, t_out)?;
-    ws.a[..m * n].copy_from_slice(a);
-    solve(&p, method, reference, ws, t_out)
-}
-
 fn check_shapes(
     p: &Problem<'_>,
     reference: Option<&[f64]>,

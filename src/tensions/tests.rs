@@ -5,7 +5,7 @@
 use super::active_set::NullSpaceBounds;
 use super::polygon::{Built, PolygonWorkspace};
 use super::*;
-use nalgebra::{DMatrix, DVector};
+use nalgebra::{DMatrix, DMatrixView, DVector};
 
 // ---------------------------------------------------------------------------------------------
 // Helpers
@@ -1051,8 +1051,10 @@ fn views_and_slices_give_the_same_answer() {
     let (w, lo, hi, reference) = (&case.w, &case.t_min, &case.t_max, case.reference.as_deref());
     let r_view = distribute(&view, w, lo, hi, Method::Exact, reference, &mut ws, &mut t_view).unwrap();
     let mut t_slice = vec![0.0; 6];
-    let a = case.a.as_slice();
-    let r_slice = distribute_col_major(a, 3, w, lo, hi, Method::Exact, reference, &mut ws, &mut t_slice).unwrap();
+    // The same A stored row-major (as NumPy holds it), read through its strides.
+    let row_major = case.a.transpose();
+    let strided = DMatrixView::from_slice_with_strides(row_major.as_slice(), 3, 6, 6, 1);
+    let r_slice = distribute(&strided, w, lo, hi, Method::Exact, reference, &mut ws, &mut t_slice).unwrap();
     assert_eq!(report, r_view);
     assert_eq!(report, r_slice);
     assert_eq!(t, t_view);
