@@ -886,9 +886,12 @@ def _calibrate(
     tol: Optional[float],
     starts: int,
     seed: int,
+    jackknife: bool = False,
+    bootstrap: Optional[int] = None,
 ) -> dict[str, Any]:
     """Self-calibration in the core (GIL released) from the nominal start and ``starts``
-    seeded random starts; ``cdpr.calibrate`` wraps the result. None: the core's default."""
+    seeded random starts, with jackknife or ``bootstrap`` replicates fitted in parallel;
+    ``cdpr.calibrate`` wraps the result. None: the core's default."""
 
 def _calibration_defaults() -> dict[str, Any]:
     """The calibration defaults (tol, max_iterations, loss, loss_scale, free) and the names of

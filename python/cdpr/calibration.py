@@ -143,6 +143,26 @@ class Calibration:
     """True when ``sigma`` is the known reading noise given to :func:`calibrate` (the
     intervals then use the normal distribution), False when it is estimated (Student t)."""
     warnings: Tuple[str, ...] = field(default=())
+    resampling: Optional[str] = None
+    """``"jackknife"`` or ``"bootstrap"`` when :func:`calibrate` refitted resampled data, else None."""
+    replicates: Optional[npt.NDArray[np.float64]] = None
+    """(R, p) the parameters of each resampled fit (NaN rows: a replicate that did not
+    converge); None without resampling."""
+
+    @property
+    def resampled_std(self) -> Optional[npt.NDArray[np.float64]]:
+        """(p,) the resampling estimate of each parameter's standard deviation, from the
+        converged replicates: the jackknife's √((K−1)/K·Σ(θ₍ₖ₎ − θ̄)²), or the bootstrap
+        replicates' sample std; None without resampling, NaN with fewer than 2 converged."""
+        if self.replicates is None:
+            return None
+        good = self.replicates[np.all(np.isfinite(self.replicates), axis=1)]
+        if len(good) < 2:
+            return np.full(self.values.shape, np.nan)
+        if self.resampling == "jackknife":
+            spread = good - good.mean(axis=0)
+            return np.asarray(np.sqrt((len(good) - 1) / len(good) * np.sum(spread * spread, axis=0)))
+        return np.asarray(np.std(good, axis=0, ddof=1))
 
     @property
     def dof_residual(self) -> int:
@@ -183,11 +203,31 @@ class Calibration:
             [np.max(self.leverage, axis=1), np.nanmax(np.abs(self.studentized_residuals), axis=1), cook]
         )
 
-    def interval(self, level: float = 0.95) -> npt.NDArray[np.float64]:
-        """(p, 2) confidence intervals value ± t·std, t the Student quantile with m − p degrees
-        of freedom (the normal one with a known ``sigma``). NaN when m ≤ p."""
-        if not (isinstance(level, (float, int)) and 0.0 < float(level) < 1.0):
+    def interval(self, level: float = 0.95, *, method: str = "t") -> npt.NDArray[np.float64]:
+        """(p, 2) confidence intervals. ``method="t"``: value ± t·std, t the Student quantile
+        with m − p degrees of freedom (the normal one with a known ``sigma``), NaN when m ≤ p.
+        ``"jackknife"``: value ± t·resampled_std with K − 1 degrees of freedom; ``"bootstrap"``:
+        the percentile interval of the converged replicates (both need that resampling)."""
+        if not (isinstance(level, (float, int)) and not isinstance(level, bool) and 0.0 < float(level) < 1.0):
             raise InvalidInputError(f"level: expected a number strictly between 0 and 1, got {level!r}")
+        if method not in ("t", "jackknife", "bootstrap"):
+            raise InvalidInputError(f"method: expected 't', 'jackknife' or 'bootstrap', got {method!r}")
+        if method != "t":
+            if self.resampling != method or self.replicates is None:
+                raise InvalidInputError(
+                    f"method: {method!r} needs calibrate(..., "
+                    + ("jackknife=True" if method == "jackknife" else "bootstrap=N") + ")"
+                )
+            good = self.replicates[np.all(np.isfinite(self.replicates), axis=1)]
+            if len(good) < 2:
+                return np.full((len(self.values), 2), np.nan)
+            if method == "bootstrap":
+                tail = 50.0 * (1.0 - float(level))
+                return np.column_stack([np.percentile(good, tail, axis=0), np.percentile(good, 100.0 - tail, axis=0)])
+            std = self.resampled_std
+            assert std is not None
+            half = t_quantile(0.5 + 0.5 * float(level), len(good) - 1) * std
+            return np.column_stack([self.values - half, self.values + half])
         dof = math.inf if self.sigma_known else self.dof_residual
         if dof <= 0:
             return np.full((len(self.values), 2), np.nan)
@@ -276,6 +316,12 @@ def _float_array(name: str, value: Any, ndim: int) -> npt.NDArray[np.float64]:
     return array
 
 
+def _flag(name: str, value: Any) -> bool:
+    if not isinstance(value, (bool, np.bool_)):
+        raise InvalidInputError(f"{name}: expected True or False, got {value!r}")
+    return bool(value)
+
+
 def _groups(name: str, value: Union[str, Iterable[str]]) -> Tuple[str, ...]:
     items = (value,) if isinstance(value, str) else tuple(value)
     for item in items:
@@ -301,6 +347,8 @@ def calibrate(
     starts: int = 0,
     seed: int = 0,
     sigma: Optional[float] = None,
+    jackknife: bool = False,
+    bootstrap: Optional[int] = None,
 ) -> Calibration:
     """Estimate the robot's geometry from K samples of its cable readings.
 
@@ -327,6 +375,10 @@ def calibrate(
             naming both objectives when it is not the first start's.
         sigma: the known standard deviation of a reading (m, e.g. the encoder resolution), used
             in place of the estimate σ̂ for ``std``, ``covariance`` and the intervals.
+        jackknife: also refit with every sample left out once (K fits in the core, started
+            from this fit): ``.replicates``, ``.resampled_std``, ``.interval(method="jackknife")``.
+        bootstrap: also refit this many resamplings of the samples drawn with replacement
+            (``seed``): ``.interval(method="bootstrap")``. Not with ``jackknife``.
 
     Raises:
         InvalidInputError: bad input, or data that cannot determine some direction of the
@@ -362,6 +414,8 @@ def calibrate(
         tol,
         starts,
         seed,
+        _flag("jackknife", jackknife),
+        bootstrap,
     )
     for message in result["warnings"]:
         warnings.warn(message, RuntimeWarning, stacklevel=2)
@@ -399,6 +453,8 @@ def calibrate(
         start_objectives=result["start_objectives"],
         sigma_known=known is not None,
         warnings=tuple(result["warnings"]),
+        resampling=result.get("resampling"),
+        replicates=result.get("replicates"),
     )
 
 

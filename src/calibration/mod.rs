@@ -19,6 +19,7 @@ mod linalg;
 mod observability;
 mod options;
 mod parameters;
+pub mod resampling;
 mod restart;
 mod setup;
 mod solver;

@@ -148,7 +148,44 @@ pub(super) fn check(calibrator: &mut Calibrator) -> Result<()> {
             }
         }
     }
-    Err(CdprError::invalid("calibrate", messages.join("; ")))
+    if let Some(few) = too_few_distinct(calibrator) {
+        messages.insert(0, few);
+    }
+    Err(CdprError::invalid("calibrate", messages.join(";\n  ")))
+}
+
+/// The message when the distinct samples carry fewer equations than there are free
+/// parameters (each distinct sample gives n readings less its unknown pose coordinates):
+/// then too few samples, not the geometry, leave directions unobservable.
+fn too_few_distinct(calibrator: &Calibrator) -> Option<String> {
+    let n = calibrator.n;
+    let dof = calibrator.dof;
+    let p = calibrator.free.len();
+    let mut distinct: Vec<usize> = Vec::new();
+    let mut equations = 0usize;
+    for k in 0..calibrator.samples {
+        let row = &calibrator.readings[k * n..(k + 1) * n];
+        let pose = &calibrator.current.poses[k * dof..(k + 1) * dof];
+        let repeat = distinct.iter().any(|&j| {
+            calibrator.readings[j * n..(j + 1) * n] == *row
+                && (calibrator.pose_dim[k] > 0 || calibrator.current.poses[j * dof..(j + 1) * dof] == *pose)
+        });
+        if !repeat {
+            distinct.push(k);
+            equations += n.saturating_sub(calibrator.pose_dim[k]);
+        }
+    }
+    (equations < p).then(|| {
+        let per = n.saturating_sub(calibrator.pose_dim.iter().copied().max().unwrap_or(0)).max(1);
+        format!(
+            "too few distinct samples: {} distinct of {} samples give {equations} equations beyond their \
+             unknown pose coordinates, fewer than the {p} free parameters; measure at least {} more \
+             distinct poses",
+            distinct.len(),
+            calibrator.samples,
+            (p - equations).div_ceil(per)
+        )
+    })
 }
 
 /// Adds `v` (unit-normalised, Gram–Schmidt) when it is independent of `basis`.
@@ -295,12 +332,14 @@ fn name_family(
             *c -= &coefficient * factor;
             *d -= &direction * factor;
         }
-        // The free coordinate that this direction moves most (unscaled).
+        // The free coordinate that this direction moves most (unscaled), among those that the
+        // naming generator itself moves: a translation along x names an x coordinate.
+        let own = free_part.column(pivot).amax();
         let mut moved = 0;
-        let mut moved_size = 0.0;
+        let mut moved_size = -1.0;
         for j in 0..p {
             let size = (direction[j] / scale[j]).abs();
-            if size > moved_size {
+            if free_part[(j, pivot)].abs() > 0.1 * own && size > moved_size {
                 moved_size = size;
                 moved = j;
             }

@@ -103,7 +103,7 @@ pub fn fit(
 }
 
 /// One fit; a robust loss first solves least squares and starts from its geometry.
-fn one(
+pub(super) fn one(
     robot: &Robot,
     lengths: &[f64],
     poses: Option<&[f64]>,

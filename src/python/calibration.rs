@@ -9,6 +9,7 @@ use pyo3::types::{PyDict, PyMapping};
 use super::args::{parse_model, shorten};
 use super::robot::PyRobot;
 use super::{to_py_err, InvalidInputError};
+use crate::calibration::resampling::{replicates, Resampling};
 use crate::calibration::starts::{fit, MAX_STARTS};
 use crate::calibration::{CalibrationOptions, Calibrator, Free, Loss};
 
@@ -175,7 +176,7 @@ pub(crate) fn _calibration_defaults(py: Python<'_>) -> PyResult<Bound<'_, PyDict
 
 /// Runs the calibration; returns a dict of results (see `cdpr/calibration.py`).
 #[pyfunction]
-#[pyo3(signature = (robot, lengths, poses, reference, free, fixed, model, loss, loss_scale, guess, max_iterations, tol, starts, seed))]
+#[pyo3(signature = (robot, lengths, poses, reference, free, fixed, model, loss, loss_scale, guess, max_iterations, tol, starts, seed, jackknife=false, bootstrap=None))]
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn _calibrate<'py>(
     py: Python<'py>,
@@ -193,11 +194,23 @@ pub(crate) fn _calibrate<'py>(
     tol: Option<&Bound<'py, PyAny>>,
     starts: &Bound<'py, PyAny>,
     seed: &Bound<'py, PyAny>,
+    jackknife: bool,
+    bootstrap: Option<&Bound<'py, PyAny>>,
 ) -> PyResult<Bound<'py, PyDict>> {
     let core = robot.get().robot.clone();
     let options = options(free, fixed, model, loss, loss_scale, guess, max_iterations, tol)?;
     let starts = count("starts", starts)?;
     let seed = count("seed", seed)? as u64;
+    let resampling = match (jackknife, bootstrap.filter(|o| !o.is_none())) {
+        (true, Some(_)) => {
+            return Err(InvalidInputError::new_err(
+                "bootstrap: give either jackknife=True or bootstrap=, not both",
+            ))
+        }
+        (true, None) => Some(Resampling::Jackknife),
+        (false, Some(b)) => Some(Resampling::Bootstrap(count("bootstrap", b)?)),
+        (false, None) => None,
+    };
     let n = core.n_cables();
     let dof = core.dof();
     let lengths = lengths.as_slice()?.to_vec();
@@ -209,20 +222,33 @@ pub(crate) fn _calibrate<'py>(
         Some(r) => Some(r.as_slice()?.to_vec()),
         None => None,
     };
-    let (fitted, calibrated, leverage) = py
+    let (fitted, calibrated, leverage, resampled) = py
         .detach(|| {
             let mut fitted = fit(
                 &core,
                 &lengths,
                 poses.as_deref(),
                 reference.as_deref(),
-                options,
+                options.clone(),
                 starts,
                 seed,
             )?;
             let calibrated = fitted.calibrator.calibrated_robot()?;
             let leverage = fitted.calibrator.leverages()?;
-            Ok((fitted, calibrated, leverage))
+            let resampled = match resampling {
+                Some(method) => Some(replicates(
+                    &core,
+                    &lengths,
+                    poses.as_deref(),
+                    reference.as_deref(),
+                    &options,
+                    &fitted.calibrator,
+                    method,
+                    seed,
+                )?),
+                None => None,
+            };
+            Ok((fitted, calibrated, leverage, resampled))
         })
         .map_err(to_py_err)?;
     let calibrator = &fitted.calibrator;
@@ -256,6 +282,10 @@ pub(crate) fn _calibrate<'py>(
     out.set_item("start_objectives", PyArray1::from_slice(py, &fitted.start_objectives))?;
     out.set_item("best_start", fitted.best)?;
     out.set_item("warnings", calibrator.warnings().to_vec())?;
+    if let Some(resampled) = resampled {
+        out.set_item("replicates", rows(&resampled.values, p).into_pyarray(py))?;
+        out.set_item("resampling", if jackknife { "jackknife" } else { "bootstrap" })?;
+    }
     out.set_item("robot", Bound::new(py, PyRobot::from_robot(calibrated))?)?;
     Ok(out)
 }

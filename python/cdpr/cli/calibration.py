@@ -1,7 +1,7 @@
 """``cdpr calibrate ROBOT SAMPLES.csv``: self-calibration from the command line.
 
-SAMPLES.csv has one row per sample and one column per cable (a header row of cable names or
-indices is skipped); POSES.csv one row per sample and one column per pose coordinate, NaN or
+SAMPLES.csv has one row per sample and one column per cable (one header line of column names
+may come first); POSES.csv one row per sample and one column per pose coordinate, NaN or
 empty for unknown. The report prints each parameter's nominal value, estimate, change and
 standard deviation, and the residual RMS per cable.
 """
@@ -20,13 +20,21 @@ from ..errors import InvalidInputError
 from ..calibration import DEFAULT_LOSS_SCALE, GROUPS, LOSSES, Calibration, calibrate
 
 
+def _is_header(cells: List[str]) -> bool:
+    """A header names its columns: every cell is a name that starts with a letter or ``_``
+    (numbers with a typo, such as ``0.1x``, are not a header)."""
+    return all(c and (c[0].isalpha() or c[0] == "_") for c in cells)
+
+
 def _read_csv(path: str, columns: int, what: str) -> np.ndarray:
-    """Rows of floats; a first row that is not numbers is a header; empty cells are NaN."""
+    """Rows of floats; at most one header line (column names) before the first row; empty
+    cells are NaN. Any other line that is not numbers is an error naming the file and line."""
     if not os.path.exists(path):
         raise FileNotFoundError(f"{what}: '{path}' does not exist")
     if os.path.isdir(path):
         raise IsADirectoryError(f"{what}: '{path}' is a directory")
     rows: List[List[float]] = []
+    header = False
     with open(path, encoding="utf-8") as handle:
         for number, line in enumerate(handle, start=1):
             text = line.strip()
@@ -36,9 +44,14 @@ def _read_csv(path: str, columns: int, what: str) -> np.ndarray:
             try:
                 values = [float(c) if c else float("nan") for c in cells]
             except ValueError:
-                if not rows:
-                    continue  # a header (cable names or indices) before the first sample
-                raise InvalidInputError(f"{path}: line {number}: expected numbers, got {text!r}") from None
+                if not rows and not header and _is_header(cells):
+                    header = True
+                    continue
+                raise InvalidInputError(
+                    f"{path}: line {number}: expected {columns} numbers"
+                    + (" (at most one header line of column names)" if not rows else "")
+                    + f", got {text!r}"
+                ) from None
             if len(values) != columns:
                 raise InvalidInputError(f"{path}: line {number}: expected {columns} columns, got {len(values)}")
             rows.append(values)
