@@ -446,7 +446,8 @@ def test_plan_poses_beats_random_poses():
     robot = ring_robot("1R2T", 5, rng)
     fixed = names(gauge("1R2T"))
     region = (np.array([-0.3, -0.3, -0.5]), np.array([0.3, 0.3, 0.5]))
-    planned = plan_poses(robot, 12, region=region, fixed=fixed, candidates=400)
+    # The selection itself, on the whole box (feasibility is the next test's).
+    planned = plan_poses(robot, 12, region=region, fixed=fixed, candidates=400, feasible=False)
     assert planned.shape == (12, 3)
     assert np.all(planned >= region[0]) and np.all(planned <= region[1])
 

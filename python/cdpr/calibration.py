@@ -207,7 +207,9 @@ class Calibration:
         """(p, 2) confidence intervals. ``method="t"``: value ± t·std, t the Student quantile
         with m − p degrees of freedom (the normal one with a known ``sigma``), NaN when m ≤ p.
         ``"jackknife"``: value ± t·resampled_std with K − 1 degrees of freedom; ``"bootstrap"``:
-        the percentile interval of the converged replicates (both need that resampling)."""
+        the percentile interval of the converged replicates (both need that resampling). NaN
+        when fewer than half the replicates converged (a resampling of few samples repeats
+        some and can leave a direction unobservable)."""
         if not (isinstance(level, (float, int)) and not isinstance(level, bool) and 0.0 < float(level) < 1.0):
             raise InvalidInputError(f"level: expected a number strictly between 0 and 1, got {level!r}")
         if method not in ("t", "jackknife", "bootstrap"):
@@ -219,7 +221,7 @@ class Calibration:
                     + ("jackknife=True" if method == "jackknife" else "bootstrap=N") + ")"
                 )
             good = self.replicates[np.all(np.isfinite(self.replicates), axis=1)]
-            if len(good) < 2:
+            if len(good) < max(2, (len(self.replicates) + 1) // 2):
                 return np.full((len(self.values), 2), np.nan)
             if method == "bootstrap":
                 tail = 50.0 * (1.0 - float(level))
@@ -252,13 +254,25 @@ class Calibration:
     @property
     def outlier_threshold(self) -> float:
         """|studentized residual| beyond which a reading is an outlier: the two-sided
-        Bonferroni bound at ``OUTLIER_LEVEL`` over the m − p independent residual directions
-        (the rank of I − H; the residuals of one sample move together), t with m − p − 1
-        degrees of freedom (normal with a known σ)."""
+        Bonferroni bound at ``OUTLIER_LEVEL`` over the m readings (so that clean data are
+        flagged in at most that share of fits: fewer bounds, e.g. m − p, flag 7 % of clean
+        Hangprinter fits), t with m − p − 1 degrees of freedom (normal with a known σ)."""
         dof = math.inf if self.sigma_known else self.dof_residual - 1
         if dof <= 0:
             return math.nan
-        return t_quantile(1.0 - OUTLIER_LEVEL / (2.0 * max(self.dof_residual, 1)), dof)
+        return t_quantile(1.0 - OUTLIER_LEVEL / (2.0 * max(self.n_residuals, 1)), dof)
+
+    def minimal_detectable_error(self, power: float = 0.8) -> npt.NDArray[np.float64]:
+        """(K, n) the smallest error of each reading that :attr:`outliers` finds with
+        probability ``power`` (Baarda's minimal detectable bias): σ·(threshold + z_power)/√(1 − h),
+        m. Where the poses absorb a reading (h near 1, e.g. a vertical line at a sample near the
+        floor), an error there is not visible in the residuals at all, whatever the rule."""
+        if not (isinstance(power, (float, int)) and not isinstance(power, bool) and 0.0 < float(power) < 1.0):
+            raise InvalidInputError(f"power: expected a number strictly between 0 and 1, got {power!r}")
+        with np.errstate(divide="ignore", invalid="ignore"):
+            spread = np.sqrt(np.clip(1.0 - self.leverage, 0.0, None))
+            size = self.sigma * (self.outlier_threshold + t_quantile(float(power), math.inf))
+            return np.asarray(np.where(spread > 0, size / spread, np.inf))
 
     @property
     def outliers(self) -> npt.NDArray[np.intp]:
@@ -458,6 +472,45 @@ def calibrate(
     )
 
 
+#: Candidate poses whose information is computed by one core call (bounds its buffers).
+_PLAN_CHUNK = 4096
+
+
+def _count(name: str, value: Any, low: int) -> int:
+    if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < low:
+        raise InvalidInputError(f"{name}: expected an integer >= {low}, got {value!r}")
+    return int(value)
+
+
+def _tour(poses: npt.NDArray[np.float64], start: npt.NDArray[np.float64]) -> npt.NDArray[np.intp]:
+    """An order of ``poses`` that makes a short path from ``start``: nearest neighbour, then
+    2-opt moves while one shortens the open path (distances in pose coordinates)."""
+    k = len(poses)
+    left = list(range(k))
+    order: list[int] = []
+    here = start
+    while left:
+        nearest = min(left, key=lambda j: float(np.linalg.norm(poses[j] - here)))
+        order.append(nearest)
+        left.remove(nearest)
+        here = poses[nearest]
+    points = np.vstack([start[None, :], poses])
+    path = [0] + [j + 1 for j in order]
+    dist = np.linalg.norm(points[:, None, :] - points[None, :, :], axis=2)
+    improved = True
+    while improved:
+        improved = False
+        for a in range(1, len(path) - 1):
+            for b in range(a + 1, len(path)):
+                after = dist[path[b], path[b + 1]] if b + 1 < len(path) else 0.0
+                before = dist[path[a - 1], path[a]] + after
+                new_after = dist[path[a], path[b + 1]] if b + 1 < len(path) else 0.0
+                if dist[path[a - 1], path[b]] + new_after < before - 1e-12:
+                    path[a : b + 1] = path[a : b + 1][::-1]
+                    improved = True
+    return np.asarray([j - 1 for j in path[1:]], dtype=np.intp)
+
+
 def plan_poses(
     robot: Robot,
     k: int,
@@ -469,51 +522,83 @@ def plan_poses(
     reference: Optional[npt.ArrayLike] = None,
     candidates: int = 2000,
     seed: int = 0,
+    feasible: bool = True,
+    obstacles: Any = None,
+    margin: float = 0.0,
 ) -> npt.NDArray[np.float64]:
-    """Pick k poses that maximise the information about the free parameters (D-optimal).
+    """Pick k poses that maximise the information about the free parameters (D-optimal), in
+    the order of a short tour.
 
     ``region`` is a box ``(low, high)`` of poses (dof,) each, sampled at ``candidates``
-    uniform random poses (``seed``), or an (N, dof) array of candidate poses. Poses where the
-    cable geometry is undefined are dropped. Every pose counts as unknown when measured, so a
-    pose's information is what is left after its own pose is eliminated (the Schur complement).
-    The greedy choice maximises log det(εI + Σ B_kᵀB_k), ε small: directions that no pose can
-    pin (an unfixed gauge) do not stop the choice. Returns (k, dof) poses.
+    uniform random poses (``seed``), or an (N, dof) array of candidate poses. Candidates where
+    the cable geometry is undefined are dropped; with ``feasible`` (default) so are those that
+    tensions within the limits cannot hold (``robot.wrench_feasible``), and when the robot has
+    a platform body or ``obstacles`` are given, those that are not interference-free
+    (``robot.interference_free`` with ``margin``). Every pose counts as unknown when measured,
+    so a pose's information is what is left after its own pose is eliminated (the Schur
+    complement). The greedy choice maximises log det(εI + Σ B_kᵀB_k), ε small: directions that
+    no pose can pin (an unfixed gauge) do not stop the choice. The chosen poses are returned
+    (k, dof) ordered as a short path (nearest neighbour and 2-opt) from ``reference``, or from
+    the candidates' centre.
     """
-    if isinstance(k, bool) or not isinstance(k, (int, np.integer)) or k < 1:
-        raise InvalidInputError(f"k: expected an integer >= 1, got {k!r}")
+    k = _count("k", k, 1)
     dof = robot.dof
+    if not isinstance(free, str) and len(_groups("free", free)) == 0:
+        raise InvalidInputError(f"free: expected at least one of {', '.join(GROUPS)}, got {free!r}")
     if isinstance(region, tuple) and len(region) == 2:
+        count = _count("candidates", candidates, 1)
         low = _float_array("region[0]", region[0], 1)
         high = _float_array("region[1]", region[1], 1)
         if low.shape != (dof,) or high.shape != (dof,) or np.any(high < low):
             raise InvalidInputError(f"region: expected (low, high) poses of length {dof} with low <= high")
         rng = np.random.default_rng(seed)
-        pool = low + (high - low) * rng.random((int(candidates), dof))
+        pool = low + (high - low) * rng.random((count, dof))
     else:
         pool = _float_array("region", region, 2)
         if pool.shape[1] != dof:
             raise InvalidInputError(f"region: expected candidate poses of shape (N, {dof}), got {pool.shape}")
-    defined = np.isfinite(robot.cable_lengths(np.ascontiguousarray(pool), model=model, check=False)).all(axis=1)
-    if defined.sum() < k:
-        raise InvalidInputError(f"region: only {defined.sum()} candidate poses have a defined cable geometry, need {k}")
-    pool = np.ascontiguousarray(pool[defined])
+    pool = np.ascontiguousarray(pool)
+    keep = np.isfinite(robot.cable_lengths(pool, model=model, check=False)).all(axis=1)
+    why = "a defined cable geometry"
+    if feasible:
+        keep &= np.asarray(robot.wrench_feasible(pool, model=model), dtype=bool)
+        why += ", wrench-feasible"
+    if obstacles is not None or robot.platform_body is not None:
+        keep &= np.asarray(robot.interference_free(pool, model=model, obstacles=obstacles, margin=margin), dtype=bool)
+        why += ", interference-free"
+    if keep.sum() < k:
+        raise InvalidInputError(f"region: only {keep.sum()} of {len(pool)} candidate poses have {why}, need {k}")
+    pool = np.ascontiguousarray(pool[keep])
     reference_array = None if reference is None else _float_array("reference", reference, 1)
-    blocks, _names = _core._calibration_information(robot, pool, reference_array, free, fixed, model)
-    p = blocks.shape[2]
-    gram = np.einsum("kip,kiq->kpq", blocks, blocks)
-    scale = float(np.trace(gram.sum(axis=0))) / max(p, 1)
+    first, names = _core._calibration_information(robot, pool[:_PLAN_CHUNK], reference_array, free, fixed, model)
+    p = len(names)
+    if p == 0:
+        raise InvalidInputError("free: no free parameter is left once fixed is held")
+    blocks = np.empty((len(pool), first.shape[1], p))
+    blocks[: len(first)] = first
+    for start in range(_PLAN_CHUNK, len(pool), _PLAN_CHUNK):
+        part, _ = _core._calibration_information(
+            robot, pool[start : start + _PLAN_CHUNK], reference_array, free, fixed, model
+        )
+        blocks[start : start + len(part)] = part
+    scale = float(np.einsum("kip,kip->", blocks, blocks)) / max(p, 1)
     information = np.eye(p) * (1e-9 * scale + 1e-300)
+    identity = np.eye(blocks.shape[1])
     chosen: list[int] = []
     available = np.ones(len(pool), dtype=bool)
+    gain = np.empty(len(pool))
     for _ in range(k):
         inverse = np.linalg.inv(information)
-        # log det(I + B A⁻¹ Bᵀ) for every candidate (the determinant lemma).
-        inner = np.einsum("kip,pq,kjq->kij", blocks, inverse, blocks)
-        inner += np.eye(inner.shape[1])
-        gain = np.linalg.slogdet(inner)[1]
+        # log det(I + B A⁻¹ Bᵀ) for every candidate (the determinant lemma), in chunks.
+        for start in range(0, len(pool), _PLAN_CHUNK):
+            part = blocks[start : start + _PLAN_CHUNK]
+            inner = np.matmul(np.matmul(part, inverse), part.transpose(0, 2, 1)) + identity
+            gain[start : start + len(part)] = np.linalg.slogdet(inner)[1]
         gain[~available] = -np.inf
         best = int(np.argmax(gain))
         chosen.append(best)
         available[best] = False
-        information = information + gram[best]
-    return np.asarray(pool[chosen])
+        information = information + blocks[best].T @ blocks[best]
+    picked = pool[chosen]
+    origin = reference_array if reference_array is not None and reference_array.shape == (dof,) else pool.mean(axis=0)
+    return np.asarray(picked[_tour(picked, origin)])

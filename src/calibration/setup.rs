@@ -76,6 +76,7 @@ impl Calibrator {
             ));
         }
         let samples = lengths.len() / n;
+        probe_memory(samples, n, dof)?;
         if let Some(index) = lengths.iter().position(|v| !v.is_finite()) {
             return Err(CdprError::invalid(
                 "lengths",
@@ -444,4 +445,16 @@ fn fk_starts(
         *residuals.select_nth_unstable_by(middle, f64::total_cmp).1
     };
     Ok((total, median))
+}
+
+/// Fails with `OutOfMemory` unless the address space for the calibrator's per-sample buffers
+/// (two evaluations and a copy of each, the pose blocks, the readings) can be reserved now, so
+/// that a problem too large for the memory is refused before any work instead of aborting.
+fn probe_memory(samples: usize, n: usize, dof: usize) -> Result<()> {
+    let per_sample = 8 * (3 * (dof + n * (8 + SLOTS)) + 56 + n);
+    let bytes = samples.saturating_mul(per_sample);
+    let mut probe: Vec<u8> = Vec::new();
+    probe
+        .try_reserve_exact(bytes)
+        .map_err(|_| CdprError::OutOfMemory { what: "calibrate", bytes })
 }
