@@ -705,17 +705,45 @@ def test_robust_loss_starts_from_the_least_squares_fit():
         assert robust.objective == pytest.approx(guessed.objective, rel=1e-9)
 
 
+def swivel_robot(frame) -> cdpr.Robot:
+    """example_6dof's eight cables with 40 mm swivel pulleys at the frame anchors ``frame``."""
+    example = cdpr.Robot.from_file(EXAMPLE)
+    return cdpr.Robot(
+        example.motion, frame, example.platform_anchors,
+        frame_pulleys=cdpr.SwivelPulleys(0.04, axis=(0.0, 0.0, 1.0)), mass=example.mass,
+        inertia=example.inertia, tension_limits=example.tension_limits,
+    )
+
+
 def test_the_default_model_is_the_robots_own_geometry():
-    robot = cdpr.Robot.from_file(EXAMPLE)
-    d = robot.to_dict()
-    if robot.frame_pulleys is None:
-        pytest.skip("example without pulleys")
-    rng = np.random.default_rng(1)
+    rng = np.random.default_rng(3)
+    frame = np.asarray(cdpr.Robot.from_file(EXAMPLE).frame_anchors)
+    robot = swivel_robot(frame)
     poses = np.column_stack([rng.uniform(-0.2, 0.2, (30, 3)), rng.uniform(-0.2, 0.2, (30, 3))])
+    poses[:, 2] += 1.5
     readings = robot.cable_lengths(poses, model="pulley")
     cal = cdpr.calibrate(robot, readings, poses=poses, free="offsets")
     assert cal.rms < 1e-9
-    del d
+    # Unknown poses, anchors 10 mm off and pulley-model readings: the point model makes the
+    # anchors worse than the nominal ones; the default (the robot's pulleys) does not.
+    gauge6 = [(0, 0), (0, 1), (0, 2), (2, 1), (2, 2), (4, 2)]
+    true = frame + rng.uniform(-0.01, 0.01, frame.shape)
+    for i, a in gauge6:
+        true[i, a] = frame[i, a]
+    truth = swivel_robot(true)
+    poses = np.column_stack([rng.uniform(-3, 3, 60), rng.uniform(-2, 2, 60), rng.uniform(0.8, 2.5, 60),
+                             rng.uniform(-0.1, 0.1, (60, 3))])
+    readings = truth.cable_lengths(poses, model="pulley") + rng.uniform(-0.005, 0.005, 8) + rng.normal(0, 1e-4, (60, 8))
+
+    def error(r):
+        return float(np.sqrt(np.mean((np.asarray(r.frame_anchors) - true) ** 2)))
+
+    default = cdpr.calibrate(robot, readings, fixed=names(gauge6))
+    point = cdpr.calibrate(robot, readings, fixed=names(gauge6), model="point")
+    assert default.converged and point.converged
+    assert error(default.robot) < error(robot) < error(point.robot)
+    assert error(default.robot) < 0.6 * error(point.robot)
+    assert default.rms < 0.8 * point.rms
 
 
 def test_option_values_beyond_their_range_name_the_option():
@@ -744,3 +772,121 @@ def test_cli_max_iterations_beyond_range_is_one_line_and_exit_2(capsys):
     err = capsys.readouterr().err
     assert code == 2
     assert len(err.strip().splitlines()) == 1 and "max_iterations" in err, err
+
+
+def test_plan_poses_candidates_are_feasible_and_form_a_short_tour():
+    robot = cdpr.Robot.from_file(EXAMPLE)
+    region = (np.array([-4.0, -3.0, 0.3, -0.3, -0.3, -0.3]), np.array([4.0, 3.0, 3.2, 0.3, 0.3, 0.3]))
+    fixed = ["frame_anchors[0].x", "frame_anchors[0].y", "frame_anchors[0].z", "frame_anchors[2].y",
+             "frame_anchors[2].z", "frame_anchors[4].z"]
+    pool = region[0] + (region[1] - region[0]) * np.random.default_rng(0).random((600, 6))
+    share = np.mean(robot.wrench_feasible(pool))
+    assert 0.05 < share < 0.95  # the box holds poses that cannot be held
+    planned = plan_poses(robot, 16, region=region, fixed=fixed, candidates=600)
+    assert np.all(robot.wrench_feasible(planned))
+    assert all(any(np.array_equal(q, c) for c in pool) for q in planned)
+    # The order is a short path: no pair of legs can be swapped (2-opt) to shorten it, and it
+    # is no longer than the greedy selection's own order.
+    start = pool[robot.wrench_feasible(pool)].mean(axis=0)
+    path = np.vstack([start, planned])
+
+    def length(points):
+        return float(np.linalg.norm(np.diff(points, axis=0), axis=1).sum())
+
+    for a in range(1, len(path) - 1):
+        for b in range(a + 1, len(path)):
+            swapped = path.copy()
+            swapped[a : b + 1] = path[a : b + 1][::-1]
+            assert length(path) <= length(swapped) + 1e-9
+    unordered = plan_poses(robot, 16, region=pool, fixed=fixed, feasible=True)
+    assert sorted(map(tuple, unordered)) == sorted(map(tuple, planned))
+
+
+def test_plan_poses_with_obstacles_keeps_interference_free_poses():
+    robot = cdpr.Robot.from_file(EXAMPLE)
+    region = (np.array([-2.0, -2.0, 0.8, 0, 0, 0]), np.array([2.0, 2.0, 2.0, 0, 0, 0]))
+    obstacles = [cdpr.Sphere(0.8, centre=(1.0, 0.0, 1.0))]
+    planned = plan_poses(robot, 8, region=region, free="offsets", candidates=300, feasible=False,
+                         obstacles=obstacles)
+    for q in planned:
+        contact = robot.interference(q, obstacles=obstacles)
+        assert len(contact.obstacles) == 0 and len(contact.platform_obstacles) == 0
+
+
+def test_plan_poses_names_bad_arguments():
+    robot = cdpr.Robot.from_file(EXAMPLE)
+    region = (np.array([-1.0, -1, 1, 0, 0, 0]), np.array([1.0, 1, 2, 0, 0, 0]))
+    for kwargs, word in [({"free": []}, "free"), ({"candidates": -5}, "candidates"), ({"candidates": 2.5}, "candidates"),
+                         ({"candidates": True}, "candidates")]:
+        with pytest.raises(cdpr.InvalidInputError, match=word):
+            plan_poses(robot, 4, region=region, **kwargs)
+    with pytest.raises(cdpr.InvalidInputError, match="k"):
+        plan_poses(robot, 0, region=region)
+
+
+def test_calibration_csv_allows_one_header_line_that_names_columns(tmp_path):
+    from cdpr.cli.calibration import _read_csv
+
+    good = tmp_path / "good.csv"
+    good.write_text("cable 0,cable 1\n1.0,2.0\n3.0,4.0\n")
+    np.testing.assert_array_equal(_read_csv(str(good), 2, "SAMPLES.csv"), [[1.0, 2.0], [3.0, 4.0]])
+    for text, line in [("1.0x,2.0\n3.0,4.0\n", 1), ("a,b\nc,d\n1.0,2.0\n", 2), ("a,b\n1.0,2.0\n3.0,4,0\n", 3),
+                       ("1.0,2.0\na,b\n", 2), ("0.1,O.2\n1.2,1.3\n", 1)]:
+        bad = tmp_path / "bad.csv"
+        bad.write_text(text)
+        with pytest.raises(cdpr.InvalidInputError, match=f"bad.csv: line {line}:"):
+            _read_csv(str(bad), 2, "SAMPLES.csv")
+
+
+def test_cli_refuses_samples_with_typos_before_the_first_row(tmp_path, capsys):
+    from cdpr.__main__ import main
+
+    folder = Path(__file__).parent.parent / "examples"
+    lines = (folder / "calibration" / "samples.csv").read_text().splitlines()
+    for row in (1, 2):
+        lines[row] = "5.6750O2," + lines[row].split(",", 1)[1]  # a letter O for a zero
+    typo = tmp_path / "typo.csv"
+    typo.write_text("\n".join(lines) + "\n")
+    code = main(["calibrate", str(folder / "example_6dof.toml"), str(typo)])
+    err = capsys.readouterr().err
+    assert code == 2 and "typo.csv: line 2" in err, err
+
+
+def test_calibrate_and_plan_poses_out_of_memory_raise_memory_error():
+    from test_input_limits import child
+
+    child('''
+        robot = presets.example_6dof()
+        expect(MemoryError, cdpr.calibrate, robot, np.full((10**6, 8), 5.0))
+        region = (np.array([-1.0, -1, 1, 0, 0, 0]), np.array([1.0, 1, 2, 0, 0, 0]))
+        expect(MemoryError, cdpr.calibration.plan_poses, robot, 4, region=region, candidates=10**6, feasible=False)
+    ''', memory_mb=2048)
+
+
+def test_observability_names_a_coordinate_the_null_direction_moves():
+    rng = np.random.default_rng(5)
+    robot = cdpr.Robot.from_file(EXAMPLE)
+    poses = np.column_stack(
+        [rng.uniform(-3, 3, 30), rng.uniform(-2, 2, 30), rng.uniform(0.8, 2.5, 30), rng.uniform(-0.1, 0.1, (30, 3))]
+    )
+    with pytest.raises(ValueError) as error:
+        cdpr.calibrate(robot, robot.cable_lengths(poses))
+    text = str(error.value)
+    import re
+
+    for axis in "xyz":
+        named = re.search(rf"translation along {axis} of the whole robot is unobservable: fix a coordinate it "
+                          rf"moves, e.g. frame_anchors\[\d\]\.(\w)", text)
+        if named:
+            assert named.group(1) == axis, text
+    assert all(len(line) < 260 for line in text.splitlines()), text
+
+
+def test_too_few_distinct_samples_are_named_as_the_cause():
+    rng = np.random.default_rng(2)
+    nominal, truth = hangprinter(rng)
+    poses = np.column_stack([rng.uniform(-0.5, 0.5, (6, 2)), rng.uniform(0.0, 0.8, 6)])
+    readings = truth.cable_lengths(np.vstack([poses, poses])) - truth.cable_lengths(np.zeros(3))
+    fixed = ["frame_anchors[0].x", "frame_anchors[3].x", "frame_anchors[3].y"]
+    with pytest.raises(ValueError, match="too few distinct samples: 6 distinct of 12 samples give 6 equations"):
+        cdpr.calibrate(nominal, readings, reference=np.zeros(3), free="frame_anchors", fixed=fixed)

@@ -482,6 +482,23 @@ def _count(name: str, value: Any, low: int) -> int:
     return int(value)
 
 
+def _interference_free(robot: Robot, pool: npt.NDArray[np.float64], model: str, obstacles: Any, margin: float) -> npt.NDArray[np.bool_]:
+    """Per candidate: no contact with the platform body or an obstacle, and no cable pair in
+    contact other than the pairs that touch at every candidate (cables that share an anchor
+    corner: structural, not a place to avoid)."""
+    results = [robot.interference(q, model=model, obstacles=obstacles, margin=margin) for q in pool]
+    pairs = [set(map(tuple, np.asarray(r.cable_pairs).tolist())) for r in results]
+    structural = set.intersection(*pairs) if pairs else set()
+    return np.array(
+        [
+            len(r.platform) == 0 and len(r.obstacles) == 0 and len(r.platform_obstacles) == 0 and len(r.unchecked) == 0
+            and pair <= structural
+            for r, pair in zip(results, pairs)
+        ],
+        dtype=bool,
+    )
+
+
 def _tour(poses: npt.NDArray[np.float64], start: npt.NDArray[np.float64]) -> npt.NDArray[np.intp]:
     """An order of ``poses`` that makes a short path from ``start``: nearest neighbour, then
     2-opt moves while one shortens the open path (distances in pose coordinates)."""
@@ -533,8 +550,9 @@ def plan_poses(
     uniform random poses (``seed``), or an (N, dof) array of candidate poses. Candidates where
     the cable geometry is undefined are dropped; with ``feasible`` (default) so are those that
     tensions within the limits cannot hold (``robot.wrench_feasible``), and when the robot has
-    a platform body or ``obstacles`` are given, those that are not interference-free
-    (``robot.interference_free`` with ``margin``). Every pose counts as unknown when measured,
+    a platform body or ``obstacles`` are given, those with a contact (``robot.interference``
+    with ``margin``) between a cable and the body or an obstacle, the body and an obstacle, or
+    two cables (except pairs that touch at every candidate, such as cables from one corner). Every pose counts as unknown when measured,
     so a pose's information is what is left after its own pose is eliminated (the Schur
     complement). The greedy choice maximises log det(εI + Σ B_kᵀB_k), ε small: directions that
     no pose can pin (an unfixed gauge) do not stop the choice. The chosen poses are returned
@@ -564,7 +582,7 @@ def plan_poses(
         keep &= np.asarray(robot.wrench_feasible(pool, model=model), dtype=bool)
         why += ", wrench-feasible"
     if obstacles is not None or robot.platform_body is not None:
-        keep &= np.asarray(robot.interference_free(pool, model=model, obstacles=obstacles, margin=margin), dtype=bool)
+        keep &= _interference_free(robot, pool, model, obstacles, margin)
         why += ", interference-free"
     if keep.sum() < k:
         raise InvalidInputError(f"region: only {keep.sum()} of {len(pool)} candidate poses have {why}, need {k}")
