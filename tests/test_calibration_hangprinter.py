@@ -161,3 +161,28 @@ def test_data3_injected_errors_are_flagged_where_the_residuals_can_see_them():
         flagged += sample in fit(robot, bad).outliers
     assert flagged >= 45, flagged
     assert false_alarms <= 0.05 * trials, false_alarms
+
+
+def test_cli_in_millimetres_prints_the_readme_firmware_line(tmp_path, capsys):
+    import json
+
+    from cdpr.__main__ import main
+
+    _, robot = load("master_11")
+    robot.to_file(str(tmp_path / "hangprinter.toml"))
+    args = ["calibrate", str(tmp_path / "hangprinter.toml"), str(DATA / "master_11.csv"), "--units", "mm",
+            "--reference", "0", "0", "0", "--free", "frame_anchors", "--fix", ",".join(FIXED)]
+    assert main(args + ["--firmware", "M665"]) == 0
+    out = capsys.readouterr().out
+    assert "M665 W-1164.31 E-143.53 R998.78 T585.33 Y-114.98 U-977.11 I518.88 O-105.60 P2874.87" in out
+    assert main(args + ["--json", "--firmware", "M669"]) == 0
+    report = json.loads(capsys.readouterr().out)
+    assert report["unit"] == "mm"
+    assert report["cost"] == pytest.approx(0.254896, abs=1e-6)
+    by_name = {p["name"]: p["estimate"] for p in report["parameters"]}
+    assert by_name["frame_anchors[3].z"] == pytest.approx(2874.87, abs=0.006)
+    assert report["firmware"].startswith("M669 K6 A0.00:-1164.31:-143.53 B998.78:585.33:-114.98 ")
+    assert report["firmware"].endswith(" D2874.87")
+    cal = fit(robot, np.loadtxt(DATA / "master_11.csv", delimiter=",", skiprows=1) / 1000.0)
+    with pytest.raises(cdpr.InvalidInputError, match="form"):
+        cal.firmware("M999")

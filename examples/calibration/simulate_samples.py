@@ -1,28 +1,34 @@
 """Writes this example's samples: SIMULATED readings, not measurements.
 
-The "real" robot is examples/example_6dof.toml with every frame anchor moved by up to ±10 mm
-(except the six gauge coordinates, which stay at their drawn values), its encoders read the
-cable lengths plus a per-cable offset of up to ±5 mm, and every reading has Gaussian noise of
-0.2 mm. 60 poses are drawn at random in the hall. Run from the repository root:
+The "real" robot is example_6dof with every frame anchor moved by up to ±10 mm (except the six
+gauge coordinates, which stay at their drawn values), its encoders read the cable lengths plus
+a per-cable offset of up to ±5 mm, and every reading has Gaussian noise of 0.2 mm. The 100
+poses are the ones `plan_poses` picks for the information they give (each one wrench-feasible,
+in the order of a short tour). Writes samples.csv, as_built_truth.toml and true_offsets.csv
+into FOLDER (default: the current directory):
 
-    python examples/calibration/simulate_samples.py
+    python examples/calibration/simulate_samples.py [FOLDER]
 
-then calibrate the drawing against them (see README.md in this folder).
+then calibrate the drawing against them (see README.md in this folder). The samples shipped in
+`cdpr.examples` (calibration_samples.csv, which examples/calibration/samples.csv links to) are
+this script's output.
 """
 
+import sys
 from pathlib import Path
 
 import numpy as np
 
 import cdpr
+from cdpr.calibration import plan_poses
 
-HERE = Path(__file__).parent
 GAUGE = [(0, 0), (0, 1), (0, 2), (2, 1), (2, 2), (4, 2)]
+K = 100
 
 
-def main() -> None:
+def main(folder: Path) -> None:
     rng = np.random.default_rng(2026)
-    nominal = cdpr.Robot.from_file(HERE.parent / "example_6dof.toml")
+    nominal = cdpr.Robot.from_file(cdpr.examples.path("example_6dof.toml"))
     description = nominal.to_dict()
     frame = np.asarray(description["frame_anchors"], float)
     delta = rng.uniform(-0.010, 0.010, frame.shape)
@@ -31,18 +37,19 @@ def main() -> None:
     description["frame_anchors"] = (frame + delta).tolist()
     description["name"] = "example_6dof_as_built (simulated)"
     truth = cdpr.Robot.from_dict(description)
-    k = 60
-    poses = np.column_stack(
-        [rng.uniform(-3.5, 3.5, k), rng.uniform(-2.5, 2.5, k), rng.uniform(0.8, 2.6, k), rng.uniform(-0.2, 0.2, (k, 3))]
-    )
+    low = np.array([-3.0, -2.5, 0.8, -0.3, -0.3, -0.3])
+    high = np.array([3.0, 2.5, 2.5, 0.3, 0.3, 0.3])
+    fixed = [f"frame_anchors[{i}].{'xyz'[a]}" for i, a in GAUGE]
+    poses = plan_poses(nominal, K, region=(low, high), fixed=fixed, seed=2026)
     offsets = rng.uniform(-0.005, 0.005, 8)
-    readings = truth.cable_lengths(poses) + offsets + rng.normal(0.0, 2e-4, (k, 8))
+    readings = truth.cable_lengths(poses) + offsets + rng.normal(0.0, 2e-4, (K, 8))
     header = ",".join(f"cable {i}" for i in range(8))
-    np.savetxt(HERE / "samples.csv", readings, delimiter=",", header=header, comments="", fmt="%.6f")
-    truth.to_file(HERE / "as_built_truth.toml")
-    np.savetxt(HERE / "true_offsets.csv", offsets[None, :], delimiter=",", header=header, comments="", fmt="%.6f")
-    print(f"wrote {k} simulated samples to {HERE / 'samples.csv'}")
+    folder.mkdir(parents=True, exist_ok=True)
+    np.savetxt(folder / "samples.csv", readings, delimiter=",", header=header, comments="", fmt="%.6f")
+    truth.to_file(folder / "as_built_truth.toml")
+    np.savetxt(folder / "true_offsets.csv", offsets[None, :], delimiter=",", header=header, comments="", fmt="%.6f")
+    print(f"wrote {K} simulated samples to {folder / 'samples.csv'}")
 
 
 if __name__ == "__main__":
-    main()
+    main(Path(sys.argv[1]) if len(sys.argv) > 1 else Path.cwd())

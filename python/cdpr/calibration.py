@@ -283,6 +283,25 @@ class Calibration:
         t = np.nan_to_num(np.abs(self.studentized_residuals), nan=0.0)
         return np.flatnonzero(np.any(t > threshold, axis=1))
 
+    def firmware(self, form: str = "M669") -> str:
+        """The fitted frame anchors of a four-cable spatial robot (A, B, C, D = cables 0 to 3)
+        as a Hangprinter firmware line, in mm: RepRapFirmware's ``M669 K6 A… B… C… D…`` (D its
+        z, or x:y:z when D is off the z axis), or Marlin's legacy ``M665 W… E… R… T… Y… U… I…
+        O… P…`` (A_y, A_z, B_x, B_y, B_z, C_x, C_y, C_z, D_z, with A_x = D_x = D_y = 0)."""
+        anchors = np.asarray(self.robot.frame_anchors, dtype=float) * 1e3
+        if anchors.shape != (4, 3):
+            raise InvalidInputError(f"firmware: needs a spatial robot of 4 cables, got anchors of shape {anchors.shape}")
+        a, b, c, d = anchors
+        if form == "M669":
+            top = f"D{d[2]:.2f}" if d[0] == 0.0 and d[1] == 0.0 else f"D{d[0]:.2f}:{d[1]:.2f}:{d[2]:.2f}"
+            return "M669 K6 " + " ".join(f"{name}{p[0]:.2f}:{p[1]:.2f}:{p[2]:.2f}" for name, p in zip("ABC", (a, b, c))) + " " + top
+        if form == "M665":
+            if a[0] != 0.0 or d[0] != 0.0 or d[1] != 0.0:
+                raise InvalidInputError("form: M665 has no A_x, D_x or D_y; fix them at 0 (or use 'M669')")
+            values = (a[1], a[2], b[0], b[1], b[2], c[0], c[1], c[2], d[2])
+            return "M665 " + " ".join(f"{letter}{v:.2f}" for letter, v in zip("WERTYUIOP", values))
+        raise InvalidInputError(f"form: expected 'M669' or 'M665', got {form!r}")
+
     def summary(self, *, unit: str = "mm") -> str:
         """A table of every parameter's nominal value, estimate, change and standard
         deviation, and the residual RMS per cable (lengths in ``unit``: "mm" or "m")."""
@@ -600,23 +619,31 @@ def plan_poses(
         )
         blocks[start : start + len(part)] = part
     scale = float(np.einsum("kip,kip->", blocks, blocks)) / max(p, 1)
-    information = np.eye(p) * (1e-9 * scale + 1e-300)
+    epsilon = 1e-9 * scale + 1e-300
+    inverse = np.eye(p) / epsilon
     identity = np.eye(blocks.shape[1])
+    # inner[k] = B_k A⁻¹ B_kᵀ for every candidate, kept up to date by the Woodbury identity
+    # as each chosen block B_b enters A: O(K·n²·p) a step instead of O(K·n·p²).
+    inner = np.empty((len(pool), blocks.shape[1], blocks.shape[1]))
+    for start in range(0, len(pool), _PLAN_CHUNK):
+        part = blocks[start : start + _PLAN_CHUNK]
+        inner[start : start + len(part)] = np.matmul(part, part.transpose(0, 2, 1)) / epsilon
     chosen: list[int] = []
     available = np.ones(len(pool), dtype=bool)
-    gain = np.empty(len(pool))
     for _ in range(k):
-        inverse = np.linalg.inv(information)
-        # log det(I + B A⁻¹ Bᵀ) for every candidate (the determinant lemma), in chunks.
-        for start in range(0, len(pool), _PLAN_CHUNK):
-            part = blocks[start : start + _PLAN_CHUNK]
-            inner = np.matmul(np.matmul(part, inverse), part.transpose(0, 2, 1)) + identity
-            gain[start : start + len(part)] = np.linalg.slogdet(inner)[1]
+        # log det(I + B A⁻¹ Bᵀ): the gain of each candidate (the determinant lemma).
+        gain = np.linalg.slogdet(inner + identity)[1]
         gain[~available] = -np.inf
         best = int(np.argmax(gain))
         chosen.append(best)
         available[best] = False
-        information = information + blocks[best].T @ blocks[best]
+        block = blocks[best]
+        y = inverse @ block.T
+        s_inverse = np.linalg.inv(identity + block @ y)
+        for start in range(0, len(pool), _PLAN_CHUNK):
+            x = np.matmul(blocks[start : start + _PLAN_CHUNK], y)
+            inner[start : start + len(x)] -= np.matmul(np.matmul(x, s_inverse), x.transpose(0, 2, 1))
+        inverse -= y @ s_inverse @ y.T
     picked = pool[chosen]
     origin = reference_array if reference_array is not None and reference_array.shape == (dof,) else pool.mean(axis=0)
     return np.asarray(picked[_tour(picked, origin)])

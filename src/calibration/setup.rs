@@ -214,8 +214,11 @@ impl Calibrator {
             start.set(cable, slot, *value);
         }
         // FK from the starting robot for the unknown poses.
+        // The FK tolerance is relative to the robot's size, so that a robot in nanometres
+        // starts its poses as well as one in metres.
         let fk_options = FkOptions {
             max_residual: f64::INFINITY,
+            tolerance: FkOptions::default().tolerance * robot_size(robot),
             ..FkOptions::default()
         };
         let guessed_offsets = options
@@ -457,4 +460,19 @@ fn probe_memory(samples: usize, n: usize, dof: usize) -> Result<()> {
     probe
         .try_reserve_exact(bytes)
         .map_err(|_| CdprError::OutOfMemory { what: "calibrate", bytes })
+}
+
+/// The robot's size (m): the largest distance between two frame anchors, or 1 for a robot
+/// whose anchors coincide.
+pub(super) fn robot_size(robot: &Robot) -> f64 {
+    let anchors = robot.frame_anchors();
+    let size = anchors
+        .iter()
+        .flat_map(|a| anchors.iter().map(move |b| (a - b).norm()))
+        .fold(0.0f64, f64::max);
+    if size > 0.0 && size.is_finite() {
+        size
+    } else {
+        1.0
+    }
 }

@@ -85,25 +85,36 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--loss-scale", type=float, help=f"robust loss scale, m ({DEFAULT_LOSS_SCALE:g})")
     p.add_argument("--max-iterations", type=int, default=None, help="iteration bound (the core's default)")
     p.add_argument("--starts", type=int, default=0, help="further seeded random starts (0)")
+    p.add_argument("--units", default="m", choices=("m", "mm"),
+                   help="unit of the readings, --reference and the printed lengths (m)")
+    p.add_argument("--firmware", choices=("M669", "M665"),
+                   help="also print the fitted anchors as a Hangprinter firmware line (4 cables)")
     p.add_argument("--out", metavar="FILE", help="write the calibrated robot to FILE (.toml or .json)")
     p.add_argument("--json", action="store_true", help="print one JSON object")
     p.add_argument("--plot", metavar="FILE", help="draw the residuals and the anchors to FILE (needs cdpr[plot])")
 
 
-def _report(cal: Calibration) -> dict[str, Any]:
+def _report(cal: Calibration, unit: str = "m") -> dict[str, Any]:
+    """The JSON report; lengths in ``unit`` (its "unit" key), cost and objective in unit²."""
+    f = 1e3 if unit == "mm" else 1.0
+
+    def length(name: str, value: float) -> float:
+        return float(value) if name.startswith("gains") else float(value) * f
+
     return {
+        "unit": unit,
         "parameters": [
-            {"name": name, "nominal": float(nominal), "estimate": float(value),
-             "change": float(value - nominal), "std": float(std) if np.isfinite(std) else None}
+            {"name": name, "nominal": length(name, nominal), "estimate": length(name, value),
+             "change": length(name, value - nominal), "std": length(name, std) if np.isfinite(std) else None}
             for name, nominal, value, std in zip(cal.parameters, cal.nominal, cal.values, cal.std)
         ],
-        "rms_per_cable": [float(v) for v in cal.rms_per_cable],
-        "offsets": [float(v) for v in cal.offsets],
+        "rms_per_cable": [float(v) * f for v in cal.rms_per_cable],
+        "offsets": [float(v) * f for v in cal.offsets],
         "gains": [float(v) for v in cal.gains],
-        "cost": cal.cost,
-        "objective": cal.objective,
-        "rms": cal.rms,
-        "sigma": cal.sigma if np.isfinite(cal.sigma) else None,
+        "cost": cal.cost * f * f,
+        "objective": cal.objective * f * f,
+        "rms": cal.rms * f,
+        "sigma": cal.sigma * f if np.isfinite(cal.sigma) else None,
         "converged": cal.converged,
         "iterations": cal.iterations,
         "message": cal.message,
@@ -185,13 +196,17 @@ def run(args: argparse.Namespace) -> int:
     _check_plot(args.plot)
     if args.out is not None and os.path.splitext(args.out)[1].lower() not in (".toml", ".json"):
         raise UsageError(f"--out: '{args.out}': use a .toml or .json file")
-    readings = _read_csv(args.samples, robot.n_cables, "SAMPLES.csv")
+    scale = 1e-3 if args.units == "mm" else 1.0
+    readings = _read_csv(args.samples, robot.n_cables, "SAMPLES.csv") * scale
     poses = None
     if args.poses:
         poses = _read_csv(args.poses, robot.dof, "POSES.csv")
         if poses.shape[0] != readings.shape[0]:
             raise InvalidInputError(f"{args.poses}: {poses.shape[0]} rows, but {args.samples} has {readings.shape[0]}")
-    reference = None if args.reference is None else parse_pose(robot, args.reference, "--reference")
+    reference = None
+    if args.reference is not None:
+        reference = np.array(parse_pose(robot, args.reference, "--reference"), dtype=float)
+        reference[: 2 if robot.motion in ("2T", "1R2T") else 3] *= scale  # its position, not its angles
     cal = calibrate(
         robot,
         readings,
@@ -211,10 +226,16 @@ def run(args: argparse.Namespace) -> int:
     if args.plot:
         plot(cal, args.plot)
         print(f"plot written to {args.plot}", file=sys.stderr)
+    line = cal.firmware(args.firmware) if args.firmware else None
     if args.json:
-        print_json(_report(cal))
+        report = _report(cal, args.units)
+        if line is not None:
+            report["firmware"] = line
+        print_json(report)
     else:
-        print(cal.summary())
+        print(cal.summary(unit="mm" if args.units == "mm" else "m"))
+        if line is not None:
+            print(line)
     return 0 if cal.converged else 1
 
 

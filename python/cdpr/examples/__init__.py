@@ -1,7 +1,8 @@
 """Example files that ship with the package: the robot files of every preset, two robots of
 the project's own (a planar 1R2T and a suspended 3T robot), the design-sweep specs, and the
 seed's robots as WireX (.wcrfx) and CASPR (bodies and cables .xml) files, and the room of the
-interference example (``room.toml`` with the table ``table.stl``).
+interference example (``room.toml`` with the table ``table.stl``), and the simulated samples of
+the calibration example (``calibration_samples.csv``).
 
 ``cdpr.examples.path(name)`` is the file's path; ``cdpr.examples.copy(folder)`` writes them all
 into a folder of your own; ``python -m cdpr.examples [FOLDER]`` lists them (or copies them).
@@ -17,7 +18,7 @@ from typing import List
 from ..errors import InvalidInputError
 
 _HERE = os.path.dirname(os.path.abspath(__file__))
-_EXTENSIONS = (".toml", ".json", ".wcrfx", ".xml", ".stl")
+_EXTENSIONS = (".toml", ".json", ".wcrfx", ".xml", ".stl", ".csv")
 
 __all__ = ["names", "path", "copy"]
 
