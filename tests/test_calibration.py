@@ -602,7 +602,10 @@ def test_leverages_sum_to_the_unknowns_and_match_a_dense_hat_matrix():
     np.testing.assert_allclose(cal.leverage.ravel(), hat, atol=1e-6)
 
 
-@pytest.mark.xfail(strict=True, reason="the studentized rule flags 43 of 50 injected 10 mm errors here (3/50 false alarms); 45 wanted")
+@pytest.mark.xfail(strict=True, reason="39 of 50 injected 10 mm errors flagged (1/50 false alarms): in 11 trials the "
+                   "error hits a reading whose minimal detectable error at 50 % power exceeds 10 mm (its pose absorbs "
+                   "it), so no rule with 5 % false alarms reaches 45 here; test_calibration_hangprinter checks the "
+                   "detectable ones")
 def test_an_injected_reading_error_is_flagged_and_clean_data_are_not():
     rng = np.random.default_rng(11)
     flagged, false_alarms, trials = 0, 0, 50
@@ -890,3 +893,28 @@ def test_too_few_distinct_samples_are_named_as_the_cause():
     fixed = ["frame_anchors[0].x", "frame_anchors[3].x", "frame_anchors[3].y"]
     with pytest.raises(ValueError, match="too few distinct samples: 6 distinct of 12 samples give 6 equations"):
         cdpr.calibrate(nominal, readings, reference=np.zeros(3), free="frame_anchors", fixed=fixed)
+
+
+@pytest.mark.parametrize("scale", [1e-9, 1e-3, 1.0, 1e6])
+def test_calibration_does_not_depend_on_the_unit_of_length(scale):
+    """example_6dof scaled by 1e-9 to 1e6: every pose unknown, anchors and offsets off, exact
+    readings. The truth comes back to the same relative accuracy at every scale (no false
+    "unobservable" from an absolute tolerance)."""
+    rng = np.random.default_rng(5)
+    example = cdpr.Robot.from_file(EXAMPLE)
+    frame = np.asarray(example.frame_anchors)
+    gauge6 = [(0, 0), (0, 1), (0, 2), (2, 1), (2, 2), (4, 2)]
+    true = frame + rng.uniform(-0.01, 0.01, frame.shape)
+    for i, a in gauge6:
+        true[i, a] = frame[i, a]
+    poses = np.column_stack([rng.uniform(-3, 3, 40), rng.uniform(-2, 2, 40), rng.uniform(0.8, 2.5, 40),
+                             rng.uniform(-0.1, 0.1, (40, 3))])
+    offsets = rng.uniform(-0.005, 0.005, 8)
+    platform = np.asarray(example.platform_anchors) * scale
+    nominal = cdpr.Robot("3R3T", frame * scale, platform)
+    truth = cdpr.Robot("3R3T", true * scale, platform)
+    poses[:, :3] *= scale
+    cal = cdpr.calibrate(nominal, truth.cable_lengths(poses) + offsets * scale, fixed=names(gauge6))
+    assert cal.converged
+    error = np.abs(np.asarray(cal.robot.frame_anchors) - true * scale).max() / scale
+    assert error < 1e-6, error

@@ -4,7 +4,7 @@ use nalgebra::Vector3;
 
 use super::geometry::CableParameters;
 use crate::error::{CdprError, Result};
-use crate::model::{FramePulleys, Robot};
+use crate::model::{FramePulleys, PlatformPulleys, Robot};
 
 /// One parameter of a cable.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -176,5 +176,38 @@ pub(super) fn build_robot(robot: &Robot, values: &Values) -> Result<Robot> {
         }
         None => {}
     }
+    Robot::new(spec)
+}
+
+/// The robot of `values` with every length divided by `size` (anchors, pulley radii, the
+/// home's position, the centre of mass; no platform body or cable properties): its forward
+/// kinematics is the real robot's in units of its size, free of tolerances in metres.
+pub(super) fn scaled_robot(robot: &Robot, values: &Values, size: f64) -> Result<Robot> {
+    let mut spec = robot.spec().clone();
+    spec.frame_anchors = values.frame.iter().map(|a| a / size).collect();
+    spec.platform_anchors = values.platform.iter().map(|b| b / size).collect();
+    match &mut spec.frame_pulleys {
+        Some(FramePulleys::Fixed { radius, .. }) | Some(FramePulleys::Swivel { radius, .. }) => {
+            *radius = values.radii.iter().map(|r| r / size).collect();
+        }
+        None => {}
+    }
+    match &mut spec.platform_pulleys {
+        Some(PlatformPulleys::Fixed { radius, .. }) | Some(PlatformPulleys::Swivel { radius, .. }) => {
+            radius.iter_mut().for_each(|r| *r /= size);
+        }
+        None => {}
+    }
+    let coordinates = spec.motion.coordinates();
+    if let Some(home) = &mut spec.home {
+        for (value, &c) in home.iter_mut().zip(coordinates) {
+            if c < 3 {
+                *value /= size;
+            }
+        }
+    }
+    spec.centre_of_mass /= size;
+    spec.platform_body = None;
+    spec.cables = None;
     Robot::new(spec)
 }

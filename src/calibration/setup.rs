@@ -5,7 +5,7 @@ use nalgebra::{DMatrix, Vector3};
 
 use super::geometry::nominal_parameters;
 use super::geometry::uses_pulleys;
-use super::parameters::{build_robot, parse_parameter, parse_parameter_of, Slot, Values};
+use super::parameters::{build_robot, parse_parameter, parse_parameter_of, scaled_robot, Slot, Values};
 use super::{CalibrationOptions, Calibrator, Evaluation, GAIN, NONE, OFFSET, RADIUS, SLOTS};
 use crate::error::{CdprError, Result};
 use crate::kinematics::forward::FkOptions;
@@ -214,11 +214,8 @@ impl Calibrator {
             start.set(cable, slot, *value);
         }
         // FK from the starting robot for the unknown poses.
-        // The FK tolerance is relative to the robot's size, so that a robot in nanometres
-        // starts its poses as well as one in metres.
         let fk_options = FkOptions {
             max_residual: f64::INFINITY,
-            tolerance: FkOptions::default().tolerance * robot_size(robot),
             ..FkOptions::default()
         };
         let guessed_offsets = options
@@ -403,6 +400,12 @@ fn fk_starts(
         }
         None => None,
     };
+    // FK in units of the robot's size, so that a robot in nanometres starts its poses as
+    // well as one in metres.
+    let size = robot_size(&start_robot);
+    let unit_robot = scaled_robot(robot, values, size)?;
+    let mut unit_data = unit_robot.data();
+    let coordinates = robot.motion().coordinates();
     let mut target = vec![0.0; n];
     let mut q = vec![0.0; dof];
     let mut total = 0.0;
@@ -420,10 +423,10 @@ fn fk_starts(
             target[i] = match &reference_lengths {
                 Some(l_ref) => reading + l_ref[i],
                 None => reading - values.offsets[i],
-            };
+            } / size;
         }
-        let report = start_robot
-            .forward_kinematics_mut(&target, model, None, fk_options, &mut data, &mut q)
+        let report = unit_robot
+            .forward_kinematics_mut(&target, model, None, fk_options, &mut unit_data, &mut q)
             .map_err(|e| {
                 CdprError::invalid(
                     "lengths",
@@ -433,11 +436,12 @@ fn fk_starts(
                     ),
                 )
             })?;
-        total += report.residual * report.residual;
-        residuals.push(report.residual);
+        let residual = report.residual * size;
+        total += residual * residual;
+        residuals.push(residual);
         for j in 0..dof {
             if pose_free[k][j] {
-                poses[k * dof + j] = q[j];
+                poses[k * dof + j] = if coordinates[j] < 3 { q[j] * size } else { q[j] };
             }
         }
     }
