@@ -197,6 +197,13 @@ impl Calibrator {
         build_robot(&self.robot, &self.current.values)
     }
 
+    /// The size of the lengths in this problem (m): the largest reading or the robot's size,
+    /// whichever is larger. Rounding levels scale with it, so that they hold in any unit.
+    fn length_scale(&self) -> f64 {
+        let largest = self.readings.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+        largest.max(setup::robot_size(&self.robot))
+    }
+
     fn weighted_cost(&self, evaluation: &Evaluation) -> f64 {
         evaluation
             .residuals

@@ -141,7 +141,7 @@ impl Calibrator {
         }
         let middle = self.samples / 2;
         let median = *self.sample_order.select_nth_unstable_by(middle, f64::total_cmp).1;
-        let scale = self.readings.iter().fold(1.0f64, |m, v| m.max(v.abs()));
+        let scale = self.length_scale();
         let floor = (1e3 * f64::EPSILON * scale).powi(2) * n as f64;
         let threshold = (SUSPICIOUS * median).max(floor);
         // Start offsets: a quarter of the frame's extent along each axis.

@@ -55,7 +55,7 @@ impl Calibrator {
     fn iterate(&mut self, iterations: &mut usize) -> Stop {
         let tol = self.options.tol;
         let rounding = {
-            let scale = self.readings.iter().fold(1.0f64, |m, v| m.max(v.abs()));
+            let scale = self.length_scale();
             let level = 16.0 * f64::EPSILON * scale;
             level * level * self.n_residuals() as f64
         };

@@ -86,7 +86,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--max-iterations", type=int, default=None, help="iteration bound (the core's default)")
     p.add_argument("--starts", type=int, default=0, help="further seeded random starts (0)")
     p.add_argument("--units", default="m", choices=("m", "mm"),
-                   help="unit of the readings, --reference and the printed lengths (m)")
+                   help="unit of the readings, --reference and the JSON's lengths (m); the table is in mm")
     p.add_argument("--firmware", choices=("M669", "M665"),
                    help="also print the fitted anchors as a Hangprinter firmware line (4 cables)")
     p.add_argument("--out", metavar="FILE", help="write the calibrated robot to FILE (.toml or .json)")
@@ -233,7 +233,7 @@ def run(args: argparse.Namespace) -> int:
             report["firmware"] = line
         print_json(report)
     else:
-        print(cal.summary(unit="mm" if args.units == "mm" else "m"))
+        print(cal.summary())
         if line is not None:
             print(line)
     return 0 if cal.converged else 1
