@@ -917,4 +917,4 @@ def test_calibration_does_not_depend_on_the_unit_of_length(scale):
     cal = cdpr.calibrate(nominal, truth.cable_lengths(poses) + offsets * scale, fixed=names(gauge6))
     assert cal.converged
     error = np.abs(np.asarray(cal.robot.frame_anchors) - true * scale).max() / scale
-    assert error < 1e-6, error
+    assert error < 1e-9, error
