@@ -176,7 +176,9 @@ fn too_few_distinct(calibrator: &Calibrator) -> Option<String> {
         }
     }
     (equations < p).then(|| {
-        let per = n.saturating_sub(calibrator.pose_dim.iter().copied().max().unwrap_or(0)).max(1);
+        let per = n
+            .saturating_sub(calibrator.pose_dim.iter().copied().max().unwrap_or(0))
+            .max(1);
         format!(
             "too few distinct samples: {} distinct of {} samples give {equations} equations beyond their \
              unknown pose coordinates, fewer than the {p} free parameters; measure at least {} more \

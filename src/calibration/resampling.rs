@@ -80,9 +80,15 @@ pub fn replicates(
     let fits: Vec<Option<Vec<f64>>> = sets
         .par_iter()
         .map(|set| {
-            let sub_lengths: Vec<f64> = set.iter().flat_map(|&k| lengths[k * n..(k + 1) * n].iter().copied()).collect();
-            let sub_poses: Option<Vec<f64>> =
-                poses.map(|q| set.iter().flat_map(|&k| q[k * dof..(k + 1) * dof].iter().copied()).collect());
+            let sub_lengths: Vec<f64> = set
+                .iter()
+                .flat_map(|&k| lengths[k * n..(k + 1) * n].iter().copied())
+                .collect();
+            let sub_poses: Option<Vec<f64>> = poses.map(|q| {
+                set.iter()
+                    .flat_map(|&k| q[k * dof..(k + 1) * dof].iter().copied())
+                    .collect()
+            });
             match one(robot, &sub_lengths, sub_poses.as_deref(), reference, start.clone()) {
                 Ok((calibrator, report)) if report.converged => Some(calibrator.values()),
                 _ => None,

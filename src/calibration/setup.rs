@@ -461,9 +461,10 @@ fn probe_memory(samples: usize, n: usize, dof: usize) -> Result<()> {
     let per_sample = 8 * (3 * (dof + n * (8 + SLOTS)) + 56 + n);
     let bytes = samples.saturating_mul(per_sample);
     let mut probe: Vec<u8> = Vec::new();
-    probe
-        .try_reserve_exact(bytes)
-        .map_err(|_| CdprError::OutOfMemory { what: "calibrate", bytes })
+    probe.try_reserve_exact(bytes).map_err(|_| CdprError::OutOfMemory {
+        what: "calibrate",
+        bytes,
+    })
 }
 
 /// The robot's size (m): the largest distance between two frame anchors, or 1 for a robot
