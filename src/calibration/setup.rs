@@ -400,12 +400,15 @@ fn fk_starts(
         }
         None => None,
     };
-    // FK in units of the robot's size, so that a robot in nanometres starts its poses as
-    // well as one in metres.
+    // A start whose FK residual stays far above the rounding level of the robot's size (FK's
+    // tolerances are in metres: a robot in nanometres) is redone in units of its size, and
+    // kept when that halves the residual.
     let size = robot_size(&start_robot);
     let unit_robot = scaled_robot(robot, values, size)?;
     let mut unit_data = unit_robot.data();
     let coordinates = robot.motion().coordinates();
+    let mut unit_target = vec![0.0; n];
+    let mut unit_q = vec![0.0; dof];
     let mut target = vec![0.0; n];
     let mut q = vec![0.0; dof];
     let mut total = 0.0;
@@ -423,25 +426,47 @@ fn fk_starts(
             target[i] = match &reference_lengths {
                 Some(l_ref) => reading + l_ref[i],
                 None => reading - values.offsets[i],
-            } / size;
+            };
         }
-        let report = unit_robot
-            .forward_kinematics_mut(&target, model, None, fk_options, &mut unit_data, &mut q)
-            .map_err(|e| {
-                CdprError::invalid(
-                    "lengths",
-                    format!(
-                        "sample {k}: no starting pose from the nominal robot ({e}); give its pose, \
-                         offsets in guess, or a reference"
-                    ),
-                )
-            })?;
-        let residual = report.residual * size;
+        let no_start = |e: CdprError| {
+            CdprError::invalid(
+                "lengths",
+                format!(
+                    "sample {k}: no starting pose from the nominal robot ({e}); give its pose, \
+                     offsets in guess, or a reference"
+                ),
+            )
+        };
+        let mut residual = start_robot
+            .forward_kinematics_mut(&target, model, None, fk_options, &mut data, &mut q)
+            .map_err(no_start)?
+            .residual;
+        if residual > UNIT_START * size {
+            target
+                .iter()
+                .zip(unit_target.iter_mut())
+                .for_each(|(t, u)| *u = t / size);
+            let unit = unit_robot
+                .forward_kinematics_mut(&unit_target, model, None, fk_options, &mut unit_data, &mut unit_q)
+                .map_err(no_start)?;
+            // Only a clear improvement replaces the start (both reach the same least-squares
+            // pose where FK's tolerances are not the limit).
+            if unit.residual * size < 0.5 * residual {
+                residual = unit.residual * size;
+                for j in 0..dof {
+                    q[j] = if coordinates[j] < 3 {
+                        unit_q[j] * size
+                    } else {
+                        unit_q[j]
+                    };
+                }
+            }
+        }
         total += residual * residual;
         residuals.push(residual);
         for j in 0..dof {
             if pose_free[k][j] {
-                poses[k * dof + j] = if coordinates[j] < 3 { q[j] * size } else { q[j] };
+                poses[k * dof + j] = q[j];
             }
         }
     }
@@ -453,6 +478,10 @@ fn fk_starts(
     };
     Ok((total, median))
 }
+
+/// FK residual, relative to the robot's size, above which a pose start is redone in units of
+/// the robot's size (far above the rounding level, far below a real misfit).
+const UNIT_START: f64 = 1e-9;
 
 /// Fails with `OutOfMemory` unless the address space for the calibrator's per-sample buffers
 /// (two evaluations and a copy of each, the pose blocks, the readings) can be reserved now, so
