@@ -918,3 +918,26 @@ def test_calibration_does_not_depend_on_the_unit_of_length(scale):
     assert cal.converged
     error = np.abs(np.asarray(cal.robot.frame_anchors) - true * scale).max() / scale
     assert error < 1e-9, error
+
+
+def test_the_guides_showcase_improves_the_geometry_against_the_truth(tmp_path, monkeypatch):
+    """The guide's calibration block, run as written: the calibrated anchors are closer to the
+    simulated truth than the drawing, and the 95 % intervals hold the true values."""
+    import re
+
+    guide = (Path(__file__).parent.parent / "docs" / "guide.md").read_text()
+    block = next(b for b in re.findall(r"^```python\n(.*?)^```", guide, re.S | re.M) if "plan_poses(robot, 100" in b)
+    assert block.lstrip().startswith("import numpy as np\n\nimport cdpr")
+    monkeypatch.chdir(tmp_path)
+    namespace: dict = {}
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        exec(compile(block, "guide.md calibration block", "exec"), namespace)
+    robot, cal = namespace["robot"], namespace["cal"]
+    assert np.all(robot.wrench_feasible(namespace["poses"]))
+    error = namespace["anchor_error"]
+    assert error(cal.robot) < 0.7 * error(robot)
+    true_values, interval = namespace["true_values"], namespace["interval"]
+    assert np.mean((interval[:, 0] <= true_values) & (true_values <= interval[:, 1])) >= 0.9
+    assert "nominal 2.63 mm rms, calibrated 1.46 mm rms" in guide
+    assert f"nominal {error(robot):.2f} mm rms, calibrated {error(cal.robot):.2f} mm rms" in guide
