@@ -27,18 +27,44 @@ PRELUDE = textwrap.dedent('''
             assert str(exc), type(exc)
             return exc
         raise AssertionError(f"no exception: {result!r}"[:300])
+
+    def fill_memory():
+        """Ballast that leaves about 2 MB under the RLIMIT_AS: less than any batch result."""
+        ballast = []
+        for size in (16 * 2**20, 2**20):
+            try:
+                while True:
+                    ballast.append(bytearray(size))
+            except MemoryError:
+                pass
+        del ballast[-2:]
+        return ballast
 ''')
 
 
-def child(code, *, memory_mb=None, timeout=240):
-    """Runs `code` in a child Python; fails on a signal, a panic, a hang or a failed assert."""
+#: A child that ignores warnings.
+QUIET = """
+import warnings
+warnings.simplefilter("ignore")
+"""
+#: A child's control loop `loop` of the example robot at home `q`, with the lengths `l` there.
+LOOP_AT_HOME = """
+r = presets.example_6dof()
+q = np.array(r.home); l = r.cable_lengths(q)
+loop = r.control_loop(start=q, cable="rigid")
+"""
+
+
+def child(code, *, memory_mb=None, timeout=240, setup=""):
+    """Runs `setup` then `code` in a child Python; fails on a signal, a panic, a hang or a failed
+    assert."""
     def limit():
         if memory_mb is not None:
             size = memory_mb * 2**20
             resource.setrlimit(resource.RLIMIT_AS, (size, size))
 
     env = dict(os.environ, RAYON_NUM_THREADS="2")
-    proc = subprocess.run([sys.executable, "-c", PRELUDE + textwrap.dedent(code) + "\nprint('DONE')"],
+    proc = subprocess.run([sys.executable, "-c", PRELUDE + setup + textwrap.dedent(code) + "\nprint('DONE')"],
                           capture_output=True, text=True, timeout=timeout, preexec_fn=limit, env=env, cwd=ROOT)
     assert proc.returncode >= 0, f"killed by signal {-proc.returncode}\n{proc.stderr[-2000:]}"
     assert "PanicException" not in proc.stderr and "panicked" not in proc.stderr, proc.stderr[-2000:]
@@ -153,11 +179,6 @@ def test_counts_beyond_their_bounds_are_value_errors():
 
 def test_loop_state_arrays_changed_by_the_user_do_not_break_the_next_step():
     child('''
-        import warnings
-        warnings.simplefilter("ignore")
-        r = presets.example_6dof()
-        q = np.array(r.home); l = r.cable_lengths(q)
-        loop = r.control_loop(start=q, cable="rigid")
         state = loop.step(l, q)
         expected = {k: np.array(getattr(state, k)) for k in ("pose", "tensions", "lengths", "angles")}
         mutations = [
@@ -180,14 +201,11 @@ def test_loop_state_arrays_changed_by_the_user_do_not_break_the_next_step():
                     got = getattr(state, k)
                     assert got.dtype == np.float64 and got.shape == v.shape, (k, got.dtype, got.shape)
                     np.testing.assert_allclose(got, v, atol=1e-9, equal_nan=True)
-    ''')
+    ''', setup=QUIET + LOOP_AT_HOME)
 
 
 def test_reading_the_loop_during_a_step_is_a_value_or_a_runtime_error():
     child('''
-        r = presets.example_6dof()
-        q = np.array(r.home); l = r.cable_lengths(q)
-        loop = r.control_loop(start=q, cable="rigid")
         state = loop.step(l, q)
         seen = []
 
@@ -226,16 +244,11 @@ def test_reading_the_loop_during_a_step_is_a_value_or_a_runtime_error():
         for t in threads:
             t.join()
         assert not errors, errors
-    ''')
+    ''', setup=LOOP_AT_HOME)
 
 
 def test_arrays_changed_by_a_later_argument_are_rejected_not_read():
     child('''
-        import warnings
-        warnings.simplefilter("ignore")
-        r = presets.example_6dof()
-        q = np.array(r.home); l = r.cable_lengths(q)
-        loop = r.control_loop(start=q, cable="rigid")
         measured = l.copy()
         class Shrink:
             def __array__(self, dtype=None, copy=None):
@@ -255,7 +268,7 @@ def test_arrays_changed_by_a_later_argument_are_rejected_not_read():
         except ValueError:
             pass
         assert loop.step(l, q).converged
-    ''')
+    ''', setup=QUIET + LOOP_AT_HOME)
 
 
 # -- files and the command line -----------------------------------------------------------------
@@ -417,16 +430,45 @@ def test_batch_results_that_do_not_fit_are_memory_errors():
         r.clearance(small); r.interference_free(small); r.wrench_feasible(small)  # the thread pool
         poses = np.zeros((30_000_000, 2))
         poses[:, 1] = 0.3
-        ballast = []
-        for size in (16 * 2**20, 2**20):
-            try:
-                while True:
-                    ballast.append(bytearray(size))
-            except MemoryError:
-                pass
-        del ballast[-2:]  # 2 MB to run the calls in, less than any of their results
+        ballast = fill_memory()
         for call in (r.clearance, r.interference_free, r.wrench_feasible, r._wrench_feasibility, r.cable_lengths):
             exc = expect(MemoryError, call, poses)
             assert "PyObject pointer is null" not in str(exc)
         del ballast
+    ''', memory_mb=1024, timeout=120)
+
+
+def test_simulation_tension_and_path_results_that_do_not_fit_are_memory_errors():
+    child('''
+        r = presets.seed_planar()
+        count = 10_000_000
+        time = np.arange(count) * 1e-3
+        tensions = np.full((count, 2), 1.0)
+        poses = np.zeros((count, 2))
+        poses[:, 1] = 0.3
+        s = np.linspace(0.0, 1.0, count)
+        path = cdpr.plan(r, [[0.0, 0.2], [0.0, 0.4]], grid=50).path
+        calls = ((r.simulate, (r.home, np.zeros(2), time, tensions)), (r.tensions, (poses,)), (path.evaluate, (s,)))
+        for call, args in calls:  # each works on a few samples (and the thread pool exists)
+            call(*(a[:3] if isinstance(a, np.ndarray) and len(a) == count else a for a in args))
+        ballast = fill_memory()
+        for call, args in calls:
+            expect(MemoryError, call, *args)
+        del ballast
+        assert r.simulate(r.home, np.zeros(2), time[:5], tensions[:5]).poses.shape == (5, 2)
+    ''', memory_mb=1024, timeout=120)
+
+
+def test_a_closed_loop_whose_record_does_not_fit_is_a_memory_error():
+    child('''
+        class Hold:
+            mode = "tension"
+            def step(self, measurement, reference, dt):
+                return np.full(2, 1.0)
+        r = presets.seed_planar()
+        # 999 s at 10 kHz: 10^7 control instants, about 1.5 GB of record, under a 1 GB limit.
+        reference = cdpr.trajectory.circle(r.home, 0.02, duration=999.0, rate=1.0)
+        expect(MemoryError, cdpr.simulate_loop, cdpr.Plant(r), Hold(), reference, control_rate=1e4, plant_rate=1e4)
+        short = cdpr.trajectory.circle(r.home, 0.02, duration=0.1, rate=1000.0)
+        assert cdpr.simulate_loop(cdpr.Plant(r), Hold(), short).samples == 101
     ''', memory_mb=1024, timeout=120)

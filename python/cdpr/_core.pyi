@@ -9,73 +9,72 @@ import numpy.typing as npt
 
 __all__ = [
     "__version__",
-    "MAX_CABLES",
-    "_BENCH_MAX_SAMPLES",
-    "_EXAMPLE_6DOF_BOUNDS_ACTIVE",
-    "Motion",
-    "MOTIONS",
-    "METHODS",
-    "FEASIBILITY",
-    "PRESETS",
-    "DESIGNS",
-    "GRAVITY",
-    "ROUNDING",
-    "MODELS",
+    "Box",
     "CABLES",
-    "LOSSES",
-    "FK_DEFAULTS",
+    "Cables",
     "CALIBRATION_DEFAULTS",
     "CALIBRATION_GROUPS",
-    "Robot",
-    "FixedPulleys",
-    "SwivelPulleys",
-    "Cables",
-    "UnstrainedResult",
-    "EquilibriumResult",
-    "IKResult",
-    "FKResult",
-    "TensionResult",
-    "SimulationResult",
-    "ControlLoop",
-    "LoopState",
-    "Command",
-    "Measurement",
-    "Reference",
-    "Winches",
-    "Encoders",
-    "TensionSensors",
-    "PlantState",
-    "Plant",
     "ClosedLoopResult",
-    "simulate_loop",
+    "Command",
     "ComputedTorque",
-    "JointPID",
-    "Impedance",
-    "WrenchProjection",
-    "project_wrench",
-    "_time_controller_step",
-    "distribute_tensions",
-    "_time_rust",
-    "_preset",
-    "Trajectory",
-    "TrackingResult",
-    "ErrorMap",
-    "WorkspaceGrid",
-    "Box",
-    "Sphere",
-    "Cylinder",
-    "Mesh",
+    "ControlLoop",
     "ConvexHull",
+    "Cylinder",
+    "DESIGNS",
+    "distribute_tensions",
+    "Encoders",
+    "EquilibriumResult",
+    "ErrorMap",
+    "FEASIBILITY",
+    "FixedPulleys",
+    "FK_DEFAULTS",
+    "FKResult",
+    "GRAVITY",
+    "IKResult",
+    "Impedance",
     "InterferenceResult",
+    "JointPID",
+    "LoopState",
+    "LOSSES",
+    "MAX_CABLES",
+    "Measurement",
+    "Mesh",
+    "METHODS",
+    "MODELS",
+    "Motion",
+    "MOTIONS",
     "PathInterference",
-    "read_obstacles",
-    "_calibrate",
-    "_calibration_information",
-    "_calibration_defaults",
     "plan",
     "Plan",
-    "PlanPath",
     "PlannedTrajectory",
+    "PlanPath",
+    "Plant",
+    "PlantState",
+    "PRESETS",
+    "project_wrench",
+    "read_obstacles",
+    "Reference",
+    "Robot",
+    "ROUNDING",
+    "simulate_loop",
+    "SimulationResult",
+    "Sphere",
+    "SwivelPulleys",
+    "TensionResult",
+    "TensionSensors",
+    "TrackingResult",
+    "Trajectory",
+    "UnstrainedResult",
+    "Winches",
+    "WorkspaceGrid",
+    "WrenchProjection",
+    "_BENCH_MAX_SAMPLES",
+    "_calibrate",
+    "_calibration_information",
+    "_EXAMPLE_6DOF_BOUNDS_ACTIVE",
+    "_preset",
+    "_time_controller_step",
+    "_time_rust",
 ]
 
 __version__: str
@@ -104,7 +103,8 @@ MODELS: Tuple[str, ...]
 CABLES: Tuple[str, ...]
 #: Names of the calibration losses (``loss=``).
 LOSSES: Tuple[str, ...]
-#: Forward kinematics' defaults: ``tol``, ``max_iterations`` and ``max_residual`` (m).
+#: Forward kinematics' defaults: ``tol`` (relative to ``Robot.length_scale``), ``max_iterations``
+#: and ``max_residual`` (m; a robot smaller than 1 m uses 1e-3·``length_scale``).
 FK_DEFAULTS: dict[str, Any]
 #: Calibration's defaults: ``model``, ``free`` (groups), ``loss``, ``loss_scale`` (m),
 #: ``max_iterations`` and ``tol``.
@@ -352,12 +352,19 @@ class Cables:
     @property
     def damping(self) -> Union[float, _F64]:
         """Cable damping η in N·s (default 0): the elastic plant's spring–damper."""
+    @property
+    def layer(self) -> Union[float, _F64]:
+        """A planar robot's out-of-plane layer of each cable in m (default 0): the z at which
+        the cable's span runs in the cable–cable interference check, so that crossed cables in
+        different layers pass each other (in one plane, crossed cables always meet). Nonzero
+        only for a planar robot."""
     def __new__(
         cls,
         axial_stiffness: Optional[_ArrayLike] = None,
         linear_mass: Optional[_ArrayLike] = None,
         diameter: Optional[_ArrayLike] = None,
         damping: Optional[_ArrayLike] = None,
+        layer: Optional[_ArrayLike] = None,
     ) -> Cables: ...
 
 @final
@@ -506,6 +513,11 @@ class Robot:
     @property
     def is_planar(self) -> bool: ...
     @property
+    def length_scale(self) -> float:
+        """The robot's length scale L in m: the diagonal of the box that holds the frame
+        anchors (or the platform anchors, when larger). Forward kinematics' ``tol`` is relative
+        to it, and its default ``max_residual`` is 1e-3·min(L, 1 m)."""
+    @property
     def has_pulleys(self) -> bool: ...
     @property
     def frame_anchors(self) -> _F64: ...
@@ -567,9 +579,11 @@ class Robot:
         in the box that holds the spheres of radius l_i + |b_i| about the a_i. A batch of
         lengths (N, n) is solved in parallel (``guess`` then (N, dof)).
 
-        ``tol`` (default 1e-12), ``max_iterations`` (default 100) and ``max_residual``
-        (metres, default 1e-3: a 1 mm misfit, what mm-level length sensors allow) default to
-        the core's ``FkOptions``. ``converged`` is True only when the solver met its stopping
+        ``tol`` (default 1e-12, relative to the robot's ``length_scale`` L: the solver stops
+        when the residual is ≤ tol·L or the step, positions in units of L, is ≤ tol·(1 + |q̂|)),
+        ``max_iterations`` (default 100) and ``max_residual`` (metres, default 1e-3: a 1 mm
+        misfit, what mm-level length sensors allow; 1e-3·L for a robot smaller than 1 m) default
+        to the core's ``FkOptions``, so that a robot solves alike in any unit. ``converged`` is True only when the solver met its stopping
         test *and* ``residual`` ≤ ``max_residual``; pass ``max_residual=inf`` to accept any
         least-squares fit. ``out``: a float64 (dof,) array for the pose (single solve).
 
@@ -892,10 +906,6 @@ def _calibrate(
     """Self-calibration in the core (GIL released) from the nominal start and ``starts``
     seeded random starts, with jackknife or ``bootstrap`` replicates fitted in parallel;
     ``cdpr.calibrate`` wraps the result. None: the core's default."""
-
-def _calibration_defaults() -> dict[str, Any]:
-    """The calibration defaults (tol, max_iterations, loss, loss_scale, free) and the names of
-    the losses and groups, as the core holds them."""
 
 def _calibration_information(
     robot: Robot,
@@ -1435,7 +1445,8 @@ class Plant:
         """Puts the platform at ``pose`` moving at ``velocity`` (default 0); time 0, noise
         re-seeded. Elastic cables are taut at the static tensions of the robot's tension
         distribution (method "exact"; an infeasible pose raises): L0 = ``unstrained_lengths``,
-        the winches at α = −(l − l_home)/r and L0,0 = L0 + r·α; given ``angles`` move the winches
+        the winches at α = −(L0 − L0_home)/r (L0_home: those lengths at home) so L0,0 = L0 + r·α =
+        L0_home for any reset pose; given ``angles`` move the winches
         from there. Rigid cables: α = (L0,0 − l)/r, L0,0 = l_home, or l + r·angles. Elastic: also
         computes the largest stable RK4 step (``stable_step``) and raises ``InvalidInputError``
         for a plant step beyond it."""
@@ -1608,10 +1619,10 @@ class ComputedTorque:
         kp: _ArrayLike,
         kd: _ArrayLike,
         *,
-        method: str = "exact",
-        model: str = "point",
         drive: str = "tension",
         winches: Optional[Winches] = None,
+        method: str = "exact",
+        model: str = "point",
         cable: str = "rigid",
         home: Optional[_ArrayLike] = None,
         max_fk_misses: Optional[int] = None,
@@ -1711,7 +1722,8 @@ class JointPID:
 class Impedance:
     """Task-space impedance: w = required_wrench(q̂, q̇̂, q̈_ref) + K·(q_ref − q̂) + D·(q̇_ref − q̇̂),
     with the exact tensions nearest ``pretension`` (the internal-force level, from the null space
-    of the structure matrix); realised at the estimate, so the platform's stiffness is K.
+    of the structure matrix); realised at the estimate, so the platform's stiffness is K (rigid
+    cables; elastic cables: K in series with theirs, docs/closed_loop.md).
     ``stiffness`` and ``damping``: a scalar, a diagonal (dof,) or a (dof, dof) matrix."""
 
     def __new__(

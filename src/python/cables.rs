@@ -7,10 +7,14 @@ use pyo3::prelude::*;
 use super::args::{floats, matrix, optional_vector, points_array, shape_text, slice, vector, Floats};
 use super::args::{parse_cable, parse_model};
 use super::names::parse_method;
+use super::results::result_repr;
 use super::robot::PyRobot;
 use super::{to_py_err, InvalidInputError};
 /// What `__reduce__` returns: the class and its arguments.
-type Reduced<'py> = (Bound<'py, PyAny>, (Py<PyAny>, Py<PyAny>, Py<PyAny>, Py<PyAny>));
+type Reduced<'py> = (
+    Bound<'py, PyAny>,
+    (Py<PyAny>, Py<PyAny>, Py<PyAny>, Py<PyAny>, Py<PyAny>),
+);
 
 use crate::cables::{CableKind, CableWorkspace, Cables, EquilibriumOptions};
 use crate::model::Robot;
@@ -29,6 +33,28 @@ fn scalar_or_list(argument: &str, obj: &Bound<'_, PyAny>) -> PyResult<(Vec<f64>,
     }
 }
 
+/// An optional scalar-or-list argument (`default` when None), each entry checked by `ok`
+/// (`rule` says what it must be).
+fn checked_values(
+    argument: &str,
+    obj: Option<&Bound<'_, PyAny>>,
+    default: f64,
+    ok: fn(f64) -> bool,
+    rule: &str,
+) -> PyResult<(Vec<f64>, bool)> {
+    let (values, scalar) = match obj.filter(|m| !m.is_none()) {
+        Some(m) => scalar_or_list(argument, m)?,
+        None => (vec![default], true),
+    };
+    match values.iter().position(|v| !ok(*v)) {
+        Some(i) => Err(InvalidInputError::new_err(format!(
+            "{argument}: must be {rule}, got {} at entry {i}",
+            values[i]
+        ))),
+        None => Ok((values, scalar)),
+    }
+}
+
 /// Cable properties: axial stiffness EA (N; inf for inextensible) and linear mass ρ (kg/m),
 /// each a number for all cables or one per cable.
 #[pyclass(module = "cdpr", name = "Cables", frozen)]
@@ -38,10 +64,12 @@ pub struct PyCables {
     linear_mass: Vec<f64>,
     diameter: Vec<f64>,
     damping: Vec<f64>,
+    layer: Vec<f64>,
     scalar_ea: bool,
     scalar_rho: bool,
     scalar_diameter: bool,
     scalar_damping: bool,
+    scalar_layer: bool,
 }
 
 impl PyCables {
@@ -63,6 +91,7 @@ impl PyCables {
             axial_stiffness: spread("axial_stiffness", &self.axial_stiffness, self.scalar_ea)?,
             linear_mass: spread("linear_mass", &self.linear_mass, self.scalar_rho)?,
             diameter: spread("diameter", &self.diameter, self.scalar_diameter)?,
+            layer: spread("layer", &self.layer, self.scalar_layer)?,
             damping: spread("damping", &self.damping, self.scalar_damping)?,
         })
     }
@@ -73,10 +102,12 @@ impl PyCables {
             linear_mass: cables.linear_mass.clone(),
             diameter: cables.diameter.clone(),
             damping: cables.damping.clone(),
+            layer: cables.layer.clone(),
             scalar_ea: false,
             scalar_rho: false,
             scalar_diameter: false,
             scalar_damping: false,
+            scalar_layer: false,
         }
     }
 }
@@ -84,83 +115,38 @@ impl PyCables {
 #[pymethods]
 impl PyCables {
     #[new]
-    #[pyo3(signature = (axial_stiffness=None, linear_mass=None, diameter=None, damping=None))]
+    #[pyo3(signature = (axial_stiffness=None, linear_mass=None, diameter=None, damping=None, layer=None))]
     fn new(
         axial_stiffness: Option<&Bound<'_, PyAny>>,
         linear_mass: Option<&Bound<'_, PyAny>>,
         diameter: Option<&Bound<'_, PyAny>>,
         damping: Option<&Bound<'_, PyAny>>,
+        layer: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<Self> {
-        let (eta, scalar_damping) = match damping.filter(|m| !m.is_none()) {
-            Some(m) => scalar_or_list("damping", m)?,
-            None => (vec![0.0], true),
-        };
-        if let Some(i) = eta.iter().position(|v| !(v.is_finite() && *v >= 0.0)) {
-            return Err(InvalidInputError::new_err(format!(
-                "damping: must be finite and ≥ 0 (N·s), got {} at entry {i}",
-                eta[i]
-            )));
-        }
-        let (ea, scalar_ea) = match axial_stiffness.filter(|m| !m.is_none()) {
-            Some(m) => scalar_or_list("axial_stiffness", m)?,
-            None => (vec![f64::INFINITY], true),
-        };
-        let (d, scalar_diameter) = match diameter.filter(|m| !m.is_none()) {
-            Some(m) => scalar_or_list("diameter", m)?,
-            None => (vec![0.0], true),
-        };
-        if let Some(i) = d.iter().position(|v| !(v.is_finite() && *v >= 0.0)) {
-            return Err(InvalidInputError::new_err(format!(
-                "diameter: must be finite and ≥ 0 (m), got {} at entry {i}",
-                d[i]
-            )));
-        }
-        let (rho, scalar_rho) = match linear_mass.filter(|m| !m.is_none()) {
-            Some(m) => scalar_or_list("linear_mass", m)?,
-            None => (vec![0.0], true),
-        };
-        if let Some(i) = ea.iter().position(|v| v.is_nan() || *v <= 0.0) {
-            return Err(InvalidInputError::new_err(format!(
-                "axial_stiffness: must be > 0 (newtons; inf for an inextensible cable), got {} at entry {i}",
-                ea[i]
-            )));
-        }
-        if let Some(i) = rho.iter().position(|v| !(v.is_finite() && *v >= 0.0)) {
-            return Err(InvalidInputError::new_err(format!(
-                "linear_mass: must be finite and ≥ 0 (kg/m), got {} at entry {i}",
-                rho[i]
-            )));
-        }
+        let non_negative = |v: f64| v.is_finite() && v >= 0.0;
+        let (eta, scalar_damping) = checked_values("damping", damping, 0.0, non_negative, "finite and ≥ 0 (N·s)")?;
+        let (ea, scalar_ea) = checked_values(
+            "axial_stiffness",
+            axial_stiffness,
+            f64::INFINITY,
+            |v| v > 0.0,
+            "> 0 (newtons; inf for an inextensible cable)",
+        )?;
+        let (d, scalar_diameter) = checked_values("diameter", diameter, 0.0, non_negative, "finite and ≥ 0 (m)")?;
+        let (rho, scalar_rho) = checked_values("linear_mass", linear_mass, 0.0, non_negative, "finite and ≥ 0 (kg/m)")?;
+        let (z, scalar_layer) = checked_values("layer", layer, 0.0, f64::is_finite, "finite (m)")?;
         Ok(PyCables {
             axial_stiffness: ea,
             linear_mass: rho,
             diameter: d,
             damping: eta,
+            layer: z,
             scalar_ea,
             scalar_rho,
             scalar_diameter,
             scalar_damping,
+            scalar_layer,
         })
-    }
-    /// EA in newtons: a float (given as one) or an (n,) array.
-    #[getter]
-    fn axial_stiffness(&self, py: Python<'_>) -> PyResult<Py<PyAny>> {
-        values(py, &self.axial_stiffness, self.scalar_ea)
-    }
-    /// ρ in kg/m: a float (given as one) or an (n,) array.
-    #[getter]
-    fn linear_mass(&self, py: Python<'_>) -> PyResult<Py<PyAny>> {
-        values(py, &self.linear_mass, self.scalar_rho)
-    }
-    /// Cable diameter in m (interference only): a float (given as one) or an (n,) array.
-    #[getter]
-    fn diameter(&self, py: Python<'_>) -> PyResult<Py<PyAny>> {
-        values(py, &self.diameter, self.scalar_diameter)
-    }
-    /// Damping η in N·s (the elastic plant's): a float (given as one) or an (n,) array.
-    #[getter]
-    fn damping(&self, py: Python<'_>) -> PyResult<Py<PyAny>> {
-        values(py, &self.damping, self.scalar_damping)
     }
     fn __eq__(&self, other: &Bound<'_, PyAny>) -> bool {
         match other.cast::<PyCables>() {
@@ -174,6 +160,8 @@ impl PyCables {
                     && self.scalar_diameter == o.scalar_diameter
                     && self.damping == o.damping
                     && self.scalar_damping == o.scalar_damping
+                    && self.layer == o.layer
+                    && self.scalar_layer == o.scalar_layer
             }
             Err(_) => false,
         }
@@ -186,18 +174,19 @@ impl PyCables {
                 format!("{v:?}")
             }
         };
-        let diameter = if self.scalar_diameter && self.diameter[0] == 0.0 {
-            String::new()
-        } else {
-            format!(", diameter={}", show(&self.diameter, self.scalar_diameter))
+        // Keyword arguments left at their default (a scalar 0) are not shown.
+        let optional = |name: &str, v: &[f64], scalar: bool| {
+            if scalar && v[0] == 0.0 {
+                String::new()
+            } else {
+                format!(", {name}={}", show(v, scalar))
+            }
         };
-        let damping = if self.scalar_damping && self.damping[0] == 0.0 {
-            String::new()
-        } else {
-            format!(", damping={}", show(&self.damping, self.scalar_damping))
-        };
+        let diameter = optional("diameter", &self.diameter, self.scalar_diameter);
+        let damping = optional("damping", &self.damping, self.scalar_damping);
+        let layer = optional("layer", &self.layer, self.scalar_layer);
         format!(
-            "Cables(axial_stiffness={}, linear_mass={}{diameter}{damping})",
+            "Cables(axial_stiffness={}, linear_mass={}{diameter}{damping}{layer})",
             show(&self.axial_stiffness, self.scalar_ea),
             show(&self.linear_mass, self.scalar_rho)
         )
@@ -211,6 +200,7 @@ impl PyCables {
                 s.linear_mass(py)?,
                 s.diameter(py)?,
                 s.damping(py)?,
+                s.layer(py)?,
             ),
         ))
     }
@@ -237,6 +227,34 @@ fn values(py: Python<'_>, v: &[f64], scalar: bool) -> PyResult<Py<PyAny>> {
     })
 }
 
+/// `Cables`' getters: each property a float (given as one, its `scalar` flag set) or an (n,)
+/// array.
+macro_rules! property_getters {
+    ($($(#[$doc:meta])* $name:ident if $scalar:ident),* $(,)?) => {
+        #[pymethods]
+        impl PyCables {
+            $($(#[$doc])*
+            #[getter]
+            fn $name(&self, py: Python<'_>) -> PyResult<Py<PyAny>> {
+                values(py, &self.$name, self.$scalar)
+            })*
+        }
+    };
+}
+
+property_getters! {
+    /// EA in newtons.
+    axial_stiffness if scalar_ea,
+    /// ρ in kg/m.
+    linear_mass if scalar_rho,
+    /// Cable diameter in m (interference only).
+    diameter if scalar_diameter,
+    /// Damping η in N·s (the elastic plant's).
+    damping if scalar_damping,
+    /// A planar robot's out-of-plane layer of each cable in m (cable–cable check only).
+    layer if scalar_layer,
+}
+
 /// Unstrained lengths that hold a pose: `lengths` (L0), `tensions` (platform end), `forces`
 /// (n, d) on the platform (world), `feasible`, `iterations`, `residual` (N); sagging cables
 /// also `fx`, `fz` (the force at the frame end), else None.
@@ -252,19 +270,11 @@ pub struct UnstrainedResult {
     pub fz: Py<PyAny>,
 }
 
-#[pymethods]
-impl UnstrainedResult {
-    fn __repr__(&self, py: Python<'_>) -> PyResult<String> {
-        Ok(format!(
-            "UnstrainedResult(lengths={}, tensions={}, feasible={}, iterations={}, residual={:.3e})",
-            self.lengths.bind(py).repr()?,
-            self.tensions.bind(py).repr()?,
-            self.feasible,
-            self.iterations,
-            self.residual
-        ))
-    }
-}
+result_repr!(
+    UnstrainedResult,
+    "UnstrainedResult",
+    [lengths, tensions, feasible, iterations, residual]
+);
 
 /// Equilibrium pose of given unstrained lengths: `pose`, `tensions` (platform end), `forces`
 /// (n, d), `converged`, `iterations`, `residual` (wrench balance, N).
@@ -278,18 +288,11 @@ pub struct EquilibriumResult {
     pub residual: f64,
 }
 
-#[pymethods]
-impl EquilibriumResult {
-    fn __repr__(&self, py: Python<'_>) -> PyResult<String> {
-        Ok(format!(
-            "EquilibriumResult(pose={}, converged={}, iterations={}, residual={:.3e})",
-            self.pose.bind(py).repr()?,
-            self.converged,
-            self.iterations,
-            self.residual
-        ))
-    }
-}
+result_repr!(
+    EquilibriumResult,
+    "EquilibriumResult",
+    [pose, converged, iterations, residual]
+);
 
 impl PyRobot {
     /// Runs `f` with the cached cable workspace (as `with_data`: a poisoned lock is recovered,
@@ -308,9 +311,29 @@ impl PyRobot {
     }
 }
 
-/// A cable call at a pose with the cable tensions: writes `len` numbers.
-type AtTensions =
-    fn(&Robot, &[f64], &[f64], CableKind, CableModel, &mut CableWorkspace, &mut [f64]) -> crate::Result<()>;
+/// What a cable call at a pose with the cable tensions returns: a (dof, dof) matrix or a (dof,)
+/// vector.
+#[derive(Clone, Copy)]
+enum Shape {
+    Square,
+    Vector,
+}
+
+impl Shape {
+    fn len(self, dof: usize) -> usize {
+        match self {
+            Shape::Square => dof * dof,
+            Shape::Vector => dof,
+        }
+    }
+
+    fn array(self, py: Python<'_>, dof: usize, values: Vec<f64>) -> PyResult<Bound<'_, PyAny>> {
+        match self {
+            Shape::Square => Ok(matrix(py, dof, dof, values)?.into_any()),
+            Shape::Vector => Ok(PyArray1::from_vec(py, values).into_any()),
+        }
+    }
+}
 
 impl PyRobot {
     /// The arguments of a cable call at a pose with one value per cable (`name`): the cable
@@ -329,24 +352,37 @@ impl PyRobot {
         let values = vector(name, values, self.robot.n_cables())?;
         Ok((kind, model, q, values))
     }
+}
 
-    /// `call` at `pose` with `tensions`, into a new vector of `len` numbers.
-    fn at_tensions(
-        &self,
-        pose: &Bound<'_, PyAny>,
-        tensions: &Bound<'_, PyAny>,
-        cable: &str,
-        model: &str,
-        len: usize,
-        call: AtTensions,
-    ) -> PyResult<Vec<f64>> {
-        let (kind, model, q, t) = self.cable_arguments(cable, model, pose, "tensions", tensions)?;
-        self.with_cable_workspace(|robot, ws| {
-            let mut out = vec![0.0; len];
-            call(robot, slice(&q), slice(&t), kind, model, ws, &mut out).map_err(to_py_err)?;
-            Ok(out)
-        })
-    }
+/// `#[pymethods]` of `PyRobot` that run a cable call at `pose` with `tensions`, all with the
+/// same arguments: `name: call => Shape`.
+macro_rules! at_tensions_methods {
+    ($($(#[$doc:meta])* $name:ident: $call:path => $shape:ident;)*) => {
+        #[pymethods]
+        impl PyRobot {
+            $($(#[$doc])*
+            #[pyo3(signature = (pose, tensions, *, cable, model="point"))]
+            fn $name<'py>(
+                &self, py: Python<'py>, pose: &Bound<'py, PyAny>, tensions: &Bound<'py, PyAny>, cable: &str, model: &str,
+            ) -> PyResult<Bound<'py, PyAny>> {
+                let (kind, model, q, t) = self.cable_arguments(cable, model, pose, "tensions", tensions)?;
+                let (dof, shape) = (self.robot.dof(), Shape::$shape);
+                let out = self.with_cable_workspace(|robot, ws| {
+                    let mut out = vec![0.0; shape.len(dof)];
+                    $call(robot, slice(&q), slice(&t), kind, model, ws, &mut out).map_err(to_py_err)?;
+                    Ok::<_, PyErr>(out)
+                })?;
+                shape.array(py, dof, out)
+            })*
+        }
+    };
+}
+
+at_tensions_methods! {
+    /// Stiffness K (dof, dof): δW = −K·δx at fixed L0, δx = [δp; δθ]; see `cdpr/_core.pyi`.
+    stiffness_matrix: Robot::stiffness_matrix_mut => Square;
+    /// Natural frequencies in Hz (dof,), ascending: K v = ω² M v; see `cdpr/_core.pyi`.
+    natural_frequencies: Robot::natural_frequencies_mut => Vector;
 }
 
 #[pymethods]
@@ -492,42 +528,6 @@ impl PyRobot {
         })
     }
 
-    /// Stiffness K (dof, dof): δW = −K·δx at fixed L0, δx = [δp; δθ]; see `cdpr/_core.pyi`.
-    #[pyo3(signature = (pose, tensions, *, cable, model="point"))]
-    fn stiffness_matrix<'py>(
-        &self,
-        py: Python<'py>,
-        pose: &Bound<'py, PyAny>,
-        tensions: &Bound<'py, PyAny>,
-        cable: &str,
-        model: &str,
-    ) -> PyResult<Bound<'py, PyAny>> {
-        let dof = self.robot.dof();
-        let out = self.at_tensions(pose, tensions, cable, model, dof * dof, Robot::stiffness_matrix_mut)?;
-        Ok(matrix(py, dof, dof, out)?.into_any())
-    }
-
-    /// Natural frequencies in Hz (dof,), ascending: K v = ω² M v; see `cdpr/_core.pyi`.
-    #[pyo3(signature = (pose, tensions, *, cable, model="point"))]
-    fn natural_frequencies<'py>(
-        &self,
-        py: Python<'py>,
-        pose: &Bound<'py, PyAny>,
-        tensions: &Bound<'py, PyAny>,
-        cable: &str,
-        model: &str,
-    ) -> PyResult<Bound<'py, PyArray1<f64>>> {
-        let out = self.at_tensions(
-            pose,
-            tensions,
-            cable,
-            model,
-            self.robot.dof(),
-            Robot::natural_frequencies_mut,
-        )?;
-        Ok(PyArray1::from_vec(py, out))
-    }
-
     /// The 6 × 6 mass matrix in δx = [δp; δθ] at `pose` (world frame), reduced to the motion's
     /// rows and columns.
     fn mass_matrix<'py>(&self, py: Python<'py>, pose: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyAny>> {
@@ -566,7 +566,7 @@ impl PyRobot {
         let tracking = py
             .detach(|| {
                 self.with_cable_workspace(|robot, ws| {
-                    let mut out = crate::study::Tracking::with_capacity(samples, dof);
+                    let mut out = crate::study::Tracking::try_with_capacity(samples, dof)?;
                     robot
                         .track_cables_mut(
                             flat,

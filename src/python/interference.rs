@@ -5,9 +5,10 @@ use std::sync::Arc;
 
 use nalgebra::{Matrix3, Vector3};
 use numpy::ndarray::Array2;
-use numpy::{IntoPyArray, PyArray1, PyArray2, PyArrayMethods, PyUntypedArrayMethods};
+use numpy::{IntoPyArray, PyArray1, PyArray2, PyUntypedArrayMethods};
 
 use pyo3::prelude::*;
+use pyo3::IntoPyObjectExt;
 
 use super::args::parse_model;
 use super::args::{floats, points, read_only, shape_text, single_or_batch, slice, try_filled, vector};
@@ -130,6 +131,27 @@ impl PyBox {
     }
 }
 
+/// The getters of a solid obstacle pyclass (its `obstacle` field), read from its shape: each of
+/// `numbers` a float (NaN when the shape has none), each of `points` its 3 coordinates; and `==`.
+macro_rules! solid_methods {
+    ($ty:ident, numbers: [$($number:ident),*], points: [$($point:ident),*]) => {
+        #[pymethods]
+        impl $ty {
+            $(#[getter]
+            fn $number(&self) -> f64 {
+                self.obstacle.kind().$number().unwrap_or(f64::NAN)
+            })*
+            $(#[getter]
+            fn $point<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+                vec_array(py, self.obstacle.kind().$point(), 3)
+            })*
+            fn __eq__(&self, other: &Bound<'_, PyAny>) -> bool {
+                other.cast::<$ty>().is_ok_and(|o| o.get().obstacle == self.obstacle)
+            }
+        }
+    };
+}
+
 /// A solid sphere (world frame).
 #[pyclass(module = "cdpr", name = "Sphere", frozen)]
 pub struct PySphere {
@@ -148,23 +170,12 @@ impl PySphere {
         let obstacle = Obstacle::new(ShapeKind::Sphere { radius, centre }).map_err(err)?;
         Ok(PySphere { obstacle })
     }
-    #[getter]
-    fn radius(&self) -> f64 {
-        self.obstacle.kind().radius().unwrap_or(f64::NAN)
-    }
-    #[getter]
-    fn centre<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-        vec_array(py, self.obstacle.kind().centre(), 3)
-    }
-    fn __eq__(&self, other: &Bound<'_, PyAny>) -> bool {
-        other
-            .cast::<PySphere>()
-            .is_ok_and(|o| o.get().obstacle == self.obstacle)
-    }
     fn __repr__(&self) -> String {
         format!("Sphere(radius={})", self.radius())
     }
 }
+
+solid_methods!(PySphere, numbers: [radius], points: [centre]);
 
 /// A solid cylinder (world frame): `centre` is the middle of its axis, `axis` its direction.
 #[pyclass(module = "cdpr", name = "Cylinder", frozen)]
@@ -193,31 +204,12 @@ impl PyCylinder {
         .map_err(err)?;
         Ok(PyCylinder { obstacle })
     }
-    #[getter]
-    fn radius(&self) -> f64 {
-        self.obstacle.kind().radius().unwrap_or(f64::NAN)
-    }
-    #[getter]
-    fn height(&self) -> f64 {
-        self.obstacle.kind().height().unwrap_or(f64::NAN)
-    }
-    #[getter]
-    fn centre<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-        vec_array(py, self.obstacle.kind().centre(), 3)
-    }
-    #[getter]
-    fn axis<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-        vec_array(py, self.obstacle.kind().axis(), 3)
-    }
-    fn __eq__(&self, other: &Bound<'_, PyAny>) -> bool {
-        other
-            .cast::<PyCylinder>()
-            .is_ok_and(|o| o.get().obstacle == self.obstacle)
-    }
     fn __repr__(&self) -> String {
         format!("Cylinder(radius={}, height={})", self.radius(), self.height())
     }
 }
+
+solid_methods!(PyCylinder, numbers: [radius, height], points: [centre, axis]);
 
 /// A triangle mesh obstacle (world frame): (V, 3) vertices and (T, 3) triangles (vertex
 /// indices). Its surface is checked (parry's BVH): a span inside a closed mesh that crosses no
@@ -270,18 +262,7 @@ impl PyMesh {
     /// A mesh from a binary or ASCII STL file (equal vertices merged).
     #[staticmethod]
     fn from_stl(path: std::path::PathBuf) -> PyResult<Self> {
-        if !path.exists() {
-            return Err(pyo3::exceptions::PyFileNotFoundError::new_err(format!(
-                "no such file: {}",
-                path.display()
-            )));
-        }
-        if path.is_dir() {
-            return Err(pyo3::exceptions::PyIsADirectoryError::new_err(format!(
-                "is a directory: {}",
-                path.display()
-            )));
-        }
+        existing_file(&path)?;
         PyMesh::from_mesh(Mesh::from_stl(path).map_err(err)?)
     }
     #[getter]
@@ -345,17 +326,24 @@ impl PyConvexHull {
 }
 
 impl PyRobot {
-    /// One field of each pose's summary, in parallel with the GIL released, into a new array;
-    /// and whether `poses` was a batch.
-    fn batch_check<'py, T: numpy::Element + Send + Clone + Default>(
+    /// One field of each pose's summary against `obstacles` grown by `margin`, in parallel with
+    /// the GIL released: an (N,) array for an (N, dof) batch, the value itself for one pose.
+    #[allow(clippy::too_many_arguments)]
+    fn per_pose<'py, T>(
         &self,
         py: Python<'py>,
         poses: &Bound<'py, PyAny>,
-        model: crate::CableModel,
-        checker: &Interference,
+        model: &str,
+        obstacles: Option<&Bound<'py, PyAny>>,
+        margin: f64,
         detail: Detail,
         field: impl Fn(crate::interference::Summary) -> T + Sync + Send,
-    ) -> PyResult<(Bound<'py, PyArray1<T>>, bool)> {
+    ) -> PyResult<Bound<'py, PyAny>>
+    where
+        T: numpy::Element + Send + Clone + Default + IntoPyObject<'py>,
+    {
+        let model = parse_model(model)?;
+        let checker = self.checker(obstacles, margin)?;
         let motion = self.robot.motion();
         let (array, batched) = single_or_batch("poses", poses, motion.dof(), Some(motion.name()))?;
         let flat = slice(&array);
@@ -363,7 +351,10 @@ impl PyRobot {
         let robot = &*self.robot;
         py.detach(|| checker.check_batch_into(robot, flat, model, detail, &mut out, field))
             .map_err(err)?;
-        Ok((PyArray1::from_vec(py, out), batched))
+        match (batched, out.first()) {
+            (false, Some(value)) => value.clone().into_bound_py_any(py),
+            _ => Ok(PyArray1::from_vec(py, out).into_any()),
+        }
     }
 }
 
@@ -444,7 +435,8 @@ pub(crate) fn obstacles_arg(obj: Option<&Bound<'_, PyAny>>) -> PyResult<Vec<Obst
     Ok(out)
 }
 
-fn read_obstacle_file(path: &std::path::Path) -> PyResult<Vec<Obstacle>> {
+/// Python's `FileNotFoundError` or `IsADirectoryError` unless `path` is a file.
+fn existing_file(path: &std::path::Path) -> PyResult<()> {
     if !path.exists() {
         return Err(pyo3::exceptions::PyFileNotFoundError::new_err(format!(
             "no such file: {}",
@@ -457,6 +449,11 @@ fn read_obstacle_file(path: &std::path::Path) -> PyResult<Vec<Obstacle>> {
             path.display()
         )));
     }
+    Ok(())
+}
+
+fn read_obstacle_file(path: &std::path::Path) -> PyResult<Vec<Obstacle>> {
+    existing_file(path)?;
     files::obstacles_from_file(path).map_err(err)
 }
 
@@ -669,49 +666,6 @@ impl PyRobot {
         })
     }
 
-    /// Whether each pose is interference-free: (N, dof) → (N,) bool in parallel, one pose → bool.
-    #[pyo3(signature = (poses, *, model="point", obstacles=None, margin=0.0))]
-    fn interference_free<'py>(
-        &self,
-        py: Python<'py>,
-        poses: &Bound<'py, PyAny>,
-        model: &str,
-        obstacles: Option<&Bound<'py, PyAny>>,
-        #[pyo3(from_py_with = super::args::float_arg::margin)] margin: f64,
-    ) -> PyResult<Bound<'py, PyAny>> {
-        let model = parse_model(model)?;
-        let checker = self.checker(obstacles, margin)?;
-        let (out, batched) = self.batch_check(py, poses, model, &checker, Detail::Free, |s| s.free)?;
-        if batched {
-            Ok(out.into_any())
-        } else {
-            let free = out.get_owned(0).unwrap_or(false);
-            Ok(pyo3::types::PyBool::new(py, free).to_owned().into_any())
-        }
-    }
-
-    /// The clearance (m; < 0 interferes) of each pose: (N, dof) → (N,) in parallel, one pose →
-    /// float. NaN where the cable geometry is undefined.
-    #[pyo3(signature = (poses, *, model="point", obstacles=None, margin=0.0))]
-    fn clearance<'py>(
-        &self,
-        py: Python<'py>,
-        poses: &Bound<'py, PyAny>,
-        model: &str,
-        obstacles: Option<&Bound<'py, PyAny>>,
-        #[pyo3(from_py_with = super::args::float_arg::margin)] margin: f64,
-    ) -> PyResult<Bound<'py, PyAny>> {
-        let model = parse_model(model)?;
-        let checker = self.checker(obstacles, margin)?;
-        let (out, batched) = self.batch_check(py, poses, model, &checker, Detail::Clearance, |s| s.clearance)?;
-        if batched {
-            Ok(out.into_any())
-        } else {
-            let clearance = out.get_owned(0).unwrap_or(f64::NAN);
-            Ok(pyo3::types::PyFloat::new(py, clearance).into_any())
-        }
-    }
-
     /// The platform body (a `Box` or `ConvexHull`, platform frame), or None.
     #[getter]
     fn platform_body(&self, py: Python<'_>) -> PyResult<Option<Py<PyAny>>> {
@@ -752,4 +706,30 @@ impl PyRobot {
         let (vertices, faces) = body.faces();
         Ok(Some((super::args::points_array(py, &vertices, 3), faces)))
     }
+}
+
+/// `#[pymethods]` of `PyRobot` that answer per pose from one field of the interference summary
+/// ([`PyRobot::per_pose`]), all with the same arguments: `name: Detail => |summary| field`.
+macro_rules! per_pose_methods {
+    ($($(#[$doc:meta])* $name:ident: $detail:ident => |$summary:ident| $field:expr;)*) => {
+        #[pymethods]
+        impl PyRobot {
+            $($(#[$doc])*
+            #[pyo3(signature = (poses, *, model="point", obstacles=None, margin=0.0))]
+            fn $name<'py>(
+                &self, py: Python<'py>, poses: &Bound<'py, PyAny>, model: &str, obstacles: Option<&Bound<'py, PyAny>>,
+                #[pyo3(from_py_with = super::args::float_arg::margin)] margin: f64,
+            ) -> PyResult<Bound<'py, PyAny>> {
+                self.per_pose(py, poses, model, obstacles, margin, Detail::$detail, |$summary| $field)
+            })*
+        }
+    };
+}
+
+per_pose_methods! {
+    /// Whether each pose is interference-free: (N, dof) → (N,) bool in parallel, one pose → bool.
+    interference_free: Free => |s| s.free;
+    /// The clearance (m; < 0 interferes) of each pose: (N, dof) → (N,) in parallel, one pose →
+    /// float. NaN where the cable geometry is undefined.
+    clearance: Clearance => |s| s.clearance;
 }

@@ -2,10 +2,10 @@
 //! frozen Python objects around the core's structs (`crate::signals`). Their arrays are read-only
 //! copies; the Rust values are reached by [`PyCommand::core`] and friends.
 
-use numpy::PyArray1;
 use pyo3::prelude::*;
 
 use super::args::{optional_vector, read_only_vector, slice};
+use super::results::{value_getters, vector_getters};
 use super::{to_py_err, InvalidInputError};
 use crate::signals::{Command, DriveMode, Measurement, Reference};
 
@@ -37,7 +37,44 @@ fn optional(argument: &str, obj: Option<&Bound<'_, PyAny>>, n: usize) -> PyResul
     Ok(optional_vector(argument, obj, n)?.map(|a| slice(&a).to_vec()))
 }
 
-fn bool_text(value: bool) -> &'static str {
+/// A frozen signal pyclass `$py` (Python name `$name`) around a core value: its accessor
+/// ([`PyCommand::core`]), a pyclass holding a copy of one (`from_core`), and `==` by value.
+macro_rules! signal_class {
+    ($(#[$doc:meta])* $py:ident, $name:tt, $core:ty) => {
+        $(#[$doc])*
+        #[pyclass(name = $name, module = "cdpr", frozen)]
+        pub struct $py {
+            pub(crate) core: $core,
+        }
+
+        // The controllers' bindings use every accessor.
+        #[allow(dead_code)]
+        impl $py {
+            /// The core value.
+            pub(crate) fn core(&self) -> &$core {
+                &self.core
+            }
+
+            /// A Python object holding a copy of `core`.
+            pub(crate) fn from_core(core: &$core) -> $py {
+                $py { core: core.clone() }
+            }
+        }
+
+        #[pymethods]
+        impl $py {
+            fn __eq__(&self, other: &Bound<'_, PyAny>) -> bool {
+                other
+                    .cast::<$py>()
+                    .map(|o| o.get().core == self.core)
+                    .unwrap_or(false)
+            }
+        }
+    };
+}
+
+/// `True` or `False`, as Python writes a bool.
+pub(crate) fn bool_text(value: bool) -> &'static str {
     if value {
         "True"
     } else {
@@ -49,25 +86,12 @@ fn array_repr(py: Python<'_>, values: &[f64]) -> PyResult<String> {
     Ok(read_only_vector(py, values).repr()?.to_string())
 }
 
-/// What a controller writes for one control period; see `cdpr/_core.pyi`.
-#[pyclass(name = "Command", module = "cdpr", frozen)]
-pub struct PyCommand {
-    pub(crate) core: Command,
-}
-
-// The controllers' bindings use every accessor.
-#[allow(dead_code)]
-impl PyCommand {
-    /// The core command.
-    pub(crate) fn core(&self) -> &Command {
-        &self.core
-    }
-
-    /// A Python command holding a copy of `core`.
-    pub(crate) fn from_core(core: &Command) -> PyCommand {
-        PyCommand { core: core.clone() }
-    }
-}
+signal_class!(
+    /// What a controller writes for one control period; see `cdpr/_core.pyi`.
+    PyCommand,
+    "Command",
+    Command
+);
 
 #[pymethods]
 impl PyCommand {
@@ -111,38 +135,6 @@ impl PyCommand {
     fn unit(&self) -> &'static str {
         self.core.mode.unit()
     }
-    #[getter]
-    fn values<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-        read_only_vector(py, &self.core.values)
-    }
-    #[getter]
-    fn feedforward<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-        read_only_vector(py, &self.core.feedforward)
-    }
-    #[getter]
-    fn tensions<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-        read_only_vector(py, &self.core.tensions)
-    }
-    #[getter]
-    fn feasible(&self) -> bool {
-        self.core.feasible
-    }
-    #[getter]
-    fn saturated(&self) -> bool {
-        self.core.saturated
-    }
-    #[getter]
-    fn fk_converged(&self) -> bool {
-        self.core.fk_converged
-    }
-    #[getter]
-    fn safe_stop(&self) -> bool {
-        self.core.safe_stop
-    }
-    #[getter]
-    fn n_cables(&self) -> usize {
-        self.core.n_cables()
-    }
 
     fn __repr__(&self, py: Python<'_>) -> PyResult<String> {
         let c = &self.core;
@@ -158,34 +150,18 @@ impl PyCommand {
             bool_text(c.safe_stop)
         ))
     }
-
-    fn __eq__(&self, other: &Bound<'_, PyAny>) -> bool {
-        other
-            .cast::<PyCommand>()
-            .map(|o| o.get().core == self.core)
-            .unwrap_or(false)
-    }
 }
 
-/// What the sensors read at one instant; see `cdpr/_core.pyi`.
-#[pyclass(name = "Measurement", module = "cdpr", frozen)]
-pub struct PyMeasurement {
-    pub(crate) core: Measurement,
-}
+vector_getters!(PyCommand, core: [values, feedforward, tensions]);
+value_getters!(PyCommand, core: [feasible: bool, saturated: bool, fk_converged: bool, safe_stop: bool]);
+value_getters!(PyCommand, core(): [n_cables: usize]);
 
-// The controllers' bindings use every accessor.
-#[allow(dead_code)]
-impl PyMeasurement {
-    /// The core measurement.
-    pub(crate) fn core(&self) -> &Measurement {
-        &self.core
-    }
-
-    /// A Python measurement holding a copy of `core`.
-    pub(crate) fn from_core(core: &Measurement) -> PyMeasurement {
-        PyMeasurement { core: core.clone() }
-    }
-}
+signal_class!(
+    /// What the sensors read at one instant; see `cdpr/_core.pyi`.
+    PyMeasurement,
+    "Measurement",
+    Measurement
+);
 
 #[pymethods]
 impl PyMeasurement {
@@ -214,31 +190,6 @@ impl PyMeasurement {
         Ok(PyMeasurement { core })
     }
 
-    #[getter]
-    fn time(&self) -> f64 {
-        self.core.time
-    }
-    #[getter]
-    fn angles<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-        read_only_vector(py, &self.core.angles)
-    }
-    /// None without rate sensing.
-    #[getter]
-    fn rates<'py>(&self, py: Python<'py>) -> Option<Bound<'py, PyArray1<f64>>> {
-        self.core.has_rates.then(|| read_only_vector(py, &self.core.rates))
-    }
-    /// None without tension sensors.
-    #[getter]
-    fn tensions<'py>(&self, py: Python<'py>) -> Option<Bound<'py, PyArray1<f64>>> {
-        self.core
-            .has_tensions
-            .then(|| read_only_vector(py, &self.core.tensions))
-    }
-    #[getter]
-    fn n_cables(&self) -> usize {
-        self.core.n_cables()
-    }
-
     fn __repr__(&self, py: Python<'_>) -> PyResult<String> {
         let c = &self.core;
         let mut text = format!("Measurement({}", array_repr(py, &c.angles)?);
@@ -251,34 +202,24 @@ impl PyMeasurement {
         text += &format!(", time={:?})", c.time);
         Ok(text)
     }
-
-    fn __eq__(&self, other: &Bound<'_, PyAny>) -> bool {
-        other
-            .cast::<PyMeasurement>()
-            .map(|o| o.get().core == self.core)
-            .unwrap_or(false)
-    }
 }
 
-/// The state a controller tracks at one instant; see `cdpr/_core.pyi`.
-#[pyclass(name = "Reference", module = "cdpr", frozen)]
-pub struct PyReference {
-    pub(crate) core: Reference,
-}
+value_getters!(PyMeasurement, core: [time: f64]);
+vector_getters!(PyMeasurement, core: [angles]);
+vector_getters!(PyMeasurement, core: [
+    /// None without rate sensing.
+    rates if has_rates,
+    /// None without tension sensors.
+    tensions if has_tensions,
+]);
+value_getters!(PyMeasurement, core(): [n_cables: usize]);
 
-// The controllers' bindings use every accessor.
-#[allow(dead_code)]
-impl PyReference {
-    /// The core reference.
-    pub(crate) fn core(&self) -> &Reference {
-        &self.core
-    }
-
-    /// A Python reference holding a copy of `core`.
-    pub(crate) fn from_core(core: &Reference) -> PyReference {
-        PyReference { core: core.clone() }
-    }
-}
+signal_class!(
+    /// The state a controller tracks at one instant; see `cdpr/_core.pyi`.
+    PyReference,
+    "Reference",
+    Reference
+);
 
 #[pymethods]
 impl PyReference {
@@ -309,30 +250,6 @@ impl PyReference {
         Ok(PyReference { core })
     }
 
-    #[getter]
-    fn pose<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-        read_only_vector(py, &self.core.pose)
-    }
-    #[getter]
-    fn velocity<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-        read_only_vector(py, &self.core.velocity)
-    }
-    #[getter]
-    fn acceleration<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-        read_only_vector(py, &self.core.acceleration)
-    }
-    /// None without planned tensions.
-    #[getter]
-    fn tensions<'py>(&self, py: Python<'py>) -> Option<Bound<'py, PyArray1<f64>>> {
-        self.core
-            .has_tensions
-            .then(|| read_only_vector(py, &self.core.tensions))
-    }
-    #[getter]
-    fn dof(&self) -> usize {
-        self.core.dof()
-    }
-
     fn __repr__(&self, py: Python<'_>) -> PyResult<String> {
         let c = &self.core;
         let mut text = format!(
@@ -346,14 +263,14 @@ impl PyReference {
         }
         Ok(text + ")")
     }
-
-    fn __eq__(&self, other: &Bound<'_, PyAny>) -> bool {
-        other
-            .cast::<PyReference>()
-            .map(|o| o.get().core == self.core)
-            .unwrap_or(false)
-    }
 }
+
+vector_getters!(PyReference, core: [pose, velocity, acceleration]);
+vector_getters!(PyReference, core: [
+    /// None without planned tensions.
+    tensions if has_tensions
+]);
+value_getters!(PyReference, core(): [dof: usize]);
 
 /// A `Reference` sized for a robot of `dof` coordinates and `n` cables: one built without
 /// tensions gets n zero tensions (flagged absent). For the controllers' bindings.

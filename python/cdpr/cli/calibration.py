@@ -17,53 +17,14 @@ import numpy as np
 
 from .._core import DESIGNS, MODELS
 from ..errors import InvalidInputError
+from .common import read_rows
 from ..calibration import DEFAULT_LOSS_SCALE, GROUPS, LOSSES, Calibration, calibrate
-
-
-def _is_header(cells: List[str]) -> bool:
-    """A header names its columns: every cell is a name that starts with a letter or ``_``
-    (numbers with a typo, such as ``0.1x``, are not a header)."""
-    return all(c and (c[0].isalpha() or c[0] == "_") for c in cells)
-
-
-def _read_csv(path: str, columns: int, what: str) -> np.ndarray:
-    """Rows of floats; at most one header line (column names) before the first row; empty
-    cells are NaN. Any other line that is not numbers is an error naming the file and line."""
-    if not os.path.exists(path):
-        raise FileNotFoundError(f"{what}: '{path}' does not exist")
-    if os.path.isdir(path):
-        raise IsADirectoryError(f"{what}: '{path}' is a directory")
-    rows: List[List[float]] = []
-    header = False
-    with open(path, encoding="utf-8") as handle:
-        for number, line in enumerate(handle, start=1):
-            text = line.strip()
-            if not text or text.startswith("#"):
-                continue
-            cells = [c.strip() for c in text.split(",")]
-            try:
-                values = [float(c) if c else float("nan") for c in cells]
-            except ValueError:
-                if not rows and not header and _is_header(cells):
-                    header = True
-                    continue
-                raise InvalidInputError(
-                    f"{path}: line {number}: expected {columns} numbers"
-                    + (" (at most one header line of column names)" if not rows else "")
-                    + f", got {text!r}"
-                ) from None
-            if len(values) != columns:
-                raise InvalidInputError(f"{path}: line {number}: expected {columns} columns, got {len(values)}")
-            rows.append(values)
-    if not rows:
-        raise InvalidInputError(f"{path}: no samples")
-    return np.array(rows, dtype=float)
 
 
 def _list(text: Optional[str]) -> List[str]:
     if not text:
         return []
-    # Split on commas that are not inside brackets (names have none, but be safe).
+    # Parameter and group names hold no commas.
     return [item.strip() for item in text.split(",") if item.strip()]
 
 
@@ -197,10 +158,10 @@ def run(args: argparse.Namespace) -> int:
     if args.out is not None and os.path.splitext(args.out)[1].lower() not in (".toml", ".json"):
         raise UsageError(f"--out: '{args.out}': use a .toml or .json file")
     scale = 1e-3 if args.units == "mm" else 1.0
-    readings = _read_csv(args.samples, robot.n_cables, "SAMPLES.csv") * scale
+    readings = read_rows(args.samples, robot.n_cables, "SAMPLES.csv", blank=float("nan")) * scale
     poses = None
     if args.poses:
-        poses = _read_csv(args.poses, robot.dof, "POSES.csv")
+        poses = read_rows(args.poses, robot.dof, "POSES.csv", blank=float("nan"))
         if poses.shape[0] != readings.shape[0]:
             raise InvalidInputError(f"{args.poses}: {poses.shape[0]} rows, but {args.samples} has {readings.shape[0]}")
     reference = None
