@@ -143,6 +143,26 @@ class Calibration:
     """True when ``sigma`` is the known reading noise given to :func:`calibrate` (the
     intervals then use the normal distribution), False when it is estimated (Student t)."""
     warnings: Tuple[str, ...] = field(default=())
+    resampling: Optional[str] = None
+    """``"jackknife"`` or ``"bootstrap"`` when :func:`calibrate` refitted resampled data, else None."""
+    replicates: Optional[npt.NDArray[np.float64]] = None
+    """(R, p) the parameters of each resampled fit (NaN rows: a replicate that did not
+    converge); None without resampling."""
+
+    @property
+    def resampled_std(self) -> Optional[npt.NDArray[np.float64]]:
+        """(p,) the resampling estimate of each parameter's standard deviation, from the
+        converged replicates: the jackknife's √((K−1)/K·Σ(θ₍ₖ₎ − θ̄)²), or the bootstrap
+        replicates' sample std; None without resampling, NaN with fewer than 2 converged."""
+        if self.replicates is None:
+            return None
+        good = self.replicates[np.all(np.isfinite(self.replicates), axis=1)]
+        if len(good) < 2:
+            return np.full(self.values.shape, np.nan)
+        if self.resampling == "jackknife":
+            spread = good - good.mean(axis=0)
+            return np.asarray(np.sqrt((len(good) - 1) / len(good) * np.sum(spread * spread, axis=0)))
+        return np.asarray(np.std(good, axis=0, ddof=1))
 
     @property
     def dof_residual(self) -> int:
@@ -183,11 +203,33 @@ class Calibration:
             [np.max(self.leverage, axis=1), np.nanmax(np.abs(self.studentized_residuals), axis=1), cook]
         )
 
-    def interval(self, level: float = 0.95) -> npt.NDArray[np.float64]:
-        """(p, 2) confidence intervals value ± t·std, t the Student quantile with m − p degrees
-        of freedom (the normal one with a known ``sigma``). NaN when m ≤ p."""
-        if not (isinstance(level, (float, int)) and 0.0 < float(level) < 1.0):
+    def interval(self, level: float = 0.95, *, method: str = "t") -> npt.NDArray[np.float64]:
+        """(p, 2) confidence intervals. ``method="t"``: value ± t·std, t the Student quantile
+        with m − p degrees of freedom (the normal one with a known ``sigma``), NaN when m ≤ p.
+        ``"jackknife"``: value ± t·resampled_std with K − 1 degrees of freedom; ``"bootstrap"``:
+        the percentile interval of the converged replicates (both need that resampling). NaN
+        when fewer than half the replicates converged (a resampling of few samples repeats
+        some and can leave a direction unobservable)."""
+        if not (isinstance(level, (float, int)) and not isinstance(level, bool) and 0.0 < float(level) < 1.0):
             raise InvalidInputError(f"level: expected a number strictly between 0 and 1, got {level!r}")
+        if method not in ("t", "jackknife", "bootstrap"):
+            raise InvalidInputError(f"method: expected 't', 'jackknife' or 'bootstrap', got {method!r}")
+        if method != "t":
+            if self.resampling != method or self.replicates is None:
+                raise InvalidInputError(
+                    f"method: {method!r} needs calibrate(..., "
+                    + ("jackknife=True" if method == "jackknife" else "bootstrap=N") + ")"
+                )
+            good = self.replicates[np.all(np.isfinite(self.replicates), axis=1)]
+            if len(good) < max(2, (len(self.replicates) + 1) // 2):
+                return np.full((len(self.values), 2), np.nan)
+            if method == "bootstrap":
+                tail = 50.0 * (1.0 - float(level))
+                return np.column_stack([np.percentile(good, tail, axis=0), np.percentile(good, 100.0 - tail, axis=0)])
+            std = self.resampled_std
+            assert std is not None
+            half = t_quantile(0.5 + 0.5 * float(level), len(good) - 1) * std
+            return np.column_stack([self.values - half, self.values + half])
         dof = math.inf if self.sigma_known else self.dof_residual
         if dof <= 0:
             return np.full((len(self.values), 2), np.nan)
@@ -212,13 +254,25 @@ class Calibration:
     @property
     def outlier_threshold(self) -> float:
         """|studentized residual| beyond which a reading is an outlier: the two-sided
-        Bonferroni bound at ``OUTLIER_LEVEL`` over the m − p independent residual directions
-        (the rank of I − H; the residuals of one sample move together), t with m − p − 1
-        degrees of freedom (normal with a known σ)."""
+        Bonferroni bound at ``OUTLIER_LEVEL`` over the m readings (so that clean data are
+        flagged in at most that share of fits: fewer bounds, e.g. m − p, flag 7 % of clean
+        Hangprinter fits), t with m − p − 1 degrees of freedom (normal with a known σ)."""
         dof = math.inf if self.sigma_known else self.dof_residual - 1
         if dof <= 0:
             return math.nan
-        return t_quantile(1.0 - OUTLIER_LEVEL / (2.0 * max(self.dof_residual, 1)), dof)
+        return t_quantile(1.0 - OUTLIER_LEVEL / (2.0 * max(self.n_residuals, 1)), dof)
+
+    def minimal_detectable_error(self, power: float = 0.8) -> npt.NDArray[np.float64]:
+        """(K, n) the smallest error of each reading that :attr:`outliers` finds with
+        probability ``power`` (Baarda's minimal detectable bias): σ·(threshold + z_power)/√(1 − h),
+        m. Where the poses absorb a reading (h near 1, e.g. a vertical line at a sample near the
+        floor), an error there is not visible in the residuals at all, whatever the rule."""
+        if not (isinstance(power, (float, int)) and not isinstance(power, bool) and 0.0 < float(power) < 1.0):
+            raise InvalidInputError(f"power: expected a number strictly between 0 and 1, got {power!r}")
+        with np.errstate(divide="ignore", invalid="ignore"):
+            spread = np.sqrt(np.clip(1.0 - self.leverage, 0.0, None))
+            size = self.sigma * (self.outlier_threshold + t_quantile(float(power), math.inf))
+            return np.asarray(np.where(spread > 0, size / spread, np.inf))
 
     @property
     def outliers(self) -> npt.NDArray[np.intp]:
@@ -228,6 +282,25 @@ class Calibration:
             return np.zeros(0, dtype=np.intp)
         t = np.nan_to_num(np.abs(self.studentized_residuals), nan=0.0)
         return np.flatnonzero(np.any(t > threshold, axis=1))
+
+    def firmware(self, form: str = "M669") -> str:
+        """The fitted frame anchors of a four-cable spatial robot (A, B, C, D = cables 0 to 3)
+        as a Hangprinter firmware line, in mm: RepRapFirmware's ``M669 K6 A… B… C… D…`` (D its
+        z, or x:y:z when D is off the z axis), or Marlin's legacy ``M665 W… E… R… T… Y… U… I…
+        O… P…`` (A_y, A_z, B_x, B_y, B_z, C_x, C_y, C_z, D_z, with A_x = D_x = D_y = 0)."""
+        anchors = np.asarray(self.robot.frame_anchors, dtype=float) * 1e3
+        if anchors.shape != (4, 3):
+            raise InvalidInputError(f"firmware: needs a spatial robot of 4 cables, got anchors of shape {anchors.shape}")
+        a, b, c, d = anchors
+        if form == "M669":
+            top = f"D{d[2]:.2f}" if d[0] == 0.0 and d[1] == 0.0 else f"D{d[0]:.2f}:{d[1]:.2f}:{d[2]:.2f}"
+            return "M669 K6 " + " ".join(f"{name}{p[0]:.2f}:{p[1]:.2f}:{p[2]:.2f}" for name, p in zip("ABC", (a, b, c))) + " " + top
+        if form == "M665":
+            if a[0] != 0.0 or d[0] != 0.0 or d[1] != 0.0:
+                raise InvalidInputError("form: M665 has no A_x, D_x or D_y; fix them at 0 (or use 'M669')")
+            values = (a[1], a[2], b[0], b[1], b[2], c[0], c[1], c[2], d[2])
+            return "M665 " + " ".join(f"{letter}{v:.2f}" for letter, v in zip("WERTYUIOP", values))
+        raise InvalidInputError(f"form: expected 'M669' or 'M665', got {form!r}")
 
     def summary(self, *, unit: str = "mm") -> str:
         """A table of every parameter's nominal value, estimate, change and standard
@@ -276,6 +349,12 @@ def _float_array(name: str, value: Any, ndim: int) -> npt.NDArray[np.float64]:
     return array
 
 
+def _flag(name: str, value: Any) -> bool:
+    if not isinstance(value, (bool, np.bool_)):
+        raise InvalidInputError(f"{name}: expected True or False, got {value!r}")
+    return bool(value)
+
+
 def _groups(name: str, value: Union[str, Iterable[str]]) -> Tuple[str, ...]:
     items = (value,) if isinstance(value, str) else tuple(value)
     for item in items:
@@ -301,6 +380,8 @@ def calibrate(
     starts: int = 0,
     seed: int = 0,
     sigma: Optional[float] = None,
+    jackknife: bool = False,
+    bootstrap: Optional[int] = None,
 ) -> Calibration:
     """Estimate the robot's geometry from K samples of its cable readings.
 
@@ -327,6 +408,10 @@ def calibrate(
             naming both objectives when it is not the first start's.
         sigma: the known standard deviation of a reading (m, e.g. the encoder resolution), used
             in place of the estimate σ̂ for ``std``, ``covariance`` and the intervals.
+        jackknife: also refit with every sample left out once (K fits in the core, started
+            from this fit): ``.replicates``, ``.resampled_std``, ``.interval(method="jackknife")``.
+        bootstrap: also refit this many resamplings of the samples drawn with replacement
+            (``seed``): ``.interval(method="bootstrap")``. Not with ``jackknife``.
 
     Raises:
         InvalidInputError: bad input, or data that cannot determine some direction of the
@@ -362,6 +447,8 @@ def calibrate(
         tol,
         starts,
         seed,
+        _flag("jackknife", jackknife),
+        bootstrap,
     )
     for message in result["warnings"]:
         warnings.warn(message, RuntimeWarning, stacklevel=2)
@@ -399,7 +486,65 @@ def calibrate(
         start_objectives=result["start_objectives"],
         sigma_known=known is not None,
         warnings=tuple(result["warnings"]),
+        resampling=result.get("resampling"),
+        replicates=result.get("replicates"),
     )
+
+
+#: Candidate poses whose information is computed by one core call (bounds its buffers).
+_PLAN_CHUNK = 4096
+
+
+def _count(name: str, value: Any, low: int) -> int:
+    if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < low:
+        raise InvalidInputError(f"{name}: expected an integer >= {low}, got {value!r}")
+    return int(value)
+
+
+def _interference_free(robot: Robot, pool: npt.NDArray[np.float64], model: str, obstacles: Any, margin: float) -> npt.NDArray[np.bool_]:
+    """Per candidate: no contact with the platform body or an obstacle, and no cable pair in
+    contact other than the pairs that touch at every candidate (cables that share an anchor
+    corner: structural, not a place to avoid)."""
+    results = [robot.interference(q, model=model, obstacles=obstacles, margin=margin) for q in pool]
+    pairs = [set(map(tuple, np.asarray(r.cable_pairs).tolist())) for r in results]
+    structural = set.intersection(*pairs) if pairs else set()
+    return np.array(
+        [
+            len(r.platform) == 0 and len(r.obstacles) == 0 and len(r.platform_obstacles) == 0 and len(r.unchecked) == 0
+            and pair <= structural
+            for r, pair in zip(results, pairs)
+        ],
+        dtype=bool,
+    )
+
+
+def _tour(poses: npt.NDArray[np.float64], start: npt.NDArray[np.float64]) -> npt.NDArray[np.intp]:
+    """An order of ``poses`` that makes a short path from ``start``: nearest neighbour, then
+    2-opt moves while one shortens the open path (distances in pose coordinates)."""
+    k = len(poses)
+    left = list(range(k))
+    order: list[int] = []
+    here = start
+    while left:
+        nearest = min(left, key=lambda j: float(np.linalg.norm(poses[j] - here)))
+        order.append(nearest)
+        left.remove(nearest)
+        here = poses[nearest]
+    points = np.vstack([start[None, :], poses])
+    path = [0] + [j + 1 for j in order]
+    dist = np.linalg.norm(points[:, None, :] - points[None, :, :], axis=2)
+    improved = True
+    while improved:
+        improved = False
+        for a in range(1, len(path) - 1):
+            for b in range(a + 1, len(path)):
+                after = dist[path[b], path[b + 1]] if b + 1 < len(path) else 0.0
+                before = dist[path[a - 1], path[a]] + after
+                new_after = dist[path[a], path[b + 1]] if b + 1 < len(path) else 0.0
+                if dist[path[a - 1], path[b]] + new_after < before - 1e-12:
+                    path[a : b + 1] = path[a : b + 1][::-1]
+                    improved = True
+    return np.asarray([j - 1 for j in path[1:]], dtype=np.intp)
 
 
 def plan_poses(
@@ -413,51 +558,92 @@ def plan_poses(
     reference: Optional[npt.ArrayLike] = None,
     candidates: int = 2000,
     seed: int = 0,
+    feasible: bool = True,
+    obstacles: Any = None,
+    margin: float = 0.0,
 ) -> npt.NDArray[np.float64]:
-    """Pick k poses that maximise the information about the free parameters (D-optimal).
+    """Pick k poses that maximise the information about the free parameters (D-optimal), in
+    the order of a short tour.
 
     ``region`` is a box ``(low, high)`` of poses (dof,) each, sampled at ``candidates``
-    uniform random poses (``seed``), or an (N, dof) array of candidate poses. Poses where the
-    cable geometry is undefined are dropped. Every pose counts as unknown when measured, so a
-    pose's information is what is left after its own pose is eliminated (the Schur complement).
-    The greedy choice maximises log det(εI + Σ B_kᵀB_k), ε small: directions that no pose can
-    pin (an unfixed gauge) do not stop the choice. Returns (k, dof) poses.
+    uniform random poses (``seed``), or an (N, dof) array of candidate poses. Candidates where
+    the cable geometry is undefined are dropped; with ``feasible`` (default) so are those that
+    tensions within the limits cannot hold (``robot.wrench_feasible``), and when the robot has
+    a platform body or ``obstacles`` are given, those with a contact (``robot.interference``
+    with ``margin``) between a cable and the body or an obstacle, the body and an obstacle, or
+    two cables (except pairs that touch at every candidate, such as cables from one corner). Every pose counts as unknown when measured,
+    so a pose's information is what is left after its own pose is eliminated (the Schur
+    complement). The greedy choice maximises log det(εI + Σ B_kᵀB_k), ε small: directions that
+    no pose can pin (an unfixed gauge) do not stop the choice. The chosen poses are returned
+    (k, dof) ordered as a short path (nearest neighbour and 2-opt) from ``reference``, or from
+    the candidates' centre.
     """
-    if isinstance(k, bool) or not isinstance(k, (int, np.integer)) or k < 1:
-        raise InvalidInputError(f"k: expected an integer >= 1, got {k!r}")
+    k = _count("k", k, 1)
     dof = robot.dof
+    if not isinstance(free, str) and len(_groups("free", free)) == 0:
+        raise InvalidInputError(f"free: expected at least one of {', '.join(GROUPS)}, got {free!r}")
     if isinstance(region, tuple) and len(region) == 2:
+        count = _count("candidates", candidates, 1)
         low = _float_array("region[0]", region[0], 1)
         high = _float_array("region[1]", region[1], 1)
         if low.shape != (dof,) or high.shape != (dof,) or np.any(high < low):
             raise InvalidInputError(f"region: expected (low, high) poses of length {dof} with low <= high")
         rng = np.random.default_rng(seed)
-        pool = low + (high - low) * rng.random((int(candidates), dof))
+        pool = low + (high - low) * rng.random((count, dof))
     else:
         pool = _float_array("region", region, 2)
         if pool.shape[1] != dof:
             raise InvalidInputError(f"region: expected candidate poses of shape (N, {dof}), got {pool.shape}")
-    defined = np.isfinite(robot.cable_lengths(np.ascontiguousarray(pool), model=model, check=False)).all(axis=1)
-    if defined.sum() < k:
-        raise InvalidInputError(f"region: only {defined.sum()} candidate poses have a defined cable geometry, need {k}")
-    pool = np.ascontiguousarray(pool[defined])
+    pool = np.ascontiguousarray(pool)
+    keep = np.isfinite(robot.cable_lengths(pool, model=model, check=False)).all(axis=1)
+    why = "a defined cable geometry"
+    if feasible:
+        keep &= np.asarray(robot.wrench_feasible(pool, model=model), dtype=bool)
+        why += ", wrench-feasible"
+    if obstacles is not None or robot.platform_body is not None:
+        keep &= _interference_free(robot, pool, model, obstacles, margin)
+        why += ", interference-free"
+    if keep.sum() < k:
+        raise InvalidInputError(f"region: only {keep.sum()} of {len(pool)} candidate poses have {why}, need {k}")
+    pool = np.ascontiguousarray(pool[keep])
     reference_array = None if reference is None else _float_array("reference", reference, 1)
-    blocks, _names = _core._calibration_information(robot, pool, reference_array, free, fixed, model)
-    p = blocks.shape[2]
-    gram = np.einsum("kip,kiq->kpq", blocks, blocks)
-    scale = float(np.trace(gram.sum(axis=0))) / max(p, 1)
-    information = np.eye(p) * (1e-9 * scale + 1e-300)
+    first, names = _core._calibration_information(robot, pool[:_PLAN_CHUNK], reference_array, free, fixed, model)
+    p = len(names)
+    if p == 0:
+        raise InvalidInputError("free: no free parameter is left once fixed is held")
+    blocks = np.empty((len(pool), first.shape[1], p))
+    blocks[: len(first)] = first
+    for start in range(_PLAN_CHUNK, len(pool), _PLAN_CHUNK):
+        part, _ = _core._calibration_information(
+            robot, pool[start : start + _PLAN_CHUNK], reference_array, free, fixed, model
+        )
+        blocks[start : start + len(part)] = part
+    scale = float(np.einsum("kip,kip->", blocks, blocks)) / max(p, 1)
+    epsilon = 1e-9 * scale + 1e-300
+    inverse = np.eye(p) / epsilon
+    identity = np.eye(blocks.shape[1])
+    # inner[k] = B_k A⁻¹ B_kᵀ for every candidate, kept up to date by the Woodbury identity
+    # as each chosen block B_b enters A: O(K·n²·p) a step instead of O(K·n·p²).
+    inner = np.empty((len(pool), blocks.shape[1], blocks.shape[1]))
+    for start in range(0, len(pool), _PLAN_CHUNK):
+        part = blocks[start : start + _PLAN_CHUNK]
+        inner[start : start + len(part)] = np.matmul(part, part.transpose(0, 2, 1)) / epsilon
     chosen: list[int] = []
     available = np.ones(len(pool), dtype=bool)
     for _ in range(k):
-        inverse = np.linalg.inv(information)
-        # log det(I + B A⁻¹ Bᵀ) for every candidate (the determinant lemma).
-        inner = np.einsum("kip,pq,kjq->kij", blocks, inverse, blocks)
-        inner += np.eye(inner.shape[1])
-        gain = np.linalg.slogdet(inner)[1]
+        # log det(I + B A⁻¹ Bᵀ): the gain of each candidate (the determinant lemma).
+        gain = np.linalg.slogdet(inner + identity)[1]
         gain[~available] = -np.inf
         best = int(np.argmax(gain))
         chosen.append(best)
         available[best] = False
-        information = information + gram[best]
-    return np.asarray(pool[chosen])
+        block = blocks[best]
+        y = inverse @ block.T
+        s_inverse = np.linalg.inv(identity + block @ y)
+        for start in range(0, len(pool), _PLAN_CHUNK):
+            x = np.matmul(blocks[start : start + _PLAN_CHUNK], y)
+            inner[start : start + len(x)] -= np.matmul(np.matmul(x, s_inverse), x.transpose(0, 2, 1))
+        inverse -= y @ s_inverse @ y.T
+    picked = pool[chosen]
+    origin = reference_array if reference_array is not None and reference_array.shape == (dof,) else pool.mean(axis=0)
+    return np.asarray(picked[_tour(picked, origin)])

@@ -19,6 +19,7 @@ mod linalg;
 mod observability;
 mod options;
 mod parameters;
+pub mod resampling;
 mod restart;
 mod setup;
 mod solver;
@@ -190,6 +191,13 @@ impl Calibrator {
     /// The calibrated robot: the nominal description with the estimated geometry.
     pub fn calibrated_robot(&self) -> Result<Robot> {
         build_robot(&self.robot, &self.current.values)
+    }
+
+    /// The size of the lengths in this problem (m): the largest reading or the robot's size,
+    /// whichever is larger. Rounding levels scale with it, so that they hold in any unit.
+    fn length_scale(&self) -> f64 {
+        let largest = self.readings.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+        largest.max(setup::robot_size(&self.robot))
     }
 
     fn weighted_cost(&self, evaluation: &Evaluation) -> f64 {

@@ -5,7 +5,7 @@ use nalgebra::{DMatrix, Vector3};
 
 use super::geometry::nominal_parameters;
 use super::geometry::uses_pulleys;
-use super::parameters::{build_robot, parse_parameter, parse_parameter_of, Slot, Values};
+use super::parameters::{build_robot, parse_parameter, parse_parameter_of, scaled_robot, Slot, Values};
 use super::{CalibrationOptions, Calibrator, Evaluation, GAIN, NONE, OFFSET, RADIUS, SLOTS};
 use crate::error::{CdprError, Result};
 use crate::kinematics::forward::FkOptions;
@@ -76,6 +76,7 @@ impl Calibrator {
             ));
         }
         let samples = lengths.len() / n;
+        probe_memory(samples, n, dof)?;
         if let Some(index) = lengths.iter().position(|v| !v.is_finite()) {
             return Err(CdprError::invalid(
                 "lengths",
@@ -399,6 +400,15 @@ fn fk_starts(
         }
         None => None,
     };
+    // A start whose FK residual stays far above the rounding level of the robot's size (FK's
+    // tolerances are in metres: a robot in nanometres) is redone in units of its size, and
+    // kept when that halves the residual.
+    let size = robot_size(&start_robot);
+    let unit_robot = scaled_robot(robot, values, size)?;
+    let mut unit_data = unit_robot.data();
+    let coordinates = robot.motion().coordinates();
+    let mut unit_target = vec![0.0; n];
+    let mut unit_q = vec![0.0; dof];
     let mut target = vec![0.0; n];
     let mut q = vec![0.0; dof];
     let mut total = 0.0;
@@ -418,19 +428,42 @@ fn fk_starts(
                 None => reading - values.offsets[i],
             };
         }
-        let report = start_robot
+        let no_start = |e: CdprError| {
+            CdprError::invalid(
+                "lengths",
+                format!(
+                    "sample {k}: no starting pose from the nominal robot ({e}); give its pose, \
+                     offsets in guess, or a reference"
+                ),
+            )
+        };
+        let mut residual = start_robot
             .forward_kinematics_mut(&target, model, None, fk_options, &mut data, &mut q)
-            .map_err(|e| {
-                CdprError::invalid(
-                    "lengths",
-                    format!(
-                        "sample {k}: no starting pose from the nominal robot ({e}); give its pose, \
-                         offsets in guess, or a reference"
-                    ),
-                )
-            })?;
-        total += report.residual * report.residual;
-        residuals.push(report.residual);
+            .map_err(no_start)?
+            .residual;
+        if residual > UNIT_START * size {
+            target
+                .iter()
+                .zip(unit_target.iter_mut())
+                .for_each(|(t, u)| *u = t / size);
+            let unit = unit_robot
+                .forward_kinematics_mut(&unit_target, model, None, fk_options, &mut unit_data, &mut unit_q)
+                .map_err(no_start)?;
+            // Only a clear improvement replaces the start (both reach the same least-squares
+            // pose where FK's tolerances are not the limit).
+            if unit.residual * size < 0.5 * residual {
+                residual = unit.residual * size;
+                for j in 0..dof {
+                    q[j] = if coordinates[j] < 3 {
+                        unit_q[j] * size
+                    } else {
+                        unit_q[j]
+                    };
+                }
+            }
+        }
+        total += residual * residual;
+        residuals.push(residual);
         for j in 0..dof {
             if pose_free[k][j] {
                 poses[k * dof + j] = q[j];
@@ -444,4 +477,36 @@ fn fk_starts(
         *residuals.select_nth_unstable_by(middle, f64::total_cmp).1
     };
     Ok((total, median))
+}
+
+/// FK residual, relative to the robot's size, above which a pose start is redone in units of
+/// the robot's size (far above the rounding level, far below a real misfit).
+const UNIT_START: f64 = 1e-9;
+
+/// Fails with `OutOfMemory` unless the address space for the calibrator's per-sample buffers
+/// (two evaluations and a copy of each, the pose blocks, the readings) can be reserved now, so
+/// that a problem too large for the memory is refused before any work instead of aborting.
+fn probe_memory(samples: usize, n: usize, dof: usize) -> Result<()> {
+    let per_sample = 8 * (3 * (dof + n * (8 + SLOTS)) + 56 + n);
+    let bytes = samples.saturating_mul(per_sample);
+    let mut probe: Vec<u8> = Vec::new();
+    probe.try_reserve_exact(bytes).map_err(|_| CdprError::OutOfMemory {
+        what: "calibrate",
+        bytes,
+    })
+}
+
+/// The robot's size (m): the largest distance between two frame anchors, or 1 for a robot
+/// whose anchors coincide.
+pub(super) fn robot_size(robot: &Robot) -> f64 {
+    let anchors = robot.frame_anchors();
+    let size = anchors
+        .iter()
+        .flat_map(|a| anchors.iter().map(move |b| (a - b).norm()))
+        .fold(0.0f64, f64::max);
+    if size > 0.0 && size.is_finite() {
+        size
+    } else {
+        1.0
+    }
 }
