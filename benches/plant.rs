@@ -62,6 +62,7 @@ fn bench(c: &mut Criterion) {
     c.bench_function("plant_step/elastic_pulley_8_cables_6dof", |b| {
         b.iter(|| plant.step(black_box(&command), h).unwrap())
     });
+    sub_steps(c, &robot, plant.state().pose.clone());
 
     let home = robot.home().unwrap().to_vec();
     let samples = 10_001;
@@ -82,6 +83,42 @@ fn bench(c: &mut Criterion) {
             simulate_loop(&mut plant, &mut hold, &reference, None, &LoopOptions::default())
                 .unwrap()
                 .position_error_max()
+        })
+    });
+    group.finish();
+}
+
+/// The parts of one evaluation of the dynamics, at a pose the plant reached: the pulley
+/// geometry (inverse kinematics, then the structure matrix) and the forward dynamics after it.
+fn sub_steps(c: &mut Criterion, robot: &Robot, pose: Vec<f64>) {
+    let mut data = robot.data();
+    let mut group = c.benchmark_group("plant_evaluation");
+    for model in [CableModel::Point, CableModel::Pulley] {
+        group.bench_function(format!("inverse_kinematics_{}", model.name()), |b| {
+            b.iter(|| {
+                robot
+                    .inverse_kinematics_mut(black_box(&pose), model, &mut data)
+                    .unwrap()
+            })
+        });
+        group.bench_function(format!("structure_matrix_{}", model.name()), |b| {
+            b.iter(|| robot.structure_matrix_mut(black_box(&pose), model, &mut data).unwrap())
+        });
+    }
+    let (velocity, tensions, mut out) = (vec![0.0; 6], vec![10.0; 8], vec![0.0; 6]);
+    group.bench_function("forward_dynamics_pulley", |b| {
+        b.iter(|| {
+            robot
+                .forward_dynamics_mut(
+                    black_box(&pose),
+                    &velocity,
+                    &tensions,
+                    CableModel::Pulley,
+                    None,
+                    &mut data,
+                    &mut out,
+                )
+                .unwrap()
         })
     });
     group.finish();

@@ -38,8 +38,35 @@ pub struct SimulationReport {
 
 /// Ė = dE/dt for Euler angles `angles` moving at `rates`, E = [`angular_velocity_map`].
 pub fn angular_velocity_map_derivative(angles: &Vector3<f64>, rates: &Vector3<f64>) -> Matrix3<f64> {
-    let (sy, cy) = angles.y.sin_cos();
-    let (sz, cz) = angles.z.sin_cos();
+    euler_map_derivative(&EulerTrig::new(angles), rates)
+}
+
+/// sin and cos of φy and φz, the angles that E(φ) and Ė depend on.
+#[derive(Clone, Copy)]
+struct EulerTrig {
+    sy: f64,
+    cy: f64,
+    sz: f64,
+    cz: f64,
+}
+
+impl EulerTrig {
+    fn new(angles: &Vector3<f64>) -> EulerTrig {
+        let (sy, cy) = angles.y.sin_cos();
+        let (sz, cz) = angles.z.sin_cos();
+        EulerTrig { sy, cy, sz, cz }
+    }
+
+    /// E(φ) of [`angular_velocity_map`]: columns Rz·Ry·x̂, Rz·ŷ, ẑ.
+    fn map(&self) -> Matrix3<f64> {
+        let EulerTrig { sy, cy, sz, cz } = *self;
+        Matrix3::new(cz * cy, -sz, 0.0, sz * cy, cz, 0.0, -sy, 0.0, 1.0)
+    }
+}
+
+/// Ė from the trigonometric values of the angles and their rates.
+fn euler_map_derivative(trig: &EulerTrig, rates: &Vector3<f64>) -> Matrix3<f64> {
+    let EulerTrig { sy, cy, sz, cz } = *trig;
     let (dy, dz) = (rates.y, rates.z);
     Matrix3::new(
         -sz * cy * dz - cz * sy * dy,
@@ -57,6 +84,18 @@ pub fn angular_velocity_map_derivative(angles: &Vector3<f64>, rates: &Vector3<f6
 /// [c]×, the matrix of c × ·.
 fn skew(c: &Vector3<f64>) -> Matrix3<f64> {
     Matrix3::new(0.0, -c.z, c.y, c.z, 0.0, -c.x, -c.y, c.x, 0.0)
+}
+
+/// The terms of the platform's equations of motion at one state (see
+/// [`Robot::acceleration_reduced`]).
+#[derive(Clone, Copy)]
+struct MassTerms {
+    mass: f64,
+    e: Matrix3<f64>,
+    e_dot_rates: Vector3<f64>,
+    inertia_world: Matrix3<f64>,
+    com: Vector3<f64>,
+    bias: (Vector3<f64>, Vector3<f64>),
 }
 
 fn split(full: &[f64; 6]) -> (Vector3<f64>, Vector3<f64>) {
@@ -212,34 +251,97 @@ impl Robot {
     ) -> Result<()> {
         let motion = self.motion();
         let mut applied = [0.0; 6];
-        for (row, &index) in motion.coordinates().iter().enumerate() {
-            let cables: f64 = (0..self.n_cables())
-                .map(|j| data.structure[(row, j)] * tensions[j])
+        let coordinates = motion.coordinates();
+        for (row, &index) in coordinates.iter().enumerate() {
+            // Row `row` of the column-major dof × n structure matrix.
+            let cables: f64 = data.structure.as_slice()[row..]
+                .iter()
+                .step_by(coordinates.len())
+                .zip(tensions)
+                .map(|(a, t)| a * t)
                 .sum();
             applied[index] = cables + external.map_or(0.0, |e| e[row]);
         }
         let (rates, angles, rotation) = (split(&expand(motion, velocity)).1, data.pose.angles, data.pose.rotation);
-        if motion == Motion::R3T3 && angles.y.cos().abs() < EULER_SINGULARITY_TOL {
+        let trig = EulerTrig::new(&angles);
+        if motion == Motion::R3T3 && trig.cy.abs() < EULER_SINGULARITY_TOL {
             return Err(CdprError::invalid(
                 "q",
                 "3R3T pose at the Euler-angle singularity cos φy ≈ 0: E(φ) is not invertible",
             ));
         }
-        // In (p̈, ω̇), with c_w = R·c, C = [c_w]× and k = m·(ω × (ω × c_w) − g), the equations of
-        // `required_wrench_mut` read M·(p̈; ω̇) = W − h with
-        //   M = [m·1, −m·C; m·C, I_w − m·C²] (the inertia about the origin in the lower block),
-        //   h = [k; ω × I_w·ω + c_w × k].
-        // With ω̇ = E·φ̈ + Ė·φ̇ and J = diag(1, E): (M·J)·q̈ = W − h − M·(0; Ė·φ̇). The motion keeps
-        // its rows and its columns (the other coordinates do not move; the mechanism supplies
-        // the other rows).
         let mass = self.mass();
-        let e = angular_velocity_map(&angles);
-        let e_dot_rates = angular_velocity_map_derivative(&angles, &rates) * rates;
+        let e = trig.map();
+        let e_dot_rates = euler_map_derivative(&trig, &rates) * rates;
         let omega = e * rates;
         let inertia_world = rotation * self.inertia() * rotation.transpose();
         let com = rotation * self.centre_of_mass();
-        let cross = skew(&com);
+        // k = m·(ω × (ω × c_w) − g); the bias h = [k; ω × I_w·ω + c_w × k] (see below).
         let k = (omega.cross(&omega.cross(&com)) - self.gravity_vector()) * mass;
+        let bias = (k, omega.cross(&(inertia_world * omega)) + com.cross(&k));
+        if motion == Motion::R3T3 {
+            return self.acceleration_3r3t(&applied, bias, &trig, &rotation, &com, &e_dot_rates, out);
+        }
+        let terms = MassTerms {
+            mass,
+            e,
+            e_dot_rates,
+            inertia_world,
+            com,
+            bias,
+        };
+        self.acceleration_reduced(&applied, &terms, out)
+    }
+
+    /// The 3R3T solve of M·(p̈; ω̇) = W − h (M and h of [`Robot::acceleration_reduced`]) by its
+    /// blocks: the force rows give p̈ = b_f/m + c_w × ω̇, and the moment rows then read
+    /// c_w × b_f + I_w·ω̇ = b_τ, so ω̇ = R·I⁻¹·Rᵀ·(b_τ − c_w × b_f), with (b_f; b_τ) = W − h.
+    /// Then φ̈ = E⁻¹·(ω̇ − Ė·φ̇), E⁻¹ in closed form (its determinant is cos φy).
+    #[allow(clippy::too_many_arguments)]
+    fn acceleration_3r3t(
+        &self,
+        applied: &[f64; 6],
+        bias: (Vector3<f64>, Vector3<f64>),
+        trig: &EulerTrig,
+        rotation: &Matrix3<f64>,
+        com: &Vector3<f64>,
+        e_dot_rates: &Vector3<f64>,
+        out: &mut [f64],
+    ) -> Result<()> {
+        let (force, torque) = split(applied);
+        let (b_force, b_torque) = (force - bias.0, torque - bias.1);
+        let inverse = self
+            .inertia()
+            .try_inverse()
+            .ok_or_else(|| CdprError::invalid("inertia", "the mass matrix is singular at this pose"))?;
+        let omega_dot = rotation * (inverse * (rotation.transpose() * (b_torque - com.cross(&b_force))));
+        let linear = b_force / self.mass() + com.cross(&omega_dot);
+        let w = omega_dot - e_dot_rates;
+        let EulerTrig { sy, cy, sz, cz } = *trig;
+        let ax = (cz * w.x + sz * w.y) / cy;
+        out[..6].copy_from_slice(&[linear.x, linear.y, linear.z, ax, cz * w.y - sz * w.x, w.z + sy * ax]);
+        Ok(())
+    }
+
+    /// The general solve of every motion: in (p̈, ω̇), with c_w = R·c, C = [c_w]× and
+    /// k = m·(ω × (ω × c_w) − g), the equations of `required_wrench_mut` read M·(p̈; ω̇) = W − h
+    /// with
+    ///   M = [m·1, −m·C; m·C, I_w − m·C²] (the inertia about the origin in the lower block),
+    ///   h = [k; ω × I_w·ω + c_w × k].
+    /// With ω̇ = E·φ̈ + Ė·φ̇ and J = diag(1, E): (M·J)·q̈ = W − h − M·(0; Ė·φ̇). The motion keeps
+    /// its rows and its columns (the other coordinates do not move; the mechanism supplies
+    /// the other rows), solved by LU.
+    fn acceleration_reduced(&self, applied: &[f64; 6], terms: &MassTerms, out: &mut [f64]) -> Result<()> {
+        let motion = self.motion();
+        let MassTerms {
+            mass,
+            e,
+            e_dot_rates,
+            inertia_world,
+            com,
+            bias,
+        } = *terms;
+        let cross = skew(&com);
         let mut mass_matrix = Matrix6::zeros();
         mass_matrix
             .fixed_view_mut::<3, 3>(0, 0)
@@ -249,13 +351,12 @@ impl Robot {
         mass_matrix
             .fixed_view_mut::<3, 3>(3, 3)
             .copy_from(&(inertia_world - cross * cross * mass));
-        let mut bias = Vector6::zeros();
-        bias.fixed_rows_mut::<3>(0).copy_from(&k);
-        bias.fixed_rows_mut::<3>(3)
-            .copy_from(&(omega.cross(&(inertia_world * omega)) + com.cross(&k)));
+        let mut bias_vector = Vector6::zeros();
+        bias_vector.fixed_rows_mut::<3>(0).copy_from(&bias.0);
+        bias_vector.fixed_rows_mut::<3>(3).copy_from(&bias.1);
         let mut velocity_term = Vector6::zeros();
         velocity_term.fixed_rows_mut::<3>(3).copy_from(&e_dot_rates);
-        let rhs = Vector6::from_column_slice(&applied) - bias - mass_matrix * velocity_term;
+        let rhs = Vector6::from_column_slice(applied) - bias_vector - mass_matrix * velocity_term;
         let mut jacobian = Matrix6::identity();
         jacobian.fixed_view_mut::<3, 3>(3, 3).copy_from(&e);
         let full = mass_matrix * jacobian;

@@ -72,22 +72,7 @@ impl ComputedTorque {
         })
     }
 
-    /// The pose estimate of the last step.
-    pub fn estimate(&self) -> &[f64] {
-        &self.core.pose
-    }
-    /// The velocity estimate of the last step.
-    pub fn velocity(&self) -> &[f64] {
-        &self.core.velocity
-    }
-    /// FK misses in a row.
-    pub fn fk_misses(&self) -> usize {
-        self.core.misses
-    }
-    /// The safe stop is latched (until `reset`).
-    pub fn stopped(&self) -> bool {
-        self.core.stopped
-    }
+    estimate_accessors!();
     /// The projection's wrench-row weights.
     pub fn weights(&self) -> &[f64] {
         &self.weights
@@ -101,9 +86,6 @@ impl ComputedTorque {
     }
     pub fn kd(&self) -> &[f64] {
         &self.kd
-    }
-    pub fn robot(&self) -> &Arc<Robot> {
-        &self.core.robot
     }
 
     /// The control law after the estimate; false: the step must fall to the safe stop.

@@ -114,18 +114,7 @@ impl Impedance {
         })
     }
 
-    pub fn estimate(&self) -> &[f64] {
-        &self.core.pose
-    }
-    pub fn velocity(&self) -> &[f64] {
-        &self.core.velocity
-    }
-    pub fn fk_misses(&self) -> usize {
-        self.core.misses
-    }
-    pub fn stopped(&self) -> bool {
-        self.core.stopped
-    }
+    estimate_accessors!();
     /// K, dof × dof row-major.
     pub fn stiffness(&self) -> &[f64] {
         &self.stiffness
@@ -139,9 +128,6 @@ impl Impedance {
     }
     pub fn wrench(&self) -> &[f64] {
         &self.wrench
-    }
-    pub fn robot(&self) -> &Arc<Robot> {
-        &self.core.robot
     }
 
     fn law(&mut self, reference: &Reference, command: &mut Command) -> bool {

@@ -201,15 +201,7 @@ impl JointPid {
         })
     }
 
-    pub fn estimate(&self) -> &[f64] {
-        &self.core.pose
-    }
-    pub fn fk_misses(&self) -> usize {
-        self.core.misses
-    }
-    pub fn stopped(&self) -> bool {
-        self.core.stopped
-    }
+    estimate_accessors!();
     /// The integrator states I (output units).
     pub fn integral(&self) -> &[f64] {
         &self.integral
@@ -220,9 +212,6 @@ impl JointPid {
     }
     pub fn options(&self) -> &JointPidOptions {
         &self.options
-    }
-    pub fn robot(&self) -> &Arc<Robot> {
-        &self.core.robot
     }
 
     /// The feed-forward tensions; returns whether they are feasible.

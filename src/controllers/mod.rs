@@ -31,6 +31,31 @@ macro_rules! core_accessors {
     };
 }
 
+/// The inherent accessors of the shared core's estimate and safety state, and the robot.
+macro_rules! estimate_accessors {
+    () => {
+        /// The pose estimate of the last step.
+        pub fn estimate(&self) -> &[f64] {
+            &self.core.pose
+        }
+        /// The velocity estimate of the last step.
+        pub fn velocity(&self) -> &[f64] {
+            &self.core.velocity
+        }
+        /// FK misses in a row.
+        pub fn fk_misses(&self) -> usize {
+            self.core.misses
+        }
+        /// The safe stop is latched (until `reset`).
+        pub fn stopped(&self) -> bool {
+            self.core.stopped
+        }
+        pub fn robot(&self) -> &Arc<Robot> {
+            &self.core.robot
+        }
+    };
+}
+
 /// `step` and `reset` of a task-space controller whose `law(reference, command)` writes the
 /// command and returns false when it cannot (then the core's safe stop takes over).
 macro_rules! task_space_step {

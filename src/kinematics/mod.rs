@@ -47,7 +47,8 @@ impl Robot {
         data.pose = *pose;
         match self.frame_pulleys() {
             Some(frame) if !self.is_point_geometry(model) => self.pulley_ik(pose, frame, data)?,
-            _ => self.point_ik(pose, data)?,
+            // The point model checks its few outputs itself.
+            _ => return self.point_ik(pose, data),
         }
         // A finite pose far enough away overflows the lengths (1e300 squared): not a geometry.
         for i in 0..self.n_cables() {
@@ -113,17 +114,23 @@ impl Robot {
         Ok((a, e, length))
     }
 
+    /// The straight cables; a length, direction or platform point that overflowed (a finite
+    /// pose far away) is [`CdprError::NonFiniteGeometry`], as in the pulley model.
     fn point_ik(&self, pose: &Pose, data: &mut Data) -> Result<()> {
         for i in 0..self.n_cables() {
             let (a, e, length) = self.point_cable(pose, i)?;
             let d = a - e;
+            let direction = d / length;
+            if !(length.is_finite() && direction.iter().chain(e.iter()).all(|x| x.is_finite())) {
+                return Err(CdprError::NonFiniteGeometry { cable: i });
+            }
             data.lengths[i] = length;
             data.free_lengths[i] = length;
             data.frame_wrap[i] = 0.0;
             data.frame_swivel[i] = 0.0;
             data.platform_wrap[i] = 0.0;
             data.platform_swivel[i] = 0.0;
-            data.directions[i] = d / length;
+            data.directions[i] = direction;
             data.frame_exits[i] = a;
             data.platform_exits[i] = e;
         }
@@ -179,10 +186,14 @@ impl Robot {
     /// Fills `data.structure` from the inverse kinematics already in `data`.
     pub fn fill_structure_matrix(&self, data: &mut Data) -> Result<()> {
         data.check(self)?;
+        let coordinates = self.motion().coordinates();
+        let dof = coordinates.len();
         for i in 0..self.n_cables() {
             let column = self.wrench_column(data, i);
-            for (row, &index) in self.motion().coordinates().iter().enumerate() {
-                data.structure[(row, i)] = column[index];
+            // Column-major: column i of the dof × n matrix.
+            let out = &mut data.structure.as_mut_slice()[i * dof..(i + 1) * dof];
+            for (slot, &index) in out.iter_mut().zip(coordinates) {
+                *slot = column[index];
             }
         }
         Ok(())

@@ -513,14 +513,16 @@ fn lengths_and_rates(model: &Model, scratch: &mut Scratch, y: &[f64]) -> Result<
     robot.structure_matrix_mut(&y[..dof], model.spec.model, &mut scratch.data)?;
     let twist = twist_of(robot, &scratch.data, &y[dof..2 * dof]);
     let coordinates = robot.motion().coordinates();
-    for i in 0..model.n {
+    // Column-major: column i of the dof × n structure matrix.
+    let columns = scratch.data.structure.as_slice().chunks_exact(dof);
+    for (i, column) in columns.enumerate() {
         let mut rate = 0.0;
-        for (row, &index) in coordinates.iter().enumerate() {
-            rate -= scratch.data.structure[(row, i)] * twist[index];
+        for (a, &index) in column.iter().zip(coordinates) {
+            rate -= a * twist[index];
         }
         scratch.length_rates[i] = rate;
-        scratch.lengths[i] = scratch.data.lengths[i];
     }
+    scratch.lengths.copy_from_slice(&scratch.data.lengths);
     Ok(())
 }
 

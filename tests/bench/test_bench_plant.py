@@ -2,7 +2,8 @@
 1 kHz control, 10 kHz plant: 10⁵ plant steps) from Python, and the same loop written with
 NumPy/SciPy (the peer step `cdpr.bench.NumpyStep`, FK by least_squares and tensions by quadprog,
 plus an RK4 plant in NumPy) over a shorter run, per simulated second. The normal run executes
-each once, untimed; `python -m pytest tests/bench --benchmark-enable` times them."""
+each once, untimed; `python -m pytest tests/bench --benchmark-enable` times them, and then the
+second also checks that the NumPy/SciPy loop takes at least 100 times as long per 10 s simulated."""
 
 import numpy as np
 import pytest
@@ -12,6 +13,8 @@ from cdpr import bench
 
 EA, RADIUS, INERTIA = 2e5, 0.03, 1e-2
 GAINS = (400.0, 40.0)
+# Median seconds of the timed runs in this session, by loop.
+MEDIANS = {}
 
 
 def robot():
@@ -97,6 +100,9 @@ def test_simulate_loop_10s_elastic_8_cables(benchmark):
     result = benchmark.pedantic(rust_loop, args=(10.0,), rounds=3, iterations=1)
     assert result.samples == 10_001 and result.fk_misses == 0
     assert result.position_error_max < 1e-3 and result.slack_events == 0
+    if not benchmark.disabled:
+        MEDIANS["rust"] = benchmark.stats.stats.median
+        print(f"\nsimulate_loop, 10 s: {MEDIANS['rust'] * 1e3:.0f} ms")
 
 
 def test_numpy_scipy_loop_per_simulated_second(benchmark):
@@ -107,3 +113,9 @@ def test_numpy_scipy_loop_per_simulated_second(benchmark):
     # 0.05 s of the loop; the time per simulated second is 20× the measurement.
     y = benchmark.pedantic(loop.run, args=(0.05,), rounds=1, iterations=1)
     assert np.all(np.isfinite(y))
+    if not benchmark.disabled and "rust" in MEDIANS:
+        numpy_10s = benchmark.stats.stats.median * 200.0
+        ratio = numpy_10s / MEDIANS["rust"]
+        benchmark.extra_info["numpy_over_rust"] = ratio
+        print(f"\nNumPy/SciPy loop: {numpy_10s:.0f} s per 10 s simulated, {ratio:.0f}x the Rust loop")
+        assert ratio >= 100.0
