@@ -16,8 +16,10 @@ use crate::kinematics::CableModel;
 use crate::model::{Motion, Robot};
 use crate::pose::{angular_velocity_map, wrap_angle};
 use crate::signals::{Command, DriveMode, Measurement, Reference};
-use crate::tensions::Method;
+use crate::tensions::{distribute, Method};
 use crate::winches::Winches;
+
+use super::projection::{project, wrench_weights, ProjectionWorkspace};
 
 /// Default number of FK misses in a row that trigger the safe stop.
 pub const DEFAULT_MAX_FK_MISSES: usize = 5;
@@ -517,5 +519,79 @@ pub(crate) fn difference(index: usize, reference: f64, estimate: f64) -> f64 {
         wrap_angle(reference - estimate)
     } else {
         reference - estimate
+    }
+}
+
+/// The wrench of a task-space law and the tensions that exert it: those of the core's method,
+/// or, when no tensions within [t_min, t_max] exert it, those of the feasible wrench closest to
+/// it ([`project`], weights [`wrench_weights`]).
+#[derive(Clone, Debug)]
+pub(crate) struct WrenchTensions {
+    /// The projection's wrench-row weights.
+    pub weights: Vec<f64>,
+    /// The wrench the law asks for (dof).
+    pub wrench: Vec<f64>,
+    pub tensions: Vec<f64>,
+    projection: ProjectionWorkspace,
+}
+
+impl WrenchTensions {
+    pub fn new(robot: &Robot) -> WrenchTensions {
+        let (n, dof) = (robot.n_cables(), robot.dof());
+        let mut weights = vec![0.0; dof];
+        wrench_weights(robot, &mut weights);
+        WrenchTensions {
+            weights,
+            wrench: vec![0.0; dof],
+            tensions: vec![0.0; n],
+            projection: ProjectionWorkspace::new(dof, n),
+        }
+    }
+
+    /// The tensions of `wrench` at the estimate (with `pretension` for the methods that take
+    /// one) into `command`, flagged `feasible = false, saturated = true` when projected. False:
+    /// no structure matrix or no distribution at the estimate (the step must fall to the safe
+    /// stop).
+    pub fn command(&mut self, core: &mut Core, pretension: Option<&[f64]>, command: &mut Command) -> bool {
+        let robot = &*core.robot;
+        let dof = robot.dof();
+        if !core.structure_at_pose
+            && robot
+                .structure_matrix_mut(&core.pose, core.model, &mut core.data)
+                .is_err()
+        {
+            return false;
+        }
+        let data = &mut core.data;
+        let Ok(report) = distribute(
+            &data.structure,
+            &self.wrench,
+            &core.t_min,
+            &core.t_max,
+            core.method,
+            pretension,
+            &mut data.tension_workspace,
+            &mut self.tensions,
+        ) else {
+            return false;
+        };
+        let mut saturated = false;
+        if !report.feasible {
+            project(
+                data.structure.as_slice(),
+                dof,
+                &self.wrench,
+                &self.weights,
+                &core.t_min,
+                &core.t_max,
+                &mut self.projection,
+                &mut self.tensions,
+            );
+            saturated = true;
+        }
+        saturated |= core.command(&self.tensions, command);
+        command.feasible = report.feasible;
+        command.saturated = saturated;
+        true
     }
 }

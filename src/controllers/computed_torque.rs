@@ -7,12 +7,10 @@
 
 use std::sync::Arc;
 
-use super::base::{difference, CommonOptions, Core};
-use super::projection::{project, wrench_weights, ProjectionWorkspace};
+use super::base::{difference, CommonOptions, Core, WrenchTensions};
 use crate::error::{CdprError, Result};
 use crate::model::Robot;
 use crate::signals::{Command, Controller, DriveMode, Measurement, Reference};
-use crate::tensions::distribute;
 
 /// The computed-torque controller (module doc).
 #[derive(Clone, Debug)]
@@ -20,11 +18,8 @@ pub struct ComputedTorque {
     core: Core,
     kp: Vec<f64>,
     kd: Vec<f64>,
-    weights: Vec<f64>,
     acceleration: Vec<f64>,
-    wrench: Vec<f64>,
-    tensions: Vec<f64>,
-    projection: ProjectionWorkspace,
+    solve: WrenchTensions,
 }
 
 /// Gains: one value for every coordinate, or one per coordinate; each finite and ≥ 0.
@@ -54,32 +49,27 @@ impl ComputedTorque {
     /// `kp` (1/s²) and `kd` (1/s): one value or one per coordinate. The estimate starts at the
     /// home pose (options.home or the robot's).
     pub fn new(robot: Arc<Robot>, kp: &[f64], kd: &[f64], options: &CommonOptions) -> Result<ComputedTorque> {
-        let (n, dof) = (robot.n_cables(), robot.dof());
+        let dof = robot.dof();
         let kp = gains("kp", kp, dof)?;
         let kd = gains("kd", kd, dof)?;
-        let mut weights = vec![0.0; dof];
-        wrench_weights(&robot, &mut weights);
-        let core = Core::new(robot, options, None)?;
+        let solve = WrenchTensions::new(&robot);
         Ok(ComputedTorque {
-            core,
+            core: Core::new(robot, options, None)?,
             kp,
             kd,
-            weights,
             acceleration: vec![0.0; dof],
-            wrench: vec![0.0; dof],
-            tensions: vec![0.0; n],
-            projection: ProjectionWorkspace::new(dof, n),
+            solve,
         })
     }
 
     estimate_accessors!();
     /// The projection's wrench-row weights.
     pub fn weights(&self) -> &[f64] {
-        &self.weights
+        &self.solve.weights
     }
     /// The wrench of the last step's control law (dof).
     pub fn wrench(&self) -> &[f64] {
-        &self.wrench
+        &self.solve.wrench
     }
     pub fn kp(&self) -> &[f64] {
         &self.kp
@@ -99,51 +89,18 @@ impl ComputedTorque {
             self.acceleration[k] = reference.acceleration[k] + self.kd[k] * de + self.kp[k] * e;
         }
         if robot
-            .required_wrench_mut(&core.pose, &core.velocity, &self.acceleration, None, &mut self.wrench)
+            .required_wrench_mut(
+                &core.pose,
+                &core.velocity,
+                &self.acceleration,
+                None,
+                &mut self.solve.wrench,
+            )
             .is_err()
         {
             return false;
         }
-        if !core.structure_at_pose
-            && robot
-                .structure_matrix_mut(&core.pose, core.model, &mut core.data)
-                .is_err()
-        {
-            return false;
-        }
-        let data = &mut core.data;
-        let Ok(report) = distribute(
-            &data.structure,
-            &self.wrench,
-            &core.t_min,
-            &core.t_max,
-            core.method,
-            None,
-            &mut data.tension_workspace,
-            &mut self.tensions,
-        ) else {
-            return false;
-        };
-        let (mut feasible, mut saturated) = (report.feasible, false);
-        if !feasible {
-            let m = robot.dof();
-            project(
-                core.data.structure.as_slice(),
-                m,
-                &self.wrench,
-                &self.weights,
-                &core.t_min,
-                &core.t_max,
-                &mut self.projection,
-                &mut self.tensions,
-            );
-            feasible = false;
-            saturated = true;
-        }
-        saturated |= core.command(&self.tensions, command);
-        command.feasible = feasible;
-        command.saturated = saturated;
-        true
+        self.solve.command(core, None, command)
     }
 }
 

@@ -12,12 +12,10 @@
 
 use std::sync::Arc;
 
-use super::base::{difference, CommonOptions, Core};
-use super::projection::{project, wrench_weights, ProjectionWorkspace};
+use super::base::{difference, CommonOptions, Core, WrenchTensions};
 use crate::error::{CdprError, Result};
 use crate::model::Robot;
 use crate::signals::{Command, Controller, DriveMode, Measurement, Reference};
-use crate::tensions::distribute;
 
 /// The impedance controller (module doc).
 #[derive(Clone, Debug)]
@@ -26,12 +24,9 @@ pub struct Impedance {
     stiffness: Vec<f64>,
     damping: Vec<f64>,
     pretension: Option<Vec<f64>>,
-    weights: Vec<f64>,
     error: Vec<f64>,
     rate_error: Vec<f64>,
-    wrench: Vec<f64>,
-    tensions: Vec<f64>,
-    projection: ProjectionWorkspace,
+    solve: WrenchTensions,
 }
 
 /// A dof × dof matrix (row-major) from one value (a multiple of the identity), dof values (the
@@ -97,20 +92,15 @@ impl Impedance {
                 Some(p)
             }
         };
-        let mut weights = vec![0.0; dof];
-        wrench_weights(&robot, &mut weights);
-        let core = Core::new(robot, options, None)?;
+        let solve = WrenchTensions::new(&robot);
         Ok(Impedance {
-            core,
+            core: Core::new(robot, options, None)?,
             stiffness,
             damping,
             pretension,
-            weights,
             error: vec![0.0; dof],
             rate_error: vec![0.0; dof],
-            wrench: vec![0.0; dof],
-            tensions: vec![0.0; n],
-            projection: ProjectionWorkspace::new(dof, n),
+            solve,
         })
     }
 
@@ -127,7 +117,7 @@ impl Impedance {
         self.pretension.as_deref()
     }
     pub fn wrench(&self) -> &[f64] {
-        &self.wrench
+        &self.solve.wrench
     }
 
     fn law(&mut self, reference: &Reference, command: &mut Command) -> bool {
@@ -138,62 +128,19 @@ impl Impedance {
             self.error[k] = difference(index, reference.pose[k], core.pose[k]);
             self.rate_error[k] = reference.velocity[k] - core.velocity[k];
         }
+        let wrench = &mut self.solve.wrench;
         if robot
-            .required_wrench_mut(
-                &core.pose,
-                &core.velocity,
-                &reference.acceleration,
-                None,
-                &mut self.wrench,
-            )
+            .required_wrench_mut(&core.pose, &core.velocity, &reference.acceleration, None, wrench)
             .is_err()
         {
             return false;
         }
-        for r in 0..dof {
+        for (r, w) in wrench.iter_mut().enumerate() {
             for c in 0..dof {
-                self.wrench[r] +=
-                    self.stiffness[r * dof + c] * self.error[c] + self.damping[r * dof + c] * self.rate_error[c];
+                *w += self.stiffness[r * dof + c] * self.error[c] + self.damping[r * dof + c] * self.rate_error[c];
             }
         }
-        if !core.structure_at_pose
-            && robot
-                .structure_matrix_mut(&core.pose, core.model, &mut core.data)
-                .is_err()
-        {
-            return false;
-        }
-        let data = &mut core.data;
-        let Ok(report) = distribute(
-            &data.structure,
-            &self.wrench,
-            &core.t_min,
-            &core.t_max,
-            core.method,
-            self.pretension.as_deref(),
-            &mut data.tension_workspace,
-            &mut self.tensions,
-        ) else {
-            return false;
-        };
-        let mut saturated = false;
-        if !report.feasible {
-            project(
-                data.structure.as_slice(),
-                dof,
-                &self.wrench,
-                &self.weights,
-                &core.t_min,
-                &core.t_max,
-                &mut self.projection,
-                &mut self.tensions,
-            );
-            saturated = true;
-        }
-        saturated |= core.command(&self.tensions, command);
-        command.feasible = report.feasible;
-        command.saturated = saturated;
-        true
+        self.solve.command(core, self.pretension.as_deref(), command)
     }
 }
 
