@@ -542,7 +542,7 @@ fn observability_and_estimates_do_not_depend_on_the_length_unit() {
             let poses: Vec<Vec<f64>> = (0..30).map(|_| random_pose(motion, &mut rng, 0.25)).collect();
             let offsets: Vec<f64> = (0..n).map(|_| rng.uniform(-0.005, 0.005)).collect();
             let noise: Vec<f64> = (0..30 * n).map(|_| rng.uniform(-1e-4, 1e-4)).collect();
-            let mut reference: Option<Vec<f64>> = None;
+            let mut reference: Option<(Vec<f64>, Vec<f64>, f64)> = None;
             let mut message: Option<Vec<String>> = None;
             for s in [1e-3, 1.0, 1e3] {
                 let (nominal_s, poses_s, offsets_s) = scaled_problem(&nominal, &poses, &offsets, s);
@@ -582,11 +582,32 @@ fn observability_and_estimates_do_not_depend_on_the_length_unit() {
                 let report = calibrator.solve();
                 assert!(report.converged, "{motion:?} n={n} s={s}: {report:?}");
                 let values: Vec<f64> = calibrator.values().iter().map(|v| v / s).collect();
+                // The solve stops when a step lowers the objective by less than `tol` relative, so
+                // it stands within about sqrt(2·tol·(m − p)) standard deviations of the minimum
+                // along each parameter, and two solves within twice that: what a rounding
+                // difference between units can move them by in a flat valley. Where the data fix
+                // a parameter to 5 mm, that is below 1e-7 m.
+                let covariance = calibrator.covariance();
+                let dof_residual = (lengths.len() - (values.len() + 30 * motion.dof())) as f64;
+                let reach = 2.0 * (2.0 * CalibrationOptions::default().tol * dof_residual).sqrt();
+                let stds: Vec<f64> = (0..values.len()).map(|j| covariance[(j, j)].sqrt() / s).collect();
+                let cost = report.cost / (s * s);
                 match &reference {
-                    None => reference = Some(values),
-                    Some(r) => {
-                        for (a, b) in values.iter().zip(r) {
-                            assert!((a - b).abs() < 1e-7, "{motion:?} n={n} s={s}: {a} vs {b}");
+                    None => reference = Some((values, stds, cost)),
+                    Some((r, r_stds, r_cost)) => {
+                        assert!(
+                            (cost - r_cost).abs() <= 1e-9 * r_cost,
+                            "{motion:?} n={n} s={s}: cost {cost} vs {r_cost}"
+                        );
+                        // Where the information matrix is not positive definite in floating point
+                        // at either scale (no covariance), a direction is flat to rounding and the
+                        // estimates along it are not determined: only the cost is compared.
+                        let formed = stds.iter().chain(r_stds).all(|v| v.is_finite());
+                        for ((a, b), std) in values.iter().zip(r).zip(&stds) {
+                            if formed {
+                                let bound = 1e-7_f64.max(reach * std);
+                                assert!((a - b).abs() < bound, "{motion:?} n={n} s={s}: {a} vs {b} (std {std})");
+                            }
                         }
                     }
                 }
