@@ -14,6 +14,8 @@ then calibrate the drawing against them (see README.md in this folder). The samp
 this script's output.
 """
 
+from __future__ import annotations
+
 import sys
 from pathlib import Path
 
@@ -26,17 +28,24 @@ GAUGE = [(0, 0), (0, 1), (0, 2), (2, 1), (2, 2), (4, 2)]
 K = 100
 
 
-def main(folder: Path) -> None:
-    rng = np.random.default_rng(2026)
-    nominal = cdpr.Robot.from_file(cdpr.examples.path("example_6dof.toml"))
+def as_built(nominal: cdpr.Robot, rng: np.random.Generator, name: str | None = None) -> cdpr.Robot:
+    """The nominal robot with every frame anchor moved by up to ±10 mm, except the gauge
+    coordinates (one uniform draw of the anchors' shape from ``rng``)."""
     description = nominal.to_dict()
     frame = np.asarray(description["frame_anchors"], float)
     delta = rng.uniform(-0.010, 0.010, frame.shape)
     for i, a in GAUGE:
         delta[i, a] = 0.0
     description["frame_anchors"] = (frame + delta).tolist()
-    description["name"] = "example_6dof_as_built (simulated)"
-    truth = cdpr.Robot.from_dict(description)
+    if name is not None:
+        description["name"] = name
+    return cdpr.Robot.from_dict(description)
+
+
+def main(folder: Path) -> None:
+    rng = np.random.default_rng(2026)
+    nominal = cdpr.Robot.from_file(cdpr.examples.path("example_6dof.toml"))
+    truth = as_built(nominal, rng, "example_6dof_as_built (simulated)")
     low = np.array([-3.0, -2.5, 0.8, -0.3, -0.3, -0.3])
     high = np.array([3.0, 2.5, 2.5, 0.3, 0.3, 0.3])
     fixed = [f"frame_anchors[{i}].{'xyz'[a]}" for i, a in GAUGE]

@@ -27,16 +27,17 @@ pub struct PlantState {
 
 impl PlantState {
     pub(crate) fn new(dof: usize, n: usize) -> PlantState {
+        let zeros = |len: usize| vec![0.0; len];
         PlantState {
             time: 0.0,
-            pose: vec![0.0; dof],
-            velocity: vec![0.0; dof],
-            angles: vec![0.0; n],
-            rates: vec![0.0; n],
-            unstrained_lengths: vec![0.0; n],
-            lengths: vec![0.0; n],
-            length_rates: vec![0.0; n],
-            tensions: vec![0.0; n],
+            pose: zeros(dof),
+            velocity: zeros(dof),
+            angles: zeros(n),
+            rates: zeros(n),
+            unstrained_lengths: zeros(n),
+            lengths: zeros(n),
+            length_rates: zeros(n),
+            tensions: zeros(n),
             slack: vec![false; n],
         }
     }

@@ -14,22 +14,17 @@ import pytest
 import cdpr
 
 sys.path.insert(0, str(Path(__file__).parent.parent))
+sys.path.insert(0, str(Path(__file__).parents[2] / "examples" / "calibration"))
 from calibration_reference import Problem  # noqa: E402
+from simulate_samples import GAUGE, as_built  # noqa: E402
 
-GAUGE = [(0, 0), (0, 1), (0, 2), (2, 1), (2, 2), (4, 2)]
 FIXED = [f"frame_anchors[{i}].{'xyz'[a]}" for i, a in GAUGE]
 
 
 def problem(k: int):
     rng = np.random.default_rng(k)
     nominal = cdpr.presets.example_6dof()
-    d = nominal.to_dict()
-    frame = np.asarray(d["frame_anchors"], float)
-    delta = rng.uniform(-0.01, 0.01, frame.shape)
-    for i, a in GAUGE:
-        delta[i, a] = 0.0
-    d["frame_anchors"] = (frame + delta).tolist()
-    truth = cdpr.Robot.from_dict(d)
+    truth = as_built(nominal, rng)
     poses = np.column_stack(
         [rng.uniform(-3, 3, k), rng.uniform(-2.5, 2.5, k), rng.uniform(0.8, 2.5, k), rng.uniform(-0.15, 0.15, (k, 3))]
     )
