@@ -48,9 +48,7 @@ fn time_calls(samples: usize, mut f: impl FnMut() -> crate::Result<()>) -> crate
     Ok(out)
 }
 
-/// Times one of the loop's calls in Rust: `call` is "cable_lengths", "structure_matrix",
-/// "forward_kinematics" (warm, from `guess`), "tensions", "distribute_tensions" or
-/// "loop_step". Returns the nanoseconds of each call.
+/// Times one of the control loop's calls in Rust, for the benchmarks.
 #[pyfunction]
 #[pyo3(signature = (robot, call, pose, guess, *, model="point", method="exact", samples=20000))]
 #[allow(clippy::too_many_arguments)]

@@ -55,8 +55,7 @@ fn checked_values(
     }
 }
 
-/// Cable properties: axial stiffness EA (N; inf for inextensible) and linear mass ρ (kg/m),
-/// each a number for all cables or one per cable.
+/// Cable properties: axial stiffness and linear mass.
 #[pyclass(module = "cdpr", name = "Cables", frozen)]
 #[derive(Clone)]
 pub struct PyCables {
@@ -255,9 +254,7 @@ property_getters! {
     layer if scalar_layer,
 }
 
-/// Unstrained lengths that hold a pose: `lengths` (L0), `tensions` (platform end), `forces`
-/// (n, d) on the platform (world), `feasible`, `iterations`, `residual` (N); sagging cables
-/// also `fx`, `fz` (the force at the frame end), else None.
+/// Unstrained lengths that hold a pose, with the tensions they give.
 #[pyclass(module = "cdpr", frozen, get_all)]
 pub struct UnstrainedResult {
     pub lengths: Py<PyAny>,
@@ -276,8 +273,7 @@ result_repr!(
     [lengths, tensions, feasible, iterations, residual]
 );
 
-/// Equilibrium pose of given unstrained lengths: `pose`, `tensions` (platform end), `forces`
-/// (n, d), `converged`, `iterations`, `residual` (wrench balance, N).
+/// Equilibrium pose of given unstrained lengths.
 #[pyclass(module = "cdpr", frozen, get_all)]
 pub struct EquilibriumResult {
     pub pose: Py<PyAny>,
@@ -393,7 +389,7 @@ impl PyRobot {
         self.robot.cables().map(PyCables::from_core)
     }
 
-    /// Unstrained lengths L0 that hold `pose` in static equilibrium; see `cdpr/_core.pyi`.
+    /// Unstrained lengths that hold a pose in static equilibrium.
     #[pyo3(signature = (pose, *, cable, model="point", method="exact", wrench=None))]
     fn unstrained_lengths(
         &self,
@@ -435,7 +431,7 @@ impl PyRobot {
         })
     }
 
-    /// The pose where cables of unstrained lengths L0 hold the platform; see `cdpr/_core.pyi`.
+    /// The pose where cables of given unstrained lengths hold the platform.
     #[pyo3(signature = (unstrained_lengths, *, cable, model="point", guess=None, wrench=None, tol=None, max_iterations=None))]
     #[allow(clippy::too_many_arguments)]
     fn equilibrium(
@@ -500,8 +496,7 @@ impl PyRobot {
         })
     }
 
-    /// The cables' wrench (dof,) on the platform at `pose` with unstrained lengths L0 (motion
-    /// rows, moments about the platform origin).
+    /// The cables' wrench on the platform for given unstrained lengths.
     #[pyo3(signature = (pose, unstrained_lengths, *, cable, model="point"))]
     fn cable_wrench<'py>(
         &self,
@@ -528,8 +523,7 @@ impl PyRobot {
         })
     }
 
-    /// The 6 × 6 mass matrix in δx = [δp; δθ] at `pose` (world frame), reduced to the motion's
-    /// rows and columns.
+    /// The platform's mass matrix in the motion's coordinates.
     fn mass_matrix<'py>(&self, py: Python<'py>, pose: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyAny>> {
         let robot = &*self.robot;
         let dof = robot.dof();
@@ -544,9 +538,7 @@ impl PyRobot {
 
 #[pymethods]
 impl PyRobot {
-    /// Tracking with elastic or sagging cables along `trajectory` (its poses the desired ones,
-    /// its path the reference); see `cdpr.cables.tracking_error`. The result and the
-    /// per-sample convergence of the equilibrium.
+    /// Tracking-error study with elastic or sagging cables (backs `cdpr.cables.tracking_error`).
     #[pyo3(signature = (trajectory, home, controller_model, cable, tension_aware))]
     fn _track_cables<'py>(
         &self,

@@ -140,7 +140,7 @@ fn rows(values: &[f64], width: usize) -> Array2<f64> {
     Array2::from_shape_fn((count, width), |(i, j)| values[i * width + j])
 }
 
-/// Runs the calibration; returns a dict of results (see `cdpr/calibration.py`).
+/// Runs the calibration (backs `cdpr.calibration`).
 #[pyfunction]
 #[pyo3(signature = (robot, lengths, poses, reference, free, fixed, model, loss, loss_scale, guess, max_iterations, tol, starts, seed, jackknife=false, bootstrap=None))]
 #[allow(clippy::too_many_arguments)]
@@ -256,9 +256,7 @@ pub(crate) fn _calibrate<'py>(
     Ok(out)
 }
 
-/// Per candidate pose, the projected Jacobian (I − P_k)·J_θ,k (K, n, p) of the free parameters
-/// with the pose unknown, and the parameter names: the pieces of the reduced information
-/// matrix Σ_k B_kᵀB_k that `plan_poses` maximises.
+/// The pieces of the reduced information matrix that `plan_poses` maximises.
 #[pyfunction]
 #[pyo3(signature = (robot, poses, reference, free, fixed, model))]
 pub(crate) fn _calibration_information<'py>(

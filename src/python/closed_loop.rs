@@ -111,7 +111,7 @@ fn reference_rows(reference: &Bound<'_, PyAny>, name: &str, width: usize) -> PyR
     try_copied(slice(&array))
 }
 
-/// The result of `simulate_loop`; see `cdpr/_core.pyi`.
+/// The result of a closed-loop simulation.
 #[pyclass(module = "cdpr", frozen, get_all)]
 pub struct ClosedLoopResult {
     pub samples: usize,
@@ -207,7 +207,7 @@ impl ClosedLoopResult {
 
 #[pymethods]
 impl ClosedLoopResult {
-    /// Pose error, tensions with their limits and winch torques over time (matplotlib).
+    /// Plots a closed-loop run (matplotlib).
     #[pyo3(signature = (path=None, **kwargs))]
     fn plot<'py>(
         slf: &Bound<'py, Self>,
@@ -236,7 +236,7 @@ impl ClosedLoopResult {
     }
 }
 
-/// Runs the closed loop; see `cdpr/_core.pyi`.
+/// Simulates the robot under a controller in closed loop.
 #[pyfunction]
 #[pyo3(signature = (plant, controller, reference, *, control_rate=1000.0, plant_rate=None, disturbance=None, start=None))]
 #[allow(clippy::too_many_arguments)]

@@ -41,9 +41,7 @@ fn inertia_table(obj: &Bound<'_, PyAny>, planar: bool) -> PyResult<Inertia> {
 
 #[pymethods]
 impl PyRobot {
-    /// A cable-driven parallel robot: see the class documentation in `cdpr/_core.pyi`. The
-    /// defaults of `mass` and `gravity` are `RobotSpec::MASS` and `RobotSpec::GRAVITY` (a
-    /// signature shows literals only; tests/test_package.py checks that they agree).
+    /// Builds a robot from keywords (defaults must agree with `RobotSpec`, checked in tests).
     #[new]
     #[pyo3(signature = (
         motion, frame_anchors, platform_anchors, *, frame_pulleys=None, platform_pulleys=None,
@@ -129,7 +127,7 @@ impl PyRobot {
     }
 }
 
-/// A preset robot of the core (`crate::presets`), with the options of `cdpr.presets`.
+/// A preset robot of the core (backs `cdpr.presets`).
 #[pyfunction]
 #[pyo3(signature = (name, design="conventional", *, platform_radius=None, platform_sense=None, platform_axis=None, motion=None))]
 pub(crate) fn _preset(

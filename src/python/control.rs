@@ -15,7 +15,7 @@ use super::robot::PyRobot;
 use super::to_py_err;
 use crate::control::{ControlLoop as CoreLoop, LoopSettings};
 
-/// A control loop for one robot; see `cdpr/_core.pyi`.
+/// A control loop for one robot.
 #[pyclass(module = "cdpr")]
 pub struct ControlLoop {
     core: CoreLoop,
@@ -27,7 +27,7 @@ pub struct ControlLoop {
     state: Option<Py<LoopState>>,
 }
 
-/// The outputs of the last step of a `ControlLoop`, overwritten by the next step.
+/// The outputs of a `ControlLoop`'s last step.
 #[pyclass(module = "cdpr", frozen)]
 pub struct LoopState {
     owner: Py<ControlLoop>,
@@ -67,7 +67,7 @@ fn busy() -> PyErr {
 
 #[pymethods]
 impl PyRobot {
-    /// A `ControlLoop` for this robot; see `cdpr/_core.pyi`.
+    /// A `ControlLoop` for this robot.
     #[pyo3(signature = (*, model="point", method="exact", start=None, home=None, tol=None, max_iterations=None, max_residual=None, extrapolate=true, cable))]
     #[allow(clippy::too_many_arguments)]
     fn control_loop(
@@ -128,8 +128,7 @@ impl PyRobot {
 
 #[pymethods]
 impl ControlLoop {
-    /// One step: FK of `measured_lengths` (warm), tensions and commanded lengths/angles for
-    /// `target_pose`. Returns the loop's `LoopState`, overwritten by the next step.
+    /// One step of the control loop.
     #[pyo3(signature = (measured_lengths, target_pose, *, velocity=None, acceleration=None, wrench=None))]
     fn step(
         slf: &Bound<'_, Self>,
@@ -191,7 +190,7 @@ impl ControlLoop {
         self.state = None;
     }
 
-    /// Re-seeds the warm start at `pose` and forgets the velocity.
+    /// Re-seeds the loop's warm start.
     fn reset(&mut self, pose: &Bound<'_, PyAny>) -> PyResult<()> {
         let pose = vector("pose", pose, self.core.robot().dof())?;
         self.core.reset(slice(&pose)).map_err(to_py_err)
@@ -212,7 +211,7 @@ impl ControlLoop {
     fn method(&self) -> &'static str {
         self.core.settings().method.name()
     }
-    /// The warm start of the next step (a copy).
+    /// The warm start of the next step.
     #[getter]
     fn estimate<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
         PyArray1::from_slice(py, self.core.estimate())
@@ -232,17 +231,17 @@ impl LoopState {
         visit.call(&self.owner)
     }
 
-    /// FK's estimate of the pose (dof,), from the measured lengths.
+    /// FK's estimate of the pose.
     #[getter]
     fn pose(&self, py: Python<'_>) -> PyResult<Py<PyArray1<f64>>> {
         self.with(py, |l| l.pose.clone_ref(py))
     }
-    /// FK met its stopping test with residual ≤ max_residual.
+    /// Whether FK converged.
     #[getter]
     fn converged(&self, py: Python<'_>) -> PyResult<bool> {
         self.with(py, |l| l.core.output().fk.converged)
     }
-    /// ‖l(pose) − measured‖₂ in metres.
+    /// FK's length residual.
     #[getter]
     fn residual(&self, py: Python<'_>) -> PyResult<f64> {
         self.with(py, |l| l.core.output().fk.residual)
@@ -252,27 +251,27 @@ impl LoopState {
     fn iterations(&self, py: Python<'_>) -> PyResult<usize> {
         self.with(py, |l| l.core.output().fk.iterations)
     }
-    /// Tensions (n,) for the target's wrench.
+    /// Tensions for the target's wrench.
     #[getter]
     fn tensions(&self, py: Python<'_>) -> PyResult<Py<PyArray1<f64>>> {
         self.with(py, |l| l.tensions.clone_ref(py))
     }
-    /// A·t = w within the limits for `tensions`.
+    /// Whether the tensions are feasible.
     #[getter]
     fn feasible(&self, py: Python<'_>) -> PyResult<bool> {
         self.with(py, |l| l.core.output().tension_report.feasible)
     }
-    /// ‖A·t − w‖₂ of `tensions`.
+    /// The tensions' wrench residual.
     #[getter]
     fn tension_residual(&self, py: Python<'_>) -> PyResult<f64> {
         self.with(py, |l| l.core.output().tension_report.residual)
     }
-    /// Commanded cable lengths (n,) at the target.
+    /// Commanded cable lengths.
     #[getter]
     fn lengths(&self, py: Python<'_>) -> PyResult<Py<PyArray1<f64>>> {
         self.with(py, |l| l.lengths.clone_ref(py))
     }
-    /// Commanded actuator angles (n,), α = −(l − l_home)/r_w; NaN without a winch radius.
+    /// Commanded actuator angles.
     #[getter]
     fn angles(&self, py: Python<'_>) -> PyResult<Py<PyArray1<f64>>> {
         self.with(py, |l| l.angles.clone_ref(py))

@@ -282,7 +282,7 @@ macro_rules! controller_class {
                 })
             }
 
-            /// One control period: the command for `measurement` and `reference`, `dt` in seconds.
+            /// One control period.
             fn step(
                 &mut self,
                 measurement: &Bound<'_, PyAny>,
@@ -292,7 +292,7 @@ macro_rules! controller_class {
                 step(&mut self.core, &mut self.buffers, measurement, reference, dt)
             }
 
-            /// Forgets the history and seeds the estimate at `pose` (at rest).
+            /// Resets the controller.
             fn reset(&mut self, pose: &Bound<'_, PyAny>) -> PyResult<()> {
                 let pose = super::args::vector("pose", pose, self.core.dof())?;
                 self.core.reset(slice(&pose)).map_err(to_py_err)
@@ -322,7 +322,7 @@ macro_rules! controller_class {
     };
 }
 
-/// Computed-torque control; see `cdpr/_core.pyi`.
+/// Computed-torque control.
 #[pyclass(name = "ComputedTorque", module = "cdpr.controllers")]
 pub struct PyComputedTorque {
     core: ComputedTorque,
@@ -348,7 +348,7 @@ impl PyComputedTorque {
     }
 }
 
-/// Per-cable length PID; see `cdpr/_core.pyi`.
+/// Per-cable length PID.
 #[pyclass(name = "JointPID", module = "cdpr.controllers")]
 pub struct PyJointPid {
     core: JointPid,
@@ -439,7 +439,7 @@ impl PyJointPid {
     }
 }
 
-/// Task-space impedance; see `cdpr/_core.pyi`.
+/// Task-space impedance.
 #[pyclass(name = "Impedance", module = "cdpr.controllers")]
 pub struct PyImpedance {
     core: Impedance,
@@ -471,12 +471,12 @@ vector_getters!(PyImpedance, core(): [velocity, wrench]);
 
 #[pymethods]
 impl PyImpedance {
-    /// K, (dof, dof).
+    /// The stiffness matrix K.
     #[getter]
     fn stiffness<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
         self.square(py, self.core.stiffness())
     }
-    /// D, (dof, dof).
+    /// The damping matrix D.
     #[getter]
     fn damping<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
         self.square(py, self.core.damping())
@@ -503,7 +503,7 @@ impl PyImpedance {
     }
 }
 
-/// The outcome of `project_wrench`; see `cdpr/_core.pyi`.
+/// The outcome of `project_wrench`.
 #[pyclass(name = "WrenchProjection", module = "cdpr.controllers", frozen)]
 pub struct WrenchProjection {
     tensions: Vec<f64>,
@@ -519,7 +519,7 @@ impl WrenchProjection {
     fn tensions<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
         read_only_vector(py, &self.tensions)
     }
-    /// A·t, the feasible wrench closest to the one asked for.
+    /// The projected wrench.
     #[getter]
     fn wrench<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
         read_only_vector(py, &self.wrench)
@@ -549,8 +549,7 @@ impl WrenchProjection {
     }
 }
 
-/// Bounded weighted least squares: the tensions within [t_min, t_max] whose wrench is closest
-/// to `wrench`; see `cdpr/_core.pyi`.
+/// Tensions within the limits whose wrench is closest to a requested one.
 #[pyfunction]
 #[pyo3(signature = (structure, wrench, t_min, t_max, *, weights=None, start=None))]
 pub(crate) fn project_wrench(
@@ -635,9 +634,7 @@ pub(crate) fn project_wrench(
     })
 }
 
-/// Nanoseconds of each of `samples` Rust calls of `reset(start)` then `step(measurement,
-/// reference, dt)` on `controller` (its own command buffer), for the benchmark that compares the
-/// Python call with the Rust one in one run. The controller is left after its last step.
+/// Times a controller's reset and step in Rust, for the benchmarks.
 #[pyfunction]
 #[pyo3(signature = (controller, measurement, reference, dt, start, *, samples=20000))]
 pub(crate) fn _time_controller_step<'py>(

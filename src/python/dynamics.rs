@@ -11,8 +11,7 @@ use super::to_py_err;
 
 #[pymethods]
 impl PyRobot {
-    /// Integrates the platform's motion under cable `tensions` (N, n) given at `time` (N,);
-    /// see `cdpr/_core.pyi`.
+    /// Integrates the platform's motion under given cable tensions.
     #[pyo3(signature = (pose, velocity, time, tensions, *, model="point", wrench=None, substeps=4))]
     #[allow(clippy::too_many_arguments)]
     fn simulate<'py>(

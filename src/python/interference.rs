@@ -71,8 +71,7 @@ fn err(e: crate::CdprError) -> PyErr {
     to_py_err(e)
 }
 
-/// A box: `size` (edge lengths; 2 numbers for a planar robot's body), `centre`, `rotation`
-/// (three angles φx, φy, φz or a 3×3 matrix). An obstacle (world frame) or a platform body.
+/// A box: an obstacle or a platform body.
 #[pyclass(module = "cdpr", name = "Box", frozen)]
 pub struct PyBox {
     kind: ShapeKind,
@@ -112,7 +111,7 @@ impl PyBox {
     fn centre<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
         vec_array(py, self.kind.centre(), self.dim)
     }
-    /// 3×3 rotation matrix.
+    /// The box's rotation matrix.
     #[getter]
     fn rotation<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
         let rotation = self.kind.rotation().copied().unwrap_or_else(Matrix3::identity);
@@ -152,7 +151,7 @@ macro_rules! solid_methods {
     };
 }
 
-/// A solid sphere (world frame).
+/// A solid sphere obstacle.
 #[pyclass(module = "cdpr", name = "Sphere", frozen)]
 pub struct PySphere {
     obstacle: Obstacle,
@@ -177,7 +176,7 @@ impl PySphere {
 
 solid_methods!(PySphere, numbers: [radius], points: [centre]);
 
-/// A solid cylinder (world frame): `centre` is the middle of its axis, `axis` its direction.
+/// A solid cylinder obstacle.
 #[pyclass(module = "cdpr", name = "Cylinder", frozen)]
 pub struct PyCylinder {
     obstacle: Obstacle,
@@ -211,9 +210,7 @@ impl PyCylinder {
 
 solid_methods!(PyCylinder, numbers: [radius, height], points: [centre, axis]);
 
-/// A triangle mesh obstacle (world frame): (V, 3) vertices and (T, 3) triangles (vertex
-/// indices). Its surface is checked (parry's BVH): a span inside a closed mesh that crosses no
-/// triangle is not detected.
+/// A triangle mesh obstacle.
 #[pyclass(module = "cdpr", name = "Mesh", frozen)]
 pub struct PyMesh {
     /// The mesh of `obstacle` (the same object).
@@ -259,7 +256,7 @@ impl PyMesh {
         }
         PyMesh::from_mesh(Mesh::new(vertices, triangles).map_err(err)?)
     }
-    /// A mesh from a binary or ASCII STL file (equal vertices merged).
+    /// A mesh from an STL file.
     #[staticmethod]
     fn from_stl(path: std::path::PathBuf) -> PyResult<Self> {
         existing_file(&path)?;
@@ -286,8 +283,7 @@ impl PyMesh {
     }
 }
 
-/// The convex hull of points (platform frame): a platform body. (k, 2) points for a planar
-/// robot, (k, 3) for a spatial one.
+/// A convex hull: a platform body.
 #[pyclass(module = "cdpr", name = "ConvexHull", frozen)]
 pub struct PyConvexHull {
     kind: ShapeKind,
@@ -457,7 +453,7 @@ fn read_obstacle_file(path: &std::path::Path) -> PyResult<Vec<Obstacle>> {
     files::obstacles_from_file(path).map_err(err)
 }
 
-/// Obstacles from an obstacle file (TOML `[[obstacles]]` tables): a list of shapes.
+/// Obstacles from an obstacle file.
 #[pyfunction]
 pub fn read_obstacles(py: Python<'_>, path: std::path::PathBuf) -> PyResult<Vec<Py<PyAny>>> {
     read_obstacle_file(&path)?
@@ -490,11 +486,7 @@ pub(crate) fn platform_body_arg(obj: Option<&Bound<'_, PyAny>>, planar: bool) ->
     Ok(Some(kind))
 }
 
-/// One pose's interference: `free`, `clearance` (m; < 0 interferes), `distances` (n, n) span
-/// distances (inf on the diagonal and for pairs not checked), `cable_pairs` (k, 2) interfering
-/// pairs i < j, `unchecked` (k, 2) pairs not checked (their spans share an end point),
-/// `platform` (k,) cables through the platform body, `obstacles` (k, 2) (cable, obstacle)
-/// contacts, `platform_obstacles` (k,) obstacles the platform body overlaps.
+/// One pose's interference.
 #[pyclass(module = "cdpr", frozen, get_all)]
 pub struct InterferenceResult {
     pub free: bool,
@@ -522,9 +514,7 @@ impl InterferenceResult {
     }
 }
 
-/// The first contact along a path: `free` (no contact anywhere), `parameter` (sample index
-/// plus fraction, or None), `time` (at that parameter, from the times given; else None),
-/// `evaluations` (clearance evaluations spent).
+/// The first contact along a path.
 #[pyclass(module = "cdpr", frozen, get_all)]
 pub struct PathInterference {
     pub free: bool,
@@ -589,8 +579,7 @@ impl PyRobot {
 
 #[pymethods]
 impl PyRobot {
-    /// Interference at one pose (conventions.md, "Interference"): cable–cable, cable–platform
-    /// body, cable–obstacle and body–obstacle. `obstacles`: shapes or an obstacle file.
+    /// Interference at one pose.
     #[pyo3(signature = (pose, *, model="point", obstacles=None, margin=0.0))]
     fn interference(
         &self,
@@ -624,7 +613,7 @@ impl PyRobot {
         })
     }
 
-    /// The first contact along a path (N, dof) or a `Trajectory`, between the samples too.
+    /// The first contact along a path.
     #[pyo3(signature = (path, *, model="point", obstacles=None, margin=0.0, times=None))]
     fn path_interference(
         &self,
@@ -666,7 +655,7 @@ impl PyRobot {
         })
     }
 
-    /// The platform body (a `Box` or `ConvexHull`, platform frame), or None.
+    /// The platform body, if any.
     #[getter]
     fn platform_body(&self, py: Python<'_>) -> PyResult<Option<Py<PyAny>>> {
         let dim = self.robot.motion().position_dim();
@@ -696,8 +685,7 @@ impl PyRobot {
         })
     }
 
-    /// Vertices (k, 3) and faces of the platform body's convex hull, in the platform frame
-    /// (for drawings): a list of vertex-index lists, one per face, or None without a body.
+    /// The platform body's convex hull as vertices and faces, for drawings.
     fn _platform_body_mesh<'py>(&self, py: Python<'py>) -> PyResult<Option<BodyMesh<'py>>> {
         let Some(kind) = &self.robot.spec().platform_body else {
             return Ok(None);

@@ -18,9 +18,7 @@ use crate::Motion;
 #[pymethods]
 impl PyRobot {
     // -- kinematics --------------------------------------------------------------------
-    /// Cable lengths: (n,) for a pose, (N, n) for a batch (in parallel). `out=`: an (n,)
-    /// float64 buffer for a single pose. A batch with `check=False` gives a NaN row for each
-    /// pose without a cable geometry instead of raising (bad input still raises).
+    /// Cable lengths of a pose or a batch.
     #[pyo3(signature = (pose, *, model="point", out=None, check=true))]
     fn cable_lengths<'py>(
         &self,
@@ -51,7 +49,7 @@ impl PyRobot {
         })
     }
 
-    /// Lengths, directions and (pulley model) wraps, swivels and exit points of one pose.
+    /// Inverse kinematics of one pose.
     #[pyo3(signature = (pose, *, model="point"))]
     fn inverse_kinematics(&self, py: Python<'_>, pose: &Bound<'_, PyAny>, model: &str) -> PyResult<IKResult> {
         let model = parse_model(model)?;
@@ -77,7 +75,7 @@ impl PyRobot {
         })
     }
 
-    /// Eq. 1: α = −(l(pose) − l(home)) / r_w. (n,) or (N, n) for a batch.
+    /// Actuator angles of a pose or a batch.
     #[pyo3(signature = (pose, home=None, *, model="point"))]
     fn actuator_angles<'py>(
         &self,
@@ -101,8 +99,7 @@ impl PyRobot {
         }
     }
 
-    /// Structure matrix A (dof, n), columns [u_i; (x_i − p) × u_i] in the motion's rows.
-    /// A batch (N, dof) gives (N, dof, n). `out=`: a (dof, n) float64 buffer (single pose).
+    /// Structure matrix of a pose or a batch.
     #[pyo3(signature = (pose, *, model="point", out=None))]
     fn structure_matrix<'py>(
         &self,
@@ -145,7 +142,7 @@ impl PyRobot {
         })
     }
 
-    /// Pose from cable lengths by damped Newton (Levenberg–Marquardt); see `cdpr/_core.pyi`.
+    /// Forward kinematics: the pose from cable lengths.
     #[pyo3(signature = (lengths, *, model="point", guess=None, tol=None, max_iterations=None, max_residual=None, out=None, check=true))]
     #[allow(clippy::too_many_arguments)]
     fn forward_kinematics<'py>(

@@ -67,57 +67,56 @@ pub(crate) fn parse_design(design: &str) -> PyResult<Design> {
     })
 }
 
-/// A motion pattern: which of (x, y, z, φx, φy, φz) the pose vector holds.
+/// A motion pattern.
 #[pyclass(module = "cdpr", name = "Motion", frozen, eq, hash)]
 #[derive(Clone, Copy, PartialEq, Eq, Hash)]
 pub struct PyMotion(pub(crate) Motion);
 
 #[pymethods]
 impl PyMotion {
-    /// The motion named `name` ("2T", "1R2T", "3T", "1R3T" or "3R3T").
+    /// The motion of a given name.
     #[new]
     fn new(name: &str) -> PyResult<Self> {
         parse_motion(name).map(PyMotion)
     }
 
-    /// Every motion pattern, in the order 2T, 1R2T, 3T, 1R3T, 3R3T.
+    /// Every motion pattern.
     #[staticmethod]
     fn all() -> Vec<PyMotion> {
         Motion::ALL.into_iter().map(PyMotion).collect()
     }
 
-    /// Its name, e.g. "1R3T".
+    /// The motion's name.
     #[getter]
     fn name(&self) -> &'static str {
         self.0.name()
     }
 
-    /// Degrees of freedom: the length of a pose vector.
+    /// Degrees of freedom.
     #[getter]
     fn dof(&self) -> usize {
         self.0.dof()
     }
 
-    /// Indices into (x, y, z, φx, φy, φz) of the pose coordinates; the same indices select the
-    /// wrench rows (fx, fy, fz, τx, τy, τz) of the structure matrix.
+    /// Indices of the pose coordinates.
     #[getter]
     fn coordinates<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyTuple>> {
         PyTuple::new(py, self.0.coordinates())
     }
 
-    /// Whether the motion is planar (2T, 1R2T: positions in the x-y plane, y up).
+    /// Whether the motion is planar.
     #[getter]
     fn is_planar(&self) -> bool {
         self.0.is_planar()
     }
 
-    /// Number of position coordinates: 2 planar, 3 spatial.
+    /// Number of position coordinates.
     #[getter]
     fn position_dim(&self) -> usize {
         self.0.position_dim()
     }
 
-    /// Names of the pose vector's coordinates, e.g. ("x", "y", "phi") for 1R2T.
+    /// Names of the pose coordinates.
     #[getter]
     fn coordinate_names<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyTuple>> {
         let planar = self.0.is_planar();
@@ -129,7 +128,7 @@ impl PyMotion {
         PyTuple::new(py, names)
     }
 
-    /// The platform's rotation at `pose`: 2×2 for a planar motion, else 3×3, R = Rz·Ry·Rx.
+    /// The platform's rotation matrix at a pose.
     fn rotation<'py>(&self, py: Python<'py>, pose: PyReadonlyArray1<'py, f64>) -> PyResult<Bound<'py, PyArray2<f64>>> {
         let pose = pose.as_slice()?;
         if pose.len() != self.0.dof() {

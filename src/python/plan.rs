@@ -50,7 +50,7 @@ fn limits(argument: &str, obj: Option<&Bound<'_, PyAny>>, len: usize) -> PyResul
     Ok(Some(values))
 }
 
-/// The geometric path q(s), s ∈ [0, 1], of a plan: a C² cubic spline through the waypoints.
+/// The geometric path of a plan.
 #[pyclass(module = "cdpr._core", name = "PlanPath", frozen)]
 pub struct PyPlanPath {
     pub(crate) path: SplinePath,
@@ -58,7 +58,7 @@ pub struct PyPlanPath {
 
 #[pymethods]
 impl PyPlanPath {
-    /// (q, dq/ds, d²q/ds²) at s: (dof,) arrays for a scalar s, (N, dof) for an (N,) array.
+    /// The path and its derivatives at s.
     fn evaluate<'py>(&self, py: Python<'py>, s: &Bound<'py, PyAny>) -> PyResult<(Py<PyAny>, Py<PyAny>, Py<PyAny>)> {
         let array = floats("s", s)?;
         let values = slice(&array);
@@ -100,13 +100,13 @@ impl PyPlanPath {
         Ok((wrap(q)?, wrap(dq)?, wrap(ddq)?))
     }
 
-    /// The knots s_k, one per waypoint (chord-length parametrisation).
+    /// The knots, one per waypoint.
     #[getter]
     fn knots<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
         PyArray1::from_slice(py, self.path.knots())
     }
 
-    /// The waypoints (K, dof), angles unwrapped.
+    /// The waypoints.
     #[getter]
     fn waypoints<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
         let dof = self.path.dof();
@@ -126,7 +126,7 @@ impl PyPlanPath {
     }
 }
 
-/// A time-optimal plan (see `cdpr/_core.pyi`).
+/// A time-optimal plan.
 #[pyclass(module = "cdpr._core", name = "Plan", frozen)]
 pub struct PyPlan {
     robot: Arc<Robot>,
@@ -135,7 +135,7 @@ pub struct PyPlan {
     source: Option<Py<Trajectory>>,
 }
 
-/// Samples of a plan (see `cdpr/_core.pyi`).
+/// Samples of a plan.
 #[pyclass(module = "cdpr._core", frozen, get_all)]
 pub struct PlannedTrajectory {
     pub time: Py<PyAny>,
@@ -181,25 +181,25 @@ impl PyPlan {
         PyArray1::from_slice(py, &self.plan.grid)
     }
 
-    /// ṡ at each s_i.
+    /// The path speed at each grid point.
     #[getter]
     fn speed<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
         PyArray1::from_slice(py, &self.plan.speed)
     }
 
-    /// s̈ on each interval [s_i, s_{i+1}].
+    /// The path acceleration on each interval.
     #[getter]
     fn path_acceleration<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
         PyArray1::from_slice(py, &self.plan.acceleration)
     }
 
-    /// The time at each s_i.
+    /// The time at each grid point.
     #[getter]
     fn times<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
         PyArray1::from_slice(py, &self.plan.times)
     }
 
-    /// The controllable sets of ṡ at each s_i, (N, 2): the speeds from which the end is reachable.
+    /// The controllable sets of the path speed.
     #[getter]
     fn controllable<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
         let flat: Vec<f64> = self
@@ -214,7 +214,7 @@ impl PyPlan {
             .into_any())
     }
 
-    /// The velocity limit curve: the largest ṡ at each s_i that its own constraints allow.
+    /// The velocity limit curve.
     #[getter]
     fn speed_limit<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
         PyArray1::from_slice(py, &self.plan.speed_limit)
@@ -232,7 +232,7 @@ impl PyPlan {
         self.plan.options.model.name()
     }
 
-    /// Samples at `rate` Hz from 0 to the duration (both included), each verified.
+    /// Samples the plan.
     #[pyo3(signature = (rate=None, *, method="exact"))]
     fn sample(&self, py: Python<'_>, rate: Option<&Bound<'_, PyAny>>, method: &str) -> PyResult<PlannedTrajectory> {
         let rate = rate.map_or(Ok(1000.0), |r| float("rate", r))?;
@@ -314,7 +314,7 @@ impl PyPlan {
     }
 }
 
-/// `cdpr.plan` (see `cdpr/_core.pyi`).
+/// Plans a time-optimal trajectory.
 #[pyfunction]
 #[pyo3(signature = (robot, path, *, model="point", grid=None, velocity_limits=None, acceleration_limits=None, cable_speed_limits=None, tension_rate_limits=None, wrench=None, start_speed=None, end_speed=None))]
 #[allow(clippy::too_many_arguments)]

@@ -76,7 +76,7 @@ impl PerCable {
     }
 }
 
-/// The winches; see `cdpr/_core.pyi`.
+/// The winches.
 #[pyclass(name = "Winches", module = "cdpr", frozen)]
 pub struct PyWinches {
     radius: PerCable,
@@ -206,7 +206,7 @@ macro_rules! winch_getters {
 
 winch_getters!([radius, inertia, viscous, coulomb, coulomb_speed, torque_limit], gains: [kp, kd, kv]);
 
-/// Encoders on the winches; see `cdpr/_core.pyi`.
+/// Encoders on the winches.
 #[pyclass(name = "Encoders", module = "cdpr", frozen)]
 pub struct PyEncoders {
     core: Encoders,
@@ -235,7 +235,7 @@ value_getters!(PyEncoders, core(): [
     quantum: f64
 ]);
 
-/// Load cells on the cables; see `cdpr/_core.pyi`.
+/// Load cells on the cables.
 #[pyclass(name = "TensionSensors", module = "cdpr", frozen)]
 pub struct PyTensionSensors {
     core: TensionSensors,
@@ -257,7 +257,7 @@ impl PyTensionSensors {
 
 value_getters!(PyTensionSensors, core: [noise: f64]);
 
-/// A snapshot of the plant's state; see `cdpr/_core.pyi`.
+/// A snapshot of the plant's state.
 #[pyclass(name = "PlantState", module = "cdpr", frozen)]
 pub struct PyPlantState {
     core: PlantState,
@@ -285,7 +285,7 @@ impl PyPlantState {
     }
 }
 
-/// The robot as it really is; see `cdpr/_core.pyi`.
+/// The simulated real robot.
 #[pyclass(name = "Plant", module = "cdpr")]
 pub struct PyPlant {
     pub(crate) core: Plant,
@@ -369,7 +369,7 @@ impl PyPlant {
         })
     }
 
-    /// Puts the platform at `pose` (and `velocity`), the winches as documented or at `angles`.
+    /// Resets the plant.
     #[pyo3(signature = (pose, velocity=None, *, angles=None))]
     fn reset(
         &mut self,
@@ -386,8 +386,7 @@ impl PyPlant {
             .map_err(to_py_err)
     }
 
-    /// Advances the plant by `dt` under `command` (a Command, or an (n,) array in the drive's
-    /// unit).
+    /// Advances the plant by one period.
     fn step(
         &mut self,
         py: Python<'_>,
@@ -414,14 +413,14 @@ impl PyPlant {
         py.detach(|| core.step(command, dt)).map_err(to_py_err)
     }
 
-    /// What the sensors read (after the delay).
+    /// What the sensors read.
     fn measure(&mut self) -> PyResult<PyMeasurement> {
         let mut m = self.core.new_measurement();
         self.core.measure(&mut m).map_err(to_py_err)?;
         Ok(PyMeasurement::from_core(&m))
     }
 
-    /// The external wrench on the platform (dof, motion rows), held until changed.
+    /// Sets the external wrench on the platform.
     fn set_external(&mut self, wrench: Option<&Bound<'_, PyAny>>) -> PyResult<()> {
         let w = optional_vector("wrench", wrench, self.core.dof())?.map(|w| slice(&w).to_vec());
         self.core.set_external(w.as_deref()).map_err(to_py_err)

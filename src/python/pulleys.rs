@@ -71,13 +71,7 @@ pub(crate) fn parse_sense(argument: &str, sense: &str) -> PyResult<Sense> {
         .ok_or_else(|| InvalidInputError::new_err(format!("{argument}: expected 'cw' or 'ccw', got '{sense}'")))
 }
 
-/// Planar pulleys (x–y plane).
-///
-/// On the frame they are centred at the frame anchors; on the platform, at the platform
-/// anchors. `sense[i]` is "cw" or "ccw" (seen from +z): the direction in which cable i
-/// travels round the pulley on its way from the winch to the platform. `radius` and `sense`
-/// are per cable, or one value for all. `end_angle` (platform pulleys only) is the
-/// platform-frame angle of the point where the cable ends on the pulley.
+/// Planar pulleys.
 #[pyclass(module = "cdpr", frozen, eq, from_py_object)]
 #[derive(Clone, Debug, PartialEq)]
 pub struct FixedPulleys {
@@ -104,17 +98,17 @@ impl FixedPulleys {
             },
         })
     }
-    /// Pulley radius r (m): a float for all cables or one per cable.
+    /// Pulley radius.
     #[getter]
     fn radius(&self, py: Python<'_>) -> PyResult<Py<PyAny>> {
         to_object(&self.radius, py)
     }
-    /// "cw" or "ccw" (seen from +z), for all cables or one per cable.
+    /// Winding sense.
     #[getter]
     fn sense(&self, py: Python<'_>) -> PyResult<Py<PyAny>> {
         to_object(&self.sense, py)
     }
-    /// Platform pulleys: the platform-frame angle (rad) where the cable ends on the pulley.
+    /// Platform pulleys' end angle.
     #[getter]
     fn end_angle(&self, py: Python<'_>) -> PyResult<Py<PyAny>> {
         to_object(&self.end_angle, py)
@@ -136,12 +130,6 @@ impl FixedPulleys {
 }
 
 /// Swivel pulleys for spatial robots.
-///
-/// On the frame, the frame anchor lies on the swivel axis and `axis` is the direction in
-/// which the incoming cable travels along it as it reaches the anchor ((0, 0, 1): the cable
-/// comes up from below). On the platform, `axis` is given in the platform frame: the
-/// direction in which the cable travels along the platform pulley's swivel axis at its end,
-/// the platform anchor. `axis` has shape (3,) for all cables or (n, 3).
 #[pyclass(module = "cdpr", frozen, eq, from_py_object)]
 #[derive(Clone, Debug, PartialEq)]
 pub struct SwivelPulleys {
@@ -162,12 +150,12 @@ impl SwivelPulleys {
             },
         })
     }
-    /// Pulley radius r (m): a float for all cables or one per cable.
+    /// Pulley radius.
     #[getter]
     fn radius(&self, py: Python<'_>) -> PyResult<Py<PyAny>> {
         to_object(&self.radius, py)
     }
-    /// Swivel axis (3,) for all cables or (n, 3); platform pulleys: in the platform frame.
+    /// Swivel axis.
     #[getter]
     fn axis(&self, py: Python<'_>) -> PyResult<Py<PyAny>> {
         to_object(&self.axis, py)

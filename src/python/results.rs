@@ -78,7 +78,7 @@ macro_rules! result_repr {
 }
 pub(crate) use result_repr;
 
-/// Inverse kinematics of one pose. Vectors have 2 components (planar) or 3 (spatial).
+/// Inverse kinematics of one pose.
 #[pyclass(module = "cdpr", frozen, get_all)]
 pub struct IKResult {
     /// Total cable lengths (n,). Pulley model: r·wrap + free length (+ platform wrap).
@@ -98,7 +98,7 @@ pub struct IKResult {
 
 result_repr!(IKResult, "IKResult", [lengths]);
 
-/// Forward kinematics: the pose, whether it reproduces the lengths, and how well.
+/// Forward kinematics of one set of lengths.
 #[pyclass(module = "cdpr", frozen, get_all)]
 pub struct FKResult {
     /// (dof,) pose, angles wrapped to (−π, π].
@@ -115,7 +115,7 @@ pub struct FKResult {
 
 result_repr!(FKResult, "FKResult", [pose, converged, iterations, residual]);
 
-/// Cable tensions of one state (or a batch).
+/// Cable tensions of one state or a batch.
 #[pyclass(module = "cdpr", frozen, get_all)]
 pub struct TensionResult {
     /// (n,) newtons, always within the limits; when infeasible, see `residual`.

@@ -14,20 +14,7 @@ use super::pulleys::{frame_pulleys_object, platform_pulleys_object};
 use super::{to_py_err, InvalidInputError};
 use crate::{Data, Robot};
 
-/// A cable-driven parallel robot: the validated, immutable robot model of the Rust core.
-///
-/// Construct it from keywords, `Robot(motion, frame_anchors, platform_anchors, *,
-/// frame_pulleys=None, platform_pulleys=None, mass=1.0, inertia=None, ...)` (the arguments
-/// become a robot file's content, checked by the file schema), or from a robot file:
-/// `Robot.from_file(path)` (TOML or JSON), `Robot.from_toml(text)`, `Robot.from_json(text)`,
-/// `Robot.from_dict(d)`; presets are in `cdpr.presets`.
-///
-/// Design (Pinocchio's Model/Data): the robot is the model and never changes (copies are the
-/// robot itself; it compares equal by description and pickles through its JSON file). Each
-/// robot keeps a preallocated workspace (`Data`) that single-pose calls reuse, so they do not
-/// allocate; batch calls ((N, dof) arrays) release the GIL and run in parallel with one
-/// workspace per thread. Every attribute is read back from the core. See `cdpr/_core.pyi`
-/// for the parameters.
+/// A cable-driven parallel robot: the immutable model of the Rust core.
 #[pyclass(module = "cdpr", name = "Robot", frozen)]
 pub struct PyRobot {
     pub(crate) robot: Arc<Robot>,
@@ -127,7 +114,7 @@ impl PyRobot {
 #[pymethods]
 impl PyRobot {
     // -- description -------------------------------------------------------------------
-    /// The motion pattern's name ("2T", "1R2T", "3T", "1R3T" or "3R3T").
+    /// The motion pattern's name.
     #[getter]
     fn motion(&self) -> &'static str {
         self.robot.motion().name()
@@ -137,63 +124,63 @@ impl PyRobot {
     fn dof(&self) -> usize {
         self.robot.dof()
     }
-    /// The number of cables n.
+    /// The number of cables.
     #[getter]
     fn n_cables(&self) -> usize {
         self.robot.n_cables()
     }
-    /// Whether the robot moves in the x–y plane (2T, 1R2T).
+    /// Whether the robot is planar.
     #[getter]
     fn is_planar(&self) -> bool {
         self.robot.motion().is_planar()
     }
-    /// The length scale L (m) that forward kinematics' tolerances are relative to.
+    /// The length scale of forward kinematics' tolerances.
     #[getter]
     fn length_scale(&self) -> f64 {
         self.robot.length_scale()
     }
-    /// Whether the robot has frame or platform pulleys (the geometry of `model="pulley"`).
+    /// Whether the robot has pulleys.
     #[getter]
     fn has_pulleys(&self) -> bool {
         self.robot.has_pulleys()
     }
-    /// Frame anchors a_i (n, 2) planar or (n, 3) spatial, world frame.
+    /// Frame anchors.
     #[getter]
     fn frame_anchors<'py>(&self, py: Python<'py>) -> Bound<'py, numpy::PyArray2<f64>> {
         points_array(py, self.robot.frame_anchors(), self.width())
     }
-    /// Platform anchors b_i (n, 2) planar or (n, 3) spatial, platform frame.
+    /// Platform anchors.
     #[getter]
     fn platform_anchors<'py>(&self, py: Python<'py>) -> Bound<'py, numpy::PyArray2<f64>> {
         points_array(py, self.robot.platform_anchors(), self.width())
     }
-    /// The frame pulleys (`FixedPulleys`, `SwivelPulleys`) or None.
+    /// The frame pulleys, if any.
     #[getter]
     fn frame_pulleys(&self, py: Python<'_>) -> PyResult<Py<PyAny>> {
         frame_pulleys_object(py, self.robot.frame_pulleys())
     }
-    /// The platform pulleys (`FixedPulleys`, `SwivelPulleys`) or None.
+    /// The platform pulleys, if any.
     #[getter]
     fn platform_pulleys(&self, py: Python<'_>) -> PyResult<Py<PyAny>> {
         platform_pulleys_object(py, self.robot.platform_pulleys())
     }
-    /// The platform mass, kg.
+    /// The platform mass.
     #[getter]
     fn mass(&self) -> f64 {
         self.robot.mass()
     }
-    /// 3×3, about the centre of mass, platform frame.
+    /// The platform inertia.
     #[getter]
     fn inertia<'py>(&self, py: Python<'py>) -> Bound<'py, numpy::PyArray2<f64>> {
         let i = self.robot.inertia();
         read_only(Array2::from_shape_fn((3, 3), |(r, c)| i[(r, c)]).into_pyarray(py))
     }
-    /// The gravitational acceleration, m/s² (along −y planar, −z spatial).
+    /// The gravitational acceleration.
     #[getter]
     fn gravity(&self) -> f64 {
         self.robot.gravity()
     }
-    /// (t_min, t_max), per cable.
+    /// The tension limits.
     #[getter]
     fn tension_limits<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyTuple>> {
         PyTuple::new(
@@ -204,7 +191,7 @@ impl PyRobot {
             ],
         )
     }
-    /// The winch drum radius r_w (m), or None.
+    /// The winch drum radius, if any.
     #[getter]
     fn winch_radius(&self) -> Option<f64> {
         self.robot.winch_radius()
@@ -214,13 +201,13 @@ impl PyRobot {
     fn home<'py>(&self, py: Python<'py>) -> Option<Bound<'py, PyArray1<f64>>> {
         self.robot.home().map(|h| read_only_vector(py, h))
     }
-    /// Centre of mass in the platform frame, (2,) planar or (3,) spatial.
+    /// The platform's centre of mass.
     #[getter]
     fn centre_of_mass<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
         let c = self.robot.centre_of_mass();
         read_only_vector(py, &c.as_slice()[..self.width()])
     }
-    /// The robot's label, or None.
+    /// The robot's label, if any.
     #[getter]
     fn name(&self) -> Option<&str> {
         self.robot.name()

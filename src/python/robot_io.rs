@@ -9,7 +9,7 @@ use crate::Robot;
 #[pymethods]
 impl PyRobot {
     // -- files and dicts ---------------------------------------------------------------
-    /// A robot from a TOML or JSON robot file (by extension); see the README for the schema.
+    /// A robot from a robot file.
     #[staticmethod]
     fn from_file(path: std::path::PathBuf) -> PyResult<Self> {
         let text = std::fs::read_to_string(&path).map_err(|e| os_error(&path, &e))?;
@@ -17,26 +17,26 @@ impl PyRobot {
             Robot::from_file_text(&path, &text).map_err(to_py_err)?,
         ))
     }
-    /// Writes the robot file (TOML or JSON, by extension); reading it back gives an equal robot.
+    /// Writes the robot file.
     fn to_file(&self, path: std::path::PathBuf) -> PyResult<()> {
         let text = self.robot.to_file_text(&path).map_err(to_py_err)?;
         std::fs::write(&path, text).map_err(|e| os_error(&path, &e))
     }
-    /// A robot from the text of a TOML robot file.
+    /// A robot from TOML text.
     #[staticmethod]
     fn from_toml(text: &str) -> PyResult<Self> {
         Ok(PyRobot::from_robot(Robot::from_toml_str(text).map_err(to_py_err)?))
     }
-    /// The robot file as TOML text (canonical form: one value per cable).
+    /// The robot file as TOML text.
     fn to_toml(&self) -> String {
         self.robot.to_toml_string()
     }
-    /// A robot from the text of a JSON robot file.
+    /// A robot from JSON text.
     #[staticmethod]
     fn from_json(text: &str) -> PyResult<Self> {
         Ok(PyRobot::from_robot(Robot::from_json_str(text).map_err(to_py_err)?))
     }
-    /// The robot file as JSON text (canonical form; an unbounded t_max is null).
+    /// The robot file as JSON text.
     fn to_json(&self) -> String {
         self.robot.to_json_string()
     }
@@ -46,7 +46,7 @@ impl PyRobot {
             (slf.get().robot.to_json_string(),),
         ))
     }
-    /// The robot is immutable: copies are the robot itself.
+    /// Copies of the immutable robot are the robot itself.
     fn __copy__(slf: Py<Self>) -> Py<Self> {
         slf
     }
@@ -148,15 +148,14 @@ fn to_json_value(obj: &Bound<'_, PyAny>, depth: usize) -> PyResult<serde_json::V
 
 #[pymethods]
 impl PyRobot {
-    /// A robot from a dict in the robot-file schema (the keys of the TOML/JSON files; arrays
-    /// may be lists or NumPy arrays).
+    /// A robot from a dict in the robot-file schema.
     #[staticmethod]
     fn from_dict(description: &Bound<'_, PyAny>) -> PyResult<Self> {
         let text = to_json_value(description, 0)?.to_string();
         Ok(PyRobot::from_robot(Robot::from_json_str(&text).map_err(to_py_err)?))
     }
 
-    /// The robot as a dict in the robot-file schema (canonical form: one value per cable).
+    /// The robot as a dict in the robot-file schema.
     fn to_dict<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
         pythonize::pythonize(py, &self.robot.description())
             .map_err(|e| InvalidInputError::new_err(format!("robot dict: {e}")))

@@ -77,7 +77,7 @@ fn bounds<'py>(argument: &str, obj: &Bound<'py, PyAny>, n: usize) -> PyResult<Bo
     }
 }
 
-/// Tensions t with A·t = w and t_min ≤ t ≤ t_max, for any A (m × n, n ≥ m); see `cdpr/_core.pyi`.
+/// Tension distribution for any structure matrix and wrench.
 #[pyfunction]
 #[pyo3(signature = (a, w, t_min, t_max, *, method="exact", reference=None))]
 pub(crate) fn distribute_tensions<'py>(
@@ -192,9 +192,7 @@ impl PyRobot {
 
 #[pymethods]
 impl PyRobot {
-    /// The cable wrench w (dof,) that makes the platform follow (pose, velocity, acceleration)
-    /// under gravity and the external `wrench`: A·t must equal w. Without velocity and
-    /// acceleration it is the static wrench −F_g − F_ext.
+    /// The cable wrench that makes the platform follow a state.
     #[pyo3(signature = (pose, *, velocity=None, acceleration=None, wrench=None))]
     fn inverse_dynamics<'py>(
         &self,
@@ -211,7 +209,7 @@ impl PyRobot {
         Ok(PyArray1::from_slice(py, &out[..dof]))
     }
 
-    /// Cable tensions within the limits for the state's wrench; see `cdpr/_core.pyi`.
+    /// Cable tensions for a state's wrench.
     #[pyo3(signature = (pose, *, model="point", method="exact", velocity=None, acceleration=None, wrench=None, check=true, out=None))]
     #[allow(clippy::too_many_arguments)]
     fn tensions<'py>(

@@ -45,10 +45,7 @@ impl<'py> TrackingInput<'py> {
 
 #[pymethods]
 impl PyRobot {
-    /// Tracking-error study along `trajectory` (its poses are the desired ones, its path the
-    /// reference): the result and the per-sample convergence of FK (`cdpr.tracking_error`
-    /// raises when a sample did not converge). FK is the least-squares fit of the real robot,
-    /// so any residual is accepted (and reported).
+    /// Tracking-error study along a trajectory (backs `cdpr.tracking_error`).
     #[pyo3(signature = (trajectory, home, controller_model, tol, max_iterations))]
     fn _track<'py>(
         &self,

@@ -30,7 +30,7 @@ fn centre3(centre: &[f64], planar: bool) -> PyResult<[f64; 3]> {
     Ok([centre[0], centre[1], if planar { 0.0 } else { centre[2] }])
 }
 
-/// Sampled poses of a reference path; pose arrays are (N, dof) in the motion's coordinates.
+/// Sampled poses of a reference path.
 #[pyclass(module = "cdpr._core", frozen, get_all)]
 pub struct Trajectory {
     pub time: Py<PyAny>,
@@ -111,9 +111,7 @@ impl Trajectory {
         Ok(out)
     }
 
-    /// The trajectory of `shape` ("circle", "rhombus") and `size` about the pose `centre` (dof,)
-    /// in `plane`, sampled at `rate` Hz for `duration` s (`cdpr.trajectory.circle`/`rhombus`
-    /// check the arguments); the orientation stays at the centre's.
+    /// Samples a reference trajectory (backs `cdpr.trajectory`).
     #[staticmethod]
     #[allow(clippy::too_many_arguments)]
     fn _sample(
@@ -154,14 +152,14 @@ impl Trajectory {
         })
     }
 
-    /// Positions (N, 2) planar or (N, 3) spatial.
+    /// Positions of the samples.
     #[getter]
     fn positions<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
         let columns = PySlice::new(py, 0, self.dims()? as isize, 1);
         self.poses.bind(py).get_item((PySlice::full(py), columns))
     }
 
-    /// Distance of each position (N, 2 or 3) to the reference path.
+    /// Distance of each position to the reference path.
     fn path_distance<'py>(
         &self,
         py: Python<'py>,
@@ -185,7 +183,7 @@ impl Trajectory {
         Ok(PyArray1::from_vec(py, out))
     }
 
-    /// Points along the closed reference path (for plots), (samples, 2 or 3).
+    /// Points along the reference path, for plots.
     #[pyo3(signature = (samples=400))]
     fn reference_path<'py>(
         &self,
@@ -247,7 +245,7 @@ fn numpy_reduce(py: Python<'_>, array: &Py<PyAny>, function: &str) -> PyResult<f
         .extract()
 }
 
-/// Tracking errors of one run along a trajectory (`cdpr.tracking_error`).
+/// Tracking errors of one run along a trajectory.
 #[pyclass(module = "cdpr._core", frozen, get_all)]
 pub struct TrackingResult {
     pub time: Py<PyAny>,
@@ -284,22 +282,22 @@ impl TrackingResult {
         }
     }
 
-    /// Largest error, metres.
+    /// Largest error.
     #[getter]
     fn max(&self, py: Python<'_>) -> PyResult<f64> {
         reduce(py, &self.error, "max")
     }
-    /// Mean error, metres.
+    /// Mean error.
     #[getter]
     fn mean(&self, py: Python<'_>) -> PyResult<f64> {
         reduce(py, &self.error, "mean")
     }
-    /// Largest path error, metres.
+    /// Largest path error.
     #[getter]
     fn path_max(&self, py: Python<'_>) -> PyResult<f64> {
         reduce(py, &self.path_error, "max")
     }
-    /// Mean path error, metres.
+    /// Mean path error.
     #[getter]
     fn path_mean(&self, py: Python<'_>) -> PyResult<f64> {
         reduce(py, &self.path_error, "mean")
@@ -332,7 +330,7 @@ impl TrackingResult {
     }
 }
 
-/// Static positioning error over a grid of positions (orientation fixed).
+/// Static positioning error over a grid of positions.
 #[pyclass(module = "cdpr._core", frozen, get_all)]
 pub struct ErrorMap {
     /// The grid's axes, a tuple of 2 (or 3) arrays.
@@ -366,12 +364,12 @@ impl ErrorMap {
         }
     }
 
-    /// Largest error over the points where it is defined, metres.
+    /// Largest error.
     #[getter]
     fn max(&self, py: Python<'_>) -> PyResult<f64> {
         numpy_reduce(py, &self.error, "nanmax")
     }
-    /// Mean error over the points where it is defined, metres.
+    /// Mean error.
     #[getter]
     fn mean(&self, py: Python<'_>) -> PyResult<f64> {
         numpy_reduce(py, &self.error, "nanmean")
@@ -436,7 +434,7 @@ fn grid_points(axes: &[Vec<f64>]) -> Vec<Vec<f64>> {
     points
 }
 
-/// Feasibility of every grid point; `feasible[i, j(, k)]` is at (axes[0][i], axes[1][j](, axes[2][k])).
+/// Feasibility of every grid point.
 #[pyclass(module = "cdpr._core", frozen, get_all)]
 pub struct WorkspaceGrid {
     pub axes: Py<PyTuple>,
@@ -503,9 +501,7 @@ impl WorkspaceGrid {
         }
     }
 
-    /// The grid from the core's per-point outcomes (`Robot._wrench_feasibility` codes, in the
-    /// order of the grid's points): feasible where the code is "feasible", and the counts of
-    /// the points without a geometry and of those where the solver failed.
+    /// The grid from the core's per-point feasibility codes.
     #[staticmethod]
     fn _from_codes(
         py: Python<'_>,
@@ -538,8 +534,7 @@ impl WorkspaceGrid {
         })
     }
 
-    /// The same grid with each criterion's mask (name → boolean array of the grid's shape) and
-    /// `feasible` their intersection, the usable workspace.
+    /// The grid with each criterion's mask.
     fn _with_criteria(&self, py: Python<'_>, criteria: Bound<'_, PyDict>) -> PyResult<Self> {
         let shape: Vec<usize> = self.feasible.bind(py).getattr("shape")?.extract()?;
         let mut usable = ArrayD::from_elem(IxDyn(&shape), true);
@@ -565,8 +560,7 @@ impl WorkspaceGrid {
         })
     }
 
-    /// Volume (m³; m² planar) of each criterion's region and of the usable one ("usable"):
-    /// points times the cell volume.
+    /// Volume of each criterion's region and of the usable one.
     fn volumes<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
         let cell = self.cell(py)?;
         let out = PyDict::new(py);
@@ -579,7 +573,7 @@ impl WorkspaceGrid {
         Ok(out)
     }
 
-    /// Fraction of the grid's points that are feasible.
+    /// Fraction of feasible grid points.
     #[getter]
     fn fraction(&self, py: Python<'_>) -> PyResult<f64> {
         let mask = Self::mask(py, self.feasible.bind(py))?;
@@ -592,7 +586,7 @@ impl WorkspaceGrid {
         })
     }
 
-    /// Feasible positions (M, 2 or 3).
+    /// Feasible positions.
     #[getter]
     fn points<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
         let axes = grid_axes(self.axes.bind(py))?;
@@ -616,7 +610,7 @@ impl WorkspaceGrid {
             .into_any())
     }
 
-    /// (min, max) of the feasible positions along each axis (NaN when none is feasible).
+    /// Extent of the feasible positions.
     fn extent<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyTuple>> {
         let points = self.points(py)?;
         let points: PyReadonlyArrayDyn<'_, f64> = points.extract()?;
@@ -668,9 +662,7 @@ impl WorkspaceGrid {
 
 #[pymethods]
 impl PyRobot {
-    /// The static error map (`cdpr.study.error_map`) on the grid `axes` (2 or 3 position axes)
-    /// with the orientation `rotation`, the controller calibrated at `home`: per point, NaN where
-    /// the geometry is undefined or FK fails (counted in `failed`). In parallel, GIL released.
+    /// Static error map on a grid (backs `cdpr.study.error_map`).
     fn _error_map(
         &self,
         py: Python<'_>,
