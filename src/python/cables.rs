@@ -242,15 +242,15 @@ macro_rules! property_getters {
 }
 
 property_getters! {
-    /// EA in newtons.
+    /// Axial stiffness EA.
     axial_stiffness if scalar_ea,
-    /// ρ in kg/m.
+    /// Linear mass ρ.
     linear_mass if scalar_rho,
-    /// Cable diameter in m (interference only).
+    /// Cable diameter.
     diameter if scalar_diameter,
-    /// Damping η in N·s (the elastic plant's).
+    /// Cable damping.
     damping if scalar_damping,
-    /// A planar robot's out-of-plane layer of each cable in m (cable–cable check only).
+    /// A planar robot's out-of-plane layer of each cable.
     layer if scalar_layer,
 }
 
@@ -375,9 +375,9 @@ macro_rules! at_tensions_methods {
 }
 
 at_tensions_methods! {
-    /// Stiffness K (dof, dof): δW = −K·δx at fixed L0, δx = [δp; δθ]; see `cdpr/_core.pyi`.
+    /// The cables' stiffness matrix.
     stiffness_matrix: Robot::stiffness_matrix_mut => Square;
-    /// Natural frequencies in Hz (dof,), ascending: K v = ω² M v; see `cdpr/_core.pyi`.
+    /// The platform's natural frequencies on its cables.
     natural_frequencies: Robot::natural_frequencies_mut => Vector;
 }
 

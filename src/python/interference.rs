@@ -715,9 +715,8 @@ macro_rules! per_pose_methods {
 }
 
 per_pose_methods! {
-    /// Whether each pose is interference-free: (N, dof) → (N,) bool in parallel, one pose → bool.
+    /// Whether each pose is interference-free.
     interference_free: Free => |s| s.free;
-    /// The clearance (m; < 0 interferes) of each pose: (N, dof) → (N,) in parallel, one pose →
-    /// float. NaN where the cable geometry is undefined.
+    /// The clearance of each pose.
     clearance: Clearance => |s| s.clearance;
 }

@@ -145,16 +145,16 @@ pub struct PlannedTrajectory {
     pub tensions: Py<PyAny>,
     pub lengths: Py<PyAny>,
     pub cable_speeds: Py<PyAny>,
-    /// s, ṡ, s̈ at each sample.
+    /// The path parameter at each sample.
     pub s: Py<PyAny>,
     pub speed: Py<PyAny>,
     pub path_acceleration: Py<PyAny>,
     pub duration: f64,
-    /// Tightening rounds the verification took.
+    /// Tightening rounds of the verification.
     pub refinements: usize,
     pub method: String,
     pub trajectory: Py<Trajectory>,
-    /// The plan these samples come from (the tightened one after refinements).
+    /// The plan these samples come from.
     pub plan: Py<PyPlan>,
 }
 

@@ -81,18 +81,18 @@ pub(crate) use result_repr;
 /// Inverse kinematics of one pose.
 #[pyclass(module = "cdpr", frozen, get_all)]
 pub struct IKResult {
-    /// Total cable lengths (n,). Pulley model: r·wrap + free length (+ platform wrap).
+    /// Total cable lengths.
     pub lengths: Py<PyAny>,
-    /// Unit vectors (n, d) from the platform towards the frame, along the free segment.
+    /// Cable directions, from the platform towards the frame.
     pub directions: Py<PyAny>,
     pub free_lengths: Py<PyAny>,
     pub frame_wrap: Py<PyAny>,
     pub frame_swivel: Py<PyAny>,
     pub platform_wrap: Py<PyAny>,
     pub platform_swivel: Py<PyAny>,
-    /// Points (n, d) where the cables leave the frame (the anchors in the point model).
+    /// Where the cables leave the frame.
     pub frame_exits: Py<PyAny>,
-    /// Points (n, d) where the cable forces act on the platform, world frame.
+    /// Where the cable forces act on the platform.
     pub platform_exits: Py<PyAny>,
 }
 
@@ -101,15 +101,14 @@ result_repr!(IKResult, "IKResult", [lengths]);
 /// Forward kinematics of one set of lengths.
 #[pyclass(module = "cdpr", frozen, get_all)]
 pub struct FKResult {
-    /// (dof,) pose, angles wrapped to (−π, π].
+    /// The pose.
     pub pose: Py<PyAny>,
-    /// The solver met its stopping test and residual ≤ max_residual.
+    /// Whether FK converged.
     pub converged: Py<PyAny>,
     pub iterations: Py<PyAny>,
-    /// ‖l(pose) − lengths‖₂ in metres.
+    /// The length residual.
     pub residual: Py<PyAny>,
-    /// A batch with `check=False`: pose index → the error of each pose without a geometry or an
-    /// FK start (its pose and residual are NaN, `converged` False). Empty otherwise.
+    /// Errors of the poses of a batch that failed.
     pub errors: Py<pyo3::types::PyDict>,
 }
 
@@ -118,13 +117,13 @@ result_repr!(FKResult, "FKResult", [pose, converged, iterations, residual]);
 /// Cable tensions of one state or a batch.
 #[pyclass(module = "cdpr", frozen, get_all)]
 pub struct TensionResult {
-    /// (n,) newtons, always within the limits; when infeasible, see `residual`.
+    /// The tensions.
     pub tensions: Py<PyAny>,
-    /// A·t = w and t_min ≤ t ≤ t_max hold: ‖A·t − w‖ ≤ 1e-10·(1 + |w|∞ + max|A|·Σ|t|).
+    /// Whether the tensions are feasible.
     pub feasible: Py<PyAny>,
     pub method: &'static str,
     pub iterations: Py<PyAny>,
-    /// ‖A·t − w‖₂ of the returned tensions.
+    /// The wrench residual of the tensions.
     pub residual: Py<PyAny>,
 }
 
@@ -138,9 +137,9 @@ result_repr!(
 #[pyclass(module = "cdpr", frozen, get_all)]
 pub struct SimulationResult {
     pub time: Py<PyAny>,
-    /// (N, dof).
+    /// Poses at each time sample.
     pub poses: Py<PyAny>,
-    /// (N, dof), time derivatives of the pose coordinates.
+    /// Velocities at each time sample.
     pub velocities: Py<PyAny>,
 }
 result_repr!(SimulationResult, "SimulationResult", [time, poses, velocities]);

@@ -87,7 +87,7 @@ fn array_repr(py: Python<'_>, values: &[f64]) -> PyResult<String> {
 }
 
 signal_class!(
-    /// What a controller writes for one control period; see `cdpr/_core.pyi`.
+    /// What a controller writes for one control period.
     PyCommand,
     "Command",
     Command
@@ -157,7 +157,7 @@ value_getters!(PyCommand, core: [feasible: bool, saturated: bool, fk_converged: 
 value_getters!(PyCommand, core(): [n_cables: usize]);
 
 signal_class!(
-    /// What the sensors read at one instant; see `cdpr/_core.pyi`.
+    /// What the sensors read at one instant.
     PyMeasurement,
     "Measurement",
     Measurement
@@ -207,15 +207,15 @@ impl PyMeasurement {
 value_getters!(PyMeasurement, core: [time: f64]);
 vector_getters!(PyMeasurement, core: [angles]);
 vector_getters!(PyMeasurement, core: [
-    /// None without rate sensing.
+    /// Measured winch rates.
     rates if has_rates,
-    /// None without tension sensors.
+    /// Measured cable tensions.
     tensions if has_tensions,
 ]);
 value_getters!(PyMeasurement, core(): [n_cables: usize]);
 
 signal_class!(
-    /// The state a controller tracks at one instant; see `cdpr/_core.pyi`.
+    /// The state a controller tracks at one instant.
     PyReference,
     "Reference",
     Reference
@@ -267,7 +267,7 @@ impl PyReference {
 
 vector_getters!(PyReference, core: [pose, velocity, acceleration]);
 vector_getters!(PyReference, core: [
-    /// None without planned tensions.
+    /// Planned tensions.
     tensions if has_tensions
 ]);
 value_getters!(PyReference, core(): [dof: usize]);

@@ -368,11 +368,8 @@ macro_rules! feasibility_methods {
 }
 
 feasibility_methods! {
-    /// Whether tensions within the limits hold each pose in static equilibrium (plus the
-    /// external `wrench`). (N, dof) → bool (N,), in parallel; a single pose gives a bool. A pose
-    /// where the cable geometry is undefined is not feasible.
+    /// Whether tensions within the limits hold each pose in static equilibrium.
     wrench_feasible(true) => |f| f == Feasibility::Feasible;
-    /// Outcome codes of the static-equilibrium test for (N, dof) poses, int8 (N,): 0 feasible,
-    /// 1 infeasible, 2 no cable geometry, 3 the pulley solver did not converge. In parallel.
+    /// Outcome codes of the static-equilibrium test.
     _wrench_feasibility(false) => |f| f.code() as i8;
 }

@@ -37,11 +37,11 @@ pub struct Trajectory {
     pub poses: Py<PyAny>,
     pub velocities: Py<PyAny>,
     pub accelerations: Py<PyAny>,
-    /// "circle" or "rhombus", or "path" (a plan through waypoints: no closed reference path).
+    /// The trajectory's shape.
     pub shape: String,
-    /// Diameter (circle) or side (rhombus), metres.
+    /// The shape's size.
     pub size: f64,
-    /// The centre pose (dof,).
+    /// The centre pose.
     pub centre: Py<PyAny>,
     pub plane: String,
     pub motion: String,
@@ -249,15 +249,15 @@ fn numpy_reduce(py: Python<'_>, array: &Py<PyAny>, function: &str) -> PyResult<f
 #[pyclass(module = "cdpr._core", frozen, get_all)]
 pub struct TrackingResult {
     pub time: Py<PyAny>,
-    /// Desired poses q_d (N, dof).
+    /// Desired poses.
     pub desired: Py<PyAny>,
-    /// Poses q_a the real robot reaches (N, dof).
+    /// Poses the real robot reaches.
     pub actual: Py<PyAny>,
-    /// |p_a − p_d| per sample, metres.
+    /// Position error per sample.
     pub error: Py<PyAny>,
-    /// Distance from p_a to the reference path per sample, metres.
+    /// Path error per sample.
     pub path_error: Py<PyAny>,
-    /// FK length residual per sample (non-zero when n > dof and the commands are inconsistent).
+    /// FK length residual per sample.
     pub residual: Py<PyAny>,
 }
 
@@ -333,14 +333,14 @@ impl TrackingResult {
 /// Static positioning error over a grid of positions.
 #[pyclass(module = "cdpr._core", frozen, get_all)]
 pub struct ErrorMap {
-    /// The grid's axes, a tuple of 2 (or 3) arrays.
+    /// The grid's axes.
     pub axes: Py<PyTuple>,
-    /// |p_a − p_d| at each grid point, metres (NaN where the geometry or FK fails).
+    /// Position error at each grid point.
     pub error: Py<PyAny>,
     pub home: Py<PyAny>,
-    /// The height of the horizontal slice of a spatial robot's 2-D map (None for planar maps).
+    /// The height of a spatial robot's map slice.
     pub z: Option<f64>,
-    /// Grid points where the cable geometry is undefined or FK did not converge (NaN in `error`).
+    /// Grid points without an error value.
     pub failed: usize,
 }
 
@@ -440,16 +440,13 @@ pub struct WorkspaceGrid {
     pub axes: Py<PyTuple>,
     pub feasible: Py<PyAny>,
     pub model: String,
-    /// The orientation coordinates held fixed over the grid.
+    /// The orientation held fixed over the grid.
     pub orientation: Py<PyAny>,
-    /// Grid points where the cable geometry is undefined (a cable through its anchor or inside
-    /// its pulley): not feasible.
+    /// Grid points where the cable geometry is undefined.
     pub undefined: usize,
-    /// Grid points where the pulley model's iterative solver did not converge: counted as not
-    /// feasible, but their feasibility is unknown (not "infeasible").
+    /// Grid points where the pulley solver did not converge.
     pub solver_failed: usize,
-    /// With `grid(..., criteria=...)`: each criterion's mask ("wrench", "interference");
-    /// `feasible` is their intersection, the usable workspace.
+    /// Each criterion's mask, if criteria were given.
     pub criteria: Option<Py<PyDict>>,
 }
 
