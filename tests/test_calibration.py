@@ -499,7 +499,7 @@ def test_cli_calibrate_writes_the_robot_the_report_and_the_plot(tmp_path, capsys
 
     matplotlib.use("Agg")
     from cdpr.cli import main
-    from cdpr.cli.calibration import anchor_exaggeration
+    from cdpr.plot import anchor_exaggeration
 
     folder = Path(__file__).parent.parent / "examples"
     fix = ",".join(f"frame_anchors[{i}].{'xyz'[a]}" for i, a in GAUGE6)
@@ -521,6 +521,46 @@ def test_cli_calibrate_writes_the_robot_the_report_and_the_plot(tmp_path, capsys
     extent = np.ptp(np.asarray(nominal.frame_anchors)[:, :2], axis=0).max()
     assert factor * np.linalg.norm(change, axis=1).max() == pytest.approx(0.1 * extent)
     assert anchor_exaggeration(np.asarray(nominal.frame_anchors), np.zeros_like(change)) == 1.0
+
+
+def test_the_calibration_figure_draws_each_free_anchor_coordinate_with_its_interval():
+    """The anchor-change bars carry the 95 % interval of each free coordinate (none where fixed),
+    so the interval rule can be read off the figure."""
+    pytest.importorskip("matplotlib")
+    import matplotlib
+
+    matplotlib.use("Agg")
+    from cdpr import plot
+
+    folder = Path(__file__).parent.parent / "examples"
+    nominal = cdpr.Robot.from_file(folder / "example_6dof.toml")
+    readings = np.loadtxt(folder / "calibration" / "samples.csv", delimiter=",", skiprows=1)
+    fixed = [f"frame_anchors[{i}].{'xyz'[a]}" for i, a in GAUGE6]
+    cal = cdpr.calibrate(nominal, readings, fixed=fixed)
+    fig = plot.calibration(cal)
+    from matplotlib.container import BarContainer
+
+    bars = [c for c in fig.axes[3].containers if isinstance(c, BarContainer)]
+    assert len(bars) == 3
+    interval = cal.interval(0.95)
+    where = {name: j for j, name in enumerate(cal.parameters)}
+    for a, container in enumerate(bars):
+        # the error bar of each drawn bar: x at the bar's centre, y from low to high
+        drawn = {}
+        for segment in container.errorbar.lines[2][0].get_segments():
+            if len(segment) == 2 and np.isfinite(segment).all():  # a fixed coordinate draws none
+                (x0, y0), (_, y1) = segment
+                drawn[round(float(x0), 9)] = 0.5 * (y1 - y0)
+        for i in range(8):
+            j = where.get(f"frame_anchors[{i}].{'xyz'[a]}")
+            centre = round(i + (a - 1) * 0.8 / 3, 9)
+            if j is None:
+                assert centre not in drawn, (i, a)
+            else:
+                assert drawn[centre] == pytest.approx(0.5 * (interval[j, 1] - interval[j, 0]) * 1e3, rel=1e-12)
+    import matplotlib.pyplot as plt
+
+    plt.close(fig)
 
 
 @pytest.mark.parametrize("motion, n", [("1R2T", 5), ("3R3T", 8)])

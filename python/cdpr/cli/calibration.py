@@ -84,69 +84,6 @@ def _report(cal: Calibration, unit: str = "m") -> dict[str, Any]:
     }
 
 
-def anchor_exaggeration(nominal: np.ndarray, change: np.ndarray) -> float:
-    """The factor by which the anchor panel draws the changes: the largest one appears as a
-    tenth of the frame's extent (1 when nothing changed)."""
-    largest = float(np.linalg.norm(change, axis=1).max()) if change.size else 0.0
-    extent = float(np.ptp(nominal[:, :2], axis=0).max()) if nominal.size else 0.0
-    if not (largest > 0.0 and extent > 0.0):
-        return 1.0
-    return 0.1 * extent / largest
-
-
-def plot(cal: Calibration, filename: str) -> None:
-    """Residuals per sample and per cable, and the nominal against the calibrated anchors."""
-    import matplotlib.pyplot as plt
-
-    from .. import plot as cdpr_plot
-
-    residuals = cal.residuals * 1e3
-    k, n = residuals.shape
-    fig, grid = plt.subplots(2, 2, figsize=(13, 9))
-    axes = grid.ravel()
-    ax = axes[0]
-    for i in range(n):
-        ax.plot(np.arange(k), residuals[:, i], ".", label=f"cable {i}")
-    ax.axhline(0.0, color="0.5", lw=0.8)
-    ax.set_xlabel("sample")
-    ax.set_ylabel("residual [mm]")
-    ax.set_title("residuals per sample")
-    ax.legend(fontsize=7, ncol=2)
-    ax = axes[1]
-    ax.boxplot([residuals[:, i] for i in range(n)])
-    ax.set_xticks(range(1, n + 1), [f"cable {i}" for i in range(n)], rotation=45, fontsize=8)
-    ax.set_ylabel("residual [mm]")
-    ax.set_title(f"residuals per cable (rms {cal.rms * 1e3:.3f} mm)")
-    nominal = np.asarray(cal.nominal_robot.frame_anchors, dtype=float)
-    estimate = np.asarray(cal.robot.frame_anchors, dtype=float)
-    change = estimate - nominal
-    exaggeration = anchor_exaggeration(nominal, change)
-    ax = axes[2]
-    ax.plot(nominal[:, 0], nominal[:, 1], "o", color="0.4", label="nominal")
-    shown = nominal + exaggeration * change
-    ax.plot(shown[:, 0], shown[:, 1], "x", color="C3", label=f"calibrated (change x{exaggeration:.3g})")
-    for i in range(nominal.shape[0]):
-        ax.annotate("", xy=shown[i, :2], xytext=nominal[i, :2], arrowprops={"arrowstyle": "->", "color": "C3"})
-        ax.annotate(f"{i}", nominal[i, :2], textcoords="offset points", xytext=(5, 5), fontsize=8)
-    ax.set_title(f"frame anchors, top view: changes drawn {exaggeration:.3g} times their size")
-    ax.set_xlabel("x [m]")
-    ax.set_ylabel("y [m]")
-    ax.set_aspect("equal", adjustable="datalim")
-    ax.legend(fontsize=8)
-    ax = axes[3]
-    dims = change.shape[1]
-    width = 0.8 / dims
-    index = np.arange(nominal.shape[0])
-    for a in range(dims):
-        ax.bar(index + (a - (dims - 1) / 2) * width, change[:, a] * 1e3, width, label="xyz"[a])
-    ax.axhline(0.0, color="0.5", lw=0.8)
-    ax.set_xticks(index, [f"anchor {i}" for i in index], rotation=45, fontsize=8)
-    ax.set_ylabel("calibrated - nominal [mm]")
-    ax.set_title(f"frame anchor changes (largest {np.abs(change).max() * 1e3 if change.size else 0.0:.2f} mm)")
-    ax.legend(fontsize=8)
-    fig.tight_layout()
-    cdpr_plot.save(fig, filename)
-    plt.close(fig)
 
 
 def run(args: argparse.Namespace) -> int:
@@ -185,7 +122,9 @@ def run(args: argparse.Namespace) -> int:
         cal.robot.to_file(args.out)
         print(f"calibrated robot written to {args.out}", file=sys.stderr)
     if args.plot:
-        plot(cal, args.plot)
+        from .. import plot
+
+        plot.save(plot.calibration(cal), args.plot)
         print(f"plot written to {args.plot}", file=sys.stderr)
     line = cal.firmware(args.firmware) if args.firmware else None
     if args.json:
