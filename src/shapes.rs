@@ -8,7 +8,10 @@ use parry3d_f64::shape::{Ball, ConvexPolyhedron, Cuboid, Cylinder, SharedShape, 
 
 use crate::error::{CdprError, Result};
 
+mod hull;
 pub(crate) mod tree;
+
+pub use hull::planar_hull;
 
 pub(crate) fn glam(v: &Vector3<f64>) -> Vector {
     Vector::new(v.x, v.y, v.z)

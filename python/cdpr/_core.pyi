@@ -72,6 +72,7 @@ __all__ = [
     "_calibrate",
     "_calibration_information",
     "_EXAMPLE_6DOF_BOUNDS_ACTIVE",
+    "_planar_hull",
     "_preset",
     "_time_controller_step",
     "_time_rust",
@@ -835,6 +836,11 @@ class PathInterference:
 
 def read_obstacles(path: Union[str, os.PathLike[str]]) -> list[Union[Box, Sphere, Cylinder, Mesh]]:
     """Obstacles from an obstacle file (TOML ``[[obstacles]]`` tables)."""
+
+def _planar_hull(points: _ArrayLike) -> _F64:
+    """Convex hull of (n, 2) finite points as (k, 2) vertices, counter-clockwise from the
+    lowest-x point; repeated and collinear points dropped; fewer than 3 distinct points (or
+    collinear ones) come back as their distinct points (the segment's ends)."""
 
 def distribute_tensions(
     a: _ArrayLike,

@@ -8,7 +8,7 @@ from typing import Any, List, Optional, Tuple
 
 import numpy as np
 
-from . import _grid
+from . import _core, _grid
 from ._core import ROUNDING, Box, Cylinder, Mesh, Motion, Sphere, read_obstacles
 from .errors import InvalidInputError
 from .robot import Robot
@@ -74,25 +74,8 @@ def axes_per_cable(value: Any, n: int) -> np.ndarray:
 
 
 def hull(points: np.ndarray) -> np.ndarray:
-    """Convex hull of planar points, counter-clockwise (monotone chain)."""
-    pts = sorted(map(tuple, np.unique(np.round(points, 12), axis=0)))
-    if len(pts) < 3:
-        return np.array(pts)
-
-    def cross(o, a, b):
-        return (a[0] - o[0]) * (b[1] - o[1]) - (a[1] - o[1]) * (b[0] - o[0])
-
-    lower: List[tuple] = []
-    for p in pts:
-        while len(lower) >= 2 and cross(lower[-2], lower[-1], p) <= 0:
-            lower.pop()
-        lower.append(p)
-    upper: List[tuple] = []
-    for p in reversed(pts):
-        while len(upper) >= 2 and cross(upper[-2], upper[-1], p) <= 0:
-            upper.pop()
-        upper.append(p)
-    return np.array(lower[:-1] + upper[:-1])
+    """Convex hull of planar points (n, 2), counter-clockwise, from the core."""
+    return _core._planar_hull(points)
 
 
 def pose_to_draw(robot: Robot, pose: Optional[Any]) -> np.ndarray:

@@ -733,3 +733,26 @@ per_pose_methods! {
     /// float. NaN where the cable geometry is undefined.
     clearance: Clearance => |s| s.clearance;
 }
+
+/// `cdpr._core._planar_hull(points)`: the convex hull of (n, 2) points, counter-clockwise,
+/// collinear and repeated points dropped (the outline the plots draw).
+#[pyfunction]
+pub(crate) fn _planar_hull<'py>(py: Python<'py>, points: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyArray2<f64>>> {
+    let array = floats("points", points)?;
+    let shape = array.shape().to_vec();
+    if shape.len() != 2 || shape[1] != 2 {
+        return Err(InvalidInputError::new_err(format!(
+            "points: expected shape (n, 2), got {}",
+            shape_text(&shape)
+        )));
+    }
+    let values = slice(&array);
+    if let Some(bad) = values.iter().find(|v| !v.is_finite()) {
+        return Err(InvalidInputError::new_err(format!(
+            "points: expected finite numbers, got {bad}"
+        )));
+    }
+    let rows: Vec<[f64; 2]> = values.chunks_exact(2).map(|r| [r[0], r[1]]).collect();
+    let hull = py.detach(|| crate::shapes::planar_hull(&rows));
+    Ok(Array2::from_shape_fn((hull.len(), 2), |(i, k)| hull[i][k]).into_pyarray(py))
+}

@@ -114,6 +114,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<interference::InterferenceResult>()?;
     m.add_class::<interference::PathInterference>()?;
     m.add_function(wrap_pyfunction!(interference::read_obstacles, m)?)?;
+    m.add_function(wrap_pyfunction!(interference::_planar_hull, m)?)?;
     m.add_function(wrap_pyfunction!(calibration::_calibrate, m)?)?;
     m.add_function(wrap_pyfunction!(calibration::_calibration_information, m)?)?;
     m.add_function(wrap_pyfunction!(plan::plan, m)?)?;
