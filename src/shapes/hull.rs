@@ -91,7 +91,7 @@ mod tests {
 
     fn in_triangle(a: [f64; 2], b: [f64; 2], c: [f64; 2], p: [f64; 2]) -> bool {
         let signs = [cross(a, b, p), cross(b, c, p), cross(c, a, p)];
-        signs.iter().all(|&s| s >= 0.0) || signs.iter().all(|&s| s <= 0.0)
+        cross(a, b, c) != 0.0 && (signs.iter().all(|&s| s >= 0.0) || signs.iter().all(|&s| s <= 0.0))
     }
 
     proptest! {
