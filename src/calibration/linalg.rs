@@ -1,104 +1,72 @@
-//! In-place Cholesky factorisations (no allocation): a dense p × p one for the reduced system
-//! and a stack d × d one (d ≤ 6, row-major in a [f64; 36]) for the pose blocks.
-//! Hand-written: nalgebra 0.35's triangular solves on slice-backed or strided views (needed to
-//! stay allocation-free) returned wrong solutions and corrupted the heap here; with these,
-//! `calibrate` in benches/calibration.rs takes 10.3 ms at K = 40 and 165 ms at K = 1000.
+//! Cholesky factorisations on preallocated storage through nalgebra's `Cholesky`: a dense
+//! p × p one for the reduced system and a stack d × d one (d ≤ 6, in a [f64; 36]) for the pose
+//! blocks.
 
-use nalgebra::DMatrix;
+use nalgebra::{Cholesky, DMatrix, DVectorViewMut, Matrix6, Vector6};
 
 /// Relative pivot below which a matrix counts as not positive definite.
 const PIVOT_FLOOR: f64 = 1e-14;
 
+/// True when every pivot L_jj of the lower factor `l` (j < d) is finite, positive and
+/// L_jj² > PIVOT_FLOOR · A_jj, with A_jj = Σ_k≤j L_jk² the diagonal entry it was taken from.
+fn pivots_hold(l: impl Fn(usize, usize) -> f64, d: usize) -> bool {
+    (0..d).all(|j| {
+        let pivot = l(j, j);
+        let original: f64 = (0..=j).map(|k| l(j, k) * l(j, k)).sum();
+        pivot.is_finite() && pivot > 0.0 && pivot * pivot > PIVOT_FLOOR * original
+    })
+}
+
 /// Lower Cholesky factor of `a` in place (the upper triangle is left alone). False when a
 /// pivot is not positive (relative to its diagonal entry) or not finite.
 pub(crate) fn cholesky(a: &mut DMatrix<f64>) -> bool {
-    let p = a.nrows();
-    for j in 0..p {
-        let original = a[(j, j)];
-        let mut diagonal = original;
-        for k in 0..j {
-            diagonal -= a[(j, k)] * a[(j, k)];
-        }
-        if !(diagonal.is_finite() && diagonal > PIVOT_FLOOR * original.abs() && diagonal > 0.0) {
-            return false;
-        }
-        let pivot = diagonal.sqrt();
-        a[(j, j)] = pivot;
-        for i in j + 1..p {
-            let mut value = a[(i, j)];
-            for k in 0..j {
-                value -= a[(i, k)] * a[(j, k)];
-            }
-            a[(i, j)] = value / pivot;
-        }
-    }
-    true
+    // Moving the buffer through nalgebra's factorisation and back keeps it allocation-free.
+    let matrix = std::mem::replace(a, DMatrix::zeros(0, 0));
+    *a = Cholesky::new_unchecked(matrix).unpack_dirty();
+    pivots_hold(|i, j| a[(i, j)], a.nrows())
 }
 
 /// Solves (L Lᵀ) x = b in place, L from [`cholesky`].
 pub(crate) fn cholesky_solve(l: &DMatrix<f64>, b: &mut [f64]) {
-    let p = l.nrows();
-    for i in 0..p {
-        let mut value = b[i];
-        for k in 0..i {
-            value -= l[(i, k)] * b[k];
-        }
-        b[i] = value / l[(i, i)];
-    }
-    for i in (0..p).rev() {
-        let mut value = b[i];
-        for k in i + 1..p {
-            value -= l[(k, i)] * b[k];
-        }
-        b[i] = value / l[(i, i)];
-    }
+    let mut x = DVectorViewMut::from_slice(b, l.nrows());
+    l.solve_lower_triangular_unchecked_mut(&mut x);
+    l.ad_solve_lower_triangular_unchecked_mut(&mut x);
 }
 
-/// Lower Cholesky factor of the leading d × d block of `a` (row-major, stride 6), in place.
+/// Cholesky factor of the leading d × d block of `a` (row-major, stride 6), in place; the
+/// buffer then holds the factor of the block padded with the identity, in nalgebra's layout,
+/// for [`forward_substitute_small`] and [`cholesky_solve_small`].
 pub(crate) fn cholesky_small(a: &mut [f64; 36], d: usize) -> bool {
-    for j in 0..d {
-        let original = a[j * 6 + j];
-        let mut diagonal = original;
-        for k in 0..j {
-            diagonal -= a[j * 6 + k] * a[j * 6 + k];
-        }
-        if !(diagonal.is_finite() && diagonal > PIVOT_FLOOR * original.abs() && diagonal > 0.0) {
-            return false;
-        }
-        let pivot = diagonal.sqrt();
-        a[j * 6 + j] = pivot;
-        for i in j + 1..d {
-            let mut value = a[i * 6 + j];
-            for k in 0..j {
-                value -= a[i * 6 + k] * a[j * 6 + k];
-            }
-            a[i * 6 + j] = value / pivot;
-        }
-    }
-    true
+    let padded = Matrix6::from_fn(|i, j| match (i < d && j < d, i == j) {
+        (true, _) => a[i * 6 + j],
+        (false, true) => 1.0,
+        (false, false) => 0.0,
+    });
+    let l = Cholesky::new_unchecked(padded).unpack_dirty();
+    a.copy_from_slice(l.as_slice());
+    pivots_hold(|i, j| l[(i, j)], d)
+}
+
+/// Runs `solve` on the factor in `l` and the first d entries of `b` padded with zeros (the
+/// identity padding keeps the padded entries zero).
+fn solve_padded(l: &[f64; 36], d: usize, b: &mut [f64; 6], solve: impl Fn(&Matrix6<f64>, &mut Vector6<f64>)) {
+    let l = Matrix6::from_column_slice(l);
+    let mut x = Vector6::from_fn(|i, _| if i < d { b[i] } else { 0.0 });
+    solve(&l, &mut x);
+    b[..d].copy_from_slice(&x.as_slice()[..d]);
 }
 
 /// Solves L z = b in place (the forward half).
 pub(crate) fn forward_substitute_small(l: &[f64; 36], d: usize, b: &mut [f64; 6]) {
-    for i in 0..d {
-        let mut value = b[i];
-        for k in 0..i {
-            value -= l[i * 6 + k] * b[k];
-        }
-        b[i] = value / l[i * 6 + i];
-    }
+    solve_padded(l, d, b, |l, x| l.solve_lower_triangular_unchecked_mut(x));
 }
 
 /// Solves (L Lᵀ) x = b in place.
 pub(crate) fn cholesky_solve_small(l: &[f64; 36], d: usize, b: &mut [f64; 6]) {
-    forward_substitute_small(l, d, b);
-    for i in (0..d).rev() {
-        let mut value = b[i];
-        for k in i + 1..d {
-            value -= l[k * 6 + i] * b[k];
-        }
-        b[i] = value / l[i * 6 + i];
-    }
+    solve_padded(l, d, b, |l, x| {
+        l.solve_lower_triangular_unchecked_mut(x);
+        l.ad_solve_lower_triangular_unchecked_mut(x);
+    });
 }
 
 #[cfg(test)]
