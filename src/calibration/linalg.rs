@@ -100,4 +100,20 @@ mod tests {
         let mut singular = DMatrix::from_row_slice(2, 2, &[1.0, 1.0, 1.0, 1.0]);
         assert!(!cholesky(&mut singular));
     }
+
+    #[test]
+    fn pose_blocks_that_are_not_positive_definite_are_refused() {
+        // Leading 2 × 2 block [[1, 2], [2, 1]] is indefinite (eigenvalues 3 and −1).
+        let mut indefinite = [0.0; 36];
+        indefinite[0] = 1.0;
+        indefinite[1] = 2.0;
+        indefinite[6] = 2.0;
+        indefinite[7] = 1.0;
+        assert!(!cholesky_small(&mut indefinite, 2));
+        let mut not_finite = [0.0; 36];
+        not_finite[0] = f64::NAN;
+        assert!(!cholesky_small(&mut not_finite, 1));
+        let mut indefinite_dense = DMatrix::from_row_slice(2, 2, &[1.0, 2.0, 2.0, 1.0]);
+        assert!(!cholesky(&mut indefinite_dense));
+    }
 }
