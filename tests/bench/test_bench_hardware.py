@@ -58,28 +58,36 @@ def test_bare_loop(benchmark):
     assert np.all(np.isfinite(pose))
 
 
-def test_odrive_codec_8_nodes(benchmark):
-    """Encoding 8 torque setpoints and decoding 8 encoder estimates, as one loop step does (a bus
-    that drops what it is sent, so that only the adapter's own work is timed)."""
+class NullBus:
+    """A bus that drops what it is sent and hands back what its inbox holds, so that only the
+    adapter's own work (and these two calls) is timed."""
+
+    def __init__(self):
+        self.inbox = []
+
+    def send(self, msg):
+        pass
+
+    def recv(self, timeout=None):
+        return self.inbox.pop() if self.inbox else None
+
+
+def codec_setup():
     from cdpr.hardware import ODriveCAN, cansimple as cs
-
-    class NullBus:
-        def __init__(self):
-            self.inbox = []
-
-        def send(self, msg):
-            pass
-
-        def recv(self, timeout=None):
-            return self.inbox.pop() if self.inbox else None
 
     bus = NullBus()
     ids = list(range(8))
     hw = ODriveCAN(bus, ids, radius=0.02, t_min=1.0, mode="torque")
     estimates = [can.Message(arbitration_id=cs.frame_id(i, cs.Cmd.GET_ENCODER_ESTIMATES),
                              data=cs.encode_encoder_estimates(0.1 * i, 0.2), is_extended_id=False) for i in ids]
-    command = cdpr.Command("torque", np.linspace(0.1, 0.8, 8))
     hw._heartbeat[:] = [0.0] * 8  # as activate() leaves it
+    return bus, hw, estimates
+
+
+def test_odrive_codec_8_nodes(benchmark):
+    """Encoding 8 torque setpoints and decoding 8 encoder estimates, as one loop step does."""
+    bus, hw, estimates = codec_setup()
+    command = cdpr.Command("torque", np.linspace(0.1, 0.8, 8))
     benchmark.group = "ODrive adapter, 8 nodes"
 
     def step():
@@ -90,3 +98,23 @@ def test_odrive_codec_8_nodes(benchmark):
 
     m = benchmark(step)
     np.testing.assert_allclose(m.angles, 2 * np.pi * 0.1 * np.arange(8), rtol=1e-6)
+    np.testing.assert_allclose([float(np.frombuffer(msg.data[:4], "<f4")[0]) for msg in hw._messages["torque"]],
+                               np.linspace(0.1, 0.8, 8), rtol=1e-6)
+
+
+def test_the_same_bus_calls_without_the_adapter(benchmark):
+    """The peer: the step's bus calls alone (9 receives, 8 sends of the same frames), so that the
+    adapter's own cost is the difference of the two medians."""
+    bus, hw, estimates = codec_setup()
+    frames = hw._messages["torque"]
+    benchmark.group = "ODrive adapter, 8 nodes"
+
+    def step():
+        bus.inbox[:] = estimates
+        while bus.recv(timeout=0.0) is not None:
+            pass
+        for msg in frames:
+            bus.send(msg)
+
+    benchmark(step)
+    assert bus.inbox == []

@@ -48,8 +48,8 @@ _F32_4X = struct.Struct("<f4x")
 _FF = struct.Struct("<ff")
 _POS = struct.Struct("<fhh")
 _TWO_PI = 2.0 * math.pi
-_HEARTBEAT = int(cs.Cmd.HEARTBEAT)
 _isfinite = math.isfinite
+_HEARTBEAT = int(cs.Cmd.HEARTBEAT)
 
 
 def per_cable(name: str, value, n: int, *, positive: bool = True) -> np.ndarray:
@@ -139,7 +139,9 @@ class ODriveCAN(Hardware):
         self._rates = np.zeros(n)
         self._fresh = [False] * n  # an estimate arrived since the last read
         self._heartbeat = [-math.inf] * n  # loop time of each node's last heartbeat
-        self._tension_torque = self.radius * self._motor_per_winch  # motor torque per newton of tension
+        # motor torque per newton of tension, and per winch N·m (lists: the loop multiplies one by one)
+        self._tension_torque = (self.radius * self._motor_per_winch).tolist()
+        self._motor_per_winch_list = self._motor_per_winch.tolist()
         self._stale = [False] * n
         self._axis_state = [cs.AxisState.UNDEFINED] * n
         self._clock = 0.0
@@ -153,8 +155,8 @@ class ODriveCAN(Hardware):
             return can.Message(arbitration_id=cs.frame_id(node, cmd), data=bytearray(0 if remote else 8),
                                is_extended_id=False, is_remote_frame=remote, dlc=8)
 
-        return {cmd: [message(node, cmd) for node in self.node_ids]
-                for cmd in (cs.Cmd.SET_INPUT_POS, cs.Cmd.SET_INPUT_VEL, cs.Cmd.SET_INPUT_TORQUE)}
+        # keyed by drive mode (a str hashes faster than the enum of its command)
+        return {mode: [message(node, cmd) for node in self.node_ids] for mode, cmd in _SETPOINT.items()}
 
     # -- lifecycle -------------------------------------------------------------------------
 
@@ -281,13 +283,13 @@ class ODriveCAN(Hardware):
             self._send_setpoints(mode, command.values, command.feedforward)
 
     def _send_setpoints(self, mode: str, values: np.ndarray, feedforward: np.ndarray | None) -> None:
-        messages = self._messages[_SETPOINT[mode]]
+        messages = self._messages[mode]
         send = self.bus.send
         if mode in ("tension", "torque"):
-            torque = values * (self._tension_torque if mode == "tension" else self._motor_per_winch)
+            scale = self._tension_torque if mode == "tension" else self._motor_per_winch_list
             pack = _F32_4X.pack_into
-            for msg, tau in zip(messages, torque.tolist()):
-                pack(msg.data, 0, tau)
+            for msg, value, k in zip(messages, values.tolist(), scale):
+                pack(msg.data, 0, value * k)
                 send(msg)
         elif mode == "position":
             turns = values / self._angle_per_turn
