@@ -111,7 +111,7 @@ def test_the_same_bus_calls_without_the_adapter(benchmark):
 
     def step():
         bus.inbox[:] = estimates
-        while bus.recv(timeout=0.0) is not None:
+        while bus.recv(0.0) is not None:
             pass
         for msg in frames:
             bus.send(msg)

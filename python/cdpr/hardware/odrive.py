@@ -228,7 +228,7 @@ class ODriveCAN(Hardware):
         positions, velocities, unpack = self._positions, self._velocities, _FF.unpack_from
         deadline = None
         while True:
-            msg = recv(timeout=0.0)
+            msg = recv(0.0)
             if msg is None:
                 if all(fresh) and not (activating and any(s != cs.AxisState.CLOSED_LOOP_CONTROL
                                                           for s in self._axis_state)):
@@ -238,7 +238,7 @@ class ODriveCAN(Hardware):
                 remaining = deadline - _wall.monotonic()
                 if remaining <= 0:
                     return
-                msg = recv(timeout=remaining)
+                msg = recv(remaining)
                 if msg is None:
                     continue
             i = estimates.get(msg.arbitration_id)
