@@ -981,5 +981,5 @@ def test_the_guides_showcase_improves_the_geometry_against_the_truth(tmp_path, m
     assert error(cal.robot) < 0.7 * error(robot)
     true_values, interval = namespace["true_values"], namespace["interval"]
     assert np.mean((interval[:, 0] <= true_values) & (true_values <= interval[:, 1])) >= 0.9
-    assert "nominal 2.63 mm rms, calibrated 1.46 mm rms" in guide
+    assert "nominal 2.63 mm rms, calibrated 0.91 mm rms" in guide
     assert f"nominal {error(robot):.2f} mm rms, calibrated {error(cal.robot):.2f} mm rms" in guide
