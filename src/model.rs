@@ -184,6 +184,8 @@ pub struct Robot {
     spec: RobotSpec,
     /// The platform body of `spec.platform_body`, built and validated once.
     body: Option<Body>,
+    /// [`Robot::length_scale`], computed once.
+    length_scale: f64,
 }
 
 /// Robots are equal when their descriptions are (the body is built from the description).
@@ -454,7 +456,25 @@ impl Robot {
                 })
             })
             .transpose()?;
-        Ok(Robot { spec, body })
+        let length_scale = length_scale(&spec.frame_anchors).max(length_scale(&spec.platform_anchors));
+        let length_scale = if length_scale > 0.0 && length_scale.is_finite() {
+            length_scale
+        } else {
+            1.0
+        };
+        Ok(Robot {
+            spec,
+            body,
+            length_scale,
+        })
+    }
+
+    /// The robot's length scale L (metres): the diagonal of the smallest axis-aligned box that
+    /// holds the frame anchors, or that of the platform anchors when it is larger; 1 m when
+    /// both are single points. Forward kinematics' tolerances are relative to it, so that a
+    /// robot and the same robot scaled by any factor solve alike.
+    pub fn length_scale(&self) -> f64 {
+        self.length_scale
     }
 
     /// The platform body (platform frame) for the interference checks, if the robot has one.
@@ -533,4 +553,15 @@ impl Robot {
     pub fn has_pulleys(&self) -> bool {
         self.spec.frame_pulleys.is_some()
     }
+}
+
+/// The diagonal of the smallest axis-aligned box that holds `points`.
+fn length_scale(points: &[Vector3<f64>]) -> f64 {
+    let mut lower = Vector3::repeat(f64::INFINITY);
+    let mut upper = Vector3::repeat(f64::NEG_INFINITY);
+    for p in points {
+        lower = lower.inf(p);
+        upper = upper.sup(p);
+    }
+    (upper - lower).norm()
 }

@@ -27,28 +27,6 @@ named_enum! {
 const MIN_CABLE_LENGTH: f64 = 1e-12;
 
 impl Robot {
-    /// The robot's length scale L (metres): the diagonal of the smallest axis-aligned box that
-    /// holds the frame anchors, or that of the platform anchors when it is larger; 1 m when
-    /// both are single points. Forward kinematics' tolerances are relative to it, so that a
-    /// robot and the same robot scaled by any factor solve alike.
-    pub fn length_scale(&self) -> f64 {
-        let diagonal = |points: &[Vector3<f64>]| {
-            let mut lower = Vector3::repeat(f64::INFINITY);
-            let mut upper = Vector3::repeat(f64::NEG_INFINITY);
-            for p in points {
-                lower = lower.inf(p);
-                upper = upper.sup(p);
-            }
-            (upper - lower).norm()
-        };
-        let scale = diagonal(self.frame_anchors()).max(diagonal(self.platform_anchors()));
-        if scale > 0.0 && scale.is_finite() {
-            scale
-        } else {
-            1.0
-        }
-    }
-
     /// Inverse kinematics of pose vector `q` into `data`.
     pub fn inverse_kinematics_mut(&self, q: &[f64], model: CableModel, data: &mut Data) -> Result<()> {
         let pose = Pose::from_coordinates(self.motion(), q)?;
