@@ -4,6 +4,9 @@ loop"."""
 
 from __future__ import annotations
 
+import inspect
+import math
+
 from ._core import (
     ClosedLoopResult,
     Command,
@@ -31,11 +34,14 @@ __all__ = [
     "ClosedLoopResult",
 ]
 
+#: The keyword options of ``Plant(robot, *, ...)``, read from the core's signature (plant files and
+#: Monte Carlo plants take these keys).
+PLANT_OPTIONS = tuple(name for name, p in inspect.signature(Plant).parameters.items() if p.kind is p.KEYWORD_ONLY)
 
 # -- the seed in closed loop ------------------------------------------------------------------
 
 #: Stiff computed-torque gains of the closed-loop study: ω_n = 2π·20 rad/s, critically damped.
-STIFF_GAINS = ((2 * 3.141592653589793 * 20.0) ** 2, 2 * 2 * 3.141592653589793 * 20.0)
+STIFF_GAINS = ((2 * math.pi * 20.0) ** 2, 2 * 2 * math.pi * 20.0)
 #: The winches of the elastic variants (assumed: the seed does not give its motors' inertia).
 STUDY_WINCH_INERTIA = 1e-5
 
@@ -84,8 +90,8 @@ def closed_loop_study(*, duration: float = 10.0, progress=None) -> list:
     for design in ("conventional", "reflective"):
         spatial = study.Experiment("spatial", design, "circle")
         for variant, options in (
-            ("soft gains (ω_n = 2π·2 rad/s)", {"gains": ((2 * 3.141592653589793 * 2.0) ** 2,
-                                                          2 * 2 * 3.141592653589793 * 2.0)}),
+            ("soft gains (ω_n = 2π·2 rad/s)", {"gains": ((2 * math.pi * 2.0) ** 2,
+                                                          2 * 2 * math.pi * 2.0)}),
             ("encoders 4096 counts/turn", {"encoders": Encoders(4096)}),
             ("encoders 65536 counts/turn", {"encoders": Encoders(65536)}),
             ("delay 1 period", {"delay": 1}),

@@ -9,6 +9,7 @@ from typing import Any, Dict
 
 
 from .._core import MODELS
+from ..plant import PLANT_OPTIONS
 from .common import (UsageError, answer, check_plot, json_argument, label, load_robot, num, plot_argument,
                      robot_argument, save)
 
@@ -16,7 +17,7 @@ CONTROLLERS = ("computed_torque", "joint_pid", "impedance")
 #: The reference paths (cdpr.trajectory's).
 SHAPES = ("circle", "rhombus")
 #: The plant-file keys (JSON or TOML): those of ``cdpr.Plant`` and its parts.
-PLANT_KEYS = ("model", "cable", "drive", "winches", "encoders", "tension_sensors", "delay", "plant_rate", "seed")
+PLANT_KEYS = PLANT_OPTIONS
 
 
 def register(subparsers) -> None:

@@ -20,13 +20,14 @@ from typing import Any, Callable, Dict, Mapping, Optional, Sequence, Tuple, Unio
 import numpy as np
 
 from ..errors import InvalidInputError
+from ..plant import PLANT_OPTIONS
 from ..robot import Robot
 from .designs import Designs
 from .metrics import Metric
 
 #: The plant keyword arguments a Monte Carlo plant takes (those of ``cdpr.Plant``); ``winches``,
 #: ``encoders`` and ``tension_sensors`` are given as dicts of their constructors' arguments.
-PLANT_KEYS = ("model", "cable", "winches", "drive", "encoders", "tension_sensors", "delay", "plant_rate")
+PLANT_KEYS = tuple(key for key in PLANT_OPTIONS if key != "seed")  # each sample sets its own seed
 #: The columns of :class:`ClosedLoop`: properties of ``cdpr.ClosedLoopResult``.
 CLOSED_LOOP_COLUMNS = ("position_error_max", "position_error_rms", "orientation_error_max", "tension_min",
                        "tension_max", "slack_events", "infeasible_steps", "saturated_steps", "fk_misses")
